@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.20)
+project(adhpack VERSION 0.1.0 LANGUAGES CXX)
+
+option(ADH_BUILD_SERVER "Build the adhpackd daemon" ON)
+option(ADH_BUILD_CLIENT "Build the adhpack CLI client" ON)
+option(ADH_BUILD_TESTS  "Build the tests and benchmarks" ON)
+option(ADH_WITH_HDF5    "H5MD snapshots through HDF5" ON)
+option(ADH_WITH_VORO    "Voronoi analysis through voro++" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Code version recorded in every result's provenance (git describe when available).
+execute_process(COMMAND git describe --always --dirty --tags
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE ADH_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT ADH_GIT_DESCRIBE)
+  set(ADH_GIT_DESCRIBE "nogit")
+endif()
+set(ADH_CODE_VERSION "${PROJECT_VERSION}+${ADH_GIT_DESCRIBE}")
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+add_subdirectory(common)
+if(ADH_BUILD_SERVER)
+  add_subdirectory(server)
+endif()
+if(ADH_BUILD_CLIENT AND EXISTS ${CMAKE_SOURCE_DIR}/client/CMakeLists.txt)
+  add_subdirectory(client)
+endif()
+if(ADH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

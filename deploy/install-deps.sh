@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs every Debian package adhpack needs to build, test and benchmark.
+# Idempotent: apt-get skips what is already installed. Run as root (or with sudo).
+set -euo pipefail
+
+BUILD_PACKAGES=(
+  build-essential cmake ninja-build pkg-config git
+  libboost-dev            # Asio + Beast (header-only, 1.74)
+  nlohmann-json3-dev      # JSON
+  libvalijson-dev         # JSON Schema validation
+  libeigen3-dev           # small vector algebra
+  libsqlite3-dev          # result ledger
+  libhdf5-dev             # H5MD snapshots
+  voro++-dev              # Voronoi cells
+  libcli11-dev            # command-line parsing
+  libspdlog-dev           # logging
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+TEST_PACKAGES=(
+  curl hdf5-tools python3
+)
+# Optional: the side-by-side LAMMPS benchmark and the HTTP load benchmark.
+BENCH_PACKAGES=(lammps wrk)
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${BUILD_PACKAGES[@]}" "${TEST_PACKAGES[@]}"
+if [ "${ADH_WITH_BENCH_DEPS:-0}" = "1" ]; then
+  $SUDO apt-get install -y -q --no-install-recommends "${BENCH_PACKAGES[@]}"
+fi
