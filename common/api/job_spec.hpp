@@ -1,0 +1,45 @@
+#pragma once
+// The JobSpec boundary: raw JSON from a user -> validated, defaults-filled canonical JSON.
+// Validation runs the JSON Schema in schemas/v1/job_spec.schema.json (embedded at build time)
+// and then the cross-field physics rules; every error names the field by JSON pointer.
+#include <nlohmann/json_fwd.hpp>
+
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace adh::api {
+
+struct FieldError {
+  std::string pointer;  // RFC 6901 JSON pointer of the offending field, "" for the document
+  std::string message;  // what is wrong and the allowed range
+};
+
+class SpecError : public std::runtime_error {
+ public:
+  explicit SpecError(std::vector<FieldError> errors);
+  const std::vector<FieldError>& errors() const noexcept { return errors_; }
+
+ private:
+  std::vector<FieldError> errors_;
+};
+
+// Validates a job spec and returns it with every default filled in (the canonical form).
+// Throws SpecError listing every bad field.
+nlohmann::json normalize_job_spec(const nlohmann::json& raw);
+
+// Deterministic serialisation: sorted keys, no whitespace, shortest round-trip numbers.
+std::string canonical_dump(const nlohmann::json& value);
+
+// SHA-256 (hex) of the canonical spec and the code version: two specs with the same hash
+// would produce the same result.
+std::string spec_hash(const nlohmann::json& canonical_spec, std::string_view code_version);
+
+// Version string compiled into the binaries (project version + git describe).
+std::string_view code_version();
+
+// The raw text of the embedded JSON Schemas, for /openapi.json and for tools.
+std::string_view job_spec_schema_text();
+
+}  // namespace adh::api

@@ -1,0 +1,40 @@
+#pragma once
+// One entry point that runs any scene of a normalised job spec. The daemon's workers and the
+// one-shot `adhpackd run` both call it; it never touches I/O except the optional snapshot file.
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace adh::scene {
+
+struct Progress {
+  double fraction = 0.0;         // deposited fraction (deposition) or scene-specific progress, 0..1
+  double sim_time_s = 0.0;       // simulated time so far
+  std::uint64_t steps = 0;       // integration steps so far
+  double kinetic_energy_J = 0.0; // total kinetic energy now
+  double wall_time_s = 0.0;      // wall time since the run started
+};
+
+struct RunControl {
+  std::function<void(const Progress&)> on_progress;  // called every few hundred steps (may be empty)
+  const std::atomic<bool>* cancel = nullptr;          // checked every few hundred steps
+  int threads = 1;
+  std::string snapshot_path;  // if not empty and the scene is a deposition: write H5MD here
+};
+
+enum class RunStatus { succeeded, failed, cancelled };
+
+struct RunOutcome {
+  RunStatus status = RunStatus::failed;
+  nlohmann::json result;  // the Result document (also filled, partially, on failure)
+  std::string error;      // reason when failed/cancelled
+};
+
+// `spec` must come from adh::api::normalize_job_spec. Never throws for physics failures:
+// NaN/Inf, escape through the floor, runaway overlap end as RunStatus::failed with a reason.
+RunOutcome run_job(const nlohmann::json& spec, const RunControl& control);
+
+}  // namespace adh::scene
