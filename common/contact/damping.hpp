@@ -1,0 +1,27 @@
+#pragma once
+// Normal damping from a restitution coefficient, MODEL.md (2.4):
+// F_nd = -η_N (v_ij·n), η_N = α √(m* k_N), k_N = (4/3) E a, α from Tsuji's fit of e.
+#include <cmath>
+
+namespace adh::contact {
+
+// Tsuji et al.'s polynomial α(e); valid for 0 < e ≤ 1 (α(1) ≈ 0 to 1e-4).
+inline double tsuji_alpha(double e) {
+  const double c[] = {1.2728, -4.2783, 11.087, -22.348, 27.467, -18.022, 4.8218};
+  double alpha = 0.0;
+  for (int k = 6; k >= 0; --k) alpha = alpha * e + c[k];
+  return std::max(alpha, 0.0);
+}
+
+struct NormalDamping {
+  double alpha = 0;       // α
+  double mass_kg = 0;     // m*
+  double modulus_Pa = 0;  // E (effective, possibly reduced)
+
+  // η_N for contact radius a; shared with the tangential roles (η_T = η_N).
+  double coefficient(double contact_radius_m) const {
+    return alpha * std::sqrt(mass_kg * 4.0 / 3.0 * modulus_Pa * contact_radius_m);
+  }
+};
+
+}  // namespace adh::contact

@@ -1,0 +1,36 @@
+#pragma once
+// Material and particle parameters as the user gives them (MODEL.md (8) defaults), and the
+// effective pair quantities of MODEL.md (1) derived from them once per pair type.
+#include <string>
+
+namespace adh::contact {
+
+struct Material {
+  double density_kg_m3 = 2500.0;
+  double youngs_modulus_Pa = 1e10;
+  double poisson_ratio = 0.33;
+  double work_of_adhesion_J_m2 = 0.030;  // w = 2γ
+  double friction_coefficient = 0.3;     // μ_f
+  double critical_rolling_angle_rad = 0.01;  // Θ_crit
+  double restitution = 0.5;              // e, sets the normal damping (2.4)
+  double rolling_damping = 0.0;          // η_R relative to η_N [project], MODEL.md (2.7)
+
+  double shear_modulus_Pa() const { return youngs_modulus_Pa / (2.0 * (1.0 + poisson_ratio)); }
+  // Throws std::invalid_argument naming the field and its allowed range.
+  void validate() const;
+};
+
+// Effective quantities of one pair type (sphere-sphere or sphere-floor), MODEL.md (1), (2.9).
+struct PairGeometry {
+  double radius_m;        // R
+  double mass_kg;         // m*
+  double modulus_Pa;      // E (effective)
+  double shear_modulus_Pa;  // G (effective)
+};
+
+// Two equal spheres of radius r and mass m of one material.
+PairGeometry sphere_sphere(const Material& mat, double radius_m, double mass_kg);
+// A sphere on the floor: the floor is a sphere of infinite radius and mass, same material.
+PairGeometry sphere_floor(const Material& mat, double radius_m, double mass_kg);
+
+}  // namespace adh::contact

@@ -1,0 +1,52 @@
+#include "contact/model.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace adh::contact {
+
+namespace {
+
+PairCoefficients coefficients(const Material& mat, PairGeometry g, double lambda) {
+  PairCoefficients c;
+  const double original_pull_off = 1.5 * kPi * mat.work_of_adhesion_J_m2 * g.radius_m;
+  g.modulus_Pa *= lambda;
+  g.shear_modulus_Pa *= lambda;
+  c.geometry = g;
+  const double reduced_w = mat.work_of_adhesion_J_m2 * std::pow(lambda, 0.4);
+  c.jkr.s = jkr_scales(g, reduced_w);
+  c.hertz = HertzNormal::from(g);
+  c.damping = {tsuji_alpha(mat.restitution), g.mass_kg, g.modulus_Pa};
+  c.sliding = {g.shear_modulus_Pa, mat.friction_coefficient};
+  c.rolling = {original_pull_off, c.jkr.s.zero_load_radius_m, mat.critical_rolling_angle_rad, g.radius_m,
+               mat.rolling_damping};
+  c.limit_pull_off_N = original_pull_off;
+  return c;
+}
+
+}  // namespace
+
+ContactModel compose(const Material& mat, const ModelFlags& requested, double radius_m,
+                     const StiffnessReduction& reduction) {
+  mat.validate();
+  if (!(radius_m > 0.0) || !std::isfinite(radius_m)) throw std::invalid_argument("particle radius must be positive");
+  if (!(reduction.lambda > 0.0 && reduction.lambda <= 1.0)) {
+    throw std::invalid_argument("fidelity.stiffness_reduction must be in (0, 1]");
+  }
+  ContactModel m;
+  m.flags = requested;
+  if (m.flags.adhesion && mat.work_of_adhesion_J_m2 == 0.0) {
+    m.flags.adhesion = false;
+    m.notes += "adhesion requested with w = 0: Hertz normal force used. ";
+  }
+  if (m.flags.rolling && !m.flags.adhesion) {
+    m.flags.rolling = false;
+    m.notes += "rolling resistance dropped: its stiffness 4 F_C (a/a0)^1.5 vanishes without adhesion. ";
+  }
+  const double mass = mat.density_kg_m3 * sphere_volume(radius_m);
+  m.sphere = coefficients(mat, sphere_sphere(mat, radius_m, mass), reduction.lambda);
+  m.floor = coefficients(mat, sphere_floor(mat, radius_m, mass), reduction.lambda);
+  return m;
+}
+
+}  // namespace adh::contact

@@ -1,0 +1,60 @@
+#pragma once
+// A contact model composed of the roles a scene asks for. The flags pick one instantiation of
+// the templated kernel (contact_kernel.hpp) once per scene, so a role that is off is compiled
+// out of the inner loop instead of being tested per contact.
+#include <string>
+
+#include "contact/damping.hpp"
+#include "contact/material.hpp"
+#include "contact/normal_hertz.hpp"
+#include "contact/normal_jkr.hpp"
+#include "contact/rolling.hpp"
+#include "contact/sliding.hpp"
+#include "contact/twisting.hpp"
+
+namespace adh::contact {
+
+struct ModelFlags {
+  bool adhesion = true;
+  bool damping = true;
+  bool sliding = true;
+  bool twisting = true;
+  bool rolling = true;
+  friend bool operator==(const ModelFlags&, const ModelFlags&) = default;
+};
+
+// Speed/accuracy knob of MODEL.md (7): E_r = λ E and γ_r = γ λ^(2/5); the tangential limits and
+// the rolling stiffness keep the original pull-off force.
+struct StiffnessReduction {
+  double lambda = 1.0;
+};
+
+// Everything the kernel needs for one pair type, derived once.
+struct PairCoefficients {
+  PairGeometry geometry;      // with the (possibly reduced) modulus
+  JkrNormal jkr;
+  HertzNormal hertz;
+  NormalDamping damping;
+  SlidingRole sliding;
+  TwistingRole twisting;
+  RollingRole rolling;
+  double limit_pull_off_N = 0;  // original F_C = 1.5 π w R, MODEL.md (7)
+
+  // Largest centre-distance stretch a bonded contact can reach: δ_C under adhesion, else 0.
+  double max_neck_stretch_m(bool adhesion) const { return adhesion ? jkr.s.critical_overlap_m : 0.0; }
+};
+
+struct ContactModel {
+  ModelFlags flags;             // the effective roles (see compose)
+  PairCoefficients sphere;      // sphere-sphere
+  PairCoefficients floor;       // sphere-floor, MODEL.md (2.9)
+  std::string notes;            // roles dropped by the cross-role rules, for provenance
+};
+
+// Builds the model for equal spheres of one material. Cross-role rules are applied once here:
+// adhesion with w = 0 is Hertz, and rolling resistance, whose stiffness scales with F_C, is
+// dropped without adhesion (it would be identically zero). Throws std::invalid_argument.
+ContactModel compose(const Material& mat, const ModelFlags& requested, double radius_m,
+                     const StiffnessReduction& reduction = {});
+
+}  // namespace adh::contact

@@ -1,0 +1,26 @@
+#pragma once
+// Hertz normal force for a scene without adhesion: F = (4/3) E √R δ^(3/2), a = √(R δ).
+// Contact exists only while δ > 0 (no neck, no hysteresis).
+#include <cmath>
+
+#include "contact/material.hpp"
+#include "contact/normal_jkr.hpp"
+
+namespace adh::contact {
+
+struct HertzNormal {
+  double radius_m = 0;
+  double stiffness_N_m32 = 0;  // (4/3) E √R
+
+  static HertzNormal from(const PairGeometry& g) {
+    return {g.radius_m, 4.0 / 3.0 * g.modulus_Pa * std::sqrt(g.radius_m)};
+  }
+  bool makes_contact(double overlap_m) const { return overlap_m > 0.0; }
+  bool breaks_contact(double overlap_m) const { return overlap_m <= 0.0; }
+  NormalEval evaluate(double overlap_m) const {
+    const double root = std::sqrt(std::max(overlap_m, 0.0));
+    return {stiffness_N_m32 * overlap_m * root, std::sqrt(radius_m) * root};
+  }
+};
+
+}  // namespace adh::contact

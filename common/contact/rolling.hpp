@@ -1,0 +1,39 @@
+#pragma once
+// Rolling spring-dashpot-slider, MODEL.md (2.7): k_R = 4 F_C (a/a0)^(3/2), M_r = -k_R ξ_R - η_R v_L,
+// yield at |ξ_R| = Θ_crit R, i.e. M_r,crit = k_R Θ_crit R. The torque on i is n × M_r
+// (= R n × F_eq with F_eq = M_r / R) and the opposite on j.
+#include <cmath>
+
+#include "core/vec.hpp"
+
+namespace adh::contact {
+
+struct RollingRole {
+  double limit_pull_off_N = 0;      // F_C of the limits (original under stiffness reduction)
+  double zero_load_radius_m = 0;    // a0 of the contact law in use
+  double critical_angle_rad = 0;    // Θ_crit
+  double radius_m = 0;              // R
+  double damping_factor = 0;        // η_R / (η_N R) [project], default 0
+
+  double stiffness(double a_m) const {
+    const double A = a_m / zero_load_radius_m;
+    return 4.0 * limit_pull_off_N * A * std::sqrt(A);
+  }
+
+  // Integrates ξ_R by v_L dt and returns M_r (a vector in the tangent plane, N·m).
+  Vec3 moment(Vec3& xi, const Vec3& rolling_velocity_m_s, double a_m, double eta_N, double dt) const {
+    const double k = stiffness(a_m);
+    const double eta = damping_factor * eta_N * radius_m;
+    xi += rolling_velocity_m_s * dt;
+    Vec3 m = -k * xi - eta * rolling_velocity_m_s;
+    const double limit = k * critical_angle_rad * radius_m;
+    const double mag2 = m.squaredNorm();
+    if (mag2 > limit * limit) {
+      m *= limit / std::sqrt(mag2);
+      xi = k > 0.0 ? Vec3(-(m + eta * rolling_velocity_m_s) / k) : Vec3::Zero();
+    }
+    return m;
+  }
+};
+
+}  // namespace adh::contact

@@ -1,0 +1,33 @@
+#pragma once
+// Sliding spring-dashpot-slider, MODEL.md (2.5): k_T = 8 G a, η_T = η_N,
+// limit F_s,crit = μ_f |F_ne + 2 F_C|. Torque on i: -r_i n × F_s (lever r_i, not r_i - δ/2).
+#include <cmath>
+
+#include "core/vec.hpp"
+
+namespace adh::contact {
+
+struct SlidingRole {
+  double shear_modulus_Pa = 0;  // G (effective)
+  double friction_coefficient = 0;
+
+  double stiffness(double contact_radius_m) const { return 8.0 * shear_modulus_Pa * contact_radius_m; }
+  // |F_ne + 2 F_C| with the pull-off force of the limits (the original one under reduction, (7)).
+  double limit(double normal_elastic_N, double limit_pull_off_N) const {
+    return friction_coefficient * std::abs(normal_elastic_N + 2.0 * limit_pull_off_N);
+  }
+
+  // Integrates ξ_s by v_s dt, returns F_s on i; on yield caps F_s and resets ξ_s to match it.
+  Vec3 force(Vec3& xi, const Vec3& slip_m_s, double k, double eta, double limit_N, double dt) const {
+    xi += slip_m_s * dt;
+    Vec3 f = -k * xi - eta * slip_m_s;
+    const double mag2 = f.squaredNorm();
+    if (mag2 > limit_N * limit_N) {
+      f *= limit_N / std::sqrt(mag2);
+      xi = k > 0.0 ? Vec3(-(f + eta * slip_m_s) / k) : Vec3::Zero();
+    }
+    return f;
+  }
+};
+
+}  // namespace adh::contact

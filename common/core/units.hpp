@@ -1,0 +1,15 @@
+#pragma once
+// Physical constants and small numeric helpers. SI units throughout the engine (MODEL.md (1)).
+#include <cmath>
+#include <numbers>
+
+namespace adh {
+
+inline constexpr double kPi = std::numbers::pi;
+
+// 6^(1/3) appears throughout the JKR law, MODEL.md (2.1)-(2.2).
+inline const double kCbrt6 = std::cbrt(6.0);
+
+inline constexpr double sphere_volume(double radius) { return 4.0 / 3.0 * kPi * radius * radius * radius; }
+
+}  // namespace adh

@@ -1,0 +1,99 @@
+// The tangential roles and the history projection as formulas, MODEL.md (2.4)-(2.8).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "contact/damping.hpp"
+#include "contact/history.hpp"
+#include "contact/model.hpp"
+#include "contact/rolling.hpp"
+#include "contact/sliding.hpp"
+#include "contact/twisting.hpp"
+
+namespace adh::contact {
+namespace {
+
+TEST(Damping, TsujiAlphaAtKnownRestitutions) {
+  EXPECT_NEAR(tsuji_alpha(0.5), 0.34, 0.01);  // MODEL.md (8): e = 0.5 gives α ≈ 0.34
+  EXPECT_NEAR(tsuji_alpha(1.0), 0.0, 1e-3);   // elastic: no damping
+  EXPECT_GT(tsuji_alpha(0.1), tsuji_alpha(0.5));
+}
+
+TEST(Sliding, SpringHoldsBelowTheLimitAndCapsAtIt) {
+  SlidingRole role{1e9, 0.3};
+  const double k = role.stiffness(1e-7), limit = role.limit(0.0, 1e-6);
+  EXPECT_NEAR(limit, 0.3 * 2e-6, 1e-18);  // μ |F_ne + 2 F_C| at zero load
+  Vec3 xi = Vec3::Zero();
+  const Vec3 slip(1e-3, 0, 0);
+  const double dt = 1e-9;
+  double last = 0.0;
+  for (int s = 1; s < 100000; ++s) {
+    const Vec3 f = role.force(xi, slip, k, 0.0, limit, dt);
+    if (k * s * 1e-3 * dt < limit) {
+      EXPECT_NEAR(f.x(), -k * xi.x(), 1e-20);  // elastic: F = -k ξ
+      EXPECT_NEAR(xi.x(), s * 1e-3 * dt, 1e-21);
+    } else {
+      EXPECT_NEAR(f.norm(), limit, 1e-12 * limit);  // slipping at exactly the limit
+      EXPECT_NEAR(k * xi.norm(), limit, 1e-9 * limit);  // spring reset to match it
+    }
+    last = f.norm();
+  }
+  EXPECT_NEAR(last, limit, 1e-12 * limit);
+}
+
+TEST(Twisting, YieldsAtThreePiOverSixteenASlidingLimit) {
+  TwistingRole role;
+  const double a = 1e-7, kt = 8e9 * a, limit_s = 1e-6;
+  double theta = 0.0, m = 0.0;
+  for (int s = 0; s < 200000; ++s) m = role.moment(theta, 100.0, kt, 0.0, a, limit_s, 1e-9);
+  EXPECT_NEAR(std::abs(m), 3.0 * M_PI * a * limit_s / 16.0, 1e-9 * std::abs(m));
+}
+
+TEST(Rolling, YieldsWhenTheSpringReachesThetaCritR) {
+  RollingRole role{1e-6, 1e-7, 0.01, 2.5e-6, 0.0};
+  const double a = 1e-7;  // zero load: k_R = 4 F_C
+  EXPECT_NEAR(role.stiffness(a), 4e-6, 1e-18);
+  Vec3 xi = Vec3::Zero();
+  Vec3 m;
+  for (int s = 0; s < 100000; ++s) m = role.moment(xi, Vec3(0, 1e-3, 0), a, 0.0, 1e-9);
+  EXPECT_NEAR(m.norm(), 4e-6 * 0.01 * 2.5e-6, 1e-12 * m.norm());
+  EXPECT_NEAR(xi.norm(), 0.01 * 2.5e-6, 1e-15);
+}
+
+TEST(History, ProjectionKeepsLengthAndRotatesWithTheNormal) {
+  // A spring perpendicular to n; n turns by 1e-3 rad per call about z for π/2 in total.
+  Vec3 n(1, 0, 0), xi(0, 2e-9, 0);
+  const double step = 1e-3;
+  const int calls = static_cast<int>(std::round(M_PI / 2 / step));
+  for (int k = 1; k <= calls; ++k) {
+    n = Vec3(std::cos(k * step), std::sin(k * step), 0.0);
+    project_keep_length(xi, n);
+  }
+  EXPECT_NEAR(xi.norm(), 2e-9, 1e-21);
+  EXPECT_NEAR(xi.dot(n), 0.0, 1e-21);
+  // It followed the rotation: now along -x (the y axis turned by π/2 about z).
+  EXPECT_NEAR(xi.x() / xi.norm(), -1.0, 1e-5);
+}
+
+TEST(Compose, CrossRoleRules) {
+  Material mat;
+  mat.work_of_adhesion_J_m2 = 0.0;
+  const ContactModel m = compose(mat, ModelFlags{}, 5e-6);
+  EXPECT_FALSE(m.flags.adhesion);
+  EXPECT_FALSE(m.flags.rolling);
+  EXPECT_FALSE(m.notes.empty());
+  mat.restitution = 1.5;
+  EXPECT_THROW(compose(mat, ModelFlags{}, 5e-6), std::invalid_argument);
+}
+
+TEST(Compose, ReducedStiffnessKeepsOriginalLimits) {
+  Material mat;
+  const ContactModel full = compose(mat, ModelFlags{}, 5e-6);
+  const ContactModel reduced = compose(mat, ModelFlags{}, 5e-6, StiffnessReduction{1e-2});
+  EXPECT_DOUBLE_EQ(reduced.sphere.limit_pull_off_N, full.sphere.limit_pull_off_N);
+  EXPECT_NEAR(reduced.sphere.jkr.s.pull_off_force_N / full.sphere.jkr.s.pull_off_force_N, std::pow(1e-2, 0.4), 1e-12);
+  EXPECT_NEAR(reduced.sphere.geometry.modulus_Pa / full.sphere.geometry.modulus_Pa, 1e-2, 1e-12);
+}
+
+}  // namespace
+}  // namespace adh::contact
