@@ -1,0 +1,39 @@
+#pragma once
+// Every limit the daemon enforces, named once. A request that exceeds one gets a clear 4xx/503
+// problem+json answer; none of them can crash the daemon.
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+
+namespace adh::server::limits {
+
+// HTTP transport
+inline constexpr std::size_t kMaxBodyBytes = 1u << 20;          // 1 MiB request body -> 413
+inline constexpr std::size_t kMaxHeaderBytes = 16u << 10;       // 16 KiB of request headers -> 431
+inline constexpr std::size_t kMaxTargetBytes = 4u << 10;        // 4 KiB request target -> 414
+inline constexpr std::chrono::seconds kReadTimeout{30};         // whole request must arrive in this time
+inline constexpr std::chrono::seconds kWriteTimeout{60};        // a response must be taken in this time
+inline constexpr std::chrono::seconds kSseMaxDuration{24 * 3600};  // one event stream stays open at most this
+inline constexpr std::chrono::milliseconds kSsePollInterval{250};  // how often an event stream checks progress
+inline constexpr std::chrono::seconds kSseKeepAlive{15};        // comment line to keep proxies from closing
+inline constexpr int kMaxConnections = 512;                     // open sockets; more are refused at accept
+inline constexpr int kMaxEventStreams = 128;                    // concurrent SSE streams -> 503
+
+// Jobs
+inline constexpr std::size_t kMaxQueuedJobs = 10000;            // waiting jobs; a submit beyond -> 503
+inline constexpr std::size_t kMaxSweepJobs = 1000;              // jobs one sweep may expand to -> 422
+inline constexpr int kMaxWorkers = 256;
+
+// Pagination
+inline constexpr int kDefaultPageSize = 100;
+inline constexpr int kMaxPageSize = 1000;
+inline constexpr int kMaxCsvRows = 100000;                      // one CSV answer holds at most this many rows
+
+// EOS endpoint
+inline constexpr int kDefaultEosPoints = 41;
+inline constexpr int kMaxEosPoints = 2001;
+
+// Shutdown
+inline constexpr std::chrono::seconds kDefaultDrainTimeout{20}; // wait for running jobs, then re-queue them
+
+}  // namespace adh::server::limits

@@ -1,0 +1,238 @@
+#include "server/jobs/job_manager.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace adh::jobs {
+
+void Metrics::render(std::string& out) const {
+  std::lock_guard lk(mu_);
+  std::ostringstream o;
+  o << "# HELP adhpack_job_duration_seconds Wall time of finished job runs.\n"
+       "# TYPE adhpack_job_duration_seconds histogram\n";
+  for (std::size_t i = 0; i < kDurationBuckets.size(); ++i)
+    o << "adhpack_job_duration_seconds_bucket{le=\"" << kDurationBuckets[i] << "\"} " << bucket_[i] << "\n";
+  o << "adhpack_job_duration_seconds_bucket{le=\"+Inf\"} " << count_ << "\n"
+    << "adhpack_job_duration_seconds_sum " << sum_ << "\n"
+    << "adhpack_job_duration_seconds_count " << count_ << "\n"
+    << "# HELP adhpack_job_runs_total Job runs finished by this process, by verdict.\n"
+       "# TYPE adhpack_job_runs_total counter\n"
+    << "adhpack_job_runs_total{state=\"succeeded\"} " << finished_ok_ << "\n"
+    << "adhpack_job_runs_total{state=\"failed\"} " << finished_failed_ << "\n"
+    << "adhpack_job_runs_total{state=\"cancelled\"} " << finished_cancelled_ << "\n"
+    << "# HELP adhpack_particle_steps_total Particle-steps integrated by this process.\n"
+       "# TYPE adhpack_particle_steps_total counter\n"
+    << "adhpack_particle_steps_total " << particle_steps_total_ << "\n"
+    << "# HELP adhpack_particle_steps_per_second Particle-steps per second of the last finished job.\n"
+       "# TYPE adhpack_particle_steps_per_second gauge\n"
+    << "adhpack_particle_steps_per_second " << last_rate_ << "\n"
+    << "# HELP adhpack_http_responses_total HTTP responses by class.\n"
+       "# TYPE adhpack_http_responses_total counter\n"
+    << "adhpack_http_responses_total{class=\"ok\"} " << http_ok_.load() << "\n"
+    << "adhpack_http_responses_total{class=\"4xx\"} " << http_4xx_.load() << "\n"
+    << "adhpack_http_responses_total{class=\"5xx\"} " << http_5xx_.load() << "\n";
+  out += o.str();
+}
+
+JobManager::JobManager(store::Store& store, std::filesystem::path snapshot_dir, int workers,
+                       std::size_t max_queue, Runner runner)
+    : store_(store),
+      snapshot_dir_(std::move(snapshot_dir)),
+      n_workers_(std::max(1, workers)),
+      max_queue_(max_queue),
+      runner_(std::move(runner)) {}
+
+JobManager::~JobManager() { shutdown(std::chrono::milliseconds(0)); }
+
+void JobManager::start() {
+  std::filesystem::create_directories(snapshot_dir_);
+  const int requeued = store_.recover_interrupted();
+  if (requeued > 0) spdlog::warn("re-queued {} job(s) left running by an earlier stop", requeued);
+  {
+    std::lock_guard lk(mu_);
+    for (auto id : store_.queued_ids()) queue_.push_back(id);
+    spdlog::info("{} job(s) queued at start-up, {} worker(s)", queue_.size(), n_workers_);
+  }
+  for (int i = 0; i < n_workers_; ++i) threads_.emplace_back([this, i] { worker_loop(i); });
+  started_ = true;
+}
+
+void JobManager::shutdown(std::chrono::milliseconds drain) {
+  {
+    std::unique_lock lk(mu_);
+    if (stopping_ && threads_.empty()) return;
+    stopping_ = true;
+    cv_.notify_all();
+    if (!running_.empty()) {
+      spdlog::info("draining: waiting up to {} ms for {} running job(s)", drain.count(), running_.size());
+      idle_cv_.wait_for(lk, drain, [&] { return running_.empty(); });
+    }
+    for (auto& [id, r] : running_) {
+      spdlog::info("job {} interrupted by shutdown; it will be re-queued", id);
+      r->interrupted = true;
+      r->cancel = true;
+    }
+  }
+  for (auto& t : threads_)
+    if (t.joinable()) t.join();
+  threads_.clear();
+}
+
+bool JobManager::has_room(std::size_t n) const {
+  std::lock_guard lk(mu_);
+  return queue_.size() + n <= max_queue_;
+}
+
+void JobManager::enqueue(std::int64_t id) {
+  {
+    std::lock_guard lk(mu_);
+    if (std::find(queue_.begin(), queue_.end(), id) != queue_.end() || running_.count(id)) return;
+    queue_.push_back(id);
+  }
+  cv_.notify_one();
+}
+
+CancelOutcome JobManager::cancel(std::int64_t id) {
+  {
+    std::lock_guard lk(mu_);
+    if (auto it = running_.find(id); it != running_.end()) {
+      it->second->cancel = true;
+      return CancelOutcome::cancelling;
+    }
+    if (auto it = std::find(queue_.begin(), queue_.end(), id); it != queue_.end()) queue_.erase(it);
+  }
+  if (store_.cancel_queued(id)) return CancelOutcome::cancelled;
+  // Not queued in the ledger: it is finished, unknown, or a worker took it a moment ago.
+  {
+    std::lock_guard lk(mu_);
+    if (auto it = running_.find(id); it != running_.end()) {
+      it->second->cancel = true;
+      return CancelOutcome::cancelling;
+    }
+  }
+  return store_.job(id) ? CancelOutcome::already_finished : CancelOutcome::not_found;
+}
+
+std::optional<LiveProgress> JobManager::progress(std::int64_t id) const {
+  std::shared_ptr<Running> r;
+  {
+    std::lock_guard lk(mu_);
+    auto it = running_.find(id);
+    if (it == running_.end()) return std::nullopt;
+    r = it->second;
+  }
+  std::lock_guard lk(r->mu);
+  if (!r->has_progress) return LiveProgress{};
+  LiveProgress lp{r->latest, std::nullopt};
+  const double f = r->latest.fraction;
+  if (f > 1e-6 && f <= 1.0) lp.eta_s = r->latest.wall_time_s * (1.0 - f) / f;
+  return lp;
+}
+
+std::size_t JobManager::queue_depth() const {
+  std::lock_guard lk(mu_);
+  return queue_.size();
+}
+
+std::size_t JobManager::running_count() const {
+  std::lock_guard lk(mu_);
+  return running_.size();
+}
+
+void JobManager::worker_loop(int index) {
+  spdlog::debug("worker {} started", index);
+  for (;;) {
+    std::int64_t id = 0;
+    auto r = std::make_shared<Running>();
+    {
+      std::unique_lock lk(mu_);
+      cv_.wait(lk, [&] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      id = queue_.front();
+      queue_.pop_front();
+      running_[id] = r;
+    }
+    try {
+      run_one(id, r);
+    } catch (const std::exception& e) {
+      // The ledger could not record the verdict: leave the row as it is; start-up recovery re-queues it.
+      spdlog::error("job {}: ledger error: {}", id, e.what());
+    }
+    {
+      std::lock_guard lk(mu_);
+      running_.erase(id);
+    }
+    idle_cv_.notify_all();
+  }
+}
+
+void JobManager::run_one(std::int64_t id, const std::shared_ptr<Running>& r) {
+  if (!store_.mark_running(id)) return;  // cancelled between queue and start
+  const auto job = store_.job(id);
+  if (!job) return;
+  spdlog::info("job {} ({}) started, attempt {}", id, job->scene, job->attempts);
+
+  scene::RunControl ctl;
+  ctl.cancel = &r->cancel;
+  ctl.threads = 1;
+  ctl.on_progress = [r](const scene::Progress& p) {
+    std::lock_guard lk(r->mu);
+    r->latest = p;
+    r->has_progress = true;
+  };
+  const auto snapshot_name = std::to_string(id) + ".h5";
+  const auto snapshot_path = snapshot_dir_ / snapshot_name;
+  if (job->scene == "deposition") {
+    std::error_code ec;
+    std::filesystem::remove(snapshot_path, ec);  // a stale file from an interrupted attempt
+    ctl.snapshot_path = snapshot_path.string();
+  }
+
+  const auto t0 = std::chrono::steady_clock::now();
+  scene::RunOutcome out;
+  try {
+    out = runner_(job->spec, ctl);
+  } catch (const std::exception& e) {
+    out.status = scene::RunStatus::failed;
+    out.error = std::string("internal error: ") + e.what();
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  if (out.status == scene::RunStatus::cancelled && r->interrupted) {
+    store_.requeue(id, "interrupted by daemon shutdown; re-queued");
+    spdlog::info("job {} re-queued after shutdown interrupt", id);
+    return;
+  }
+  if (!out.result.is_object()) out.result = nlohmann::json::object();
+  auto number = [&](const char* key, double fallback) {
+    auto it = out.result.find(key);
+    return it != out.result.end() && it->is_number() ? it->get<double>() : fallback;
+  };
+  const double rate = number("particle_steps_per_s", 0.0);
+  const double psteps = rate * number("wall_time_s", wall);
+  switch (out.status) {
+    case scene::RunStatus::succeeded: {
+      std::optional<std::string> snap;
+      if (!ctl.snapshot_path.empty() && std::filesystem::exists(snapshot_path)) snap = snapshot_name;
+      store_.finish_succeeded(id, out.result, store::index_of(job->spec, out.result), snap);
+      metrics_.observe_job("succeeded", wall, psteps, rate);
+      spdlog::info("job {} succeeded in {:.3f} s", id, wall);
+      break;
+    }
+    case scene::RunStatus::cancelled:
+      store_.finish_failed(id, "cancelled", out.error.empty() ? "cancelled by request" : out.error, out.result);
+      metrics_.observe_job("cancelled", wall, psteps, rate);
+      spdlog::info("job {} cancelled", id);
+      break;
+    case scene::RunStatus::failed:
+      store_.finish_failed(id, "failed", out.error.empty() ? "failed" : out.error, out.result);
+      metrics_.observe_job("failed", wall, psteps, rate);
+      spdlog::warn("job {} failed: {}", id, out.error);
+      break;
+  }
+}
+
+}  // namespace adh::jobs

@@ -1,0 +1,87 @@
+#pragma once
+// The job queue and its worker threads. Only these threads run simulations; HTTP I/O threads
+// only enqueue, cancel and read progress. The SQLite ledger is the source of truth: the
+// in-memory queue is rebuilt from it at start-up.
+#include "common/scene/runner.hpp"
+#include "server/jobs/metrics.hpp"
+#include "server/store/ledger.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <vector>
+
+namespace adh::jobs {
+
+using Runner = std::function<scene::RunOutcome(const nlohmann::json&, const scene::RunControl&)>;
+
+struct LiveProgress {
+  scene::Progress progress;
+  std::optional<double> eta_s;
+};
+
+enum class CancelOutcome { cancelled, cancelling, already_finished, not_found };
+
+class JobManager {
+ public:
+  JobManager(store::Store& store, std::filesystem::path snapshot_dir, int workers, std::size_t max_queue,
+             Runner runner);
+  ~JobManager();
+  JobManager(const JobManager&) = delete;
+  JobManager& operator=(const JobManager&) = delete;
+
+  // Re-queues jobs a crash left running, loads the queue from the ledger, starts the workers.
+  void start();
+  // Stops taking jobs, waits up to `drain` for the running ones, then interrupts and re-queues them.
+  void shutdown(std::chrono::milliseconds drain);
+
+  bool has_room(std::size_t n) const;
+  void enqueue(std::int64_t id);
+  CancelOutcome cancel(std::int64_t id);
+  std::optional<LiveProgress> progress(std::int64_t id) const;
+
+  std::size_t queue_depth() const;
+  std::size_t running_count() const;
+  int workers() const { return n_workers_; }
+  bool ready() const { return started_ && !stopping_; }
+  const std::filesystem::path& snapshot_dir() const { return snapshot_dir_; }
+  Metrics& metrics() { return metrics_; }
+
+ private:
+  struct Running {
+    std::atomic<bool> cancel{false};
+    std::atomic<bool> interrupted{false};  // cancelled by shutdown: re-queue, do not record a verdict
+    mutable std::mutex mu;
+    scene::Progress latest;
+    bool has_progress = false;
+  };
+  void worker_loop(int index);
+  void run_one(std::int64_t id, const std::shared_ptr<Running>& r);
+
+  store::Store& store_;
+  std::filesystem::path snapshot_dir_;
+  int n_workers_;
+  std::size_t max_queue_;
+  Runner runner_;
+  Metrics metrics_;
+
+  mutable std::mutex mu_;
+  std::condition_variable cv_;       // queue or stopping changed
+  std::condition_variable idle_cv_;  // a running job finished
+  std::deque<std::int64_t> queue_;
+  std::map<std::int64_t, std::shared_ptr<Running>> running_;
+  std::atomic<bool> started_{false};
+  std::atomic<bool> stopping_{false};
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace adh::jobs

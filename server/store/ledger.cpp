@@ -1,0 +1,471 @@
+#include "server/store/ledger.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+
+namespace adh::store {
+namespace {
+
+// Migration i brings the schema from user_version i to i + 1. Never edit a shipped entry; append.
+const char* const kMigrations[] = {
+    R"SQL(
+CREATE TABLE sweeps(
+  id         INTEGER PRIMARY KEY AUTOINCREMENT,
+  request    TEXT NOT NULL,
+  created_at REAL NOT NULL
+);
+CREATE TABLE jobs(
+  id           INTEGER PRIMARY KEY AUTOINCREMENT,
+  state        TEXT NOT NULL CHECK (state IN ('queued','running','succeeded','failed','cancelled')),
+  spec         TEXT NOT NULL,
+  spec_hash    TEXT NOT NULL,
+  seed         INTEGER NOT NULL,
+  code_version TEXT NOT NULL,
+  scene        TEXT NOT NULL,
+  sweep_id     INTEGER REFERENCES sweeps(id),
+  attempts     INTEGER NOT NULL DEFAULT 0,
+  created_at   REAL NOT NULL,
+  started_at   REAL,
+  finished_at  REAL,
+  error        TEXT
+);
+CREATE INDEX jobs_by_hash  ON jobs(spec_hash);
+CREATE INDEX jobs_by_state ON jobs(state, id);
+CREATE INDEX jobs_by_sweep ON jobs(sweep_id, id);
+CREATE TABLE sweep_jobs(
+  sweep_id INTEGER NOT NULL REFERENCES sweeps(id),
+  position INTEGER NOT NULL,
+  job_id   INTEGER NOT NULL REFERENCES jobs(id),
+  PRIMARY KEY (sweep_id, position)
+);
+CREATE TABLE results(
+  job_id                 INTEGER PRIMARY KEY REFERENCES jobs(id),
+  scene                  TEXT NOT NULL,
+  ad                     REAL,
+  radius_um              REAL,
+  work_of_adhesion_mJ_m2 REAL,
+  fidelity               TEXT,
+  phi                    REAL,
+  z_mean                 REAL,
+  result                 TEXT NOT NULL,
+  snapshot               TEXT,
+  finished_at            REAL NOT NULL
+);
+CREATE INDEX results_by_ad     ON results(ad);
+CREATE INDEX results_by_radius ON results(radius_um);
+)SQL",
+};
+static_assert(std::size(kMigrations) == kSchemaVersion);
+
+int user_version(Connection& c) {
+  Statement s(c, "PRAGMA user_version");
+  return s.step() ? static_cast<int>(s.get_int(0)) : 0;
+}
+
+void migrate(Connection& c) {
+  int v = user_version(c);
+  if (v > kSchemaVersion)
+    throw DbError("database schema version " + std::to_string(v) + " is newer than this daemon (" +
+                      std::to_string(kSchemaVersion) + ")",
+                  0);
+  for (; v < kSchemaVersion; ++v) {
+    Transaction t(c);
+    c.exec(kMigrations[v]);
+    c.exec("PRAGMA user_version = " + std::to_string(v + 1));
+    t.commit();
+    spdlog::info("database migrated to schema version {}", v + 1);
+  }
+}
+
+constexpr const char* kJobColumns =
+    "id, state, spec, spec_hash, seed, code_version, scene, sweep_id, attempts, created_at, "
+    "started_at, finished_at, error, EXISTS(SELECT 1 FROM results r WHERE r.job_id = jobs.id)";
+
+JobRow read_job(const Statement& s) {
+  JobRow j;
+  j.id = s.get_int(0);
+  j.state = s.get_text(1);
+  j.spec = nlohmann::json::parse(s.get_text(2));
+  j.spec_hash = s.get_text(3);
+  j.seed = s.get_int(4);
+  j.code_version = s.get_text(5);
+  j.scene = s.get_text(6);
+  if (!s.is_null(7)) j.sweep_id = s.get_int(7);
+  j.attempts = static_cast<int>(s.get_int(8));
+  j.created_at = s.get_double(9);
+  j.started_at = s.get_opt_double(10);
+  j.finished_at = s.get_opt_double(11);
+  j.error = s.get_opt_text(12);
+  j.has_result = s.get_int(13) != 0;
+  return j;
+}
+
+constexpr const char* kResultColumns =
+    "job_id, scene, ad, radius_um, work_of_adhesion_mJ_m2, fidelity, phi, z_mean, result, snapshot, "
+    "finished_at";
+
+ResultRow read_result(const Statement& s) {
+  ResultRow r;
+  r.job_id = s.get_int(0);
+  r.scene = s.get_text(1);
+  r.index.ad = s.get_opt_double(2);
+  r.index.radius_um = s.get_opt_double(3);
+  r.index.work_of_adhesion_mJ_m2 = s.get_opt_double(4);
+  r.index.fidelity = s.get_opt_text(5);
+  r.index.phi = s.get_opt_double(6);
+  r.index.z_mean = s.get_opt_double(7);
+  r.result = nlohmann::json::parse(s.get_text(8));
+  r.snapshot = s.get_opt_text(9);
+  r.finished_at = s.get_double(10);
+  return r;
+}
+
+std::optional<double> number_at(const nlohmann::json& doc, const char* pointer) {
+  const nlohmann::json::json_pointer p(pointer);
+  if (!doc.contains(p)) return std::nullopt;
+  const auto& v = doc.at(p);
+  if (!v.is_number()) return std::nullopt;
+  return v.get<double>();
+}
+
+template <class... P>
+std::optional<double> first_number(const nlohmann::json& doc, P... pointers) {
+  std::optional<double> out;
+  ((out = out ? out : number_at(doc, pointers)), ...);
+  return out;
+}
+
+}  // namespace
+
+double now_unix() {
+  using namespace std::chrono;
+  return duration<double>(system_clock::now().time_since_epoch()).count();
+}
+
+ResultIndex index_of(const nlohmann::json& spec, const nlohmann::json& result) {
+  ResultIndex ix;
+  ix.ad = first_number(result, "/ad", "/adhesion_number");
+  if (!ix.ad) ix.ad = number_at(spec, "/deposition/adhesion_number");
+  ix.radius_um = first_number(spec, "/particles/radius_um", "/particle/radius_um");
+  if (!ix.radius_um) {
+    if (auto r = first_number(spec, "/particles/radius_m", "/particle/radius_m")) ix.radius_um = *r * 1e6;
+  }
+  ix.work_of_adhesion_mJ_m2 = first_number(spec, "/material/work_of_adhesion_mJ_m2");
+  if (!ix.work_of_adhesion_mJ_m2) {
+    if (auto w = first_number(spec, "/material/work_of_adhesion_J_m2")) ix.work_of_adhesion_mJ_m2 = *w * 1e3;
+    else if (auto g = first_number(spec, "/material/surface_energy_J_m2")) ix.work_of_adhesion_mJ_m2 = *g * 2e3;
+  }
+  ix.phi = first_number(result, "/phi");
+  ix.z_mean = first_number(result, "/z_mean");
+  const nlohmann::json::json_pointer fp("/fidelity/preset");
+  if (spec.contains(fp) && spec.at(fp).is_string()) ix.fidelity = spec.at(fp).get<std::string>();
+  else if (spec.contains("fidelity") && spec["fidelity"].is_string()) ix.fidelity = spec["fidelity"].get<std::string>();
+  return ix;
+}
+
+Store::Lease::Lease(Store& s) : store(s) {
+  {
+    std::lock_guard lk(s.rmu_);
+    if (!s.readers_.empty()) {
+      conn = std::move(s.readers_.back());
+      s.readers_.pop_back();
+    }
+  }
+  if (!conn) conn = std::make_unique<Connection>(s.path_.string(), Connection::Mode::read_only);
+}
+
+Store::Lease::~Lease() {
+  std::lock_guard lk(store.rmu_);
+  store.readers_.push_back(std::move(conn));
+}
+
+Store::Store(const std::filesystem::path& db_path) : path_(db_path) {
+  writer_ = std::make_unique<Connection>(path_.string(), Connection::Mode::read_write);
+  writer_->exec("PRAGMA journal_mode=WAL");
+  writer_->exec("PRAGMA synchronous=FULL");  // a committed job state survives power loss
+  writer_->exec("PRAGMA foreign_keys=ON");
+  migrate(*writer_);
+  writer_thread_ = std::thread([this] { writer_loop(); });
+}
+
+Store::~Store() {
+  {
+    std::lock_guard lk(wmu_);
+    stopping_ = true;
+  }
+  wcv_.notify_all();
+  if (writer_thread_.joinable()) writer_thread_.join();
+  readers_.clear();
+  try {
+    writer_->exec("PRAGMA wal_checkpoint(TRUNCATE)");
+  } catch (const std::exception& e) {
+    spdlog::warn("checkpoint at close: {}", e.what());
+  }
+}
+
+void Store::enqueue(std::function<void(Connection&)> fn) {
+  {
+    std::lock_guard lk(wmu_);
+    if (stopping_) throw DbError("store is closing", 0);
+    wqueue_.push_back(std::move(fn));
+  }
+  wcv_.notify_one();
+}
+
+void Store::writer_loop() {
+  for (;;) {
+    std::function<void(Connection&)> fn;
+    {
+      std::unique_lock lk(wmu_);
+      wcv_.wait(lk, [&] { return stopping_ || !wqueue_.empty(); });
+      if (wqueue_.empty()) return;  // stopping and drained
+      fn = std::move(wqueue_.front());
+      wqueue_.pop_front();
+    }
+    fn(*writer_);  // packaged_task stores any exception in its future
+  }
+}
+
+std::pair<std::optional<std::int64_t>, std::vector<SubmitResult>> Store::submit(
+    const std::vector<NewJob>& jobs, bool force, const nlohmann::json* sweep_request) {
+  std::optional<nlohmann::json> sweep_copy;
+  if (sweep_request) sweep_copy = *sweep_request;
+  return write([&jobs, force, sweep_copy](Connection& c) {
+           Transaction t(c);
+           const double now = now_unix();
+           std::optional<std::int64_t> sweep_id;
+           if (sweep_copy) {
+             Statement s(c, "INSERT INTO sweeps(request, created_at) VALUES (?, ?)");
+             s.bind(1, std::string_view(sweep_copy->dump())).bind(2, now).run();
+             sweep_id = c.last_insert_rowid();
+           }
+           Statement find(c,
+                          "SELECT id, state FROM jobs WHERE spec_hash = ? AND "
+                          "state IN ('queued','running','succeeded') ORDER BY id DESC LIMIT 1");
+           Statement ins(c,
+                         "INSERT INTO jobs(state, spec, spec_hash, seed, code_version, scene, sweep_id, "
+                         "created_at) VALUES ('queued', ?, ?, ?, ?, ?, ?, ?)");
+           Statement link(c, "INSERT INTO sweep_jobs(sweep_id, position, job_id) VALUES (?, ?, ?)");
+           std::vector<SubmitResult> out;
+           out.reserve(jobs.size());
+           for (const auto& j : jobs) {
+             if (!force) {
+               find.reset();
+               find.bind(1, std::string_view(j.spec_hash));
+               if (find.step()) {
+                 out.push_back({find.get_int(0), false, find.get_text(1)});
+                 continue;
+               }
+             }
+             ins.reset();
+             ins.bind(1, std::string_view(j.spec.dump()))
+                 .bind(2, std::string_view(j.spec_hash))
+                 .bind(3, j.seed)
+                 .bind(4, std::string_view(j.code_version))
+                 .bind(5, std::string_view(j.scene));
+             if (sweep_id) ins.bind(6, *sweep_id);
+             else ins.bind(6, std::nullopt);
+             ins.bind(7, now).run();
+             out.push_back({c.last_insert_rowid(), true, "queued"});
+           }
+           if (sweep_id) {
+             for (std::size_t k = 0; k < out.size(); ++k) {
+               link.reset();
+               link.bind(1, *sweep_id).bind(2, static_cast<std::int64_t>(k)).bind(3, out[k].id).run();
+             }
+           }
+           t.commit();
+           return std::make_pair(sweep_id, std::move(out));
+         })
+      .get();
+}
+
+bool Store::mark_running(std::int64_t id) {
+  return write([id](Connection& c) {
+           Statement s(c,
+                       "UPDATE jobs SET state = 'running', attempts = attempts + 1, started_at = ?, "
+                       "finished_at = NULL WHERE id = ? AND state = 'queued'");
+           s.bind(1, now_unix()).bind(2, id).run();
+           return c.changes() == 1;
+         })
+      .get();
+}
+
+void Store::finish_succeeded(std::int64_t id, const nlohmann::json& result, const ResultIndex& ix,
+                             const std::optional<std::string>& snapshot) {
+  write([&](Connection& c) {
+    Transaction t(c);
+    const double now = now_unix();
+    std::string scene;
+    {
+      Statement q(c, "SELECT scene FROM jobs WHERE id = ?");
+      q.bind(1, id);
+      if (!q.step()) throw DbError("no job " + std::to_string(id), 0);
+      scene = q.get_text(0);
+    }
+    Statement r(c, std::string("INSERT OR REPLACE INTO results(") + kResultColumns +
+                       ") VALUES (?,?,?,?,?,?,?,?,?,?,?)");
+    r.bind(1, id)
+        .bind(2, std::string_view(scene))
+        .bind(3, ix.ad)
+        .bind(4, ix.radius_um)
+        .bind(5, ix.work_of_adhesion_mJ_m2)
+        .bind(6, ix.fidelity)
+        .bind(7, ix.phi)
+        .bind(8, ix.z_mean)
+        .bind(9, std::string_view(result.dump()))
+        .bind(10, snapshot)
+        .bind(11, now)
+        .run();
+    Statement u(c, "UPDATE jobs SET state = 'succeeded', finished_at = ?, error = NULL WHERE id = ?");
+    u.bind(1, now).bind(2, id).run();
+    t.commit();
+  }).get();
+}
+
+void Store::finish_failed(std::int64_t id, const std::string& state, const std::string& error,
+                          const nlohmann::json& /*partial_result*/) {
+  write([&](Connection& c) {
+    Statement u(c, "UPDATE jobs SET state = ?, finished_at = ?, error = ? WHERE id = ?");
+    u.bind(1, std::string_view(state)).bind(2, now_unix()).bind(3, std::string_view(error)).bind(4, id).run();
+  }).get();
+}
+
+bool Store::cancel_queued(std::int64_t id) {
+  return write([id](Connection& c) {
+           Statement u(c,
+                       "UPDATE jobs SET state = 'cancelled', finished_at = ?, error = 'cancelled by request' "
+                       "WHERE id = ? AND state = 'queued'");
+           u.bind(1, now_unix()).bind(2, id).run();
+           return c.changes() == 1;
+         })
+      .get();
+}
+
+void Store::requeue(std::int64_t id, const std::string& note) {
+  write([&](Connection& c) {
+    Statement u(c, "UPDATE jobs SET state = 'queued', started_at = NULL, error = ? WHERE id = ? AND state = 'running'");
+    u.bind(1, std::string_view(note)).bind(2, id).run();
+  }).get();
+}
+
+int Store::recover_interrupted() {
+  return write([](Connection& c) {
+           Statement u(c,
+                       "UPDATE jobs SET state = 'queued', started_at = NULL, "
+                       "error = 'interrupted: the daemon stopped while it ran; re-queued' "
+                       "WHERE state = 'running'");
+           u.run();
+           return c.changes();
+         })
+      .get();
+}
+
+std::optional<JobRow> Store::job(std::int64_t id) {
+  return read([id](Connection& c) -> std::optional<JobRow> {
+    Statement s(c, std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?");
+    s.bind(1, id);
+    if (!s.step()) return std::nullopt;
+    return read_job(s);
+  });
+}
+
+std::vector<JobRow> Store::jobs(const JobFilter& f) {
+  return read([&f](Connection& c) {
+    std::string sql = std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id > ?";
+    if (f.state) sql += " AND state = ?";
+    if (f.sweep_id) sql += " AND sweep_id = ?";
+    sql += " ORDER BY id LIMIT ?";
+    Statement s(c, sql);
+    int i = 1;
+    s.bind(i++, f.after_id);
+    if (f.state) s.bind(i++, std::string_view(*f.state));
+    if (f.sweep_id) s.bind(i++, *f.sweep_id);
+    s.bind(i++, static_cast<std::int64_t>(f.limit));
+    std::vector<JobRow> out;
+    while (s.step()) out.push_back(read_job(s));
+    return out;
+  });
+}
+
+std::vector<std::int64_t> Store::queued_ids() {
+  return read([](Connection& c) {
+    Statement s(c, "SELECT id FROM jobs WHERE state = 'queued' ORDER BY id");
+    std::vector<std::int64_t> out;
+    while (s.step()) out.push_back(s.get_int(0));
+    return out;
+  });
+}
+
+std::map<std::string, std::int64_t> Store::count_by_state() {
+  return read([](Connection& c) {
+    std::map<std::string, std::int64_t> out{
+        {"queued", 0}, {"running", 0}, {"succeeded", 0}, {"failed", 0}, {"cancelled", 0}};
+    Statement s(c, "SELECT state, COUNT(*) FROM jobs GROUP BY state");
+    while (s.step()) out[s.get_text(0)] = s.get_int(1);
+    return out;
+  });
+}
+
+std::optional<ResultRow> Store::result(std::int64_t job_id) {
+  return read([job_id](Connection& c) -> std::optional<ResultRow> {
+    Statement s(c, std::string("SELECT ") + kResultColumns + " FROM results WHERE job_id = ?");
+    s.bind(1, job_id);
+    if (!s.step()) return std::nullopt;
+    return read_result(s);
+  });
+}
+
+std::vector<ResultRow> Store::results(const ResultFilter& f) {
+  return read([&f](Connection& c) {
+    std::string sql = std::string("SELECT ") + kResultColumns + " FROM results WHERE job_id > ?";
+    if (f.ad_min) sql += " AND ad >= ?";
+    if (f.ad_max) sql += " AND ad <= ?";
+    // Radii are stored from floating-point input: match within 1e-9 relative.
+    if (f.radius_um) sql += " AND abs(radius_um - ?) <= 1e-9 * abs(radius_um)";
+    if (f.w_min) sql += " AND work_of_adhesion_mJ_m2 >= ?";
+    if (f.w_max) sql += " AND work_of_adhesion_mJ_m2 <= ?";
+    if (f.fidelity) sql += " AND fidelity = ?";
+    if (f.scene) sql += " AND scene = ?";
+    sql += " ORDER BY job_id LIMIT ?";
+    Statement s(c, sql);
+    int i = 1;
+    s.bind(i++, f.after_id);
+    for (const auto* v : {&f.ad_min, &f.ad_max, &f.radius_um, &f.w_min, &f.w_max})
+      if (*v) s.bind(i++, **v);
+    if (f.fidelity) s.bind(i++, std::string_view(*f.fidelity));
+    if (f.scene) s.bind(i++, std::string_view(*f.scene));
+    s.bind(i++, static_cast<std::int64_t>(f.limit));
+    std::vector<ResultRow> out;
+    while (s.step()) out.push_back(read_result(s));
+    return out;
+  });
+}
+
+std::optional<SweepRow> Store::sweep(std::int64_t id) {
+  return read([id](Connection& c) -> std::optional<SweepRow> {
+    Statement s(c, "SELECT id, request, created_at FROM sweeps WHERE id = ?");
+    s.bind(1, id);
+    if (!s.step()) return std::nullopt;
+    SweepRow w;
+    w.id = s.get_int(0);
+    w.request = nlohmann::json::parse(s.get_text(1));
+    w.created_at = s.get_double(2);
+    Statement j(c, "SELECT job_id FROM sweep_jobs WHERE sweep_id = ? ORDER BY position");
+    j.bind(1, id);
+    while (j.step()) w.job_ids.push_back(j.get_int(0));
+    return w;
+  });
+}
+
+std::string Store::integrity_check() {
+  return read([](Connection& c) {
+    Statement s(c, "PRAGMA integrity_check");
+    std::string out;
+    while (s.step()) out += (out.empty() ? "" : "\n") + s.get_text(0);
+    return out;
+  });
+}
+
+}  // namespace adh::store

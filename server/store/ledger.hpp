@@ -1,0 +1,174 @@
+#pragma once
+// The job ledger: SQLite in WAL mode, one writer thread (every write is a closure queued to it),
+// a pool of read-only connections for queries, schema migrations by PRAGMA user_version.
+#include "server/store/sqlite.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <filesystem>
+#include <functional>
+#include <future>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace adh::store {
+
+inline constexpr int kSchemaVersion = 1;  // PRAGMA user_version after all migrations
+
+struct JobRow {
+  std::int64_t id = 0;
+  std::string state;  // queued | running | succeeded | failed | cancelled
+  nlohmann::json spec;
+  std::string spec_hash;
+  std::int64_t seed = 0;
+  std::string code_version;
+  std::string scene;
+  std::optional<std::int64_t> sweep_id;
+  int attempts = 0;
+  double created_at = 0;
+  std::optional<double> started_at, finished_at;
+  std::optional<std::string> error;
+  bool has_result = false;
+};
+
+struct NewJob {
+  nlohmann::json spec;  // normalised (canonical) spec
+  std::string spec_hash;
+  std::int64_t seed = 0;
+  std::string code_version;
+  std::string scene;
+};
+
+struct SubmitResult {
+  std::int64_t id = 0;
+  bool created = false;  // false: an identical job already existed and is returned
+  std::string state;
+};
+
+// Columns people filter results on, pulled from the spec and result documents.
+struct ResultIndex {
+  std::optional<double> ad, radius_um, work_of_adhesion_mJ_m2, phi, z_mean;
+  std::optional<std::string> fidelity;
+};
+ResultIndex index_of(const nlohmann::json& spec, const nlohmann::json& result);
+
+struct ResultRow {
+  std::int64_t job_id = 0;
+  std::string scene;
+  ResultIndex index;
+  nlohmann::json result;
+  std::optional<std::string> snapshot;  // file name under snapshots/
+  double finished_at = 0;
+};
+
+struct JobFilter {
+  std::optional<std::string> state;
+  std::optional<std::int64_t> sweep_id;
+  std::int64_t after_id = 0;  // cursor
+  int limit = 100;
+};
+
+struct ResultFilter {
+  std::optional<double> ad_min, ad_max, radius_um, w_min, w_max;
+  std::optional<std::string> fidelity, scene;
+  std::int64_t after_id = 0;
+  int limit = 100;
+};
+
+struct SweepRow {
+  std::int64_t id = 0;
+  nlohmann::json request;
+  double created_at = 0;
+  std::vector<std::int64_t> job_ids;
+};
+
+class Store {
+ public:
+  // Opens (creating) DATA/adhpack.sqlite, migrates it and starts the writer thread.
+  explicit Store(const std::filesystem::path& db_path);
+  ~Store();
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  // Runs fn on the writer thread; the future carries its value or exception.
+  template <class F>
+  auto write(F&& fn) -> std::future<decltype(fn(std::declval<Connection&>()))> {
+    using R = decltype(fn(std::declval<Connection&>()));
+    auto task = std::make_shared<std::packaged_task<R(Connection&)>>(std::forward<F>(fn));
+    auto fut = task->get_future();
+    enqueue([task](Connection& c) { (*task)(c); });
+    return fut;
+  }
+
+  // Runs fn on a pooled read-only connection in the calling thread.
+  template <class F>
+  auto read(F&& fn) -> decltype(fn(std::declval<Connection&>())) {
+    Lease lease(*this);
+    return fn(*lease.conn);
+  }
+
+  // ---- writes (block until the writer thread committed) ----
+  // Inserts the jobs in one transaction; each one identical to a live (queued/running/succeeded)
+  // job returns that job instead, unless force. A sweep row is created first if sweep_request is set.
+  std::pair<std::optional<std::int64_t>, std::vector<SubmitResult>> submit(
+      const std::vector<NewJob>& jobs, bool force, const nlohmann::json* sweep_request = nullptr);
+  // queued -> running, attempts + 1. Returns false if the job is no longer queued.
+  bool mark_running(std::int64_t id);
+  // running -> succeeded with its result row, in one transaction.
+  void finish_succeeded(std::int64_t id, const nlohmann::json& result, const ResultIndex& index,
+                        const std::optional<std::string>& snapshot);
+  void finish_failed(std::int64_t id, const std::string& state, const std::string& error,
+                     const nlohmann::json& partial_result);
+  // queued -> cancelled. Returns false if it was not queued.
+  bool cancel_queued(std::int64_t id);
+  // running -> queued without a verdict (daemon shutting down); attempts are kept.
+  void requeue(std::int64_t id, const std::string& note);
+  // Start-up recovery: every job left `running` by a crash goes back to `queued`.
+  // Returns the number re-queued.
+  int recover_interrupted();
+
+  // ---- reads ----
+  std::optional<JobRow> job(std::int64_t id);
+  std::vector<JobRow> jobs(const JobFilter& f);
+  std::vector<std::int64_t> queued_ids();  // oldest first
+  std::map<std::string, std::int64_t> count_by_state();
+  std::optional<ResultRow> result(std::int64_t job_id);
+  std::vector<ResultRow> results(const ResultFilter& f);
+  std::optional<SweepRow> sweep(std::int64_t id);
+  std::string integrity_check();
+
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  struct Lease {
+    explicit Lease(Store& s);
+    ~Lease();
+    Store& store;
+    std::unique_ptr<Connection> conn;
+  };
+  void enqueue(std::function<void(Connection&)> fn);
+  void writer_loop();
+
+  std::filesystem::path path_;
+  std::unique_ptr<Connection> writer_;
+  std::mutex wmu_;
+  std::condition_variable wcv_;
+  std::deque<std::function<void(Connection&)>> wqueue_;
+  bool stopping_ = false;
+  std::thread writer_thread_;
+
+  std::mutex rmu_;
+  std::vector<std::unique_ptr<Connection>> readers_;
+};
+
+double now_unix();
+
+}  // namespace adh::store
