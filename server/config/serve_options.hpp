@@ -1,0 +1,35 @@
+#pragma once
+// Options of `adhpackd serve`, from flags and an optional JSON config file (flags win).
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace adh::server {
+
+struct ServeOptions {
+  std::string listen = "127.0.0.1:8080";  // HOST:PORT; port 0 picks a free port
+  std::filesystem::path data = "./adhpack-data";  // holds adhpack.sqlite and snapshots/
+  int workers = 0;                         // 0: one per hardware thread
+  int io_threads = 2;                      // HTTP threads; they never run simulations
+  std::filesystem::path token_file;        // empty: write endpoints are open
+  int drain_timeout_s = 20;                // on SIGTERM, wait this long for running jobs
+  std::string log_level = "info";
+};
+
+struct ListenAddress {
+  std::string host;
+  std::uint16_t port = 0;
+};
+// "HOST:PORT" or "[v6]:PORT"; throws std::invalid_argument with the reason.
+ListenAddress parse_listen(const std::string& text);
+
+// Reads the token (first line, surrounding whitespace removed); throws if missing or empty.
+std::string read_token_file(const std::filesystem::path& path);
+
+// Applies the keys of a JSON config file ({"listen", "data", "workers", "io_threads",
+// "token_file", "drain_timeout_s", "log_level"}) to `opts`, except those named in `given`
+// (set on the command line). Unknown keys are an error.
+void apply_config_file(const std::filesystem::path& path, ServeOptions& opts, const std::string& given);
+
+}  // namespace adh::server

@@ -1,0 +1,756 @@
+#include "server/http/handler.hpp"
+
+#include "common/api/job_spec.hpp"
+#include "eos/eos.hpp"
+#include "server/config/limits.hpp"
+#include "server/http/problem.hpp"
+#include "server/http/query.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <sstream>
+
+namespace adh::http {
+namespace {
+using nlohmann::json;
+namespace lim = adh::server::limits;
+
+bool is_write(const std::string& m) { return m == "POST" || m == "DELETE" || m == "PUT" || m == "PATCH"; }
+
+std::string rfc3339(double unix_s) {
+  const auto secs = static_cast<std::time_t>(std::floor(unix_s));
+  const int ms = static_cast<int>((unix_s - std::floor(unix_s)) * 1000.0);
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1,
+                tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, ms);
+  return buf;
+}
+json opt_time(const std::optional<double>& t) { return t ? json(rfc3339(*t)) : json(nullptr); }
+template <class T>
+json opt(const std::optional<T>& v) {
+  return v ? json(*v) : json(nullptr);
+}
+
+Response json_response(int status, const json& body) {
+  Response r;
+  r.status = status;
+  r.body = body.dump();
+  return r;
+}
+
+Response not_found(const std::string& what) { return problem(404, "not-found", "Not found", what); }
+
+Response bad_query(std::vector<FieldError> errors) {
+  return problem(400, "invalid-query", "Invalid query parameters",
+                 "one or more query parameters are malformed or out of range", errors);
+}
+
+// Scalars of a result document: the summary shown in job and result listings.
+json summary_of(const json& result) {
+  json s = json::object();
+  if (!result.is_object()) return s;
+  for (auto it = result.begin(); it != result.end(); ++it)
+    if (it.value().is_primitive()) s[it.key()] = it.value();
+  return s;
+}
+
+json job_json(AppContext& ctx, const store::JobRow& j, bool with_result) {
+  const std::string self = "/v1/jobs/" + std::to_string(j.id);
+  json o{{"id", j.id},
+         {"state", j.state},
+         {"scene", j.scene},
+         {"spec", j.spec},
+         {"spec_hash", j.spec_hash},
+         {"seed", j.seed},
+         {"code_version", j.code_version},
+         {"attempts", j.attempts},
+         {"sweep_id", opt(j.sweep_id)},
+         {"created_at", rfc3339(j.created_at)},
+         {"started_at", opt_time(j.started_at)},
+         {"finished_at", opt_time(j.finished_at)},
+         {"error", opt(j.error)},
+         {"progress", nullptr},
+         {"links", {{"self", self}, {"events", self + "/events"}}}};
+  if (j.state == "running") {
+    if (auto p = ctx.jobs.progress(j.id)) {
+      o["progress"] = {{"fraction", p->progress.fraction},
+                       {"sim_time_s", p->progress.sim_time_s},
+                       {"steps", p->progress.steps},
+                       {"kinetic_energy_J", p->progress.kinetic_energy_J},
+                       {"wall_time_s", p->progress.wall_time_s},
+                       {"eta_s", opt(p->eta_s)}};
+    }
+  }
+  if (j.has_result) {
+    o["links"]["result"] = "/v1/results/" + std::to_string(j.id);
+    if (j.scene == "deposition") {
+      o["links"]["snapshot"] = "/v1/results/" + std::to_string(j.id) + "/snapshot";
+      o["links"]["voronoi"] = "/v1/results/" + std::to_string(j.id) + "/voronoi";
+    }
+    if (with_result) {
+      if (auto r = ctx.store.result(j.id)) o["result"] = summary_of(r->result);
+    }
+  }
+  return o;
+}
+
+json result_json(const store::ResultRow& r, bool full) {
+  json o{{"job_id", r.job_id},
+         {"scene", r.scene},
+         {"ad", opt(r.index.ad)},
+         {"radius_um", opt(r.index.radius_um)},
+         {"work_of_adhesion_mJ_m2", opt(r.index.work_of_adhesion_mJ_m2)},
+         {"fidelity", opt(r.index.fidelity)},
+         {"phi", opt(r.index.phi)},
+         {"z_mean", opt(r.index.z_mean)},
+         {"finished_at", rfc3339(r.finished_at)},
+         {"has_snapshot", r.snapshot.has_value()}};
+  o["result"] = full ? r.result : summary_of(r.result);
+  return o;
+}
+
+// ---- CSV ----
+const char* const kCsvColumns[] = {"job_id", "scene", "ad", "radius_um", "work_of_adhesion_mJ_m2", "fidelity",
+                                   "phi", "phi_voronoi", "z_mean", "z_mean_no_rattlers", "froude", "settled",
+                                   "sim_time_s", "steps", "wall_time_s", "finished_at"};
+
+std::string csv_cell(const json& v) {
+  if (v.is_null()) return "";
+  if (v.is_string()) {
+    const auto s = v.get<std::string>();
+    if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+    std::string q = "\"";
+    for (char c : s) q += (c == '"') ? std::string("\"\"") : std::string(1, c);
+    return q + "\"";
+  }
+  if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+  return v.dump();
+}
+
+std::string csv_row(const store::ResultRow& r) {
+  const json flat = result_json(r, false);
+  std::string line;
+  for (const char* col : kCsvColumns) {
+    if (!line.empty() || col != kCsvColumns[0]) line += ',';
+    json v = flat.contains(col) ? flat[col] : (r.result.is_object() && r.result.contains(col) ? r.result[col] : json());
+    if (v.is_object() || v.is_array()) v = nullptr;
+    line += csv_cell(v);
+  }
+  return line + "\r\n";
+}
+
+// ---- auth ----
+bool token_ok(const Request& req, const std::string& token) {
+  const std::string h = req.header("authorization");
+  constexpr std::string_view bearer = "Bearer ";
+  if (h.size() <= bearer.size() || h.compare(0, bearer.size(), bearer) != 0) return false;
+  const std::string_view given = std::string_view(h).substr(bearer.size());
+  // Constant-time compare over the longer length.
+  unsigned diff = given.size() == token.size() ? 0u : 1u;
+  for (std::size_t i = 0; i < std::max(given.size(), token.size()); ++i) {
+    const unsigned char a = i < given.size() ? given[i] : 0, b = i < token.size() ? token[i] : 0;
+    diff |= static_cast<unsigned>(a ^ b);
+  }
+  return diff == 0;
+}
+
+// ---- body parsing ----
+struct Body {
+  json doc;
+  std::optional<Response> error;
+};
+Body parse_json_body(const Request& req) {
+  Body b;
+  const std::string ct = req.header("content-type");
+  if (!ct.empty() && ct.find("application/json") == std::string::npos && ct.find("+json") == std::string::npos) {
+    b.error = problem(415, "unsupported-media-type", "Unsupported media type",
+                      "the request body must be application/json, got '" + ct + "'");
+    return b;
+  }
+  if (req.body.empty()) {
+    b.error = problem(400, "invalid-json", "Malformed JSON", "the request needs a JSON body", {{"", "empty body"}});
+    return b;
+  }
+  try {
+    b.doc = json::parse(req.body);
+  } catch (const json::parse_error& e) {
+    b.error = problem(400, "invalid-json", "Malformed JSON", "the request body is not valid JSON",
+                      {{"", std::string("byte ") + std::to_string(e.byte) + ": " + e.what()}});
+    return b;
+  }
+  if (auto bad = non_finite_numbers(b.doc); !bad.empty())
+    b.error = problem(400, "invalid-json", "Non-finite number", "JSON numbers must be finite", bad);
+  return b;
+}
+
+std::vector<FieldError> spec_errors(const api::SpecError& e, const std::string& prefix) {
+  std::vector<FieldError> out;
+  for (const auto& f : e.errors()) out.push_back({prefix + f.pointer, f.message});
+  return out;
+}
+
+std::optional<bool> query_bool(const Target& t, const char* name, std::vector<FieldError>& errs) {
+  auto it = t.params.find(name);
+  if (it == t.params.end()) return std::nullopt;
+  if (it->second == "true" || it->second == "1" || it->second.empty()) return true;
+  if (it->second == "false" || it->second == "0") return false;
+  errs.push_back({std::string("/query/") + name, "must be true or false"});
+  return std::nullopt;
+}
+
+store::NewJob new_job(AppContext& ctx, const json& spec) {
+  store::NewJob nj;
+  nj.spec = spec;
+  nj.spec_hash = ctx.hash(spec);
+  nj.seed = spec.value("seed", std::int64_t{0});
+  nj.code_version = ctx.code_version;
+  nj.scene = spec.value("scene", std::string("unknown"));
+  return nj;
+}
+
+// ---- routes ----
+Response submit_job(const Request& req, const Target& t, AppContext& ctx) {
+  std::vector<FieldError> qerr;
+  for (const auto& [k, v] : t.params)
+    if (k != "force") qerr.push_back({"/query/" + json_pointer_escape(k), "unknown query parameter"});
+  const bool force = query_bool(t, "force", qerr).value_or(false);
+  if (!qerr.empty()) return bad_query(qerr);
+  auto body = parse_json_body(req);
+  if (body.error) return *body.error;
+  json spec;
+  try {
+    spec = ctx.normalize(body.doc);
+  } catch (const api::SpecError& e) {
+    return problem(422, "invalid-spec", "Invalid job spec", "the job spec failed validation", spec_errors(e, ""));
+  }
+  if (!ctx.jobs.has_room(1))
+    return problem(503, "queue-full", "Queue full",
+                   "the job queue holds its limit of " + std::to_string(lim::kMaxQueuedJobs) + " jobs; retry later");
+  auto [sweep, results] = ctx.store.submit({new_job(ctx, spec)}, force);
+  const auto& r = results.front();
+  if (r.created) ctx.jobs.enqueue(r.id);
+  auto row = ctx.store.job(r.id);
+  Response resp = json_response(r.created ? 202 : 200, job_json(ctx, *row, true));
+  resp.headers.emplace_back("Location", "/v1/jobs/" + std::to_string(r.id));
+  return resp;
+}
+
+Response list_jobs(const Target& t, AppContext& ctx) {
+  std::vector<FieldError> errs;
+  json q = ctx.schemas.query_object("jobs_query", t.params, errs);
+  if (!errs.empty()) return bad_query(errs);
+  store::JobFilter f;
+  if (q.contains("state")) f.state = q["state"].get<std::string>();
+  else if (q.contains("status")) f.state = q["status"].get<std::string>();  // DESIGN.md's spelling
+  if (q.contains("sweep_id")) f.sweep_id = q["sweep_id"].get<std::int64_t>();
+  f.limit = q.value("limit", lim::kDefaultPageSize);
+  const std::string key = "state=" + f.state.value_or("") + "&sweep=" + std::to_string(f.sweep_id.value_or(0));
+  if (q.contains("cursor")) {
+    auto after = decode_cursor(q["cursor"].get<std::string>(), "jobs", key);
+    if (!after) return bad_query({{"/query/cursor", "not a cursor of this listing (malformed, or other filters)"}});
+    f.after_id = *after;
+  }
+  const int want = f.limit;
+  f.limit = want + 1;
+  auto rows = ctx.store.jobs(f);
+  json items = json::array();
+  for (int i = 0; i < std::min<int>(want, static_cast<int>(rows.size())); ++i) items.push_back(job_json(ctx, rows[i], false));
+  json next = nullptr;
+  if (static_cast<int>(rows.size()) > want) next = encode_cursor("jobs", rows[want - 1].id, key);
+  return json_response(200, {{"items", items}, {"next_cursor", next}});
+}
+
+Response cancel_job(std::int64_t id, AppContext& ctx) {
+  switch (ctx.jobs.cancel(id)) {
+    case jobs::CancelOutcome::not_found: return not_found("no job " + std::to_string(id));
+    case jobs::CancelOutcome::already_finished: {
+      auto row = ctx.store.job(id);
+      return problem(409, "job-finished", "Job already finished",
+                     "job " + std::to_string(id) + " is " + (row ? row->state : "gone") + "; nothing to cancel");
+    }
+    case jobs::CancelOutcome::cancelled: return json_response(200, job_json(ctx, *ctx.store.job(id), false));
+    case jobs::CancelOutcome::cancelling: return json_response(202, job_json(ctx, *ctx.store.job(id), false));
+  }
+  return problem(500, "internal", "Internal error", "unreachable");
+}
+
+// Expands a sweep request into the specs of its jobs: base × Ad values × radii × replicas.
+Response submit_sweep(const Request& req, const Target& t, AppContext& ctx) {
+  std::vector<FieldError> qerr;
+  for (const auto& [k, v] : t.params)
+    if (k != "force") qerr.push_back({"/query/" + json_pointer_escape(k), "unknown query parameter"});
+  const bool force = query_bool(t, "force", qerr).value_or(false);
+  if (!qerr.empty()) return bad_query(qerr);
+  auto body = parse_json_body(req);
+  if (body.error) return *body.error;
+  if (auto errs = ctx.schemas.validate("sweep_request", body.doc); !errs.empty())
+    return problem(422, "invalid-sweep", "Invalid sweep", "the sweep request failed validation", errs);
+  const json& base = body.doc["base"];
+  const json axes = body.doc.value("axes", json::object());
+  std::vector<std::optional<double>> ads{std::nullopt}, radii{std::nullopt};
+  if (axes.contains("adhesion_number")) {
+    ads.clear();
+    for (const auto& v : axes["adhesion_number"]) ads.push_back(v.get<double>());
+  }
+  if (axes.contains("radius_um")) {
+    radii.clear();
+    for (const auto& v : axes["radius_um"]) radii.push_back(v.get<double>());
+  }
+  const int replicas = axes.value("replicas", 1);
+  const std::size_t total = ads.size() * radii.size() * static_cast<std::size_t>(replicas);
+  if (total > lim::kMaxSweepJobs)
+    return problem(422, "sweep-too-large", "Sweep too large",
+                   "the sweep expands to " + std::to_string(total) + " jobs; the limit is " +
+                       std::to_string(lim::kMaxSweepJobs),
+                   {{"/axes", "product of the axis lengths and replicas exceeds the limit"}});
+  const std::int64_t base_seed = base.value("seed", std::int64_t{1});
+  std::vector<store::NewJob> jobs;
+  jobs.reserve(total);
+  std::vector<FieldError> errs;
+  for (const auto& ad : ads)
+    for (const auto& radius : radii)
+      for (int k = 0; k < replicas; ++k) {
+        json spec = base;
+        if (ad) {
+          spec["deposition"]["adhesion_number"] = *ad;
+          if (spec["deposition"].is_object()) spec["deposition"].erase("velocity_m_s");
+        }
+        if (radius) spec["particles"]["radius_um"] = *radius;
+        spec["seed"] = base_seed + k;
+        try {
+          jobs.push_back(new_job(ctx, ctx.normalize(spec)));
+        } catch (const api::SpecError& e) {
+          auto more = spec_errors(e, "/base");
+          errs.insert(errs.end(), more.begin(), more.end());
+          return problem(422, "invalid-sweep", "Invalid sweep",
+                         "a job of the sweep failed validation (the first bad one is reported)", errs);
+        }
+      }
+  if (!ctx.jobs.has_room(jobs.size()))
+    return problem(503, "queue-full", "Queue full", "the sweep does not fit in the job queue; retry later");
+  auto [sweep_id, results] = ctx.store.submit(jobs, force, &body.doc);
+  json items = json::array();
+  int created = 0;
+  for (const auto& r : results) {
+    if (r.created) {
+      ctx.jobs.enqueue(r.id);
+      ++created;
+    }
+    items.push_back({{"id", r.id}, {"state", r.state}, {"created", r.created}});
+  }
+  Response resp = json_response(202, {{"id", *sweep_id}, {"jobs", items}, {"created", created},
+                                      {"existing", static_cast<int>(results.size()) - created}});
+  resp.headers.emplace_back("Location", "/v1/sweeps/" + std::to_string(*sweep_id));
+  return resp;
+}
+
+Response get_sweep(std::int64_t id, AppContext& ctx) {
+  auto s = ctx.store.sweep(id);
+  if (!s) return not_found("no sweep " + std::to_string(id));
+  json jobs = json::array();
+  std::map<std::string, int> by_state;
+  for (auto jid : s->job_ids) {
+    if (auto j = ctx.store.job(jid)) {
+      ++by_state[j->state];
+      jobs.push_back({{"id", j->id}, {"state", j->state}, {"seed", j->seed}, {"spec_hash", j->spec_hash}});
+    }
+  }
+  return json_response(200, {{"id", s->id}, {"request", s->request}, {"created_at", rfc3339(s->created_at)},
+                             {"counts", by_state}, {"jobs", jobs}});
+}
+
+Response list_results(const Target& t, AppContext& ctx) {
+  std::vector<FieldError> errs;
+  json q = ctx.schemas.query_object("results_query", t.params, errs);
+  if (!errs.empty()) return bad_query(errs);
+  const bool csv = q.value("format", "json") == "csv";
+  store::ResultFilter f;
+  auto num = [&](const char* k) -> std::optional<double> {
+    return q.contains(k) ? std::optional<double>(q[k].get<double>()) : std::nullopt;
+  };
+  f.ad_min = num("ad_min");
+  f.ad_max = num("ad_max");
+  f.radius_um = num("radius_um");
+  f.w_min = num("work_of_adhesion_min");
+  f.w_max = num("work_of_adhesion_max");
+  if (auto w = num("work_of_adhesion_mJ_m2")) f.w_min = f.w_max = w;
+  if (q.contains("fidelity")) f.fidelity = q["fidelity"].get<std::string>();
+  if (q.contains("scene")) f.scene = q["scene"].get<std::string>();
+  if (f.ad_min && f.ad_max && *f.ad_min > *f.ad_max)
+    return bad_query({{"/query/ad_min", "ad_min is greater than ad_max"}});
+  if (f.w_min && f.w_max && *f.w_min > *f.w_max)
+    return bad_query({{"/query/work_of_adhesion_min", "work_of_adhesion_min is greater than work_of_adhesion_max"}});
+  const int max_limit = csv ? lim::kMaxCsvRows : lim::kMaxPageSize;
+  f.limit = q.value("limit", csv ? lim::kMaxCsvRows : lim::kDefaultPageSize);
+  if (f.limit > max_limit) return bad_query({{"/query/limit", "at most " + std::to_string(max_limit)}});
+  std::ostringstream key;
+  key << q.value("ad_min", json()).dump() << q.value("ad_max", json()).dump() << q.value("radius_um", json()).dump()
+      << (f.w_min ? *f.w_min : -1) << (f.w_max ? *f.w_max : -1) << f.fidelity.value_or("") << "|"
+      << f.scene.value_or("");
+  if (q.contains("cursor")) {
+    auto after = decode_cursor(q["cursor"].get<std::string>(), "results", key.str());
+    if (!after) return bad_query({{"/query/cursor", "not a cursor of this listing (malformed, or other filters)"}});
+    f.after_id = *after;
+  }
+  const int want = f.limit;
+  f.limit = want + 1;
+  auto rows = ctx.store.results(f);
+  const int n = std::min<int>(want, static_cast<int>(rows.size()));
+  std::optional<std::string> next;
+  if (static_cast<int>(rows.size()) > want) next = encode_cursor("results", rows[want - 1].job_id, key.str());
+  if (csv) {
+    Response r;
+    r.content_type = "text/csv; charset=utf-8";
+    for (const char* col : kCsvColumns) r.body += std::string(r.body.empty() ? "" : ",") + col;
+    r.body += "\r\n";
+    for (int i = 0; i < n; ++i) r.body += csv_row(rows[i]);
+    if (next) r.headers.emplace_back("X-Next-Cursor", *next);
+    return r;
+  }
+  json items = json::array();
+  for (int i = 0; i < n; ++i) items.push_back(result_json(rows[i], false));
+  return json_response(200, {{"items", items}, {"next_cursor", next ? json(*next) : json(nullptr)}});
+}
+
+Response get_snapshot(std::int64_t id, AppContext& ctx) {
+  auto r = ctx.store.result(id);
+  if (!r) return not_found("no result for job " + std::to_string(id));
+  if (!r->snapshot) return not_found("job " + std::to_string(id) + " has no snapshot (only depositions write one)");
+  const auto path = ctx.jobs.snapshot_dir() / *r->snapshot;
+  if (!std::filesystem::exists(path)) return not_found("the snapshot file of job " + std::to_string(id) + " is missing");
+  Response resp;
+  resp.content_type = "application/x-hdf5";
+  resp.file_path = path.string();
+  resp.headers.emplace_back("Content-Disposition", "attachment; filename=\"" + *r->snapshot + "\"");
+  return resp;
+}
+
+eos::AdhesiveBranchParams branch_params(const json& q) {
+  eos::AdhesiveBranchParams p;
+  p.b_mlp = q.value("b_mlp", p.b_mlp);
+  p.c3 = q.value("c3", p.c3);
+  return p;
+}
+
+Response get_voronoi(std::int64_t id, const Target& t, AppContext& ctx) {
+  std::vector<FieldError> errs;
+  json q = ctx.schemas.query_object("theory_query", t.params, errs);
+  if (!errs.empty()) return bad_query(errs);
+  auto r = ctx.store.result(id);
+  if (!r) return not_found("no result for job " + std::to_string(id));
+  const json& res = r->result;
+  const json::json_pointer cp("/voronoi_cdf/c"), pp("/voronoi_cdf/p");
+  if (!res.contains(cp) || !res.contains(pp) || !res.at(cp).is_array())
+    return problem(409, "no-voronoi", "No Voronoi data", "the result of job " + std::to_string(id) + " has no voronoi_cdf");
+  if (!r->index.z_mean)
+    return problem(409, "no-voronoi", "No coordination number", "the result has no z_mean to evaluate P(c, Z) at");
+  std::vector<double> c = res.at(cp).get<std::vector<double>>();
+  const double z = std::clamp(*r->index.z_mean, eos::kZMin, eos::kZMax);
+  eos::TheoryCdf th = eos::theory_cdf(z, c, branch_params(q));
+  json tc = json::array(), tp = json::array();
+  for (const auto& p : th.points) {
+    tc.push_back(p.c);
+    tp.push_back(p.p);
+  }
+  return json_response(200, {{"job_id", id},
+                             {"z_mean", *r->index.z_mean},
+                             {"z_theory", z},
+                             {"z_clamped", z != *r->index.z_mean},
+                             {"measured", {{"c", res.at(cp)}, {"p", res.at(pp)}}},
+                             {"theory", {{"z", th.z}, {"phi", th.phi}, {"b", th.b}, {"wbar", th.wbar}, {"c", tc}, {"p", tp}}},
+                             {"parameters", {{"b_mlp", branch_params(q).b_mlp}, {"c3", branch_params(q).c3}}}});
+}
+
+Response get_eos(const Target& t, AppContext& ctx) {
+  std::vector<FieldError> errs;
+  json q = ctx.schemas.query_object("eos_query", t.params, errs);
+  if (!errs.empty()) return bad_query(errs);
+  const std::string branch = q.value("branch", "adhesive");
+  const bool adhesive = branch == "adhesive";
+  const double lo = adhesive ? eos::kZMin : 4.0;
+  const double z_min = q.value("z_min", lo), z_max = q.value("z_max", eos::kZMax);
+  const int n = q.value("points", lim::kDefaultEosPoints);
+  if (z_min < lo) errs.push_back({"/query/z_min", "the " + branch + " branch starts at Z = " + std::to_string(lo)});
+  if (!(z_min < z_max)) errs.push_back({"/query/z_max", "z_max must be greater than z_min"});
+  if (!adhesive && (q.contains("c3") || q.contains("b_mlp")))
+    errs.push_back({q.contains("c3") ? "/query/c3" : "/query/b_mlp", "the frictional branch takes no gap parameters"});
+  if (!errs.empty()) return bad_query(errs);
+  json points = json::array();
+  json params;
+  if (adhesive) {
+    const auto p = branch_params(q);
+    const auto curve = eos::adhesive_curve(p, n, z_min, z_max);
+    for (const auto& pt : curve.points) points.push_back({{"z", pt.z}, {"phi", pt.phi}, {"b", pt.b}});
+    params = {{"b_mlp", curve.b_mlp}, {"c3", curve.c3}, {"c1", curve.c1}, {"c2", curve.c2}};
+  } else {
+    for (int i = 0; i < n; ++i) {
+      const double z = (i == n - 1) ? z_max : z_min + (z_max - z_min) * i / (n - 1);
+      points.push_back({{"z", z}, {"phi", eos::frictional_phi(z)}, {"b", 0.0}});
+    }
+    params = json::object();
+  }
+  return json_response(200, {{"branch", branch}, {"parameters", params}, {"points", points}});
+}
+
+// Stored deposition results as (Z, φ, Ad) points for the EOS comparisons.
+struct StoredPoints {
+  std::vector<eos::DataPoint> in_domain;
+  std::vector<std::int64_t> ids;
+  int excluded = 0;
+};
+StoredPoints stored_points(AppContext& ctx) {
+  StoredPoints sp;
+  store::ResultFilter f;
+  f.scene = "deposition";
+  f.limit = lim::kMaxCsvRows;
+  for (const auto& r : ctx.store.results(f)) {
+    if (!r.index.z_mean || !r.index.phi) continue;
+    const double z = *r.index.z_mean, phi = *r.index.phi, ad = r.index.ad.value_or(0.0);
+    if (z >= eos::kZMin && z <= eos::kZMax && phi > 0 && phi < 1 && ad >= 0) {
+      sp.in_domain.push_back({z, phi, ad});
+      sp.ids.push_back(r.job_id);
+    } else {
+      ++sp.excluded;
+    }
+  }
+  return sp;
+}
+
+Response get_phase_diagram(const Target& t, AppContext& ctx) {
+  std::vector<FieldError> errs;
+  json q = ctx.schemas.query_object("phase_diagram_query", t.params, errs);
+  if (!errs.empty()) return bad_query(errs);
+  const auto p = branch_params(q);
+  const auto d = eos::phase_diagram(p, q.value("points", lim::kDefaultEosPoints), 51, q.value("phi_mlp", 0.125));
+  auto pts = [](const std::vector<eos::PhasePoint>& v) {
+    json a = json::array();
+    for (const auto& x : v) a.push_back({{"z", x.z}, {"phi", x.phi}});
+    return a;
+  };
+  json adhesive = json::array();
+  for (const auto& x : d.adhesive) adhesive.push_back({{"z", x.z}, {"phi", x.phi}, {"b", x.b}});
+  const auto sp = stored_points(ctx);
+  json stored = json::array();
+  for (std::size_t i = 0; i < sp.in_domain.size(); ++i)
+    stored.push_back({{"job_id", sp.ids[i]}, {"z", sp.in_domain[i].z}, {"phi", sp.in_domain[i].phi}, {"ad", sp.in_domain[i].ad}});
+  return json_response(
+      200, {{"parameters", {{"b_mlp", d.b_mlp}, {"c3", d.c3}}},
+            {"branches", {{"adhesive", adhesive}, {"frictional", pts(d.frictional)}, {"rcp_line", pts(d.rcp_line)}}},
+            {"landmarks",
+             {{"rlp", {{"z", d.rlp.z}, {"phi", d.rlp.phi}}},
+              {"rcp", {{"z", d.rcp.z}, {"phi", d.rcp.phi}}},
+              {"mlp", {{"z", d.mlp.z}, {"phi", d.mlp.phi}}}}},
+            {"stored", stored},
+            {"stored_excluded", sp.excluded}});
+}
+
+Response get_mlp(const Target& t, AppContext& ctx) {
+  std::vector<FieldError> errs;
+  json q = ctx.schemas.query_object("mlp_query", t.params, errs);
+  if (!errs.empty()) return bad_query(errs);
+  eos::MlpCheckOptions o;
+  o.theory = branch_params(q);
+  o.phi_mlp = q.value("phi_mlp", o.phi_mlp);
+  o.ad_min = q.value("ad_min", o.ad_min);
+  o.c3_paper = q.value("c3_paper", o.c3_paper);
+  const auto sp = stored_points(ctx);
+  const auto m = eos::check_mlp(sp.in_domain, o);
+  json fit = nullptr;
+  if (m.fit)
+    fit = {{"c3", m.fit->c3},           {"c3_stderr", opt(m.fit->c3_stderr)}, {"residual_rms", m.fit->residual_rms},
+           {"phi_at_z2", m.fit->phi_at_z2}, {"b_mlp", m.fit->b_mlp},          {"n_points", m.fit->n_points},
+           {"at_bound", m.fit->at_bound}};
+  json nearest = nullptr;
+  if (m.nearest)
+    nearest = {{"job_id", sp.ids.at(static_cast<std::size_t>(m.nearest->index))},
+               {"z", m.nearest->z},
+               {"phi", m.nearest->phi},
+               {"ad", m.nearest->ad},
+               {"distance", m.nearest->distance}};
+  return json_response(200, {{"phi_mlp", m.phi_mlp},
+                             {"b_mlp", m.b_mlp},
+                             {"theory_phi_at_z2", m.theory_phi_at_z2},
+                             {"theory_minus_target", m.theory_minus_target},
+                             {"b_mlp_exact", m.b_mlp_exact},
+                             {"n_points", m.n_points},
+                             {"n_adhesive", m.n_adhesive},
+                             {"n_excluded", sp.excluded},
+                             {"fit", fit},
+                             {"c3_paper", m.c3_paper},
+                             {"c3_deviation_sigma", opt(m.c3_deviation_sigma)},
+                             {"nearest", nearest},
+                             {"trend_kendall_tau", opt(m.trend_kendall_tau)},
+                             {"trend_z_score", opt(m.trend_z_score)},
+                             {"heads_toward_mlp", m.heads_toward_mlp},
+                             {"established",
+                              {{"theory_mlp", m.established_theory_mlp},
+                               {"c3_consistent", m.established_c3_consistent},
+                               {"c3_differs", m.established_c3_differs},
+                               {"trend_toward_mlp", m.established_trend_toward_mlp},
+                               {"reaches_mlp", m.established_reaches_mlp}}},
+                             {"verdicts", m.verdicts}});
+}
+
+Response metrics(AppContext& ctx) {
+  std::string out;
+  out += "# HELP adhpack_queue_depth Jobs waiting for a worker.\n# TYPE adhpack_queue_depth gauge\n";
+  out += "adhpack_queue_depth " + std::to_string(ctx.jobs.queue_depth()) + "\n";
+  out += "# HELP adhpack_workers Worker threads.\n# TYPE adhpack_workers gauge\n";
+  out += "adhpack_workers " + std::to_string(ctx.jobs.workers()) + "\n";
+  out += "# HELP adhpack_jobs Jobs in the ledger by state.\n# TYPE adhpack_jobs gauge\n";
+  for (const auto& [state, n] : ctx.store.count_by_state())
+    out += "adhpack_jobs{state=\"" + state + "\"} " + std::to_string(n) + "\n";
+  ctx.jobs.metrics().render(out);
+  Response r;
+  r.content_type = "text/plain; version=0.0.4; charset=utf-8";
+  r.body = std::move(out);
+  return r;
+}
+
+Response method_not_allowed(const std::string& allow) {
+  Response r = problem(405, "method-not-allowed", "Method not allowed", "allowed: " + allow);
+  r.headers.emplace_back("Allow", allow);
+  return r;
+}
+
+bool no_query(const Target& t, std::vector<FieldError>& errs) {
+  for (const auto& [k, v] : t.params) errs.push_back({"/query/" + json_pointer_escape(k), "unknown query parameter"});
+  return errs.empty();
+}
+
+Response route(const Request& req, AppContext& ctx) {
+  const Target t = parse_target(req.target);
+  if (!t.ok) return bad_query({{"/query", "malformed percent-encoding"}});
+  const auto& s = t.segments;
+  const std::string& m = req.method;
+  const bool get = m == "GET" || m == "HEAD";
+
+  if (ctx.token && is_write(m) && !token_ok(req, *ctx.token)) {
+    Response r = problem(401, "unauthorized", "Unauthorized", "write endpoints need 'Authorization: Bearer <token>'");
+    r.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"adhpackd\"");
+    return r;
+  }
+
+  std::vector<FieldError> qerr;
+  if (s.size() == 1 && (s[0] == "healthz" || s[0] == "readyz" || s[0] == "metrics" || s[0] == "openapi.json")) {
+    if (!get) return method_not_allowed("GET, HEAD");
+    if (!no_query(t, qerr)) return bad_query(qerr);
+    if (s[0] == "healthz") return json_response(200, {{"status", "ok"}, {"code_version", ctx.code_version}});
+    if (s[0] == "readyz") {
+      if (ctx.draining || !ctx.jobs.ready())
+        return problem(503, "not-ready", "Not ready", ctx.draining ? "the daemon is shutting down" : "workers not started");
+      ctx.store.count_by_state();  // the ledger answers
+      return json_response(200, {{"status", "ready"}, {"workers", ctx.jobs.workers()}});
+    }
+    if (s[0] == "metrics") return metrics(ctx);
+    Response r;
+    r.body = std::string(embedded_openapi());
+    return r;
+  }
+  if (s.empty() || s[0] != "v1") return not_found("no route " + t.path);
+  if (s.size() == 2 && s[1] == "jobs") {
+    if (m == "POST") return submit_job(req, t, ctx);
+    if (get) return list_jobs(t, ctx);
+    return method_not_allowed("GET, HEAD, POST");
+  }
+  if (s.size() >= 3 && s[1] == "jobs") {
+    auto id = parse_id(s[2]);
+    if (!id) return not_found("'" + s[2] + "' is not a job id");
+    if (s.size() == 3) {
+      if (get) {
+        if (!no_query(t, qerr)) return bad_query(qerr);
+        auto row = ctx.store.job(*id);
+        return row ? json_response(200, job_json(ctx, *row, true)) : not_found("no job " + std::to_string(*id));
+      }
+      if (m == "DELETE") return cancel_job(*id, ctx);
+      return method_not_allowed("GET, HEAD, DELETE");
+    }
+    if (s.size() == 4 && s[3] == "events") {
+      if (!get) return method_not_allowed("GET");
+      if (!ctx.store.job(*id)) return not_found("no job " + std::to_string(*id));
+      if (ctx.event_streams.load() >= lim::kMaxEventStreams)
+        return problem(503, "too-many-streams", "Too many event streams",
+                       "at most " + std::to_string(lim::kMaxEventStreams) + " event streams at once");
+      Response r;
+      r.content_type = "text/event-stream";
+      r.sse_job = *id;
+      return r;
+    }
+    return not_found("no route " + t.path);
+  }
+  if (s.size() == 2 && s[1] == "sweeps") {
+    if (m == "POST") return submit_sweep(req, t, ctx);
+    return method_not_allowed("POST");
+  }
+  if (s.size() == 3 && s[1] == "sweeps") {
+    if (!get) return method_not_allowed("GET, HEAD");
+    auto id = parse_id(s[2]);
+    if (!id) return not_found("'" + s[2] + "' is not a sweep id");
+    return get_sweep(*id, ctx);
+  }
+  if (s.size() == 2 && s[1] == "results") {
+    if (!get) return method_not_allowed("GET, HEAD");
+    return list_results(t, ctx);
+  }
+  if (s.size() >= 3 && s[1] == "results") {
+    if (!get) return method_not_allowed("GET, HEAD");
+    auto id = parse_id(s[2]);
+    if (!id) return not_found("'" + s[2] + "' is not a job id");
+    if (s.size() == 3) {
+      if (!no_query(t, qerr)) return bad_query(qerr);
+      auto r = ctx.store.result(*id);
+      return r ? json_response(200, result_json(*r, true)) : not_found("no result for job " + std::to_string(*id));
+    }
+    if (s.size() == 4 && s[3] == "snapshot") {
+      if (!no_query(t, qerr)) return bad_query(qerr);
+      return get_snapshot(*id, ctx);
+    }
+    if (s.size() == 4 && s[3] == "voronoi") return get_voronoi(*id, t, ctx);
+    return not_found("no route " + t.path);
+  }
+  if (s.size() == 2 && (s[1] == "eos" || s[1] == "mlp" || s[1] == "phase-diagram")) {
+    if (!get) return method_not_allowed("GET, HEAD");
+    if (s[1] == "eos") return get_eos(t, ctx);
+    if (s[1] == "mlp") return get_mlp(t, ctx);
+    return get_phase_diagram(t, ctx);
+  }
+  return not_found("no route " + t.path);
+}
+
+}  // namespace
+
+Response handle(const Request& req, AppContext& ctx) {
+  Response r;
+  try {
+    r = route(req, ctx);
+  } catch (const std::invalid_argument& e) {
+    // adh::eos validates its inputs; anything that slipped past the schemas lands here.
+    r = problem(400, "invalid-argument", "Invalid argument", e.what());
+  } catch (const std::exception& e) {
+    spdlog::error("{} {}: {}", req.method, req.target, e.what());
+    r = problem(500, "internal", "Internal error", "the request could not be completed; see the daemon log");
+  }
+  ctx.jobs.metrics().count_request(r.status);
+  return r;
+}
+
+std::optional<JobEvent> job_event(AppContext& ctx, std::int64_t id) {
+  auto row = ctx.store.job(id);
+  if (!row) return std::nullopt;
+  JobEvent e;
+  const bool terminal = row->state == "succeeded" || row->state == "failed" || row->state == "cancelled";
+  e.terminal = terminal;
+  e.event = terminal ? "state" : "progress";
+  json j = job_json(ctx, *row, terminal);
+  j.erase("spec");
+  e.data = j.dump();
+  return e;
+}
+
+}  // namespace adh::http

@@ -1,0 +1,43 @@
+#pragma once
+// The request handler: a pure function of (request, application context) to a response, so every
+// route is testable without sockets. The Beast session calls it on an I/O thread; nothing in it
+// runs a simulation (jobs go to the JobManager's workers).
+#include "server/http/message.hpp"
+#include "server/http/schemas.hpp"
+#include "server/jobs/job_manager.hpp"
+#include "server/store/ledger.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <functional>
+#include <optional>
+#include <string>
+
+namespace adh::http {
+
+struct AppContext {
+  store::Store& store;
+  jobs::JobManager& jobs;
+  const SchemaSet& schemas;
+  std::optional<std::string> token;  // with a value, write endpoints need "Authorization: Bearer <token>"
+  // Spec normalisation (adh::api::normalize_job_spec in the daemon); throws adh::api::SpecError.
+  std::function<nlohmann::json(const nlohmann::json&)> normalize;
+  std::function<std::string(const nlohmann::json&)> hash;  // spec_hash(canonical, code_version)
+  std::string code_version;
+  std::atomic<bool> draining{false};
+  std::atomic<int> event_streams{0};
+};
+
+Response handle(const Request& req, AppContext& ctx);
+
+// One Server-Sent Events frame for a job: its current JSON state. `terminal` is set once the job
+// reached succeeded/failed/cancelled (the stream then ends). Empty if the job does not exist.
+struct JobEvent {
+  std::string event;  // "progress" or "state"
+  std::string data;   // JSON
+  bool terminal = false;
+};
+std::optional<JobEvent> job_event(AppContext& ctx, std::int64_t id);
+
+}  // namespace adh::http

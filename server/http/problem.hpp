@@ -1,0 +1,20 @@
+#pragma once
+// RFC 9457 problem details. Every error the daemon answers is one of these, with the JSON pointer
+// of each bad field in `errors`.
+#include "server/http/message.hpp"
+
+#include <string>
+#include <vector>
+
+namespace adh::http {
+
+struct FieldError {
+  std::string pointer;
+  std::string message;
+};
+
+// `type` is a short slug; the body carries "https://adhpack.dev/problems/<slug>".
+Response problem(int status, std::string slug, std::string title, std::string detail,
+                 const std::vector<FieldError>& errors = {});
+
+}  // namespace adh::http

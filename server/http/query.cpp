@@ -1,0 +1,141 @@
+#include "server/http/query.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <charconv>
+
+namespace adh::http {
+namespace {
+int hexval(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+std::optional<std::string> pct_decode(std::string_view s) {
+  std::string out;
+  out.reserve(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '+') {
+      out += ' ';
+    } else if (s[i] == '%') {
+      if (i + 2 >= s.size()) return std::nullopt;
+      const int h = hexval(s[i + 1]), l = hexval(s[i + 2]);
+      if (h < 0 || l < 0) return std::nullopt;
+      out += static_cast<char>(h * 16 + l);
+      i += 2;
+    } else {
+      out += s[i];
+    }
+  }
+  return out;
+}
+constexpr char kB64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
+}  // namespace
+
+Target parse_target(std::string_view target) {
+  Target t;
+  const auto q = target.find('?');
+  t.path = std::string(target.substr(0, q));
+  std::string_view p = t.path;
+  while (!p.empty()) {
+    const auto s = p.find('/');
+    auto seg = p.substr(0, s);
+    if (!seg.empty()) t.segments.emplace_back(seg);
+    if (s == std::string_view::npos) break;
+    p.remove_prefix(s + 1);
+  }
+  if (q == std::string_view::npos) return t;
+  std::string_view qs = target.substr(q + 1);
+  while (!qs.empty()) {
+    const auto amp = qs.find('&');
+    auto kv = qs.substr(0, amp);
+    if (!kv.empty()) {
+      const auto eq = kv.find('=');
+      auto k = pct_decode(kv.substr(0, eq));
+      auto v = pct_decode(eq == std::string_view::npos ? std::string_view() : kv.substr(eq + 1));
+      if (!k || !v) t.ok = false;
+      else t.params.emplace(std::move(*k), std::move(*v));
+    }
+    if (amp == std::string_view::npos) break;
+    qs.remove_prefix(amp + 1);
+  }
+  return t;
+}
+
+std::optional<std::int64_t> parse_id(std::string_view s) {
+  if (s.empty() || s.size() > 18) return std::nullopt;
+  std::int64_t v = 0;
+  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || p != s.data() + s.size() || v <= 0) return std::nullopt;
+  return v;
+}
+
+std::uint64_t fnv1a(std::string_view bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string base64url_encode(std::string_view in) {
+  std::string out;
+  std::uint32_t buf = 0;
+  int bits = 0;
+  for (unsigned char c : in) {
+    buf = (buf << 8) | c;
+    bits += 8;
+    while (bits >= 6) {
+      bits -= 6;
+      out += kB64[(buf >> bits) & 0x3f];
+    }
+  }
+  if (bits > 0) out += kB64[(buf << (6 - bits)) & 0x3f];
+  return out;
+}
+
+std::optional<std::string> base64url_decode(std::string_view in) {
+  std::string out;
+  std::uint32_t buf = 0;
+  int bits = 0;
+  for (char c : in) {
+    const char* p = nullptr;
+    for (const char* k = kB64; *k; ++k)
+      if (*k == c) p = k;
+    if (!p) return std::nullopt;
+    buf = (buf << 6) | static_cast<std::uint32_t>(p - kB64);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out += static_cast<char>((buf >> bits) & 0xff);
+    }
+  }
+  return out;
+}
+
+std::string encode_cursor(std::string_view listing, std::int64_t after_id, std::string_view filter_key) {
+  nlohmann::json c{{"v", 1}, {"l", listing}, {"a", after_id}, {"f", fnv1a(filter_key)}};
+  c["s"] = fnv1a(c.dump() + "adhpack-cursor");
+  return base64url_encode(c.dump());
+}
+
+std::optional<std::int64_t> decode_cursor(std::string_view cursor, std::string_view listing,
+                                          std::string_view filter_key) {
+  if (cursor.empty() || cursor.size() > 512) return std::nullopt;
+  auto raw = base64url_decode(cursor);
+  if (!raw) return std::nullopt;
+  auto c = nlohmann::json::parse(*raw, nullptr, false);
+  if (c.is_discarded() || !c.is_object() || !c.contains("s") || !c["s"].is_number_unsigned()) return std::nullopt;
+  const auto sig = c["s"].get<std::uint64_t>();
+  c.erase("s");
+  if (fnv1a(c.dump() + "adhpack-cursor") != sig) return std::nullopt;
+  if (c.value("v", 0) != 1 || c.value("l", "") != listing) return std::nullopt;
+  if (!c.contains("f") || !c["f"].is_number_unsigned() || c["f"].get<std::uint64_t>() != fnv1a(filter_key))
+    return std::nullopt;
+  if (!c.contains("a") || !c["a"].is_number_integer() || c["a"].get<std::int64_t>() < 0) return std::nullopt;
+  return c["a"].get<std::int64_t>();
+}
+
+}  // namespace adh::http

@@ -1,0 +1,32 @@
+#pragma once
+// URL target parsing and opaque, validated pagination cursors.
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace adh::http {
+
+struct Target {
+  std::string path;
+  std::vector<std::string> segments;  // path split on '/', empty ones dropped
+  std::multimap<std::string, std::string> params;
+  bool ok = true;                     // false: bad percent-encoding
+};
+Target parse_target(std::string_view target);
+
+std::optional<std::int64_t> parse_id(std::string_view s);  // positive decimal id
+
+// A cursor says "after row id N of the listing with these filters". It is base64url of a small
+// JSON document with a checksum, so a forged, truncated or reused-with-other-filters cursor is a 400.
+std::string encode_cursor(std::string_view listing, std::int64_t after_id, std::string_view filter_key);
+std::optional<std::int64_t> decode_cursor(std::string_view cursor, std::string_view listing,
+                                          std::string_view filter_key);
+
+std::string base64url_encode(std::string_view bytes);
+std::optional<std::string> base64url_decode(std::string_view text);
+std::uint64_t fnv1a(std::string_view bytes);
+
+}  // namespace adh::http

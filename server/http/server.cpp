@@ -1,0 +1,255 @@
+#include "server/http/server.hpp"
+
+#include "server/config/limits.hpp"
+#include "server/http/problem.hpp"
+
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+
+namespace adh::http {
+namespace beast = boost::beast;
+namespace bhttp = boost::beast::http;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+namespace lim = adh::server::limits;
+
+namespace {
+
+std::atomic<int> g_connections{0};
+
+class Session : public std::enable_shared_from_this<Session> {
+ public:
+  Session(tcp::socket&& s, AppContext& ctx) : stream_(std::move(s)), ctx_(ctx) { ++g_connections; }
+  ~Session() {
+    --g_connections;
+    if (sse_) --ctx_.event_streams;
+  }
+  void run() {
+    net::dispatch(stream_.get_executor(), beast::bind_front_handler(&Session::do_read, shared_from_this()));
+  }
+
+ private:
+  void do_read() {
+    parser_.emplace();
+    parser_->body_limit(lim::kMaxBodyBytes);
+    parser_->header_limit(lim::kMaxHeaderBytes);
+    stream_.expires_after(lim::kReadTimeout);
+    bhttp::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&Session::on_read, shared_from_this()));
+  }
+
+  void on_read(beast::error_code ec, std::size_t) {
+    if (ec == bhttp::error::end_of_stream || ec == net::error::eof || ec == beast::error::timeout ||
+        ec == net::error::operation_aborted || ec == net::error::connection_reset)
+      return close();
+    if (ec == bhttp::error::body_limit)
+      return send_problem(problem(413, "payload-too-large", "Payload too large",
+                                  "request bodies are limited to " + std::to_string(lim::kMaxBodyBytes) + " bytes"));
+    if (ec == bhttp::error::header_limit)
+      return send_problem(problem(431, "headers-too-large", "Request header fields too large",
+                                  "request headers are limited to " + std::to_string(lim::kMaxHeaderBytes) + " bytes"));
+    if (ec)
+      return send_problem(problem(400, "bad-request", "Bad request", std::string("malformed HTTP: ") + ec.message()));
+
+    auto& msg = parser_->get();
+    keep_alive_ = msg.keep_alive();
+    Request req;
+    req.method = std::string(msg.method_string());
+    req.target = std::string(msg.target());
+    for (const auto& f : msg) {
+      std::string name(f.name_string());
+      for (auto& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      req.headers[name] = std::string(f.value());
+    }
+    req.body = std::move(msg.body());
+    head_ = req.method == "HEAD";
+    if (req.target.size() > lim::kMaxTargetBytes) {
+      keep_alive_ = false;
+      return send_problem(problem(414, "uri-too-long", "URI too long",
+                                  "request targets are limited to " + std::to_string(lim::kMaxTargetBytes) + " bytes"));
+    }
+    Response res = handle(req, ctx_);
+    if (res.sse_job) return start_sse(*res.sse_job);
+    if (!res.file_path.empty()) return send_file(std::move(res));
+    send(std::move(res));
+  }
+
+  void send_problem(Response r) {
+    keep_alive_ = false;
+    ctx_.jobs.metrics().count_request(r.status);
+    send(std::move(r));
+  }
+
+  template <class Body>
+  void common_headers(bhttp::response<Body>& m, const Response& r) {
+    m.set(bhttp::field::server, "adhpackd");
+    m.set(bhttp::field::content_type, r.content_type);
+    for (const auto& [k, v] : r.headers) m.set(k, v);
+    m.keep_alive(keep_alive_);
+  }
+
+  void send(Response r) {
+    auto m = std::make_shared<bhttp::response<bhttp::string_body>>(static_cast<bhttp::status>(r.status), 11);
+    common_headers(*m, r);
+    const auto n = r.body.size();
+    if (!head_) m->body() = std::move(r.body);
+    m->content_length(n);
+    stream_.expires_after(lim::kWriteTimeout);
+    bhttp::async_write(stream_, *m, [self = shared_from_this(), m](beast::error_code ec, std::size_t) {
+      self->after_write(ec, m->need_eof());
+    });
+  }
+
+  void send_file(Response r) {
+    bhttp::file_body::value_type body;
+    beast::error_code ec;
+    body.open(r.file_path.c_str(), beast::file_mode::scan, ec);
+    if (ec) return send(problem(404, "not-found", "Not found", "the file could not be opened"));
+    const auto size = body.size();
+    auto m = std::make_shared<bhttp::response<bhttp::file_body>>(std::piecewise_construct, std::make_tuple(std::move(body)),
+                                                                  std::make_tuple(bhttp::status::ok, 11));
+    common_headers(*m, r);
+    m->content_length(size);
+    stream_.expires_after(lim::kWriteTimeout);
+    if (head_) {
+      auto h = std::make_shared<bhttp::response<bhttp::empty_body>>(bhttp::status::ok, 11);
+      common_headers(*h, r);
+      h->content_length(size);
+      bhttp::async_write(stream_, *h, [self = shared_from_this(), h](beast::error_code e, std::size_t) {
+        self->after_write(e, h->need_eof());
+      });
+      return;
+    }
+    bhttp::async_write(stream_, *m, [self = shared_from_this(), m](beast::error_code e, std::size_t) {
+      self->after_write(e, m->need_eof());
+    });
+  }
+
+  void after_write(beast::error_code ec, bool eof) {
+    if (ec) return close();
+    if (eof || !keep_alive_) return close();
+    do_read();
+  }
+
+  // ---- Server-Sent Events: one frame whenever the job's JSON changes, until it is terminal ----
+  void start_sse(std::int64_t id) {
+    sse_ = true;
+    ++ctx_.event_streams;
+    sse_id_ = id;
+    sse_started_ = std::chrono::steady_clock::now();
+    last_write_ = sse_started_;
+    timer_.emplace(stream_.get_executor());
+    out_ =
+        "HTTP/1.1 200 OK\r\nServer: adhpackd\r\nContent-Type: text/event-stream\r\nCache-Control: no-cache\r\n"
+        "Connection: close\r\n\r\n";
+    if (head_) return write_raw(true);
+    sse_tick();
+  }
+
+  void sse_tick() {
+    auto ev = job_event(ctx_, sse_id_);
+    bool done = !ev || ev->terminal ||
+                std::chrono::steady_clock::now() - sse_started_ > lim::kSseMaxDuration || ctx_.draining;
+    if (ev && ev->data != last_data_) {
+      out_ += "event: " + ev->event + "\nid: " + std::to_string(++seq_) + "\ndata: " + ev->data + "\n\n";
+      last_data_ = ev->data;
+    } else if (std::chrono::steady_clock::now() - last_write_ > lim::kSseKeepAlive) {
+      out_ += ": keep-alive\n\n";
+    }
+    if (out_.empty()) return sse_wait();
+    write_raw(done);
+  }
+
+  void write_raw(bool then_close) {
+    auto buf = std::make_shared<std::string>(std::move(out_));
+    out_.clear();
+    stream_.expires_after(lim::kWriteTimeout);
+    net::async_write(stream_, net::buffer(*buf), [self = shared_from_this(), buf, then_close](beast::error_code ec, std::size_t) {
+      if (ec || then_close) return self->close();
+      self->last_write_ = std::chrono::steady_clock::now();
+      self->sse_wait();
+    });
+  }
+
+  void sse_wait() {
+    stream_.expires_never();
+    timer_->expires_after(lim::kSsePollInterval);
+    timer_->async_wait([self = shared_from_this()](beast::error_code ec) {
+      if (ec) return self->close();
+      self->sse_tick();
+    });
+  }
+
+  void close() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    stream_.socket().close(ec);
+  }
+
+  beast::tcp_stream stream_;
+  beast::flat_buffer buffer_;
+  AppContext& ctx_;
+  std::optional<bhttp::request_parser<bhttp::string_body>> parser_;
+  bool keep_alive_ = false;
+  bool head_ = false;
+  // SSE
+  bool sse_ = false;
+  std::int64_t sse_id_ = 0;
+  std::uint64_t seq_ = 0;
+  std::optional<net::steady_timer> timer_;
+  std::string out_, last_data_;
+  std::chrono::steady_clock::time_point sse_started_, last_write_;
+};
+
+}  // namespace
+
+struct Server::Impl {
+  Impl(net::io_context& io, AppContext& c) : ioc(io), ctx(c), acceptor(net::make_strand(io)) {}
+  void do_accept() {
+    acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
+      if (ec == net::error::operation_aborted || !acceptor.is_open()) return;
+      if (!ec) {
+        if (g_connections.load() >= lim::kMaxConnections) {
+          spdlog::warn("connection refused: {} open connections", g_connections.load());
+          beast::error_code ignored;
+          socket.close(ignored);
+        } else {
+          std::make_shared<Session>(std::move(socket), ctx)->run();
+        }
+      }
+      do_accept();
+    });
+  }
+  net::io_context& ioc;
+  AppContext& ctx;
+  tcp::acceptor acceptor;
+};
+
+Server::Server(net::io_context& ioc, AppContext& ctx, const std::string& host, std::uint16_t port)
+    : impl_(std::make_unique<Impl>(ioc, ctx)) {
+  const tcp::endpoint ep(net::ip::make_address(host), port);
+  auto& a = impl_->acceptor;
+  a.open(ep.protocol());
+  a.set_option(net::socket_base::reuse_address(true));
+  a.bind(ep);
+  a.listen(net::socket_base::max_listen_connections);
+}
+
+Server::~Server() = default;
+
+void Server::start() { impl_->do_accept(); }
+
+void Server::stop_accepting() {
+  net::post(impl_->acceptor.get_executor(), [this] {
+    beast::error_code ec;
+    impl_->acceptor.close(ec);
+  });
+}
+
+std::uint16_t Server::port() const { return impl_->acceptor.local_endpoint().port(); }
+
+}  // namespace adh::http

@@ -1,0 +1,20 @@
+// adhpackd: `serve` runs the lab's daemon; `run` runs one job spec here (batch schedulers).
+#include <CLI/CLI.hpp>
+
+#include "server/run_command.hpp"
+#include "server/serve_command.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"adhpackd: adhesive DEM simulation service"};
+  app.require_subcommand(1);
+  int exit_code = 0;
+  adh::server::add_run_command(app, exit_code);
+  adh::server::add_serve_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;  // usage errors exit 2, as everywhere in adhpack
+  }
+  return exit_code;
+}

@@ -1,0 +1,108 @@
+#include "server/serve_command.hpp"
+
+#include "common/api/job_spec.hpp"
+#include "common/scene/runner.hpp"
+#include "server/config/limits.hpp"
+#include "server/http/server.hpp"
+#include "server/jobs/job_manager.hpp"
+#include "server/store/ledger.hpp"
+
+#include <CLI/CLI.hpp>
+#include <boost/asio.hpp>
+#include <spdlog/spdlog.h>
+
+#include <memory>
+#include <thread>
+
+namespace adh::server {
+
+void add_serve_command(CLI::App& app) {
+  auto opts = std::make_shared<ServeOptions>();
+  auto config = std::make_shared<std::string>();
+  auto* cmd = app.add_subcommand("serve", "Run the HTTP daemon: queue, run and serve deposition jobs");
+  cmd->add_option("--listen", opts->listen, "HOST:PORT to listen on")->capture_default_str();
+  cmd->add_option("--data", opts->data, "data directory (adhpack.sqlite, snapshots/)")->capture_default_str();
+  cmd->add_option("--workers", opts->workers, "worker threads that run jobs (0: one per core)")
+      ->check(CLI::Range(0, limits::kMaxWorkers));
+  cmd->add_option("--io-threads", opts->io_threads, "HTTP I/O threads")->check(CLI::Range(1, 64))->capture_default_str();
+  cmd->add_option("--token-file", opts->token_file, "file holding the bearer token write endpoints require")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--config", *config, "JSON config file (flags override it)")->check(CLI::ExistingFile);
+  cmd->add_option("--drain-timeout", opts->drain_timeout_s, "seconds to wait for running jobs on SIGTERM")
+      ->check(CLI::Range(0, 86400))->capture_default_str();
+  cmd->add_option("--log-level", opts->log_level, "trace|debug|info|warn|error")->capture_default_str();
+  cmd->callback([cmd, opts, config] {
+    ServeOptions o = *opts;
+    if (!config->empty()) {
+      std::string given = ",";
+      for (const char* f : {"listen", "data", "workers", "io_threads", "token_file", "drain_timeout_s", "log_level"}) {
+        std::string flag = std::string("--") + f;
+        for (auto& c : flag) c = c == '_' ? '-' : c;
+        if (flag == "--drain-timeout-s") flag = "--drain-timeout";
+        if (cmd->count(flag) > 0) given += std::string(f) + ",";
+      }
+      apply_config_file(*config, o, given);
+    }
+    const int rc = run_serve(o);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+int run_serve(const ServeOptions& o) {
+  spdlog::set_level(spdlog::level::from_str(o.log_level));
+  ListenAddress addr;
+  std::optional<std::string> token;
+  try {
+    addr = parse_listen(o.listen);
+    if (!o.token_file.empty()) token = read_token_file(o.token_file);
+    std::filesystem::create_directories(o.data / "snapshots");
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+  const int workers = o.workers > 0 ? o.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+
+  store::Store store(o.data / "adhpack.sqlite");
+  jobs::JobManager jobs(store, o.data / "snapshots", workers, limits::kMaxQueuedJobs,
+                        [](const nlohmann::json& spec, const scene::RunControl& ctl) { return scene::run_job(spec, ctl); });
+  http::SchemaSet schemas;
+  const std::string version(api::code_version());
+  http::AppContext ctx{store, jobs, schemas, token,
+                       [](const nlohmann::json& raw) { return api::normalize_job_spec(raw); },
+                       [version](const nlohmann::json& spec) { return api::spec_hash(spec, version); }, version};
+
+  boost::asio::io_context ioc(o.io_threads);
+  std::unique_ptr<http::Server> server;
+  try {
+    server = std::make_unique<http::Server>(ioc, ctx, addr.host, addr.port);
+  } catch (const std::exception& e) {
+    spdlog::error("cannot listen on {}: {}", o.listen, e.what());
+    return 2;
+  }
+  jobs.start();
+  server->start();
+  spdlog::info("adhpackd {} listening on {}:{} with {} worker(s), data in {}{}", version, addr.host, server->port(),
+               workers, o.data.string(), token ? ", writes need a token" : "");
+
+  boost::asio::signal_set signals(ioc, SIGINT, SIGTERM);
+  signals.async_wait([&](const boost::system::error_code& ec, int sig) {
+    if (ec) return;
+    spdlog::info("signal {}: draining", sig);
+    ctx.draining = true;
+    server->stop_accepting();
+    // Let responses in flight finish, then stop the I/O threads.
+    auto t = std::make_shared<boost::asio::steady_timer>(ioc, std::chrono::milliseconds(300));
+    t->async_wait([&ioc, t](const boost::system::error_code&) { ioc.stop(); });
+  });
+
+  std::vector<std::thread> io;
+  for (int i = 1; i < o.io_threads; ++i) io.emplace_back([&ioc] { ioc.run(); });
+  ioc.run();
+  for (auto& t : io) t.join();
+
+  jobs.shutdown(std::chrono::seconds(o.drain_timeout_s));
+  spdlog::info("stopped cleanly");
+  return 0;
+}
+
+}  // namespace adh::server
