@@ -1,0 +1,16 @@
+# Server tests: the handler without sockets, and the real daemon on a loopback port.
+find_package(SQLite3 REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+
+adh_add_gtest(server_handler_test
+  SOURCES handler_test.cpp
+  LIBS adh_server
+  LABELS server)
+
+adh_add_gtest(server_daemon_test
+  SOURCES daemon_test.cpp
+  LIBS adh_eos nlohmann_json::nlohmann_json Boost::headers SQLite::SQLite3
+  LABELS server
+  TIMEOUT 400)
+target_compile_definitions(server_daemon_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
+add_dependencies(server_daemon_test adhpackd)

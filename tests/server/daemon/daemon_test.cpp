@@ -1,0 +1,375 @@
+// The real `adhpackd serve` on a loopback port with a real SQLite file.
+#include "tests/server/daemon/daemon_fixture.hpp"
+
+#include "eos/eos.hpp"
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <fstream>
+#include <set>
+
+using nlohmann::json;
+using namespace adh::test;
+
+namespace {
+
+class DaemonTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = temp_dir("daemon"); }
+  void TearDown() override {
+    daemon_.reset();
+    if (!HasFailure()) {
+      std::error_code ec;
+      std::filesystem::remove_all(dir_, ec);
+    } else {
+      std::cerr << "data directory kept: " << dir_ << "\n";
+    }
+  }
+  Daemon& start(int workers = 2, std::vector<std::string> extra = {}) {
+    daemon_ = std::make_unique<Daemon>(dir_, std::move(extra));
+    daemon_->start(workers);
+    return *daemon_;
+  }
+  std::int64_t submit(const json& spec, int expect = 202, const std::string& query = "") {
+    auto r = daemon_->post("/v1/jobs" + query, spec);
+    EXPECT_EQ(r.status, expect) << r.body;
+    return json::parse(r.body).at("id").get<std::int64_t>();
+  }
+  std::filesystem::path dir_;
+  std::unique_ptr<Daemon> daemon_;
+};
+
+std::string sql_one(const std::filesystem::path& db, const std::string& sql) {
+  sqlite3* h = nullptr;
+  if (sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) return "open failed";
+  sqlite3_stmt* st = nullptr;
+  std::string out;
+  if (sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr) == SQLITE_OK) {
+    while (sqlite3_step(st) == SQLITE_ROW) {
+      const auto* t = sqlite3_column_text(st, 0);
+      out += (out.empty() ? "" : "\n") + std::string(t ? reinterpret_cast<const char*>(t) : "NULL");
+    }
+  } else {
+    out = sqlite3_errmsg(h);
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(h);
+  return out;
+}
+
+}  // namespace
+
+TEST_F(DaemonTest, JobFollowedToSucceededWithResultAndCsvRow) {
+  auto& d = start();
+  const auto id = submit(collision_spec());
+  const auto job = d.wait_job(id);
+  ASSERT_EQ(job["state"], "succeeded") << job.dump();
+  EXPECT_EQ(job["attempts"], 1);
+  EXPECT_FALSE(job["code_version"].get<std::string>().empty());
+
+  auto r = d.get("/v1/results/" + std::to_string(id));
+  ASSERT_EQ(r.status, 200) << r.body;
+  auto res = json::parse(r.body);
+  EXPECT_EQ(res["job_id"], id);
+  EXPECT_EQ(res["scene"], "collision");
+  EXPECT_TRUE(res["result"].is_object());
+
+  auto csv = d.get("/v1/results?format=csv");
+  ASSERT_EQ(csv.status, 200);
+  EXPECT_NE(csv.header("content-type").find("text/csv"), std::string::npos);
+  std::istringstream lines(csv.body);
+  std::string header, row, extra;
+  std::getline(lines, header);
+  std::getline(lines, row);
+  EXPECT_EQ(header.rfind("job_id,scene,ad,radius_um", 0), 0u) << header;
+  EXPECT_EQ(row.rfind(std::to_string(id) + ",collision,", 0), 0u) << row;
+  EXPECT_FALSE(std::getline(lines, extra) && !extra.empty());
+}
+
+TEST_F(DaemonTest, ProgressStreamsAsServerSentEvents) {
+  auto& d = start();
+  const auto id = submit(collision_spec(7));
+  const std::string stream = raw_request(d.port(), "GET /v1/jobs/" + std::to_string(id) +
+                                                       "/events HTTP/1.1\r\nHost: x\r\n\r\n");
+  EXPECT_NE(stream.find("Content-Type: text/event-stream"), std::string::npos) << stream;
+  EXPECT_NE(stream.find("event: state"), std::string::npos) << stream;
+  EXPECT_NE(stream.find("\"state\":\"succeeded\""), std::string::npos) << stream;
+}
+
+TEST_F(DaemonTest, CancelQueuedAndRunningJobs) {
+  auto& d = start(1);
+  const auto running = submit(long_spec(1));
+  const auto queued = submit(long_spec(2));
+  d.wait_state(running, "running");
+  EXPECT_EQ(d.get_json("/v1/jobs/" + std::to_string(queued))["state"], "queued");
+
+  auto cq = d.del("/v1/jobs/" + std::to_string(queued));
+  EXPECT_EQ(cq.status, 200) << cq.body;
+  EXPECT_EQ(json::parse(cq.body)["state"], "cancelled");
+
+  auto cr = d.del("/v1/jobs/" + std::to_string(running));
+  EXPECT_EQ(cr.status, 202) << cr.body;
+  EXPECT_EQ(d.wait_job(running, std::chrono::seconds(30))["state"], "cancelled");
+  EXPECT_EQ(d.del("/v1/jobs/" + std::to_string(running)).status, 409);
+}
+
+TEST_F(DaemonTest, SweepOfFourJobsOnTwoWorkers) {
+  auto& d = start(2);
+  json sweep{{"base", collision_spec(3)}, {"axes", {{"radius_um", {5.0, 10.0}}, {"replicas", 2}}}};
+  auto r = d.post("/v1/sweeps", sweep);
+  ASSERT_EQ(r.status, 202) << r.body;
+  auto s = json::parse(r.body);
+  ASSERT_EQ(s["jobs"].size(), 4u);
+  EXPECT_EQ(s["created"], 4);
+  std::set<std::int64_t> ids;
+  for (const auto& j : s["jobs"]) ids.insert(j["id"].get<std::int64_t>());
+  EXPECT_EQ(ids.size(), 4u);
+  for (auto id : ids) EXPECT_EQ(d.wait_job(id)["state"], "succeeded");
+  auto g = d.get_json("/v1/sweeps/" + std::to_string(s["id"].get<int>()));
+  EXPECT_EQ(g["counts"]["succeeded"], 4);
+  auto listed = d.get_json("/v1/jobs?sweep_id=" + std::to_string(s["id"].get<int>()));
+  EXPECT_EQ(listed["items"].size(), 4u);
+  EXPECT_EQ(d.get_json("/v1/results?radius_um=10")["items"].size(), 2u);
+}
+
+TEST_F(DaemonTest, IdenticalSpecGivesOneJobUnlessForced) {
+  auto& d = start();
+  const auto a = submit(collision_spec(11));
+  const auto b = submit(collision_spec(11), 200);
+  EXPECT_EQ(a, b);
+  const auto c = submit(collision_spec(11), 202, "?force=true");
+  EXPECT_NE(a, c);
+  auto all = d.get_json("/v1/jobs");
+  EXPECT_EQ(all["items"].size(), 2u);
+}
+
+TEST_F(DaemonTest, KillNineWhileTwoJobsRunThenRestart) {
+  auto& d = start(2);
+  const auto done = submit(collision_spec(21));
+  ASSERT_EQ(d.wait_job(done)["state"], "succeeded");
+  const auto before = d.get("/v1/results/" + std::to_string(done)).body;
+
+  json medium = long_spec(31);
+  medium["pull_off"]["pull_steps"] = 3000000;
+  json medium2 = medium;
+  medium2["seed"] = 32;
+  const auto a = submit(medium);
+  const auto b = submit(medium2);
+  d.wait_state(a, "running");
+  d.wait_state(b, "running");
+  d.stop(SIGKILL);
+
+  EXPECT_EQ(sql_one(dir_ / "adhpack.sqlite", "SELECT COUNT(*) FROM jobs WHERE state='running'"), "2");
+  auto& d2 = start(2);
+  const auto ja = d2.wait_job(a, std::chrono::seconds(150));
+  const auto jb = d2.wait_job(b, std::chrono::seconds(150));
+  EXPECT_EQ(ja["state"], "succeeded") << ja.dump();
+  EXPECT_EQ(jb["state"], "succeeded") << jb.dump();
+  EXPECT_EQ(ja["attempts"], 2);
+  EXPECT_EQ(jb["attempts"], 2);
+  EXPECT_EQ(d2.get("/v1/results/" + std::to_string(done)).body, before);
+  d2.stop(SIGTERM);
+
+  const auto db = dir_ / "adhpack.sqlite";
+  EXPECT_EQ(sql_one(db, "PRAGMA integrity_check"), "ok");
+  EXPECT_EQ(sql_one(db, "SELECT COUNT(*) FROM jobs"), "3");
+  EXPECT_EQ(sql_one(db, "SELECT COUNT(*) FROM results"), "3");
+  EXPECT_EQ(sql_one(db, "SELECT COUNT(DISTINCT spec_hash) FROM jobs"), "3");
+}
+
+TEST_F(DaemonTest, SigtermDrainsAndRequeuesRunningJob) {
+  auto& d = start(1);
+  const auto id = submit(long_spec(41));
+  d.wait_state(id, "running");
+  const int st = d.stop(SIGTERM);
+  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << st;
+  EXPECT_EQ(sql_one(dir_ / "adhpack.sqlite", "SELECT state FROM jobs WHERE id=" + std::to_string(id)), "queued");
+  EXPECT_EQ(sql_one(dir_ / "adhpack.sqlite", "PRAGMA integrity_check"), "ok");
+}
+
+TEST_F(DaemonTest, TokenGuardsWritesOnly) {
+  const auto token = dir_ / "token";
+  std::ofstream(token) << "t0ken-abc\n";
+  auto& d = start(1, {"--token-file", token.string()});
+  auto no = d.post("/v1/jobs", collision_spec());
+  EXPECT_EQ(no.status, 401);
+  EXPECT_EQ(no.header("content-type"), "application/problem+json");
+  auto yes = http_request(d.port(), "POST", "/v1/jobs", collision_spec().dump(),
+                          {{"Authorization", "Bearer t0ken-abc"}});
+  EXPECT_EQ(yes.status, 202) << yes.body;
+  EXPECT_EQ(d.get("/v1/jobs").status, 200);
+  EXPECT_EQ(d.del("/v1/jobs/1").status, 401);
+}
+
+TEST_F(DaemonTest, OperationalEndpoints) {
+  auto& d = start(1);
+  EXPECT_EQ(d.get("/healthz").status, 200);
+  EXPECT_EQ(d.get("/readyz").status, 200);
+  submit(collision_spec(51));
+  auto m = d.get("/metrics");
+  ASSERT_EQ(m.status, 200);
+  for (const char* k : {"adhpack_queue_depth", "adhpack_jobs{state=\"queued\"}", "adhpack_job_duration_seconds_bucket",
+                        "adhpack_particle_steps_per_second"})
+    EXPECT_NE(m.body.find(k), std::string::npos) << k;
+  auto o = d.get("/openapi.json");
+  ASSERT_EQ(o.status, 200);
+  auto spec = json::parse(o.body);
+  EXPECT_TRUE(spec["paths"].contains("/v1/jobs"));
+  EXPECT_EQ(d.get("/v1/jobs").headers.count("content-type"), 1u);
+  EXPECT_EQ(http_request(d.port(), "HEAD", "/healthz").status, 200);
+}
+
+TEST_F(DaemonTest, EosPhaseDiagramAndMlpAgreeWithTheLibrary) {
+  auto& d = start(1);
+  auto e = d.get_json("/v1/eos?branch=adhesive&z_min=2&z_max=6&points=9&c3=1.5");
+  ASSERT_EQ(e["points"].size(), 9u) << e.dump();
+  adh::eos::AdhesiveBranchParams p;
+  p.c3 = 1.5;
+  const auto curve = adh::eos::adhesive_curve(p, 9, 2.0, 6.0);
+  for (std::size_t i = 0; i < 9; ++i) {
+    EXPECT_DOUBLE_EQ(e["points"][i]["z"].get<double>(), curve.points[i].z);
+    EXPECT_DOUBLE_EQ(e["points"][i]["phi"].get<double>(), curve.points[i].phi);
+    EXPECT_DOUBLE_EQ(e["points"][i]["b"].get<double>(), curve.points[i].b);
+  }
+  EXPECT_DOUBLE_EQ(e["parameters"]["c3"].get<double>(), 1.5);
+
+  auto f = d.get_json("/v1/eos?branch=frictional&points=3");
+  ASSERT_EQ(f["points"].size(), 3u);
+  EXPECT_DOUBLE_EQ(f["points"][0]["z"].get<double>(), 4.0);
+  EXPECT_DOUBLE_EQ(f["points"][2]["z"].get<double>(), 6.0);
+  EXPECT_DOUBLE_EQ(f["points"][1]["phi"].get<double>(), adh::eos::frictional_phi(5.0));
+
+  auto pd = d.get_json("/v1/phase-diagram?points=5");
+  const auto lib = adh::eos::phase_diagram({}, 5, 51, 0.125);
+  ASSERT_EQ(pd["branches"]["adhesive"].size(), 5u);
+  EXPECT_DOUBLE_EQ(pd["branches"]["adhesive"][3]["phi"].get<double>(), lib.adhesive[3].phi);
+  EXPECT_DOUBLE_EQ(pd["landmarks"]["rlp"]["phi"].get<double>(), lib.rlp.phi);
+  EXPECT_DOUBLE_EQ(pd["landmarks"]["mlp"]["phi"].get<double>(), lib.mlp.phi);
+  EXPECT_TRUE(pd["stored"].is_array());
+
+  auto mlp = d.get("/v1/mlp");
+  ASSERT_EQ(mlp.status, 200) << mlp.body;
+  const auto m = json::parse(mlp.body);
+  const auto lm = adh::eos::check_mlp({});
+  EXPECT_DOUBLE_EQ(m["theory_phi_at_z2"].get<double>(), lm.theory_phi_at_z2);
+  EXPECT_DOUBLE_EQ(m["b_mlp_exact"].get<double>(), lm.b_mlp_exact);
+  EXPECT_EQ(m["n_points"], 0);
+}
+
+// ---- malformed requests: each gets the right 4xx problem+json, and the daemon keeps serving ----
+struct Bad {
+  std::string name, method, target, body;
+  int status;
+  std::string pointer;  // expected among errors[].pointer ("-" = do not check)
+  std::map<std::string, std::string> headers = {};
+};
+
+TEST_F(DaemonTest, MalformedRequestsGetProblemJson) {
+  auto& d = start(1);
+  const auto done = submit(collision_spec(61));
+  ASSERT_EQ(d.wait_job(done)["state"], "succeeded");
+  const std::string jobs_cursor = [&] {
+    submit(collision_spec(62));
+    return d.get_json("/v1/jobs?limit=1")["next_cursor"].get<std::string>();
+  }();
+  auto spec_with = [](const std::string& pointer, const json& v) {
+    json s = collision_spec(99);
+    s[json::json_pointer(pointer)] = v;
+    return s.dump();
+  };
+  json big_sweep{{"base", collision_spec()},
+                 {"axes", {{"radius_um", json::array()}, {"replicas", 1000}}}};
+  big_sweep["axes"]["radius_um"] = {1.0, 2.0};
+  const std::vector<Bad> cases{
+      {"truncated json", "POST", "/v1/jobs", "{", 400, ""},
+      {"not json", "POST", "/v1/jobs", "scene=collision", 400, ""},
+      {"NaN literal", "POST", "/v1/jobs", R"({"scene":"collision","seed":NaN})", 400, ""},
+      {"trailing garbage", "POST", "/v1/jobs", R"({"scene":"collision"} x)", 400, ""},
+      {"array body", "POST", "/v1/jobs", "[]", 422, "-"},
+      {"empty object", "POST", "/v1/jobs", "{}", 422, "-"},
+      {"scene wrong type", "POST", "/v1/jobs", R"({"scene":5})", 422, "/scene"},
+      {"scene unknown", "POST", "/v1/jobs", R"({"scene":"explode"})", 422, "/scene"},
+      {"seed negative", "POST", "/v1/jobs", spec_with("/seed", -1), 422, "/seed"},
+      {"seed string", "POST", "/v1/jobs", spec_with("/seed", "abc"), 422, "/seed"},
+      {"seed fractional", "POST", "/v1/jobs", spec_with("/seed", 1.5), 422, "/seed"},
+      // adh_api reports an unknown field at its parent object for now: check the status only.
+      {"unknown field", "POST", "/v1/jobs", spec_with("/bogus", 1), 422, "-"},
+      {"unknown nested field", "POST", "/v1/jobs", spec_with("/material/colour", "red"), 422, "-"},
+      {"unknown sweep field", "POST", "/v1/sweeps", json{{"base", collision_spec()}, {"colour", 1}}.dump(), 422, "/colour"},
+      {"radius zero", "POST", "/v1/jobs", spec_with("/particles/radius_um", 0), 422, "/particles/radius_um"},
+      {"count too large", "POST", "/v1/jobs", spec_with("/particles/count", 1000000000), 422, "/particles/count"},
+      {"poisson out of range", "POST", "/v1/jobs", spec_with("/material/poisson_ratio", 0.7), 422, "/material/poisson_ratio"},
+      {"preset unknown", "POST", "/v1/jobs", spec_with("/fidelity/preset", "ultra"), 422, "/fidelity/preset"},
+      {"velocity wrong type", "POST", "/v1/jobs", spec_with("/collision/velocity_m_s", "fast"), 422, "/collision/velocity_m_s"},
+      {"text/plain body", "POST", "/v1/jobs", collision_spec().dump(), 415, "-", {{"Content-Type", "text/plain"}}},
+      {"empty body", "POST", "/v1/jobs", "", 400, ""},
+      {"force not boolean", "POST", "/v1/jobs?force=maybe", collision_spec().dump(), 400, "/query/force"},
+      {"unknown submit param", "POST", "/v1/jobs?priority=1", collision_spec().dump(), 400, "/query/priority"},
+      {"unknown route", "GET", "/v1/nope", "", 404, "-"},
+      {"unknown top route", "GET", "/admin", "", 404, "-"},
+      {"method on jobs", "PUT", "/v1/jobs", "", 405, "-"},
+      {"method on results", "DELETE", "/v1/results", "", 405, "-"},
+      {"method on healthz", "POST", "/healthz", "", 405, "-"},
+      {"job id not a number", "GET", "/v1/jobs/abc", "", 404, "-"},
+      {"job id missing", "GET", "/v1/jobs/99999", "", 404, "-"},
+      {"result missing", "GET", "/v1/results/99999", "", 404, "-"},
+      {"snapshot of a collision", "GET", "/v1/results/" + std::to_string(done) + "/snapshot", "", 404, "-"},
+      {"cancel finished", "DELETE", "/v1/jobs/" + std::to_string(done), "", 409, "-"},
+      {"bad cursor", "GET", "/v1/jobs?cursor=garbage", "", 400, "/query/cursor"},
+      {"cursor of other listing", "GET", "/v1/results?cursor=" + jobs_cursor, "", 400, "/query/cursor"},
+      {"cursor with other filter", "GET", "/v1/jobs?state=queued&cursor=" + jobs_cursor, "", 400, "/query/cursor"},
+      {"limit zero", "GET", "/v1/jobs?limit=0", "", 400, "/query/limit"},
+      {"limit too big", "GET", "/v1/jobs?limit=5000", "", 400, "/query/limit"},
+      {"limit not a number", "GET", "/v1/jobs?limit=ten", "", 400, "/query/limit"},
+      {"state unknown", "GET", "/v1/jobs?state=done", "", 400, "/query/state"},
+      {"unknown list param", "GET", "/v1/jobs?colour=red", "", 400, "/query/colour"},
+      {"bad percent escape", "GET", "/v1/jobs?state=%zz", "", 400, "-"},
+      {"ad_min not a number", "GET", "/v1/results?ad_min=abc", "", 400, "/query/ad_min"},
+      {"ad_min nan", "GET", "/v1/results?ad_min=nan", "", 400, "/query/ad_min"},
+      {"ad_min > ad_max", "GET", "/v1/results?ad_min=5&ad_max=1", "", 400, "/query/ad_min"},
+      {"format unknown", "GET", "/v1/results?format=xml", "", 400, "/query/format"},
+      {"fidelity unknown", "GET", "/v1/results?fidelity=best", "", 400, "/query/fidelity"},
+      {"eos one point", "GET", "/v1/eos?points=1", "", 400, "/query/points"},
+      {"eos z below 2", "GET", "/v1/eos?z_min=1", "", 400, "/query/z_min"},
+      {"eos reversed range", "GET", "/v1/eos?z_min=5&z_max=3", "", 400, "/query/z_max"},
+      {"eos frictional below 4", "GET", "/v1/eos?branch=frictional&z_min=2", "", 400, "/query/z_min"},
+      {"eos unknown branch", "GET", "/v1/eos?branch=sticky", "", 400, "/query/branch"},
+      {"eos c3 zero", "GET", "/v1/eos?c3=0", "", 400, "/query/c3"},
+      {"mlp unknown param", "GET", "/v1/mlp?x=1", "", 400, "/query/x"},
+      {"sweep without base", "POST", "/v1/sweeps", "{}", 422, "/base"},
+      {"sweep replicas zero", "POST", "/v1/sweeps",
+       json{{"base", collision_spec()}, {"axes", {{"replicas", 0}}}}.dump(), 422, "/axes/replicas"},
+      {"sweep too large", "POST", "/v1/sweeps", big_sweep.dump(), 422, "/axes"},
+      {"sweep base invalid", "POST", "/v1/sweeps", json{{"base", {{"scene", "nope"}}}}.dump(), 422, "/base/scene"},
+  };
+  ASSERT_GE(cases.size(), 30u);
+  for (const auto& c : cases) {
+    auto r = http_request(d.port(), c.method, c.target, c.body, c.headers);
+    EXPECT_EQ(r.status, c.status) << c.name << ": " << r.body;
+    EXPECT_EQ(r.header("content-type"), "application/problem+json") << c.name;
+    auto j = json::parse(r.body, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << c.name << ": " << r.body;
+    EXPECT_EQ(j.value("status", 0), c.status) << c.name;
+    for (const char* k : {"type", "title", "detail", "errors"}) EXPECT_TRUE(j.contains(k)) << c.name << " lacks " << k;
+    if (c.pointer != "-") {
+      bool found = false;
+      for (const auto& e : j["errors"]) found = found || e.value("pointer", "?") == c.pointer;
+      EXPECT_TRUE(found) << c.name << ": no error at '" << c.pointer << "' in " << r.body;
+    }
+  }
+  // Transport-level abuse.
+  const std::string huge(2u << 20, 'x');
+  auto big = http_request(d.port(), "POST", "/v1/jobs", "{\"scene\":\"" + huge + "\"}");
+  EXPECT_EQ(big.status, 413);
+  EXPECT_EQ(big.header("content-type"), "application/problem+json");
+  auto hdr = raw_request(d.port(), "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(32u << 10, 'a') + "\r\n\r\n");
+  EXPECT_EQ(hdr.rfind("HTTP/1.1 431", 0), 0u) << hdr.substr(0, 200);
+  auto junk = raw_request(d.port(), "GARBAGE\r\n\r\n");
+  EXPECT_EQ(junk.rfind("HTTP/1.1 400", 0), 0u) << junk.substr(0, 200);
+  auto longurl = http_request(d.port(), "GET", "/v1/jobs?cursor=" + std::string(5000, 'A'));
+  EXPECT_EQ(longurl.status, 414);
+
+  EXPECT_EQ(d.get("/healthz").status, 200);
+  EXPECT_EQ(d.get_json("/v1/jobs/" + std::to_string(done))["state"], "succeeded");
+}

@@ -1,0 +1,204 @@
+// The request handler without sockets: a real ledger in a temp directory, a fake runner.
+#include "server/http/handler.hpp"
+#include "server/http/query.hpp"
+
+#include "common/api/job_spec.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Harness {
+  fs::path dir;
+  std::unique_ptr<adh::store::Store> store;
+  std::unique_ptr<adh::jobs::JobManager> jobs;
+  adh::http::SchemaSet schemas;
+  std::unique_ptr<adh::http::AppContext> ctx;
+
+  explicit Harness(std::optional<std::string> token = std::nullopt, std::size_t max_queue = 100) {
+    dir = fs::temp_directory_path() / ("adh-handler-" + std::to_string(std::random_device{}()));
+    fs::create_directories(dir);
+    store = std::make_unique<adh::store::Store>(dir / "adhpack.sqlite");
+    jobs = std::make_unique<adh::jobs::JobManager>(
+        *store, dir / "snapshots", 1, max_queue, [](const json& spec, const adh::scene::RunControl&) {
+          adh::scene::RunOutcome o;
+          o.status = adh::scene::RunStatus::succeeded;
+          o.result = {{"scene", spec["scene"]}, {"steps", 10}, {"z_mean", 4.0}, {"phi", 0.5}};
+          return o;
+        });
+    const std::string version(adh::api::code_version());
+    ctx.reset(new adh::http::AppContext{*store, *jobs, schemas, token,
+                                        [](const json& raw) { return adh::api::normalize_job_spec(raw); },
+                                        [version](const json& s) { return adh::api::spec_hash(s, version); },
+                                        version});
+  }
+  ~Harness() {
+    jobs.reset();
+    store.reset();
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  adh::http::Response call(const std::string& method, const std::string& target, const std::string& body = "",
+                           std::map<std::string, std::string> headers = {}) {
+    adh::http::Request r{method, target, std::move(headers), body};
+    return adh::http::handle(r, *ctx);
+  }
+};
+
+json collision() { return {{"scene", "collision"}, {"collision", {{"velocity_m_s", 0.5}}}}; }
+
+bool has_pointer(const adh::http::Response& r, const std::string& pointer) {
+  auto j = json::parse(r.body);
+  for (const auto& e : j["errors"])
+    if (e["pointer"] == pointer) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST(Cursor, RoundTripsAndRejectsTampering) {
+  using namespace adh::http;
+  const auto c = encode_cursor("jobs", 42, "state=queued");
+  EXPECT_EQ(decode_cursor(c, "jobs", "state=queued"), 42);
+  EXPECT_FALSE(decode_cursor(c, "results", "state=queued"));  // another listing
+  EXPECT_FALSE(decode_cursor(c, "jobs", "state=running"));    // other filters
+  std::string bad = c;
+  bad[bad.size() / 2] = bad[bad.size() / 2] == 'A' ? 'B' : 'A';
+  EXPECT_FALSE(decode_cursor(bad, "jobs", "state=queued"));
+  EXPECT_FALSE(decode_cursor("!!!", "jobs", ""));
+  EXPECT_FALSE(decode_cursor("", "jobs", ""));
+}
+
+TEST(Target, SplitsPathAndDecodesQuery) {
+  auto t = adh::http::parse_target("/v1/results?ad_min=1.5&fidelity=dr%61ft&x=a+b");
+  ASSERT_TRUE(t.ok);
+  EXPECT_EQ(t.segments, (std::vector<std::string>{"v1", "results"}));
+  EXPECT_EQ(t.params.find("fidelity")->second, "draft");
+  EXPECT_EQ(t.params.find("x")->second, "a b");
+  EXPECT_FALSE(adh::http::parse_target("/v1/jobs?cursor=%zz").ok);
+  EXPECT_FALSE(adh::http::parse_target("/v1/jobs?cursor=%4").ok);
+}
+
+TEST(Schemas, QueryParametersAreTypedAndChecked) {
+  adh::http::SchemaSet s;
+  std::vector<adh::http::FieldError> errs;
+  std::multimap<std::string, std::string> p{{"limit", "10"}, {"state", "queued"}};
+  auto q = s.query_object("jobs_query", p, errs);
+  EXPECT_TRUE(errs.empty());
+  EXPECT_EQ(q["limit"], 10);
+  errs.clear();
+  s.query_object("jobs_query", {{"limit", "0"}}, errs);
+  ASSERT_EQ(errs.size(), 1u);
+  EXPECT_EQ(errs[0].pointer, "/query/limit");
+  errs.clear();
+  s.query_object("jobs_query", {{"what", "1"}}, errs);
+  ASSERT_EQ(errs.size(), 1u);
+  EXPECT_EQ(errs[0].pointer, "/query/what");
+}
+
+TEST(Handler, SubmitDedupForceAndFetch) {
+  Harness h;
+  auto a = h.call("POST", "/v1/jobs", collision().dump());
+  ASSERT_EQ(a.status, 202) << a.body;
+  const auto ja = json::parse(a.body);
+  EXPECT_EQ(ja["state"], "queued");
+  const auto loc = std::find_if(a.headers.begin(), a.headers.end(), [](auto& kv) { return kv.first == "Location"; });
+  ASSERT_NE(loc, a.headers.end());
+  EXPECT_EQ(loc->second, "/v1/jobs/" + std::to_string(ja["id"].get<int>()));
+
+  auto b = h.call("POST", "/v1/jobs", collision().dump());
+  EXPECT_EQ(b.status, 200);
+  EXPECT_EQ(json::parse(b.body)["id"], ja["id"]);
+  auto c = h.call("POST", "/v1/jobs?force=true", collision().dump());
+  EXPECT_EQ(c.status, 202);
+  EXPECT_NE(json::parse(c.body)["id"], ja["id"]);
+
+  auto g = h.call("GET", "/v1/jobs/" + std::to_string(ja["id"].get<int>()));
+  EXPECT_EQ(g.status, 200);
+  EXPECT_EQ(json::parse(g.body)["spec_hash"], ja["spec_hash"]);
+}
+
+TEST(Handler, ListPagesWithCursor) {
+  Harness h;
+  for (int seed = 1; seed <= 5; ++seed) {
+    auto s = collision();
+    s["seed"] = seed;
+    ASSERT_EQ(h.call("POST", "/v1/jobs", s.dump()).status, 202);
+  }
+  std::vector<int> ids;
+  std::string target = "/v1/jobs?limit=2";
+  for (int page = 0; page < 5; ++page) {
+    auto r = h.call("GET", target);
+    ASSERT_EQ(r.status, 200) << r.body;
+    auto j = json::parse(r.body);
+    for (auto& it : j["items"]) ids.push_back(it["id"]);
+    if (j["next_cursor"].is_null()) break;
+    target = "/v1/jobs?limit=2&cursor=" + j["next_cursor"].get<std::string>();
+  }
+  EXPECT_EQ(ids, (std::vector<int>{1, 2, 3, 4, 5}));
+  auto bad = h.call("GET", "/v1/jobs?cursor=AAAA");
+  EXPECT_EQ(bad.status, 400);
+  EXPECT_TRUE(has_pointer(bad, "/query/cursor"));
+}
+
+TEST(Handler, ErrorsAreProblemJsonWithPointers) {
+  Harness h;
+  auto r = h.call("POST", "/v1/jobs", "{");
+  EXPECT_EQ(r.status, 400);
+  EXPECT_EQ(r.content_type, "application/problem+json");
+  auto j = json::parse(r.body);
+  for (const char* k : {"type", "title", "status", "detail", "errors"}) EXPECT_TRUE(j.contains(k)) << k;
+
+  auto s = collision();
+  s["particles"] = {{"radius_um", -1}};
+  r = h.call("POST", "/v1/jobs", s.dump());
+  EXPECT_EQ(r.status, 422) << r.body;
+  EXPECT_TRUE(has_pointer(r, "/particles/radius_um")) << r.body;
+  r = h.call("GET", "/v1/results?radius_um=-1");
+  EXPECT_EQ(r.status, 400);
+  EXPECT_TRUE(has_pointer(r, "/query/radius_um")) << r.body;
+
+  EXPECT_EQ(h.call("GET", "/v1/nothing").status, 404);
+  auto m = h.call("PUT", "/v1/jobs");
+  EXPECT_EQ(m.status, 405);
+  EXPECT_EQ(h.call("POST", "/v1/jobs", collision().dump(), {{"content-type", "text/plain"}}).status, 415);
+}
+
+TEST(Handler, QueueLimitAnswers503) {
+  Harness h(std::nullopt, 3);  // workers never started: nothing drains the queue
+  int accepted = 0, refused = 0;
+  for (int seed = 1; seed <= 5; ++seed) {
+    auto s = collision();
+    s["seed"] = seed;
+    const int st = h.call("POST", "/v1/jobs", s.dump()).status;
+    accepted += st == 202;
+    refused += st == 503;
+  }
+  EXPECT_EQ(accepted, 3);
+  EXPECT_EQ(refused, 2);
+}
+
+TEST(Handler, WritesNeedTheTokenReadsDoNot) {
+  Harness h(std::string("s3cret"));
+  EXPECT_EQ(h.call("POST", "/v1/jobs", collision().dump()).status, 401);
+  EXPECT_EQ(h.call("POST", "/v1/jobs", collision().dump(), {{"authorization", "Bearer wrong"}}).status, 401);
+  EXPECT_EQ(h.call("POST", "/v1/jobs", collision().dump(), {{"authorization", "Bearer s3cret"}}).status, 202);
+  EXPECT_EQ(h.call("DELETE", "/v1/jobs/1").status, 401);
+  EXPECT_EQ(h.call("GET", "/v1/jobs").status, 200);
+}
+
+TEST(Handler, EosPointsAreEvenlySpacedInclusive) {
+  Harness h;
+  auto r = h.call("GET", "/v1/eos?z_min=2&z_max=6&points=5");
+  ASSERT_EQ(r.status, 200) << r.body;
+  auto j = json::parse(r.body);
+  EXPECT_EQ(j["branch"], "adhesive");
+  ASSERT_EQ(j["points"].size(), 5u);
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(j["points"][i]["z"].get<double>(), 2.0 + i, 1e-12);
+}
