@@ -9,7 +9,7 @@ adh_add_gtest(server_handler_test
 
 adh_add_gtest(server_daemon_test
   SOURCES daemon_test.cpp
-  LIBS adh_eos nlohmann_json::nlohmann_json Boost::headers SQLite::SQLite3
+  LIBS adh_eos adh_snapshot nlohmann_json::nlohmann_json Boost::headers SQLite::SQLite3
   LABELS server
   TIMEOUT 400)
 target_compile_definitions(server_daemon_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")

@@ -2,6 +2,7 @@
 #include "tests/server/daemon/daemon_fixture.hpp"
 
 #include "eos/eos.hpp"
+#include "snapshot/snapshot.hpp"
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
@@ -85,6 +86,69 @@ TEST_F(DaemonTest, JobFollowedToSucceededWithResultAndCsvRow) {
   EXPECT_EQ(header.rfind("job_id,scene,ad,radius_um", 0), 0u) << header;
   EXPECT_EQ(row.rfind(std::to_string(id) + ",collision,", 0), 0u) << row;
   EXPECT_FALSE(std::getline(lines, extra) && !extra.empty());
+}
+
+// A small deposition (100 spheres, draft, capped simulated time so it ends in seconds): its
+// result, CSV row, H5MD snapshot and measured-vs-theory P(c).
+TEST_F(DaemonTest, SmallDepositionResultSnapshotAndVoronoi) {
+  auto& d = start(1);
+  const json spec{{"scene", "deposition"},
+                  {"seed", 5},
+                  {"particles", {{"count", 100}}},
+                  {"fidelity", {{"preset", "draft"}}},
+                  {"deposition",
+                   {{"adhesion_number", 10}, {"box_side_radii", 5}, {"initial_volume_fraction", 0.3},
+                    {"max_sim_time_s", 0.0015}}}};
+  const auto id = submit(spec);
+  const auto job = d.wait_job(id, std::chrono::seconds(120));
+  ASSERT_EQ(job["state"], "succeeded") << job.dump();
+  EXPECT_TRUE(job["links"].contains("snapshot"));
+
+  const auto res = d.get_json("/v1/results/" + std::to_string(id));
+  EXPECT_EQ(res["scene"], "deposition");
+  EXPECT_DOUBLE_EQ(res["ad"].get<double>(), 10.0);
+  EXPECT_DOUBLE_EQ(res["radius_um"].get<double>(), 5.0);
+  EXPECT_EQ(res["fidelity"], "draft");
+  ASSERT_TRUE(res["phi"].is_number()) << res.dump();
+  ASSERT_TRUE(res["z_mean"].is_number()) << res.dump();
+  EXPECT_TRUE(res["result"].contains("voronoi_cdf"));
+
+  auto csv = d.get("/v1/results?format=csv&scene=deposition&ad_min=9&ad_max=11");
+  ASSERT_EQ(csv.status, 200);
+  std::istringstream lines(csv.body);
+  std::string header, row;
+  std::getline(lines, header);
+  std::getline(lines, row);
+  EXPECT_EQ(row.rfind(std::to_string(id) + ",deposition,10.0,5.0,30.0,draft,", 0), 0u) << row;
+  EXPECT_TRUE(d.get_json("/v1/results?ad_min=11")["items"].empty());
+
+  auto snap = d.get("/v1/results/" + std::to_string(id) + "/snapshot");
+  ASSERT_EQ(snap.status, 200);
+  EXPECT_EQ(snap.header("content-type"), "application/x-hdf5");
+  ASSERT_GE(snap.body.size(), 8u);
+  EXPECT_EQ(snap.body.substr(0, 8), std::string("\x89HDF\r\n\x1a\n", 8));
+  const auto copy = dir_ / "downloaded.h5";
+  std::ofstream(copy, std::ios::binary) << snap.body;
+  const auto h5 = adh::snapshot::read_h5md(copy.string());
+  EXPECT_EQ(h5.position_m.size(), 100u);
+
+  auto v = d.get("/v1/results/" + std::to_string(id) + "/voronoi");
+  ASSERT_EQ(v.status, 200) << v.body;
+  const auto vj = json::parse(v.body);
+  const auto c = vj["measured"]["c"].get<std::vector<double>>();
+  ASSERT_FALSE(c.empty());
+  const auto th = adh::eos::theory_cdf(res["z_mean"].get<double>(), c);
+  ASSERT_EQ(vj["theory"]["p"].size(), th.points.size());
+  for (std::size_t i = 0; i < th.points.size(); ++i)
+    EXPECT_DOUBLE_EQ(vj["theory"]["p"][i].get<double>(), th.points[i].p);
+  EXPECT_DOUBLE_EQ(vj["theory"]["phi"].get<double>(), th.phi);
+
+  // The stored point shows up in the phase diagram and the MLP check.
+  const auto pd = d.get_json("/v1/phase-diagram");
+  ASSERT_EQ(pd["stored"].size(), 1u);
+  EXPECT_EQ(pd["stored"][0]["job_id"], id);
+  const auto mlp = d.get_json("/v1/mlp");
+  EXPECT_EQ(mlp["n_points"], 1);
 }
 
 TEST_F(DaemonTest, ProgressStreamsAsServerSentEvents) {
