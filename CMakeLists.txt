@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(adhpack VERSION 0.1.0 LANGUAGES CXX)
+project(adhpack VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 probes with a C compile
 
 option(ADH_BUILD_SERVER "Build the adhpackd daemon" ON)
 option(ADH_BUILD_CLIENT "Build the adhpack CLI client" ON)

@@ -14,6 +14,7 @@ BUILD_PACKAGES=(
   voro++-dev              # Voronoi cells
   libcli11-dev            # command-line parsing
   libspdlog-dev           # logging
+  libssl-dev              # SHA-256 of canonical job specs (dedup)
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 TEST_PACKAGES=(

@@ -19,6 +19,7 @@ struct FieldError {
 class SpecError : public std::runtime_error {
  public:
   explicit SpecError(std::vector<FieldError> errors);
+  SpecError(std::string pointer, std::string message) : SpecError(std::vector<FieldError>{{std::move(pointer), std::move(message)}}) {}
   const std::vector<FieldError>& errors() const noexcept { return errors_; }
 
  private:

@@ -12,10 +12,10 @@ struct PairKinematics {
   Vec3 normal;            // n
   double overlap_m;       // δ = r_i + r_j - d
   Vec3 velocity_m_s;      // v_i - v_j
-  Vec3 spin_lever_m_s;    // r_i Ω_i + r_j Ω_j (its cross product with n enters the slip)
+  Vec3 spin_lever_m_s;    // l_i Ω_i + l_j Ω_j (its cross product with n enters the slip)
   Vec3 spin_rel_rad_s;    // Ω_i - Ω_j
-  double lever_i_m;       // r_i
-  double lever_j_m;       // r_j (0 for the floor)
+  double lever_i_m;       // l_i = r_i - δ/2: centre to the contact plane (r_i - δ on the floor)
+  double lever_j_m;       // l_j (0 for the floor)
 };
 
 struct PairLoad {

@@ -13,6 +13,13 @@ inline double tsuji_alpha(double e) {
   return std::max(alpha, 0.0);
 }
 
+// Tsuji's polynomial reproduces the requested e only with η_N = α √(2 m* k_N): integrating the
+// Hertz-Tsuji impact with η_N = α √(m* k_N), as MODEL.md (2.4) writes it, gives e = 0.617 for a
+// requested 0.5, and the α that does give e is √2 times the polynomial's at every e in [0.1, 0.9]
+// (ratio² = 2.00 ± 0.01; docs/physics-notes.md). The factor 2 is kept here so that
+// material.restitution means what it says; the tests measure e against the request.
+inline constexpr double kTsujiMassStiffnessFactor = 2.0;
+
 struct NormalDamping {
   double alpha = 0;       // α
   double mass_kg = 0;     // m*
@@ -20,7 +27,8 @@ struct NormalDamping {
 
   // η_N for contact radius a; shared with the tangential roles (η_T = η_N).
   double coefficient(double contact_radius_m) const {
-    return alpha * std::sqrt(mass_kg * 4.0 / 3.0 * modulus_Pa * contact_radius_m);
+    const double k_n = 4.0 / 3.0 * modulus_Pa * contact_radius_m;  // MODEL.md (2.4)
+    return alpha * std::sqrt(kTsujiMassStiffnessFactor * mass_kg * k_n);
   }
 };
 

@@ -1,0 +1,189 @@
+#include "api/job_spec.hpp"
+
+#include <openssl/evp.h>
+
+#include <nlohmann/json.hpp>
+#include <valijson/adapters/nlohmann_json_adapter.hpp>
+#include <valijson/schema.hpp>
+#include <valijson/schema_parser.hpp>
+#include <valijson/validation_results.hpp>
+#include <valijson/validator.hpp>
+
+#include <cmath>
+#include <iomanip>
+#include <memory>
+#include <sstream>
+
+namespace adh::api {
+
+using nlohmann::json;
+
+namespace {
+
+std::string join_messages(const std::vector<FieldError>& errors) {
+  std::string text;
+  for (const auto& e : errors) {
+    if (!text.empty()) text += "; ";
+    text += (e.pointer.empty() ? std::string("/") : e.pointer) + ": " + e.message;
+  }
+  return text;
+}
+
+const json& schema_document() {
+  static const json doc = json::parse(job_spec_schema_text());
+  return doc;
+}
+
+const valijson::Schema& compiled_schema() {
+  static const std::unique_ptr<valijson::Schema> schema = [] {
+    auto s = std::make_unique<valijson::Schema>();
+    valijson::SchemaParser parser;
+    valijson::adapters::NlohmannJsonAdapter adapter(schema_document());
+    parser.populateSchema(adapter, *s);
+    return s;
+  }();
+  return *schema;
+}
+
+// valijson's context is ["<root>", "[particles]", "[radius_um]"]; RFC 6901 wants /particles/radius_um.
+std::string to_pointer(const std::vector<std::string>& context) {
+  std::string pointer;
+  for (const std::string& part : context) {
+    if (part.size() < 2 || part.front() != '[' || part.back() != ']') continue;
+    std::string key = part.substr(1, part.size() - 2);
+    std::string escaped;
+    for (char c : key) escaped += c == '~' ? "~0" : c == '/' ? "~1" : std::string(1, c);
+    pointer += "/" + escaped;
+  }
+  return pointer;
+}
+
+// The schema's own range words for a field, so every message states the allowed range.
+std::string allowed_range(const std::string& pointer) {
+  const json* node = &schema_document();
+  std::string token;
+  std::istringstream in(pointer);
+  std::getline(in, token, '/');
+  while (std::getline(in, token, '/')) {
+    if (!node->contains("properties") || !(*node)["properties"].contains(token)) return "";
+    node = &(*node)["properties"][token];
+  }
+  std::ostringstream out;
+  if (node->contains("enum")) out << "one of " << (*node)["enum"].dump();
+  const bool has_lo = node->contains("minimum") || node->contains("exclusiveMinimum");
+  const bool has_hi = node->contains("maximum");
+  if (has_lo || has_hi) {
+    out << (node->contains("exclusiveMinimum") ? "(" : "[");
+    if (node->contains("exclusiveMinimum")) out << (*node)["exclusiveMinimum"].dump();
+    else if (node->contains("minimum")) out << (*node)["minimum"].dump();
+    else out << "-inf";
+    out << ", " << (has_hi ? (*node)["maximum"].dump() : "inf") << "]";
+  }
+  if (node->contains("type")) out << (out.tellp() > 0 ? " " : "") << "(" << (*node)["type"].get<std::string>() << ")";
+  return out.str();
+}
+
+std::vector<FieldError> schema_errors(const json& raw) {
+  valijson::Validator validator;
+  valijson::ValidationResults results;
+  valijson::adapters::NlohmannJsonAdapter target(raw);
+  std::vector<FieldError> errors;
+  if (validator.validate(compiled_schema(), target, &results)) return errors;
+  valijson::ValidationResults::Error e;
+  while (results.popError(e)) {
+    // valijson also reports every enclosing object; the leaf errors carry the information.
+    if (e.description.rfind("Failed to validate against schema associated with property", 0) == 0) continue;
+    if (e.description.rfind("Failed to validate", 0) == 0 && e.context.size() > 1) continue;
+    const std::string pointer = to_pointer(e.context);
+    const std::string range = allowed_range(pointer);
+    errors.push_back({pointer, e.description + (range.empty() ? "" : "; allowed: " + range)});
+  }
+  return errors;
+}
+
+// Numbers declared "number" are stored as doubles so 5 and 5.0 give one canonical form.
+void fill_defaults(json& value, const json& schema) {
+  if (!schema.contains("properties") || !value.is_object()) return;
+  for (const auto& [key, sub] : schema["properties"].items()) {
+    if (!value.contains(key) && sub.contains("default")) value[key] = sub["default"];
+    if (!value.contains(key)) continue;
+    if (sub.value("type", "") == "number" && value[key].is_number()) value[key] = value[key].get<double>();
+    fill_defaults(value[key], sub);
+  }
+}
+
+const char* const kSceneSections[] = {"collision", "pull_off", "deposition"};
+
+void scene_rules(json& spec, std::vector<FieldError>& errors) {
+  const std::string scene = spec["scene"];
+  for (const char* section : kSceneSections) {
+    if (scene != section && spec.contains(section)) {
+      errors.push_back({std::string("/") + section, std::string("applies to scene \"") + section + "\" only, this spec runs \"" + scene + "\""});
+    }
+  }
+  if (scene == "collision" && !spec.contains("collision")) {
+    errors.push_back({"/collision", "required for scene \"collision\": give collision.velocity_m_s in (0, 100]"});
+  }
+  if (scene == "pull_off") {
+    if (!spec["model"]["adhesion"].get<bool>() || spec["material"]["work_of_adhesion_mJ_m2"].get<double>() <= 0.0) {
+      errors.push_back({"/material/work_of_adhesion_mJ_m2", "pull_off needs adhesion: model.adhesion true and work_of_adhesion_mJ_m2 in (0, 1000]"});
+    }
+  }
+  if (scene == "deposition") {
+    const json& d = spec["deposition"];
+    if (d.contains("velocity_m_s") == d.contains("adhesion_number")) {
+      errors.push_back({"/deposition", "give exactly one of velocity_m_s (0, 100] or adhesion_number (0, 1e6]"});
+    }
+    if (d.contains("adhesion_number") && spec["material"]["work_of_adhesion_mJ_m2"].get<double>() <= 0.0) {
+      errors.push_back({"/deposition/adhesion_number", "Ad = w/(2 rho U0^2 r_p) needs work_of_adhesion_mJ_m2 > 0; give velocity_m_s instead"});
+    }
+  } else if (spec["particles"].contains("count") && spec["particles"]["count"] != 1000) {
+    errors.push_back({"/particles/count", "applies to scene \"deposition\" only"});
+  }
+  if (spec["fidelity"].contains("time_step_s") && spec["fidelity"].contains("time_step_factor")) {
+    errors.push_back({"/fidelity", "give time_step_s or time_step_factor, not both"});
+  }
+  if (!spec["fidelity"].contains("preset")) spec["fidelity"]["preset"] = scene == "deposition" ? "standard" : "reference";
+  if (scene != "deposition") spec["particles"].erase("count");
+}
+
+}  // namespace
+
+SpecError::SpecError(std::vector<FieldError> errors)
+    : std::runtime_error("invalid job spec: " + join_messages(errors)), errors_(std::move(errors)) {}
+
+json normalize_job_spec(const json& raw) {
+  if (!raw.is_object()) throw SpecError("", "a job spec must be a JSON object");
+  std::vector<FieldError> errors = schema_errors(raw);
+  if (!errors.empty()) throw SpecError(std::move(errors));
+  json spec = raw;
+  const std::string scene = spec["scene"];
+  for (const char* section : {"particles", "material", "model", "fidelity"}) {
+    if (!spec.contains(section)) spec[section] = json::object();
+  }
+  if ((scene == "pull_off" || scene == "deposition") && !spec.contains(scene)) spec[scene] = json::object();
+  fill_defaults(spec, schema_document());
+  scene_rules(spec, errors);
+  if (!errors.empty()) throw SpecError(std::move(errors));
+  spec.erase("label");  // free text: kept by the caller, not part of the physics or the hash
+  return spec;
+}
+
+std::string canonical_dump(const json& value) {
+  // nlohmann's object_t is a std::map: keys are sorted; doubles print shortest round-trip.
+  return value.dump(-1, ' ', false, json::error_handler_t::strict);
+}
+
+std::string spec_hash(const json& canonical_spec, std::string_view version) {
+  const std::string text = canonical_dump(canonical_spec) + "\n" + std::string(version);
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  EVP_Digest(text.data(), text.size(), digest, &length, EVP_sha256(), nullptr);
+  std::ostringstream hex;
+  for (unsigned int k = 0; k < length; ++k) hex << std::hex << std::setw(2) << std::setfill('0') << int(digest[k]);
+  return hex.str();
+}
+
+std::string_view code_version() { return ADH_CODE_VERSION; }
+
+}  // namespace adh::api

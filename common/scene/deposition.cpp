@@ -1,0 +1,237 @@
+// The deposition scene, MODEL.md (4): N spheres fall at U0 from a dilute random column onto the
+// floor of a periodic box; the run ends when the bed is at rest or at a simulated-time cap
+// (then reported as not settled), and the bed is measured as in MODEL.md (5).
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <unordered_map>
+
+#include "analysis/packing.hpp"
+#include "api/job_spec.hpp"
+#include "scene/scenes.hpp"
+#include "scene/simulation.hpp"
+#include "snapshot/snapshot.hpp"
+
+namespace adh::scene {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr double kGravity_m_s2 = 9.81;
+constexpr double kRestFraction = 1e-8;       // KE < 1e-8 · N · ½ m U0², MODEL.md (4)
+constexpr std::uint64_t kSettleCheckInterval = 200;
+
+struct Column {
+  double box_side_m;
+  double base_m;    // lowest insertion height of a centre
+  double height_m;  // column height ≈ N V0 / (φ0 L²)
+};
+
+Column column_of(const json& spec, const SceneParams& p) {
+  const json& d = spec["deposition"];
+  const double r = p.radius_m;
+  const double n = spec["particles"]["count"].get<double>();
+  const double side = d["box_side_radii"].get<double>() * r;
+  const double phi0 = d["initial_volume_fraction"];
+  return {side, 2.0 * r, n * sphere_volume(r) / (phi0 * side * side)};
+}
+
+// Uniform double in [0, 1) from 53 random bits: the same stream on every platform.
+double uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+// Random sequential addition on a hashed grid of cell 2r: O(N) at the dilute φ0 of a column.
+std::vector<Vec3> insert_column(std::size_t n, double r, const Column& col, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const double cell = 2.0 * r;
+  const int side_cells = std::max(1, static_cast<int>(col.box_side_m / cell));
+  const double cell_xy = col.box_side_m / side_cells;
+  std::unordered_map<long long, std::vector<std::uint32_t>> grid;
+  auto key = [&](int cx, int cy, int cz) {
+    cx = (cx % side_cells + side_cells) % side_cells;
+    cy = (cy % side_cells + side_cells) % side_cells;
+    return (static_cast<long long>(cz) * side_cells + cy) * side_cells + cx;
+  };
+  Box box{col.box_side_m};
+  std::vector<Vec3> out;
+  out.reserve(n);
+  const std::uint64_t max_attempts = 1000 * n + 1000;
+  for (std::uint64_t attempt = 0; out.size() < n && attempt < max_attempts; ++attempt) {
+    const Vec3 x(uniform(rng) * col.box_side_m, uniform(rng) * col.box_side_m, col.base_m + uniform(rng) * col.height_m);
+    const int cx = static_cast<int>(x.x() / cell_xy), cy = static_cast<int>(x.y() / cell_xy),
+              cz = static_cast<int>(x.z() / cell);
+    bool free = true;
+    for (int dz = -1; dz <= 1 && free; ++dz)
+      for (int dy = -1; dy <= 1 && free; ++dy)
+        for (int dx = -1; dx <= 1 && free; ++dx) {
+          auto it = grid.find(key(cx + dx, cy + dy, cz + dz));
+          if (it == grid.end()) continue;
+          for (std::uint32_t j : it->second) {
+            if (box.separation(x, out[j]).squaredNorm() < 4.0 * r * r * 1.0001) {
+              free = false;
+              break;
+            }
+          }
+        }
+    if (!free) continue;
+    grid[key(cx, cy, cz)].push_back(static_cast<std::uint32_t>(out.size()));
+    out.push_back(x);
+  }
+  if (out.size() < n) throw std::runtime_error("could not insert all spheres without overlap; lower deposition.initial_volume_fraction");
+  return out;
+}
+
+// At rest: kinetic energy below the threshold and every sphere touching the bed or the floor.
+bool settled(const Simulation& sim, double rest_energy_J) {
+  if (sim.kinetic_energy_J() > rest_energy_J) return false;
+  const std::size_t n = sim.particles().size();
+  std::vector<std::uint8_t> touching(n, 0);
+  for (const auto& pair : sim.bonded_pairs()) touching[pair.i] = touching[pair.j] = 1;
+  const auto& floor = sim.floor_history();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!touching[i] && !floor[i].bonded) return false;
+  }
+  return true;
+}
+
+double landed_fraction(const Simulation& sim, double below_m) {
+  std::size_t landed = 0;
+  for (const Vec3& x : sim.particles().position_m) landed += x.z() < below_m ? 1 : 0;
+  return static_cast<double>(landed) / static_cast<double>(sim.particles().size());
+}
+
+json packing_json(const analysis::PackingResult& a) {
+  auto number = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+  return {{"phi", number(a.phi)},
+          {"phi_voronoi", number(a.phi_voronoi)},
+          {"z_mean", number(a.z_mean)},
+          {"z_mean_no_rattlers", number(a.z_mean_no_rattlers)},
+          {"z_distribution", a.z_distribution},
+          {"n_in_slab", a.n_in_slab},
+          {"n_rattlers", a.n_rattlers},
+          {"bed_height_m", a.bed_height_m},
+          {"slab_z_min_m", a.slab_z_min_m},
+          {"slab_z_max_m", a.slab_z_max_m},
+          {"voronoi_cdf", {{"c", a.voronoi_cdf.c}, {"p", a.voronoi_cdf.p}}},
+          {"analysis_valid", a.valid},
+          {"analysis_reason", a.reason}};
+}
+
+void write_snapshot(const std::string& path, const Simulation& sim, const Column& col,
+                    const std::vector<std::array<std::uint32_t, 2>>& contacts, const json& spec, const json& res) {
+  snapshot::Snapshot s;
+  s.creator_version = std::string(api::code_version());
+  s.box_side_m = col.box_side_m;
+  double top = 0;
+  for (const Vec3& x : sim.particles().position_m) top = std::max(top, x.z());
+  s.box_height_m = top + sim.particles().radius_m.front();
+  s.position_m = sim.particles().position_m;
+  s.velocity_m_s = sim.particles().velocity_m_s;
+  s.radius_m = sim.particles().radius_m;
+  s.contacts = contacts;
+  s.time_s = sim.time_s();
+  s.step = static_cast<std::int64_t>(sim.steps());
+  for (const char* key : {"phi", "phi_voronoi", "z_mean", "z_mean_no_rattlers"}) {
+    if (res.contains(key) && res[key].is_number()) s.observables[key] = res[key].get<double>();
+  }
+  s.parameters_json = api::canonical_dump(spec);
+  snapshot::write_h5md(s, path);
+}
+
+}  // namespace
+
+double deposition_velocity(const json& spec, const SceneParams& p) {
+  const json& d = spec["deposition"];
+  if (d.contains("velocity_m_s")) return d["velocity_m_s"];
+  // Ad = w / (2 ρ U0² r_p), MODEL.md (1), with the material as given (not reduced).
+  const double ad = d["adhesion_number"];
+  return std::sqrt(p.material.work_of_adhesion_J_m2 / (2.0 * p.material.density_kg_m3 * ad * p.radius_m));
+}
+
+double deposition_impact_speed(const json& spec, const SceneParams& p) {
+  const double u0 = deposition_velocity(spec, p);
+  const Column col = column_of(spec, p);
+  const double g = p.gravity ? kGravity_m_s2 : 0.0;
+  return std::sqrt(u0 * u0 + 2.0 * g * (col.base_m + col.height_m));
+}
+
+RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunControl& control) {
+  const SceneParams& p = pre.params;
+  const double r = p.radius_m;
+  const double u0 = deposition_velocity(spec, p);
+  const Column col = column_of(spec, p);
+  const auto n = spec["particles"]["count"].get<std::size_t>();
+
+  Particles particles;
+  for (const Vec3& x : insert_column(n, r, col, p.seed)) particles.add(x, Vec3(0, 0, -u0), r, p.material.density_kg_m3);
+  SimulationSetup setup;
+  setup.model = pre.model;
+  setup.time_step_s = pre.time_step.dt_s;
+  setup.gravity_m_s2 = p.gravity ? Vec3(0, 0, -kGravity_m_s2) : Vec3::Zero();
+  setup.box = Box{col.box_side_m};
+  setup.ceiling_m = 2.0 * (col.base_m + col.height_m) + 10.0 * r;
+  Simulation sim(setup, std::move(particles));
+
+  const double fall_time = (col.base_m + col.height_m) / u0;
+  const double contact_time = std::max(pre.time_step.hertz_s, std::isfinite(pre.time_step.neck_period_s) ? pre.time_step.neck_period_s : 0.0);
+  const double cap_s = spec["deposition"].contains("max_sim_time_s") ? spec["deposition"]["max_sim_time_s"].get<double>()
+                                                                      : 3.0 * fall_time + 5000.0 * contact_time;
+  const double mass = sim.particles().mass_kg.front();
+  const double rest_energy = kRestFraction * static_cast<double>(n) * 0.5 * mass * u0 * u0;
+
+  Heartbeat heartbeat(control);
+  bool at_rest = false;
+  while (sim.ok() && sim.time_s() < cap_s) {
+    sim.step();
+    if (sim.steps() % kSettleCheckInterval == 0 && settled(sim, rest_energy)) {
+      at_rest = true;
+      break;
+    }
+    if (sim.steps() % 500 == 0) {
+      const double fraction = landed_fraction(sim, col.base_m);
+      if (!heartbeat.beat(sim.steps(), sim.time_s(), fraction, sim.kinetic_energy_J())) {
+        return {RunStatus::cancelled, {{"steps", sim.steps()}, {"sim_time_s", sim.time_s()}}, "cancelled"};
+      }
+    }
+  }
+
+  RunOutcome out;
+  json& res = out.result;
+  const double wall = heartbeat.wall_time_s();
+  res["ad"] = p.material.work_of_adhesion_J_m2 / (2.0 * p.material.density_kg_m3 * u0 * u0 * r);
+  res["velocity_m_s"] = u0;
+  res["froude"] = u0 / std::sqrt(kGravity_m_s2 * col.height_m);
+  res["radius_um"] = r * 1e6;
+  res["work_of_adhesion_mJ_m2"] = p.material.work_of_adhesion_J_m2 * 1e3;
+  res["particle_count"] = n;
+  res["box_side_m"] = col.box_side_m;
+  res["column_height_m"] = col.height_m;
+  res["steps"] = sim.steps();
+  res["sim_time_s"] = sim.time_s();
+  res["sim_time_cap_s"] = cap_s;
+  res["particle_steps_per_s"] = wall > 0 ? static_cast<double>(sim.steps()) * n / wall : 0.0;
+  res["neighbor_builds"] = sim.neighbor_builds();
+  res["kinetic_energy_J"] = sim.kinetic_energy_J();
+  res["rest_energy_threshold_J"] = rest_energy;
+  res["settled"] = at_rest;
+  if (!sim.ok()) {
+    out.status = RunStatus::failed;
+    out.error = sim.failure();
+    return out;
+  }
+  if (!at_rest) res["settled_reason"] = "simulated-time cap reached before the bed came to rest; φ and Z are of an unsettled bed";
+
+  std::vector<std::array<std::uint32_t, 2>> contacts;
+  for (const auto& pair : sim.bonded_pairs()) contacts.push_back({pair.i, pair.j});
+  analysis::PackingView view{sim.particles().position_m, r, col.box_side_m, contacts};
+  const analysis::PackingResult packing = analysis::analyse_packing(view);
+  res.update(packing_json(packing));
+  if (!control.snapshot_path.empty()) {
+    write_snapshot(control.snapshot_path, sim, col, contacts, spec, res);
+    res["snapshot"] = control.snapshot_path;
+  }
+  out.status = RunStatus::succeeded;
+  return out;
+}
+
+}  // namespace adh::scene

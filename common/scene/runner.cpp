@@ -1,0 +1,90 @@
+#include "scene/runner.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "api/job_spec.hpp"
+#include "scene/scenes.hpp"
+
+namespace adh::scene {
+
+using nlohmann::json;
+
+namespace {
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// The speed that sets t_H and the neck resolution: the impact speed of the scene.
+double impact_speed(const json& spec, const SceneParams& p) {
+  if (p.scene == "collision") return spec["collision"]["velocity_m_s"];
+  if (p.scene == "deposition") return deposition_impact_speed(spec, p);
+  return 0.0;  // pull_off: quasi-static, no impact
+}
+
+}  // namespace
+
+Heartbeat::Heartbeat(const RunControl& control, std::uint64_t interval)
+    : control_(control), interval_(interval), start_(now_s()) {}
+
+bool Heartbeat::beat(std::uint64_t steps, double sim_time_s, double fraction, double kinetic_energy_J) {
+  if (steps < next_) return true;
+  next_ = steps + interval_;
+  if (control_.cancel && control_.cancel->load(std::memory_order_relaxed)) return false;
+  if (control_.on_progress) control_.on_progress({fraction, sim_time_s, steps, kinetic_energy_J, wall_time_s()});
+  return true;
+}
+
+double Heartbeat::wall_time_s() const { return now_s() - start_; }
+
+Preflight preflight(const json& spec) {
+  Preflight pre;
+  try {
+    pre.params = read_scene_params(spec);
+    pre.model = compose_model(pre.params);
+  } catch (const std::invalid_argument& e) {
+    throw api::SpecError("", e.what());
+  }
+  pre.validity = check_validity(pre.model);
+  pre.impact_speed_m_s = impact_speed(spec, pre.params);
+  pre.time_step = choose_time_step(pre.params, pre.model, pre.impact_speed_m_s);
+  return pre;
+}
+
+RunOutcome run_job(const json& spec, const RunControl& control) {
+  const double start = now_s();
+  RunOutcome out;
+  Preflight pre;
+  try {
+    pre = preflight(spec);
+  } catch (const api::SpecError& e) {
+    out.status = RunStatus::failed;
+    out.error = e.what();
+    return out;
+  }
+  try {
+    if (pre.params.scene == "collision") out = run_collision(spec, pre, control);
+    else if (pre.params.scene == "pull_off") out = run_pull_off(spec, pre, control);
+    else out = run_deposition(spec, pre, control);
+  } catch (const std::exception& e) {
+    out.status = RunStatus::failed;
+    out.error = std::string("internal error: ") + e.what();
+  }
+  json& res = out.result;
+  if (!res.is_object()) res = json::object();
+  res["scene"] = pre.params.scene;
+  res["model"] = model_json(pre.model, pre.params);
+  res["time_step"] = time_step_json(pre.time_step);
+  res["time_step_s"] = pre.time_step.dt_s;
+  res["warnings"] = pre.validity.warnings;
+  res["wall_time_s"] = now_s() - start;
+  res["threads"] = control.threads;
+  res["provenance"] = {{"code_version", std::string(api::code_version())},
+                       {"seed", pre.params.seed},
+                       {"spec_hash", api::spec_hash(spec, api::code_version())}};
+  if (out.status != RunStatus::succeeded) res["error"] = out.error;
+  return out;
+}
+
+}  // namespace adh::scene

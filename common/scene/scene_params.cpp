@@ -1,0 +1,153 @@
+#include "scene/scene_params.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "api/job_spec.hpp"
+
+namespace adh::scene {
+
+using nlohmann::json;
+
+namespace {
+
+// Nominal stiffness reduction of each preset [project]; see docs/fidelity.md for the trade.
+double preset_reduction(const std::string& preset) {
+  if (preset == "draft") return 1e-3;
+  if (preset == "standard") return 1e-2;
+  return 1.0;
+}
+
+// a0 grows as λ^(-1/5) under the reduction (a0 ∝ (w_r R² / E_r)^(1/3)); the preset keeps
+// a0_r / R ≤ 0.1 so a spec valid at full stiffness stays valid, MODEL.md (7).
+double guarded_reduction(double lambda, double a0_over_R_full) {
+  const double floor_lambda = std::pow(10.0 * a0_over_R_full, 5.0);
+  return std::clamp(std::max(lambda, floor_lambda), 0.0, 1.0);
+}
+
+}  // namespace
+
+SceneParams read_scene_params(const json& spec) {
+  SceneParams p;
+  p.scene = spec.at("scene");
+  p.seed = spec.at("seed").get<std::uint64_t>();
+  const json& part = spec.at("particles");
+  const json& mat = spec.at("material");
+  const json& model = spec.at("model");
+  const json& fid = spec.at("fidelity");
+  p.radius_m = part.at("radius_um").get<double>() * 1e-6;
+  p.material.density_kg_m3 = part.at("density_kg_m3");
+  p.material.youngs_modulus_Pa = mat.at("youngs_modulus_Pa");
+  p.material.poisson_ratio = mat.at("poisson_ratio");
+  p.material.work_of_adhesion_J_m2 = mat.at("work_of_adhesion_mJ_m2").get<double>() * 1e-3;
+  p.material.friction_coefficient = mat.at("friction_coefficient");
+  p.material.critical_rolling_angle_rad = mat.at("critical_rolling_angle_rad");
+  p.material.restitution = mat.at("restitution");
+  p.material.rolling_damping = mat.at("rolling_damping");
+  p.roles = {model.at("adhesion"), model.at("damping"), model.at("sliding"), model.at("twisting"), model.at("rolling")};
+  p.gravity = model.at("gravity");
+
+  p.fidelity.preset = fid.at("preset");
+  p.fidelity.time_step_factor = fid.value("time_step_factor", 1.0);
+  p.fidelity.time_step_override_s = fid.value("time_step_s", 0.0);
+  if (fid.contains("stiffness_reduction")) {
+    p.fidelity.stiffness_reduction = fid["stiffness_reduction"];
+    p.fidelity.stiffness_reduction_source = "spec";
+  } else {
+    const double nominal = preset_reduction(p.fidelity.preset);
+    const contact::ContactModel full = contact::compose(p.material, p.roles, p.radius_m);
+    const double a0_R = full.flags.adhesion ? full.sphere.jkr.s.zero_load_radius_m / full.sphere.geometry.radius_m : 0;
+    p.fidelity.stiffness_reduction = guarded_reduction(nominal, a0_R);
+    p.fidelity.stiffness_reduction_source = p.fidelity.stiffness_reduction > nominal ? "validity guard" : "preset";
+  }
+  return p;
+}
+
+contact::ContactModel compose_model(const SceneParams& p) {
+  return contact::compose(p.material, p.roles, p.radius_m, {p.fidelity.stiffness_reduction});
+}
+
+TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& m, double impact_speed) {
+  TimeStep t;
+  const double nu = p.material.poisson_ratio;
+  const double shear = m.sphere.geometry.shear_modulus_Pa * 2.0 * (2.0 - nu);  // G_p (reduced)
+  t.rayleigh_s = kPi * p.radius_m * std::sqrt(p.material.density_kg_m3 / shear) / (0.1631 * nu + 0.8766);
+  t.hertz_s = std::numeric_limits<double>::infinity();
+  t.neck_period_s = std::numeric_limits<double>::infinity();
+  t.resolution_cap_s = std::numeric_limits<double>::infinity();
+  for (const contact::PairCoefficients* c : {&m.sphere, &m.floor}) {
+    const auto& g = c->geometry;
+    if (impact_speed > 0.0) {
+      t.hertz_s = std::min(t.hertz_s, 2.87 * std::pow(g.mass_kg * g.mass_kg / (g.radius_m * g.modulus_Pa * g.modulus_Pa * impact_speed), 0.2));
+    }
+    if (m.flags.adhesion) {
+      t.neck_period_s = std::min(t.neck_period_s, 2.0 * kPi * std::sqrt(g.mass_kg / (1.2 * g.modulus_Pa * c->jkr.s.zero_load_radius_m)));
+      if (impact_speed > 0.0) t.resolution_cap_s = std::min(t.resolution_cap_s, c->jkr.s.critical_overlap_m / (5.0 * impact_speed));
+    }
+  }
+  const double s = p.fidelity.time_step_factor;
+  struct Candidate { double dt; const char* name; };
+  const Candidate candidates[] = {{s * 0.2 * t.rayleigh_s, "rayleigh"},
+                                  {s * t.hertz_s / 20.0, "hertz"},
+                                  {s * t.neck_period_s / 20.0, "neck"},
+                                  {t.resolution_cap_s, "neck resolution"}};
+  const Candidate* best = &candidates[0];
+  for (const Candidate& c : candidates) best = c.dt < best->dt ? &c : best;
+  t.dt_s = best->dt;
+  t.limited_by = best->name;
+  if (p.fidelity.time_step_override_s > 0.0) {
+    t.dt_s = p.fidelity.time_step_override_s;
+    t.limited_by = "explicit";
+  }
+  return t;
+}
+
+Validity check_validity(const contact::ContactModel& m) {
+  Validity v;
+  if (!m.flags.adhesion) return v;
+  v.a0_over_R = m.sphere.jkr.s.zero_load_radius_m / m.sphere.geometry.radius_m;
+  if (v.a0_over_R > 0.3) {
+    throw api::SpecError("/fidelity/stiffness_reduction",
+                         "a0/R = " + std::to_string(v.a0_over_R) +
+                             " > 0.3: JKR is invalid this soft; raise fidelity.stiffness_reduction or youngs_modulus_Pa");
+  }
+  if (v.a0_over_R > 0.1) {
+    v.warnings.push_back("a0/R = " + std::to_string(v.a0_over_R) + " > 0.1: JKR's small-contact assumption is stretched");
+  }
+  return v;
+}
+
+json time_step_json(const TimeStep& t) {
+  auto finite_or_null = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+  return {{"time_step_s", t.dt_s},
+          {"rayleigh_time_s", t.rayleigh_s},
+          {"hertz_time_s", finite_or_null(t.hertz_s)},
+          {"neck_period_s", finite_or_null(t.neck_period_s)},
+          {"limited_by", t.limited_by}};
+}
+
+json model_json(const contact::ContactModel& m, const SceneParams& p) {
+  const auto& s = m.sphere;
+  return {{"roles",
+           {{"adhesion", m.flags.adhesion},
+            {"damping", m.flags.damping},
+            {"sliding", m.flags.sliding},
+            {"twisting", m.flags.twisting},
+            {"rolling", m.flags.rolling},
+            {"gravity", p.gravity}}},
+          {"notes", m.notes},
+          {"pull_off_force_N", s.limit_pull_off_N},
+          {"contact_pull_off_force_N", m.flags.adhesion ? s.jkr.s.pull_off_force_N : 0.0},
+          {"zero_load_radius_m", m.flags.adhesion ? s.jkr.s.zero_load_radius_m : 0.0},
+          {"critical_overlap_m", m.flags.adhesion ? s.jkr.s.critical_overlap_m : 0.0},
+          {"damping_alpha", m.flags.damping ? s.damping.alpha : 0.0},
+          {"fidelity",
+           {{"preset", p.fidelity.preset},
+            {"stiffness_reduction", p.fidelity.stiffness_reduction},
+            {"stiffness_reduction_source", p.fidelity.stiffness_reduction_source},
+            {"time_step_factor", p.fidelity.time_step_factor}}}};
+}
+
+}  // namespace adh::scene

@@ -1,0 +1,57 @@
+#pragma once
+// The physics of a normalised job spec in SI units, read once at the boundary, plus the
+// derived model and time step every scene shares (MODEL.md (3), (7), (8)).
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "contact/model.hpp"
+
+namespace adh::scene {
+
+struct Fidelity {
+  std::string preset;               // draft | standard | reference
+  double stiffness_reduction = 1;   // λ actually used
+  std::string stiffness_reduction_source;  // "preset", "spec" or "validity guard"
+  double time_step_factor = 1;      // s
+  double time_step_override_s = 0;  // > 0: explicit Δt
+};
+
+struct SceneParams {
+  std::string scene;
+  std::uint64_t seed = 1;
+  double radius_m = 0;
+  contact::Material material;   // as given (full stiffness)
+  contact::ModelFlags roles;
+  bool gravity = true;
+  Fidelity fidelity;
+};
+
+SceneParams read_scene_params(const nlohmann::json& spec);
+
+// MODEL.md (3): Δt = s · min(0.2 Δt_R, t_H / 20, T_eq / 20), and δ_C / (U0 Δt) ≥ 5.
+struct TimeStep {
+  double dt_s = 0;
+  double rayleigh_s = 0;     // Δt_R
+  double hertz_s = 0;        // t_H at the impact speed
+  double neck_period_s = 0;  // T_eq (adhesion only)
+  double resolution_cap_s = 0;  // δ_C / (5 U0) (adhesion only)
+  std::string limited_by;
+};
+
+TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& model, double impact_speed_m_s);
+
+// Validity of JKR and of the reduction, MODEL.md (7): a0/R > 0.1 warns, > 0.3 refuses.
+struct Validity {
+  double a0_over_R = 0;
+  std::vector<std::string> warnings;
+};
+Validity check_validity(const contact::ContactModel& model);
+
+contact::ContactModel compose_model(const SceneParams& p);
+
+nlohmann::json time_step_json(const TimeStep& t);
+nlohmann::json model_json(const contact::ContactModel& m, const SceneParams& p);
+
+}  // namespace adh::scene

@@ -1,0 +1,49 @@
+#pragma once
+// The scenes a job spec can name. Each takes the shared preflight (params, model, time step)
+// and returns its Result fields; the runner adds provenance.
+#include <nlohmann/json.hpp>
+
+#include "scene/runner.hpp"
+#include "scene/scene_params.hpp"
+
+namespace adh::scene {
+
+struct Preflight {
+  SceneParams params;
+  contact::ContactModel model;
+  TimeStep time_step;
+  Validity validity;
+  double impact_speed_m_s = 0;
+};
+
+// Everything that can be known before running; throws api::SpecError if the spec cannot run.
+Preflight preflight(const nlohmann::json& spec);
+
+// Scene bodies. They return the scene's result fields or set `error` and return them partially.
+RunOutcome run_collision(const nlohmann::json& spec, const Preflight& pre, const RunControl& control);
+RunOutcome run_pull_off(const nlohmann::json& spec, const Preflight& pre, const RunControl& control);
+RunOutcome run_deposition(const nlohmann::json& spec, const Preflight& pre, const RunControl& control);
+
+// Shared by scenes: progress/cancel bookkeeping every `interval` steps.
+class Heartbeat {
+ public:
+  Heartbeat(const RunControl& control, std::uint64_t interval = 500);
+  // Returns false when the run was cancelled.
+  bool beat(std::uint64_t steps, double sim_time_s, double fraction, double kinetic_energy_J);
+  double wall_time_s() const;
+
+ private:
+  const RunControl& control_;
+  std::uint64_t interval_;
+  std::uint64_t next_ = 0;
+  double start_;
+};
+
+}  // namespace adh::scene
+
+namespace adh::scene {
+// U0 of a deposition (given, or solved from Ad = w / (2 ρ U0² r_p)) and the largest speed a
+// sphere reaches on landing, gravity included; deposition.cpp.
+double deposition_velocity(const nlohmann::json& spec, const SceneParams& p);
+double deposition_impact_speed(const nlohmann::json& spec, const SceneParams& p);
+}  // namespace adh::scene

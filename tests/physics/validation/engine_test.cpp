@@ -1,0 +1,84 @@
+// Engine contracts: determinism for a seed, history across neighbour-list rebuilds, failures
+// reported as failures, a role switched off leaves no trace.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "driven_pair.hpp"
+#include "physics_helpers.hpp"
+
+namespace adh::test {
+namespace {
+
+using nlohmann::json;
+
+json small_deposition(std::uint64_t seed) {
+  return {{"scene", "deposition"},
+          {"seed", seed},
+          {"particles", {{"count", 120}, {"radius_um", 5}}},
+          {"deposition", {{"adhesion_number", 5.0}, {"box_side_radii", 8}, {"initial_volume_fraction", 0.1}}},
+          {"fidelity", {{"preset", "draft"}}}};
+}
+
+TEST(Engine, SameSeedSameResultDifferentSeedDifferentBed) {
+  const json a = run_spec(small_deposition(7));
+  const json b = run_spec(small_deposition(7));
+  const json c = run_spec(small_deposition(8));
+  for (const char* key : {"steps", "sim_time_s", "kinetic_energy_J", "bed_height_m", "z_distribution"}) {
+    EXPECT_EQ(a[key], b[key]) << key;  // bit-identical on one thread
+  }
+  EXPECT_NE(a["bed_height_m"], c["bed_height_m"]);
+}
+
+TEST(Engine, ContactHistorySurvivesNeighbourListRebuilds) {
+  DrivenPair pair(only(true, false, false));
+  scene::Simulation sim = pair.make();
+  sim.particles().velocity_m_s[1] = Vec3(0, 1e-3, 0);
+  sim.run(100);
+  sim.particles().velocity_m_s[1] = Vec3::Zero();
+  sim.run(1);
+  const Vec3 before = sim.particles().force_N[1];
+  ASSERT_GT(std::abs(before.y()), 0.0);
+  const auto builds = sim.neighbor_builds();
+  sim.refresh_forces();  // rebuilds the list
+  EXPECT_GT(sim.neighbor_builds(), builds);
+  EXPECT_NEAR((sim.particles().force_N[1] - before).norm(), 0.0, 1e-12 * before.norm());
+}
+
+TEST(Engine, NonFiniteStateFailsWithAReason) {
+  DrivenPair pair(only(false, false, false));
+  scene::Simulation sim = pair.make();
+  sim.particles().velocity_m_s[1] = Vec3(std::numeric_limits<double>::quiet_NaN(), 0, 0);
+  sim.step();
+  EXPECT_FALSE(sim.ok());
+  EXPECT_NE(sim.failure().find("non-finite"), std::string::npos) << sim.failure();
+}
+
+TEST(Engine, TooLargeATimeStepFailsInsteadOfReturningAResult) {
+  json spec = collision_spec(10.0, kElastic);
+  spec["collision"]["target"] = "floor";
+  spec["fidelity"] = {{"time_step_s", 2e-7}};  // 2 µm per step at 10 m/s: through the floor
+  const scene::RunOutcome out = scene::run_job(api::normalize_job_spec(spec), {});
+  EXPECT_EQ(out.status, scene::RunStatus::failed);
+  EXPECT_FALSE(out.error.empty());
+  EXPECT_TRUE(out.result.contains("error"));
+  EXPECT_FALSE(out.result.contains("restitution"));
+}
+
+TEST(Engine, RoleSwitchedOffLeavesNoTrace) {
+  // Rolling on vs off with a spin that only rolling resists: no torque at all when it is off.
+  for (bool rolling : {true, false}) {
+    DrivenPair pair(only(false, false, rolling));
+    scene::Simulation sim = pair.make();
+    sim.particles().spin_rad_s[0] = Vec3(0, 0, 1e3);
+    sim.particles().spin_rad_s[1] = Vec3(0, 0, -1e3);
+    sim.run(10);
+    const double torque = sim.particles().torque_Nm[1].norm();
+    if (rolling) EXPECT_GT(torque, 0.0);
+    else EXPECT_EQ(torque, 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace adh::test
