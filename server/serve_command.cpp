@@ -11,10 +11,37 @@
 #include <boost/asio.hpp>
 #include <spdlog/spdlog.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cstring>
 #include <memory>
 #include <thread>
 
 namespace adh::server {
+namespace {
+// One daemon per data directory: a second one would be a second SQLite writer. flock is
+// released by the kernel when the process dies, so a kill -9 never leaves a stale lock.
+class DataDirLock {
+ public:
+  explicit DataDirLock(const std::filesystem::path& dir) {
+    const auto path = dir / "adhpackd.lock";
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error("cannot open " + path.string() + ": " + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw std::runtime_error("another adhpackd is serving " + dir.string() + " (" + path.string() + " is locked)");
+    }
+  }
+  ~DataDirLock() { ::close(fd_); }
+  DataDirLock(const DataDirLock&) = delete;
+  DataDirLock& operator=(const DataDirLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+}  // namespace
 
 void add_serve_command(CLI::App& app) {
   auto opts = std::make_shared<ServeOptions>();
@@ -43,7 +70,12 @@ void add_serve_command(CLI::App& app) {
       }
       apply_config_file(*config, o, given);
     }
-    const int rc = run_serve(o);
+    int rc = 1;
+    try {
+      rc = run_serve(o);
+    } catch (const std::exception& e) {
+      spdlog::critical("adhpackd serve: {}", e.what());
+    }
     if (rc != 0) throw CLI::RuntimeError(rc);
   });
 }
@@ -52,10 +84,12 @@ int run_serve(const ServeOptions& o) {
   spdlog::set_level(spdlog::level::from_str(o.log_level));
   ListenAddress addr;
   std::optional<std::string> token;
+  std::unique_ptr<DataDirLock> lock;
   try {
     addr = parse_listen(o.listen);
     if (!o.token_file.empty()) token = read_token_file(o.token_file);
     std::filesystem::create_directories(o.data / "snapshots");
+    lock = std::make_unique<DataDirLock>(o.data);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;

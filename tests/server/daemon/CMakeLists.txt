@@ -14,3 +14,8 @@ adh_add_gtest(server_daemon_test
   TIMEOUT 400)
 target_compile_definitions(server_daemon_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
 add_dependencies(server_daemon_test adhpackd)
+
+adh_add_gtest(server_store_test
+  SOURCES store_test.cpp
+  LIBS adh_server
+  LABELS server)

@@ -252,6 +252,13 @@ TEST_F(DaemonTest, SigtermDrainsAndRequeuesRunningJob) {
   EXPECT_EQ(sql_one(dir_ / "adhpack.sqlite", "PRAGMA integrity_check"), "ok");
 }
 
+TEST_F(DaemonTest, SecondDaemonOnTheSameDataDirectoryIsRefused) {
+  auto& d = start(1);
+  Daemon second(dir_);
+  EXPECT_THROW(second.start(1), std::runtime_error);
+  EXPECT_EQ(d.get("/readyz").status, 200);
+}
+
 TEST_F(DaemonTest, TokenGuardsWritesOnly) {
   const auto token = dir_ / "token";
   std::ofstream(token) << "t0ken-abc\n";
