@@ -651,7 +651,27 @@ Response route(const Request& req, AppContext& ctx) {
     if (s[0] == "metrics") return metrics(ctx);
     Response r;
     r.body = std::string(embedded_openapi());
+    // Its $refs ("v1/job_spec.schema.json") are relative to schemas/, where /schemas serves them.
+    r.headers.emplace_back("Content-Location", "/schemas/openapi.json");
     return r;
+  }
+  if (!s.empty() && s[0] == "schemas") {
+    if (!get) return method_not_allowed("GET, HEAD");
+    if (s.size() == 2 && s[1] == "openapi.json") {
+      Response r;
+      r.body = std::string(embedded_openapi());
+      return r;
+    }
+    if (s.size() == 3 && s[1] == "v1") {
+      const auto& files = embedded_schemas();
+      if (auto it = files.find(s[2]); it != files.end()) {
+        Response r;
+        r.content_type = "application/schema+json";
+        r.body = std::string(it->second);
+        return r;
+      }
+    }
+    return not_found("no schema " + t.path);
   }
   if (s.empty() || s[0] != "v1") return not_found("no route " + t.path);
   if (s.size() == 2 && s[1] == "jobs") {

@@ -19,3 +19,9 @@ adh_add_gtest(server_store_test
   SOURCES store_test.cpp
   LIBS adh_server
   LABELS server)
+
+adh_add_gtest(server_config_test
+  SOURCES config_test.cpp
+  LIBS adh_server
+  LABELS server)
+target_compile_definitions(server_config_test PRIVATE ADH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -287,6 +287,23 @@ TEST_F(DaemonTest, OperationalEndpoints) {
   ASSERT_EQ(o.status, 200);
   auto spec = json::parse(o.body);
   EXPECT_TRUE(spec["paths"].contains("/v1/jobs"));
+  EXPECT_EQ(o.header("content-location"), "/schemas/openapi.json");
+  // Every $ref of the document resolves against /schemas/ on the daemon itself.
+  std::function<void(const json&)> refs = [&](const json& j) {
+    if (j.is_object()) {
+      for (auto it = j.begin(); it != j.end(); ++it) {
+        if (it.key() == "$ref" && it.value().is_string() && it.value().get<std::string>()[0] != '#') {
+          const auto file = it.value().get<std::string>().substr(0, it.value().get<std::string>().find('#'));
+          EXPECT_EQ(d.get("/schemas/" + file).status, 200) << file;
+        } else {
+          refs(it.value());
+        }
+      }
+    } else if (j.is_array()) {
+      for (const auto& x : j) refs(x);
+    }
+  };
+  refs(spec);
   EXPECT_EQ(d.get("/v1/jobs").headers.count("content-type"), 1u);
   EXPECT_EQ(http_request(d.port(), "HEAD", "/healthz").status, 200);
 }

@@ -202,3 +202,29 @@ TEST(Handler, EosPointsAreEvenlySpacedInclusive) {
   ASSERT_EQ(j["points"].size(), 5u);
   for (int i = 0; i < 5; ++i) EXPECT_NEAR(j["points"][i]["z"].get<double>(), 2.0 + i, 1e-12);
 }
+
+TEST(Handler, SweepExpandsAdRadiusAndReplicas) {
+  Harness h;
+  json base{{"scene", "deposition"}, {"seed", 7}, {"particles", {{"count", 100}}},
+            {"deposition", {{"velocity_m_s", 1.0}}}};
+  json sweep{{"base", base}, {"axes", {{"adhesion_number", {1.0, 10.0}}, {"radius_um", {5.0}}, {"replicas", 2}}}};
+  auto r = h.call("POST", "/v1/sweeps", sweep.dump());
+  ASSERT_EQ(r.status, 202) << r.body;
+  auto j = json::parse(r.body);
+  ASSERT_EQ(j["jobs"].size(), 4u);
+  std::vector<std::pair<double, std::int64_t>> seen;
+  for (const auto& item : j["jobs"]) {
+    auto job = h.store->job(item["id"].get<std::int64_t>());
+    ASSERT_TRUE(job);
+    EXPECT_FALSE(job->spec["deposition"].contains("velocity_m_s")) << job->spec.dump();
+    EXPECT_EQ(job->spec["particles"]["radius_um"], 5.0);
+    seen.emplace_back(job->spec["deposition"]["adhesion_number"].get<double>(), job->seed);
+  }
+  EXPECT_EQ(seen, (std::vector<std::pair<double, std::int64_t>>{{1.0, 7}, {1.0, 8}, {10.0, 7}, {10.0, 8}}));
+  // The same sweep again creates nothing new.
+  auto again = json::parse(h.call("POST", "/v1/sweeps", sweep.dump()).body);
+  EXPECT_EQ(again["created"], 0);
+  EXPECT_EQ(again["existing"], 4);
+  auto g = h.call("GET", "/v1/sweeps/" + std::to_string(again["id"].get<int>()));
+  EXPECT_EQ(json::parse(g.body)["jobs"].size(), 4u);
+}
