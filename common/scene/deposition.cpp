@@ -94,10 +94,14 @@ bool settled(const Simulation& sim, double rest_energy_J) {
   return true;
 }
 
-double landed_fraction(const Simulation& sim, double below_m) {
-  std::size_t landed = 0;
-  for (const Vec3& x : sim.particles().position_m) landed += x.z() < below_m ? 1 : 0;
-  return static_cast<double>(landed) / static_cast<double>(sim.particles().size());
+// Progress: the fraction of spheres that have joined the bed (touching a sphere or the floor).
+double deposited_fraction(const Simulation& sim) {
+  const std::size_t n = sim.particles().size();
+  std::vector<std::uint8_t> touching(n, 0);
+  for (const auto& pair : sim.bonded_pairs()) touching[pair.i] = touching[pair.j] = 1;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < n; ++i) count += (touching[i] || sim.floor_history()[i].bonded) ? 1 : 0;
+  return static_cast<double>(count) / static_cast<double>(n);
 }
 
 json packing_json(const analysis::PackingResult& a) {
@@ -188,7 +192,7 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
       break;
     }
     if (sim.steps() % 500 == 0) {
-      const double fraction = landed_fraction(sim, col.base_m);
+      const double fraction = deposited_fraction(sim);
       if (!heartbeat.beat(sim.steps(), sim.time_s(), fraction, sim.kinetic_energy_J())) {
         return {RunStatus::cancelled, {{"steps", sim.steps()}, {"sim_time_s", sim.time_s()}}, "cancelled"};
       }

@@ -17,7 +17,9 @@ json small_deposition(std::uint64_t seed) {
   return {{"scene", "deposition"},
           {"seed", seed},
           {"particles", {{"count", 120}, {"radius_um", 5}}},
-          {"deposition", {{"adhesion_number", 5.0}, {"box_side_radii", 8}, {"initial_volume_fraction", 0.1}}},
+          // Determinism needs no settled bed: a capped run through the first impacts is enough.
+          {"deposition", {{"adhesion_number", 5.0}, {"box_side_radii", 8}, {"initial_volume_fraction", 0.1},
+                          {"max_sim_time_s", 3e-4}}},
           {"fidelity", {{"preset", "draft"}}}};
 }
 
@@ -25,7 +27,7 @@ TEST(Engine, SameSeedSameResultDifferentSeedDifferentBed) {
   const json a = run_spec(small_deposition(7));
   const json b = run_spec(small_deposition(7));
   const json c = run_spec(small_deposition(8));
-  for (const char* key : {"steps", "sim_time_s", "kinetic_energy_J", "bed_height_m", "z_distribution"}) {
+  for (const char* key : {"steps", "sim_time_s", "kinetic_energy_J", "bed_height_m", "z_distribution", "phi"}) {
     EXPECT_EQ(a[key], b[key]) << key;  // bit-identical on one thread
   }
   EXPECT_NE(a["bed_height_m"], c["bed_height_m"]);
