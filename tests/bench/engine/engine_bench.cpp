@@ -1,0 +1,75 @@
+// Engine throughput: the force evaluation of one contact, and a full step of a dense random bed
+// of 1000 and 10000 spheres with all roles on, in particle-steps per second.
+// Run: build/tests/bench/engine/adh_bench_engine
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "contact/contact_kernel.hpp"
+#include "core/units.hpp"
+#include "scene/simulation.hpp"
+
+namespace {
+
+using namespace adh;
+
+contact::ContactModel default_model() { return contact::compose(contact::Material{}, contact::ModelFlags{}, 5e-6); }
+
+template <bool A, bool D, bool S, bool T, bool R>
+void BM_ContactEvaluation(benchmark::State& state) {
+  const contact::ContactModel model = default_model();
+  contact::ContactHistory h;
+  contact::PairLoad load;
+  const double delta0 = model.sphere.jkr.s.critical_overlap_m;
+  contact::PairKinematics k{Vec3(1, 0, 0), delta0, Vec3(-1e-3, 2e-4, 1e-4), Vec3(1e-6, 2e-6, 0), Vec3(0.3, 0.2, 0.1),
+                            5e-6, 5e-6};
+  double sink = 0;
+  for (auto _ : state) {
+    contact::ContactEvaluator<A, D, S, T, R>::evaluate(model.sphere, h, k, 1e-9, load);
+    sink += load.force_i.x();
+    benchmark::DoNotOptimize(sink);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ContactEvaluation<false, false, false, false, false>)->Name("contact/hertz");
+BENCHMARK(BM_ContactEvaluation<false, true, false, false, false>)->Name("contact/hertz+damping");
+BENCHMARK(BM_ContactEvaluation<false, true, true, false, false>)->Name("contact/hertz+damping+sliding");
+BENCHMARK(BM_ContactEvaluation<false, true, true, true, false>)->Name("contact/hertz+damping+sliding+twisting");
+BENCHMARK(BM_ContactEvaluation<true, true, true, true, false>)->Name("contact/jkr+damping+sliding+twisting");
+BENCHMARK(BM_ContactEvaluation<true, true, true, true, true>)->Name("contact/jkr+all");
+
+// A dense bed: a simple-cubic stack at the JKR zero-load spacing with a little random jitter,
+// so every sphere has ~6 live contacts (Z ≈ 6, φ ≈ 0.52) and the state stays finite.
+scene::Simulation dense_bed(std::size_t n) {
+  const double r = 5e-6;
+  const contact::ContactModel model = default_model();
+  const double spacing = 2 * r - 2.0 / 3.0 * kCbrt6 * model.sphere.jkr.s.critical_overlap_m;
+  const int side = 10;
+  const int layers = static_cast<int>((n + side * side - 1) / (side * side));
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> jitter(-1e-5 * r, 1e-5 * r);
+  Particles p;
+  for (int k = 0; k < layers; ++k)
+    for (int j = 0; j < side; ++j)
+      for (int i = 0; i < side && p.size() < n; ++i)
+        p.add(Vec3((i + 0.5) * spacing, (j + 0.5) * spacing, r + k * spacing) + Vec3(jitter(rng), jitter(rng), 0),
+              Vec3::Zero(), r, 2500);
+  scene::SimulationSetup s;
+  s.model = model;
+  s.time_step_s = 2e-9;
+  s.box = Box{side * spacing};
+  return scene::Simulation(s, std::move(p));
+}
+
+void BM_FullStep(benchmark::State& state) {
+  scene::Simulation sim = dense_bed(static_cast<std::size_t>(state.range(0)));
+  for (auto _ : state) sim.step();
+  state.counters["particle_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * state.range(0), benchmark::Counter::kIsRate);
+  state.counters["contacts"] = static_cast<double>(sim.bonded_pairs().size());
+}
+BENCHMARK(BM_FullStep)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
