@@ -13,11 +13,14 @@ inline constexpr std::size_t kMaxHeaderBytes = 16u << 10;       // 16 KiB of req
 inline constexpr std::size_t kMaxTargetBytes = 4u << 10;        // 4 KiB request target -> 414
 inline constexpr std::chrono::seconds kReadTimeout{30};         // whole request must arrive in this time
 inline constexpr std::chrono::seconds kWriteTimeout{60};        // a response must be taken in this time
+inline constexpr std::chrono::seconds kLingerTimeout{2};        // after a refused request, drain input this long
+inline constexpr std::size_t kLingerMaxBytes = 8u << 20;        // ... or this many bytes, then close
 inline constexpr std::chrono::seconds kSseMaxDuration{24 * 3600};  // one event stream stays open at most this
 inline constexpr std::chrono::milliseconds kSsePollInterval{250};  // how often an event stream checks progress
 inline constexpr std::chrono::seconds kSseKeepAlive{15};        // comment line to keep proxies from closing
 inline constexpr int kMaxConnections = 512;                     // open sockets; more are refused at accept
 inline constexpr int kMaxEventStreams = 128;                    // concurrent SSE streams -> 503
+inline constexpr int kHandlerThreads = 4;                       // run request handlers (SQLite, EOS) off the I/O threads
 
 // Jobs
 inline constexpr std::size_t kMaxQueuedJobs = 10000;            // waiting jobs; a submit beyond -> 503

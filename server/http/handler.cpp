@@ -597,6 +597,24 @@ Response get_mlp(const Target& t, AppContext& ctx) {
                              {"verdicts", m.verdicts}});
 }
 
+// Answers from the analysis cache while no result was added and the query is the same.
+Response cached(AppContext& ctx, const std::string& route, const Target& t,
+                Response (*compute)(const Target&, AppContext&)) {
+  std::string key = ctx.store.results_version();
+  for (const auto& [k, v] : t.params) key += "&" + k + "=" + v;
+  {
+    std::lock_guard lk(ctx.analysis_cache.mu);
+    auto it = ctx.analysis_cache.entries.find(route);
+    if (it != ctx.analysis_cache.entries.end() && it->second.first == key) return it->second.second;
+  }
+  Response r = compute(t, ctx);  // outside the lock: a slow fit does not block other routes
+  if (r.status == 200) {
+    std::lock_guard lk(ctx.analysis_cache.mu);
+    ctx.analysis_cache.entries[route] = {key, r};
+  }
+  return r;
+}
+
 Response metrics(AppContext& ctx) {
   std::string out;
   out += "# HELP adhpack_queue_depth Jobs waiting for a worker.\n# TYPE adhpack_queue_depth gauge\n";
@@ -737,8 +755,7 @@ Response route(const Request& req, AppContext& ctx) {
   if (s.size() == 2 && (s[1] == "eos" || s[1] == "mlp" || s[1] == "phase-diagram")) {
     if (!get) return method_not_allowed("GET, HEAD");
     if (s[1] == "eos") return get_eos(t, ctx);
-    if (s[1] == "mlp") return get_mlp(t, ctx);
-    return get_phase_diagram(t, ctx);
+    return cached(ctx, s[1], t, s[1] == "mlp" ? get_mlp : get_phase_diagram);
   }
   return not_found("no route " + t.path);
 }

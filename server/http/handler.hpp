@@ -11,10 +11,19 @@
 
 #include <atomic>
 #include <functional>
+#include <map>
+#include <mutex>
 #include <optional>
 #include <string>
 
 namespace adh::http {
+
+// The MLP check and the phase diagram read every stored result and fit the EOS (seconds for
+// 10 000 runs): their answers are kept until a result is added or the query changes.
+struct AnalysisCache {
+  std::mutex mu;
+  std::map<std::string, std::pair<std::string, Response>> entries;  // route -> (key, answer)
+};
 
 struct AppContext {
   store::Store& store;
@@ -27,6 +36,7 @@ struct AppContext {
   std::string code_version;
   std::atomic<bool> draining{false};
   std::atomic<int> event_streams{0};
+  AnalysisCache analysis_cache;
 };
 
 Response handle(const Request& req, AppContext& ctx);

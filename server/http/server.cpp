@@ -8,6 +8,7 @@
 #include <boost/beast/http.hpp>
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 
@@ -24,7 +25,9 @@ std::atomic<int> g_connections{0};
 
 class Session : public std::enable_shared_from_this<Session> {
  public:
-  Session(tcp::socket&& s, AppContext& ctx) : stream_(std::move(s)), ctx_(ctx) { ++g_connections; }
+  Session(tcp::socket&& s, AppContext& ctx, net::thread_pool& pool) : stream_(std::move(s)), ctx_(ctx), pool_(pool) {
+    ++g_connections;
+  }
   ~Session() {
     --g_connections;
     if (sse_) --ctx_.event_streams;
@@ -72,7 +75,16 @@ class Session : public std::enable_shared_from_this<Session> {
       return send_problem(problem(414, "uri-too-long", "URI too long",
                                   "request targets are limited to " + std::to_string(lim::kMaxTargetBytes) + " bytes"));
     }
-    Response res = handle(req, ctx_);
+    // The handler may block on SQLite or spend seconds in the EOS fit: run it on the handler
+    // pool so the I/O threads keep serving other connections, then answer on this strand.
+    net::post(pool_, [self = shared_from_this(), req = std::move(req)]() mutable {
+      Response res = handle(req, self->ctx_);
+      net::post(self->stream_.get_executor(),
+                [self, res = std::move(res)]() mutable { self->respond(std::move(res)); });
+    });
+  }
+
+  void respond(Response res) {
     if (res.sse_job) return start_sse(*res.sse_job);
     if (!res.file_path.empty()) return send_file(std::move(res));
     send(std::move(res));
@@ -80,6 +92,7 @@ class Session : public std::enable_shared_from_this<Session> {
 
   void send_problem(Response r) {
     keep_alive_ = false;
+    linger_ = true;  // the client may still be sending the body we refused
     ctx_.jobs.metrics().count_request(r.status);
     send(std::move(r));
   }
@@ -110,10 +123,6 @@ class Session : public std::enable_shared_from_this<Session> {
     body.open(r.file_path.c_str(), beast::file_mode::scan, ec);
     if (ec) return send(problem(404, "not-found", "Not found", "the file could not be opened"));
     const auto size = body.size();
-    auto m = std::make_shared<bhttp::response<bhttp::file_body>>(std::piecewise_construct, std::make_tuple(std::move(body)),
-                                                                  std::make_tuple(bhttp::status::ok, 11));
-    common_headers(*m, r);
-    m->content_length(size);
     stream_.expires_after(lim::kWriteTimeout);
     if (head_) {
       auto h = std::make_shared<bhttp::response<bhttp::empty_body>>(bhttp::status::ok, 11);
@@ -124,6 +133,10 @@ class Session : public std::enable_shared_from_this<Session> {
       });
       return;
     }
+    auto m = std::make_shared<bhttp::response<bhttp::file_body>>(std::piecewise_construct, std::make_tuple(std::move(body)),
+                                                                  std::make_tuple(bhttp::status::ok, 11));
+    common_headers(*m, r);
+    m->content_length(size);
     bhttp::async_write(stream_, *m, [self = shared_from_this(), m](beast::error_code e, std::size_t) {
       self->after_write(e, m->need_eof());
     });
@@ -131,8 +144,26 @@ class Session : public std::enable_shared_from_this<Session> {
 
   void after_write(beast::error_code ec, bool eof) {
     if (ec) return close();
+    if (linger_) return linger_close();
     if (eof || !keep_alive_) return close();
     do_read();
+  }
+
+  // Lingering close (as nginx does): stop sending, then read and drop what the client still
+  // sends for a moment, so it gets to read our 4xx instead of a reset on its next write.
+  void linger_close() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    linger_budget_ = lim::kLingerMaxBytes;
+    stream_.expires_after(lim::kLingerTimeout);
+    linger_read();
+  }
+  void linger_read() {
+    stream_.async_read_some(net::buffer(linger_buf_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+      if (ec || n >= self->linger_budget_) return self->close();
+      self->linger_budget_ -= n;
+      self->linger_read();
+    });
   }
 
   // ---- Server-Sent Events: one frame whenever the job's JSON changes, until it is terminal ----
@@ -193,9 +224,13 @@ class Session : public std::enable_shared_from_this<Session> {
   beast::tcp_stream stream_;
   beast::flat_buffer buffer_;
   AppContext& ctx_;
+  net::thread_pool& pool_;
   std::optional<bhttp::request_parser<bhttp::string_body>> parser_;
   bool keep_alive_ = false;
   bool head_ = false;
+  bool linger_ = false;
+  std::size_t linger_budget_ = 0;
+  std::array<char, 8192> linger_buf_{};
   // SSE
   bool sse_ = false;
   std::int64_t sse_id_ = 0;
@@ -208,7 +243,8 @@ class Session : public std::enable_shared_from_this<Session> {
 }  // namespace
 
 struct Server::Impl {
-  Impl(net::io_context& io, AppContext& c) : ioc(io), ctx(c), acceptor(net::make_strand(io)) {}
+  Impl(net::io_context& io, AppContext& c) : ioc(io), ctx(c), acceptor(net::make_strand(io)), pool(lim::kHandlerThreads) {}
+  ~Impl() { pool.join(); }
   void do_accept() {
     acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
       if (ec == net::error::operation_aborted || !acceptor.is_open()) return;
@@ -218,7 +254,7 @@ struct Server::Impl {
           beast::error_code ignored;
           socket.close(ignored);
         } else {
-          std::make_shared<Session>(std::move(socket), ctx)->run();
+          std::make_shared<Session>(std::move(socket), ctx, pool)->run();
         }
       }
       do_accept();
@@ -227,6 +263,7 @@ struct Server::Impl {
   net::io_context& ioc;
   AppContext& ctx;
   tcp::acceptor acceptor;
+  net::thread_pool pool;  // request handlers
 };
 
 Server::Server(net::io_context& ioc, AppContext& ctx, const std::string& host, std::uint16_t port)

@@ -223,12 +223,12 @@ void JobManager::run_one(std::int64_t id, const std::shared_ptr<Running>& r) {
       break;
     }
     case scene::RunStatus::cancelled:
-      store_.finish_failed(id, "cancelled", out.error.empty() ? "cancelled by request" : out.error, out.result);
+      store_.finish_failed(id, "cancelled", out.error.empty() ? "cancelled by request" : out.error);
       metrics_.observe_job("cancelled", wall, psteps, rate);
       spdlog::info("job {} cancelled", id);
       break;
     case scene::RunStatus::failed:
-      store_.finish_failed(id, "failed", out.error.empty() ? "failed" : out.error, out.result);
+      store_.finish_failed(id, "failed", out.error.empty() ? "failed" : out.error);
       metrics_.observe_job("failed", wall, psteps, rate);
       spdlog::warn("job {} failed: {}", id, out.error);
       break;

@@ -324,8 +324,7 @@ void Store::finish_succeeded(std::int64_t id, const nlohmann::json& result, cons
   }).get();
 }
 
-void Store::finish_failed(std::int64_t id, const std::string& state, const std::string& error,
-                          const nlohmann::json& /*partial_result*/) {
+void Store::finish_failed(std::int64_t id, const std::string& state, const std::string& error) {
   write([&](Connection& c) {
     Statement u(c, "UPDATE jobs SET state = ?, finished_at = ?, error = ? WHERE id = ?");
     u.bind(1, std::string_view(state)).bind(2, now_unix()).bind(3, std::string_view(error)).bind(4, id).run();
@@ -456,6 +455,14 @@ std::optional<SweepRow> Store::sweep(std::int64_t id) {
     j.bind(1, id);
     while (j.step()) w.job_ids.push_back(j.get_int(0));
     return w;
+  });
+}
+
+std::string Store::results_version() {
+  return read([](Connection& c) {
+    Statement s(c, "SELECT COUNT(*), IFNULL(MAX(job_id), 0) FROM results");
+    s.step();
+    return std::to_string(s.get_int(0)) + ":" + std::to_string(s.get_int(1));
   });
 }
 

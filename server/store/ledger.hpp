@@ -125,8 +125,8 @@ class Store {
   // running -> succeeded with its result row, in one transaction.
   void finish_succeeded(std::int64_t id, const nlohmann::json& result, const ResultIndex& index,
                         const std::optional<std::string>& snapshot);
-  void finish_failed(std::int64_t id, const std::string& state, const std::string& error,
-                     const nlohmann::json& partial_result);
+  // running -> failed | cancelled with the reason.
+  void finish_failed(std::int64_t id, const std::string& state, const std::string& error);
   // queued -> cancelled. Returns false if it was not queued.
   bool cancel_queued(std::int64_t id);
   // running -> queued without a verdict (daemon shutting down); attempts are kept.
@@ -143,6 +143,8 @@ class Store {
   std::optional<ResultRow> result(std::int64_t job_id);
   std::vector<ResultRow> results(const ResultFilter& f);
   std::optional<SweepRow> sweep(std::int64_t id);
+  // Changes whenever a result is stored: "<count>:<max job id>".
+  std::string results_version();
   std::string integrity_check();
 
   const std::filesystem::path& path() const { return path_; }
