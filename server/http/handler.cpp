@@ -51,15 +51,6 @@ Response bad_query(std::vector<FieldError> errors) {
                  "one or more query parameters are malformed or out of range", errors);
 }
 
-// Scalars of a result document: the summary shown in job and result listings.
-json summary_of(const json& result) {
-  json s = json::object();
-  if (!result.is_object()) return s;
-  for (auto it = result.begin(); it != result.end(); ++it)
-    if (it.value().is_primitive()) s[it.key()] = it.value();
-  return s;
-}
-
 json job_json(AppContext& ctx, const store::JobRow& j, bool with_result) {
   const std::string self = "/v1/jobs/" + std::to_string(j.id);
   json o{{"id", j.id},
@@ -94,7 +85,7 @@ json job_json(AppContext& ctx, const store::JobRow& j, bool with_result) {
       o["links"]["voronoi"] = "/v1/results/" + std::to_string(j.id) + "/voronoi";
     }
     if (with_result) {
-      if (auto r = ctx.store.result(j.id)) o["result"] = summary_of(r->result);
+      if (auto r = ctx.store.result(j.id)) o["result"] = store::scalar_summary(r->result);
     }
   }
   return o;
@@ -111,7 +102,7 @@ json result_json(const store::ResultRow& r, bool full) {
          {"z_mean", opt(r.index.z_mean)},
          {"finished_at", rfc3339(r.finished_at)},
          {"has_snapshot", r.snapshot.has_value()}};
-  o["result"] = full ? r.result : summary_of(r.result);
+  o["result"] = full ? r.result : r.summary;
   return o;
 }
 
@@ -138,7 +129,7 @@ std::string csv_row(const store::ResultRow& r) {
   std::string line;
   for (const char* col : kCsvColumns) {
     if (!line.empty() || col != kCsvColumns[0]) line += ',';
-    json v = flat.contains(col) ? flat[col] : (r.result.is_object() && r.result.contains(col) ? r.result[col] : json());
+    json v = flat.contains(col) ? flat[col] : (r.summary.contains(col) ? r.summary[col] : json());
     if (v.is_object() || v.is_array()) v = nullptr;
     line += csv_cell(v);
   }

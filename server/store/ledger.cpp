@@ -49,6 +49,7 @@ CREATE TABLE results(
   phi                    REAL,
   z_mean                 REAL,
   result                 TEXT NOT NULL,
+  summary                TEXT NOT NULL,
   snapshot               TEXT,
   finished_at            REAL NOT NULL
 );
@@ -101,11 +102,12 @@ JobRow read_job(const Statement& s) {
   return j;
 }
 
-constexpr const char* kResultColumns =
-    "job_id, scene, ad, radius_um, work_of_adhesion_mJ_m2, fidelity, phi, z_mean, result, snapshot, "
-    "finished_at";
+constexpr const char* kResultIndexColumns =
+    "job_id, scene, ad, radius_um, work_of_adhesion_mJ_m2, fidelity, phi, z_mean, snapshot, finished_at";
 
-ResultRow read_result(const Statement& s) {
+// Columns 0-9 as kResultIndexColumns, then the document at column 10 (the full result, or
+// the scalar summary that listings use so they never parse the large arrays).
+ResultRow read_result(const Statement& s, bool full) {
   ResultRow r;
   r.job_id = s.get_int(0);
   r.scene = s.get_text(1);
@@ -115,9 +117,9 @@ ResultRow read_result(const Statement& s) {
   r.index.fidelity = s.get_opt_text(5);
   r.index.phi = s.get_opt_double(6);
   r.index.z_mean = s.get_opt_double(7);
-  r.result = nlohmann::json::parse(s.get_text(8));
-  r.snapshot = s.get_opt_text(9);
-  r.finished_at = s.get_double(10);
+  r.snapshot = s.get_opt_text(8);
+  r.finished_at = s.get_double(9);
+  (full ? r.result : r.summary) = nlohmann::json::parse(s.get_text(10));
   return r;
 }
 
@@ -137,6 +139,14 @@ std::optional<double> first_number(const nlohmann::json& doc, P... pointers) {
 }
 
 }  // namespace
+
+nlohmann::json scalar_summary(const nlohmann::json& result) {
+  nlohmann::json out = nlohmann::json::object();
+  if (!result.is_object()) return out;
+  for (auto it = result.begin(); it != result.end(); ++it)
+    if (it.value().is_primitive()) out[it.key()] = it.value();
+  return out;
+}
 
 double now_unix() {
   using namespace std::chrono;
@@ -304,8 +314,8 @@ void Store::finish_succeeded(std::int64_t id, const nlohmann::json& result, cons
       if (!q.step()) throw DbError("no job " + std::to_string(id), 0);
       scene = q.get_text(0);
     }
-    Statement r(c, std::string("INSERT OR REPLACE INTO results(") + kResultColumns +
-                       ") VALUES (?,?,?,?,?,?,?,?,?,?,?)");
+    Statement r(c, std::string("INSERT OR REPLACE INTO results(") + kResultIndexColumns +
+                       ", result, summary) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
     r.bind(1, id)
         .bind(2, std::string_view(scene))
         .bind(3, ix.ad)
@@ -314,9 +324,10 @@ void Store::finish_succeeded(std::int64_t id, const nlohmann::json& result, cons
         .bind(6, ix.fidelity)
         .bind(7, ix.phi)
         .bind(8, ix.z_mean)
-        .bind(9, std::string_view(result.dump()))
-        .bind(10, snapshot)
-        .bind(11, now)
+        .bind(9, snapshot)
+        .bind(10, now)
+        .bind(11, std::string_view(result.dump()))
+        .bind(12, std::string_view(scalar_summary(result).dump()))
         .run();
     Statement u(c, "UPDATE jobs SET state = 'succeeded', finished_at = ?, error = NULL WHERE id = ?");
     u.bind(1, now).bind(2, id).run();
@@ -409,16 +420,16 @@ std::map<std::string, std::int64_t> Store::count_by_state() {
 
 std::optional<ResultRow> Store::result(std::int64_t job_id) {
   return read([job_id](Connection& c) -> std::optional<ResultRow> {
-    Statement s(c, std::string("SELECT ") + kResultColumns + " FROM results WHERE job_id = ?");
+    Statement s(c, std::string("SELECT ") + kResultIndexColumns + ", result FROM results WHERE job_id = ?");
     s.bind(1, job_id);
     if (!s.step()) return std::nullopt;
-    return read_result(s);
+    return read_result(s, true);
   });
 }
 
 std::vector<ResultRow> Store::results(const ResultFilter& f) {
   return read([&f](Connection& c) {
-    std::string sql = std::string("SELECT ") + kResultColumns + " FROM results WHERE job_id > ?";
+    std::string sql = std::string("SELECT ") + kResultIndexColumns + ", summary FROM results WHERE job_id > ?";
     if (f.ad_min) sql += " AND ad >= ?";
     if (f.ad_max) sql += " AND ad <= ?";
     // Radii are stored from floating-point input: match within 1e-9 relative.
@@ -437,7 +448,7 @@ std::vector<ResultRow> Store::results(const ResultFilter& f) {
     if (f.scene) s.bind(i++, std::string_view(*f.scene));
     s.bind(i++, static_cast<std::int64_t>(f.limit));
     std::vector<ResultRow> out;
-    while (s.step()) out.push_back(read_result(s));
+    while (s.step()) out.push_back(read_result(s, false));
     return out;
   });
 }

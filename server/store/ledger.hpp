@@ -59,12 +59,15 @@ struct ResultIndex {
   std::optional<std::string> fidelity;
 };
 ResultIndex index_of(const nlohmann::json& spec, const nlohmann::json& result);
+// The scalar (non-array, non-object) fields of a result: what job and result listings show.
+nlohmann::json scalar_summary(const nlohmann::json& result);
 
 struct ResultRow {
   std::int64_t job_id = 0;
   std::string scene;
   ResultIndex index;
-  nlohmann::json result;
+  nlohmann::json result;   // the full document: filled by Store::result(id) only
+  nlohmann::json summary;  // its scalar fields: filled by Store::results(filter) only
   std::optional<std::string> snapshot;  // file name under snapshots/
   double finished_at = 0;
 };

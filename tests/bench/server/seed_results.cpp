@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
                               "started_at, finished_at) VALUES ('succeeded', ?, ?, ?, 'bench', 'deposition', 1, ?, ?, ?)");
     adh::store::Statement res(c,
                               "INSERT INTO results(job_id, scene, ad, radius_um, work_of_adhesion_mJ_m2, fidelity, phi, "
-                              "z_mean, result, finished_at) VALUES (?, 'deposition', ?, ?, ?, ?, ?, ?, ?, ?)");
+                              "z_mean, result, summary, finished_at) VALUES (?, 'deposition', ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     std::mt19937_64 rng(42);
     std::uniform_real_distribution<double> u(0, 1);
     const double radii[] = {1, 5, 10, 50};
@@ -53,7 +53,8 @@ int main(int argc, char** argv) {
       const auto id = c.last_insert_rowid();
       res.reset();
       res.bind(1, id).bind(2, ad).bind(3, r).bind(4, w).bind(5, std::string_view(presets[i % 3])).bind(6, phi)
-          .bind(7, z).bind(8, std::string_view(result.dump())).bind(9, now).run();
+          .bind(7, z).bind(8, std::string_view(result.dump()))
+          .bind(9, std::string_view(adh::store::scalar_summary(result).dump())).bind(10, now).run();
     }
     t.commit();
   }).get();
