@@ -26,6 +26,7 @@ inline constexpr int kHandlerThreads = 4;                       // run request h
 inline constexpr std::size_t kMaxQueuedJobs = 10000;            // waiting jobs; a submit beyond -> 503
 inline constexpr std::size_t kMaxSweepJobs = 1000;              // jobs one sweep may expand to -> 422
 inline constexpr int kMaxWorkers = 256;
+inline constexpr int kMaxAttempts = 3;                          // a job that was running at this many crashes fails
 
 // Pagination
 inline constexpr int kDefaultPageSize = 100;

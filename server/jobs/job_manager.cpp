@@ -1,5 +1,7 @@
 #include "server/jobs/job_manager.hpp"
 
+#include "server/config/limits.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -49,8 +51,11 @@ JobManager::~JobManager() { shutdown(std::chrono::milliseconds(0)); }
 
 void JobManager::start() {
   std::filesystem::create_directories(snapshot_dir_);
-  const int requeued = store_.recover_interrupted();
-  if (requeued > 0) spdlog::warn("re-queued {} job(s) left running by an earlier stop", requeued);
+  const auto rec = store_.recover_interrupted(server::limits::kMaxAttempts);
+  if (rec.requeued > 0) spdlog::warn("re-queued {} job(s) left running by an earlier stop", rec.requeued);
+  if (rec.failed > 0)
+    spdlog::error("{} job(s) were running at {} stops in a row and are marked failed", rec.failed,
+                  server::limits::kMaxAttempts);
   {
     std::lock_guard lk(mu_);
     for (auto id : store_.queued_ids()) queue_.push_back(id);

@@ -360,14 +360,24 @@ void Store::requeue(std::int64_t id, const std::string& note) {
   }).get();
 }
 
-int Store::recover_interrupted() {
-  return write([](Connection& c) {
+Store::Recovery Store::recover_interrupted(int max_attempts) {
+  return write([max_attempts](Connection& c) {
+           Transaction t(c);
+           Recovery r;
+           Statement f(c,
+                       "UPDATE jobs SET state = 'failed', finished_at = ?, "
+                       "error = 'the daemon stopped while it ran, ' || attempts || ' times; not retried' "
+                       "WHERE state = 'running' AND attempts >= ?");
+           f.bind(1, now_unix()).bind(2, static_cast<std::int64_t>(max_attempts)).run();
+           r.failed = c.changes();
            Statement u(c,
                        "UPDATE jobs SET state = 'queued', started_at = NULL, "
                        "error = 'interrupted: the daemon stopped while it ran; re-queued' "
                        "WHERE state = 'running'");
            u.run();
-           return c.changes();
+           r.requeued = c.changes();
+           t.commit();
+           return r;
          })
       .get();
 }

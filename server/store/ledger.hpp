@@ -134,9 +134,13 @@ class Store {
   bool cancel_queued(std::int64_t id);
   // running -> queued without a verdict (daemon shutting down); attempts are kept.
   void requeue(std::int64_t id, const std::string& note);
-  // Start-up recovery: every job left `running` by a crash goes back to `queued`.
-  // Returns the number re-queued.
-  int recover_interrupted();
+  // Start-up recovery: every job left `running` by a crash goes back to `queued`, unless it
+  // has already started max_attempts times (it may be what crashes the daemon): that one fails.
+  struct Recovery {
+    int requeued = 0;
+    int failed = 0;
+  };
+  Recovery recover_interrupted(int max_attempts);
 
   // ---- reads ----
   std::optional<JobRow> job(std::int64_t id);

@@ -48,7 +48,7 @@ TEST(Store, RecoveryRequeuesRunningJobsAndKeepsFinishedOnes) {
   ASSERT_TRUE(s.mark_running(r[0].id));
   ASSERT_TRUE(s.mark_running(r[1].id));
   s.finish_succeeded(r[0].id, json{{"phi", 0.5}}, {}, std::nullopt);
-  EXPECT_EQ(s.recover_interrupted(), 1);
+  EXPECT_EQ(s.recover_interrupted(3).requeued, 1);
   EXPECT_EQ(s.job(r[0].id)->state, "succeeded");
   EXPECT_EQ(s.job(r[1].id)->state, "queued");
   EXPECT_EQ(s.job(r[1].id)->attempts, 1);
@@ -70,4 +70,24 @@ TEST(Store, SubmitDeduplicatesLiveJobsUnlessForced) {
   const auto other = s.submit({job("k")}, false).second.at(0);
   ASSERT_TRUE(s.cancel_queued(other.id));
   EXPECT_TRUE(s.submit({job("k")}, false).second.at(0).created);
+}
+
+TEST(Store, AJobRunningAtRepeatedCrashesFailsInsteadOfLooping) {
+  TempDb t;
+  adh::store::Store s(t.db());
+  const auto id = s.submit({job("crashy")}, false).second.at(0).id;
+  for (int crash = 1; crash <= 2; ++crash) {
+    ASSERT_TRUE(s.mark_running(id));
+    const auto r = s.recover_interrupted(3);
+    EXPECT_EQ(r.requeued, 1);
+    EXPECT_EQ(r.failed, 0);
+  }
+  ASSERT_TRUE(s.mark_running(id));  // third attempt
+  const auto r = s.recover_interrupted(3);
+  EXPECT_EQ(r.requeued, 0);
+  EXPECT_EQ(r.failed, 1);
+  const auto j = s.job(id);
+  EXPECT_EQ(j->state, "failed");
+  EXPECT_EQ(j->attempts, 3);
+  EXPECT_NE(j->error->find("3 times"), std::string::npos) << *j->error;
 }
