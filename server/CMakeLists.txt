@@ -46,10 +46,6 @@ target_link_libraries(adh_server
 # Beast/Asio as header-only, no deprecated interfaces.
 target_compile_definitions(adh_server PUBLIC BOOST_ASIO_NO_DEPRECATED)
 
-set(_adhpackd_sources main.cpp)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/run_command.cpp)
-  list(APPEND _adhpackd_sources run_command.cpp)
-endif()
-add_executable(adhpackd ${_adhpackd_sources})
+add_executable(adhpackd main.cpp run_command.cpp)
 target_link_libraries(adhpackd PRIVATE adh_server adh_scene adh_api)
 install(TARGETS adhpackd RUNTIME DESTINATION bin)

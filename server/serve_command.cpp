@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <thread>
 
@@ -43,7 +44,9 @@ class DataDirLock {
 };
 }  // namespace
 
-void add_serve_command(CLI::App& app) {
+namespace {
+// `done` receives the exit status once the daemon has stopped (or failed to start).
+void register_serve(CLI::App& app, std::function<void(int)> done) {
   auto opts = std::make_shared<ServeOptions>();
   auto config = std::make_shared<std::string>();
   auto* cmd = app.add_subcommand("serve", "Run the HTTP daemon: queue, run and serve deposition jobs");
@@ -58,17 +61,22 @@ void add_serve_command(CLI::App& app) {
   cmd->add_option("--drain-timeout", opts->drain_timeout_s, "seconds to wait for running jobs on SIGTERM")
       ->check(CLI::Range(0, 86400))->capture_default_str();
   cmd->add_option("--log-level", opts->log_level, "trace|debug|info|warn|error")->capture_default_str();
-  cmd->callback([cmd, opts, config] {
+  cmd->callback([cmd, opts, config, done = std::move(done)] {
     ServeOptions o = *opts;
     if (!config->empty()) {
-      std::string given = ",";
+      std::string given = ",";  // keys set by a flag, which win over the file
       for (const char* f : {"listen", "data", "workers", "io_threads", "token_file", "drain_timeout_s", "log_level"}) {
         std::string flag = std::string("--") + f;
         for (auto& c : flag) c = c == '_' ? '-' : c;
         if (flag == "--drain-timeout-s") flag = "--drain-timeout";
         if (cmd->count(flag) > 0) given += std::string(f) + ",";
       }
-      apply_config_file(*config, o, given);
+      try {
+        apply_config_file(*config, o, given);
+      } catch (const std::exception& e) {
+        spdlog::error("{}", e.what());
+        return done(2);
+      }
     }
     int rc = 1;
     try {
@@ -76,7 +84,18 @@ void add_serve_command(CLI::App& app) {
     } catch (const std::exception& e) {
       spdlog::critical("adhpackd serve: {}", e.what());
     }
-    if (rc != 0) throw CLI::RuntimeError(rc);
+    done(rc);
+  });
+}
+}  // namespace
+
+void add_serve_command(CLI::App& app, int& exit_code) {
+  register_serve(app, [&exit_code](int rc) { exit_code = rc; });
+}
+
+void add_serve_command(CLI::App& app) {
+  register_serve(app, [](int rc) {
+    if (rc != 0) std::exit(rc);  // the daemon has already shut down and released everything
   });
 }
 

@@ -303,7 +303,6 @@ Response submit_sweep(const Request& req, const Target& t, AppContext& ctx) {
   const std::int64_t base_seed = base.value("seed", std::int64_t{1});
   std::vector<store::NewJob> jobs;
   jobs.reserve(total);
-  std::vector<FieldError> errs;
   for (const auto& ad : ads)
     for (const auto& radius : radii)
       for (int k = 0; k < replicas; ++k) {
@@ -317,10 +316,9 @@ Response submit_sweep(const Request& req, const Target& t, AppContext& ctx) {
         try {
           jobs.push_back(new_job(ctx, ctx.normalize(spec)));
         } catch (const api::SpecError& e) {
-          auto more = spec_errors(e, "/base");
-          errs.insert(errs.end(), more.begin(), more.end());
           return problem(422, "invalid-sweep", "Invalid sweep",
-                         "a job of the sweep failed validation (the first bad one is reported)", errs);
+                         "a job of the sweep failed validation (the first bad one is reported)",
+                         spec_errors(e, "/base"));
         }
       }
   if (!ctx.jobs.has_room(jobs.size()))

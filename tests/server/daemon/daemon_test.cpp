@@ -256,6 +256,9 @@ TEST_F(DaemonTest, SecondDaemonOnTheSameDataDirectoryIsRefused) {
   auto& d = start(1);
   Daemon second(dir_);
   EXPECT_THROW(second.start(1), std::runtime_error);
+  std::ifstream log(dir_ / "daemon.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("is locked"), std::string::npos) << text;
   EXPECT_EQ(d.get("/readyz").status, 200);
 }
 
