@@ -44,6 +44,13 @@ Response json_response(int status, const json& body) {
   return r;
 }
 
+Response queue_full() {
+  Response r = problem(503, "queue-full", "Queue full",
+                       "the job queue holds at most " + std::to_string(lim::kMaxQueuedJobs) + " jobs; retry later");
+  r.headers.emplace_back("Retry-After", "30");
+  return r;
+}
+
 Response not_found(const std::string& what) { return problem(404, "not-found", "Not found", what); }
 
 Response bad_query(std::vector<FieldError> errors) {
@@ -220,9 +227,7 @@ Response submit_job(const Request& req, const Target& t, AppContext& ctx) {
   } catch (const api::SpecError& e) {
     return problem(422, "invalid-spec", "Invalid job spec", "the job spec failed validation", spec_errors(e, ""));
   }
-  if (!ctx.jobs.has_room(1))
-    return problem(503, "queue-full", "Queue full",
-                   "the job queue holds its limit of " + std::to_string(lim::kMaxQueuedJobs) + " jobs; retry later");
+  if (!ctx.jobs.has_room(1)) return queue_full();
   auto [sweep, results] = ctx.store.submit({new_job(ctx, spec)}, force);
   const auto& r = results.front();
   if (r.created) ctx.jobs.enqueue(r.id);
@@ -321,8 +326,7 @@ Response submit_sweep(const Request& req, const Target& t, AppContext& ctx) {
                          spec_errors(e, "/base"));
         }
       }
-  if (!ctx.jobs.has_room(jobs.size()))
-    return problem(503, "queue-full", "Queue full", "the sweep does not fit in the job queue; retry later");
+  if (!ctx.jobs.has_room(jobs.size())) return queue_full();
   auto [sweep_id, results] = ctx.store.submit(jobs, force, &body.doc);
   json items = json::array();
   int created = 0;
@@ -613,6 +617,9 @@ Response metrics(AppContext& ctx) {
   out += "# HELP adhpack_jobs Jobs in the ledger by state.\n# TYPE adhpack_jobs gauge\n";
   for (const auto& [state, n] : ctx.store.count_by_state())
     out += "adhpack_jobs{state=\"" + state + "\"} " + std::to_string(n) + "\n";
+  out += "# HELP adhpack_particle_steps_per_second Particle-steps per second of the running jobs, summed.\n"
+         "# TYPE adhpack_particle_steps_per_second gauge\n";
+  out += "adhpack_particle_steps_per_second " + std::to_string(ctx.jobs.live_particle_steps_per_s()) + "\n";
   ctx.jobs.metrics().render(out);
   Response r;
   r.content_type = "text/plain; version=0.0.4; charset=utf-8";

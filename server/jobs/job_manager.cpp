@@ -28,9 +28,9 @@ void Metrics::render(std::string& out) const {
     << "# HELP adhpack_particle_steps_total Particle-steps integrated by this process.\n"
        "# TYPE adhpack_particle_steps_total counter\n"
     << "adhpack_particle_steps_total " << particle_steps_total_ << "\n"
-    << "# HELP adhpack_particle_steps_per_second Particle-steps per second of the last finished job.\n"
-       "# TYPE adhpack_particle_steps_per_second gauge\n"
-    << "adhpack_particle_steps_per_second " << last_rate_ << "\n"
+    << "# HELP adhpack_last_job_particle_steps_per_second Particle-steps per second of the last finished job.\n"
+       "# TYPE adhpack_last_job_particle_steps_per_second gauge\n"
+    << "adhpack_last_job_particle_steps_per_second " << last_rate_ << "\n"
     << "# HELP adhpack_http_responses_total HTTP responses by class.\n"
        "# TYPE adhpack_http_responses_total counter\n"
     << "adhpack_http_responses_total{class=\"ok\"} " << http_ok_.load() << "\n"
@@ -142,6 +142,21 @@ std::size_t JobManager::queue_depth() const {
   return queue_.size();
 }
 
+double JobManager::live_particle_steps_per_s() const {
+  std::vector<std::shared_ptr<Running>> now;
+  {
+    std::lock_guard lk(mu_);
+    for (const auto& [id, r] : running_) now.push_back(r);
+  }
+  double sum = 0;
+  for (const auto& r : now) {
+    std::lock_guard lk(r->mu);
+    if (r->has_progress && r->latest.wall_time_s > 0)
+      sum += r->particles * static_cast<double>(r->latest.steps) / r->latest.wall_time_s;
+  }
+  return sum;
+}
+
 std::size_t JobManager::running_count() const {
   std::lock_guard lk(mu_);
   return running_.size();
@@ -179,6 +194,14 @@ void JobManager::run_one(std::int64_t id, const std::shared_ptr<Running>& r) {
   const auto job = store_.job(id);
   if (!job) return;
   spdlog::info("job {} ({}) started, attempt {}", id, job->scene, job->attempts);
+  {
+    // Depositions hold particles.count spheres; the validation scenes are two-body.
+    const nlohmann::json::json_pointer count("/particles/count");
+    std::lock_guard lk(r->mu);
+    r->particles = job->scene == "deposition" && job->spec.contains(count) && job->spec.at(count).is_number()
+                       ? job->spec.at(count).get<double>()
+                       : 2.0;
+  }
 
   scene::RunControl ctl;
   ctl.cancel = &r->cancel;

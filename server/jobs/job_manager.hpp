@@ -51,6 +51,8 @@ class JobManager {
 
   std::size_t queue_depth() const;
   std::size_t running_count() const;
+  // Sum over running jobs of particles x steps / wall time so far.
+  double live_particle_steps_per_s() const;
   int workers() const { return n_workers_; }
   bool ready() const { return started_ && !stopping_; }
   const std::filesystem::path& snapshot_dir() const { return snapshot_dir_; }
@@ -63,6 +65,7 @@ class JobManager {
     mutable std::mutex mu;
     scene::Progress latest;
     bool has_progress = false;
+    double particles = 0;  // spheres in the scene, for the live particle-steps rate
   };
   void worker_loop(int index);
   void run_one(std::int64_t id, const std::shared_ptr<Running>& r);

@@ -166,6 +166,12 @@ TEST_F(DaemonTest, CancelQueuedAndRunningJobs) {
   const auto running = submit(long_spec(1));
   const auto queued = submit(long_spec(2));
   d.wait_state(running, "running");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let it report progress
+  const auto m = d.get("/metrics").body;
+  const auto at = m.find("\nadhpack_particle_steps_per_second ");
+  ASSERT_NE(at, std::string::npos) << m;
+  EXPECT_GT(std::stod(m.substr(at + 35)), 0.0) << m.substr(at, 80);
+  EXPECT_NE(m.find("adhpack_queue_depth 1"), std::string::npos);
   EXPECT_EQ(d.get_json("/v1/jobs/" + std::to_string(queued))["state"], "queued");
 
   auto cq = d.del("/v1/jobs/" + std::to_string(queued));

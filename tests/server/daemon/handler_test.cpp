@@ -176,9 +176,14 @@ TEST(Handler, QueueLimitAnswers503) {
   for (int seed = 1; seed <= 5; ++seed) {
     auto s = collision();
     s["seed"] = seed;
-    const int st = h.call("POST", "/v1/jobs", s.dump()).status;
-    accepted += st == 202;
-    refused += st == 503;
+    const auto r = h.call("POST", "/v1/jobs", s.dump());
+    accepted += r.status == 202;
+    refused += r.status == 503;
+    if (r.status == 503) {
+      EXPECT_EQ(r.content_type, "application/problem+json");
+      EXPECT_NE(std::find(r.headers.begin(), r.headers.end(), std::make_pair(std::string("Retry-After"), std::string("30"))),
+                r.headers.end());
+    }
   }
   EXPECT_EQ(accepted, 3);
   EXPECT_EQ(refused, 2);
