@@ -1,0 +1,29 @@
+# adhpack: the thin CLI client of adhpackd. It speaks HTTP/JSON only: nlohmann_json, Beast
+# (header-only) and CLI11 -- never the engine (adh_core/adh_contact/adh_scene).
+find_package(Boost 1.74 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+
+add_executable(adhpack
+  main.cpp
+  context.cpp
+  http.cpp
+  output.cpp
+  progress.cpp
+  svg.cpp
+  commands/submit.cpp
+  commands/sweep.cpp
+  commands/status.cpp
+  commands/wait.cpp
+  commands/list.cpp
+  commands/results.cpp
+  commands/eos.cpp
+  commands/mlp.cpp
+  commands/phase_diagram.cpp
+  commands/cancel.cpp
+  commands/download.cpp
+  commands/health.cpp
+  commands/plot.cpp)
+target_include_directories(adhpack PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(adhpack PRIVATE nlohmann_json::nlohmann_json Boost::headers CLI11::CLI11 Threads::Threads)
+target_compile_definitions(adhpack PRIVATE BOOST_ASIO_NO_DEPRECATED ADH_CODE_VERSION="${ADH_CODE_VERSION}")
+install(TARGETS adhpack RUNTIME DESTINATION bin)

@@ -1,0 +1,46 @@
+#pragma once
+// One file per subcommand (CLI11 house style): an options struct, a setup function that
+// registers the subcommand and its --help example, and a run function that returns the exit code.
+#include "client/context.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <memory>
+
+namespace adh::client {
+
+void setup_submit(CLI::App& app, Context& ctx);
+void setup_sweep(CLI::App& app, Context& ctx);
+void setup_status(CLI::App& app, Context& ctx);
+void setup_wait(CLI::App& app, Context& ctx);
+void setup_list(CLI::App& app, Context& ctx);
+void setup_results(CLI::App& app, Context& ctx);
+void setup_eos(CLI::App& app, Context& ctx);
+void setup_mlp(CLI::App& app, Context& ctx);
+void setup_phase_diagram(CLI::App& app, Context& ctx);
+void setup_cancel(CLI::App& app, Context& ctx);
+void setup_download(CLI::App& app, Context& ctx);
+void setup_health(CLI::App& app, Context& ctx);
+void setup_plot(CLI::App& app, Context& ctx);
+
+// "Example:" footers shown by every subcommand's --help.
+inline std::string example(const std::string& lines) { return "\nExample:\n" + lines + "\n"; }
+
+// Job and sweep ids: positive integers, with a plain message for anything else.
+inline CLI::Validator id_check() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        if (s.empty() || s.size() > 18 || s.find_first_not_of("0123456789") != std::string::npos || s == "0" || s[0] == '0')
+          return "'" + s + "' is not an id (a positive integer)";
+        return {};
+      },
+      "ID");
+}
+
+// Registers `run` as what happens after parsing when this subcommand is chosen.
+template <class Options, class Run>
+void on_run(CLI::App* sub, Context& ctx, std::shared_ptr<Options> opt, Run run) {
+  sub->callback([&ctx, opt, run] { ctx.run = [&ctx, opt, run] { return run(*opt, ctx); }; });
+}
+
+}  // namespace adh::client

@@ -1,0 +1,73 @@
+// adhpack submit SPEC.json [--wait]: POST /v1/jobs.
+#include "client/commands/commands.hpp"
+#include "client/output.hpp"
+#include "client/progress.hpp"
+
+namespace adh::client {
+namespace {
+using nlohmann::json;
+
+struct SubmitOptions {
+  std::string spec;
+  bool wait = false, force = false, quiet = false;
+  double wait_timeout_s = 0;
+};
+
+// The result of a finished job: the stored result document (full) for --json, its scalars otherwise.
+int print_result(const Context& ctx, const json& job, Format f) {
+  const std::int64_t id = job.at("id").get<std::int64_t>();
+  if (job.value("state", "") != "succeeded") {
+    std::string msg = "job " + std::to_string(id) + " " + job.value("state", "?");
+    if (job.contains("error") && job["error"].is_string()) msg += ": " + job["error"].get<std::string>();
+    throw CliError(kExitJobFailed, msg);
+  }
+  const json r = ctx.get("/v1/results/" + std::to_string(id));
+  if (f == Format::json) {
+    print_json(r);
+    return kExitOk;
+  }
+  json flat = {{"job_id", r.value("job_id", id)}, {"scene", r.value("scene", "")}};
+  for (const char* k : {"ad", "radius_um", "fidelity", "phi", "z_mean"})
+    if (r.contains(k) && !r[k].is_null()) flat[k] = r[k];
+  if (r.contains("result") && r["result"].is_object())
+    for (auto it = r["result"].begin(); it != r["result"].end(); ++it)
+      if (it.value().is_primitive() && !flat.contains(it.key())) flat[it.key()] = it.value();
+  print_fields(flat, f);
+  return kExitOk;
+}
+
+int run_submit(const SubmitOptions& o, Context& ctx) {
+  const json spec = read_json_file(o.spec);
+  const json job = ctx.post(std::string("/v1/jobs") + (o.force ? "?force=true" : ""), spec);
+  const std::int64_t id = job.at("id").get<std::int64_t>();
+  const std::string state = job.value("state", "");
+  if (!o.wait) {
+    if (ctx.format() == Format::json) print_json(job);
+    else print_table({{"id", "state", "scene", "spec_hash"}, {{cell_at(job, "/id"), state, cell_at(job, "/scene"), cell_at(job, "/spec_hash")}}}, ctx.format());
+    note(std::string(is_terminal(state) ? "job " + std::to_string(id) + " already ran with this spec (" + state + "); --force runs it again"
+                                        : "submitted job " + std::to_string(id) + "; follow it with `adhpack wait " + std::to_string(id) + "`"));
+    return kExitOk;
+  }
+  note("job " + std::to_string(id) + " " + state + (job.contains("created_at") ? "" : ""));
+  const WaitResult w = wait_for_jobs(ctx, {id}, o.wait_timeout_s, o.quiet);
+  if (w.interrupted || w.timed_out) return wait_exit_code(w);
+  return print_result(ctx, w.jobs.front(), ctx.format());
+}
+}  // namespace
+
+void setup_submit(CLI::App& app, Context& ctx) {
+  auto opt = std::make_shared<SubmitOptions>();
+  auto* sub = app.add_subcommand("submit", "Submit one job spec (JSON, see schemas/v1/job_spec.schema.json)");
+  sub->add_option("SPEC", opt->spec, "job spec file, or - for stdin")->required();
+  sub->add_flag("--wait,-w", opt->wait, "wait for the job, then print its result");
+  sub->add_flag("--force", opt->force, "run again even if an identical spec already ran");
+  sub->add_flag("--quiet,-q", opt->quiet, "no progress output while waiting");
+  sub->add_option("--wait-timeout", opt->wait_timeout_s, "give up waiting after this many seconds (0: never)");
+  sub->footer(example(
+      "  echo '{\"scene\":\"collision\",\"collision\":{\"velocity_m_s\":1.0}}' > collision.json\n"
+      "  adhpack submit collision.json --wait\n"
+      "  adhpack submit examples/deposition-draft.json --json | jq .id"));
+  on_run(sub, ctx, opt, run_submit);
+}
+
+}  // namespace adh::client

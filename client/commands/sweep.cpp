@@ -1,0 +1,57 @@
+// adhpack sweep SWEEP.json [--wait]: POST /v1/sweeps (base spec × Ad values × radii × replicas).
+#include "client/commands/commands.hpp"
+#include "client/output.hpp"
+#include "client/progress.hpp"
+
+namespace adh::client {
+namespace {
+using nlohmann::json;
+
+struct SweepOptions {
+  std::string file;
+  bool wait = false, force = false, quiet = false;
+  double wait_timeout_s = 0;
+};
+
+int run_sweep(const SweepOptions& o, Context& ctx) {
+  const json req = read_json_file(o.file);
+  const json sw = ctx.post(std::string("/v1/sweeps") + (o.force ? "?force=true" : ""), req);
+  const std::int64_t sid = sw.at("id").get<std::int64_t>();
+  std::vector<std::int64_t> ids;
+  for (const auto& j : sw.at("jobs")) ids.push_back(j.at("id").get<std::int64_t>());
+  note("sweep " + std::to_string(sid) + ": " + std::to_string(ids.size()) + " jobs (" + cell_at(sw, "/created") +
+       " new, " + cell_at(sw, "/existing") + " already stored)");
+  if (!o.wait) {
+    if (ctx.format() == Format::json) {
+      print_json(sw);
+    } else {
+      Table t{{"sweep", "job", "state", "created"}, {}};
+      for (const auto& j : sw.at("jobs"))
+        t.rows.push_back({std::to_string(sid), cell_at(j, "/id"), cell_at(j, "/state"), cell_at(j, "/created")});
+      print_table(t, ctx.format());
+    }
+    return kExitOk;
+  }
+  const WaitResult w = wait_for_jobs(ctx, ids, o.wait_timeout_s, o.quiet);
+  if (w.interrupted || w.timed_out) return wait_exit_code(w);
+  if (ctx.format() == Format::json) print_json({{"id", sid}, {"jobs", w.jobs}});
+  else print_job_summaries(w.jobs, ctx.format());
+  return wait_exit_code(w);
+}
+}  // namespace
+
+void setup_sweep(CLI::App& app, Context& ctx) {
+  auto opt = std::make_shared<SweepOptions>();
+  auto* sub = app.add_subcommand("sweep", "Submit a sweep: a base spec over Ad values, radii and replicas");
+  sub->add_option("SWEEP", opt->file, "sweep request file (schemas/v1/sweep_request.schema.json), or -")->required();
+  sub->add_flag("--wait,-w", opt->wait, "wait for every job, then print phi and Z per job");
+  sub->add_flag("--force", opt->force, "run again the jobs whose identical spec already ran");
+  sub->add_flag("--quiet,-q", opt->quiet, "no progress output while waiting");
+  sub->add_option("--wait-timeout", opt->wait_timeout_s, "give up waiting after this many seconds (0: never)");
+  sub->footer(example(
+      "  adhpack sweep examples/demo-sweep.json --wait\n"
+      "  # demo-sweep.json: {\"base\": {\"scene\": \"deposition\", ...}, \"axes\": {\"adhesion_number\": [0.5, 5, 50]}}"));
+  on_run(sub, ctx, opt, run_sweep);
+}
+
+}  // namespace adh::client

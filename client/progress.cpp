@@ -1,0 +1,195 @@
+#include "client/progress.hpp"
+
+#include "client/output.hpp"
+
+#include <signal.h>
+
+#include <algorithm>
+#include <cmath>
+#include <csignal>
+#include <iostream>
+#include <map>
+#include <thread>
+
+namespace adh::client {
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+volatile std::sig_atomic_t g_interrupted = 0;
+extern "C" void on_sigint(int) { g_interrupted = 1; }
+
+// Installs the Ctrl-C handler for the lifetime of a wait and restores the previous one.
+struct SigintGuard {
+  struct sigaction old {};
+  SigintGuard() {
+    g_interrupted = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_sigint;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;
+    sigaction(SIGINT, &sa, &old);
+  }
+  ~SigintGuard() { sigaction(SIGINT, &old, nullptr); }
+};
+
+std::string duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  char buf[32];
+  if (s < 60) std::snprintf(buf, sizeof buf, "%.0fs", s);
+  else if (s < 3600) std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
+  else std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s) / 3600, (static_cast<int>(s) % 3600) / 60);
+  return buf;
+}
+
+struct Progress {
+  bool has = false;
+  double fraction = 0, sim_time_s = 0;
+  std::optional<double> eta_s;
+};
+Progress progress_of(const json& j) {
+  Progress p;
+  if (!j.contains("progress") || !j["progress"].is_object()) return p;
+  const auto& pr = j["progress"];
+  p.has = true;
+  p.fraction = std::clamp(pr.value("fraction", 0.0), 0.0, 1.0);
+  p.sim_time_s = pr.value("sim_time_s", 0.0);
+  if (pr.contains("eta_s") && pr["eta_s"].is_number()) p.eta_s = pr["eta_s"].get<double>();
+  return p;
+}
+
+std::string bar(double fraction, int width) {
+  const int full = static_cast<int>(std::round(fraction * width));
+  return "[" + std::string(full, '#') + std::string(width - full, '-') + "]";
+}
+
+std::string progress_text(const Progress& p) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%3.0f%% deposited, t_sim %s s, ETA %s", p.fraction * 100.0,
+                fmt_num(p.sim_time_s, 3).c_str(), p.eta_s ? duration(*p.eta_s).c_str() : "?");
+  return buf;
+}
+
+std::string final_line(const json& j) {
+  const std::int64_t id = j.value("id", std::int64_t{0});
+  const std::string state = j.value("state", "?");
+  std::string s = "job " + std::to_string(id) + ": " + state;
+  if (state == "failed" && j.contains("error") && j["error"].is_string()) s += " (" + j["error"].get<std::string>() + ")";
+  return s;
+}
+}  // namespace
+
+bool is_terminal(const std::string& s) { return s == "succeeded" || s == "failed" || s == "cancelled"; }
+
+bool WaitResult::all_succeeded() const {
+  return std::all_of(jobs.begin(), jobs.end(), [](const json& j) { return j.value("state", "") == "succeeded"; });
+}
+
+int wait_exit_code(const WaitResult& w) {
+  if (w.interrupted) return kExitInterrupted;
+  if (w.timed_out) return kExitError;
+  return w.all_succeeded() ? kExitOk : kExitJobFailed;
+}
+
+WaitResult wait_for_jobs(const Context& ctx, const std::vector<std::int64_t>& ids, double timeout_s, bool quiet) {
+  SigintGuard guard;
+  const bool tty = stderr_is_tty() && !quiet;
+  const auto start = Clock::now();
+  WaitResult w;
+  w.jobs.assign(ids.size(), json::object());
+  std::vector<bool> done(ids.size(), false);
+  std::map<std::size_t, std::string> last_state;
+  std::map<std::size_t, Clock::time_point> last_line;
+  std::map<std::size_t, double> last_fraction;
+  bool bar_drawn = false;
+  auto clear_bar = [&] {
+    if (bar_drawn) std::cerr << "\r\033[2K" << std::flush;
+    bar_drawn = false;
+  };
+
+  for (;;) {
+    std::size_t n_done = 0;
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      if (done[i]) {
+        ++n_done;
+        continue;
+      }
+      if (g_interrupted) break;
+      json j = ctx.get("/v1/jobs/" + std::to_string(ids[i]));
+      w.jobs[i] = j;
+      const std::string state = j.value("state", "");
+      const auto now = Clock::now();
+      if (is_terminal(state)) {
+        done[i] = true;
+        ++n_done;
+        if (!quiet) {
+          clear_bar();
+          std::cerr << final_line(j) << '\n';
+        }
+        continue;
+      }
+      if (quiet || tty) continue;
+      const Progress p = progress_of(j);
+      const bool state_changed = last_state[i] != state;
+      const bool due = !last_line.count(i) || now - last_line[i] >= kPlainProgressEvery;
+      const bool moved = p.has && (!last_fraction.count(i) || p.fraction != last_fraction[i]);
+      if (state_changed || (due && moved)) {
+        std::string line = "job " + std::to_string(ids[i]) + ": " + state;
+        if (p.has) line += ", " + progress_text(p);
+        std::cerr << line << '\n';
+        last_state[i] = state;
+        last_line[i] = now;
+        if (p.has) last_fraction[i] = p.fraction;
+      }
+    }
+    if (g_interrupted) {
+      w.interrupted = true;
+      break;
+    }
+    if (n_done == ids.size()) break;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    if (tty) {  // one live line: the first unfinished job's bar, and how many are done
+      std::size_t k = 0;
+      while (k < ids.size() && done[k]) ++k;
+      const json& j = w.jobs[k];
+      const Progress p = progress_of(j);
+      std::string line;
+      if (ids.size() > 1) line += std::to_string(n_done) + "/" + std::to_string(ids.size()) + " done  ";
+      line += "job " + std::to_string(ids[k]) + " " + j.value("state", "?") + " " + bar(p.fraction, 24) + " ";
+      line += p.has ? progress_text(p) : std::string("waiting for a worker");
+      line += "  (" + duration(elapsed) + ")";
+      std::cerr << "\r\033[2K" << line << std::flush;
+      bar_drawn = true;
+    }
+    if (timeout_s > 0 && elapsed >= timeout_s) {
+      w.timed_out = true;
+      break;
+    }
+    // Sleep in small steps so Ctrl-C is answered at once.
+    const auto until = Clock::now() + kPollInterval;
+    while (Clock::now() < until && !g_interrupted) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  clear_bar();
+  if (w.interrupted) {
+    std::string list;
+    for (std::size_t i = 0; i < ids.size(); ++i)
+      if (!done[i]) list += " " + std::to_string(ids[i]);
+    note("stopped waiting; the job(s) keep running on the server. Resume with `adhpack wait" + list +
+         "`, stop with `adhpack cancel" + list + "`.");
+  } else if (w.timed_out) {
+    note("gave up waiting after " + duration(timeout_s) + "; the job(s) keep running on the server.");
+  }
+  return w;
+}
+
+void print_job_summaries(const std::vector<json>& jobs, Format f) {
+  if (f == Format::json) return print_json(jobs);
+  Table t{{"id", "state", "scene", "ad", "phi", "z_mean", "settled", "error"}, {}};
+  for (const auto& j : jobs)
+    t.rows.push_back({cell_at(j, "/id"), cell_at(j, "/state"), cell_at(j, "/scene"),
+                      cell_at(j, "/spec/deposition/adhesion_number"), cell_at(j, "/result/phi"),
+                      cell_at(j, "/result/z_mean"), cell_at(j, "/result/settled"), cell_at(j, "/error")});
+  print_table(t, f);
+}
+
+}  // namespace adh::client

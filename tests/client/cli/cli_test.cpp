@@ -1,0 +1,336 @@
+// The built `adhpack` against a real `adhpackd serve` on loopback: submit/wait/results/cancel
+// flows, exit codes (3 job cancelled, 4 auth, 5 not found, 2 usage, 1 error), the SVG plots
+// parsed back, plain progress lines when stderr is not a terminal, and refusals of an
+// unreachable server, a silent one and a malformed reply.
+#include "tests/client/cli/cli_helpers.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <memory>
+#include <regex>
+#include <set>
+
+#ifndef ADHPACK_PATH
+#error "ADHPACK_PATH must name the adhpack binary"
+#endif
+
+namespace adh::cli_test {
+namespace {
+using nlohmann::json;
+
+const json kCollision = {{"scene", "collision"}, {"collision", {{"velocity_m_s", 1.0}}}};
+const json kLong = {{"scene", "pull_off"}, {"seed", 7}, {"pull_off", {{"pull_steps", 10000000}}}};
+json deposition(double ad) {
+  return {{"scene", "deposition"},
+          {"seed", 1},
+          {"particles", {{"count", 60}, {"radius_um", 5}}},
+          {"deposition", {{"adhesion_number", ad}, {"box_side_radii", 8}, {"initial_volume_fraction", 0.1}, {"max_sim_time_s", 3e-4}}},
+          {"fidelity", {{"preset", "draft"}}}};
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  static constexpr const char* kToken = "s3cret-token";
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(temp_dir("suite"));
+    daemon_ = new Daemon(*dir_ / "daemon", kToken);
+    daemon_->start(2);
+  }
+  static void TearDownTestSuite() {
+    delete daemon_;
+    daemon_ = nullptr;
+    std::error_code ec;
+    fs::remove_all(*dir_, ec);
+    delete dir_;
+  }
+  void SetUp() override { fs::create_directories(*dir_ / "xdg"); }
+
+  // adhpack with --url and the token from the environment; an empty XDG config directory.
+  RunResult cli(std::vector<std::string> args, std::map<std::string, std::string> env = {}, bool token = true) {
+    args.insert(args.begin(), {"--url", daemon_->url()});
+    if (token && !env.count("ADHPACK_TOKEN")) env["ADHPACK_TOKEN"] = kToken;
+    if (!env.count("XDG_CONFIG_HOME")) env["XDG_CONFIG_HOME"] = (*dir_ / "xdg").string();
+    return run(ADHPACK_PATH, args, env);
+  }
+  static std::string write(const std::string& name, const json& j) {
+    const auto p = *dir_ / name;
+    std::ofstream(p) << j.dump(2);
+    return p.string();
+  }
+  static std::string read(const fs::path& p) {
+    std::ifstream f(p);
+    return {std::istreambuf_iterator<char>(f), {}};
+  }
+  std::int64_t submit(const json& spec, const std::string& name) {
+    auto r = cli({"--json", "submit", write(name, spec)});
+    EXPECT_EQ(r.code, 0) << r.err;
+    return json::parse(r.out).at("id").get<std::int64_t>();
+  }
+  // Two small capped depositions (a sweep over Ad), so results and plots have data.
+  void ensure_depositions() {
+    json sweep = {{"label", "cli test"}, {"base", deposition(5.0)}, {"axes", {{"adhesion_number", {5.0, 20.0}}}}};
+    auto r = cli({"sweep", write("sweep.json", sweep), "--wait"});
+    ASSERT_EQ(r.code, 0) << r.out << r.err;
+  }
+  static inline fs::path* dir_ = nullptr;
+  static inline Daemon* daemon_ = nullptr;
+};
+
+TEST_F(CliTest, HealthReportsReady) {
+  auto r = cli({"health"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("ready:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("true"), std::string::npos) << r.out;
+  auto j = cli({"health", "--json"});
+  ASSERT_EQ(j.code, 0);
+  EXPECT_TRUE(json::parse(j.out).at("ready").get<bool>());
+}
+
+TEST_F(CliTest, SubmitWaitReturnsTheResult) {
+  auto r = cli({"--json", "submit", write("collision.json", kCollision), "--wait"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json res = json::parse(r.out);
+  EXPECT_EQ(res.at("scene"), "collision");
+  EXPECT_GT(res.at("job_id").get<std::int64_t>(), 0);
+  ASSERT_TRUE(res.at("result").is_object());
+  EXPECT_TRUE(res["result"].contains("restitution")) << res.dump();
+  // The table form prints the result's scalars, data on stdout only.
+  auto t = cli({"submit", write("collision.json", kCollision), "--wait"});
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("restitution:"), std::string::npos) << t.out;
+  EXPECT_EQ(t.err.find("restitution"), std::string::npos);
+}
+
+TEST_F(CliTest, InvalidSpecShowsTheBadField) {
+  auto r = cli({"submit", write("bad.json", {{"scene", "collision"}, {"collision", {{"velocity_m_s", -1.0}}}})});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("Invalid job spec"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/collision/velocity_m_s"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  std::ofstream(*dir_ / "notjson.json") << "{nope";
+  auto n = cli({"submit", (*dir_ / "notjson.json").string()});
+  EXPECT_EQ(n.code, 1);
+  EXPECT_NE(n.err.find("not valid JSON"), std::string::npos) << n.err;
+}
+
+TEST_F(CliTest, WaitPrintsPlainProgressLinesWhenStderrIsNotATerminal) {
+  const auto id = submit(deposition(3.0), "dep3.json");
+  auto r = cli({"wait", std::to_string(id)});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string p = "job " + std::to_string(id) + ": ";
+  EXPECT_NE(r.err.find(p + "succeeded"), std::string::npos) << r.err;
+  EXPECT_TRUE(std::regex_search(r.err, std::regex(p + "running, +[0-9]+% deposited, t_sim [^ ]+ s, ETA"))) << r.err;
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << "no terminal redraws when stderr is a pipe";
+  EXPECT_NE(r.out.find("succeeded"), std::string::npos) << r.out;  // the summary table
+}
+
+TEST_F(CliTest, ResultsAsJsonAndCsv) {
+  ensure_depositions();
+  auto j = cli({"--json", "results", "--scene", "deposition"});
+  ASSERT_EQ(j.code, 0) << j.err;
+  const json items = json::parse(j.out);
+  ASSERT_TRUE(items.is_array());
+  std::set<double> ads;
+  for (const auto& it : items) {
+    EXPECT_EQ(it.at("scene"), "deposition");
+    ads.insert(it.at("ad").get<double>());
+  }
+  EXPECT_GE(ads.size(), 2u);
+  auto c = cli({"--csv", "results", "--scene", "deposition"});
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_EQ(c.out.rfind("job_id,scene,ad,", 0), 0u) << c.out;
+  EXPECT_GE(std::count(c.out.begin(), c.out.end(), '\n'), 3);
+  auto f = cli({"--json", "results", "--scene", "deposition", "--ad-min", "10"});
+  ASSERT_EQ(f.code, 0) << f.err;
+  for (const auto& it : json::parse(f.out)) EXPECT_GE(it.at("ad").get<double>(), 10.0);
+  auto t = cli({"results"});
+  ASSERT_EQ(t.code, 0);
+  EXPECT_EQ(t.out.rfind("JOB", 0), 0u) << t.out;
+  auto bad = cli({"results", "--ad-min", "5", "--ad-max", "1"});
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.err.find("/query/ad_min"), std::string::npos) << bad.err;
+}
+
+TEST_F(CliTest, EosMlpAndPhaseDiagram) {
+  auto e = cli({"--json", "eos", "--points", "5"});
+  ASSERT_EQ(e.code, 0) << e.err;
+  const json ej = json::parse(e.out);
+  EXPECT_EQ(ej.at("points").size(), 5u);
+  EXPECT_TRUE(ej.at("stored").is_array());
+  auto et = cli({"eos", "--points", "5"});
+  ASSERT_EQ(et.code, 0);
+  EXPECT_NE(et.out.find("stored deposition runs"), std::string::npos) << et.out;
+  auto m = cli({"mlp"});
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_NE(m.out.find("phi_mlp:"), std::string::npos) << m.out;
+  auto p = cli({"--csv", "phase-diagram"});
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_EQ(p.out.rfind("series,z,phi", 0), 0u) << p.out;
+  EXPECT_NE(p.out.find("\nmlp,"), std::string::npos);
+}
+
+std::map<std::string, std::size_t> series_of(const XmlElement& root) {
+  std::map<std::string, std::size_t> s;  // id -> number of <circle>/<polyline> in it
+  root.visit([&](const XmlElement& e) {
+    if (e.name == "g" && e.attrs.count("id") && e.attrs.at("id").rfind("series-", 0) == 0) {
+      std::size_t n = 0;
+      for (const auto& c : e.children) n += (c.name == "circle" || c.name == "polyline");
+      s[e.attrs.at("id")] = n;
+    }
+  });
+  return s;
+}
+
+TEST_F(CliTest, PlotsWriteValidSvgWithTheExpectedSeries) {
+  ensure_depositions();
+  const auto ad = *dir_ / "ad.svg", eos = *dir_ / "eos.svg", phase = *dir_ / "phase.svg";
+  for (auto [kind, path] : {std::pair{"ad", ad}, {"eos", eos}, {"phase", phase}}) {
+    auto r = cli({"plot", kind, "-o", path.string()});
+    ASSERT_EQ(r.code, 0) << kind << ": " << r.err;
+    EXPECT_TRUE(r.out.empty());
+  }
+  XmlElement a;
+  ASSERT_NO_THROW(a = XmlReader(read(ad)).parse());
+  EXPECT_EQ(a.name, "svg");
+  EXPECT_EQ(a.attrs["xmlns"], "http://www.w3.org/2000/svg");
+  auto s = series_of(a);
+  ASSERT_TRUE(s.count("series-phi") && s.count("series-z")) << read(ad);
+  // One marker per Ad value with a measured Z (capped runs may report none), a polyline through >= 2.
+  auto res = json::parse(cli({"--json", "results", "--scene", "deposition"}).out);
+  std::set<double> ads_with_z;
+  for (const auto& it : res)
+    if (it["z_mean"].is_number()) ads_with_z.insert(it["ad"].get<double>());
+  const std::size_t nz = ads_with_z.size();
+  EXPECT_EQ(s["series-z"], nz + (nz >= 2 ? 1 : 0)) << read(ad);
+  bool has_label = false;
+  a.visit([&](const XmlElement& e) { has_label |= e.name == "text" && e.text.find("adhesion number Ad") != std::string::npos; });
+  EXPECT_TRUE(has_label);
+
+  XmlElement e;
+  ASSERT_NO_THROW(e = XmlReader(read(eos)).parse());
+  s = series_of(e);
+  for (const char* id : {"series-eos-adhesive", "series-eos-frictional", "series-stored", "series-mlp"}) EXPECT_TRUE(s.count(id)) << id;
+  EXPECT_EQ(s["series-eos-adhesive"], 1u);  // one polyline
+  EXPECT_EQ(s["series-mlp"], 1u);           // one circle
+
+  XmlElement p;
+  ASSERT_NO_THROW(p = XmlReader(read(phase)).parse());
+  s = series_of(p);
+  for (const char* id : {"series-branch-adhesive", "series-branch-frictional", "series-rlp", "series-rcp", "series-mlp", "series-stored"})
+    EXPECT_TRUE(s.count(id)) << id;
+
+  auto bad = cli({"plot", "pie", "-o", (*dir_ / "x.svg").string()});
+  EXPECT_EQ(bad.code, 2);
+}
+
+TEST_F(CliTest, CancelThenWaitExitsThree) {
+  const auto id = submit(kLong, "long.json");
+  auto c = cli({"cancel", std::to_string(id)});
+  ASSERT_EQ(c.code, 0) << c.err;
+  auto w = cli({"wait", std::to_string(id), "--wait-timeout", "60"});
+  EXPECT_EQ(w.code, 3) << w.err;
+  EXPECT_NE(w.err.find("cancelled"), std::string::npos) << w.err;
+  auto s = cli({"--json", "status", std::to_string(id)});
+  ASSERT_EQ(s.code, 0);
+  EXPECT_EQ(json::parse(s.out).at("state"), "cancelled");
+  auto again = cli({"cancel", std::to_string(id)});
+  EXPECT_EQ(again.code, 1);
+  EXPECT_NE(again.err.find("already finished"), std::string::npos) << again.err;
+}
+
+TEST_F(CliTest, NotFoundExitsFive) {
+  for (auto args : std::vector<std::vector<std::string>>{{"status", "999999"}, {"cancel", "999999"}, {"wait", "999999"},
+                                                         {"download", "999999", "-o", (*dir_ / "x.h5").string()}}) {
+    auto r = cli(args);
+    EXPECT_EQ(r.code, 5) << args[0] << ": " << r.err;
+    EXPECT_NE(r.err.find("Not found"), std::string::npos) << r.err;
+  }
+}
+
+TEST_F(CliTest, WrongOrMissingTokenExitsFour) {
+  auto r = cli({"--token", "wrong", "submit", write("c.json", kCollision)});
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_NE(r.err.find("Unauthorized"), std::string::npos) << r.err;
+  auto none = cli({"cancel", "1"}, {}, /*token=*/false);
+  EXPECT_EQ(none.code, 4) << none.err;
+  // Reads need no token.
+  EXPECT_EQ(cli({"list"}, {}, false).code, 0);
+}
+
+TEST_F(CliTest, UrlAndTokenFromEnvironmentAndConfigFile) {
+  // ADHPACK_URL when no --url.
+  auto r = run(ADHPACK_PATH, {"health"}, {{"ADHPACK_URL", daemon_->url()}, {"XDG_CONFIG_HOME", (*dir_ / "xdg").string()}});
+  EXPECT_EQ(r.code, 0) << r.err;
+  // The config file under $XDG_CONFIG_HOME/adhpack/.
+  const auto xdg = *dir_ / "xdg-config";
+  fs::create_directories(xdg / "adhpack");
+  std::ofstream(xdg / "adhpack" / "config.json") << json{{"url", daemon_->url()}, {"token", kToken}}.dump();
+  auto c = run(ADHPACK_PATH, {"--json", "submit", write("c2.json", kCollision)}, {{"XDG_CONFIG_HOME", xdg.string()}});
+  EXPECT_EQ(c.code, 0) << c.err;
+  // --url beats the environment.
+  auto f = run(ADHPACK_PATH, {"--url", daemon_->url(), "health"}, {{"ADHPACK_URL", "http://127.0.0.1:1"}});
+  EXPECT_EQ(f.code, 0) << f.err;
+}
+
+TEST_F(CliTest, ListFiltersByState) {
+  submit(kCollision, "c3.json");
+  auto r = cli({"--json", "list", "--state", "succeeded"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json items = json::parse(r.out);
+  ASSERT_FALSE(items.empty());
+  for (const auto& j : items) EXPECT_EQ(j.at("state"), "succeeded");
+  auto c = cli({"--csv", "list"});
+  EXPECT_EQ(c.out.rfind("id,state,scene", 0), 0u) << c.out;
+}
+
+TEST_F(CliTest, UsageErrorsExitTwoAndHelpShowsAnExample) {
+  EXPECT_EQ(run(ADHPACK_PATH, {}).code, 2);
+  EXPECT_EQ(cli({"status", "abc"}).code, 2);
+  EXPECT_EQ(cli({"frobnicate"}).code, 2);
+  EXPECT_EQ(cli({"--json", "--csv", "list"}).code, 2);
+  for (const char* sub : {"submit", "sweep", "status", "wait", "list", "results", "eos", "mlp", "phase-diagram", "cancel",
+                          "download", "health", "plot"}) {
+    auto h = run(ADHPACK_PATH, {sub, "--help"});
+    EXPECT_EQ(h.code, 0) << sub;
+    EXPECT_NE(h.out.find("Example:"), std::string::npos) << sub << "\n" << h.out;
+    EXPECT_NE(h.out.find("adhpack " + std::string(sub)), std::string::npos) << sub;
+  }
+}
+
+TEST(CliRefusals, UnreachableServer) {
+  const auto port = free_port();  // nothing listens there once the probe socket closed
+  auto r = run(ADHPACK_PATH, {"--url", "http://127.0.0.1:" + std::to_string(port), "health"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("cannot reach adhpackd"), std::string::npos) << r.err;
+  auto u = run(ADHPACK_PATH, {"--url", "ftp://x", "health"});
+  EXPECT_EQ(u.code, 2) << u.err;
+}
+
+TEST(CliRefusals, ServerThatNeverAnswersTimesOut) {
+  FakeServer silent("");
+  const auto t0 = std::chrono::steady_clock::now();
+  auto r = run(ADHPACK_PATH, {"--url", silent.url(), "--timeout", "1", "status", "1"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("did not answer"), std::string::npos) << r.err;
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10));
+}
+
+TEST(CliRefusals, MalformedReplies) {
+  FakeServer garbage("this is not HTTP at all\r\n\r\n");
+  auto r = run(ADHPACK_PATH, {"--url", garbage.url(), "status", "1"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("malformed"), std::string::npos) << r.err;
+  FakeServer not_json("HTTP/1.1 200 OK\r\nContent-Type: application/json\r\nContent-Length: 5\r\nConnection: close\r\n\r\n{oops");
+  auto j = run(ADHPACK_PATH, {"--url", not_json.url(), "status", "1"});
+  EXPECT_EQ(j.code, 1);
+  EXPECT_NE(j.err.find("malformed reply"), std::string::npos) << j.err;
+  FakeServer wrong_shape("HTTP/1.1 200 OK\r\nContent-Type: application/json\r\nContent-Length: 2\r\nConnection: close\r\n\r\n[]");
+  auto w = run(ADHPACK_PATH, {"--url", wrong_shape.url(), "results"});
+  EXPECT_EQ(w.code, 1);
+  EXPECT_NE(w.err.find("unexpected reply"), std::string::npos) << w.err;
+}
+
+}  // namespace
+}  // namespace adh::cli_test
