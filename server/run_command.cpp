@@ -75,8 +75,8 @@ int run(const RunOptions& opt) {
   control.snapshot_path = opt.snapshot_path;
   if (opt.progress) {
     control.on_progress = [](const scene::Progress& p) {
-      std::fprintf(stderr, "progress %.3f sim_time_s %.4g steps %llu wall_s %.1f\n", p.fraction, p.sim_time_s,
-                   static_cast<unsigned long long>(p.steps), p.wall_time_s);
+      std::fprintf(stderr, "progress %.3f sim_time_s %.4g steps %llu kinetic_energy_J %.3g wall_s %.1f\n", p.fraction,
+                   p.sim_time_s, static_cast<unsigned long long>(p.steps), p.kinetic_energy_J, p.wall_time_s);
     };
   }
   const scene::RunOutcome out = scene::run_job(spec, control);

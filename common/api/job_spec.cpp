@@ -83,6 +83,23 @@ std::string allowed_range(const std::string& pointer) {
   return out.str();
 }
 
+// The properties the schema allows beside an unknown field, for the error message.
+std::string allowed_fields(const std::string& pointer) {
+  const json* node = &schema_document();
+  std::istringstream in(pointer.substr(0, pointer.rfind('/')));
+  std::string token;
+  std::getline(in, token, '/');
+  while (std::getline(in, token, '/')) {
+    if (!node->contains("properties") || !(*node)["properties"].contains(token)) return "";
+    node = &(*node)["properties"][token];
+  }
+  std::string names;
+  if (node->contains("properties")) {
+    for (const auto& [key, _] : (*node)["properties"].items()) names += (names.empty() ? "" : ", ") + key;
+  }
+  return names;
+}
+
 std::vector<FieldError> schema_errors(const json& raw) {
   valijson::Validator validator;
   valijson::ValidationResults results;
@@ -94,7 +111,16 @@ std::vector<FieldError> schema_errors(const json& raw) {
     // valijson also reports every enclosing object; the leaf errors carry the information.
     if (e.description.rfind("Failed to validate against schema associated with property", 0) == 0) continue;
     if (e.description.rfind("Failed to validate", 0) == 0 && e.context.size() > 1) continue;
-    const std::string pointer = to_pointer(e.context);
+    std::string pointer = to_pointer(e.context);
+    // An unknown field is reported at its parent; point at the field itself.
+    const std::string unknown = "constraints: '";
+    if (const auto at = e.description.find(unknown); at != std::string::npos &&
+        e.description.find("additionalProperties") != std::string::npos) {
+      const std::string name = e.description.substr(at + unknown.size(), e.description.rfind('\'') - at - unknown.size());
+      pointer += "/" + name;
+      errors.push_back({pointer, "unknown field; allowed here: " + allowed_fields(pointer)});
+      continue;
+    }
     const std::string range = allowed_range(pointer);
     errors.push_back({pointer, e.description + (range.empty() ? "" : "; allowed: " + range)});
   }

@@ -41,7 +41,7 @@ struct ContactEvaluator {
       h.reset();
       return false;
     }
-    const NormalEval ne = kAdhesion ? c.jkr.evaluate(delta) : c.hertz.evaluate(delta);
+    const NormalEval ne = kAdhesion ? c.jkr.evaluate(delta, h.jkr_root) : c.hertz.evaluate(delta);
     const Vec3& n = k.normal;
     const double a = ne.contact_radius_m;
     const double vn = k.velocity_m_s.dot(n);

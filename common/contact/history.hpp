@@ -10,6 +10,7 @@ struct ContactHistory {
   Vec3 sliding_m = Vec3::Zero();  // ξ_s
   Vec3 rolling_m = Vec3::Zero();  // ξ_R
   double twist_rad = 0.0;         // θ_t
+  double jkr_root = 0.0;          // √(a/a0) of the last step: warm start of the JKR inversion
 
   void reset() { *this = ContactHistory{}; }
 };

@@ -13,7 +13,7 @@ struct Material {
   double friction_coefficient = 0.3;     // μ_f
   double critical_rolling_angle_rad = 0.01;  // Θ_crit
   double restitution = 0.5;              // e, sets the normal damping (2.4)
-  double rolling_damping = 0.0;          // η_R relative to η_N [project], MODEL.md (2.7)
+  double rolling_damping = 1.0;          // η_R / (η_N R) [project], MODEL.md (2.7); see docs/physics-notes.md
 
   double shear_modulus_Pa() const { return youngs_modulus_Pa / (2.0 * (1.0 + poisson_ratio)); }
   // Throws std::invalid_argument naming the field and its allowed range.

@@ -26,6 +26,32 @@ double jkr_contact_ratio_newton(double overlap_ratio);
 inline double jkr_force_ratio(double A) { return 4.0 * A * A * A - 4.0 * A * std::sqrt(A); }
 inline double jkr_overlap_ratio(double A) { return kCbrt6 * (2.0 * A * A - 4.0 / 3.0 * std::sqrt(A)); }
 
+// The same root warm-started from the previous step's s = √A: overlaps change little per step,
+// so Newton on f(s) = 2s⁴ - (4/3)s - q reaches round-off in one to three iterations, without the
+// cube root of the closed form (45 % of a deposition's time before this). Near separation
+// (s < 0.6, where f' → 0 and Newton slows to linear) and on a cold start (hint 0) it falls back
+// to the closed form. The hint is updated to the new root.
+inline double jkr_contact_ratio_warm(double overlap_ratio, double& s_hint) {
+  constexpr double kNewtonFloor = 0.6;  // above separation's s = 6^(-1/3) = 0.5503
+  if (s_hint > kNewtonFloor) {
+    const double q = std::max(overlap_ratio, -1.0) / kCbrt6;
+    double s = s_hint;
+    for (int it = 0; it < 4; ++it) {
+      const double s2 = s * s;
+      const double step = (2.0 * s2 * s2 - 4.0 / 3.0 * s - q) / (8.0 * s2 * s - 4.0 / 3.0);
+      s -= step;
+      if (std::abs(step) <= 1e-15 * s) {
+        if (s <= kNewtonFloor) break;
+        s_hint = s;
+        return s * s;
+      }
+    }
+  }
+  const double A = jkr_contact_ratio(overlap_ratio);
+  s_hint = std::sqrt(A);
+  return A;
+}
+
 struct NormalEval {
   double force_N;           // F_ne, repulsive positive
   double contact_radius_m;  // a
@@ -40,6 +66,11 @@ struct JkrNormal {
   bool breaks_contact(double overlap_m) const { return overlap_m < -s.critical_overlap_m; }
   NormalEval evaluate(double overlap_m) const {
     const double A = jkr_contact_ratio(overlap_m / s.critical_overlap_m);
+    return {s.pull_off_force_N * jkr_force_ratio(A), A * s.zero_load_radius_m};
+  }
+  // The engine's path: warm-started from the contact's last root (ContactHistory::jkr_root).
+  NormalEval evaluate(double overlap_m, double& root_hint) const {
+    const double A = jkr_contact_ratio_warm(overlap_m / s.critical_overlap_m, root_hint);
     return {s.pull_off_force_N * jkr_force_ratio(A), A * s.zero_load_radius_m};
   }
 };

@@ -19,7 +19,6 @@ using nlohmann::json;
 namespace {
 
 constexpr double kGravity_m_s2 = 9.81;
-constexpr double kRestFraction = 1e-8;       // KE < 1e-8 · N · ½ m U0², MODEL.md (4)
 constexpr std::uint64_t kSettleCheckInterval = 200;
 
 struct Column {
@@ -181,7 +180,7 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   const double cap_s = spec["deposition"].contains("max_sim_time_s") ? spec["deposition"]["max_sim_time_s"].get<double>()
                                                                       : 3.0 * fall_time + 5000.0 * contact_time;
   const double mass = sim.particles().mass_kg.front();
-  const double rest_energy = kRestFraction * static_cast<double>(n) * 0.5 * mass * u0 * u0;
+  const double rest_energy = p.fidelity.rest_energy_fraction * static_cast<double>(n) * 0.5 * mass * u0 * u0;
 
   Heartbeat heartbeat(control);
   bool at_rest = false;
@@ -202,7 +201,11 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   RunOutcome out;
   json& res = out.result;
   const double wall = heartbeat.wall_time_s();
-  res["ad"] = p.material.work_of_adhesion_J_m2 / (2.0 * p.material.density_kg_m3 * u0 * u0 * r);
+  // The requested Ad itself when given (recomputing it from U0 would not round-trip exactly).
+  const json& dep = spec["deposition"];
+  res["ad"] = dep.contains("adhesion_number")
+                  ? dep["adhesion_number"].get<double>()
+                  : p.material.work_of_adhesion_J_m2 / (2.0 * p.material.density_kg_m3 * u0 * u0 * r);
   res["velocity_m_s"] = u0;
   res["froude"] = u0 / std::sqrt(kGravity_m_s2 * col.height_m);
   res["radius_um"] = r * 1e6;

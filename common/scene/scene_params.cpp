@@ -14,6 +14,13 @@ using nlohmann::json;
 namespace {
 
 // Nominal stiffness reduction of each preset [project]; see docs/fidelity.md for the trade.
+// The stop rule is a fidelity knob of MODEL.md (7); reference keeps MODEL.md (4)'s 1e-8 [project].
+double preset_rest_fraction(const std::string& preset) {
+  if (preset == "draft") return 1e-6;
+  if (preset == "standard") return 1e-7;
+  return 1e-8;
+}
+
 double preset_reduction(const std::string& preset) {
   if (preset == "draft") return 1e-3;
   if (preset == "standard") return 1e-2;
@@ -52,6 +59,7 @@ SceneParams read_scene_params(const json& spec) {
   p.fidelity.preset = fid.at("preset");
   p.fidelity.time_step_factor = fid.value("time_step_factor", 1.0);
   p.fidelity.time_step_override_s = fid.value("time_step_s", 0.0);
+  p.fidelity.rest_energy_fraction = fid.value("rest_energy_fraction", preset_rest_fraction(p.fidelity.preset));
   if (fid.contains("stiffness_reduction")) {
     p.fidelity.stiffness_reduction = fid["stiffness_reduction"];
     p.fidelity.stiffness_reduction_source = "spec";
@@ -147,7 +155,8 @@ json model_json(const contact::ContactModel& m, const SceneParams& p) {
            {{"preset", p.fidelity.preset},
             {"stiffness_reduction", p.fidelity.stiffness_reduction},
             {"stiffness_reduction_source", p.fidelity.stiffness_reduction_source},
-            {"time_step_factor", p.fidelity.time_step_factor}}}};
+            {"time_step_factor", p.fidelity.time_step_factor},
+            {"rest_energy_fraction", p.fidelity.rest_energy_fraction}}}};
 }
 
 }  // namespace adh::scene

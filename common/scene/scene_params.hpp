@@ -16,6 +16,7 @@ struct Fidelity {
   std::string stiffness_reduction_source;  // "preset", "spec" or "validity guard"
   double time_step_factor = 1;      // s
   double time_step_override_s = 0;  // > 0: explicit Δt
+  double rest_energy_fraction = 1e-8;  // stop rule of MODEL.md (4), a knob of (7)
 };
 
 struct SceneParams {

@@ -50,6 +50,17 @@ TEST(Jkr, InversionRoundTripAndAgreesWithNewton) {
   RecordProperty("worst_round_trip", std::to_string(worst_round_trip));
 }
 
+TEST(Jkr, WarmStartedRootMatchesTheClosedFormAlongAnImpact) {
+  // An impact and rebound through the whole branch: compress to 50 δ_C, pull back to -δ_C.
+  double hint = 0.0, worst = 0.0;
+  for (int k = 0; k <= 20000; ++k) {
+    const double x = k <= 10000 ? 50.0 * k / 10000.0 : 50.0 - 51.0 * (k - 10000) / 10000.0;
+    const double warm = jkr_contact_ratio_warm(x, hint);
+    worst = std::max(worst, std::abs(warm - jkr_contact_ratio(x)) / jkr_contact_ratio(x));
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
 TEST(Jkr, StableBranchOnly) {
   // A ≥ 6^(-2/3) everywhere, and A grows with δ.
   double previous = 0.0;

@@ -1,0 +1,74 @@
+// The job-spec boundary: every bad field is named with its allowed range, defaults fill the
+// canonical form, and the hash is insensitive to how a spec was written.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "api/job_spec.hpp"
+#include "scene/scenes.hpp"
+
+namespace adh::api {
+namespace {
+
+using nlohmann::json;
+
+std::vector<FieldError> errors_of(const json& raw) {
+  try {
+    normalize_job_spec(raw);
+  } catch (const SpecError& e) {
+    return e.errors();
+  }
+  return {};
+}
+
+bool names(const std::vector<FieldError>& errors, const std::string& pointer, const std::string& word) {
+  for (const auto& e : errors) {
+    if (e.pointer == pointer && e.message.find(word) != std::string::npos) return true;
+  }
+  return false;
+}
+
+TEST(JobSpec, OutOfRangeNamesTheFieldAndTheRange) {
+  const auto errors = errors_of({{"scene", "collision"}, {"collision", {{"velocity_m_s", 1}}}, {"particles", {{"radius_um", 5000}}}});
+  EXPECT_TRUE(names(errors, "/particles/radius_um", "1000")) << errors.size();
+}
+
+TEST(JobSpec, UnknownFieldIsPointedAt) {
+  const auto errors = errors_of({{"scene", "collision"}, {"collision", {{"velocity_m_s", 1}}}, {"material", {{"bogus", 1}}}});
+  EXPECT_TRUE(names(errors, "/material/bogus", "unknown field"));
+  EXPECT_TRUE(names(errors, "/material/bogus", "youngs_modulus_Pa"));
+}
+
+TEST(JobSpec, WrongTypeAndMissingSectionAreErrors) {
+  EXPECT_FALSE(errors_of({{"scene", "collision"}, {"collision", {{"velocity_m_s", "fast"}}}}).empty());
+  EXPECT_TRUE(names(errors_of({{"scene", "collision"}}), "/collision", "velocity_m_s"));
+  EXPECT_TRUE(names(errors_of({{"scene", "deposition"}}), "/deposition", "exactly one"));
+  EXPECT_TRUE(names(errors_of({{"scene", "pull_off"}, {"collision", {{"velocity_m_s", 1}}}}), "/collision", "applies to"));
+}
+
+TEST(JobSpec, DefaultsFillTheCanonicalFormAndTheHashIgnoresSpelling) {
+  const json a = normalize_job_spec({{"scene", "collision"}, {"collision", {{"velocity_m_s", 1}}}});
+  const json b = normalize_job_spec(
+      {{"scene", "collision"}, {"collision", {{"velocity_m_s", 1.0}, {"target", "sphere"}}}, {"particles", {{"radius_um", 5.0}}},
+       {"label", "free text"}});
+  EXPECT_EQ(a["material"]["youngs_modulus_Pa"], 1e10);
+  EXPECT_EQ(a["fidelity"]["preset"], "reference");
+  EXPECT_EQ(spec_hash(a, "v"), spec_hash(b, "v"));
+  EXPECT_NE(spec_hash(a, "v"), spec_hash(a, "w"));  // the code version is part of the identity
+}
+
+TEST(JobSpec, TooSoftForJkrIsRefusedBeforeRunning) {
+  // E = 1e5 Pa: a0/R ≈ 1.5 at full stiffness, beyond JKR's small-contact assumption.
+  const json spec = normalize_job_spec(
+      {{"scene", "collision"}, {"collision", {{"velocity_m_s", 1}}}, {"material", {{"youngs_modulus_Pa", 1e5}}}});
+  try {
+    scene::preflight(spec);
+    FAIL() << "expected a refusal";
+  } catch (const SpecError& e) {
+    EXPECT_EQ(e.errors().front().pointer, "/fidelity/stiffness_reduction");
+    EXPECT_NE(e.errors().front().message.find("0.3"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace adh::api
