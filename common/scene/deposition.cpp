@@ -172,7 +172,8 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   setup.time_step_s = pre.time_step.dt_s;
   setup.gravity_m_s2 = p.gravity ? Vec3(0, 0, -kGravity_m_s2) : Vec3::Zero();
   setup.box = Box{col.box_side_m};
-  setup.ceiling_m = 2.0 * (col.base_m + col.height_m) + 10.0 * r;
+  setup.lid_m = col.base_m + col.height_m + r;
+  setup.ceiling_m = 2.0 * setup.lid_m + 10.0 * r;  // beyond the lid only a numerical blow-up goes
   Simulation sim(setup, std::move(particles));
 
   const double fall_time = (col.base_m + col.height_m) / u0;
@@ -218,6 +219,8 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   res["sim_time_cap_s"] = cap_s;
   res["particle_steps_per_s"] = wall > 0 ? static_cast<double>(sim.steps()) * n / wall : 0.0;
   res["neighbor_builds"] = sim.neighbor_builds();
+  res["lid_height_m"] = setup.lid_m;
+  res["lid_reflections"] = sim.lid_reflections();
   res["kinetic_energy_J"] = sim.kinetic_energy_J();
   res["rest_energy_threshold_J"] = rest_energy;
   res["settled"] = at_rest;

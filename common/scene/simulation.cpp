@@ -166,6 +166,10 @@ void Simulation::step() {
     }
     p.position_m[i] += dt * p.velocity_m_s[i];
     setup_.box.wrap(p.position_m[i]);
+    if (setup_.lid_m > 0.0 && p.position_m[i].z() > setup_.lid_m && p.velocity_m_s[i].z() > 0.0 && !p.driven[i]) {
+      p.velocity_m_s[i].z() = -p.velocity_m_s[i].z();
+      ++lid_reflections_;
+    }
   }
   if (neighbors_.needs_rebuild(p.position_m, setup_.box)) rebuild_neighbors();
   compute_forces();

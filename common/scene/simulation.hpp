@@ -21,6 +21,10 @@ struct SimulationSetup {
   Box box;                        // side 0: unbounded in x, y
   bool floor = true;              // sphere-floor contact at z = 0, MODEL.md (2.9)
   double ceiling_m = 0;           // > 0: a sphere above this height has escaped (run fails)
+  // > 0: a reflecting lid at this height [project]. At Fr ≫ 1 gravity cannot bring back a sphere
+  // that rebounds off the bed at low Ad, so the deposition closes its column with a lid that
+  // reverses v_z without loss; the result counts the reflections.
+  double lid_m = 0;
   double max_overlap_ratio = 0.25;  // δ / r_p beyond which the run fails (time step too large)
   double skin_ratio = 0.2;        // Verlet skin / r_p
 };
@@ -48,6 +52,7 @@ class Simulation {
   double time_s() const noexcept { return time_s_; }
   std::uint64_t steps() const noexcept { return steps_; }
   std::uint64_t neighbor_builds() const noexcept { return neighbors_.builds(); }
+  std::uint64_t lid_reflections() const noexcept { return lid_reflections_; }
 
   double kinetic_energy_J() const;
   std::vector<BondedPair> bonded_pairs() const;
@@ -74,6 +79,7 @@ class Simulation {
   ForceLoop force_loop_ = nullptr;
   double time_s_ = 0;
   std::uint64_t steps_ = 0;
+  std::uint64_t lid_reflections_ = 0;
   std::string failure_;
 };
 
