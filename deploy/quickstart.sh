@@ -65,7 +65,7 @@ echo
 echo "== the EOS beside the stored runs (adhpack eos) =="
 "$ADHPACK" eos --points 9
 echo
-echo "== the mechanical loose packing check (adhpack mlp) =="
+echo "== the maximal loose packing check (adhpack mlp) =="
 "$ADHPACK" mlp
 echo
 echo "Plots: $ADHPACK plot ad -o phi_z_vs_ad.svg; $ADHPACK plot eos -o eos.svg; $ADHPACK plot phase -o phase.svg" >&2

@@ -56,7 +56,15 @@ int run(const RunOptions& opt) {
   nlohmann::json spec;
   try {
     spec = api::normalize_job_spec(nlohmann::json::parse(read_text(opt.spec_path)));
-    (void)scene::preflight(spec);
+    const scene::Preflight pre = scene::preflight(spec);
+    if (opt.estimate) {
+      std::cout << nlohmann::json{{"time_step", scene::time_step_json(pre.time_step)},
+                                  {"model", scene::model_json(pre.model, pre.params)},
+                                  {"warnings", pre.validity.warnings}}
+                       .dump(2)
+                << std::endl;
+      return kExitOk;
+    }
   } catch (const nlohmann::json::parse_error& e) {
     std::cerr << "adhpackd run: " << opt.spec_path << " is not valid JSON: " << e.what() << "\n";
     return kExitUsage;
@@ -99,6 +107,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--snapshot", opt->snapshot_path, "write the final packing as an H5MD file (deposition)");
   cmd->add_option("--threads", opt->threads, "worker threads for this job")->check(CLI::Range(1, 256));
   cmd->add_flag("--progress", opt->progress, "print progress lines on stderr");
+  cmd->add_flag("--estimate", opt->estimate, "print the time step and the derived model, run nothing");
   cmd->callback([opt, &exit_code] { exit_code = run(*opt); });
 }
 
