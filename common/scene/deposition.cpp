@@ -172,6 +172,7 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   setup.time_step_s = pre.time_step.dt_s;
   setup.gravity_m_s2 = p.gravity ? Vec3(0, 0, -kGravity_m_s2) : Vec3::Zero();
   setup.box = Box{col.box_side_m};
+  setup.threads = control.threads;
   setup.lid_m = col.base_m + col.height_m + r;
   setup.ceiling_m = 2.0 * setup.lid_m + 10.0 * r;  // beyond the lid only a numerical blow-up goes
   Simulation sim(setup, std::move(particles));

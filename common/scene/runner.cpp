@@ -79,7 +79,7 @@ RunOutcome run_job(const json& spec, const RunControl& control) {
   res["time_step_s"] = pre.time_step.dt_s;
   res["warnings"] = pre.validity.warnings;
   res["wall_time_s"] = now_s() - start;
-  res["threads"] = control.threads;
+  res["threads"] = pre.params.scene == "deposition" ? control.threads : 1;  // two-sphere scenes run serially
   res["provenance"] = {{"code_version", std::string(api::code_version())},
                        {"seed", pre.params.seed},
                        {"spec_hash", api::spec_hash(spec, api::code_version())}};

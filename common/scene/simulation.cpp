@@ -14,7 +14,7 @@ using contact::PairLoad;
 
 struct Simulation::Access {
   template <bool A, bool D, bool S, bool T, bool R>
-  static void force_loop(Simulation& sim);
+  static void force_loop(Simulation& sim, const ForceShare& share);
   static ForceLoop select(const contact::ModelFlags& f);
 };
 
@@ -27,17 +27,22 @@ std::string describe_overlap(std::uint32_t i, std::int64_t j, double ratio) {
 }
 }  // namespace
 
-// One loop over neighbour pairs and one over the floor, with the roles fixed at compile time.
+// One member's share of the force loop: the pairs [pair_begin, pair_end) and the floor contacts
+// of spheres [sphere_begin, sphere_end), with the roles fixed at compile time. Loads go into the
+// member's own buffers, so members never write the same memory; each pair's history belongs to
+// exactly one member.
 template <bool A, bool D, bool S, bool T, bool R>
-void Simulation::Access::force_loop(Simulation& sim) {
+void Simulation::Access::force_loop(Simulation& sim, const ForceShare& share) {
   using Eval = contact::ContactEvaluator<A, D, S, T, R>;
-  Particles& p = sim.particles_;
+  const Particles& p = sim.particles_;
+  Vec3* force = share.force;
+  Vec3* torque = share.torque;
   const auto& model = sim.setup_.model;
   const double dt = sim.setup_.time_step_s;
   const double overlap_bound = sim.setup_.max_overlap_ratio;
   const auto& pairs = sim.neighbors_.pairs();
   PairLoad load;
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
+  for (std::size_t k = share.pair_begin; k < share.pair_end; ++k) {
     const std::uint32_t i = pairs[k].i, j = pairs[k].j;
     ContactHistory& h = sim.pair_history_[k];
     const Vec3 d = sim.setup_.box.separation(p.position_m[i], p.position_m[j]);
@@ -56,27 +61,27 @@ void Simulation::Access::force_loop(Simulation& sim) {
                        lever_i,
                        lever_j};
     if (!Eval::evaluate(model.sphere, h, kin, dt, load)) continue;
-    p.force_N[i] += load.force_i;
-    p.force_N[j] -= load.force_i;
-    p.torque_Nm[i] += load.torque_i;
-    p.torque_Nm[j] += load.torque_j;
-    if (kin.overlap_m > overlap_bound * p.radius_m[i] && sim.failure_.empty()) {
-      sim.failure_ = describe_overlap(i, j, kin.overlap_m / p.radius_m[i]);
+    force[i] += load.force_i;
+    force[j] -= load.force_i;
+    torque[i] += load.torque_i;
+    torque[j] += load.torque_j;
+    if (kin.overlap_m > overlap_bound * p.radius_m[i] && share.failure->empty()) {
+      *share.failure = describe_overlap(i, j, kin.overlap_m / p.radius_m[i]);
     }
   }
   if (!sim.setup_.floor) return;
   const Vec3 up(0.0, 0.0, 1.0);
-  for (std::uint32_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = share.sphere_begin; i < share.sphere_end; ++i) {
     ContactHistory& h = sim.floor_history_[i];
     const double overlap = p.radius_m[i] - p.position_m[i].z();
     if (!h.bonded && overlap < 0.0) continue;
     const double lever = p.radius_m[i] - overlap;  // centre to the floor plane
     PairKinematics kin{up, overlap, p.velocity_m_s[i], lever * p.spin_rad_s[i], p.spin_rad_s[i], lever, 0.0};
     if (!Eval::evaluate(model.floor, h, kin, dt, load)) continue;
-    p.force_N[i] += load.force_i;
-    p.torque_Nm[i] += load.torque_i;
-    if (overlap > overlap_bound * p.radius_m[i] && sim.failure_.empty()) {
-      sim.failure_ = describe_overlap(i, -1, overlap / p.radius_m[i]);
+    force[i] += load.force_i;
+    torque[i] += load.torque_i;
+    if (overlap > overlap_bound * p.radius_m[i] && share.failure->empty()) {
+      *share.failure = describe_overlap(static_cast<std::uint32_t>(i), -1, overlap / p.radius_m[i]);
     }
   }
 }
@@ -113,11 +118,15 @@ double list_skin(const SimulationSetup& s, const Particles& p) {
 Simulation::Simulation(SimulationSetup setup, Particles particles)
     : setup_(std::move(setup)),
       particles_(std::move(particles)),
-      neighbors_(list_cutoff(setup_, particles_), list_skin(setup_, particles_)) {
+      neighbors_(list_cutoff(setup_, particles_), list_skin(setup_, particles_)),
+      team_(setup_.threads) {
   if (!(setup_.time_step_s > 0.0) || !std::isfinite(setup_.time_step_s)) {
     throw std::invalid_argument("time step must be positive and finite");
   }
   floor_history_.assign(particles_.size(), ContactHistory{});
+  member_force_.assign(team_.size() - 1, std::vector<Vec3>(particles_.size(), Vec3::Zero()));
+  member_torque_.assign(team_.size() - 1, std::vector<Vec3>(particles_.size(), Vec3::Zero()));
+  member_failure_.assign(team_.size(), std::string());
   force_loop_ = Access::select(setup_.model.flags);
   for (Vec3& r : particles_.position_m) setup_.box.wrap(r);
   rebuild_neighbors();
@@ -139,12 +148,41 @@ void Simulation::rebuild_neighbors() {
   }
 }
 
+// Member 0 accumulates into the particles' own arrays, member t > 0 into its buffers, which
+// are then added in member order: the result is bit-identical for a given thread count, and
+// identical to serial within round-off (the sums are only regrouped).
 void Simulation::compute_forces() {
-  for (std::size_t i = 0; i < particles_.size(); ++i) {
+  const std::size_t n = particles_.size();
+  for (std::size_t i = 0; i < n; ++i) {
     particles_.force_N[i] = particles_.driven[i] ? Vec3::Zero() : Vec3(particles_.mass_kg[i] * setup_.gravity_m_s2);
     particles_.torque_Nm[i].setZero();
   }
-  force_loop_(*this);
+  const int members = team_.size();
+  const std::size_t npairs = neighbors_.pairs().size();
+  for (auto& f : member_failure_) f.clear();
+  team_.run([&](int t) {
+    auto share_of = [&](std::size_t total) { return std::pair{total * t / members, total * (t + 1) / members}; };
+    const auto [p0, p1] = share_of(npairs);
+    const auto [s0, s1] = share_of(n);
+    Vec3* force = t == 0 ? particles_.force_N.data() : member_force_[t - 1].data();
+    Vec3* torque = t == 0 ? particles_.torque_Nm.data() : member_torque_[t - 1].data();
+    force_loop_(*this, ForceShare{p0, p1, s0, s1, force, torque, &member_failure_[t]});
+  });
+  if (members > 1) {
+    team_.run([&](int t) {
+      for (std::size_t i = n * t / members; i < n * (t + 1) / members; ++i) {
+        for (int m = 0; m < members - 1; ++m) {
+          particles_.force_N[i] += member_force_[m][i];
+          particles_.torque_Nm[i] += member_torque_[m][i];
+          member_force_[m][i].setZero();
+          member_torque_[m][i].setZero();
+        }
+      }
+    });
+  }
+  for (const auto& f : member_failure_) {
+    if (failure_.empty() && !f.empty()) failure_ = f;
+  }
 }
 
 void Simulation::refresh_forces() {

@@ -11,6 +11,7 @@
 #include "core/box.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
+#include "core/thread_team.hpp"
 
 namespace adh::scene {
 
@@ -27,6 +28,15 @@ struct SimulationSetup {
   double lid_m = 0;
   double max_overlap_ratio = 0.25;  // δ / r_p beyond which the run fails (time step too large)
   double skin_ratio = 0.2;        // Verlet skin / r_p
+  int threads = 1;                // force-loop threads; results are bit-identical per count
+};
+
+// One force-loop member's share of the work and its private output (simulation.cpp).
+struct ForceShare {
+  std::size_t pair_begin, pair_end, sphere_begin, sphere_end;
+  Vec3* force;
+  Vec3* torque;
+  std::string* failure;
 };
 
 struct BondedPair {
@@ -75,7 +85,10 @@ class Simulation {
   NeighborList neighbors_;
   std::vector<contact::ContactHistory> pair_history_;  // aligned with neighbors_.pairs()
   std::vector<contact::ContactHistory> floor_history_; // one per particle
-  using ForceLoop = void (*)(Simulation&);
+  ThreadTeam team_;
+  std::vector<std::vector<Vec3>> member_force_, member_torque_;  // members 1..T-1
+  std::vector<std::string> member_failure_;
+  using ForceLoop = void (*)(Simulation&, const ForceShare&);
   ForceLoop force_loop_ = nullptr;
   double time_s_ = 0;
   std::uint64_t steps_ = 0;

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "driven_pair.hpp"
+#include "core/box.hpp"
 #include "physics_helpers.hpp"
 
 namespace adh::test {
@@ -31,6 +32,43 @@ TEST(Engine, SameSeedSameResultDifferentSeedDifferentBed) {
     EXPECT_EQ(a[key], b[key]) << key;  // bit-identical on one thread
   }
   EXPECT_NE(a["bed_height_m"], c["bed_height_m"]);
+}
+
+TEST(Engine, ThreadedForceLoopIsBitIdenticalPerThreadCountAndMatchesSerial) {
+  json raw = small_deposition(5);
+  raw["deposition"]["max_sim_time_s"] = 5e-5;  // short: barriers are slow when ctest shares the cores
+  const json spec = api::normalize_job_spec(raw);
+  scene::RunControl two;
+  two.threads = 2;
+  const json a = scene::run_job(spec, two).result, b = scene::run_job(spec, two).result;
+  for (const char* key : {"steps", "kinetic_energy_J", "bed_height_m", "z_distribution"}) EXPECT_EQ(a[key], b[key]) << key;
+  EXPECT_EQ(a["threads"], 2);
+
+  // One force evaluation of a dense stack: serial and two members differ only by regrouped sums.
+  DrivenPair pair(contact::ModelFlags{});
+  scene::SimulationSetup setup;
+  setup.model = pair.model;
+  setup.time_step_s = 1e-10;
+  setup.box = Box{10 * 2 * DrivenPair::kRadius};
+  Particles p;
+  const double spacing = 2 * DrivenPair::kRadius - pair.zero_load_overlap() * 1.5;
+  for (int k = 0; k < 4; ++k)
+    for (int j = 0; j < 10; ++j)
+      for (int i = 0; i < 10; ++i)
+        p.add(Vec3((i + 0.5) * spacing, (j + 0.5) * spacing, DrivenPair::kRadius + k * spacing),
+              Vec3(1e-3 * i, -2e-3 * j, 0), DrivenPair::kRadius, 2500);
+  scene::SimulationSetup threaded = setup;
+  threaded.threads = 2;
+  scene::Simulation serial_sim(setup, p), threaded_sim(threaded, p);
+  serial_sim.run(20);
+  threaded_sim.run(20);
+  double worst = 0, scale = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    worst = std::max(worst, (serial_sim.particles().force_N[i] - threaded_sim.particles().force_N[i]).norm());
+    scale = std::max(scale, serial_sim.particles().force_N[i].norm());
+  }
+  ASSERT_GT(scale, 0.0);
+  EXPECT_LT(worst, 1e-9 * scale);
 }
 
 TEST(Engine, ContactHistorySurvivesNeighbourListRebuilds) {
