@@ -22,7 +22,7 @@ if [ "${SKIP_DEPS:-0}" != "1" ]; then
   bash deploy/install-deps.sh
 fi
 
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DADH_BUILD_SERVER=ON -DADH_BUILD_CLIENT=ON -DADH_SKIP_MODULES=
 cmake --build build -j"$JOBS" --target adhpackd adhpack
 
 ADHPACKD=build/server/adhpackd

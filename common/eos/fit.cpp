@@ -182,9 +182,10 @@ void check_fit(MlpCheck& m, const std::vector<DataPoint>& adh, const MlpCheckOpt
     const bool within = std::abs(*m.c3_deviation_sigma) <= o.z_sigma;
     m.established_c3_consistent = precise && within && !f.at_bound;
     m.established_c3_differs = !within && !f.at_bound;
-    if (!precise) s += " The error is too large for c3 to confirm or refute the paper's value.";
-    else if (within) s += " Consistent with the paper within " + num("%.3g", o.z_sigma) + " sigma.";
+    // A deviation beyond z_sigma refutes whatever the error's size; only agreement needs precision.
     if (!within) s += " Differs from the paper's value by " + num("%.1f", *m.c3_deviation_sigma) + " sigma.";
+    else if (!precise) s += " Within " + num("%.3g", o.z_sigma) + " sigma of it, but the error is too large to confirm it.";
+    else s += " Consistent with the paper within " + num("%.3g", o.z_sigma) + " sigma.";
   }
   s += " The fitted curve's phi(2) = " + num("%.6f", f.phi_at_z2) +
        " is set by b(2) alone and so does not test MLP.";
