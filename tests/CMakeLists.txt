@@ -14,6 +14,18 @@ function(adh_add_gtest name)
                        PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}")
 endfunction()
 
+# Adds every sub-folder of the calling folder that has a CMakeLists.txt (one per module),
+# except those named in ADH_SKIP_MODULES.
+function(adh_add_module_subdirectories)
+  file(GLOB _subdirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+  foreach(sub ${_subdirs})
+    get_filename_component(_name ${sub} NAME)
+    if(IS_DIRECTORY ${sub} AND EXISTS ${sub}/CMakeLists.txt AND NOT _name IN_LIST ADH_SKIP_MODULES)
+      add_subdirectory(${sub})
+    endif()
+  endforeach()
+endfunction()
+
 # Each test folder may hold sub-folders (one per module) with their own CMakeLists.txt.
 foreach(dir unit physics server client)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)

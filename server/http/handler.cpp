@@ -213,12 +213,19 @@ store::NewJob new_job(AppContext& ctx, const json& spec) {
 }
 
 // ---- routes ----
-Response submit_job(const Request& req, const Target& t, AppContext& ctx) {
+// The write routes take one query parameter, ?force=true (run again despite an identical spec).
+std::optional<Response> read_force_query(const Target& t, bool& force) {
   std::vector<FieldError> qerr;
   for (const auto& [k, v] : t.params)
     if (k != "force") qerr.push_back({"/query/" + json_pointer_escape(k), "unknown query parameter"});
-  const bool force = query_bool(t, "force", qerr).value_or(false);
+  force = query_bool(t, "force", qerr).value_or(false);
   if (!qerr.empty()) return bad_query(qerr);
+  return std::nullopt;
+}
+
+Response submit_job(const Request& req, const Target& t, AppContext& ctx) {
+  bool force = false;
+  if (auto bad = read_force_query(t, force)) return *bad;
   auto body = parse_json_body(req);
   if (body.error) return *body.error;
   json spec;
@@ -278,11 +285,8 @@ Response cancel_job(std::int64_t id, AppContext& ctx) {
 
 // Expands a sweep request into the specs of its jobs: base × Ad values × radii × replicas.
 Response submit_sweep(const Request& req, const Target& t, AppContext& ctx) {
-  std::vector<FieldError> qerr;
-  for (const auto& [k, v] : t.params)
-    if (k != "force") qerr.push_back({"/query/" + json_pointer_escape(k), "unknown query parameter"});
-  const bool force = query_bool(t, "force", qerr).value_or(false);
-  if (!qerr.empty()) return bad_query(qerr);
+  bool force = false;
+  if (auto bad = read_force_query(t, force)) return *bad;
   auto body = parse_json_body(req);
   if (body.error) return *body.error;
   if (auto errs = ctx.schemas.validate("sweep_request", body.doc); !errs.empty())

@@ -7,6 +7,8 @@
 
 #include <boost/asio.hpp>
 
+#include "tests/support/daemon_process.hpp"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -26,13 +28,10 @@
 
 namespace adh::cli_test {
 namespace fs = std::filesystem;
+using adh::test::free_port;
+using adh::test::spawn_logged;
+using adh::test::wait_until_ready;
 namespace net = boost::asio;
-
-inline unsigned short free_port() {
-  net::io_context ioc;
-  net::ip::tcp::acceptor a(ioc, net::ip::tcp::endpoint(net::ip::make_address("127.0.0.1"), 0));
-  return a.local_endpoint().port();
-}
 
 inline fs::path temp_dir(const std::string& tag) {
   std::random_device rd;
@@ -112,28 +111,9 @@ class Daemon {
                                   (data_ / "store").string(), "--workers", std::to_string(workers), "--token-file",
                                   token_file.string(), "--drain-timeout", "1", "--log-level", "warn"};
     const auto log = data_ / "daemon.log";
-    pid_ = fork();
-    if (pid_ < 0) throw std::runtime_error("fork failed");
-    if (pid_ == 0) {
-      FILE* f = std::fopen(log.c_str(), "a");
-      if (f) dup2(fileno(f), 1), dup2(fileno(f), 2);
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-    while (std::chrono::steady_clock::now() < deadline) {
-      int st = 0;
-      if (waitpid(pid_, &st, WNOHANG) == pid_) {
-        pid_ = -1;
-        throw std::runtime_error("adhpackd exited at start; see " + log.string());
-      }
-      if (run(ADHPACK_PATH, {"--url", url(), "--timeout", "2", "health"}).code == 0) return;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    throw std::runtime_error("adhpackd did not become ready");
+    pid_ = spawn_logged(std::move(args), log);
+    wait_until_ready(pid_, log, [this] { return run(ADHPACK_PATH, {"--url", url(), "--timeout", "2", "health"}).code == 0; },
+                     std::chrono::milliseconds(100));
   }
   void stop() {
     if (pid_ <= 0) return;

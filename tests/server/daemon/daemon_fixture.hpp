@@ -2,6 +2,7 @@
 // Starts the real `adhpackd serve` on a free loopback port with a temporary data directory,
 // waits for /readyz, and stops it (SIGTERM, or SIGKILL for crash tests).
 #include "tests/server/daemon/http_client.hpp"
+#include "tests/support/daemon_process.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -24,13 +25,6 @@
 
 namespace adh::test {
 
-inline unsigned short free_port() {
-  namespace net = boost::asio;
-  net::io_context ioc;
-  net::ip::tcp::acceptor a(ioc, net::ip::tcp::endpoint(net::ip::make_address("127.0.0.1"), 0));
-  return a.local_endpoint().port();
-}
-
 class Daemon {
  public:
   explicit Daemon(std::filesystem::path data, std::vector<std::string> extra = {})
@@ -45,34 +39,9 @@ class Daemon {
     args.insert(args.end(), extra_.begin(), extra_.end());
     const auto log = data_ / "daemon.log";
     std::filesystem::create_directories(data_);
-    pid_ = fork();
-    if (pid_ < 0) throw std::runtime_error("fork failed");
-    if (pid_ == 0) {
-      FILE* f = std::fopen(log.c_str(), "a");
-      if (f) {
-        dup2(fileno(f), 1);
-        dup2(fileno(f), 2);
-      }
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-    while (std::chrono::steady_clock::now() < deadline) {
-      int st = 0;
-      if (waitpid(pid_, &st, WNOHANG) == pid_) {
-        pid_ = -1;
-        throw std::runtime_error("adhpackd exited at start; see " + log.string());
-      }
-      try {
-        if (http_request(port_, "GET", "/readyz").status == 200) return;
-      } catch (const std::exception&) {
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    throw std::runtime_error("adhpackd did not become ready");
+    pid_ = spawn_logged(std::move(args), log);
+    wait_until_ready(pid_, log, [this] { return http_request(port_, "GET", "/readyz").status == 200; },
+                     std::chrono::milliseconds(50));
   }
 
   // Returns the exit status (or -1 if it was not running).
