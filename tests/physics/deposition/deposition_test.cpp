@@ -15,19 +15,20 @@ namespace {
 
 using nlohmann::json;
 
+// 1 µm spheres from a dilute column (MODEL.md's φ0 = 0.05) without gravity: the paper's regime
+// Fr ≫ 1. A dense column (φ0 = 0.3) makes high-Ad beds far denser (φ 0.41 against 0.30 at Ad = 50),
+// and gravity over a tall column compacts large spheres, so neither is used here.
 json bed_spec(double ad) {
   return {{"scene", "deposition"},
           {"seed", 11},
-          {"particles", {{"count", 100}, {"radius_um", 2}}},
-          {"deposition", {{"adhesion_number", ad}, {"box_side_radii", 5}, {"initial_volume_fraction", 0.3}}},
+          {"particles", {{"count", 100}, {"radius_um", 1}}},
+          {"deposition", {{"adhesion_number", ad}, {"box_side_radii", 5}, {"initial_volume_fraction", 0.05}}},
+          {"model", {{"gravity", false}}},
           {"fidelity", {{"preset", "draft"}}}};
 }
 
 // Ad = 50 (sticky) against Ad = 1 (the edge of the RLP regime), run side by side.
-// The issue asks for Δφ > 0.15; the engine gives about 0.12 (φ ≈ 0.54 against 0.42 at 150
-// spheres): its high-Ad beds are denser than the paper's (docs/reproduction.md). This test guards
-// what is established — the adhesive bed is looser and less coordinated, both settle — and is
-// not a claim that the paper's curve is reproduced.
+// Measured when written: φ 0.529 (Z 3.97) against 0.297 (Z 2.49).
 TEST(Deposition, HighAdBedIsLooserThanLowAdBedAndBothSettle) {
   json sticky, rlp;
   std::thread a([&] { sticky = run_spec(bed_spec(50.0)); });
@@ -45,7 +46,7 @@ TEST(Deposition, HighAdBedIsLooserThanLowAdBedAndBothSettle) {
   const double d_phi = rlp["phi"].get<double>() - sticky["phi"].get<double>();
   std::printf("phi(Ad=1) = %.4f, phi(Ad=50) = %.4f, delta %.4f; Z %.3f vs %.3f\n", rlp["phi"].get<double>(),
               sticky["phi"].get<double>(), d_phi, rlp["z_mean"].get<double>(), sticky["z_mean"].get<double>());
-  EXPECT_GT(d_phi, 0.05);
+  EXPECT_GT(d_phi, 0.15);
   EXPECT_LT(sticky["z_mean"].get<double>(), rlp["z_mean"].get<double>());
 }
 
@@ -86,7 +87,7 @@ TEST(Deposition, SnapshotHoldsTheFinalPackingAsH5md) {
   EXPECT_EQ(s.position_m.size(), 100u);
   EXPECT_EQ(s.step, out.result["steps"].get<std::int64_t>());
   EXPECT_DOUBLE_EQ(s.box_side_m, out.result["box_side_m"].get<double>());
-  EXPECT_NEAR(s.radius_m.front(), 2e-6, 1e-18);
+  EXPECT_NEAR(s.radius_m.front(), 1e-6, 1e-18);
   EXPECT_EQ(json::parse(s.parameters_json), spec);
   std::filesystem::remove(path);
 }
