@@ -18,7 +18,7 @@ import sys
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-MAX_STEPS = 3_000_000  # per run: keeps the sweep near an hour on 2 cores; capped runs say so
+MAX_STEPS = 5_000_000  # per run: keeps the sweep near an hour on 2 cores; capped runs say so
 
 
 def base_spec(seed, radius_um, count, box, phi0, preset):
@@ -88,12 +88,16 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--adhpackd", default=os.path.join(ROOT, "build/server/adhpackd"))
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--count", type=int, default=150)
-    ap.add_argument("--box", type=float, default=6)
-    ap.add_argument("--phi0", type=float, default=0.3)
+    ap.add_argument("--count", type=int, default=100)
+    ap.add_argument("--box", type=float, default=5)
+    ap.add_argument("--phi0", type=float, default=0.05)
     ap.add_argument("--preset", default="draft")
     ap.add_argument("--points", type=int, default=12)
     ap.add_argument("--out", default=os.path.join(ROOT, "docs"))
+    # The paper's regime is Fr >> 1 (gravity under 3 %). A tall dilute column breaks that for large
+    # spheres at high Ad (r = 10 um, Ad = 50: Fr = 0.6, gravity doubles the impact speed), so the
+    # adhesive runs switch gravity off; the w = 0 references keep it, as nothing else holds them.
+    ap.add_argument("--adhesive-gravity", action="store_true", help="keep gravity on in the adhesive runs")
     a = ap.parse_args()
 
     radii = [1.0, 5.0, 10.0]
@@ -104,6 +108,7 @@ def main():
             r = radii[(k + seed) % 3]
             s = base_spec(seed, r, a.count, a.box, a.phi0, a.preset)
             s["deposition"]["adhesion_number"] = ad
+            s["model"] = {"gravity": a.adhesive_gravity}
             jobs.append(("adhesive", s))
     for label, mu in (("frictionless", 0.0), ("frictional", 0.5)):
         for seed in (1, 2):
@@ -123,6 +128,7 @@ def main():
         row = {"kind": kind, "ad": res.get("ad"), "r": spec["particles"]["radius_um"], "seed": spec["seed"],
                "u0": res.get("velocity_m_s"), "w": spec.get("material", {}).get("work_of_adhesion_mJ_m2", 30),
                "mu": spec.get("material", {}).get("friction_coefficient", 0.3),
+               "gravity": spec.get("model", {}).get("gravity", True), "fr": res.get("froude"),
                "phi": res.get("phi"), "phi_v": res.get("phi_voronoi"), "z": res.get("z_mean"),
                "settled": res.get("settled"), "wall": res.get("_wall_s"), "error": res.get("error", ""), "ok": ok}
         rows.append(row)
@@ -179,7 +185,7 @@ def main():
     with open(os.path.join(a.out, "reproduction.md"), "w") as f:
         f.write("# Reproduction of φ(Ad) and Z(Ad)\n\n")
         f.write(f"Produced by `python3 tests/bench/reproduce_ad_sweep.py --jobs {a.jobs} --count {a.count} --box {a.box} "
-                f"--phi0 {a.phi0} --preset {a.preset} --points {a.points}` on {time.strftime('%Y-%m-%d')} "
+                f"--phi0 {a.phi0} --preset {a.preset} --points {a.points}{' --adhesive-gravity' if a.adhesive_gravity else ''}` on {time.strftime('%Y-%m-%d')} "
                 f"({os.cpu_count()} cores, {total/60:.1f} min wall). Each run is capped at {MAX_STEPS:,} steps; "
                 "a capped run is marked not settled and its φ, Z are of an unsettled bed.\n\n")
         f.write(f"Scene: {a.count} spheres, box {a.box:g} r_p, φ0 = {a.phi0}, fidelity preset `{a.preset}`; "
@@ -189,10 +195,11 @@ def main():
         for name, verdict, ev in checks:
             f.write(f"| {name} | {verdict} | {ev} |\n")
         f.write("\n![φ(Ad)](reproduction_phi.svg)\n\n![Z(Ad)](reproduction_z.svg)\n\n")
-        f.write("## Runs\n\n| kind | Ad | r_p (µm) | seed | U0 (m/s) | w (mJ/m²) | μ | φ | φ_voronoi | Z | settled | wall (s) | error |\n")
-        f.write("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
+        f.write("## Runs\n\n| kind | Ad | r_p (µm) | seed | U0 (m/s) | Fr | gravity | w (mJ/m²) | μ | φ | φ_voronoi | Z | settled | wall (s) | error |\n")
+        f.write("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
         for r in sorted(rows, key=lambda r: (r["kind"], r["ad"] or 0, r["seed"])):
-            f.write(f"| {r['kind']} | {fmt(r['ad'], '.3g')} | {r['r']:g} | {r['seed']} | {fmt(r['u0'], '.3g')} | {r['w']:g} | "
+            f.write(f"| {r['kind']} | {fmt(r['ad'], '.3g')} | {r['r']:g} | {r['seed']} | {fmt(r['u0'], '.3g')} | "
+                    f"{fmt(r['fr'], '.2g')} | {'on' if r['gravity'] else 'off'} | {r['w']:g} | "
                     f"{r['mu']:g} | {fmt(r['phi'])} | {fmt(r['phi_v'])} | {fmt(r['z'], '.3f')} | {r['settled']} | "
                     f"{fmt(r['wall'], '.0f')} | {r['error'][:80]} |\n")
     print(f"wrote {a.out}/reproduction.md in {total/60:.1f} min")

@@ -40,7 +40,7 @@ BENCHMARK(BM_ContactEvaluation<true, true, true, true, true>)->Name("contact/jkr
 
 // A dense bed: a simple-cubic stack at the JKR zero-load spacing with a little random jitter,
 // so every sphere has ~6 live contacts (Z ≈ 6, φ ≈ 0.52) and the state stays finite.
-scene::Simulation dense_bed(std::size_t n) {
+scene::Simulation dense_bed(std::size_t n, int threads = 1) {
   const double r = 5e-6;
   const contact::ContactModel model = default_model();
   const double spacing = 2 * r - 2.0 / 3.0 * kCbrt6 * model.sphere.jkr.s.critical_overlap_m;
@@ -58,6 +58,7 @@ scene::Simulation dense_bed(std::size_t n) {
   s.model = model;
   s.time_step_s = 2e-9;
   s.box = Box{side * spacing};
+  s.threads = threads;
   return scene::Simulation(s, std::move(p));
 }
 
@@ -68,7 +69,17 @@ void BM_FullStep(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()) * state.range(0), benchmark::Counter::kIsRate);
   state.counters["contacts"] = static_cast<double>(sim.bonded_pairs().size());
 }
-BENCHMARK(BM_FullStep)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FullStep)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+
+// The same step on a team of threads: the speed-up is the ratio to threads = 1 at equal N.
+void BM_FullStepThreads(benchmark::State& state) {
+  scene::Simulation sim = dense_bed(static_cast<std::size_t>(state.range(0)), static_cast<int>(state.range(1)));
+  for (auto _ : state) sim.step();
+  state.counters["particle_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * state.range(0), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_FullStepThreads)->Args({10000, 1})->Args({10000, 2})->Args({100000, 1})->Args({100000, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
