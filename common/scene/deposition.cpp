@@ -80,27 +80,26 @@ std::vector<Vec3> insert_column(std::size_t n, double r, const Column& col, std:
   return out;
 }
 
-// At rest: kinetic energy below the threshold and every sphere touching the bed or the floor.
-bool settled(const Simulation& sim, double rest_energy_J) {
-  if (sim.kinetic_energy_J() > rest_energy_J) return false;
-  const std::size_t n = sim.particles().size();
-  std::vector<std::uint8_t> touching(n, 0);
+// Spheres that belong to the bed: bonded to another sphere or to the floor.
+std::vector<std::uint8_t> in_bed(const Simulation& sim) {
+  std::vector<std::uint8_t> touching(sim.particles().size(), 0);
   for (const auto& pair : sim.bonded_pairs()) touching[pair.i] = touching[pair.j] = 1;
   const auto& floor = sim.floor_history();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!touching[i] && !floor[i].bonded) return false;
-  }
-  return true;
+  for (std::size_t i = 0; i < touching.size(); ++i) touching[i] |= floor[i].bonded ? 1 : 0;
+  return touching;
 }
 
-// Progress: the fraction of spheres that have joined the bed (touching a sphere or the floor).
+// At rest: kinetic energy below the threshold and every sphere in the bed (none still falling).
+bool settled(const Simulation& sim, double rest_energy_J) {
+  if (sim.kinetic_energy_J() > rest_energy_J) return false;
+  const auto bed = in_bed(sim);
+  return std::all_of(bed.begin(), bed.end(), [](std::uint8_t b) { return b != 0; });
+}
+
+// Progress: the fraction of spheres that have joined the bed.
 double deposited_fraction(const Simulation& sim) {
-  const std::size_t n = sim.particles().size();
-  std::vector<std::uint8_t> touching(n, 0);
-  for (const auto& pair : sim.bonded_pairs()) touching[pair.i] = touching[pair.j] = 1;
-  std::size_t count = 0;
-  for (std::size_t i = 0; i < n; ++i) count += (touching[i] || sim.floor_history()[i].bonded) ? 1 : 0;
-  return static_cast<double>(count) / static_cast<double>(n);
+  const auto bed = in_bed(sim);
+  return static_cast<double>(std::count(bed.begin(), bed.end(), std::uint8_t{1})) / static_cast<double>(bed.size());
 }
 
 json packing_json(const analysis::PackingResult& a) {

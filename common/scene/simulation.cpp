@@ -1,5 +1,6 @@
 #include "scene/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -103,15 +104,17 @@ Simulation::ForceLoop Simulation::Access::select(const contact::ModelFlags& f) {
 }
 
 namespace {
-double list_cutoff(const SimulationSetup& s, const Particles& p) {
+double max_radius(const Particles& p) {
   double r_max = 0.0;
   for (double r : p.radius_m) r_max = std::max(r_max, r);
-  return 2.0 * r_max + s.model.sphere.max_neck_stretch_m(s.model.flags.adhesion);
+  return r_max;
+}
+// The list must hold every pair a bonded neck can still join: 2 r + δ_C under adhesion.
+double list_cutoff(const SimulationSetup& s, const Particles& p) {
+  return 2.0 * max_radius(p) + s.model.sphere.max_neck_stretch_m(s.model.flags.adhesion);
 }
 double list_skin(const SimulationSetup& s, const Particles& p) {
-  double r_max = 0.0;
-  for (double r : p.radius_m) r_max = std::max(r_max, r);
-  return std::max(s.skin_ratio * r_max, 2.0 * s.model.sphere.max_neck_stretch_m(s.model.flags.adhesion));
+  return std::max(s.skin_ratio * max_radius(p), 2.0 * s.model.sphere.max_neck_stretch_m(s.model.flags.adhesion));
 }
 }  // namespace
 
