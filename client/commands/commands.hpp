@@ -37,6 +37,19 @@ inline CLI::Validator id_check() {
       "ID");
 }
 
+// What submit and sweep share: wait for the work, run again despite a duplicate, quiet, timeout.
+struct SubmitFlags {
+  bool wait = false, force = false, quiet = false;
+  double wait_timeout_s = 0;
+};
+
+inline void add_submit_flags(CLI::App* sub, SubmitFlags& f, const std::string& wait_help, const std::string& force_help) {
+  sub->add_flag("--wait,-w", f.wait, wait_help);
+  sub->add_flag("--force", f.force, force_help);
+  sub->add_flag("--quiet,-q", f.quiet, "no progress output while waiting");
+  sub->add_option("--wait-timeout", f.wait_timeout_s, "give up waiting after this many seconds (0: never)");
+}
+
 // Registers `run` as what happens after parsing when this subcommand is chosen.
 template <class Options, class Run>
 void on_run(CLI::App* sub, Context& ctx, std::shared_ptr<Options> opt, Run run) {

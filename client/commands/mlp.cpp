@@ -1,4 +1,4 @@
-// adhpack mlp: GET /v1/mlp -- does the data reach the mechanical loose packing (phi 1/8, Z 2)?
+// adhpack mlp: GET /v1/mlp -- does the data reach the maximal loose packing (phi 1/8, Z 2)?
 #include "client/commands/commands.hpp"
 #include "client/output.hpp"
 
@@ -30,7 +30,7 @@ int run_mlp(const MlpOptions& o, Context& ctx) {
 
 void setup_mlp(CLI::App& app, Context& ctx) {
   auto opt = std::make_shared<MlpOptions>();
-  auto* sub = app.add_subcommand("mlp", "Check the stored runs against the mechanical loose packing point");
+  auto* sub = app.add_subcommand("mlp", "Check the stored runs against the maximal loose packing point");
   sub->add_option("--c3", opt->c3, "c3 of the theory curve");
   sub->add_option("--b-mlp", opt->b_mlp, "gap b at Z = 2");
   sub->add_option("--phi-mlp", opt->phi_mlp, "target packing fraction (default 1/8)");

@@ -9,8 +9,7 @@ using nlohmann::json;
 
 struct SubmitOptions {
   std::string spec;
-  bool wait = false, force = false, quiet = false;
-  double wait_timeout_s = 0;
+  SubmitFlags flags;
 };
 
 // The result of a finished job: the stored result document (full) for --json, its scalars otherwise.
@@ -38,10 +37,10 @@ int print_result(const Context& ctx, const json& job, Format f) {
 
 int run_submit(const SubmitOptions& o, Context& ctx) {
   const json spec = read_json_file(o.spec);
-  const json job = ctx.post(std::string("/v1/jobs") + (o.force ? "?force=true" : ""), spec);
+  const json job = ctx.post(std::string("/v1/jobs") + (o.flags.force ? "?force=true" : ""), spec);
   const std::int64_t id = job.at("id").get<std::int64_t>();
   const std::string state = job.value("state", "");
-  if (!o.wait) {
+  if (!o.flags.wait) {
     if (ctx.format() == Format::json) print_json(job);
     else print_table({{"id", "state", "scene", "spec_hash"}, {{cell_at(job, "/id"), state, cell_at(job, "/scene"), cell_at(job, "/spec_hash")}}}, ctx.format());
     note(std::string(is_terminal(state) ? "job " + std::to_string(id) + " already ran with this spec (" + state + "); --force runs it again"
@@ -49,7 +48,7 @@ int run_submit(const SubmitOptions& o, Context& ctx) {
     return kExitOk;
   }
   note("job " + std::to_string(id) + " " + state + (job.contains("created_at") ? "" : ""));
-  const WaitResult w = wait_for_jobs(ctx, {id}, o.wait_timeout_s, o.quiet);
+  const WaitResult w = wait_for_jobs(ctx, {id}, o.flags.wait_timeout_s, o.flags.quiet);
   if (w.interrupted || w.timed_out) return wait_exit_code(w);
   return print_result(ctx, w.jobs.front(), ctx.format());
 }
@@ -59,10 +58,7 @@ void setup_submit(CLI::App& app, Context& ctx) {
   auto opt = std::make_shared<SubmitOptions>();
   auto* sub = app.add_subcommand("submit", "Submit one job spec (JSON, see schemas/v1/job_spec.schema.json)");
   sub->add_option("SPEC", opt->spec, "job spec file, or - for stdin")->required();
-  sub->add_flag("--wait,-w", opt->wait, "wait for the job, then print its result");
-  sub->add_flag("--force", opt->force, "run again even if an identical spec already ran");
-  sub->add_flag("--quiet,-q", opt->quiet, "no progress output while waiting");
-  sub->add_option("--wait-timeout", opt->wait_timeout_s, "give up waiting after this many seconds (0: never)");
+  add_submit_flags(sub, opt->flags, "wait for the job, then print its result", "run again even if an identical spec already ran");
   sub->footer(example(
       "  echo '{\"scene\":\"collision\",\"collision\":{\"velocity_m_s\":1.0}}' > collision.json\n"
       "  adhpack submit collision.json --wait\n"

@@ -9,19 +9,18 @@ using nlohmann::json;
 
 struct SweepOptions {
   std::string file;
-  bool wait = false, force = false, quiet = false;
-  double wait_timeout_s = 0;
+  SubmitFlags flags;
 };
 
 int run_sweep(const SweepOptions& o, Context& ctx) {
   const json req = read_json_file(o.file);
-  const json sw = ctx.post(std::string("/v1/sweeps") + (o.force ? "?force=true" : ""), req);
+  const json sw = ctx.post(std::string("/v1/sweeps") + (o.flags.force ? "?force=true" : ""), req);
   const std::int64_t sid = sw.at("id").get<std::int64_t>();
   std::vector<std::int64_t> ids;
   for (const auto& j : sw.at("jobs")) ids.push_back(j.at("id").get<std::int64_t>());
   note("sweep " + std::to_string(sid) + ": " + std::to_string(ids.size()) + " jobs (" + cell_at(sw, "/created") +
        " new, " + cell_at(sw, "/existing") + " already stored)");
-  if (!o.wait) {
+  if (!o.flags.wait) {
     if (ctx.format() == Format::json) {
       print_json(sw);
     } else {
@@ -32,7 +31,7 @@ int run_sweep(const SweepOptions& o, Context& ctx) {
     }
     return kExitOk;
   }
-  const WaitResult w = wait_for_jobs(ctx, ids, o.wait_timeout_s, o.quiet);
+  const WaitResult w = wait_for_jobs(ctx, ids, o.flags.wait_timeout_s, o.flags.quiet);
   if (w.interrupted || w.timed_out) return wait_exit_code(w);
   if (ctx.format() == Format::json) print_json({{"id", sid}, {"jobs", w.jobs}});
   else print_job_summaries(w.jobs, ctx.format());
@@ -44,10 +43,7 @@ void setup_sweep(CLI::App& app, Context& ctx) {
   auto opt = std::make_shared<SweepOptions>();
   auto* sub = app.add_subcommand("sweep", "Submit a sweep: a base spec over Ad values, radii and replicas");
   sub->add_option("SWEEP", opt->file, "sweep request file (schemas/v1/sweep_request.schema.json), or -")->required();
-  sub->add_flag("--wait,-w", opt->wait, "wait for every job, then print phi and Z per job");
-  sub->add_flag("--force", opt->force, "run again the jobs whose identical spec already ran");
-  sub->add_flag("--quiet,-q", opt->quiet, "no progress output while waiting");
-  sub->add_option("--wait-timeout", opt->wait_timeout_s, "give up waiting after this many seconds (0: never)");
+  add_submit_flags(sub, opt->flags, "wait for every job, then print phi and Z per job", "run again the jobs whose identical spec already ran");
   sub->footer(example(
       "  adhpack sweep examples/demo-sweep.json --wait\n"
       "  # demo-sweep.json: {\"base\": {\"scene\": \"deposition\", ...}, \"axes\": {\"adhesion_number\": [0.5, 5, 50]}}"));
