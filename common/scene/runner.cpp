@@ -49,6 +49,7 @@ Preflight preflight(const json& spec) {
   pre.validity = check_validity(pre.model);
   pre.impact_speed_m_s = impact_speed(spec, pre.params);
   pre.time_step = choose_time_step(pre.params, pre.model, pre.impact_speed_m_s);
+  check_time_step(pre.time_step);
   return pre;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -95,21 +96,47 @@ TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& m, 
       if (impact_speed > 0.0) t.resolution_cap_s = std::min(t.resolution_cap_s, c->jkr.s.critical_overlap_m / (5.0 * impact_speed));
     }
   }
+  // The factor s scales the rule of MODEL.md (3); below 1 it refines the neck resolution too, above 1
+  // it never loosens that below δ_C / (U0 Δt) = 5 [project].
   const double s = p.fidelity.time_step_factor;
   struct Candidate { double dt; const char* name; };
   const Candidate candidates[] = {{s * 0.2 * t.rayleigh_s, "rayleigh"},
                                   {s * t.hertz_s / 20.0, "hertz"},
                                   {s * t.neck_period_s / 20.0, "neck"},
-                                  {t.resolution_cap_s, "neck resolution"}};
+                                  {std::min(s, 1.0) * t.resolution_cap_s, "neck resolution"}};
   const Candidate* best = &candidates[0];
   for (const Candidate& c : candidates) best = c.dt < best->dt ? &c : best;
   t.dt_s = best->dt;
   t.limited_by = best->name;
+  // Velocity Verlet on a contact oscillator of period T is stable for Δt < T / π (ω Δt < 2); the
+  // Hertz impact is half a period, the neck oscillates with T_eq.
+  t.stability_bound_s = std::min(2.0 * t.hertz_s, t.neck_period_s) / kPi;
   if (p.fidelity.time_step_override_s > 0.0) {
     t.dt_s = p.fidelity.time_step_override_s;
     t.limited_by = "explicit";
   }
   return t;
+}
+
+void check_time_step(const TimeStep& t) {
+  if (t.limited_by != "explicit") return;  // the rule meets both bounds by construction
+  auto fmt = [](double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", x);
+    return std::string(buf);
+  };
+  if (std::isfinite(t.stability_bound_s) && t.dt_s > t.stability_bound_s) {
+    throw api::SpecError("/fidelity/time_step_s",
+                         "time_step_s = " + fmt(t.dt_s) + " s is above the stability bound " + fmt(t.stability_bound_s) +
+                             " s of the contact oscillation; lower fidelity.time_step_s or use fidelity.time_step_factor");
+  }
+  // resolution_cap_s = min over pair and floor of δ_C / (5 U0): above it δ_C / (U0 Δt) < 5.
+  if (std::isfinite(t.resolution_cap_s) && t.dt_s > t.resolution_cap_s) {
+    throw api::SpecError("/fidelity/time_step_s",
+                         "delta_C / (U0 dt) = " + fmt(5.0 * t.resolution_cap_s / t.dt_s) +
+                             " < 5: the JKR neck is under-resolved at this impact speed; lower fidelity.time_step_s to at most " +
+                             fmt(t.resolution_cap_s) + " s");
+  }
 }
 
 Validity check_validity(const contact::ContactModel& m) {
@@ -133,6 +160,8 @@ json time_step_json(const TimeStep& t) {
           {"rayleigh_time_s", t.rayleigh_s},
           {"hertz_time_s", finite_or_null(t.hertz_s)},
           {"neck_period_s", finite_or_null(t.neck_period_s)},
+          {"neck_resolution_cap_s", finite_or_null(t.resolution_cap_s)},
+          {"stability_bound_s", finite_or_null(t.stability_bound_s)},
           {"limited_by", t.limited_by}};
 }
 

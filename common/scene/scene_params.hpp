@@ -38,10 +38,14 @@ struct TimeStep {
   double hertz_s = 0;        // t_H at the impact speed
   double neck_period_s = 0;  // T_eq (adhesion only)
   double resolution_cap_s = 0;  // δ_C / (5 U0) (adhesion only)
+  double stability_bound_s = 0; // Verlet bound of the stiffest contact oscillation
   std::string limited_by;
 };
 
 TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& model, double impact_speed_m_s);
+
+// Refuses an explicit Δt above the stability bound or with δ_C / (U0 Δt) < 5, naming the knob.
+void check_time_step(const TimeStep& t);
 
 // Validity of JKR and of the reduction, MODEL.md (7): a0/R > 0.1 warns, > 0.3 refuses.
 struct Validity {

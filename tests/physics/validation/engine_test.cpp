@@ -95,15 +95,29 @@ TEST(Engine, NonFiniteStateFailsWithAReason) {
   EXPECT_NE(sim.failure().find("non-finite"), std::string::npos) << sim.failure();
 }
 
-TEST(Engine, TooLargeATimeStepFailsInsteadOfReturningAResult) {
+TEST(Engine, AnExplicitTimeStepAboveTheStabilityBoundIsRefusedNamingTheKnob) {
   json spec = collision_spec(10.0, kElastic);
   spec["collision"]["target"] = "floor";
-  spec["fidelity"] = {{"time_step_s", 2e-7}};  // 2 µm per step at 10 m/s: through the floor
+  spec["fidelity"] = {{"time_step_s", 2e-7}};  // 2 µm per step at 10 m/s; t_H ≈ 2e-8 s
   const scene::RunOutcome out = scene::run_job(api::normalize_job_spec(spec), {});
   EXPECT_EQ(out.status, scene::RunStatus::failed);
-  EXPECT_FALSE(out.error.empty());
-  EXPECT_TRUE(out.result.contains("error"));
+  EXPECT_NE(out.error.find("/fidelity/time_step_s"), std::string::npos) << out.error;
+  EXPECT_NE(out.error.find("stability bound"), std::string::npos) << out.error;
   EXPECT_FALSE(out.result.contains("restitution"));
+}
+
+TEST(Engine, TooLargeATimeStepFailsInsteadOfReturningAResult) {
+  // Past the guards (the engine itself): a sphere that crosses the floor in one step.
+  contact::Material mat;
+  scene::SimulationSetup setup;
+  setup.model = contact::compose(mat, {false, false, false, false, false}, 5e-6);
+  setup.time_step_s = 2e-6;
+  Particles p;
+  p.add(Vec3(0, 0, 5.5e-6), Vec3(0, 0, -10.0), 5e-6, 2500);
+  scene::Simulation sim(setup, p);
+  sim.run(10);
+  EXPECT_FALSE(sim.ok());
+  EXPECT_FALSE(sim.failure().empty());
 }
 
 TEST(Engine, RoleSwitchedOffLeavesNoTrace) {
