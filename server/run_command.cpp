@@ -56,13 +56,9 @@ int run(const RunOptions& opt) {
   nlohmann::json spec;
   try {
     spec = api::normalize_job_spec(nlohmann::json::parse(read_text(opt.spec_path)));
-    const scene::Preflight pre = scene::preflight(spec);
+    const nlohmann::json before = scene::dry_run(spec, opt.threads);  // refuses what cannot run
     if (opt.estimate) {
-      std::cout << nlohmann::json{{"time_step", scene::time_step_json(pre.time_step)},
-                                  {"model", scene::model_json(pre.model, pre.params)},
-                                  {"warnings", pre.validity.warnings}}
-                       .dump(2)
-                << std::endl;
+      std::cout << before.dump(2) << std::endl;
       return kExitOk;
     }
   } catch (const nlohmann::json::parse_error& e) {
@@ -107,7 +103,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--snapshot", opt->snapshot_path, "write the final packing as an H5MD file (deposition)");
   cmd->add_option("--threads", opt->threads, "worker threads for this job")->check(CLI::Range(1, 256));
   cmd->add_flag("--progress", opt->progress, "print progress lines on stderr");
-  cmd->add_flag("--estimate", opt->estimate, "print the time step and the derived model, run nothing");
+  cmd->add_flag("--estimate", opt->estimate, "print the time step, the derived model and the expected steps and wall time; run nothing");
   cmd->callback([opt, &exit_code] { exit_code = run(*opt); });
 }
 

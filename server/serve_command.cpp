@@ -2,6 +2,7 @@
 
 #include "common/api/job_spec.hpp"
 #include "common/scene/runner.hpp"
+#include "common/scene/scenes.hpp"
 #include "server/config/limits.hpp"
 #include "server/http/server.hpp"
 #include "server/jobs/job_manager.hpp"
@@ -120,9 +121,17 @@ int run_serve(const ServeOptions& o) {
                         [](const nlohmann::json& spec, const scene::RunControl& ctl) { return scene::run_job(spec, ctl); });
   http::SchemaSet schemas;
   const std::string version(api::code_version());
-  http::AppContext ctx{store, jobs, schemas, token,
-                       [](const nlohmann::json& raw) { return api::normalize_job_spec(raw); },
-                       [version](const nlohmann::json& spec) { return api::spec_hash(spec, version); }, version};
+  // A spec the engine would refuse (JKR invalid this soft, an under-resolved explicit Δt) is
+  // refused at submission, not queued to fail.
+  auto normalize = [](const nlohmann::json& raw) {
+    nlohmann::json spec = api::normalize_job_spec(raw);
+    (void)scene::preflight(spec);
+    return spec;
+  };
+  http::AppContext ctx{store, jobs, schemas, token, normalize,
+                       [version](const nlohmann::json& spec) { return api::spec_hash(spec, version); }, version,
+                       [](const nlohmann::json& spec) { return scene::dry_run(spec, 1); },  // workers run 1 thread
+                       {false}, {0}, {}};
 
   boost::asio::io_context ioc(o.io_threads);
   std::unique_ptr<http::Server> server;

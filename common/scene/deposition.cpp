@@ -8,6 +8,7 @@
 
 #include "analysis/packing.hpp"
 #include "api/job_spec.hpp"
+#include "scene/fidelity.hpp"
 #include "scene/scenes.hpp"
 #include "scene/simulation.hpp"
 #include "snapshot/snapshot.hpp"
@@ -119,6 +120,33 @@ json packing_json(const analysis::PackingResult& a) {
           {"analysis_reason", a.reason}};
 }
 
+// One run has no statistical error of its own; the fidelity bound is the preset's measured one,
+// and none is claimed once a knob is set by hand (docs/fidelity.md).
+json uncertainty_json(const Fidelity& f) {
+  const std::optional<ErrorBound> bound = preset_error_bound(f.preset);
+  json fidelity = {{"preset", f.preset}, {"applies", f.knobs_from_preset && bound.has_value()}};
+  if (!bound) {
+    fidelity["phi"] = nullptr;
+    fidelity["z_mean"] = nullptr;
+    fidelity["basis"] = "this preset has no measured bound yet (docs/fidelity.md)";
+  } else if (f.knobs_from_preset) {
+    fidelity["phi"] = bound->phi;
+    fidelity["z_mean"] = bound->z_mean;
+    fidelity["basis"] = "largest |dphi| and |dZ| of this preset against the full-stiffness, half-step reference "
+                        "on the same seeds (docs/fidelity.md)";
+  } else {
+    fidelity["phi"] = nullptr;
+    fidelity["z_mean"] = nullptr;
+    fidelity["basis"] = "fidelity knobs set by hand: no measured bound (docs/fidelity.md has the trade of each knob)";
+  }
+  return {{"statistical",
+           {{"replicas", 1},
+            {"phi", nullptr},
+            {"z_mean", nullptr},
+            {"basis", "a single run; a sweep with replicas reports the standard error over seeds"}}},
+          {"fidelity", fidelity}};
+}
+
 void write_snapshot(const std::string& path, const Simulation& sim, const Column& col,
                     const std::vector<std::array<std::uint32_t, 2>>& contacts, const json& spec, const json& res) {
   snapshot::Snapshot s;
@@ -157,12 +185,30 @@ double deposition_impact_speed(const json& spec, const SceneParams& p) {
   return std::sqrt(u0 * u0 + 2.0 * g * (col.base_m + col.height_m));
 }
 
+DepositionPlan plan_deposition(const json& spec, const Preflight& pre) {
+  DepositionPlan plan;
+  const Column col = column_of(spec, pre.params);
+  plan.velocity_m_s = deposition_velocity(spec, pre.params);
+  plan.particle_count = spec["particles"]["count"].get<std::size_t>();
+  plan.column_top_m = col.base_m + col.height_m;
+  const double g = pre.params.gravity ? kGravity_m_s2 : 0.0;
+  const double u0 = plan.velocity_m_s, h = plan.column_top_m;
+  plan.fall_time_s = g > 0.0 ? (std::sqrt(u0 * u0 + 2.0 * g * h) - u0) / g : h / u0;
+  const TimeStep& t = pre.time_step;
+  const double contact_time = std::max(t.hertz_s, std::isfinite(t.neck_period_s) ? t.neck_period_s : 0.0);
+  const json& d = spec["deposition"];
+  plan.sim_time_cap_s = d.contains("max_sim_time_s") ? d["max_sim_time_s"].get<double>()
+                                                      : 3.0 * h / u0 + 5000.0 * contact_time;
+  return plan;
+}
+
 RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunControl& control) {
   const SceneParams& p = pre.params;
   const double r = p.radius_m;
-  const double u0 = deposition_velocity(spec, p);
+  const DepositionPlan plan = plan_deposition(spec, pre);
+  const double u0 = plan.velocity_m_s;
   const Column col = column_of(spec, p);
-  const auto n = spec["particles"]["count"].get<std::size_t>();
+  const std::size_t n = plan.particle_count;
 
   Particles particles;
   for (const Vec3& x : insert_column(n, r, col, p.seed)) particles.add(x, Vec3(0, 0, -u0), r, p.material.density_kg_m3);
@@ -176,10 +222,7 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   setup.ceiling_m = 2.0 * setup.lid_m + 10.0 * r;  // beyond the lid only a numerical blow-up goes
   Simulation sim(setup, std::move(particles));
 
-  const double fall_time = (col.base_m + col.height_m) / u0;
-  const double contact_time = std::max(pre.time_step.hertz_s, std::isfinite(pre.time_step.neck_period_s) ? pre.time_step.neck_period_s : 0.0);
-  const double cap_s = spec["deposition"].contains("max_sim_time_s") ? spec["deposition"]["max_sim_time_s"].get<double>()
-                                                                      : 3.0 * fall_time + 5000.0 * contact_time;
+  const double cap_s = plan.sim_time_cap_s;
   const double mass = sim.particles().mass_kg.front();
   const double rest_energy = p.fidelity.rest_energy_fraction * static_cast<double>(n) * 0.5 * mass * u0 * u0;
 
@@ -236,6 +279,9 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   analysis::PackingView view{sim.particles().position_m, r, col.box_side_m, contacts};
   const analysis::PackingResult packing = analysis::analyse_packing(view);
   res.update(packing_json(packing));
+  res["uncertainty"] = uncertainty_json(p.fidelity);
+  res["phi_fidelity_bound"] = res["uncertainty"]["fidelity"]["phi"];  // scalar copies for listings and CSV
+  res["z_fidelity_bound"] = res["uncertainty"]["fidelity"]["z_mean"];
   if (!control.snapshot_path.empty()) {
     write_snapshot(control.snapshot_path, sim, col, contacts, spec, res);
     res["snapshot"] = control.snapshot_path;

@@ -42,15 +42,26 @@ Preflight preflight(const json& spec) {
   Preflight pre;
   try {
     pre.params = read_scene_params(spec);
+    pre.impact_speed_m_s = impact_speed(spec, pre.params);  // does not depend on λ
+    resolve_preset_reduction(pre.params, pre.impact_speed_m_s);
     pre.model = compose_model(pre.params);
   } catch (const std::invalid_argument& e) {
     throw api::SpecError("", e.what());
   }
-  pre.validity = check_validity(pre.model);
-  pre.impact_speed_m_s = impact_speed(spec, pre.params);
+  pre.validity = check_validity(pre.model, pre.params, pre.impact_speed_m_s);
   pre.time_step = choose_time_step(pre.params, pre.model, pre.impact_speed_m_s);
   check_time_step(pre.time_step);
   return pre;
+}
+
+json dry_run(const json& spec, int threads) {
+  const Preflight pre = preflight(spec);
+  return {{"scene", pre.params.scene},
+          {"time_step", time_step_json(pre.time_step)},
+          {"model", model_json(pre.model, pre.params)},
+          {"warnings", pre.validity.warnings},
+          {"threads", threads},
+          {"estimate", estimate_json(estimate_cost(spec, pre, threads))}};
 }
 
 RunOutcome run_job(const json& spec, const RunControl& control) {

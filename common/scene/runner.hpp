@@ -37,4 +37,9 @@ struct RunOutcome {
 // NaN/Inf, escape through the floor, runaway overlap end as RunStatus::failed with a reason.
 RunOutcome run_job(const nlohmann::json& spec, const RunControl& control);
 
+// Everything known before running, for `adhpackd run --estimate` and POST /v1/jobs?dry_run=true:
+// the time step and what limits it, the derived model, the validity warnings and the cost estimate.
+// Throws adh::api::SpecError when the spec cannot run (the same refusals run_job reports).
+nlohmann::json dry_run(const nlohmann::json& spec, int threads);
+
 }  // namespace adh::scene

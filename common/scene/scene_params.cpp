@@ -7,35 +7,12 @@
 #include <stdexcept>
 
 #include "api/job_spec.hpp"
+#include "scene/fidelity.hpp"
 
 namespace adh::scene {
 
 using nlohmann::json;
 
-namespace {
-
-// Nominal stiffness reduction of each preset [project]; see docs/fidelity.md for the trade.
-// The stop rule is a fidelity knob of MODEL.md (7); reference keeps MODEL.md (4)'s 1e-8 [project].
-double preset_rest_fraction(const std::string& preset) {
-  if (preset == "draft") return 1e-6;
-  if (preset == "standard") return 1e-7;
-  return 1e-8;
-}
-
-double preset_reduction(const std::string& preset) {
-  if (preset == "draft") return 1e-3;
-  if (preset == "standard") return 1e-2;
-  return 1.0;
-}
-
-// a0 grows as λ^(-1/5) under the reduction (a0 ∝ (w_r R² / E_r)^(1/3)); the preset keeps
-// a0_r / R ≤ 0.1 so a spec valid at full stiffness stays valid, MODEL.md (7).
-double guarded_reduction(double lambda, double a0_over_R_full) {
-  const double floor_lambda = std::pow(10.0 * a0_over_R_full, 5.0);
-  return std::clamp(std::max(lambda, floor_lambda), 0.0, 1.0);
-}
-
-}  // namespace
 
 SceneParams read_scene_params(const json& spec) {
   SceneParams p;
@@ -58,20 +35,48 @@ SceneParams read_scene_params(const json& spec) {
   p.gravity = model.at("gravity");
 
   p.fidelity.preset = fid.at("preset");
-  p.fidelity.time_step_factor = fid.value("time_step_factor", 1.0);
+  const PresetKnobs knobs = preset_knobs(p.fidelity.preset);
+  p.fidelity.time_step_factor = fid.value("time_step_factor", knobs.time_step_factor);
   p.fidelity.time_step_override_s = fid.value("time_step_s", 0.0);
-  p.fidelity.rest_energy_fraction = fid.value("rest_energy_fraction", preset_rest_fraction(p.fidelity.preset));
+  p.fidelity.rest_energy_fraction = fid.value("rest_energy_fraction", knobs.rest_energy_fraction);
+  // The preset's measured error bound holds only for the knobs it sets.
+  p.fidelity.knobs_from_preset = !fid.contains("time_step_factor") && !fid.contains("time_step_s") &&
+                                 !fid.contains("rest_energy_fraction") && !fid.contains("stiffness_reduction");
   if (fid.contains("stiffness_reduction")) {
     p.fidelity.stiffness_reduction = fid["stiffness_reduction"];
     p.fidelity.stiffness_reduction_source = "spec";
   } else {
-    const double nominal = preset_reduction(p.fidelity.preset);
-    const contact::ContactModel full = contact::compose(p.material, p.roles, p.radius_m);
-    const double a0_R = full.flags.adhesion ? full.sphere.jkr.s.zero_load_radius_m / full.sphere.geometry.radius_m : 0;
-    p.fidelity.stiffness_reduction = guarded_reduction(nominal, a0_R);
-    p.fidelity.stiffness_reduction_source = p.fidelity.stiffness_reduction > nominal ? "validity guard" : "preset";
+    p.fidelity.stiffness_reduction = knobs.stiffness_reduction;  // nominal; resolve_preset_reduction guards it
+    p.fidelity.stiffness_reduction_source = "preset";
   }
   return p;
+}
+
+namespace {
+
+// Hertz overlap of a head-on impact at U: δ = (15 m* U² / (16 E √R))^(2/5).
+double hertz_impact_overlap(const contact::PairGeometry& g, double impact_speed_m_s) {
+  return std::pow(15.0 * g.mass_kg * impact_speed_m_s * impact_speed_m_s / (16.0 * g.modulus_Pa * std::sqrt(g.radius_m)), 0.4);
+}
+
+}  // namespace
+
+ContactScale contact_scale(const contact::ContactModel& m, double impact_speed_m_s) {
+  ContactScale c;
+  for (const contact::PairCoefficients* pc : {&m.sphere, &m.floor}) {
+    const double R = pc->geometry.radius_m;
+    if (m.flags.adhesion) c.a0_over_R = std::max(c.a0_over_R, pc->jkr.s.zero_load_radius_m / R);
+    if (impact_speed_m_s > 0.0) c.impact_overlap_over_R = std::max(c.impact_overlap_over_R, hertz_impact_overlap(pc->geometry, impact_speed_m_s) / R);
+  }
+  return c;
+}
+
+void resolve_preset_reduction(SceneParams& p, double impact_speed_m_s) {
+  if (p.fidelity.stiffness_reduction_source != "preset") return;
+  const contact::ContactModel full = contact::compose(p.material, p.roles, p.radius_m);
+  const double nominal = p.fidelity.stiffness_reduction;
+  p.fidelity.stiffness_reduction = guarded_reduction(nominal, contact_scale(full, impact_speed_m_s));
+  if (p.fidelity.stiffness_reduction > nominal) p.fidelity.stiffness_reduction_source = "validity guard";
 }
 
 contact::ContactModel compose_model(const SceneParams& p) {
@@ -139,17 +144,26 @@ void check_time_step(const TimeStep& t) {
   }
 }
 
-Validity check_validity(const contact::ContactModel& m) {
+Validity check_validity(const contact::ContactModel& m, const SceneParams& p, double impact_speed_m_s) {
   Validity v;
-  if (!m.flags.adhesion) return v;
-  v.a0_over_R = m.sphere.jkr.s.zero_load_radius_m / m.sphere.geometry.radius_m;
+  v.a0_over_R = m.flags.adhesion ? m.sphere.jkr.s.zero_load_radius_m / m.sphere.geometry.radius_m : 0.0;
+  const bool reduced = p.fidelity.stiffness_reduction < 1.0;
+  const char* knob = reduced ? "/fidelity/stiffness_reduction" : "/material/youngs_modulus_Pa";
+  const std::string raise = reduced ? "raise fidelity.stiffness_reduction" : "raise material.youngs_modulus_Pa";
   if (v.a0_over_R > 0.3) {
-    throw api::SpecError("/fidelity/stiffness_reduction",
-                         "a0/R = " + std::to_string(v.a0_over_R) +
-                             " > 0.3: JKR is invalid this soft; raise fidelity.stiffness_reduction or youngs_modulus_Pa");
+    throw api::SpecError(knob, "a0/R = " + std::to_string(v.a0_over_R) + " > 0.3: JKR is invalid this soft; " + raise);
   }
-  if (v.a0_over_R > 0.1) {
+  if (v.a0_over_R > kPresetMaxA0OverR * (1.0 + 1e-9)) {  // a preset's guard lands on 0.1 itself
     v.warnings.push_back("a0/R = " + std::to_string(v.a0_over_R) + " > 0.1: JKR's small-contact assumption is stretched");
+  }
+  // The engine fails a run whose overlap passes max_overlap_ratio r_p; one that must get there is refused.
+  double worst_m = 0;
+  if (impact_speed_m_s > 0.0)
+    for (const contact::PairCoefficients* pc : {&m.sphere, &m.floor}) worst_m = std::max(worst_m, hertz_impact_overlap(pc->geometry, impact_speed_m_s));
+  if (worst_m > kMaxImpactOverlapOverRadius * p.radius_m) {
+    throw api::SpecError(knob, "the impact at " + std::to_string(impact_speed_m_s) + " m/s would overlap " +
+                                   std::to_string(worst_m / p.radius_m) + " r_p (Hertz estimate), more than the engine's limit " +
+                                   std::to_string(kMaxImpactOverlapOverRadius) + " r_p; " + raise + " or lower the impact speed");
   }
   return v;
 }

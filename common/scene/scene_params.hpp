@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "contact/model.hpp"
+#include "scene/fidelity.hpp"
 
 namespace adh::scene {
 
@@ -17,6 +18,7 @@ struct Fidelity {
   double time_step_factor = 1;      // s
   double time_step_override_s = 0;  // > 0: explicit Δt
   double rest_energy_fraction = 1e-8;  // stop rule of MODEL.md (4), a knob of (7)
+  bool knobs_from_preset = true;       // no knob set by hand: the preset's error bound applies
 };
 
 struct SceneParams {
@@ -47,12 +49,21 @@ TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& mod
 // Refuses an explicit Δt above the stability bound or with δ_C / (U0 Δt) < 5, naming the knob.
 void check_time_step(const TimeStep& t);
 
-// Validity of JKR and of the reduction, MODEL.md (7): a0/R > 0.1 warns, > 0.3 refuses.
+// Validity of JKR and of the reduction, MODEL.md (7): a0/R > 0.1 warns, > 0.3 refuses; an impact
+// whose Hertz overlap would pass the engine's limit (SimulationSetup::max_overlap_ratio) refuses.
 struct Validity {
   double a0_over_R = 0;
   std::vector<std::string> warnings;
 };
-Validity check_validity(const contact::ContactModel& model);
+constexpr double kMaxImpactOverlapOverRadius = 0.25;
+Validity check_validity(const contact::ContactModel& model, const SceneParams& p, double impact_speed_m_s);
+
+// a0 / R and δ_max / R of a model at an impact speed (the largest of pair and floor).
+ContactScale contact_scale(const contact::ContactModel& model, double impact_speed_m_s);
+
+// A preset's nominal λ raised per spec so that the validity guards hold (fidelity.hpp); a λ given
+// in the spec is left as it is, to be checked by check_validity.
+void resolve_preset_reduction(SceneParams& p, double impact_speed_m_s);
 
 contact::ContactModel compose_model(const SceneParams& p);
 

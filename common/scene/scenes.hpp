@@ -46,4 +46,27 @@ namespace adh::scene {
 // sphere reaches on landing, gravity included; deposition.cpp.
 double deposition_velocity(const nlohmann::json& spec, const SceneParams& p);
 double deposition_impact_speed(const nlohmann::json& spec, const SceneParams& p);
+
+// What a deposition will be, known before it runs: the fall of its column and its time cap.
+struct DepositionPlan {
+  double velocity_m_s = 0;   // U0
+  std::size_t particle_count = 0;
+  double column_top_m = 0;   // highest insertion height of a centre
+  double fall_time_s = 0;    // of the top sphere from the column top to the floor, gravity included
+  double sim_time_cap_s = 0; // given, or 3 × column top / U0 + 5000 contact times
+};
+DepositionPlan plan_deposition(const nlohmann::json& spec, const Preflight& pre);
+
+// The cost of a run before it runs, for `adhpackd run --estimate` and POST /v1/jobs?dry_run=true
+// (estimate.cpp). Its constants are calibrated against measured runs in docs/fidelity.md.
+struct CostEstimate {
+  double sim_time_s = 0;
+  double steps = 0;
+  double particle_steps = 0;
+  double wall_time_s = 0;
+  double max_wall_time_s = 0;  // at the simulated-time cap
+  std::string basis;
+};
+CostEstimate estimate_cost(const nlohmann::json& spec, const Preflight& pre, int threads);
+nlohmann::json estimate_json(const CostEstimate& e);
 }  // namespace adh::scene

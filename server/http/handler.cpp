@@ -213,27 +213,54 @@ store::NewJob new_job(AppContext& ctx, const json& spec) {
 }
 
 // ---- routes ----
-// The write routes take one query parameter, ?force=true (run again despite an identical spec).
-std::optional<Response> read_force_query(const Target& t, bool& force) {
+// The write routes take ?force=true (run again despite an identical spec); POST /v1/jobs also
+// takes ?dry_run=true (validate and estimate, queue nothing).
+struct WriteQuery {
+  bool force = false;
+  bool dry_run = false;
+};
+
+std::optional<Response> read_write_query(const Target& t, WriteQuery& q, bool allow_dry_run) {
   std::vector<FieldError> qerr;
   for (const auto& [k, v] : t.params)
-    if (k != "force") qerr.push_back({"/query/" + json_pointer_escape(k), "unknown query parameter"});
-  force = query_bool(t, "force", qerr).value_or(false);
+    if (k != "force" && !(allow_dry_run && k == "dry_run"))
+      qerr.push_back({"/query/" + json_pointer_escape(k), "unknown query parameter"});
+  q.force = query_bool(t, "force", qerr).value_or(false);
+  if (allow_dry_run) q.dry_run = query_bool(t, "dry_run", qerr).value_or(false);
   if (!qerr.empty()) return bad_query(qerr);
   return std::nullopt;
 }
 
+Response invalid_spec(const api::SpecError& e) {
+  return problem(422, "invalid-spec", "Invalid job spec", "the job spec failed validation", spec_errors(e, ""));
+}
+
+Response dry_run_job(const json& spec, AppContext& ctx) {
+  if (!ctx.dry_run) return problem(501, "not-implemented", "Not implemented", "this daemon cannot estimate runs");
+  try {
+    json out = ctx.dry_run(spec);
+    out["dry_run"] = true;
+    out["spec_hash"] = ctx.hash(spec);
+    out["spec"] = spec;
+    return json_response(200, out);
+  } catch (const api::SpecError& e) {
+    return invalid_spec(e);
+  }
+}
+
 Response submit_job(const Request& req, const Target& t, AppContext& ctx) {
-  bool force = false;
-  if (auto bad = read_force_query(t, force)) return *bad;
+  WriteQuery q;
+  if (auto bad = read_write_query(t, q, true)) return *bad;
+  const bool force = q.force;
   auto body = parse_json_body(req);
   if (body.error) return *body.error;
   json spec;
   try {
     spec = ctx.normalize(body.doc);
   } catch (const api::SpecError& e) {
-    return problem(422, "invalid-spec", "Invalid job spec", "the job spec failed validation", spec_errors(e, ""));
+    return invalid_spec(e);
   }
+  if (q.dry_run) return dry_run_job(spec, ctx);
   if (!ctx.jobs.has_room(1)) return queue_full();
   auto [sweep, results] = ctx.store.submit({new_job(ctx, spec)}, force);
   const auto& r = results.front();
@@ -285,8 +312,9 @@ Response cancel_job(std::int64_t id, AppContext& ctx) {
 
 // Expands a sweep request into the specs of its jobs: base × Ad values × radii × replicas.
 Response submit_sweep(const Request& req, const Target& t, AppContext& ctx) {
-  bool force = false;
-  if (auto bad = read_force_query(t, force)) return *bad;
+  WriteQuery q;
+  if (auto bad = read_write_query(t, q, false)) return *bad;
+  const bool force = q.force;
   auto body = parse_json_body(req);
   if (body.error) return *body.error;
   if (auto errs = ctx.schemas.validate("sweep_request", body.doc); !errs.empty())
@@ -347,6 +375,57 @@ Response submit_sweep(const Request& req, const Target& t, AppContext& ctx) {
   return resp;
 }
 
+// The replicas of one sweep point (same Ad, radius and w): mean, standard error over seeds and the
+// largest fidelity bound among them; the two errors stay apart and are also combined in quadrature.
+struct SweepPoint {
+  json key;
+  std::vector<double> phi, z;
+  std::optional<double> phi_bound, z_bound;
+  bool bound_missing = false;
+};
+
+json mean_and_error(const std::vector<double>& xs, std::optional<double> bound, bool bound_missing) {
+  const double n = static_cast<double>(xs.size());
+  double mean = 0, var = 0;
+  for (double x : xs) mean += x / n;
+  for (double x : xs) var += (x - mean) * (x - mean) / std::max(1.0, n - 1.0);
+  const json sem = xs.size() >= 2 ? json(std::sqrt(var / n)) : json(nullptr);
+  const json fid = bound_missing || !bound ? json(nullptr) : json(*bound);
+  json combined = nullptr;
+  if (sem.is_number() && fid.is_number()) combined = std::hypot(sem.get<double>(), fid.get<double>());
+  return {{"mean", mean}, {"statistical_error", sem}, {"fidelity_bound", fid}, {"combined_error", combined}};
+}
+
+json sweep_points(const std::vector<std::int64_t>& job_ids, AppContext& ctx) {
+  std::map<std::string, SweepPoint> points;
+  for (auto jid : job_ids) {
+    auto r = ctx.store.result(jid);
+    if (!r || !r->result.contains("phi") || !r->result["phi"].is_number() || !r->result["z_mean"].is_number()) continue;
+    const json& res = r->result;
+    const json key = {{"ad", res.value("ad", json())}, {"radius_um", res.value("radius_um", json())},
+                      {"work_of_adhesion_mJ_m2", res.value("work_of_adhesion_mJ_m2", json())}};
+    SweepPoint& p = points[key.dump()];
+    p.key = key;
+    p.phi.push_back(res["phi"]);
+    p.z.push_back(res["z_mean"]);
+    auto bound = [&](const char* field, std::optional<double>& b) {
+      if (res.contains(field) && res[field].is_number()) b = std::max(b.value_or(0.0), res[field].get<double>());
+      else p.bound_missing = true;
+    };
+    bound("phi_fidelity_bound", p.phi_bound);
+    bound("z_fidelity_bound", p.z_bound);
+  }
+  json out = json::array();
+  for (auto& [k, p] : points) {
+    json item = p.key;
+    item["replicas"] = p.phi.size();
+    item["phi"] = mean_and_error(p.phi, p.phi_bound, p.bound_missing);
+    item["z_mean"] = mean_and_error(p.z, p.z_bound, p.bound_missing);
+    out.push_back(item);
+  }
+  return out;
+}
+
 Response get_sweep(std::int64_t id, AppContext& ctx) {
   auto s = ctx.store.sweep(id);
   if (!s) return not_found("no sweep " + std::to_string(id));
@@ -359,7 +438,7 @@ Response get_sweep(std::int64_t id, AppContext& ctx) {
     }
   }
   return json_response(200, {{"id", s->id}, {"request", s->request}, {"created_at", rfc3339(s->created_at)},
-                             {"counts", by_state}, {"jobs", jobs}});
+                             {"counts", by_state}, {"jobs", jobs}, {"points", sweep_points(s->job_ids, ctx)}});
 }
 
 Response list_results(const Target& t, AppContext& ctx) {

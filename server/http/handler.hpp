@@ -34,6 +34,9 @@ struct AppContext {
   std::function<nlohmann::json(const nlohmann::json&)> normalize;
   std::function<std::string(const nlohmann::json&)> hash;  // spec_hash(canonical, code_version)
   std::string code_version;
+  // What a run would cost, without queueing it (adh::scene::dry_run in the daemon); throws
+  // adh::api::SpecError. Empty: POST /v1/jobs?dry_run=true answers 501.
+  std::function<nlohmann::json(const nlohmann::json&)> dry_run;
   std::atomic<bool> draining{false};
   std::atomic<int> event_streams{0};
   AnalysisCache analysis_cache;

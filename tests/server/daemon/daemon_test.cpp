@@ -112,6 +112,10 @@ TEST_F(DaemonTest, SmallDepositionResultSnapshotAndVoronoi) {
   ASSERT_TRUE(res["phi"].is_number()) << res.dump();
   ASSERT_TRUE(res["z_mean"].is_number()) << res.dump();
   EXPECT_TRUE(res["result"].contains("voronoi_cdf"));
+  // The preset's measured fidelity bound travels with the result; one run has no statistical error.
+  EXPECT_EQ(res["result"]["uncertainty"]["fidelity"]["preset"], "draft");
+  EXPECT_TRUE(res["result"]["uncertainty"]["fidelity"].contains("phi"));
+  EXPECT_TRUE(res["result"]["uncertainty"]["statistical"]["phi"].is_null());
 
   auto csv = d.get("/v1/results?format=csv&scene=deposition&ad_min=9&ad_max=11");
   ASSERT_EQ(csv.status, 200);
@@ -469,4 +473,23 @@ TEST_F(DaemonTest, MalformedRequestsGetProblemJson) {
 
   EXPECT_EQ(d.get("/healthz").status, 200);
   EXPECT_EQ(d.get_json("/v1/jobs/" + std::to_string(done))["state"], "succeeded");
+}
+
+TEST_F(DaemonTest, DryRunEstimatesAndEngineRefusalsAreCaughtAtSubmission) {
+  auto& d = start(1);
+  const json spec{{"scene", "deposition"}, {"particles", {{"count", 100}, {"radius_um", 1}}},
+                  {"deposition", {{"adhesion_number", 3}}}};
+  auto r = d.post("/v1/jobs?dry_run=true", spec);
+  ASSERT_EQ(r.status, 200) << r.body;
+  const auto est = json::parse(r.body);
+  EXPECT_GT(est["estimate"]["steps"].get<double>(), 1e4);
+  EXPECT_GE(est["estimate"]["max_wall_time_s"].get<double>(), est["estimate"]["wall_time_s"].get<double>());
+  EXPECT_TRUE(d.get_json("/v1/jobs")["items"].empty());
+  // δ_C / (U0 Δt) < 5: refused with the knob named, nothing queued.
+  json coarse = spec;
+  coarse["fidelity"] = {{"time_step_s", 1e-8}};
+  auto refused = d.post("/v1/jobs", coarse);
+  EXPECT_EQ(refused.status, 422) << refused.body;
+  EXPECT_NE(refused.body.find("/fidelity/time_step_s"), std::string::npos) << refused.body;
+  EXPECT_TRUE(d.get_json("/v1/jobs")["items"].empty());
 }

@@ -3,11 +3,15 @@
 #include "server/http/query.hpp"
 
 #include "common/api/job_spec.hpp"
+#include "common/scene/runner.hpp"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <random>
+#include <thread>
+#include <chrono>
+#include <cmath>
 
 using nlohmann::json;
 namespace fs = std::filesystem;
@@ -29,14 +33,19 @@ struct Harness {
         *store, dir / "snapshots", 1, max_queue, [](const json& spec, const adh::scene::RunControl&) {
           adh::scene::RunOutcome o;
           o.status = adh::scene::RunStatus::succeeded;
-          o.result = {{"scene", spec["scene"]}, {"steps", 10}, {"z_mean", 4.0}, {"phi", 0.5}};
+          // φ and Z differ by seed, so a sweep's replicas have a spread (0.01 in φ per seed).
+          const double seed = spec.value("seed", 0.0);
+          o.result = {{"scene", spec["scene"]}, {"steps", 10}, {"z_mean", 4.0 + 0.1 * seed}, {"phi", 0.5 + 0.01 * seed},
+                      {"ad", spec["deposition"].value("adhesion_number", json())}, {"radius_um", 5.0},
+                      {"work_of_adhesion_mJ_m2", 30.0}, {"phi_fidelity_bound", 0.02}, {"z_fidelity_bound", 0.3}};
           return o;
         });
     const std::string version(adh::api::code_version());
     ctx.reset(new adh::http::AppContext{*store, *jobs, schemas, token,
                                         [](const json& raw) { return adh::api::normalize_job_spec(raw); },
                                         [version](const json& s) { return adh::api::spec_hash(s, version); },
-                                        version});
+                                        version, [](const json& s) { return adh::scene::dry_run(s, 1); },
+                                        {false}, {0}, {}});
   }
   ~Harness() {
     jobs.reset();
@@ -232,4 +241,56 @@ TEST(Handler, SweepExpandsAdRadiusAndReplicas) {
   EXPECT_EQ(again["existing"], 4);
   auto g = h.call("GET", "/v1/sweeps/" + std::to_string(again["id"].get<int>()));
   EXPECT_EQ(json::parse(g.body)["jobs"].size(), 4u);
+}
+
+TEST(Handler, DryRunEstimatesAndQueuesNothing) {
+  Harness h;
+  auto r = h.call("POST", "/v1/jobs?dry_run=true", collision().dump());
+  ASSERT_EQ(r.status, 200) << r.body;
+  const auto j = json::parse(r.body);
+  EXPECT_TRUE(j["dry_run"].get<bool>());
+  EXPECT_GT(j["time_step"]["time_step_s"].get<double>(), 0.0);
+  EXPECT_GT(j["estimate"]["steps"].get<double>(), 10.0);  // ten steps of approach, then the contact
+  EXPECT_GT(j["estimate"]["wall_time_s"].get<double>(), 0.0);
+  EXPECT_TRUE(j["spec_hash"].is_string());
+  EXPECT_TRUE(json::parse(h.call("GET", "/v1/jobs").body)["items"].empty());  // nothing queued
+  EXPECT_EQ(h.call("POST", "/v1/jobs?dry_run=perhaps", collision().dump()).status, 400);
+  EXPECT_EQ(h.call("POST", "/v1/sweeps?dry_run=true", json::object().dump()).status, 400);  // jobs only
+}
+
+TEST(Handler, DryRunRefusesAnUnderResolvedTimeStepNamingTheKnob) {
+  Harness h;
+  json spec = collision();
+  spec["fidelity"] = {{"time_step_s", 1e-6}};
+  auto r = h.call("POST", "/v1/jobs?dry_run=true", spec.dump());
+  EXPECT_EQ(r.status, 422) << r.body;
+  EXPECT_TRUE(has_pointer(r, "/fidelity/time_step_s")) << r.body;
+}
+
+TEST(Handler, SweepPointsCarryMeanStatisticalErrorAndFidelityBound) {
+  Harness h;
+  h.jobs->start();  // the fake runner answers at once
+  json base{{"scene", "deposition"}, {"seed", 1}, {"particles", {{"count", 100}}},
+            {"deposition", {{"adhesion_number", 3.0}}}};
+  json sweep{{"base", base}, {"axes", {{"adhesion_number", {3.0}}, {"replicas", 3}}}};
+  auto r = h.call("POST", "/v1/sweeps", sweep.dump());
+  ASSERT_EQ(r.status, 202) << r.body;
+  const auto s = json::parse(r.body);
+  for (const auto& item : s["jobs"]) {
+    const auto id = item["id"].get<std::int64_t>();
+    for (int k = 0; k < 500 && h.store->job(id)->state != "succeeded"; ++k)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ASSERT_EQ(h.store->job(id)->state, "succeeded");
+  }
+  const auto g = json::parse(h.call("GET", "/v1/sweeps/" + std::to_string(s["id"].get<int>())).body);
+  ASSERT_EQ(g["points"].size(), 1u) << g.dump();
+  const auto& p = g["points"][0];
+  EXPECT_EQ(p["replicas"], 3);
+  EXPECT_DOUBLE_EQ(p["ad"].get<double>(), 3.0);
+  // Seeds 1, 2, 3: φ 0.51, 0.52, 0.53, so mean 0.52 and standard error 0.01 / √3.
+  EXPECT_NEAR(p["phi"]["mean"].get<double>(), 0.52, 1e-12);
+  EXPECT_NEAR(p["phi"]["statistical_error"].get<double>(), 0.01 / std::sqrt(3.0), 1e-12);
+  EXPECT_DOUBLE_EQ(p["phi"]["fidelity_bound"].get<double>(), 0.02);
+  EXPECT_NEAR(p["phi"]["combined_error"].get<double>(), std::hypot(0.01 / std::sqrt(3.0), 0.02), 1e-12);
+  EXPECT_NEAR(p["z_mean"]["statistical_error"].get<double>(), 0.1 / std::sqrt(3.0), 1e-12);
 }

@@ -65,7 +65,7 @@ TEST(JobSpec, TooSoftForJkrIsRefusedBeforeRunning) {
     scene::preflight(spec);
     FAIL() << "expected a refusal";
   } catch (const SpecError& e) {
-    EXPECT_EQ(e.errors().front().pointer, "/fidelity/stiffness_reduction");
+    EXPECT_EQ(e.errors().front().pointer, "/material/youngs_modulus_Pa");  // full stiffness: the modulus is the knob
     EXPECT_NE(e.errors().front().message.find("0.3"), std::string::npos);
   }
 }

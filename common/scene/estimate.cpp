@@ -1,0 +1,91 @@
+// The cost of a run before it runs: expected simulated time, steps and wall time.
+// The deposition's constants are calibrated on measured runs (docs/fidelity.md, "Cost estimate").
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "scene/scenes.hpp"
+
+namespace adh::scene {
+
+using nlohmann::json;
+
+namespace {
+
+// A settled deposition ends after about this many fall times of its column top [project,
+// calibrated in docs/fidelity.md]: spheres stop on the bed, not on the floor, then settle.
+constexpr double kSettleTimeOverFallTime = 0.9;
+
+// Single-thread throughput of a deposition on the project's 2-core VM (AMD EPYC), spheres in free
+// flight and in the bed together [project, calibrated in docs/fidelity.md]; other machines scale it.
+constexpr double kDepositionParticleStepsPerS = 6.0e6;
+
+// Two-sphere scenes: a step of two spheres costs about as much as this many sphere-steps of a bed.
+constexpr double kTwoSphereStepCostParticleSteps = 20.0;
+constexpr double kTwoSphereParticleStepsPerS = kDepositionParticleStepsPerS;
+
+std::string shortest(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+
+// Threads pay off only once the force loop has enough pairs (docs/performance.md: 1.68× at 1e4,
+// 1.84× at 1e5 spheres on 2 threads).
+double thread_speedup(int threads, double particles) {
+  if (threads <= 1) return 1.0;
+  const double efficiency = 0.8 * std::min(1.0, particles / 1e4);
+  return 1.0 + efficiency * (threads - 1);
+}
+
+CostEstimate deposition_cost(const json& spec, const Preflight& pre, int threads) {
+  const DepositionPlan plan = plan_deposition(spec, pre);
+  const double dt = pre.time_step.dt_s;
+  const double n = static_cast<double>(plan.particle_count);
+  const double rate = kDepositionParticleStepsPerS * thread_speedup(threads, n);
+  CostEstimate e;
+  e.sim_time_s = std::min(kSettleTimeOverFallTime * plan.fall_time_s, plan.sim_time_cap_s);
+  e.steps = std::ceil(e.sim_time_s / dt);
+  e.particle_steps = e.steps * n;
+  e.wall_time_s = e.particle_steps / rate;
+  e.max_wall_time_s = std::ceil(plan.sim_time_cap_s / dt) * n / rate;
+  e.basis = "a deposition settles after about " + shortest(kSettleTimeOverFallTime) + " fall times at " +
+            shortest(rate) + " particle-steps/s (calibrated on the project's 2-core VM)";
+  return e;
+}
+
+CostEstimate two_sphere_cost(double steps, double dt, const std::string& basis) {
+  CostEstimate e;
+  e.steps = steps;
+  e.sim_time_s = steps * dt;
+  e.particle_steps = 2.0 * steps;
+  e.wall_time_s = steps * kTwoSphereStepCostParticleSteps / kTwoSphereParticleStepsPerS;
+  e.max_wall_time_s = e.wall_time_s;
+  e.basis = basis;
+  return e;
+}
+
+}  // namespace
+
+CostEstimate estimate_cost(const json& spec, const Preflight& pre, int threads) {
+  const double dt = pre.time_step.dt_s;
+  if (pre.params.scene == "deposition") return deposition_cost(spec, pre, threads);
+  if (pre.params.scene == "pull_off") {
+    return two_sphere_cost(spec["pull_off"]["pull_steps"].get<double>(), dt, "the pull to -delta_C takes pull_steps");
+  }
+  // Collision: ten steps of approach, then one contact; the rebound leaves at once.
+  const double contact = std::max(pre.time_step.hertz_s, std::isfinite(pre.time_step.neck_period_s) ? pre.time_step.neck_period_s : 0.0);
+  return two_sphere_cost(std::ceil(10.0 + 2.0 * contact / dt), dt, "approach of ten steps and one contact time");
+}
+
+json estimate_json(const CostEstimate& e) {
+  return {{"sim_time_s", e.sim_time_s},
+          {"steps", e.steps},
+          {"particle_steps", e.particle_steps},
+          {"wall_time_s", e.wall_time_s},
+          {"max_wall_time_s", e.max_wall_time_s},
+          {"basis", e.basis}};
+}
+
+}  // namespace adh::scene

@@ -1,0 +1,30 @@
+#include "scene/fidelity.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace adh::scene {
+
+
+// [project] choices justified by the trade table of docs/fidelity.md.
+PresetKnobs preset_knobs(const std::string& preset) {
+  if (preset == "draft") return {1e-3, 1.0, 1e-6};
+  if (preset == "standard") return {1e-2, 1.0, 1e-7};
+  if (preset == "reference") return {1.0, 1.0, 1e-8};
+  throw std::invalid_argument("unknown fidelity preset '" + preset + "'");
+}
+
+std::optional<ErrorBound> preset_error_bound(const std::string& preset) {
+  (void)preset_knobs(preset);  // throws for an unknown name
+  return std::nullopt;         // docs/fidelity.md: the study's bounds go here
+}
+
+double guarded_reduction(double nominal_lambda, const ContactScale& full) {
+  const double for_a0 = std::pow(full.a0_over_R / kPresetMaxA0OverR, 5.0);
+  const double max_overlap_over_R = kPresetMaxImpactContactRadiusOverR * kPresetMaxImpactContactRadiusOverR;
+  const double for_impact = std::pow(full.impact_overlap_over_R / max_overlap_over_R, 2.5);
+  return std::clamp(std::max({nominal_lambda, for_a0, for_impact}), 0.0, 1.0);
+}
+
+}  // namespace adh::scene

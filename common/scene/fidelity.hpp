@@ -1,0 +1,43 @@
+#pragma once
+// The fidelity presets of MODEL.md (7): the knobs each sets and the error bound measured for it by
+// tests/bench/fidelity_study (docs/fidelity.md). One table, read by the spec reader, the result
+// writer and the docs.
+#include <optional>
+#include <string>
+
+namespace adh::scene {
+
+struct PresetKnobs {
+  double stiffness_reduction;   // nominal λ = E_r / E, raised per spec by the validity guard
+  double time_step_factor;      // s of MODEL.md (3)
+  double rest_energy_fraction;  // stop rule of MODEL.md (4)
+};
+
+// Measured against the full-stiffness, half-step reference on the same seeds (docs/fidelity.md):
+// the largest |Δφ| and |ΔZ| of the preset over the study's Ad and seeds.
+struct ErrorBound {
+  double phi;
+  double z_mean;
+};
+
+// Throws std::invalid_argument for a name that is not a preset (the schema keeps them out).
+PresetKnobs preset_knobs(const std::string& preset);
+// Empty where the study has not measured the preset.
+std::optional<ErrorBound> preset_error_bound(const std::string& preset);
+
+// What a reduction must keep small, at full stiffness: the JKR zero-load radius a0 / R and the
+// Hertz overlap of the hardest impact δ_max / R.
+struct ContactScale {
+  double a0_over_R = 0;             // 0 without adhesion
+  double impact_overlap_over_R = 0; // 0 without an impact
+};
+
+// Under the reduction a0 grows as λ^(-1/5) (a0 ∝ (w_r R² / E_r)^(1/3), w_r = w λ^(2/5)) and δ_max as
+// λ^(-2/5) (Hertz, δ_max ∝ (m* U² / (E √R))^(2/5)). A preset keeps a0_r / R ≤ 0.1 (JKR's warning
+// level, MODEL.md (7)) and the impact's contact radius √(R δ_max) ≤ 0.3 R, so that a spec valid at
+// full stiffness is never refused under a preset. Returns λ ≥ nominal.
+double guarded_reduction(double nominal_lambda, const ContactScale& full);
+constexpr double kPresetMaxA0OverR = 0.1;
+constexpr double kPresetMaxImpactContactRadiusOverR = 0.3;
+
+}  // namespace adh::scene

@@ -1,0 +1,267 @@
+#!/usr/bin/env python3
+"""The fidelity trade of MODEL.md (7), measured: wall time, |Δφ| and |ΔZ| of each preset and of a
+sweep of the stiffness reduction λ and the time-step factor s, against a full-stiffness, small-Δt
+reference on the same seeds.
+
+    python3 tests/bench/fidelity_study/fidelity_study.py run    [--adhpackd PATH] [--out FILE]
+    python3 tests/bench/fidelity_study/fidelity_study.py report [--adhpackd PATH] [--out FILE]
+                                                                 [--markdown FILE] [--svg FILE]
+
+`run` executes every (Ad, seed, variant) serially on one thread and appends one JSON line per run to
+--out; it skips runs already in the file, so an interrupted study resumes. `report` reads the file,
+prints the table (markdown), writes the Pareto plot (speed-up against error) as SVG, and checks the
+cost estimate of `adhpackd run --estimate` against every measured wall time.
+Stdlib only (no numpy).
+"""
+import argparse
+import json
+import math
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+ADS = [0.3, 3.0, 30.0]
+SEEDS = [1, 2, 3]
+
+# The scene: the CI-sized deposition of docs/reproduction.md (1 µm silica, 100 spheres, a 5 r_p box,
+# no gravity: Fr ≫ 1), with a denser column (φ0 = 0.1) to halve the fall. The reference of each seed is
+# full stiffness at half the default step with the strictest stop rule.
+REST_STRICT = 1e-8
+VARIANTS = {
+    "reference (λ=1, s=0.5)": {"stiffness_reduction": 1.0, "time_step_factor": 0.5, "rest_energy_fraction": REST_STRICT},
+    "preset reference": {"preset": "reference"},
+    "preset standard": {"preset": "standard"},
+    "preset draft": {"preset": "draft"},
+    "λ=1e-1": {"stiffness_reduction": 1e-1, "rest_energy_fraction": REST_STRICT},
+    "λ=1e-2": {"stiffness_reduction": 1e-2, "rest_energy_fraction": REST_STRICT},
+    "λ=1e-3": {"stiffness_reduction": 1e-3, "rest_energy_fraction": REST_STRICT},
+    "λ=1e-1, s=0.5": {"stiffness_reduction": 1e-1, "time_step_factor": 0.5, "rest_energy_fraction": REST_STRICT},
+}
+REFERENCE = "reference (λ=1, s=0.5)"
+# s > 1 is not in the sweep: in every scene of this study the neck resolution δ_C / (5 U0) sets Δt, and s
+# never loosens that (`adhpackd run --estimate` gives the same Δt at s = 1 and 2), so the runs are identical.
+
+
+def spec_of(ad, seed, variant):
+    fidelity = {"preset": "reference"}
+    fidelity.update(VARIANTS[variant])
+    return {
+        "scene": "deposition",
+        "seed": seed,
+        "label": f"fidelity study: {variant}, Ad {ad}, seed {seed}",
+        "particles": {"count": 100, "radius_um": 1},
+        "deposition": {"adhesion_number": ad, "box_side_radii": 5, "initial_volume_fraction": 0.1},
+        "model": {"gravity": False},
+        "fidelity": fidelity,
+    }
+
+
+def adhpackd_json(binary, args, spec):
+    proc = subprocess.run([binary, "run", *args, "-"], input=json.dumps(spec), capture_output=True, text=True)
+    if not proc.stdout.strip():
+        raise RuntimeError(f"adhpackd run {' '.join(args)} printed nothing: {proc.stderr.strip()}")
+    return json.loads(proc.stdout), proc.returncode, proc.stderr.strip()
+
+
+def done_keys(path):
+    keys = set()
+    if os.path.exists(path):
+        with open(path) as f:
+            for line in f:
+                r = json.loads(line)
+                keys.add((r["ad"], r["seed"], r["variant"]))
+    return keys
+
+
+def run_study(opt):
+    done = done_keys(opt.out)
+    ads = opt.ads or ADS
+    todo = [(ad, seed, v) for ad in ads for seed in SEEDS for v in VARIANTS if (ad, seed, v) not in done]
+    print(f"{len(done)} runs on record, {len(todo)} to go", flush=True)
+    for ad, seed, variant in todo:
+        spec = spec_of(ad, seed, variant)
+        t0 = time.monotonic()
+        res, rc, err = adhpackd_json(opt.adhpackd, ["--threads", "1"], spec)
+        row = {"ad": ad, "seed": seed, "variant": variant, "rc": rc, "error": err if rc else "",
+               "wall_s": time.monotonic() - t0, "spec": spec}
+        for key in ("phi", "z_mean", "settled", "steps", "sim_time_s", "time_step_s", "wall_time_s",
+                    "particle_steps_per_s", "warnings", "lid_reflections"):
+            row[key] = res.get(key)
+        row["stiffness_reduction"] = res.get("model", {}).get("fidelity", {}).get("stiffness_reduction")
+        with open(opt.out, "a") as f:
+            f.write(json.dumps(row) + "\n")
+        print(f"Ad {ad:5} seed {seed} {variant:24} rc {rc} phi {row['phi']} Z {row['z_mean']} "
+              f"settled {row['settled']} wall {row['wall_s']:.1f} s", flush=True)
+
+
+# ---- report ----
+
+def load(paths):
+    rows = []
+    for path in paths:
+        with open(path) as f:
+            rows += [json.loads(line) for line in f]
+    return rows
+
+
+def mean(xs):
+    return statistics.fmean(xs) if xs else float("nan")
+
+
+def table(rows):
+    ref = {(r["ad"], r["seed"]): r for r in rows if r["variant"] == REFERENCE and r["rc"] == 0}
+    out = []
+    for variant in VARIANTS:
+        for ad in ADS + [None]:
+            sel = [r for r in rows if r["variant"] == variant and (ad is None or r["ad"] == ad)]
+            ok = [r for r in sel if r["rc"] == 0 and (r["ad"], r["seed"]) in ref]
+            dphi = [abs(r["phi"] - ref[(r["ad"], r["seed"])]["phi"]) for r in ok]
+            dz = [abs(r["z_mean"] - ref[(r["ad"], r["seed"])]["z_mean"]) for r in ok]
+            speed = [ref[(r["ad"], r["seed"])]["wall_time_s"] / r["wall_time_s"] for r in ok]
+            step_speed = [ref[(r["ad"], r["seed"])]["steps"] / r["steps"] for r in ok]
+            out.append({"variant": variant, "ad": ad, "runs": len(sel), "failed": len(sel) - len(ok),
+                        "unsettled": sum(1 for r in ok if not r["settled"]),
+                        "wall_s": mean([r["wall_time_s"] for r in ok]),
+                        "speedup": math.exp(mean([math.log(s) for s in speed])) if speed else float("nan"),
+                        "step_speedup": math.exp(mean([math.log(s) for s in step_speed])) if step_speed else float("nan"),
+                        "steps": mean([r["steps"] for r in ok]),
+                        "dphi_mean": mean(dphi), "dphi_max": max(dphi) if dphi else float("nan"),
+                        "dz_mean": mean(dz), "dz_max": max(dz) if dz else float("nan"),
+                        "lambda": mean([r["stiffness_reduction"] for r in ok])})
+    return out
+
+
+def seed_scatter(rows):
+    """Seed-to-seed standard deviation of the reference at each Ad: the statistical floor."""
+    out = {}
+    for ad in ADS:
+        ref = [r for r in rows if r["variant"] == REFERENCE and r["ad"] == ad and r["rc"] == 0]
+        if len(ref) >= 2:
+            out[ad] = (statistics.stdev([r["phi"] for r in ref]), statistics.stdev([r["z_mean"] for r in ref]))
+    return out
+
+
+def markdown(rows, entries, scatter, estimates):
+    lines = ["| variant | Ad | λ used | runs | mean steps | step speed-up | mean wall s | wall speed-up | mean \\|Δφ\\| | max \\|Δφ\\| | mean \\|ΔZ\\| | max \\|ΔZ\\| | unsettled |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for e in entries:
+        ad = "all" if e["ad"] is None else f"{e['ad']:g}"
+        lines.append(f"| {e['variant']} | {ad} | {e['lambda']:.3g} | {e['runs']} | {e['steps']:.3g} | {e['step_speedup']:.2f} | "
+                     f"{e['wall_s']:.1f} | {e['speedup']:.2f} | "
+                     f"{e['dphi_mean']:.4f} | {e['dphi_max']:.4f} | {e['dz_mean']:.3f} | {e['dz_max']:.3f} | {e['unsettled']} |")
+    lines.append("")
+    lines.append("Seed-to-seed scatter of the reference (standard deviation over 3 seeds), the statistical floor:")
+    lines.append("")
+    lines.append("| Ad | sd(φ) | sd(Z) |")
+    lines.append("|---|---|---|")
+    for ad, (sp, sz) in scatter.items():
+        lines.append(f"| {ad:g} | {sp:.4f} | {sz:.3f} |")
+    if estimates:
+        ratios = [e for e in estimates if e > 0]
+        lines.append("")
+        lines.append(f"Cost estimate (`adhpackd run --estimate`) against measured wall time, {len(ratios)} runs: "
+                     f"ratio estimate/measured median {statistics.median(ratios):.2f}, "
+                     f"range {min(ratios):.2f}–{max(ratios):.2f}.")
+    return "\n".join(lines)
+
+
+def svg(entries, path):
+    pts = [dict(e, speedup=e["step_speedup"]) for e in entries
+           if e["ad"] is None and e["variant"] != REFERENCE and e["step_speedup"] == e["step_speedup"]]
+    w, h, left, bottom, top, right = 720, 440, 70, 50, 20, 180
+    xs = [math.log10(e["speedup"]) for e in pts]
+    ys = [e["dphi_mean"] for e in pts]
+    x0, x1 = min(xs + [0.0]) - 0.1, max(xs) + 0.1
+    y1 = max(ys) * 1.15 if ys else 1.0
+
+    def px(x):
+        return left + (x - x0) / (x1 - x0) * (w - left - right)
+
+    def py(y):
+        return h - bottom - y / y1 * (h - bottom - top)
+
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">',
+           f'<rect width="{w}" height="{h}" fill="white"/>',
+           f'<line x1="{left}" y1="{h-bottom}" x2="{w-right}" y2="{h-bottom}" stroke="black"/>',
+           f'<line x1="{left}" y1="{top}" x2="{left}" y2="{h-bottom}" stroke="black"/>',
+           f'<text x="{(left + w - right) / 2}" y="{h - 12}" text-anchor="middle">speed-up over the reference in steps (log scale)</text>',
+           f'<text x="16" y="{(top + h - bottom) / 2}" transform="rotate(-90 16 {(top + h - bottom) / 2})" '
+           f'text-anchor="middle">mean |Δφ| against the reference</text>']
+    k = math.floor(x0)
+    while k <= x1:
+        for m in (1, 2, 5):
+            x = k + math.log10(m)
+            if x0 <= x <= x1:
+                out.append(f'<line x1="{px(x):.1f}" y1="{h-bottom}" x2="{px(x):.1f}" y2="{h-bottom+5}" stroke="black"/>')
+                out.append(f'<text x="{px(x):.1f}" y="{h-bottom+18}" text-anchor="middle">{10 ** x:g}×</text>')
+        k += 1
+    for i in range(6):
+        y = y1 * i / 5
+        out.append(f'<line x1="{left-5}" y1="{py(y):.1f}" x2="{left}" y2="{py(y):.1f}" stroke="black"/>')
+        out.append(f'<text x="{left-8}" y="{py(y)+4:.1f}" text-anchor="end">{y:.3f}</text>')
+    # Pareto front: no other point both faster and more accurate.
+    front = [p for p in pts if not any(q["speedup"] > p["speedup"] and q["dphi_mean"] < p["dphi_mean"] for q in pts)]
+    front.sort(key=lambda e: e["speedup"])
+    out.append('<polyline fill="none" stroke="#bbb" stroke-dasharray="4 3" points="' +
+               " ".join(f"{px(math.log10(e['speedup'])):.1f},{py(e['dphi_mean']):.1f}" for e in front) + '"/>')
+    for e in pts:
+        colour = "#c0392b" if e["variant"].startswith("preset") else "#2c3e50"
+        x, y = px(math.log10(e["speedup"])), py(e["dphi_mean"])
+        out.append(f'<circle cx="{x:.1f}" cy="{y:.1f}" r="5" fill="{colour}"/>')
+        out.append(f'<text x="{x+8:.1f}" y="{y-6:.1f}" fill="{colour}">{e["variant"]}</text>')
+    out.append(f'<text x="{w-right+10}" y="{top+14}" fill="#c0392b">● presets</text>')
+    out.append(f'<text x="{w-right+10}" y="{top+30}" fill="#2c3e50">● λ and s sweep</text>')
+    out.append(f'<text x="{w-right+10}" y="{top+46}" fill="#888">- - Pareto front</text>')
+    out.append("</svg>")
+    with open(path, "w") as f:
+        f.write("\n".join(out) + "\n")
+
+
+def estimate_ratios(binary, rows):
+    ratios = []
+    for r in rows:
+        if r["rc"] != 0:
+            continue
+        est, rc, err = adhpackd_json(binary, ["--estimate"], r["spec"])
+        if rc != 0 or "estimate" not in est:
+            raise RuntimeError(f"--estimate failed: {err}")
+        ratios.append(est["estimate"]["wall_time_s"] / r["wall_time_s"])
+    return ratios
+
+
+def report(opt):
+    rows = load(opt.out)
+    entries = table(rows)
+    ratios = estimate_ratios(opt.adhpackd, rows) if opt.adhpackd and os.path.exists(opt.adhpackd) else []
+    text = markdown(rows, entries, seed_scatter(rows), ratios)
+    print(text)
+    if opt.markdown:
+        with open(opt.markdown, "w") as f:
+            f.write(text + "\n")
+    if opt.svg:
+        svg(entries, opt.svg)
+    failed = [r for r in rows if r["rc"] != 0]
+    for r in failed:
+        print(f"failed: Ad {r['ad']} seed {r['seed']} {r['variant']}: {r['error']}", file=sys.stderr)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("mode", choices=["run", "report"])
+    ap.add_argument("--adhpackd", default=os.path.join(ROOT, "build", "server", "adhpackd"))
+    ap.add_argument("--out", action="append", help="JSON-lines file (run: the one to append to; report: repeatable)")
+    ap.add_argument("--ads", type=float, nargs="*", help="run only these Ad (to split the study over processes)")
+    ap.add_argument("--markdown")
+    ap.add_argument("--svg")
+    opt = ap.parse_args()
+    opt.out = opt.out or ["fidelity_study.jsonl"]
+    if opt.mode == "run":
+        opt.out = opt.out[0]
+    run_study(opt) if opt.mode == "run" else report(opt)
+
+
+if __name__ == "__main__":
+    main()

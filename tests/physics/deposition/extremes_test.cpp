@@ -1,0 +1,139 @@
+// Depositions at the extremes of the parameter space (issue 7): Ad from 1e-3 to 1e3, r_p from 0.5 to
+// 100 µm, U0 from 0.01 to 50 m/s, w from 0 to 100 mJ/m², E from 1e6 to 1e11 Pa, μ from 0 to 1 and e
+// from 0.05 to 1, one at a time around a small draft bed. Every run ends settled, or unsettled at its
+// simulated-time cap and saying so, or is refused before it starts with the field named; none fails
+// in flight (NaN, a sphere through the floor, a runaway overlap). A draft preset never refuses a spec
+// that is valid at full stiffness.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "../validation/physics_helpers.hpp"
+#include "scene/runner.hpp"
+
+namespace adh::test {
+namespace {
+
+using nlohmann::json;
+
+// 20 spheres of 1 µm from a φ0 = 0.2 column in a 5 r_p box: a bed of a few layers in about a second.
+json tiny_bed() {
+  return {{"scene", "deposition"},
+          {"seed", 3},
+          {"particles", {{"count", 20}, {"radius_um", 1}}},
+          {"deposition", {{"adhesion_number", 10}, {"box_side_radii", 5}, {"initial_volume_fraction", 0.2}}},
+          {"model", {{"gravity", false}}},
+          {"fidelity", {{"preset", "draft"}}}};
+}
+
+enum class Outcome { settled, capped, refused };
+
+// Caps the run at a few fall times (bouncy beds at Ad ≪ 1 ring for long), runs it, and checks that
+// it ended in one of the three clear ways.
+Outcome run_extreme(json raw) {
+  json spec;
+  json before;
+  try {
+    spec = api::normalize_job_spec(raw);
+    before = scene::dry_run(spec, 1);
+  } catch (const api::SpecError& e) {
+    EXPECT_FALSE(e.errors().empty());
+    EXPECT_FALSE(e.errors().front().pointer.empty()) << e.what();  // the field to change
+    return Outcome::refused;
+  }
+  EXPECT_TRUE(before["warnings"].empty()) << "a draft preset stretched JKR: " << before["warnings"].dump();
+  spec["deposition"]["max_sim_time_s"] = 4.0 * before["estimate"]["sim_time_s"].get<double>();
+  const scene::RunOutcome out = scene::run_job(spec, {});
+  EXPECT_EQ(out.status, scene::RunStatus::succeeded) << out.error;
+  if (out.status != scene::RunStatus::succeeded) return Outcome::capped;
+  const json& res = out.result;
+  EXPECT_TRUE(std::isfinite(res["kinetic_energy_J"].get<double>()));
+  if (res["analysis_valid"].get<bool>()) {
+    EXPECT_GT(res["phi"].get<double>(), 0.0);
+    EXPECT_LT(res["phi"].get<double>(), 0.7405);  // below FCC
+    EXPECT_GE(res["z_mean"].get<double>(), 0.0);
+  }
+  const std::string what = raw["particles"].dump() + raw["deposition"].dump() + raw.value("material", json::object()).dump();
+  std::printf("%s: %s after %.3g steps, phi %s, Z %s\n", what.c_str(),
+              res["settled"].get<bool>() ? "settled" : "capped", res["steps"].get<double>(), res["phi"].dump().c_str(),
+              res["z_mean"].dump().c_str());
+  if (res["settled"].get<bool>()) return Outcome::settled;
+  EXPECT_TRUE(res["settled_reason"].is_string());
+  return Outcome::capped;
+}
+
+json with(json spec, const char* pointer, double value) {
+  spec[json::json_pointer(pointer)] = value;
+  return spec;
+}
+
+TEST(DepositionExtremes, AdhesionNumberFrom1e3Down1e3Up) {
+  for (double ad : {1e-3, 1e3}) {
+    SCOPED_TRACE(ad);
+    EXPECT_NE(run_extreme(with(tiny_bed(), "/deposition/adhesion_number", ad)), Outcome::refused);
+  }
+}
+
+TEST(DepositionExtremes, RadiusFromHalfAMicronTo100Microns) {
+  EXPECT_NE(run_extreme(with(tiny_bed(), "/particles/radius_um", 0.5)), Outcome::refused);
+  json big = with(tiny_bed(), "/particles/radius_um", 100);
+  big["model"]["gravity"] = true;  // Fr ~ 1 at this size: gravity matters
+  EXPECT_NE(run_extreme(big), Outcome::refused);
+}
+
+TEST(DepositionExtremes, ImpactSpeedFrom1cmPerSecondTo50mPerSecond) {
+  for (double u0 : {0.01, 50.0}) {
+    SCOPED_TRACE(u0);
+    json s = tiny_bed();
+    s["particles"]["radius_um"] = 5;
+    s["deposition"].erase("adhesion_number");
+    s["deposition"]["velocity_m_s"] = u0;
+    EXPECT_NE(run_extreme(s), Outcome::refused);
+  }
+}
+
+TEST(DepositionExtremes, WorkOfAdhesionFromZeroTo100) {
+  json dry = tiny_bed();  // w = 0: Ad is 0, so the speed is given
+  dry["material"]["work_of_adhesion_mJ_m2"] = 0;
+  dry["deposition"].erase("adhesion_number");
+  dry["deposition"]["velocity_m_s"] = 1.0;
+  EXPECT_NE(run_extreme(dry), Outcome::refused);
+  EXPECT_NE(run_extreme(with(tiny_bed(), "/material/work_of_adhesion_mJ_m2", 100)), Outcome::refused);
+}
+
+TEST(DepositionExtremes, StiffnessFrom1e6To1e11) {
+  // 1 MPa is too soft for JKR at full stiffness (a0/R > 0.3): refused, the modulus named.
+  const json soft = api::normalize_job_spec(with(tiny_bed(), "/material/youngs_modulus_Pa", 1e6));
+  try {
+    (void)scene::dry_run(soft, 1);
+    ADD_FAILURE() << "a0/R > 0.3 was not refused";
+  } catch (const api::SpecError& e) {
+    EXPECT_EQ(e.errors().front().pointer, "/material/youngs_modulus_Pa") << e.what();
+  }
+  EXPECT_NE(run_extreme(with(tiny_bed(), "/material/youngs_modulus_Pa", 1e11)), Outcome::refused);
+}
+
+TEST(DepositionExtremes, FrictionAndRestitutionAtTheirEnds) {
+  for (const auto& [pointer, value] : {std::pair{"/material/friction_coefficient", 0.0},
+                                       std::pair{"/material/friction_coefficient", 1.0},
+                                       std::pair{"/material/restitution", 0.05}, std::pair{"/material/restitution", 1.0}}) {
+    SCOPED_TRACE(std::string(pointer) + " = " + std::to_string(value));
+    EXPECT_NE(run_extreme(with(tiny_bed(), pointer, value)), Outcome::refused);
+  }
+}
+
+TEST(DepositionExtremes, AnExplicitReductionThatBreaksJkrIsRefusedNamingTheKnob) {
+  json s = tiny_bed();
+  s["fidelity"] = {{"preset", "draft"}, {"stiffness_reduction", 1e-6}};  // a0/R ≈ 0.84
+  try {
+    (void)scene::dry_run(api::normalize_job_spec(s), 1);
+    ADD_FAILURE() << "not refused";
+  } catch (const api::SpecError& e) {
+    EXPECT_EQ(e.errors().front().pointer, "/fidelity/stiffness_reduction") << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace adh::test
