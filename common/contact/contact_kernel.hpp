@@ -45,7 +45,7 @@ struct ContactEvaluator {
     const Vec3& n = k.normal;
     const double a = ne.contact_radius_m;
     const double vn = k.velocity_m_s.dot(n);
-    const double eta = kDamping ? c.damping.coefficient(a) : 0.0;  // η_N = η_T, (2.4)-(2.5)
+    const double eta = kDamping ? c.damping.coefficient_from_sqrt_radius(ne.sqrt_contact_radius) : 0.0;  // η_N = η_T, (2.4)-(2.5)
 
     load = PairLoad{};
     load.normal_elastic_N = ne.force_N;
@@ -74,7 +74,7 @@ struct ContactEvaluator {
     if constexpr (kRolling) {
       project_keep_length(h.rolling_m, n);
       const Vec3 v_roll = c.rolling.radius_m * k.spin_rel_rad_s.cross(n);
-      const Vec3 mr = c.rolling.moment(h.rolling_m, v_roll, a, eta, dt);
+      const Vec3 mr = c.rolling.moment_at_stiffness(h.rolling_m, v_roll, c.rolling.stiffness_from_sqrt_radius(ne.sqrt_contact_radius), eta, dt);
       const Vec3 torque = n.cross(mr);
       load.torque_i += torque;
       load.torque_j -= torque;

@@ -19,7 +19,8 @@ struct HertzNormal {
   bool breaks_contact(double overlap_m) const { return overlap_m <= 0.0; }
   NormalEval evaluate(double overlap_m) const {
     const double root = std::sqrt(std::max(overlap_m, 0.0));
-    return {stiffness_N_m32 * overlap_m * root, std::sqrt(radius_m) * root};
+    const double a = std::sqrt(radius_m) * root;
+    return {stiffness_N_m32 * overlap_m * root, a, std::sqrt(a)};
   }
 };
 

@@ -13,6 +13,7 @@ struct JkrScales {
   double pull_off_force_N = 0;     // F_C = 1.5 π w R
   double zero_load_radius_m = 0;   // a0 = (9 π γ R² / E)^(1/3), γ = w/2
   double critical_overlap_m = 0;   // δ_C = a0² / (2·6^(1/3) R)
+  double sqrt_zero_load_radius = 0;  // √a0
 };
 
 JkrScales jkr_scales(const PairGeometry& g, double work_of_adhesion_J_m2);
@@ -26,13 +27,16 @@ double jkr_contact_ratio_newton(double overlap_ratio);
 inline double jkr_force_ratio(double A) { return 4.0 * A * A * A - 4.0 * A * std::sqrt(A); }
 inline double jkr_overlap_ratio(double A) { return kCbrt6 * (2.0 * A * A - 4.0 / 3.0 * std::sqrt(A)); }
 
-// The same root warm-started from the previous step's s = √A: overlaps change little per step,
-// so Newton on f(s) = 2s⁴ - (4/3)s - q reaches round-off in one to three iterations, without the
-// cube root of the closed form (45 % of a deposition's time before this). Near separation
+// s = √A warm-started from the previous step's root: overlaps change little per step, so Newton
+// on f(s) = 2s⁴ - (4/3)s - q reaches round-off in one or two iterations, without the cube root of
+// the closed form (45 % of a deposition's time before this). Convergence is quadratic with
+// f''/(2f') < 11 for s > 0.6, so once a step is below 3e-8 s the root after it is within 1e-14 s
+// and the loop stops there rather than spending a division to confirm it. Near separation
 // (s < 0.6, where f' → 0 and Newton slows to linear) and on a cold start (hint 0) it falls back
 // to the closed form. The hint is updated to the new root.
-inline double jkr_contact_ratio_warm(double overlap_ratio, double& s_hint) {
+inline double jkr_sqrt_contact_ratio_warm(double overlap_ratio, double& s_hint) {
   constexpr double kNewtonFloor = 0.6;  // above separation's s = 6^(-1/3) = 0.5503
+  constexpr double kLastStep = 3e-8;
   if (s_hint > kNewtonFloor) {
     const double q = std::max(overlap_ratio, -1.0) / kCbrt6;
     double s = s_hint;
@@ -40,21 +44,26 @@ inline double jkr_contact_ratio_warm(double overlap_ratio, double& s_hint) {
       const double s2 = s * s;
       const double step = (2.0 * s2 * s2 - 4.0 / 3.0 * s - q) / (8.0 * s2 * s - 4.0 / 3.0);
       s -= step;
-      if (std::abs(step) <= 1e-15 * s) {
+      if (std::abs(step) <= kLastStep * s) {
         if (s <= kNewtonFloor) break;
         s_hint = s;
-        return s * s;
+        return s;
       }
     }
   }
-  const double A = jkr_contact_ratio(overlap_ratio);
-  s_hint = std::sqrt(A);
-  return A;
+  s_hint = std::sqrt(jkr_contact_ratio(overlap_ratio));
+  return s_hint;
+}
+
+inline double jkr_contact_ratio_warm(double overlap_ratio, double& s_hint) {
+  const double s = jkr_sqrt_contact_ratio_warm(overlap_ratio, s_hint);
+  return s * s;
 }
 
 struct NormalEval {
   double force_N;           // F_ne, repulsive positive
   double contact_radius_m;  // a
+  double sqrt_contact_radius;  // √a (m^1/2), for the a^(1/2) and a^(3/2) laws of damping and rolling
 };
 
 // The JKR role. Contact is made at δ ≥ 0 (the force jumps to -8/9 F_C) and kept while
@@ -65,13 +74,17 @@ struct JkrNormal {
   bool makes_contact(double overlap_m) const { return overlap_m >= 0.0; }
   bool breaks_contact(double overlap_m) const { return overlap_m < -s.critical_overlap_m; }
   NormalEval evaluate(double overlap_m) const {
-    const double A = jkr_contact_ratio(overlap_m / s.critical_overlap_m);
-    return {s.pull_off_force_N * jkr_force_ratio(A), A * s.zero_load_radius_m};
+    return from_root(std::sqrt(jkr_contact_ratio(overlap_m / s.critical_overlap_m)));
   }
   // The engine's path: warm-started from the contact's last root (ContactHistory::jkr_root).
   NormalEval evaluate(double overlap_m, double& root_hint) const {
-    const double A = jkr_contact_ratio_warm(overlap_m / s.critical_overlap_m, root_hint);
-    return {s.pull_off_force_N * jkr_force_ratio(A), A * s.zero_load_radius_m};
+    return from_root(jkr_sqrt_contact_ratio_warm(overlap_m / s.critical_overlap_m, root_hint));
+  }
+  // MODEL.md (2.2) from s = √A: F/F_C = 4A³ - 4A s, a = A a0, √a = s √a0, with no root taken.
+  NormalEval from_root(double root) const {
+    const double A = root * root;
+    return {s.pull_off_force_N * (4.0 * A * A * A - 4.0 * A * root), A * s.zero_load_radius_m,
+            root * s.sqrt_zero_load_radius};
   }
 };
 

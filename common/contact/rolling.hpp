@@ -14,6 +14,10 @@ struct RollingRole {
   double critical_angle_rad = 0;    // Θ_crit
   double radius_m = 0;              // R
   double damping_factor = 0;        // η_R / (η_N R) [project], default 0
+  double stiffness_per_a32 = 0;     // 4 F_C / a0^(3/2): k_R = this · (√a)³, derived once by compose
+
+  void derive() { stiffness_per_a32 = 4.0 * limit_pull_off_N / (zero_load_radius_m * std::sqrt(zero_load_radius_m)); }
+  double stiffness_from_sqrt_radius(double sqrt_a) const { return stiffness_per_a32 * sqrt_a * sqrt_a * sqrt_a; }
 
   double stiffness(double a_m) const {
     const double A = a_m / zero_load_radius_m;
@@ -22,7 +26,9 @@ struct RollingRole {
 
   // Integrates ξ_R by v_L dt and returns M_r (a vector in the tangent plane, N·m).
   Vec3 moment(Vec3& xi, const Vec3& rolling_velocity_m_s, double a_m, double eta_N, double dt) const {
-    const double k = stiffness(a_m);
+    return moment_at_stiffness(xi, rolling_velocity_m_s, stiffness(a_m), eta_N, dt);
+  }
+  Vec3 moment_at_stiffness(Vec3& xi, const Vec3& rolling_velocity_m_s, double k, double eta_N, double dt) const {
     const double eta = damping_factor * eta_N * radius_m;
     xi += rolling_velocity_m_s * dt;
     Vec3 m = -k * xi - eta * rolling_velocity_m_s;

@@ -60,10 +60,12 @@ def spec_of(ad, seed, variant):
 
 
 def adhpackd_json(binary, args, spec):
+    """The result document, the exit code (2: refused before running, 3: failed) and stderr."""
     proc = subprocess.run([binary, "run", *args, "-"], input=json.dumps(spec), capture_output=True, text=True)
-    if not proc.stdout.strip():
-        raise RuntimeError(f"adhpackd run {' '.join(args)} printed nothing: {proc.stderr.strip()}")
-    return json.loads(proc.stdout), proc.returncode, proc.stderr.strip()
+    if proc.returncode not in (0, 2, 3):
+        raise RuntimeError(f"adhpackd run {' '.join(args)} exited {proc.returncode}: {proc.stderr.strip()}")
+    result = json.loads(proc.stdout) if proc.stdout.strip() else {}
+    return result, proc.returncode, proc.stderr.strip()
 
 
 def done_keys(path):
@@ -85,7 +87,7 @@ def run_study(opt):
         spec = spec_of(ad, seed, variant)
         t0 = time.monotonic()
         res, rc, err = adhpackd_json(opt.adhpackd, ["--threads", "1"], spec)
-        row = {"ad": ad, "seed": seed, "variant": variant, "rc": rc, "error": err if rc else "",
+        row = {"ad": ad, "seed": seed, "variant": variant, "rc": rc, "error": err.splitlines()[-1].strip() if rc else "",
                "wall_s": time.monotonic() - t0, "spec": spec}
         for key in ("phi", "z_mean", "settled", "steps", "sim_time_s", "time_step_s", "wall_time_s",
                     "particle_steps_per_s", "warnings", "lid_reflections"):
@@ -93,6 +95,9 @@ def run_study(opt):
         row["stiffness_reduction"] = res.get("model", {}).get("fidelity", {}).get("stiffness_reduction")
         with open(opt.out, "a") as f:
             f.write(json.dumps(row) + "\n")
+        if rc:
+            print(f"Ad {ad:5} seed {seed} {variant:24} refused or failed: {row['error']}", flush=True)
+            continue
         print(f"Ad {ad:5} seed {seed} {variant:24} rc {rc} phi {row['phi']} Z {row['z_mean']} "
               f"settled {row['settled']} wall {row['wall_s']:.1f} s", flush=True)
 
