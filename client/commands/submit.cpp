@@ -10,7 +10,30 @@ using nlohmann::json;
 struct SubmitOptions {
   std::string spec;
   SubmitFlags flags;
+  bool dry_run = false;
 };
+
+// POST /v1/jobs?dry_run=true: what the run would cost; nothing is queued.
+int print_estimate(const json& spec, Context& ctx) {
+  const json e = ctx.post("/v1/jobs?dry_run=true", spec);
+  if (ctx.format() == Format::json) {
+    print_json(e);
+    return kExitOk;
+  }
+  const json& est = e.at("estimate");
+  json flat = {{"scene", e.value("scene", "")},
+               {"time_step_s", e.at("time_step").value("time_step_s", 0.0)},
+               {"limited_by", e.at("time_step").value("limited_by", "")},
+               {"stiffness_reduction", e.at("model").at("fidelity").value("stiffness_reduction", 1.0)},
+               {"expected_steps", est.value("steps", 0.0)},
+               {"expected_sim_time_s", est.value("sim_time_s", 0.0)},
+               {"expected_wall_time_s", est.value("wall_time_s", 0.0)},
+               {"max_wall_time_s", est.value("max_wall_time_s", 0.0)}};
+  print_fields(flat, ctx.format());
+  for (const auto& w : e.value("warnings", json::array())) note("warning: " + w.get<std::string>());
+  note("dry run: nothing was queued");
+  return kExitOk;
+}
 
 // The result of a finished job: the stored result document (full) for --json, its scalars otherwise.
 int print_result(const Context& ctx, const json& job, Format f) {
@@ -37,6 +60,7 @@ int print_result(const Context& ctx, const json& job, Format f) {
 
 int run_submit(const SubmitOptions& o, Context& ctx) {
   const json spec = read_json_file(o.spec);
+  if (o.dry_run) return print_estimate(spec, ctx);
   const json job = ctx.post(std::string("/v1/jobs") + (o.flags.force ? "?force=true" : ""), spec);
   const std::int64_t id = job.at("id").get<std::int64_t>();
   const std::string state = job.value("state", "");
@@ -59,9 +83,11 @@ void setup_submit(CLI::App& app, Context& ctx) {
   auto* sub = app.add_subcommand("submit", "Submit one job spec (JSON, see schemas/v1/job_spec.schema.json)");
   sub->add_option("SPEC", opt->spec, "job spec file, or - for stdin")->required();
   add_submit_flags(sub, opt->flags, "wait for the job, then print its result", "run again even if an identical spec already ran");
+  sub->add_flag("--dry-run", opt->dry_run, "print the time step and the expected steps and wall time; queue nothing");
   sub->footer(example(
       "  echo '{\"scene\":\"collision\",\"collision\":{\"velocity_m_s\":1.0}}' > collision.json\n"
       "  adhpack submit collision.json --wait\n"
+      "  adhpack submit examples/demo-sweep.json --dry-run\n"
       "  adhpack submit examples/deposition-draft.json --json | jq .id"));
   on_run(sub, ctx, opt, run_submit);
 }

@@ -103,6 +103,21 @@ TEST_F(CliTest, SubmitWaitReturnsTheResult) {
   EXPECT_EQ(t.err.find("restitution"), std::string::npos);
 }
 
+TEST_F(CliTest, DryRunPrintsTheEstimateAndQueuesNothing) {
+  auto r = cli({"--json", "submit", write("collision.json", kCollision), "--dry-run"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json e = json::parse(r.out);
+  EXPECT_TRUE(e.at("dry_run").get<bool>());
+  EXPECT_GT(e.at("estimate").at("steps").get<double>(), 10.0);
+  auto t = cli({"submit", write("collision.json", kCollision), "--dry-run"});
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("expected_wall_time_s:"), std::string::npos) << t.out;
+  EXPECT_NE(t.err.find("nothing was queued"), std::string::npos) << t.err;
+  auto listed = cli({"--json", "list"});
+  ASSERT_EQ(listed.code, 0) << listed.err;
+  EXPECT_TRUE(json::parse(listed.out).empty()) << listed.out;
+}
+
 TEST_F(CliTest, InvalidSpecShowsTheBadField) {
   auto r = cli({"submit", write("bad.json", {{"scene", "collision"}, {"collision", {{"velocity_m_s", -1.0}}}})});
   EXPECT_EQ(r.code, 1);
