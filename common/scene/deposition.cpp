@@ -3,12 +3,11 @@
 // (then reported as not settled), and the bed is measured as in MODEL.md (5).
 #include <algorithm>
 #include <cmath>
-#include <random>
-#include <unordered_map>
 
 #include "analysis/packing.hpp"
 #include "api/job_spec.hpp"
 #include "scene/fidelity.hpp"
+#include "scene/insertion.hpp"
 #include "scene/scenes.hpp"
 #include "scene/simulation.hpp"
 #include "snapshot/snapshot.hpp"
@@ -35,50 +34,6 @@ Column column_of(const json& spec, const SceneParams& p) {
   const double side = d["box_side_radii"].get<double>() * r;
   const double phi0 = d["initial_volume_fraction"];
   return {side, 2.0 * r, n * sphere_volume(r) / (phi0 * side * side)};
-}
-
-// Uniform double in [0, 1) from 53 random bits: the same stream on every platform.
-double uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-
-// Random sequential addition on a hashed grid of cell 2r: O(N) at the dilute φ0 of a column.
-std::vector<Vec3> insert_column(std::size_t n, double r, const Column& col, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  const double cell = 2.0 * r;
-  const int side_cells = std::max(1, static_cast<int>(col.box_side_m / cell));
-  const double cell_xy = col.box_side_m / side_cells;
-  std::unordered_map<long long, std::vector<std::uint32_t>> grid;
-  auto key = [&](int cx, int cy, int cz) {
-    cx = (cx % side_cells + side_cells) % side_cells;
-    cy = (cy % side_cells + side_cells) % side_cells;
-    return (static_cast<long long>(cz) * side_cells + cy) * side_cells + cx;
-  };
-  Box box{col.box_side_m};
-  std::vector<Vec3> out;
-  out.reserve(n);
-  const std::uint64_t max_attempts = 1000 * n + 1000;
-  for (std::uint64_t attempt = 0; out.size() < n && attempt < max_attempts; ++attempt) {
-    const Vec3 x(uniform(rng) * col.box_side_m, uniform(rng) * col.box_side_m, col.base_m + uniform(rng) * col.height_m);
-    const int cx = static_cast<int>(x.x() / cell_xy), cy = static_cast<int>(x.y() / cell_xy),
-              cz = static_cast<int>(x.z() / cell);
-    bool free = true;
-    for (int dz = -1; dz <= 1 && free; ++dz)
-      for (int dy = -1; dy <= 1 && free; ++dy)
-        for (int dx = -1; dx <= 1 && free; ++dx) {
-          auto it = grid.find(key(cx + dx, cy + dy, cz + dz));
-          if (it == grid.end()) continue;
-          for (std::uint32_t j : it->second) {
-            if (box.separation(x, out[j]).squaredNorm() < 4.0 * r * r * 1.0001) {
-              free = false;
-              break;
-            }
-          }
-        }
-    if (!free) continue;
-    grid[key(cx, cy, cz)].push_back(static_cast<std::uint32_t>(out.size()));
-    out.push_back(x);
-  }
-  if (out.size() < n) throw std::runtime_error("could not insert all spheres without overlap; lower deposition.initial_volume_fraction");
-  return out;
 }
 
 // Spheres that belong to the bed: bonded to another sphere or to the floor.
@@ -211,7 +166,7 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   const std::size_t n = plan.particle_count;
 
   Particles particles;
-  for (const Vec3& x : insert_column(n, r, col, p.seed)) particles.add(x, Vec3(0, 0, -u0), r, p.material.density_kg_m3);
+  for (const Vec3& x : insert_column(n, r, {col.box_side_m, col.base_m, col.height_m}, p.seed)) particles.add(x, Vec3(0, 0, -u0), r, p.material.density_kg_m3);
   SimulationSetup setup;
   setup.model = pre.model;
   setup.time_step_s = pre.time_step.dt_s;

@@ -23,6 +23,20 @@ double impact_speed(const json& spec, const SceneParams& p) {
   return 0.0;  // pull_off: quasi-static, no impact
 }
 
+// The effective fidelity knobs of MODEL.md (7), with where λ came from; a deposition adds the
+// scene knobs the user keeps (N, box side, φ0).
+json model_with_knobs(const json& spec, const Preflight& pre) {
+  json m = model_json(pre.model, pre.params);
+  m["fidelity"]["knobs_from_preset"] = pre.params.fidelity.knobs_from_preset;
+  if (pre.params.fidelity.time_step_override_s > 0.0) m["fidelity"]["time_step_s"] = pre.params.fidelity.time_step_override_s;
+  if (pre.params.scene == "deposition") {
+    m["fidelity"]["particle_count"] = spec["particles"]["count"];
+    m["fidelity"]["box_side_radii"] = spec["deposition"]["box_side_radii"];
+    m["fidelity"]["initial_volume_fraction"] = spec["deposition"]["initial_volume_fraction"];
+  }
+  return m;
+}
+
 }  // namespace
 
 Heartbeat::Heartbeat(const RunControl& control, std::uint64_t interval)
@@ -58,7 +72,7 @@ json dry_run(const json& spec, int threads) {
   const Preflight pre = preflight(spec);
   return {{"scene", pre.params.scene},
           {"time_step", time_step_json(pre.time_step)},
-          {"model", model_json(pre.model, pre.params)},
+          {"model", model_with_knobs(spec, pre)},
           {"warnings", pre.validity.warnings},
           {"threads", threads},
           {"estimate", estimate_json(estimate_cost(spec, pre, threads))}};
@@ -86,7 +100,7 @@ RunOutcome run_job(const json& spec, const RunControl& control) {
   json& res = out.result;
   if (!res.is_object()) res = json::object();
   res["scene"] = pre.params.scene;
-  res["model"] = model_json(pre.model, pre.params);
+  res["model"] = model_with_knobs(spec, pre);
   res["time_step"] = time_step_json(pre.time_step);
   res["time_step_s"] = pre.time_step.dt_s;
   res["warnings"] = pre.validity.warnings;

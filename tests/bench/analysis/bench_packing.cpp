@@ -34,7 +34,7 @@ void BM_AnalysePacking(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
-BENCHMARK(BM_AnalysePacking)->Args({10000, 256})->Args({100000, 256})->Args({100000, 64})->Args({100000, 512})
+BENCHMARK(BM_AnalysePacking)->Args({1000, 256})->Args({10000, 256})->Args({100000, 256})->Args({100000, 64})->Args({100000, 512})
     ->Unit(benchmark::kMillisecond)->Iterations(3);
 
 void BM_SlabAndContactsOnly(benchmark::State& state) {

@@ -7,6 +7,7 @@
 
 #include "contact/contact_kernel.hpp"
 #include "core/units.hpp"
+#include "scene/insertion.hpp"
 #include "scene/simulation.hpp"
 
 namespace {
@@ -80,6 +81,38 @@ void BM_FullStepThreads(benchmark::State& state) {
 }
 BENCHMARK(BM_FullStepThreads)->Args({10000, 1})->Args({10000, 2})->Args({100000, 1})->Args({100000, 2})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Spheres in free flight: a dilute column (φ0 = 0.05, as a deposition starts) falling at 1 m/s far
+// above the floor, so no pair ever touches. Its cost per particle-step against BM_FullStep's bed is
+// what a sphere still falling costs.
+void BM_FreeFlight(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const double r = 5e-6, side = 20 * r;
+  const double height = static_cast<double>(n) * 4.0 / 3.0 * kPi * r * r * r / (0.05 * side * side);
+  Particles p;
+  for (const Vec3& x : scene::insert_column(n, r, {side, 1000 * r, height}, 1)) p.add(x, Vec3(0, 0, -1.0), r, 2500);
+  scene::SimulationSetup s;
+  s.model = default_model();
+  s.time_step_s = 2e-9;
+  s.box = Box{side};
+  scene::Simulation sim(s, std::move(p));
+  for (auto _ : state) sim.step();
+  state.counters["particle_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * state.range(0), benchmark::Counter::kIsRate);
+  state.counters["contacts"] = static_cast<double>(sim.bonded_pairs().size());
+}
+BENCHMARK(BM_FreeFlight)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+
+// Insertion of a deposition's column (random sequential addition on a hashed grid), O(N).
+void BM_InsertColumn(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const double r = 5e-6, side = 20 * r;
+  const double height = static_cast<double>(n) * 4.0 / 3.0 * kPi * r * r * r / (0.05 * side * side);
+  for (auto _ : state) benchmark::DoNotOptimize(scene::insert_column(n, r, {side, 2 * r, height}, 1));
+  state.counters["spheres_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * state.range(0), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_InsertColumn)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
