@@ -12,6 +12,19 @@ struct SweepOptions {
   SubmitFlags flags;
 };
 
+// One row per sweep point: φ and Z over its replicas, the standard error over seeds and the
+// preset's fidelity bound (GET /v1/sweeps/{id}, `points`); "-" where there is none.
+void print_points(const json& points, Format f) {
+  Table t{{"ad", "radius_um", "replicas", "phi", "phi_stat_err", "phi_fidelity_bound", "z_mean", "z_stat_err",
+           "z_fidelity_bound"},
+          {}};
+  for (const auto& p : points)
+    t.rows.push_back({cell_at(p, "/ad"), cell_at(p, "/radius_um"), cell_at(p, "/replicas"), cell_at(p, "/phi/mean"),
+                      cell_at(p, "/phi/statistical_error"), cell_at(p, "/phi/fidelity_bound"), cell_at(p, "/z_mean/mean"),
+                      cell_at(p, "/z_mean/statistical_error"), cell_at(p, "/z_mean/fidelity_bound")});
+  print_table(t, f);
+}
+
 int run_sweep(const SweepOptions& o, Context& ctx) {
   const json req = read_json_file(o.file);
   const json sw = ctx.post(std::string("/v1/sweeps") + (o.flags.force ? "?force=true" : ""), req);
@@ -33,8 +46,16 @@ int run_sweep(const SweepOptions& o, Context& ctx) {
   }
   const WaitResult w = wait_for_jobs(ctx, ids, o.flags.wait_timeout_s, o.flags.quiet);
   if (w.interrupted || w.timed_out) return wait_exit_code(w);
-  if (ctx.format() == Format::json) print_json({{"id", sid}, {"jobs", w.jobs}});
-  else print_job_summaries(w.jobs, ctx.format());
+  const json points = ctx.get("/v1/sweeps/" + std::to_string(sid)).value("points", json::array());
+  if (ctx.format() == Format::json) {
+    print_json({{"id", sid}, {"jobs", w.jobs}, {"points", points}});
+  } else {
+    print_job_summaries(w.jobs, ctx.format());
+    if (!points.empty()) {
+      note("per point, over its replicas:");
+      print_points(points, ctx.format());
+    }
+  }
   return wait_exit_code(w);
 }
 }  // namespace

@@ -13,9 +13,17 @@ using nlohmann::json;
 
 namespace {
 
-// A settled deposition ends after about this many fall times of its column top [project,
-// calibrated in docs/fidelity.md]: spheres stop on the bed, not on the floor, then settle.
-constexpr double kSettleTimeOverFallTime = 0.9;
+// A settled deposition ends after about (1.1 + 1.0 (1 - λ^(2/5))) fall times of its column top
+// [project, fitted to the fidelity study's 50 runs, docs/fidelity.md]: at full stiffness the bed is
+// at rest soon after the last sphere lands; under reduction its contacts ring λ^(-2/5) slower and it
+// takes up to twice as long. Beds that bounce (Ad ≪ 1 under strong reduction) take longer still:
+// max_wall_time_s, at the cap, bounds them.
+constexpr double kSettleFallTimesAtFullStiffness = 1.1;
+constexpr double kSettleFallTimesAddedByReduction = 1.0;
+
+double settle_fall_times(double lambda) {
+  return kSettleFallTimesAtFullStiffness + kSettleFallTimesAddedByReduction * (1.0 - std::pow(lambda, 0.4));
+}
 
 // Single-thread throughput of a deposition on the project's 2-core VM (AMD EPYC), spheres in free
 // flight and in the bed together [project, calibrated in docs/fidelity.md]; other machines scale it.
@@ -45,12 +53,13 @@ CostEstimate deposition_cost(const json& spec, const Preflight& pre, int threads
   const double n = static_cast<double>(plan.particle_count);
   const double rate = kDepositionParticleStepsPerS * thread_speedup(threads, n);
   CostEstimate e;
-  e.sim_time_s = std::min(kSettleTimeOverFallTime * plan.fall_time_s, plan.sim_time_cap_s);
+  const double fall_times = settle_fall_times(pre.params.fidelity.stiffness_reduction);
+  e.sim_time_s = std::min(fall_times * plan.fall_time_s, plan.sim_time_cap_s);
   e.steps = std::ceil(e.sim_time_s / dt);
   e.particle_steps = e.steps * n;
   e.wall_time_s = e.particle_steps / rate;
   e.max_wall_time_s = std::ceil(plan.sim_time_cap_s / dt) * n / rate;
-  e.basis = "a deposition settles after about " + shortest(kSettleTimeOverFallTime) + " fall times at " +
+  e.basis = "a deposition settles after about " + shortest(fall_times) + " fall times at " +
             shortest(rate) + " particle-steps/s (calibrated on the project's 2-core VM)";
   return e;
 }

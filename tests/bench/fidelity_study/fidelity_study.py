@@ -45,14 +45,18 @@ REFERENCE = "reference (λ=1, s=0.5)"
 # never loosens that (`adhpackd run --estimate` gives the same Δt at s = 1 and 2), so the runs are identical.
 
 
-def spec_of(ad, seed, variant):
+def radius_of(row):
+    return row["spec"]["particles"]["radius_um"]
+
+
+def spec_of(ad, seed, variant, radius_um=1.0):
     fidelity = {"preset": "reference"}
     fidelity.update(VARIANTS[variant])
     return {
         "scene": "deposition",
         "seed": seed,
         "label": f"fidelity study: {variant}, Ad {ad}, seed {seed}",
-        "particles": {"count": 100, "radius_um": 1},
+        "particles": {"count": 100, "radius_um": radius_um},
         "deposition": {"adhesion_number": ad, "box_side_radii": 5, "initial_volume_fraction": 0.1},
         "model": {"gravity": False},
         "fidelity": fidelity,
@@ -74,17 +78,18 @@ def done_keys(path):
         with open(path) as f:
             for line in f:
                 r = json.loads(line)
-                keys.add((r["ad"], r["seed"], r["variant"]))
+                keys.add((radius_of(r), r["ad"], r["seed"], r["variant"]))
     return keys
 
 
 def run_study(opt):
     done = done_keys(opt.out)
     ads = opt.ads or ADS
-    todo = [(ad, seed, v) for ad in ads for seed in SEEDS for v in VARIANTS if (ad, seed, v) not in done]
+    variants = opt.variants or list(VARIANTS)
+    todo = [(ad, seed, v) for ad in ads for seed in SEEDS for v in variants if (opt.radius, ad, seed, v) not in done]
     print(f"{len(done)} runs on record, {len(todo)} to go", flush=True)
     for ad, seed, variant in todo:
-        spec = spec_of(ad, seed, variant)
+        spec = spec_of(ad, seed, variant, opt.radius)
         t0 = time.monotonic()
         res, rc, err = adhpackd_json(opt.adhpackd, ["--threads", "1"], spec)
         row = {"ad": ad, "seed": seed, "variant": variant, "rc": rc, "error": err.splitlines()[-1].strip() if rc else "",
@@ -117,17 +122,23 @@ def mean(xs):
 
 
 def table(rows):
-    ref = {(r["ad"], r["seed"]): r for r in rows if r["variant"] == REFERENCE and r["rc"] == 0}
+    def key(r):
+        return (radius_of(r), r["ad"], r["seed"])
+
+    ref = {key(r): r for r in rows if r["variant"] == REFERENCE and r["rc"] == 0}
+    points = sorted({(radius_of(r), r["ad"]) for r in rows})
     out = []
     for variant in VARIANTS:
-        for ad in ADS + [None]:
-            sel = [r for r in rows if r["variant"] == variant and (ad is None or r["ad"] == ad)]
-            ok = [r for r in sel if r["rc"] == 0 and (r["ad"], r["seed"]) in ref]
-            dphi = [abs(r["phi"] - ref[(r["ad"], r["seed"])]["phi"]) for r in ok]
-            dz = [abs(r["z_mean"] - ref[(r["ad"], r["seed"])]["z_mean"]) for r in ok]
-            speed = [ref[(r["ad"], r["seed"])]["wall_time_s"] / r["wall_time_s"] for r in ok]
-            step_speed = [ref[(r["ad"], r["seed"])]["steps"] / r["steps"] for r in ok]
-            out.append({"variant": variant, "ad": ad, "runs": len(sel), "failed": len(sel) - len(ok),
+        for point in points + [None]:
+            sel = [r for r in rows if r["variant"] == variant and (point is None or (radius_of(r), r["ad"]) == point)]
+            if not sel:
+                continue
+            ok = [r for r in sel if r["rc"] == 0 and key(r) in ref]
+            dphi = [abs(r["phi"] - ref[key(r)]["phi"]) for r in ok]
+            dz = [abs(r["z_mean"] - ref[key(r)]["z_mean"]) for r in ok]
+            speed = [ref[key(r)]["wall_time_s"] / r["wall_time_s"] for r in ok]
+            step_speed = [ref[key(r)]["steps"] / r["steps"] for r in ok]
+            out.append({"variant": variant, "ad": point, "runs": len(sel), "failed": len(sel) - len(ok),
                         "unsettled": sum(1 for r in ok if not r["settled"]),
                         "wall_s": mean([r["wall_time_s"] for r in ok]),
                         "speedup": math.exp(mean([math.log(s) for s in speed])) if speed else float("nan"),
@@ -135,35 +146,36 @@ def table(rows):
                         "steps": mean([r["steps"] for r in ok]),
                         "dphi_mean": mean(dphi), "dphi_max": max(dphi) if dphi else float("nan"),
                         "dz_mean": mean(dz), "dz_max": max(dz) if dz else float("nan"),
-                        "lambda": mean([r["stiffness_reduction"] for r in ok])})
+                        "lambda": mean([r["stiffness_reduction"] for r in ok]),
+                        "lambda_min": min([r["stiffness_reduction"] for r in ok], default=float("nan"))})
     return out
 
 
 def seed_scatter(rows):
     """Seed-to-seed standard deviation of the reference at each Ad: the statistical floor."""
     out = {}
-    for ad in ADS:
-        ref = [r for r in rows if r["variant"] == REFERENCE and r["ad"] == ad and r["rc"] == 0]
+    for point in sorted({(radius_of(r), r["ad"]) for r in rows}):
+        ref = [r for r in rows if r["variant"] == REFERENCE and (radius_of(r), r["ad"]) == point and r["rc"] == 0]
         if len(ref) >= 2:
-            out[ad] = (statistics.stdev([r["phi"] for r in ref]), statistics.stdev([r["z_mean"] for r in ref]))
+            out[point] = (statistics.stdev([r["phi"] for r in ref]), statistics.stdev([r["z_mean"] for r in ref]))
     return out
 
 
 def markdown(rows, entries, scatter, estimates):
-    lines = ["| variant | Ad | λ used | runs | mean steps | step speed-up | mean wall s | wall speed-up | mean \\|Δφ\\| | max \\|Δφ\\| | mean \\|ΔZ\\| | max \\|ΔZ\\| | unsettled |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| variant | r_p µm, Ad | λ used | runs | mean steps | step speed-up | mean wall s | wall speed-up | mean \\|Δφ\\| | max \\|Δφ\\| | mean \\|ΔZ\\| | max \\|ΔZ\\| | unsettled | refused |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for e in entries:
-        ad = "all" if e["ad"] is None else f"{e['ad']:g}"
+        ad = "all" if e["ad"] is None else f"{e['ad'][0]:g}, {e['ad'][1]:g}"
         lines.append(f"| {e['variant']} | {ad} | {e['lambda']:.3g} | {e['runs']} | {e['steps']:.3g} | {e['step_speedup']:.2f} | "
                      f"{e['wall_s']:.1f} | {e['speedup']:.2f} | "
-                     f"{e['dphi_mean']:.4f} | {e['dphi_max']:.4f} | {e['dz_mean']:.3f} | {e['dz_max']:.3f} | {e['unsettled']} |")
+                     f"{e['dphi_mean']:.4f} | {e['dphi_max']:.4f} | {e['dz_mean']:.3f} | {e['dz_max']:.3f} | {e['unsettled']} | {e['failed']} |")
     lines.append("")
     lines.append("Seed-to-seed scatter of the reference (standard deviation over 3 seeds), the statistical floor:")
     lines.append("")
-    lines.append("| Ad | sd(φ) | sd(Z) |")
+    lines.append("| r_p µm, Ad | sd(φ) | sd(Z) |")
     lines.append("|---|---|---|")
-    for ad, (sp, sz) in scatter.items():
-        lines.append(f"| {ad:g} | {sp:.4f} | {sz:.3f} |")
+    for (radius, ad), (sp, sz) in scatter.items():
+        lines.append(f"| {radius:g}, {ad:g} | {sp:.4f} | {sz:.3f} |")
     if estimates:
         ratios = [e for e in estimates if e > 0]
         lines.append("")
@@ -259,6 +271,8 @@ def main():
     ap.add_argument("--adhpackd", default=os.path.join(ROOT, "build", "server", "adhpackd"))
     ap.add_argument("--out", action="append", help="JSON-lines file (run: the one to append to; report: repeatable)")
     ap.add_argument("--ads", type=float, nargs="*", help="run only these Ad (to split the study over processes)")
+    ap.add_argument("--radius", type=float, default=1.0, help="sphere radius in µm (default 1)")
+    ap.add_argument("--variants", nargs="*", choices=list(VARIANTS), help="run only these variants")
     ap.add_argument("--markdown")
     ap.add_argument("--svg")
     opt = ap.parse_args()

@@ -73,6 +73,8 @@ class CliTest : public ::testing::Test {
     json sweep = {{"label", "cli test"}, {"base", deposition(5.0)}, {"axes", {{"adhesion_number", {5.0, 20.0}}}}};
     auto r = cli({"sweep", write("sweep.json", sweep), "--wait"});
     ASSERT_EQ(r.code, 0) << r.out << r.err;
+    EXPECT_NE(r.err.find("per point, over its replicas"), std::string::npos) << r.err;
+    EXPECT_NE(r.out.find("FIDELITY_BOUND"), std::string::npos) << r.out;  // the points table, one row per Ad
   }
   static inline fs::path* dir_ = nullptr;
   static inline Daemon* daemon_ = nullptr;
@@ -104,18 +106,24 @@ TEST_F(CliTest, SubmitWaitReturnsTheResult) {
 }
 
 TEST_F(CliTest, DryRunPrintsTheEstimateAndQueuesNothing) {
-  auto r = cli({"--json", "submit", write("collision.json", kCollision), "--dry-run"});
+  auto jobs_now = [&] {
+    auto listed = cli({"--json", "list"});
+    EXPECT_EQ(listed.code, 0) << listed.err;
+    return json::parse(listed.out).size();
+  };
+  const auto before = jobs_now();
+  json spec = kCollision;
+  spec["collision"]["velocity_m_s"] = 0.77;  // a spec no other test submits
+  auto r = cli({"--json", "submit", write("dry.json", spec), "--dry-run"});
   ASSERT_EQ(r.code, 0) << r.err;
   const json e = json::parse(r.out);
   EXPECT_TRUE(e.at("dry_run").get<bool>());
   EXPECT_GT(e.at("estimate").at("steps").get<double>(), 10.0);
-  auto t = cli({"submit", write("collision.json", kCollision), "--dry-run"});
+  auto t = cli({"submit", write("dry.json", spec), "--dry-run"});
   ASSERT_EQ(t.code, 0) << t.err;
   EXPECT_NE(t.out.find("expected_wall_time_s:"), std::string::npos) << t.out;
   EXPECT_NE(t.err.find("nothing was queued"), std::string::npos) << t.err;
-  auto listed = cli({"--json", "list"});
-  ASSERT_EQ(listed.code, 0) << listed.err;
-  EXPECT_TRUE(json::parse(listed.out).empty()) << listed.out;
+  EXPECT_EQ(jobs_now(), before);
 }
 
 TEST_F(CliTest, InvalidSpecShowsTheBadField) {

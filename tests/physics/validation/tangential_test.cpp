@@ -24,7 +24,7 @@ TEST(Tangential, SlidingHoldsThenYieldsAtMuTimesFnePlusTwoFc) {
   for (int s = 1; s <= 3000; ++s) {
     sim.step();
     const double f = std::abs(sim.particles().force_N[1].y());
-    if (s < 900) EXPECT_NEAR(f / (k_t * v * s * pair.dt_s), 1.0, 1e-3) << "step " << s;  // elastic, no slip
+    if (s < 900) { EXPECT_NEAR(f / (k_t * v * s * pair.dt_s), 1.0, 1e-3) << "step " << s; }  // elastic, no slip
     max_force = std::max(max_force, f);
   }
   EXPECT_NEAR(max_force / limit, 1.0, 0.01);
@@ -44,7 +44,7 @@ TEST(Tangential, TwistingHoldsThenYieldsAtThreePiAOverSixteen) {
   for (int s = 1; s <= 3000; ++s) {
     sim.step();
     const double m = std::abs(sim.particles().torque_Nm[1].x());
-    if (s < 900) EXPECT_NEAR(m / (k_q * omega * s * pair.dt_s), 1.0, 1e-3) << "step " << s;
+    if (s < 900) { EXPECT_NEAR(m / (k_q * omega * s * pair.dt_s), 1.0, 1e-3) << "step " << s; }
     max_moment = std::max(max_moment, m);
     EXPECT_LT(std::abs(sim.particles().force_N[1].y()), 1e-12 * limit / a);  // no sliding force
   }
@@ -65,7 +65,7 @@ TEST(Tangential, RollingHoldsThenYieldsAtFourFcThetaR) {
   for (int s = 1; s <= 3000; ++s) {
     sim.step();
     const double m = std::abs(sim.particles().torque_Nm[1].z());
-    if (s < 900) EXPECT_NEAR(m / (k_r * 2 * R * omega * s * pair.dt_s), 1.0, 1e-3) << "step " << s;
+    if (s < 900) { EXPECT_NEAR(m / (k_r * 2 * R * omega * s * pair.dt_s), 1.0, 1e-3) << "step " << s; }
     max_moment = std::max(max_moment, m);
   }
   EXPECT_NEAR(max_moment / limit, 1.0, 0.01);
