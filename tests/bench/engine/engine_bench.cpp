@@ -63,21 +63,24 @@ scene::Simulation dense_bed(std::size_t n, int threads = 1) {
   return scene::Simulation(s, std::move(p));
 }
 
-void BM_FullStep(benchmark::State& state) {
-  scene::Simulation sim = dense_bed(static_cast<std::size_t>(state.range(0)));
+// Steps `sim` for the benchmark and reports particle-steps/s (range(0) is N) and the live contacts.
+void step_and_count(benchmark::State& state, scene::Simulation& sim) {
   for (auto _ : state) sim.step();
   state.counters["particle_steps_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * state.range(0), benchmark::Counter::kIsRate);
   state.counters["contacts"] = static_cast<double>(sim.bonded_pairs().size());
+}
+
+void BM_FullStep(benchmark::State& state) {
+  scene::Simulation sim = dense_bed(static_cast<std::size_t>(state.range(0)));
+  step_and_count(state, sim);
 }
 BENCHMARK(BM_FullStep)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 
 // The same step on a team of threads: the speed-up is the ratio to threads = 1 at equal N.
 void BM_FullStepThreads(benchmark::State& state) {
   scene::Simulation sim = dense_bed(static_cast<std::size_t>(state.range(0)), static_cast<int>(state.range(1)));
-  for (auto _ : state) sim.step();
-  state.counters["particle_steps_per_s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * state.range(0), benchmark::Counter::kIsRate);
+  step_and_count(state, sim);
 }
 BENCHMARK(BM_FullStepThreads)->Args({10000, 1})->Args({10000, 2})->Args({100000, 1})->Args({100000, 2})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -96,10 +99,7 @@ void BM_FreeFlight(benchmark::State& state) {
   s.time_step_s = 2e-9;
   s.box = Box{side};
   scene::Simulation sim(s, std::move(p));
-  for (auto _ : state) sim.step();
-  state.counters["particle_steps_per_s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * state.range(0), benchmark::Counter::kIsRate);
-  state.counters["contacts"] = static_cast<double>(sim.bonded_pairs().size());
+  step_and_count(state, sim);
 }
 BENCHMARK(BM_FreeFlight)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 

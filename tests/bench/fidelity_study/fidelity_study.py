@@ -86,7 +86,8 @@ def run_study(opt):
     done = done_keys(opt.out)
     ads = opt.ads or ADS
     variants = opt.variants or list(VARIANTS)
-    todo = [(ad, seed, v) for ad in ads for seed in SEEDS for v in variants if (opt.radius, ad, seed, v) not in done]
+    seeds = opt.seeds or SEEDS
+    todo = [(ad, seed, v) for ad in ads for seed in seeds for v in variants if (opt.radius, ad, seed, v) not in done]
     print(f"{len(done)} runs on record, {len(todo)} to go", flush=True)
     for ad, seed, variant in todo:
         spec = spec_of(ad, seed, variant, opt.radius)
@@ -134,8 +135,9 @@ def table(rows):
             if not sel:
                 continue
             ok = [r for r in sel if r["rc"] == 0 and key(r) in ref]
-            dphi = [abs(r["phi"] - ref[key(r)]["phi"]) for r in ok]
-            dz = [abs(r["z_mean"] - ref[key(r)]["z_mean"]) for r in ok]
+            sphi = [r["phi"] - ref[key(r)]["phi"] for r in ok]
+            sz = [r["z_mean"] - ref[key(r)]["z_mean"] for r in ok]
+            dphi, dz = [abs(x) for x in sphi], [abs(x) for x in sz]
             speed = [ref[key(r)]["wall_time_s"] / r["wall_time_s"] for r in ok]
             step_speed = [ref[key(r)]["steps"] / r["steps"] for r in ok]
             out.append({"variant": variant, "ad": point, "runs": len(sel), "failed": len(sel) - len(ok),
@@ -146,6 +148,7 @@ def table(rows):
                         "steps": mean([r["steps"] for r in ok]),
                         "dphi_mean": mean(dphi), "dphi_max": max(dphi) if dphi else float("nan"),
                         "dz_mean": mean(dz), "dz_max": max(dz) if dz else float("nan"),
+                        "bias_phi": mean(sphi), "bias_z": mean(sz),
                         "lambda": mean([r["stiffness_reduction"] for r in ok]),
                         "lambda_min": min([r["stiffness_reduction"] for r in ok], default=float("nan"))})
     return out
@@ -162,13 +165,14 @@ def seed_scatter(rows):
 
 
 def markdown(rows, entries, scatter, estimates):
-    lines = ["| variant | r_p µm, Ad | λ used | runs | mean steps | step speed-up | mean wall s | wall speed-up | mean \\|Δφ\\| | max \\|Δφ\\| | mean \\|ΔZ\\| | max \\|ΔZ\\| | unsettled | refused |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| variant | r_p µm, Ad | λ used | runs | mean steps | step speed-up | mean wall s | wall speed-up | mean \\|Δφ\\| | max \\|Δφ\\| | mean \\|ΔZ\\| | max \\|ΔZ\\| | mean Δφ | mean ΔZ | unsettled | refused |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for e in entries:
         ad = "all" if e["ad"] is None else f"{e['ad'][0]:g}, {e['ad'][1]:g}"
         lines.append(f"| {e['variant']} | {ad} | {e['lambda']:.3g} | {e['runs']} | {e['steps']:.3g} | {e['step_speedup']:.2f} | "
                      f"{e['wall_s']:.1f} | {e['speedup']:.2f} | "
-                     f"{e['dphi_mean']:.4f} | {e['dphi_max']:.4f} | {e['dz_mean']:.3f} | {e['dz_max']:.3f} | {e['unsettled']} | {e['failed']} |")
+                     f"{e['dphi_mean']:.4f} | {e['dphi_max']:.4f} | {e['dz_mean']:.3f} | {e['dz_max']:.3f} | "
+                     f"{e['bias_phi']:+.4f} | {e['bias_z']:+.3f} | {e['unsettled']} | {e['failed']} |")
     lines.append("")
     lines.append("Seed-to-seed scatter of the reference (standard deviation over 3 seeds), the statistical floor:")
     lines.append("")
@@ -177,11 +181,16 @@ def markdown(rows, entries, scatter, estimates):
     for (radius, ad), (sp, sz) in scatter.items():
         lines.append(f"| {radius:g}, {ad:g} | {sp:.4f} | {sz:.3f} |")
     if estimates:
-        ratios = [e for e in estimates if e > 0]
         lines.append("")
-        lines.append(f"Cost estimate (`adhpackd run --estimate`) against measured wall time, {len(ratios)} runs: "
-                     f"ratio estimate/measured median {statistics.median(ratios):.2f}, "
-                     f"range {min(ratios):.2f}–{max(ratios):.2f}.")
+        lines.append("Cost estimate (`adhpackd run --estimate`) against the measured run, estimate / measured:")
+        lines.append("")
+        lines.append("| quantity | runs | median | range | median, settled runs only |")
+        lines.append("|---|---|---|---|---|")
+        for name, pairs in estimates.items():
+            ratios = [x for x, _ in pairs]
+            settled = [x for x, ok in pairs if ok]
+            lines.append(f"| {name} | {len(ratios)} | {statistics.median(ratios):.2f} | {min(ratios):.2f}–{max(ratios):.2f} | "
+                         f"{statistics.median(settled):.2f} |")
     return "\n".join(lines)
 
 
@@ -238,21 +247,23 @@ def svg(entries, path):
 
 
 def estimate_ratios(binary, rows):
-    ratios = []
+    """Estimate over measured, for steps (machine-free) and wall time, of every run that ran."""
+    steps, wall = [], []
     for r in rows:
         if r["rc"] != 0:
             continue
         est, rc, err = adhpackd_json(binary, ["--estimate"], r["spec"])
         if rc != 0 or "estimate" not in est:
             raise RuntimeError(f"--estimate failed: {err}")
-        ratios.append(est["estimate"]["wall_time_s"] / r["wall_time_s"])
-    return ratios
+        steps.append((est["estimate"]["steps"] / r["steps"], r["settled"]))
+        wall.append((est["estimate"]["wall_time_s"] / r["wall_time_s"], r["settled"]))
+    return {"steps": steps, "wall time": wall}
 
 
 def report(opt):
     rows = load(opt.out)
     entries = table(rows)
-    ratios = estimate_ratios(opt.adhpackd, rows) if opt.adhpackd and os.path.exists(opt.adhpackd) else []
+    ratios = estimate_ratios(opt.adhpackd, rows) if opt.adhpackd and os.path.exists(opt.adhpackd) else {}
     text = markdown(rows, entries, seed_scatter(rows), ratios)
     print(text)
     if opt.markdown:
@@ -272,6 +283,7 @@ def main():
     ap.add_argument("--out", action="append", help="JSON-lines file (run: the one to append to; report: repeatable)")
     ap.add_argument("--ads", type=float, nargs="*", help="run only these Ad (to split the study over processes)")
     ap.add_argument("--radius", type=float, default=1.0, help="sphere radius in µm (default 1)")
+    ap.add_argument("--seeds", type=int, nargs="*", help="run only these seeds")
     ap.add_argument("--variants", nargs="*", choices=list(VARIANTS), help="run only these variants")
     ap.add_argument("--markdown")
     ap.add_argument("--svg")
