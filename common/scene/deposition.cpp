@@ -88,7 +88,7 @@ json uncertainty_json(const Fidelity& f) {
     fidelity["phi"] = bound->phi;
     fidelity["z_mean"] = bound->z_mean;
     fidelity["basis"] = "largest |dphi| and |dZ| of this preset against the full-stiffness, half-step reference "
-                        "on the same seeds (docs/fidelity.md)";
+                        "on the same seeds, measured at r_p 1-5 um, Ad 0.3-30, 100 spheres (docs/fidelity.md)";
   } else {
     fidelity["phi"] = nullptr;
     fidelity["z_mean"] = nullptr;

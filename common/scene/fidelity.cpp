@@ -15,9 +15,15 @@ PresetKnobs preset_knobs(const std::string& preset) {
   throw std::invalid_argument("unknown fidelity preset '" + preset + "'");
 }
 
+// The largest |Δφ| and |ΔZ| of each preset in docs/fidelity.md's table (12 runs each: r_p = 1 µm at
+// Ad 0.3, 3, 30 and 5 µm at Ad 3, 3 seeds), rounded up. They contain the chaotic decorrelation of
+// one seed (|Δφ| ≈ the seed scatter even at converged Δt) and, under reduction, a systematic shift
+// of Z by -0.2 to -0.5.
 std::optional<ErrorBound> preset_error_bound(const std::string& preset) {
-  (void)preset_knobs(preset);  // throws for an unknown name
-  return std::nullopt;         // docs/fidelity.md: the study's bounds go here
+  if (preset == "draft") return ErrorBound{0.035, 0.55};
+  if (preset == "standard") return ErrorBound{0.035, 0.45};
+  if (preset == "reference") return ErrorBound{0.025, 0.2};
+  throw std::invalid_argument("unknown fidelity preset '" + preset + "'");
 }
 
 double guarded_reduction(double nominal_lambda, const ContactScale& full) {

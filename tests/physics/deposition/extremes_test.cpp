@@ -137,3 +137,27 @@ TEST(DepositionExtremes, AnExplicitReductionThatBreaksJkrIsRefusedNamingTheKnob)
 
 }  // namespace
 }  // namespace adh::test
+
+namespace adh::test {
+namespace {
+
+// The preset's measured bound travels with the result (docs/fidelity.md); a knob set by hand voids it.
+TEST(DepositionUncertainty, PresetBoundAppliesOnlyToThePresetsOwnKnobs) {
+  json spec = tiny_bed();
+  spec["deposition"]["max_sim_time_s"] = 1e-7;  // a few hundred steps: only the result's shape matters
+  const json preset = run_spec(spec);
+  EXPECT_TRUE(preset["uncertainty"]["fidelity"]["applies"].get<bool>());
+  EXPECT_DOUBLE_EQ(preset["uncertainty"]["fidelity"]["phi"].get<double>(), 0.035);
+  EXPECT_DOUBLE_EQ(preset["uncertainty"]["fidelity"]["z_mean"].get<double>(), 0.55);
+  EXPECT_TRUE(preset["uncertainty"]["statistical"]["phi"].is_null());  // one run, no replicas
+  EXPECT_EQ(preset["model"]["fidelity"]["particle_count"], 20);        // every knob recorded
+  spec["fidelity"]["stiffness_reduction"] = 0.1;
+  const json by_hand = run_spec(spec);
+  EXPECT_FALSE(by_hand["uncertainty"]["fidelity"]["applies"].get<bool>());
+  EXPECT_TRUE(by_hand["uncertainty"]["fidelity"]["phi"].is_null());
+  EXPECT_TRUE(by_hand["phi_fidelity_bound"].is_null());
+  EXPECT_EQ(by_hand["model"]["fidelity"]["stiffness_reduction_source"], "spec");
+}
+
+}  // namespace
+}  // namespace adh::test

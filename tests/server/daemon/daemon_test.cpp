@@ -114,7 +114,8 @@ TEST_F(DaemonTest, SmallDepositionResultSnapshotAndVoronoi) {
   EXPECT_TRUE(res["result"].contains("voronoi_cdf"));
   // The preset's measured fidelity bound travels with the result; one run has no statistical error.
   EXPECT_EQ(res["result"]["uncertainty"]["fidelity"]["preset"], "draft");
-  EXPECT_TRUE(res["result"]["uncertainty"]["fidelity"].contains("phi"));
+  EXPECT_DOUBLE_EQ(res["result"]["uncertainty"]["fidelity"]["phi"].get<double>(), 0.035);  // docs/fidelity.md
+  EXPECT_DOUBLE_EQ(res["result"]["phi_fidelity_bound"].get<double>(), 0.035);
   EXPECT_TRUE(res["result"]["uncertainty"]["statistical"]["phi"].is_null());
 
   auto csv = d.get("/v1/results?format=csv&scene=deposition&ad_min=9&ad_max=11");
