@@ -194,12 +194,12 @@ def markdown(rows, entries, scatter, estimates):
     return "\n".join(lines)
 
 
-def svg(entries, path):
+def svg(entries, path, metric="dphi_mean", label="mean |Δφ| against the reference"):
     pts = [dict(e, speedup=e["step_speedup"]) for e in entries
            if e["ad"] is None and e["variant"] != REFERENCE and e["step_speedup"] == e["step_speedup"]]
     w, h, left, bottom, top, right = 720, 440, 70, 50, 20, 180
     xs = [math.log10(e["speedup"]) for e in pts]
-    ys = [e["dphi_mean"] for e in pts]
+    ys = [e[metric] for e in pts]
     x0, x1 = min(xs + [0.0]) - 0.1, max(xs) + 0.1
     y1 = max(ys) * 1.15 if ys else 1.0
 
@@ -215,7 +215,7 @@ def svg(entries, path):
            f'<line x1="{left}" y1="{top}" x2="{left}" y2="{h-bottom}" stroke="black"/>',
            f'<text x="{(left + w - right) / 2}" y="{h - 12}" text-anchor="middle">speed-up over the reference in steps (log scale)</text>',
            f'<text x="16" y="{(top + h - bottom) / 2}" transform="rotate(-90 16 {(top + h - bottom) / 2})" '
-           f'text-anchor="middle">mean |Δφ| against the reference</text>']
+           f'text-anchor="middle">{label}</text>']
     k = math.floor(x0)
     while k <= x1:
         for m in (1, 2, 5):
@@ -229,13 +229,13 @@ def svg(entries, path):
         out.append(f'<line x1="{left-5}" y1="{py(y):.1f}" x2="{left}" y2="{py(y):.1f}" stroke="black"/>')
         out.append(f'<text x="{left-8}" y="{py(y)+4:.1f}" text-anchor="end">{y:.3f}</text>')
     # Pareto front: no other point both faster and more accurate.
-    front = [p for p in pts if not any(q["speedup"] > p["speedup"] and q["dphi_mean"] < p["dphi_mean"] for q in pts)]
+    front = [p for p in pts if not any(q["speedup"] > p["speedup"] and q[metric] < p[metric] for q in pts)]
     front.sort(key=lambda e: e["speedup"])
     out.append('<polyline fill="none" stroke="#bbb" stroke-dasharray="4 3" points="' +
-               " ".join(f"{px(math.log10(e['speedup'])):.1f},{py(e['dphi_mean']):.1f}" for e in front) + '"/>')
+               " ".join(f"{px(math.log10(e['speedup'])):.1f},{py(e[metric]):.1f}" for e in front) + '"/>')
     for e in pts:
         colour = "#c0392b" if e["variant"].startswith("preset") else "#2c3e50"
-        x, y = px(math.log10(e["speedup"])), py(e["dphi_mean"])
+        x, y = px(math.log10(e["speedup"])), py(e[metric])
         out.append(f'<circle cx="{x:.1f}" cy="{y:.1f}" r="5" fill="{colour}"/>')
         out.append(f'<text x="{x+8:.1f}" y="{y-6:.1f}" fill="{colour}">{e["variant"]}</text>')
     out.append(f'<text x="{w-right+10}" y="{top+14}" fill="#c0392b">● presets</text>')
@@ -271,6 +271,7 @@ def report(opt):
             f.write(text + "\n")
     if opt.svg:
         svg(entries, opt.svg)
+        svg(entries, opt.svg.replace(".svg", "_z.svg"), "dz_mean", "mean |ΔZ| against the reference")
     failed = [r for r in rows if r["rc"] != 0]
     for r in failed:
         print(f"failed: Ad {r['ad']} seed {r['seed']} {r['variant']}: {r['error']}", file=sys.stderr)
