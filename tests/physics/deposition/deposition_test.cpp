@@ -28,7 +28,7 @@ json bed_spec(double ad) {
 }
 
 // Ad = 50 (sticky) against Ad = 1 (the edge of the RLP regime), run side by side.
-// Measured when written: φ 0.529 (Z 3.97) against 0.297 (Z 2.49).
+// Measured when written: φ 0.541 (Z 4.16) at Ad = 1 against 0.297 (Z 2.49) at Ad = 50.
 TEST(Deposition, HighAdBedIsLooserThanLowAdBedAndBothSettle) {
   json sticky, rlp;
   std::thread a([&] { sticky = run_spec(bed_spec(50.0)); });
