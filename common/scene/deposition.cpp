@@ -78,15 +78,11 @@ json packing_json(const analysis::PackingResult& a) {
 // One run has no statistical error of its own; the fidelity bound is the preset's measured one,
 // and none is claimed once a knob is set by hand (docs/fidelity.md).
 json uncertainty_json(const Fidelity& f) {
-  const std::optional<ErrorBound> bound = preset_error_bound(f.preset);
-  json fidelity = {{"preset", f.preset}, {"applies", f.knobs_from_preset && bound.has_value()}};
-  if (!bound) {
-    fidelity["phi"] = nullptr;
-    fidelity["z_mean"] = nullptr;
-    fidelity["basis"] = "this preset has no measured bound yet (docs/fidelity.md)";
-  } else if (f.knobs_from_preset) {
-    fidelity["phi"] = bound->phi;
-    fidelity["z_mean"] = bound->z_mean;
+  json fidelity = {{"preset", f.preset}, {"applies", f.knobs_from_preset}};
+  if (f.knobs_from_preset) {
+    const ErrorBound bound = preset_error_bound(f.preset);
+    fidelity["phi"] = bound.phi;
+    fidelity["z_mean"] = bound.z_mean;
     fidelity["basis"] = "largest |dphi| and |dZ| of this preset against the full-stiffness, half-step reference "
                         "on the same seeds, measured at r_p 1-5 um, Ad 0.3-30, 100 spheres (docs/fidelity.md)";
   } else {

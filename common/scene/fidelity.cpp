@@ -19,10 +19,10 @@ PresetKnobs preset_knobs(const std::string& preset) {
 // Ad 0.3, 3, 30 and 5 µm at Ad 3, 3 seeds), rounded up. They contain the chaotic decorrelation of
 // one seed (|Δφ| ≈ the seed scatter even at converged Δt) and, under reduction, a systematic shift
 // of Z by -0.2 to -0.5.
-std::optional<ErrorBound> preset_error_bound(const std::string& preset) {
-  if (preset == "draft") return ErrorBound{0.035, 0.55};
-  if (preset == "standard") return ErrorBound{0.035, 0.45};
-  if (preset == "reference") return ErrorBound{0.025, 0.2};
+ErrorBound preset_error_bound(const std::string& preset) {
+  if (preset == "draft") return {0.035, 0.55};
+  if (preset == "standard") return {0.035, 0.45};
+  if (preset == "reference") return {0.025, 0.2};
   throw std::invalid_argument("unknown fidelity preset '" + preset + "'");
 }
 

@@ -2,7 +2,6 @@
 // The fidelity presets of MODEL.md (7): the knobs each sets and the error bound measured for it by
 // tests/bench/fidelity_study (docs/fidelity.md). One table, read by the spec reader, the result
 // writer and the docs.
-#include <optional>
 #include <string>
 
 namespace adh::scene {
@@ -22,8 +21,7 @@ struct ErrorBound {
 
 // Throws std::invalid_argument for a name that is not a preset (the schema keeps them out).
 PresetKnobs preset_knobs(const std::string& preset);
-// Empty where the study has not measured the preset.
-std::optional<ErrorBound> preset_error_bound(const std::string& preset);
+ErrorBound preset_error_bound(const std::string& preset);
 
 // What a reduction must keep small, at full stiffness: the JKR zero-load radius a0 / R and the
 // Hertz overlap of the hardest impact δ_max / R.

@@ -382,6 +382,7 @@ struct SweepPoint {
   std::vector<double> phi, z;
   std::optional<double> phi_bound, z_bound;
   bool bound_missing = false;
+  int unsettled = 0;  // replicas that ended at the simulated-time cap: their φ, Z are of a bed not at rest
 };
 
 json mean_and_error(const std::vector<double>& xs, std::optional<double> bound, bool bound_missing) {
@@ -408,6 +409,7 @@ json sweep_points(const std::vector<std::int64_t>& job_ids, AppContext& ctx) {
     p.key = key;
     p.phi.push_back(res["phi"]);
     p.z.push_back(res["z_mean"]);
+    if (res.value("settled", true) == false) ++p.unsettled;
     auto bound = [&](const char* field, std::optional<double>& b) {
       if (res.contains(field) && res[field].is_number()) b = std::max(b.value_or(0.0), res[field].get<double>());
       else p.bound_missing = true;
@@ -419,6 +421,7 @@ json sweep_points(const std::vector<std::int64_t>& job_ids, AppContext& ctx) {
   for (auto& [k, p] : points) {
     json item = p.key;
     item["replicas"] = p.phi.size();
+    item["unsettled"] = p.unsettled;
     item["phi"] = mean_and_error(p.phi, p.phi_bound, p.bound_missing);
     item["z_mean"] = mean_and_error(p.z, p.z_bound, p.bound_missing);
     out.push_back(item);

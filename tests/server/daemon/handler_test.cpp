@@ -286,6 +286,7 @@ TEST(Handler, SweepPointsCarryMeanStatisticalErrorAndFidelityBound) {
   ASSERT_EQ(g["points"].size(), 1u) << g.dump();
   const auto& p = g["points"][0];
   EXPECT_EQ(p["replicas"], 3);
+  EXPECT_EQ(p["unsettled"], 0);
   EXPECT_DOUBLE_EQ(p["ad"].get<double>(), 3.0);
   // Seeds 1, 2, 3: φ 0.51, 0.52, 0.53, so mean 0.52 and standard error 0.01 / √3.
   EXPECT_NEAR(p["phi"]["mean"].get<double>(), 0.52, 1e-12);
