@@ -20,22 +20,17 @@ inline double tsuji_alpha(double e) {
 // material.restitution means what it says; the tests measure e against the request.
 inline constexpr double kTsujiMassStiffnessFactor = 2.0;
 
+// η_N = α √(2 m* k_N) with k_N = (4/3) E a, MODEL.md (2.4), is α √(2 m* (4/3) E) · √a: the factor in
+// front of √a is derived once, and the engine hands in √a from the normal role (no root per contact).
 struct NormalDamping {
-  double alpha = 0;       // α
-  double mass_kg = 0;     // m*
-  double modulus_Pa = 0;  // E (effective, possibly reduced)
-  double eta_per_sqrt_radius = 0;  // α √(2 m* (4/3) E): η_N = this · √a, derived once by compose
+  double alpha = 0;                // α
+  double eta_per_sqrt_radius = 0;  // α √(2 m* (4/3) E), E effective (possibly reduced), m* the pair's
 
   static NormalDamping from(double alpha, double mass_kg, double modulus_Pa) {
-    return {alpha, mass_kg, modulus_Pa, alpha * std::sqrt(kTsujiMassStiffnessFactor * mass_kg * 4.0 / 3.0 * modulus_Pa)};
+    return {alpha, alpha * std::sqrt(kTsujiMassStiffnessFactor * mass_kg * 4.0 / 3.0 * modulus_Pa)};
   }
 
-  // η_N for contact radius a; shared with the tangential roles (η_T = η_N).
-  double coefficient(double contact_radius_m) const {
-    const double k_n = 4.0 / 3.0 * modulus_Pa * contact_radius_m;  // MODEL.md (2.4)
-    return alpha * std::sqrt(kTsujiMassStiffnessFactor * mass_kg * k_n);
-  }
-  // The same from √a, without a root (the engine's path).
+  // η_N for a contact of radius a, from √a; shared with the tangential roles (η_T = η_N).
   double coefficient_from_sqrt_radius(double sqrt_contact_radius) const { return eta_per_sqrt_radius * sqrt_contact_radius; }
 };
 

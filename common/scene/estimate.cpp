@@ -2,7 +2,6 @@
 // The deposition's constants are calibrated on measured runs (docs/fidelity.md, "Cost estimate").
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 #include "scene/scenes.hpp"
@@ -31,19 +30,12 @@ constexpr double kDepositionParticleStepsPerS = 6.0e6;
 
 // Two-sphere scenes: a step of two spheres costs about as much as this many sphere-steps of a bed.
 constexpr double kTwoSphereStepCostParticleSteps = 20.0;
-constexpr double kTwoSphereParticleStepsPerS = kDepositionParticleStepsPerS;
 
-std::string shortest(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", x);
-  return buf;
-}
-
-// Threads pay off only once the force loop has enough pairs (docs/performance.md: 1.68× at 1e4,
-// 1.84× at 1e5 spheres on 2 threads).
+// Threads pay off only once the force loop has enough pairs (docs/performance.md: 1.57× at 1e4,
+// 1.75× at 1e5 spheres on 2 threads).
 double thread_speedup(int threads, double particles) {
   if (threads <= 1) return 1.0;
-  const double efficiency = 0.8 * std::min(1.0, particles / 1e4);
+  const double efficiency = 0.75 * std::min(1.0, particles / 1e4);  // 0.75 measured at 1e5 (0.57 at 1e4)
   return 1.0 + efficiency * (threads - 1);
 }
 
@@ -59,8 +51,8 @@ CostEstimate deposition_cost(const json& spec, const Preflight& pre, int threads
   e.particle_steps = e.steps * n;
   e.wall_time_s = e.particle_steps / rate;
   e.max_wall_time_s = std::ceil(plan.sim_time_cap_s / dt) * n / rate;
-  e.basis = "a deposition settles after about " + shortest(fall_times) + " fall times at " +
-            shortest(rate) + " particle-steps/s (calibrated on the project's 2-core VM)";
+  e.basis = "a deposition settles after about " + three_digits(fall_times) + " fall times at " +
+            three_digits(rate) + " particle-steps/s (calibrated on the project's 2-core VM)";
   return e;
 }
 
@@ -69,7 +61,7 @@ CostEstimate two_sphere_cost(double steps, double dt, const std::string& basis) 
   e.steps = steps;
   e.sim_time_s = steps * dt;
   e.particle_steps = 2.0 * steps;
-  e.wall_time_s = steps * kTwoSphereStepCostParticleSteps / kTwoSphereParticleStepsPerS;
+  e.wall_time_s = steps * kTwoSphereStepCostParticleSteps / kDepositionParticleStepsPerS;
   e.max_wall_time_s = e.wall_time_s;
   e.basis = basis;
   return e;

@@ -123,13 +123,15 @@ TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& m, 
   return t;
 }
 
+std::string three_digits(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+
 void check_time_step(const TimeStep& t) {
   if (t.limited_by != "explicit") return;  // the rule meets both bounds by construction
-  auto fmt = [](double x) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.3g", x);
-    return std::string(buf);
-  };
+  const auto fmt = three_digits;
   if (std::isfinite(t.stability_bound_s) && t.dt_s > t.stability_bound_s) {
     throw api::SpecError("/fidelity/time_step_s",
                          "time_step_s = " + fmt(t.dt_s) + " s is above the stability bound " + fmt(t.stability_bound_s) +

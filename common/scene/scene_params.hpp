@@ -46,6 +46,9 @@ struct TimeStep {
 
 TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& model, double impact_speed_m_s);
 
+// x with three significant digits, for messages and notes ("7.63e-10").
+std::string three_digits(double x);
+
 // Refuses an explicit Δt above the stability bound or with δ_C / (U0 Δt) < 5, naming the knob.
 void check_time_step(const TimeStep& t);
 
