@@ -104,12 +104,23 @@ inline std::filesystem::path temp_dir(const std::string& tag) {
   return p;
 }
 
-// Fast specs: a two-sphere collision finishes in milliseconds; a long pull-off keeps a worker
-// busy until it is cancelled or killed.
+// A two-sphere collision finishes in milliseconds.
 inline nlohmann::json collision_spec(int seed = 1) {
   return {{"scene", "collision"}, {"seed", seed}, {"collision", {{"velocity_m_s", 0.5}}}};
 }
+// A job that outlives any test (a 1000-sphere deposition at full stiffness: hours): tests cancel
+// or interrupt it. It reports progress every 500 steps (a fraction of a second).
 inline nlohmann::json long_spec(int seed = 1) {
+  return {{"scene", "deposition"},
+          {"seed", seed},
+          {"particles", {{"count", 1000}}},
+          {"deposition", {{"adhesion_number", 10}}},
+          {"fidelity", {{"preset", "reference"}}}};
+}
+
+// A job of about a second (a pull-off of 1e7 steps): long enough to be caught running, short enough
+// to finish after a restart.
+inline nlohmann::json medium_spec(int seed = 1) {
   return {{"scene", "pull_off"}, {"seed", seed}, {"pull_off", {{"pull_steps", 10000000}}}};
 }
 

@@ -225,10 +225,7 @@ TEST_F(DaemonTest, KillNineWhileTwoJobsRunThenRestart) {
   ASSERT_EQ(d.wait_job(done)["state"], "succeeded");
   const auto before = d.get("/v1/results/" + std::to_string(done)).body;
 
-  json medium = long_spec(31);
-  medium["pull_off"]["pull_steps"] = 3000000;
-  json medium2 = medium;
-  medium2["seed"] = 32;
+  const json medium = medium_spec(31), medium2 = medium_spec(32);
   const auto a = submit(medium);
   const auto b = submit(medium2);
   d.wait_state(a, "running");
