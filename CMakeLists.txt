@@ -30,6 +30,15 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# The engine is built where it runs (deploy/install-deps.sh + cmake): tuning for this CPU (AVX2/
+# AVX-512, FMA) is 1.3x on the contact loop (docs/performance.md). Turn it off for a binary that
+# must run on other machines. No errno from sqrt: the engine never reads errno, and the check
+# costs a branch per root in the contact loop.
+option(ADH_NATIVE "Tune the build for this machine's CPU (-march=native)" ON)
+if(ADH_NATIVE)
+  add_compile_options(-march=native)
+endif()
+add_compile_options(-fno-math-errno)
 
 add_subdirectory(common)
 if(ADH_BUILD_SERVER)

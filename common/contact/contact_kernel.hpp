@@ -52,11 +52,14 @@ struct ContactEvaluator {
     load.contact_radius_m = a;
     load.force_i = (ne.force_N - eta * vn) * n;
 
+    if constexpr (kSliding && kRolling) project_keep_length(h.sliding_m, h.rolling_m, n);
+    else if constexpr (kSliding) project_keep_length(h.sliding_m, n);
+    else if constexpr (kRolling) project_keep_length(h.rolling_m, n);
+
     if constexpr (kSliding || kTwisting) {
       const double k_t = c.sliding.stiffness(a);
       const double slide_limit = c.sliding.limit(ne.force_N, c.limit_pull_off_N);
       if constexpr (kSliding) {
-        project_keep_length(h.sliding_m, n);
         const Vec3 slip = k.velocity_m_s - vn * n - k.spin_lever_m_s.cross(n);
         const Vec3 fs = c.sliding.force(h.sliding_m, slip, k_t, eta, slide_limit, dt);
         load.force_i += fs;
@@ -72,7 +75,6 @@ struct ContactEvaluator {
       }
     }
     if constexpr (kRolling) {
-      project_keep_length(h.rolling_m, n);
       const Vec3 v_roll = c.rolling.radius_m * k.spin_rel_rad_s.cross(n);
       const Vec3 mr = c.rolling.moment_at_stiffness(h.rolling_m, v_roll, c.rolling.stiffness_from_sqrt_radius(ne.sqrt_contact_radius), eta, dt);
       const Vec3 torque = n.cross(mr);

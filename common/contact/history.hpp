@@ -25,4 +25,25 @@ inline void project_keep_length(Vec3& xi, const Vec3& n) {
   if (proj2 > 0.0) xi *= std::sqrt(len2 / proj2);
 }
 
+// Both tangential springs of a contact rotated at once, the same result as two calls of
+// project_keep_length to round-off: the two length ratios share one division and their square
+// roots one two-lane instruction (roots and divisions are what a contact's time goes to).
+inline void project_keep_length(Vec3& a, Vec3& b, const Vec3& n) {
+  const double len2_a = a.squaredNorm(), len2_b = b.squaredNorm();
+  a -= a.dot(n) * n;
+  b -= b.dot(n) * n;
+  const double proj2_a = a.squaredNorm(), proj2_b = b.squaredNorm();
+  const double product = proj2_a * proj2_b;
+  // A spring at rest or along n, or lengths whose product would leave the normal range: one by one.
+  if (!(product > 1e-280 && product < 1e280)) {
+    if (proj2_a > 0.0) a *= std::sqrt(len2_a / proj2_a);
+    if (proj2_b > 0.0) b *= std::sqrt(len2_b / proj2_b);
+    return;
+  }
+  const double inv = 1.0 / product;
+  const Eigen::Array2d scale = (Eigen::Array2d(len2_a * proj2_b, len2_b * proj2_a) * inv).sqrt();
+  a *= scale[0];
+  b *= scale[1];
+}
+
 }  // namespace adh::contact

@@ -27,25 +27,35 @@ double jkr_contact_ratio_newton(double overlap_ratio);
 inline double jkr_force_ratio(double A) { return 4.0 * A * A * A - 4.0 * A * std::sqrt(A); }
 inline double jkr_overlap_ratio(double A) { return kCbrt6 * (2.0 * A * A - 4.0 / 3.0 * std::sqrt(A)); }
 
-// s = √A warm-started from the previous step's root: overlaps change little per step, so Newton
-// on f(s) = 2s⁴ - (4/3)s - q reaches round-off in one or two iterations, without the cube root of
-// the closed form (45 % of a deposition's time before this). Convergence is quadratic with
-// f''/(2f') < 11 for s > 0.6, so once a step is below 3e-8 s the root after it is within 1e-14 s
-// and the loop stops there rather than spending a division to confirm it. Near separation
-// (s < 0.6, where f' → 0 and Newton slows to linear) and on a cold start (hint 0) it falls back
-// to the closed form. The hint is updated to the new root.
+// s = √A warm-started from the previous step's root: overlaps change little per step, so Halley's
+// iteration on f(s) = 2s⁴ - (4/3)s - q (f' = 8s³ - 4/3, f'' = 24s²; cubic convergence, one
+// division an iteration like Newton's) reaches round-off in one iteration for a bed at rest and
+// in two or three during an impact, without the cube root of the closed form. After a step h the
+// error is below C h³ with C < 140 for s > 0.6, so a step below 4e-6 s leaves the root within
+// 1e-14 s and the loop stops there rather than spending a division to confirm it (far from the
+// root near the floor Halley's factor can vanish; there a Newton step is taken). Near separation
+// (s < 0.6, where f' → 0) and on a cold start (hint 0) it falls back to the closed form. The hint
+// is updated to the new root.
 inline double jkr_sqrt_contact_ratio_warm(double overlap_ratio, double& s_hint) {
-  constexpr double kNewtonFloor = 0.6;  // above separation's s = 6^(-1/3) = 0.5503
-  constexpr double kLastStep = 3e-8;
-  if (s_hint > kNewtonFloor) {
+  constexpr double kHalleyFloor = 0.6;  // above separation's s = 6^(-1/3) = 0.5503
+  constexpr double kLastStep = 4e-6;
+  constexpr double kLastNewtonStep = 3e-8;
+  if (s_hint > kHalleyFloor) {
     const double q = std::max(overlap_ratio, -1.0) / kCbrt6;
     double s = s_hint;
     for (int it = 0; it < 4; ++it) {
       const double s2 = s * s;
-      const double step = (2.0 * s2 * s2 - 4.0 / 3.0 * s - q) / (8.0 * s2 * s - 4.0 / 3.0);
+      const double f = 2.0 * s2 * s2 - 4.0 / 3.0 * s - q;
+      const double fp = 8.0 * s2 * s - 4.0 / 3.0;
+      const double fp2 = fp * fp, halley = fp2 - 12.0 * s2 * f;  // f'² - f f''/2
+      // Halley's step is Newton's f/f' over (1 - f f''/(2f'²)); far from the root near the floor
+      // that factor goes to zero or below, and Newton's step is the safe one.
+      const bool use_halley = halley > 0.5 * fp2;
+      const double step = use_halley ? f * fp / halley : f / fp;
       s -= step;
-      if (std::abs(step) <= kLastStep * s) {
-        if (s <= kNewtonFloor) break;
+      if (!(s > kHalleyFloor)) break;  // left the range where the iteration is safe (or NaN)
+      // After a Newton step the error is below 11 h², so it has to be smaller to stop.
+      if (std::abs(step) <= (use_halley ? kLastStep : kLastNewtonStep) * s) {
         s_hint = s;
         return s;
       }

@@ -36,7 +36,7 @@ struct RollingRole {
     const double mag2 = m.squaredNorm();
     if (mag2 > limit * limit) {
       m *= limit / std::sqrt(mag2);
-      xi = k > 0.0 ? Vec3(-(m + eta * rolling_velocity_m_s) / k) : Vec3::Zero();
+      xi = k > 0.0 ? Vec3((m + eta * rolling_velocity_m_s) * (-1.0 / k)) : Vec3::Zero();
     }
     return m;
   }

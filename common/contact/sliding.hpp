@@ -25,7 +25,7 @@ struct SlidingRole {
     const double mag2 = f.squaredNorm();
     if (mag2 > limit_N * limit_N) {
       f *= limit_N / std::sqrt(mag2);
-      xi = k > 0.0 ? Vec3(-(f + eta * slip_m_s) / k) : Vec3::Zero();
+      xi = k > 0.0 ? Vec3((f + eta * slip_m_s) * (-1.0 / k)) : Vec3::Zero();
     }
     return f;
   }

@@ -12,7 +12,7 @@ struct Box {
   bool periodic() const noexcept { return side_m > 0.0; }
 
   double wrap_coordinate(double x) const noexcept {
-    if (!periodic()) return x;
+    if (!periodic() || (x >= 0.0 && x < side_m)) return x;  // the common case, without a division
     x -= side_m * std::floor(x / side_m);
     return x >= side_m ? x - side_m : x;  // floor() may round a tiny negative up to L
   }

@@ -61,6 +61,21 @@ TEST(Jkr, WarmStartedRootMatchesTheClosedFormAlongAnImpact) {
   EXPECT_LT(worst, 1e-12);
 }
 
+TEST(Jkr, WarmStartedRootSurvivesAnyJumpFromAnyHint) {
+  // Contacts that jump (a fast impact, a neck near separation, a hint from a long-gone state):
+  // every pair of (hint, overlap) on a grid over the branch gives the closed form's root, finite.
+  double worst = 0.0;
+  for (double from = -1.0; from <= 60.0; from += 0.37) {
+    for (double to = -1.0; to <= 60.0; to += 0.29) {
+      double hint = std::sqrt(jkr_contact_ratio(from));
+      const double warm = jkr_contact_ratio_warm(to, hint);
+      ASSERT_TRUE(std::isfinite(warm)) << from << " -> " << to;
+      worst = std::max(worst, std::abs(warm - jkr_contact_ratio(to)) / jkr_contact_ratio(to));
+    }
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
 TEST(Jkr, StableBranchOnly) {
   // A ≥ 6^(-2/3) everywhere, and A grows with δ.
   double previous = 0.0;

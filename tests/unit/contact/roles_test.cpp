@@ -75,6 +75,28 @@ TEST(History, ProjectionKeepsLengthAndRotatesWithTheNormal) {
   EXPECT_NEAR(xi.x() / xi.norm(), -1.0, 1e-5);
 }
 
+TEST(History, PairProjectionMatchesTwoSingleOnesFromTinyToHugeSprings) {
+  // Both springs of a contact projected at once equal two single projections to round-off, for
+  // lengths from 1e-170 m (a spring grown from a spin decayed to almost nothing, whose squared
+  // lengths' product would underflow) to 1e+100 m, a spring along n and one at rest. Before the
+  // range guard the underflow gave NaN in a low-Ad deposition.
+  const Vec3 n = Vec3(0.3, -0.4, 0.866).normalized();
+  const double lengths[] = {0.0, 1e-170, 1e-160, 1e-40, 1e-12, 2e-9, 1e-3, 1e100};
+  for (double la : lengths) {
+    for (double lb : lengths) {
+      Vec3 a = la * Vec3(1.0, 0.2, -0.1), b = lb * Vec3(-0.3, 1.0, 0.4);
+      if (la == 1e-3) a = la * n;  // along n: nothing left to project
+      Vec3 a1 = a, b1 = b;
+      project_keep_length(a, b, n);
+      project_keep_length(a1, n);
+      project_keep_length(b1, n);
+      ASSERT_TRUE(a.allFinite() && b.allFinite()) << la << " " << lb;
+      EXPECT_LE((a - a1).norm(), 1e-14 * a1.norm()) << la << " " << lb;
+      EXPECT_LE((b - b1).norm(), 1e-14 * b1.norm()) << la << " " << lb;
+    }
+  }
+}
+
 TEST(Compose, CrossRoleRules) {
   Material mat;
   mat.work_of_adhesion_J_m2 = 0.0;
