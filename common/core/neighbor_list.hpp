@@ -34,6 +34,7 @@ class NeighborList {
 
   const std::vector<NeighborPair>& pairs() const noexcept { return pairs_; }
   double list_radius_m() const noexcept { return cutoff_m_ + skin_m_; }
+  double skin_m() const noexcept { return skin_m_; }
   std::uint64_t builds() const noexcept { return builds_; }
 
  private:

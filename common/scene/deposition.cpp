@@ -20,6 +20,16 @@ namespace {
 
 constexpr double kGravity_m_s2 = 9.81;
 constexpr std::uint64_t kSettleCheckInterval = 200;
+// Coasting (Simulation::coast): at most this many spheres in flight (their pairs are checked), a
+// flyer's centre at least kCoastEntryRadii radii above the bed's top centre to start and stepping
+// resumes at kCoastClearRadii (half a radius before contact); the coast runs in chunks between
+// heartbeats, and the simulated time of a run, coasting included, is bounded by kCoastTimeFactor
+// times the cap (which counts stepped time only).
+constexpr std::size_t kMaxFlyers = 16;
+constexpr double kCoastEntryRadii = 3.0;
+constexpr double kCoastClearRadii = 2.5;
+constexpr std::uint64_t kCoastChunkSteps = 1'000'000;
+constexpr double kCoastTimeFactor = 20.0;
 
 struct Column {
   double box_side_m;
@@ -50,6 +60,32 @@ bool settled(const Simulation& sim, double rest_energy_J) {
   if (sim.kinetic_energy_J() > rest_energy_J) return false;
   const auto bed = in_bed(sim);
   return std::all_of(bed.begin(), bed.end(), [](std::uint8_t b) { return b != 0; });
+}
+
+// The spheres in free flight over a bed at rest, when coasting them is safe: the bed's kinetic
+// energy below the stop rule's threshold, at most kMaxFlyers spheres outside it, each clear above
+// the bed's top. Empty otherwise.
+std::vector<std::uint32_t> flyers_over_resting_bed(const Simulation& sim, double rest_energy_J, double radius_m,
+                                                   double& clear_height_m) {
+  const auto bed = in_bed(sim);
+  const Particles& p = sim.particles();
+  std::vector<std::uint32_t> flyers;
+  double bed_energy = 0.0, bed_top = -radius_m;  // an empty bed: the floor's reach is at r
+  for (std::size_t i = 0; i < bed.size(); ++i) {
+    if (!bed[i]) {
+      if (flyers.size() == kMaxFlyers) return {};
+      flyers.push_back(static_cast<std::uint32_t>(i));
+      continue;
+    }
+    bed_energy += 0.5 * p.mass_kg[i] * p.velocity_m_s[i].squaredNorm() + 0.5 * p.inertia_kg_m2[i] * p.spin_rad_s[i].squaredNorm();
+    bed_top = std::max(bed_top, p.position_m[i].z());
+  }
+  if (flyers.empty() || bed_energy > rest_energy_J) return {};
+  for (std::uint32_t i : flyers) {
+    if (p.position_m[i].z() < bed_top + kCoastEntryRadii * radius_m) return {};
+  }
+  clear_height_m = bed_top + kCoastClearRadii * radius_m;
+  return flyers;
 }
 
 // Progress: the fraction of spheres that have joined the bed.
@@ -178,19 +214,33 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   const double rest_energy = p.fidelity.rest_energy_fraction * static_cast<double>(n) * 0.5 * mass * u0 * u0;
 
   Heartbeat heartbeat(control);
-  bool at_rest = false;
-  while (sim.ok() && sim.time_s() < cap_s) {
+  auto beat = [&] { return heartbeat.beat(sim.steps(), sim.time_s(), deposited_fraction(sim), sim.kinetic_energy_J()); };
+  const double dt = setup.time_step_s;
+  auto coasted_s = [&] { return static_cast<double>(sim.coasted_steps()) * dt; };
+  const double total_time_bound_s = kCoastTimeFactor * cap_s;
+  std::uint64_t flights = 0;
+  bool at_rest = false, cancelled = false;
+  while (sim.ok() && sim.time_s() - coasted_s() < cap_s && sim.time_s() < total_time_bound_s) {
     sim.step();
-    if (sim.steps() % kSettleCheckInterval == 0 && settled(sim, rest_energy)) {
-      at_rest = true;
-      break;
-    }
-    if (sim.steps() % 500 == 0) {
-      const double fraction = deposited_fraction(sim);
-      if (!heartbeat.beat(sim.steps(), sim.time_s(), fraction, sim.kinetic_energy_J())) {
-        return {RunStatus::cancelled, {{"steps", sim.steps()}, {"sim_time_s", sim.time_s()}}, "cancelled"};
+    if (sim.steps() % kSettleCheckInterval == 0) {
+      if (settled(sim, rest_energy)) {
+        at_rest = true;
+        break;
+      }
+      double clear_height = 0.0;
+      const auto flyers = p.fidelity.coast_flights ? flyers_over_resting_bed(sim, rest_energy, r, clear_height)
+                                                   : std::vector<std::uint32_t>{};
+      for (bool clear = !flyers.empty(), first = true; clear && !cancelled; first = false) {
+        const auto left = static_cast<std::uint64_t>(std::max(0.0, (total_time_bound_s - sim.time_s()) / dt));
+        const std::uint64_t chunk = std::min(kCoastChunkSteps, left);
+        const std::uint64_t taken = chunk > 0 ? sim.coast(flyers, chunk, clear_height, kCoastClearRadii * r) : 0;
+        if (first && taken > 0) ++flights;
+        clear = taken == chunk && chunk > 0;
+        cancelled = !beat();
       }
     }
+    if (sim.steps() % 500 == 0) cancelled = cancelled || !beat();
+    if (cancelled) return {RunStatus::cancelled, {{"steps", sim.steps()}, {"sim_time_s", sim.time_s()}}, "cancelled"};
   }
 
   RunOutcome out;
@@ -211,7 +261,13 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   res["steps"] = sim.steps();
   res["sim_time_s"] = sim.time_s();
   res["sim_time_cap_s"] = cap_s;
-  res["particle_steps_per_s"] = wall > 0 ? static_cast<double>(sim.steps()) * n / wall : 0.0;
+  // Coasted steps move a few spheres only; the rate counts the steps of the whole bed.
+  const auto stepped = static_cast<double>(sim.steps() - sim.coasted_steps());
+  res["particle_steps_per_s"] = wall > 0 ? stepped * static_cast<double>(n) / wall : 0.0;
+  res["coasting"] = {{"enabled", p.fidelity.coast_flights},
+                     {"flights", flights},
+                     {"steps", sim.coasted_steps()},
+                     {"sim_time_s", coasted_s()}};
   res["neighbor_builds"] = sim.neighbor_builds();
   res["lid_height_m"] = setup.lid_m;
   res["lid_reflections"] = sim.lid_reflections();
@@ -223,7 +279,12 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
     out.error = sim.failure();
     return out;
   }
-  if (!at_rest) res["settled_reason"] = "simulated-time cap reached before the bed came to rest; φ and Z are of an unsettled bed";
+  if (!at_rest) {
+    res["settled_reason"] = sim.time_s() >= total_time_bound_s
+                                ? "a sphere in free flight had not landed within " + three_digits(kCoastTimeFactor) +
+                                      " times the simulated-time cap; φ and Z are of an unsettled bed"
+                                : "simulated-time cap reached before the bed came to rest; φ and Z are of an unsettled bed";
+  }
 
   std::vector<std::array<std::uint32_t, 2>> contacts;
   for (const auto& pair : sim.bonded_pairs()) contacts.push_back({pair.i, pair.j});

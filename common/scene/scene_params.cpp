@@ -39,6 +39,7 @@ SceneParams read_scene_params(const json& spec) {
   p.fidelity.time_step_factor = fid.value("time_step_factor", knobs.time_step_factor);
   p.fidelity.time_step_override_s = fid.value("time_step_s", 0.0);
   p.fidelity.rest_energy_fraction = fid.value("rest_energy_fraction", knobs.rest_energy_fraction);
+  p.fidelity.coast_flights = fid.value("coast_flights", true);
   // The preset's measured error bound holds only for the knobs it sets.
   p.fidelity.knobs_from_preset = !fid.contains("time_step_factor") && !fid.contains("time_step_s") &&
                                  !fid.contains("rest_energy_fraction") && !fid.contains("stiffness_reduction");
@@ -201,7 +202,8 @@ json model_json(const contact::ContactModel& m, const SceneParams& p) {
             {"stiffness_reduction", p.fidelity.stiffness_reduction},
             {"stiffness_reduction_source", p.fidelity.stiffness_reduction_source},
             {"time_step_factor", p.fidelity.time_step_factor},
-            {"rest_energy_fraction", p.fidelity.rest_energy_fraction}}}};
+            {"rest_energy_fraction", p.fidelity.rest_energy_fraction},
+            {"coast_flights", p.fidelity.coast_flights}}}};
 }
 
 }  // namespace adh::scene

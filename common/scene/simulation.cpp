@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -33,7 +34,7 @@ std::string describe_overlap(std::uint32_t i, std::int64_t j, double ratio) {
 // member's own buffers, so members never write the same memory; each pair's history belongs to
 // exactly one member.
 template <bool A, bool D, bool S, bool T, bool R>
-void Simulation::Access::force_loop(Simulation& sim, const ForceShare& share) {
+[[gnu::flatten]] void Simulation::Access::force_loop(Simulation& sim, const ForceShare& share) {
   using Eval = contact::ContactEvaluator<A, D, S, T, R>;
   const Particles& p = sim.particles_;
   Vec3* force = share.force;
@@ -54,7 +55,7 @@ void Simulation::Access::force_loop(Simulation& sim, const ForceShare& share) {
     // Levers to the contact plane (r - δ/2): a pair turning as a rigid body then has no slip.
     const double overlap = reach - dist;
     const double lever_i = p.radius_m[i] - 0.5 * overlap, lever_j = p.radius_m[j] - 0.5 * overlap;
-    PairKinematics kin{d / dist,
+    PairKinematics kin{d * (1.0 / dist),
                        overlap,
                        p.velocity_m_s[i] - p.velocity_m_s[j],
                        lever_i * p.spin_rad_s[i] + lever_j * p.spin_rad_s[j],
@@ -127,6 +128,7 @@ Simulation::Simulation(SimulationSetup setup, Particles particles)
     throw std::invalid_argument("time step must be positive and finite");
   }
   floor_history_.assign(particles_.size(), ContactHistory{});
+  derive_kicks();
   member_force_.assign(team_.size() - 1, std::vector<Vec3>(particles_.size(), Vec3::Zero()));
   member_torque_.assign(team_.size() - 1, std::vector<Vec3>(particles_.size(), Vec3::Zero()));
   member_failure_.assign(team_.size(), std::string());
@@ -136,7 +138,18 @@ Simulation::Simulation(SimulationSetup setup, Particles particles)
   compute_forces();
 }
 
+void Simulation::derive_kicks() {
+  const double dt = setup_.time_step_s;
+  kick_velocity_.resize(particles_.size());
+  kick_spin_.resize(particles_.size());
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    kick_velocity_[i] = 0.5 * dt / particles_.mass_kg[i];
+    kick_spin_[i] = 0.5 * dt / particles_.inertia_kg_m2[i];
+  }
+}
+
 void Simulation::rebuild_neighbors() {
+  moved_since_build_.assign(particles_.size(), Vec3::Zero());
   // Carry each bonded contact's history over to the new list by a merge of the two sorted lists.
   const std::vector<NeighborPair> old_pairs = neighbors_.pairs();
   std::vector<ContactHistory> old_history;
@@ -189,59 +202,145 @@ void Simulation::compute_forces() {
 }
 
 void Simulation::refresh_forces() {
+  derive_kicks();
   for (Vec3& r : particles_.position_m) setup_.box.wrap(r);
   rebuild_neighbors();
   compute_forces();
 }
+
+namespace {
+// The two halves of velocity Verlet for one sphere; step() and coast() share them so that a
+// sphere in free flight follows the same arithmetic in both.
+inline void half_kick(Particles& p, std::size_t i, double kick_velocity, double kick_spin) {
+  p.velocity_m_s[i] += kick_velocity * p.force_N[i];
+  p.spin_rad_s[i] += kick_spin * p.torque_Nm[i];
+}
+// Moves sphere i by Δt v (added to `moved` too); returns true when the lid reflected it.
+inline bool drift(Particles& p, std::size_t i, double dt, const SimulationSetup& s, Vec3& moved) {
+  const Vec3 dx = dt * p.velocity_m_s[i];
+  p.position_m[i] += dx;
+  moved += dx;
+  s.box.wrap(p.position_m[i]);
+  if (s.lid_m > 0.0 && p.position_m[i].z() > s.lid_m && p.velocity_m_s[i].z() > 0.0 && !p.driven[i]) {
+    p.velocity_m_s[i].z() = -p.velocity_m_s[i].z();
+    return true;
+  }
+  return false;
+}
+}  // namespace
 
 void Simulation::step() {
   if (!ok()) return;
   const double dt = setup_.time_step_s;
   Particles& p = particles_;
   const std::size_t n = p.size();
-  // Half kick and drift (velocity Verlet; the half-step velocities feed the dashpots).
+  // Half kick and drift (velocity Verlet; the half-step velocities feed the dashpots). The list
+  // is rebuilt once some sphere has moved half the skin since the last build.
+  double moved2 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (!p.driven[i]) {
-      p.velocity_m_s[i] += (0.5 * dt / p.mass_kg[i]) * p.force_N[i];
-      p.spin_rad_s[i] += (0.5 * dt / p.inertia_kg_m2[i]) * p.torque_Nm[i];
-    }
-    p.position_m[i] += dt * p.velocity_m_s[i];
-    setup_.box.wrap(p.position_m[i]);
-    if (setup_.lid_m > 0.0 && p.position_m[i].z() > setup_.lid_m && p.velocity_m_s[i].z() > 0.0 && !p.driven[i]) {
-      p.velocity_m_s[i].z() = -p.velocity_m_s[i].z();
-      ++lid_reflections_;
-    }
+    if (!p.driven[i]) half_kick(p, i, kick_velocity_[i], kick_spin_[i]);
+    if (drift(p, i, dt, setup_, moved_since_build_[i])) ++lid_reflections_;
+    moved2 = std::max(moved2, moved_since_build_[i].squaredNorm());
   }
-  if (neighbors_.needs_rebuild(p.position_m, setup_.box)) rebuild_neighbors();
+  const double skin = neighbors_.skin_m();
+  if (moved2 > 0.25 * skin * skin) rebuild_neighbors();
   compute_forces();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (p.driven[i]) continue;
-    p.velocity_m_s[i] += (0.5 * dt / p.mass_kg[i]) * p.force_N[i];
-    p.spin_rad_s[i] += (0.5 * dt / p.inertia_kg_m2[i]) * p.torque_Nm[i];
-  }
   time_s_ += dt;
   ++steps_;
-  check_state();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!p.driven[i]) half_kick(p, i, kick_velocity_[i], kick_spin_[i]);
+    if (failure_.empty()) check_sphere(i);
+  }
+}
+
+bool Simulation::flyers_apart(const std::vector<std::uint32_t>& flyers, double clear_distance_m) const {
+  for (std::size_t a = 0; a < flyers.size(); ++a) {
+    for (std::size_t b = a + 1; b < flyers.size(); ++b) {
+      const Vec3 d = setup_.box.separation(particles_.position_m[flyers[a]], particles_.position_m[flyers[b]]);
+      if (d.squaredNorm() < clear_distance_m * clear_distance_m) return false;
+    }
+  }
+  return true;
+}
+
+namespace {
+// Steps in which no two flyers can close half the slack between their nearest pair and the clear
+// distance: the closing is at most 2 (v_max + g T) T over a time T.
+std::uint64_t steps_within_slack(const Particles& p, const std::vector<std::uint32_t>& flyers, double slack_m,
+                                 double g, double dt) {
+  double v_max = 0.0;
+  for (std::uint32_t i : flyers) v_max = std::max(v_max, p.velocity_m_s[i].norm());
+  double t = std::numeric_limits<double>::infinity();
+  if (v_max > 0.0) t = std::min(t, slack_m / (8.0 * v_max));
+  if (g > 0.0) t = std::min(t, std::sqrt(slack_m / (8.0 * g)));
+  return std::isfinite(t) ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(t / dt)) : ~std::uint64_t{0};
+}
+
+double nearest_flyer_distance(const Particles& p, const Box& box, const std::vector<std::uint32_t>& flyers) {
+  double d2 = std::numeric_limits<double>::infinity();
+  for (std::size_t a = 0; a < flyers.size(); ++a)
+    for (std::size_t b = a + 1; b < flyers.size(); ++b)
+      d2 = std::min(d2, box.separation(p.position_m[flyers[a]], p.position_m[flyers[b]]).squaredNorm());
+  return std::sqrt(d2);
+}
+}  // namespace
+
+std::uint64_t Simulation::coast(const std::vector<std::uint32_t>& flyers, std::uint64_t max_steps,
+                                double clear_height_m, double clear_distance_m) {
+  if (!ok() || flyers.empty()) return 0;
+  std::vector<std::uint8_t> touching(particles_.size(), 0);
+  for (const auto& pair : bonded_pairs()) touching[pair.i] = touching[pair.j] = 1;
+  for (std::uint32_t i : flyers) {
+    if (touching[i] || floor_history_[i].bonded || particles_.driven[i]) {
+      throw std::logic_error("coast: sphere " + std::to_string(i) + " is not in free flight");
+    }
+  }
+  if (!flyers_apart(flyers, clear_distance_m)) return 0;
+  Particles& p = particles_;
+  const double dt = setup_.time_step_s;
+  const double g = setup_.gravity_m_s2.norm();
+  std::uint64_t taken = 0;
+  while (taken < max_steps) {
+    const double slack = nearest_flyer_distance(p, setup_.box, flyers) - clear_distance_m;
+    if (slack <= 0.0) break;
+    const std::uint64_t batch = std::min(max_steps - taken, steps_within_slack(p, flyers, slack, g, dt));
+    for (std::uint64_t k = 0; k < batch; ++k) {
+      bool clear = true;
+      for (std::uint32_t i : flyers) {
+        half_kick(p, i, kick_velocity_[i], kick_spin_[i]);  // gravity alone, as compute_forces would set
+        if (drift(p, i, dt, setup_, moved_since_build_[i])) ++lid_reflections_;
+        half_kick(p, i, kick_velocity_[i], kick_spin_[i]);
+        clear = clear && p.position_m[i].z() >= clear_height_m;
+      }
+      time_s_ += dt;
+      ++steps_;
+      ++taken;
+      ++coasted_steps_;
+      if (!clear) {
+        check_state();
+        return taken;
+      }
+    }
+    check_state();
+    if (!ok()) break;
+  }
+  return taken;
 }
 
 // NaN/Inf, a sphere through the floor or out of the top end the run as failed, never as a result.
 void Simulation::check_state() {
+  for (std::size_t i = 0; i < particles_.size() && failure_.empty(); ++i) check_sphere(i);
+}
+
+void Simulation::check_sphere(std::size_t i) {
   const Particles& p = particles_;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const Vec3& r = p.position_m[i];
-    if (!r.allFinite() || !p.velocity_m_s[i].allFinite() || !p.spin_rad_s[i].allFinite()) {
-      failure_ = "non-finite state of sphere " + std::to_string(i) + " at step " + std::to_string(steps_);
-      return;
-    }
-    if (setup_.floor && r.z() < 0.0) {
-      failure_ = "sphere " + std::to_string(i) + " passed through the floor at step " + std::to_string(steps_);
-      return;
-    }
-    if (setup_.ceiling_m > 0.0 && r.z() > setup_.ceiling_m) {
-      failure_ = "sphere " + std::to_string(i) + " left the box through the open top at step " +
-                 std::to_string(steps_);
-      return;
-    }
+  const Vec3& r = p.position_m[i];
+  if (!r.allFinite() || !p.velocity_m_s[i].allFinite() || !p.spin_rad_s[i].allFinite()) {
+    failure_ = "non-finite state of sphere " + std::to_string(i) + " at step " + std::to_string(steps_);
+  } else if (setup_.floor && r.z() < 0.0) {
+    failure_ = "sphere " + std::to_string(i) + " passed through the floor at step " + std::to_string(steps_);
+  } else if (setup_.ceiling_m > 0.0 && r.z() > setup_.ceiling_m) {
+    failure_ = "sphere " + std::to_string(i) + " left the box through the open top at step " + std::to_string(steps_);
   }
 }
 

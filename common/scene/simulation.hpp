@@ -53,6 +53,18 @@ class Simulation {
     for (std::uint64_t s = 0; s < steps && ok(); ++s) step();
   }
 
+  // Advances only `flyers`, spheres that touch nothing, by up to `max_steps` steps under gravity
+  // alone (the lid rule included) while every other sphere is held where it is: a sphere in free
+  // flight then costs a few nanoseconds a step instead of the whole bed's contact loop. For the
+  // flyers these are step()'s own operations, so their trajectories are bit-identical to
+  // stepping; holding the rest is the approximation, which the deposition takes only for a bed its
+  // stop rule calls at rest. Stops after the step that brings a flyer below `clear_height_m` or
+  // two flyers closer than `clear_distance_m`, so contact is never made while coasting. Throws
+  // std::logic_error if a flyer has a contact. Returns the steps taken; time and steps advance.
+  std::uint64_t coast(const std::vector<std::uint32_t>& flyers, std::uint64_t max_steps, double clear_height_m,
+                      double clear_distance_m);
+  std::uint64_t coasted_steps() const noexcept { return coasted_steps_; }
+
   bool ok() const noexcept { return failure_.empty(); }
   const std::string& failure() const noexcept { return failure_; }
 
@@ -77,14 +89,21 @@ class Simulation {
 
  private:
   void rebuild_neighbors();
+  void derive_kicks();
   void compute_forces();
   void check_state();
+  void check_sphere(std::size_t i);  // sets failure_ for a non-finite or escaped sphere
+  bool flyers_apart(const std::vector<std::uint32_t>& flyers, double clear_distance_m) const;
 
   SimulationSetup setup_;
   Particles particles_;
   NeighborList neighbors_;
   std::vector<contact::ContactHistory> pair_history_;  // aligned with neighbors_.pairs()
   std::vector<contact::ContactHistory> floor_history_; // one per particle
+  // Velocity-Verlet factors 0.5 Δt/m and 0.5 Δt/I, derived once (the same doubles step() computed
+  // per step before), and each sphere's displacement since the list was built.
+  std::vector<double> kick_velocity_, kick_spin_;
+  std::vector<Vec3> moved_since_build_;
   ThreadTeam team_;
   std::vector<std::vector<Vec3>> member_force_, member_torque_;  // members 1..T-1
   std::vector<std::string> member_failure_;
@@ -93,6 +112,7 @@ class Simulation {
   double time_s_ = 0;
   std::uint64_t steps_ = 0;
   std::uint64_t lid_reflections_ = 0;
+  std::uint64_t coasted_steps_ = 0;
   std::string failure_;
 };
 

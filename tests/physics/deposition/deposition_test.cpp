@@ -50,6 +50,57 @@ TEST(Deposition, HighAdBedIsLooserThanLowAdBedAndBothSettle) {
   EXPECT_LT(sticky["z_mean"].get<double>(), rlp["z_mean"].get<double>());
 }
 
+// Low Ad and lively spheres (e = 0.7-0.8), where most landings rebound: a sphere in flight over a
+// bed at rest is coasted (Simulation::coast) to the lid and back instead of stepping the whole bed
+// with it, and the flyers still land. When written: Ad 0.2 / e 0.8 settled after 22.5 M steps
+// with 9 flights coasted, Ad 0.3 / e 0.7 after 14.0 M steps with 11; a different round-off path
+// changes those counts, not that flights happen.
+json rebound_spec(double ad, double restitution) {
+  return {{"scene", "deposition"},
+          {"seed", 1},
+          {"particles", {{"count", 8}}},
+          {"material", {{"restitution", restitution}}},
+          {"deposition", {{"adhesion_number", ad}, {"box_side_radii", 8}}},
+          {"fidelity", {{"preset", "draft"}}}};
+}
+
+TEST(Deposition, ReboundFlightsOverABedAtRestAreCoastedAndStillLand) {
+  json runs[2];
+  std::thread a([&] { runs[0] = run_spec(rebound_spec(0.2, 0.8)); });
+  std::thread b([&] { runs[1] = run_spec(rebound_spec(0.3, 0.7)); });
+  a.join();
+  b.join();
+  int settled = 0;
+  for (const json& r : runs) {
+    ASSERT_TRUE(r.contains("coasting")) << r.dump();
+    const json& c = r["coasting"];
+    EXPECT_TRUE(c["enabled"].get<bool>());
+    const auto coasted = c["steps"].get<std::uint64_t>(), steps = r["steps"].get<std::uint64_t>();
+    const auto flights = c["flights"].get<std::uint64_t>();
+    EXPECT_GE(flights, 1u) << r.dump();
+    EXPECT_GT(coasted, 0u);
+    EXPECT_LT(coasted, steps);
+    EXPECT_NEAR(c["sim_time_s"].get<double>(), static_cast<double>(coasted) * r["time_step_s"].get<double>(),
+                1e-9 * r["sim_time_s"].get<double>());
+    EXPECT_GT(r["lid_reflections"].get<std::uint64_t>(), 0u);  // the flights went up to the lid
+    settled += r["settled"].get<bool>() ? 1 : 0;
+    std::printf("Ad %.1f: settled %d, %llu steps, %llu coasted in %llu flights, lid reflections %llu\n",
+                r["ad"].get<double>(), r["settled"].get<bool>(), static_cast<unsigned long long>(steps),
+                static_cast<unsigned long long>(coasted), static_cast<unsigned long long>(flights),
+                static_cast<unsigned long long>(r["lid_reflections"].get<std::uint64_t>()));
+  }
+  EXPECT_GE(settled, 1);  // every sphere landed and at rest in at least one of the two
+
+  // Switched off, nothing is coasted (a short capped run is enough to show it).
+  json off = rebound_spec(0.2, 0.8);
+  off["fidelity"]["coast_flights"] = false;
+  off["deposition"]["max_sim_time_s"] = 2e-4;
+  const json r = run_spec(off);
+  EXPECT_FALSE(r["coasting"]["enabled"].get<bool>());
+  EXPECT_EQ(r["coasting"]["steps"], 0);
+  EXPECT_EQ(r["model"]["fidelity"]["coast_flights"], false);
+}
+
 TEST(Deposition, ProgressIsReportedAndCancellationStopsTheRun) {
   const json spec = api::normalize_job_spec(bed_spec(50.0));
   std::atomic<bool> cancel{false};

@@ -134,5 +134,86 @@ TEST(Engine, RoleSwitchedOffLeavesNoTrace) {
   }
 }
 
+// A sphere resting in floor contact (the "bed") and free spheres above it, with gravity, a lid
+// and a periodic box: the setting of Simulation::coast.
+struct CoastScene {
+  static constexpr double kR = 5e-6;
+  scene::SimulationSetup setup;
+  Particles p;
+  CoastScene() {
+    setup.model = contact::compose(contact::Material{}, contact::ModelFlags{}, kR);
+    setup.time_step_s = 2e-9;
+    setup.gravity_m_s2 = Vec3(0, 0, -9.81);
+    setup.box = Box{10 * kR};
+    setup.lid_m = 12 * kR;
+    p.add(Vec3(2 * kR, 2 * kR, kR - 0.5 * setup.model.floor.jkr.s.critical_overlap_m), Vec3::Zero(), kR, 2500);
+  }
+  std::uint32_t add_flyer(const Vec3& x, const Vec3& v) {
+    p.add(x, v, kR, 2500);
+    p.spin_rad_s.back() = Vec3(3e3, -1e3, 2e3);
+    return static_cast<std::uint32_t>(p.size() - 1);
+  }
+};
+
+TEST(Engine, CoastingAFreeSphereIsBitIdenticalToSteppingItAndHoldsTheRest) {
+  CoastScene scene;
+  const double r = CoastScene::kR;
+  const std::uint32_t flyer = scene.add_flyer(Vec3(7 * r, 6 * r, 10 * r), Vec3(0.02, -0.01, 0.1));
+  scene::Simulation stepped(scene.setup, scene.p), coasted(scene.setup, scene.p);
+  const auto bed_before = coasted.particles().position_m[0];
+  const auto bed_velocity_before = coasted.particles().velocity_m_s[0];
+  constexpr std::uint64_t kSteps = 100'000;  // 0.2 ms: up to the lid, reflected, and back down
+  stepped.run(kSteps);
+  ASSERT_EQ(coasted.coast({flyer}, kSteps, 4 * r, 2.5 * r), kSteps);
+  ASSERT_TRUE(stepped.ok() && coasted.ok());
+  EXPECT_EQ(stepped.lid_reflections(), 1u);
+  EXPECT_EQ(coasted.lid_reflections(), 1u);
+  EXPECT_EQ(coasted.steps(), kSteps);
+  EXPECT_EQ(coasted.coasted_steps(), kSteps);
+  EXPECT_EQ(coasted.time_s(), stepped.time_s());
+  // The flyer's trajectory is step()'s arithmetic: equal to the last bit.
+  EXPECT_EQ(coasted.particles().position_m[flyer], stepped.particles().position_m[flyer]);
+  EXPECT_EQ(coasted.particles().velocity_m_s[flyer], stepped.particles().velocity_m_s[flyer]);
+  EXPECT_EQ(coasted.particles().spin_rad_s[flyer], stepped.particles().spin_rad_s[flyer]);
+  // The rest is held, not stepped.
+  EXPECT_EQ(coasted.particles().position_m[0], bed_before);
+  EXPECT_EQ(coasted.particles().velocity_m_s[0], bed_velocity_before);
+  // Stepping resumes from a consistent state: the next step is a normal one.
+  coasted.step();
+  EXPECT_TRUE(coasted.ok());
+  EXPECT_EQ(coasted.coasted_steps(), kSteps);
+}
+
+TEST(Engine, CoastingStopsBeforeContactAndRefusesASphereThatTouches) {
+  const double r = CoastScene::kR;
+  {  // Falling at 1 m/s: stops in the step that crosses the clear height, still clear of the bed.
+    CoastScene scene;
+    const std::uint32_t flyer = scene.add_flyer(Vec3(2 * r, 2 * r, 10 * r), Vec3(0, 0, -1.0));
+    scene::Simulation sim(scene.setup, scene.p);
+    const std::uint64_t taken = sim.coast({flyer}, 1'000'000, 4 * r, 2.5 * r);
+    EXPECT_LT(taken, 1'000'000u);
+    const double z = sim.particles().position_m[flyer].z();
+    EXPECT_LT(z, 4 * r);
+    EXPECT_GT(z, 4 * r - 1.01 * scene.setup.time_step_s);  // one step of 1 m/s below it at most
+    EXPECT_EQ(sim.bonded_pairs().size(), 0u);
+  }
+  {  // Two flyers closing at 2 m/s stop within a step's closing of the clear distance.
+    CoastScene scene;
+    const std::uint32_t a = scene.add_flyer(Vec3(3 * r, 5 * r, 10 * r), Vec3(1.0, 0, 0));
+    const std::uint32_t b = scene.add_flyer(Vec3(6 * r, 5 * r, 10 * r), Vec3(-1.0, 0, 0));
+    scene::Simulation sim(scene.setup, scene.p);
+    sim.coast({a, b}, 1'000'000, 4 * r, 2.5 * r);
+    const double d = scene.setup.box.separation(sim.particles().position_m[a], sim.particles().position_m[b]).norm();
+    EXPECT_LT(d, 2.5 * r);
+    EXPECT_GT(d, 2.5 * r - 2.01 * scene.setup.time_step_s);
+  }
+  {  // The sphere in floor contact is not in free flight.
+    CoastScene scene;
+    scene::Simulation sim(scene.setup, scene.p);
+    ASSERT_EQ(sim.bonded_floor_contacts(), 1u);
+    EXPECT_THROW(sim.coast({0}, 10, 4 * r, 2.5 * r), std::logic_error);
+  }
+}
+
 }  // namespace
 }  // namespace adh::test
