@@ -132,6 +132,8 @@ Simulation::Simulation(SimulationSetup setup, Particles particles)
   member_force_.assign(team_.size() - 1, std::vector<Vec3>(particles_.size(), Vec3::Zero()));
   member_torque_.assign(team_.size() - 1, std::vector<Vec3>(particles_.size(), Vec3::Zero()));
   member_failure_.assign(team_.size(), std::string());
+  member_moved2_.assign(team_.size(), 0.0);
+  member_reflections_.assign(team_.size(), 0);
   force_loop_ = Access::select(setup_.model.flags);
   for (Vec3& r : particles_.position_m) setup_.box.wrap(r);
   rebuild_neighbors();
@@ -169,11 +171,13 @@ void Simulation::rebuild_neighbors() {
 // identical to serial within round-off (the sums are only regrouped).
 void Simulation::compute_forces() {
   const std::size_t n = particles_.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    particles_.force_N[i] = particles_.driven[i] ? Vec3::Zero() : Vec3(particles_.mass_kg[i] * setup_.gravity_m_s2);
-    particles_.torque_Nm[i].setZero();
-  }
   const int members = team_.size();
+  team_.run([&](int t) {
+    for (std::size_t i = n * t / members; i < n * (t + 1) / members; ++i) {
+      particles_.force_N[i] = particles_.driven[i] ? Vec3::Zero() : Vec3(particles_.mass_kg[i] * setup_.gravity_m_s2);
+      particles_.torque_Nm[i].setZero();
+    }
+  });
   const std::size_t npairs = neighbors_.pairs().size();
   for (auto& f : member_failure_) f.clear();
   team_.run([&](int t) {
@@ -227,6 +231,13 @@ inline bool drift(Particles& p, std::size_t i, double dt, const SimulationSetup&
   }
   return false;
 }
+// The test of check_sphere without its messages, inline on the step's path: finite, above the
+// floor, below the ceiling. (x - x is NaN for an infinite or NaN x, 0 otherwise.)
+inline bool state_ok(const Particles& p, std::size_t i, const SimulationSetup& s) {
+  const Vec3& r = p.position_m[i];
+  const double probe = (r - r).sum() + (p.velocity_m_s[i] - p.velocity_m_s[i]).sum() + (p.spin_rad_s[i] - p.spin_rad_s[i]).sum();
+  return probe == 0.0 && !(s.floor && r.z() < 0.0) && !(s.ceiling_m > 0.0 && r.z() > s.ceiling_m);
+}
 }  // namespace
 
 void Simulation::step() {
@@ -234,22 +245,42 @@ void Simulation::step() {
   const double dt = setup_.time_step_s;
   Particles& p = particles_;
   const std::size_t n = p.size();
-  // Half kick and drift (velocity Verlet; the half-step velocities feed the dashpots). The list
-  // is rebuilt once some sphere has moved half the skin since the last build.
+  const int members = team_.size();
+  // Half kick and drift (velocity Verlet; the half-step velocities feed the dashpots), each member
+  // a contiguous share of the spheres. The list is rebuilt once some sphere has moved half the
+  // skin since the last build.
+  team_.run([&](int t) {
+    double moved2 = 0.0;
+    std::uint64_t reflections = 0;
+    for (std::size_t i = n * t / members; i < n * (t + 1) / members; ++i) {
+      if (!p.driven[i]) half_kick(p, i, kick_velocity_[i], kick_spin_[i]);
+      if (drift(p, i, dt, setup_, moved_since_build_[i])) ++reflections;
+      moved2 = std::max(moved2, moved_since_build_[i].squaredNorm());
+    }
+    member_moved2_[t] = moved2;
+    member_reflections_[t] = reflections;
+  });
   double moved2 = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!p.driven[i]) half_kick(p, i, kick_velocity_[i], kick_spin_[i]);
-    if (drift(p, i, dt, setup_, moved_since_build_[i])) ++lid_reflections_;
-    moved2 = std::max(moved2, moved_since_build_[i].squaredNorm());
+  for (int t = 0; t < members; ++t) {
+    moved2 = std::max(moved2, member_moved2_[t]);
+    lid_reflections_ += member_reflections_[t];
   }
   const double skin = neighbors_.skin_m();
   if (moved2 > 0.25 * skin * skin) rebuild_neighbors();
   compute_forces();
   time_s_ += dt;
   ++steps_;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!p.driven[i]) half_kick(p, i, kick_velocity_[i], kick_spin_[i]);
-    if (failure_.empty()) check_sphere(i);
+  // The second half kick, and the state check of each sphere while it is at hand.
+  team_.run([&](int t) {
+    std::string& failure = member_failure_[t];
+    failure.clear();
+    for (std::size_t i = n * t / members; i < n * (t + 1) / members; ++i) {
+      if (!p.driven[i]) half_kick(p, i, kick_velocity_[i], kick_spin_[i]);
+      if (failure.empty() && !state_ok(p, i, setup_)) check_sphere(i, failure);
+    }
+  });
+  for (const auto& f : member_failure_) {
+    if (failure_.empty() && !f.empty()) failure_ = f;  // the lowest sphere index first, as serially
   }
 }
 
@@ -329,18 +360,18 @@ std::uint64_t Simulation::coast(const std::vector<std::uint32_t>& flyers, std::u
 
 // NaN/Inf, a sphere through the floor or out of the top end the run as failed, never as a result.
 void Simulation::check_state() {
-  for (std::size_t i = 0; i < particles_.size() && failure_.empty(); ++i) check_sphere(i);
+  for (std::size_t i = 0; i < particles_.size() && failure_.empty(); ++i) check_sphere(i, failure_);
 }
 
-void Simulation::check_sphere(std::size_t i) {
+[[gnu::cold]] void Simulation::check_sphere(std::size_t i, std::string& failure) const {
   const Particles& p = particles_;
   const Vec3& r = p.position_m[i];
   if (!r.allFinite() || !p.velocity_m_s[i].allFinite() || !p.spin_rad_s[i].allFinite()) {
-    failure_ = "non-finite state of sphere " + std::to_string(i) + " at step " + std::to_string(steps_);
+    failure = "non-finite state of sphere " + std::to_string(i) + " at step " + std::to_string(steps_);
   } else if (setup_.floor && r.z() < 0.0) {
-    failure_ = "sphere " + std::to_string(i) + " passed through the floor at step " + std::to_string(steps_);
+    failure = "sphere " + std::to_string(i) + " passed through the floor at step " + std::to_string(steps_);
   } else if (setup_.ceiling_m > 0.0 && r.z() > setup_.ceiling_m) {
-    failure_ = "sphere " + std::to_string(i) + " left the box through the open top at step " + std::to_string(steps_);
+    failure = "sphere " + std::to_string(i) + " left the box through the open top at step " + std::to_string(steps_);
   }
 }
 

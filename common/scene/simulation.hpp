@@ -92,7 +92,7 @@ class Simulation {
   void derive_kicks();
   void compute_forces();
   void check_state();
-  void check_sphere(std::size_t i);  // sets failure_ for a non-finite or escaped sphere
+  void check_sphere(std::size_t i, std::string& failure) const;  // a non-finite or escaped sphere
   bool flyers_apart(const std::vector<std::uint32_t>& flyers, double clear_distance_m) const;
 
   SimulationSetup setup_;
@@ -107,6 +107,8 @@ class Simulation {
   ThreadTeam team_;
   std::vector<std::vector<Vec3>> member_force_, member_torque_;  // members 1..T-1
   std::vector<std::string> member_failure_;
+  std::vector<double> member_moved2_;               // largest squared drift since the build, per member
+  std::vector<std::uint64_t> member_reflections_;   // lid reflections of this step, per member
   using ForceLoop = void (*)(Simulation&, const ForceShare&);
   ForceLoop force_loop_ = nullptr;
   double time_s_ = 0;
