@@ -56,18 +56,16 @@ std::vector<std::uint8_t> in_bed(const Simulation& sim) {
 }
 
 // At rest: kinetic energy below the threshold and every sphere in the bed (none still falling).
-bool settled(const Simulation& sim, double rest_energy_J) {
+bool settled(const Simulation& sim, double rest_energy_J, const std::vector<std::uint8_t>& bed) {
   if (sim.kinetic_energy_J() > rest_energy_J) return false;
-  const auto bed = in_bed(sim);
   return std::all_of(bed.begin(), bed.end(), [](std::uint8_t b) { return b != 0; });
 }
 
 // The spheres in free flight over a bed at rest, when coasting them is safe: the bed's kinetic
 // energy below the stop rule's threshold, at most kMaxFlyers spheres outside it, each clear above
 // the bed's top. Empty otherwise.
-std::vector<std::uint32_t> flyers_over_resting_bed(const Simulation& sim, double rest_energy_J, double radius_m,
-                                                   double& clear_height_m) {
-  const auto bed = in_bed(sim);
+std::vector<std::uint32_t> flyers_over_resting_bed(const Simulation& sim, const std::vector<std::uint8_t>& bed,
+                                                   double rest_energy_J, double radius_m, double& clear_height_m) {
   const Particles& p = sim.particles();
   std::vector<std::uint32_t> flyers;
   double bed_energy = 0.0, bed_top = -radius_m;  // an empty bed: the floor's reach is at r
@@ -223,12 +221,13 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   while (sim.ok() && sim.time_s() - coasted_s() < cap_s && sim.time_s() < total_time_bound_s) {
     sim.step();
     if (sim.steps() % kSettleCheckInterval == 0) {
-      if (settled(sim, rest_energy)) {
+      const auto bed = in_bed(sim);
+      if (settled(sim, rest_energy, bed)) {
         at_rest = true;
         break;
       }
       double clear_height = 0.0;
-      const auto flyers = p.fidelity.coast_flights ? flyers_over_resting_bed(sim, rest_energy, r, clear_height)
+      const auto flyers = p.fidelity.coast_flights ? flyers_over_resting_bed(sim, bed, rest_energy, r, clear_height)
                                                    : std::vector<std::uint32_t>{};
       for (bool clear = !flyers.empty(), first = true; clear && !cancelled; first = false) {
         const auto left = static_cast<std::uint64_t>(std::max(0.0, (total_time_bound_s - sim.time_s()) / dt));

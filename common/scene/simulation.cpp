@@ -284,16 +284,6 @@ void Simulation::step() {
   }
 }
 
-bool Simulation::flyers_apart(const std::vector<std::uint32_t>& flyers, double clear_distance_m) const {
-  for (std::size_t a = 0; a < flyers.size(); ++a) {
-    for (std::size_t b = a + 1; b < flyers.size(); ++b) {
-      const Vec3 d = setup_.box.separation(particles_.position_m[flyers[a]], particles_.position_m[flyers[b]]);
-      if (d.squaredNorm() < clear_distance_m * clear_distance_m) return false;
-    }
-  }
-  return true;
-}
-
 namespace {
 // Steps in which no two flyers can close half the slack between their nearest pair and the clear
 // distance: the closing is at most 2 (v_max + g T) T over a time T.
@@ -326,7 +316,6 @@ std::uint64_t Simulation::coast(const std::vector<std::uint32_t>& flyers, std::u
       throw std::logic_error("coast: sphere " + std::to_string(i) + " is not in free flight");
     }
   }
-  if (!flyers_apart(flyers, clear_distance_m)) return 0;
   Particles& p = particles_;
   const double dt = setup_.time_step_s;
   const double g = setup_.gravity_m_s2.norm();

@@ -93,7 +93,6 @@ class Simulation {
   void compute_forces();
   void check_state();
   void check_sphere(std::size_t i, std::string& failure) const;  // a non-finite or escaped sphere
-  bool flyers_apart(const std::vector<std::uint32_t>& flyers, double clear_distance_m) const;
 
   SimulationSetup setup_;
   Particles particles_;
