@@ -11,6 +11,7 @@ JkrScales jkr_scales(const PairGeometry& g, double w) {
   s.pull_off_force_N = 1.5 * kPi * w * R;
   s.zero_load_radius_m = std::cbrt(9.0 * kPi * (0.5 * w) * R * R / g.modulus_Pa);
   s.critical_overlap_m = s.zero_load_radius_m * s.zero_load_radius_m / (2.0 * kCbrt6 * R);
+  s.inv_critical_overlap = 1.0 / s.critical_overlap_m;
   s.sqrt_zero_load_radius = std::sqrt(s.zero_load_radius_m);
   return s;
 }

@@ -14,6 +14,7 @@ struct JkrScales {
   double zero_load_radius_m = 0;   // a0 = (9 π γ R² / E)^(1/3), γ = w/2
   double critical_overlap_m = 0;   // δ_C = a0² / (2·6^(1/3) R)
   double sqrt_zero_load_radius = 0;  // √a0
+  double inv_critical_overlap = 0;   // 1/δ_C, so the contact loop multiplies instead of dividing
 };
 
 JkrScales jkr_scales(const PairGeometry& g, double work_of_adhesion_J_m2);
@@ -41,7 +42,7 @@ inline double jkr_sqrt_contact_ratio_warm(double overlap_ratio, double& s_hint) 
   constexpr double kLastStep = 4e-6;
   constexpr double kLastNewtonStep = 3e-8;
   if (s_hint > kHalleyFloor) {
-    const double q = std::max(overlap_ratio, -1.0) / kCbrt6;
+    const double q = std::max(overlap_ratio, -1.0) * kInvCbrt6;
     double s = s_hint;
     for (int it = 0; it < 4; ++it) {
       const double s2 = s * s;
@@ -88,7 +89,7 @@ struct JkrNormal {
   }
   // The engine's path: warm-started from the contact's last root (ContactHistory::jkr_root).
   NormalEval evaluate(double overlap_m, double& root_hint) const {
-    return from_root(jkr_sqrt_contact_ratio_warm(overlap_m / s.critical_overlap_m, root_hint));
+    return from_root(jkr_sqrt_contact_ratio_warm(overlap_m * s.inv_critical_overlap, root_hint));
   }
   // MODEL.md (2.2) from s = √A: F/F_C = 4A³ - 4A s, a = A a0, √a = s √a0, with no root taken.
   NormalEval from_root(double root) const {

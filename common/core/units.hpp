@@ -9,6 +9,7 @@ inline constexpr double kPi = std::numbers::pi;
 
 // 6^(1/3) appears throughout the JKR law, MODEL.md (2.1)-(2.2).
 inline const double kCbrt6 = std::cbrt(6.0);
+inline const double kInvCbrt6 = 1.0 / kCbrt6;  // so the contact loop multiplies instead of dividing
 
 inline constexpr double sphere_volume(double radius) { return 4.0 / 3.0 * kPi * radius * radius * radius; }
 
