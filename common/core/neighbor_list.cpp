@@ -86,15 +86,6 @@ NeighborList::NeighborList(double cutoff_m, double skin_m) : cutoff_m_(cutoff_m)
   }
 }
 
-bool NeighborList::needs_rebuild(std::span<const Vec3> positions, const Box& box) const {
-  if (positions.size() != positions_at_build_.size()) return true;
-  const double limit2 = 0.25 * skin_m_ * skin_m_;
-  for (std::size_t k = 0; k < positions.size(); ++k) {
-    if (box.separation(positions[k], positions_at_build_[k]).squaredNorm() > limit2) return true;
-  }
-  return false;
-}
-
 void NeighborList::build(std::span<const Vec3> positions, const Box& box) {
   const double list_radius = list_radius_m();
   if (box.periodic() && box.side_m < 2.0 * list_radius) {
@@ -143,7 +134,6 @@ void NeighborList::build(std::span<const Vec3> positions, const Box& box) {
     std::sort(partners.begin(), partners.end());
     for (std::uint32_t j : partners) pairs_.push_back({static_cast<std::uint32_t>(i), j});
   }
-  positions_at_build_.assign(positions.begin(), positions.end());
   ++builds_;
 }
 

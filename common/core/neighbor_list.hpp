@@ -1,7 +1,8 @@
 #pragma once
 // Verlet list built from a cell list: every pair closer than (2 r_max + skin), found in O(N).
-// The list is rebuilt only when some particle moved more than skin/2 since the last build,
-// which keeps it valid in between (the standard Verlet-skin argument).
+// The owner rebuilds it once some particle has moved more than skin/2 since the last build, which
+// keeps it valid in between (the standard Verlet-skin argument); Simulation sums each sphere's
+// drift for that test.
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -26,9 +27,6 @@ class NeighborList {
   // skin_m: extra margin that lets the list stay valid for several steps.
   NeighborList(double cutoff_m, double skin_m);
 
-  // True when some particle moved more than skin/2 since the last build.
-  bool needs_rebuild(std::span<const Vec3> positions, const Box& box) const;
-
   // Rebuilds the pair list, sorted by (i, j) so that downstream loops are deterministic.
   void build(std::span<const Vec3> positions, const Box& box);
 
@@ -41,7 +39,6 @@ class NeighborList {
   double cutoff_m_;
   double skin_m_;
   std::vector<NeighborPair> pairs_;
-  std::vector<Vec3> positions_at_build_;
   std::uint64_t builds_ = 0;
   // Scratch of the cell list, kept between builds to avoid reallocation.
   std::vector<std::uint32_t> cell_start_;
