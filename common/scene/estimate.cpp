@@ -25,10 +25,10 @@ double settle_fall_times(double lambda) {
 }
 
 // Single-thread throughput of a deposition on the project's 2-core VM (AMD EPYC), spheres in free
-// flight and in the bed together, with the default build (ADH_NATIVE) [project: 11.7 M measured on
-// the 1000-sphere standard deposition of docs/performance.md; 6e6 before the kernel work of issue 8,
-// as in docs/fidelity.md]; other machines scale it.
-constexpr double kDepositionParticleStepsPerS = 1.1e7;
+// flight and in the bed together, with the default build (ADH_NATIVE) [project: 9.61 M and 9.31 M
+// over the stepped steps of the two 1000-sphere standard depositions of docs/performance.md; 6e6
+// before the kernel work of issue 8, as in docs/fidelity.md]; other machines scale it.
+constexpr double kDepositionParticleStepsPerS = 9.5e6;
 
 // Two-sphere scenes: a step of two spheres costs about as much as this many sphere-steps of a bed.
 constexpr double kTwoSphereStepCostParticleSteps = 20.0;
