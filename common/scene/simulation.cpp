@@ -36,54 +36,65 @@ std::string describe_overlap(std::uint32_t i, std::int64_t j, double ratio) {
 template <bool A, bool D, bool S, bool T, bool R>
 [[gnu::flatten]] void Simulation::Access::force_loop(Simulation& sim, const ForceShare& share) {
   using Eval = contact::ContactEvaluator<A, D, S, T, R>;
+  // Everything the loop reads is copied into locals first (the coefficients too): Eigen's vector
+  // stores may alias anything, so through references the compiler would reload every pointer and
+  // coefficient after each force it adds.
   const Particles& p = sim.particles_;
-  Vec3* force = share.force;
-  Vec3* torque = share.torque;
-  const auto& model = sim.setup_.model;
+  const Vec3* position = p.position_m.data();
+  const Vec3* velocity = p.velocity_m_s.data();
+  const Vec3* spin = p.spin_rad_s.data();
+  const double* radius = p.radius_m.data();
+  Vec3* const force = share.force;
+  Vec3* const torque = share.torque;
   const double dt = sim.setup_.time_step_s;
   const double overlap_bound = sim.setup_.max_overlap_ratio;
-  const auto& pairs = sim.neighbors_.pairs();
+  const Box& box = sim.setup_.box;
+  const NeighborPair* const pairs = sim.neighbors_.pairs().data();
+  ContactHistory* const pair_history = sim.pair_history_.data();
+  const contact::PairCoefficients sphere = sim.setup_.model.sphere;
   PairLoad load;
   for (std::size_t k = share.pair_begin; k < share.pair_end; ++k) {
     const std::uint32_t i = pairs[k].i, j = pairs[k].j;
-    ContactHistory& h = sim.pair_history_[k];
-    const Vec3 d = sim.setup_.box.separation(p.position_m[i], p.position_m[j]);
-    const double reach = p.radius_m[i] + p.radius_m[j];
+    ContactHistory& h = pair_history[k];
+    const Vec3 d = box.separation(position[i], position[j]);
+    const double reach = radius[i] + radius[j];
     const double dist2 = d.squaredNorm();
     if (!h.bonded && dist2 >= reach * reach) continue;  // the common case: neighbours not touching
     const double dist = std::sqrt(dist2);
     // Levers to the contact plane (r - δ/2): a pair turning as a rigid body then has no slip.
     const double overlap = reach - dist;
-    const double lever_i = p.radius_m[i] - 0.5 * overlap, lever_j = p.radius_m[j] - 0.5 * overlap;
+    const double lever_i = radius[i] - 0.5 * overlap, lever_j = radius[j] - 0.5 * overlap;
     PairKinematics kin{d * (1.0 / dist),
                        overlap,
-                       p.velocity_m_s[i] - p.velocity_m_s[j],
-                       lever_i * p.spin_rad_s[i] + lever_j * p.spin_rad_s[j],
-                       p.spin_rad_s[i] - p.spin_rad_s[j],
+                       velocity[i] - velocity[j],
+                       lever_i * spin[i] + lever_j * spin[j],
+                       spin[i] - spin[j],
                        lever_i,
                        lever_j};
-    if (!Eval::evaluate(model.sphere, h, kin, dt, load)) continue;
+    if (!Eval::evaluate(sphere, h, kin, dt, load)) continue;
     force[i] += load.force_i;
     force[j] -= load.force_i;
     torque[i] += load.torque_i;
     torque[j] += load.torque_j;
-    if (kin.overlap_m > overlap_bound * p.radius_m[i] && share.failure->empty()) {
-      *share.failure = describe_overlap(i, j, kin.overlap_m / p.radius_m[i]);
+    if (kin.overlap_m > overlap_bound * radius[i] && share.failure->empty()) {
+      *share.failure = describe_overlap(i, j, kin.overlap_m / radius[i]);
     }
   }
   if (!sim.setup_.floor) return;
+  const contact::PairCoefficients floor = sim.setup_.model.floor;
+  ContactHistory* const floor_history = sim.floor_history_.data();
   const Vec3 up(0.0, 0.0, 1.0);
   for (std::size_t i = share.sphere_begin; i < share.sphere_end; ++i) {
-    ContactHistory& h = sim.floor_history_[i];
-    const double overlap = p.radius_m[i] - p.position_m[i].z();
+    ContactHistory& h = floor_history[i];
+    const double overlap = radius[i] - position[i].z();
     if (!h.bonded && overlap < 0.0) continue;
-    const double lever = p.radius_m[i] - overlap;  // centre to the floor plane
-    PairKinematics kin{up, overlap, p.velocity_m_s[i], lever * p.spin_rad_s[i], p.spin_rad_s[i], lever, 0.0};
-    if (!Eval::evaluate(model.floor, h, kin, dt, load)) continue;
+    const double lever = radius[i] - overlap;  // centre to the floor plane
+    PairKinematics kin{up, overlap, velocity[i], lever * spin[i], spin[i], lever, 0.0};
+    if (!Eval::evaluate(floor, h, kin, dt, load)) continue;
     force[i] += load.force_i;
     torque[i] += load.torque_i;
-    if (overlap > overlap_bound * p.radius_m[i] && share.failure->empty()) {
-      *share.failure = describe_overlap(static_cast<std::uint32_t>(i), -1, overlap / p.radius_m[i]);
+    if (overlap > overlap_bound * radius[i] && share.failure->empty()) {
+      *share.failure = describe_overlap(static_cast<std::uint32_t>(i), -1, overlap / radius[i]);
     }
   }
 }
@@ -212,53 +223,102 @@ void Simulation::refresh_forces() {
   compute_forces();
 }
 
+// The per-sphere arrays of a step as raw pointers, with the scalars a step needs copied beside
+// them. Eigen's vector stores may alias anything, so a loop that reached the arrays through
+// Particles& and SimulationSetup& would reload every array pointer, bound and setting after each
+// store; a SphereView copied into the loop keeps them in registers.
+struct SphereView {
+  Vec3* position;
+  Vec3* velocity;
+  Vec3* spin;
+  const Vec3* force;
+  const Vec3* torque;
+  const std::uint8_t* driven;
+  const double* kick_velocity;  // 0.5 Δt / m
+  const double* kick_spin;      // 0.5 Δt / I
+  Vec3* moved;                  // drift since the list was built
+  double dt;
+  Box box;
+  double lid_m;
+  bool floor;
+  double ceiling_m;
+};
+
 namespace {
 // The two halves of velocity Verlet for one sphere; step() and coast() share them so that a
 // sphere in free flight follows the same arithmetic in both.
-inline void half_kick(Particles& p, std::size_t i, double kick_velocity, double kick_spin) {
-  p.velocity_m_s[i] += kick_velocity * p.force_N[i];
-  p.spin_rad_s[i] += kick_spin * p.torque_Nm[i];
+inline void half_kick(const SphereView& v, std::size_t i) {
+  v.velocity[i] += v.kick_velocity[i] * v.force[i];
+  v.spin[i] += v.kick_spin[i] * v.torque[i];
 }
-// Moves sphere i by Δt v (added to `moved` too); returns true when the lid reflected it.
-inline bool drift(Particles& p, std::size_t i, double dt, const SimulationSetup& s, Vec3& moved) {
-  const Vec3 dx = dt * p.velocity_m_s[i];
-  p.position_m[i] += dx;
-  moved += dx;
-  s.box.wrap(p.position_m[i]);
-  if (s.lid_m > 0.0 && p.position_m[i].z() > s.lid_m && p.velocity_m_s[i].z() > 0.0 && !p.driven[i]) {
-    p.velocity_m_s[i].z() = -p.velocity_m_s[i].z();
+// Moves sphere i by Δt v (added to its drift too); returns true when the lid reflected it.
+inline bool drift(const SphereView& v, std::size_t i) {
+  const Vec3 dx = v.dt * v.velocity[i];
+  v.position[i] += dx;
+  v.moved[i] += dx;
+  v.box.wrap(v.position[i]);
+  if (v.lid_m > 0.0 && v.position[i].z() > v.lid_m && v.velocity[i].z() > 0.0 && !v.driven[i]) {
+    v.velocity[i].z() = -v.velocity[i].z();
     return true;
   }
   return false;
 }
 // The test of check_sphere without its messages, inline on the step's path: finite, above the
 // floor, below the ceiling. (x - x is NaN for an infinite or NaN x, 0 otherwise.)
-inline bool state_ok(const Particles& p, std::size_t i, const SimulationSetup& s) {
-  const Vec3& r = p.position_m[i];
-  const double probe = (r - r).sum() + (p.velocity_m_s[i] - p.velocity_m_s[i]).sum() + (p.spin_rad_s[i] - p.spin_rad_s[i]).sum();
-  return probe == 0.0 && !(s.floor && r.z() < 0.0) && !(s.ceiling_m > 0.0 && r.z() > s.ceiling_m);
+inline bool state_ok(const SphereView& v, std::size_t i) {
+  const Vec3& r = v.position[i];
+  const double probe = (r - r).sum() + (v.velocity[i] - v.velocity[i]).sum() + (v.spin[i] - v.spin[i]).sum();
+  return probe == 0.0 && !(v.floor && r.z() < 0.0) && !(v.ceiling_m > 0.0 && r.z() > v.ceiling_m);
+}
+
+struct KickDriftTally {
+  double moved2 = 0.0;            // largest squared drift since the build
+  std::uint64_t reflections = 0;  // lid reflections
+};
+
+// The first half of a step for spheres [begin, end): half kick and drift.
+KickDriftTally kick_and_drift(const SphereView v, std::size_t begin, std::size_t end) {
+  KickDriftTally tally;
+  for (std::size_t i = begin; i < end; ++i) {
+    if (!v.driven[i]) half_kick(v, i);
+    if (drift(v, i)) ++tally.reflections;
+    tally.moved2 = std::max(tally.moved2, v.moved[i].squaredNorm());
+  }
+  return tally;
+}
+
+// The second half kick of spheres [begin, end); returns the first sphere whose state is not
+// ok, or `end`.
+std::size_t kick_and_check(const SphereView v, std::size_t begin, std::size_t end) {
+  std::size_t bad = end;
+  for (std::size_t i = begin; i < end; ++i) {
+    if (!v.driven[i]) half_kick(v, i);
+    if (bad == end && !state_ok(v, i)) bad = i;
+  }
+  return bad;
 }
 }  // namespace
 
+SphereView Simulation::sphere_view() {
+  Particles& p = particles_;
+  return {p.position_m.data(), p.velocity_m_s.data(), p.spin_rad_s.data(), p.force_N.data(),
+          p.torque_Nm.data(), p.driven.data(), kick_velocity_.data(), kick_spin_.data(),
+          moved_since_build_.data(), setup_.time_step_s, setup_.box, setup_.lid_m, setup_.floor,
+          setup_.ceiling_m};
+}
+
 void Simulation::step() {
   if (!ok()) return;
-  const double dt = setup_.time_step_s;
-  Particles& p = particles_;
-  const std::size_t n = p.size();
+  const std::size_t n = particles_.size();
   const int members = team_.size();
+  const SphereView view = sphere_view();
   // Half kick and drift (velocity Verlet; the half-step velocities feed the dashpots), each member
   // a contiguous share of the spheres. The list is rebuilt once some sphere has moved half the
   // skin since the last build.
   team_.run([&](int t) {
-    double moved2 = 0.0;
-    std::uint64_t reflections = 0;
-    for (std::size_t i = n * t / members; i < n * (t + 1) / members; ++i) {
-      if (!p.driven[i]) half_kick(p, i, kick_velocity_[i], kick_spin_[i]);
-      if (drift(p, i, dt, setup_, moved_since_build_[i])) ++reflections;
-      moved2 = std::max(moved2, moved_since_build_[i].squaredNorm());
-    }
-    member_moved2_[t] = moved2;
-    member_reflections_[t] = reflections;
+    const KickDriftTally tally = kick_and_drift(view, n * t / members, n * (t + 1) / members);
+    member_moved2_[t] = tally.moved2;
+    member_reflections_[t] = tally.reflections;
   });
   double moved2 = 0.0;
   for (int t = 0; t < members; ++t) {
@@ -268,16 +328,15 @@ void Simulation::step() {
   const double skin = neighbors_.skin_m();
   if (moved2 > 0.25 * skin * skin) rebuild_neighbors();
   compute_forces();
-  time_s_ += dt;
+  time_s_ += setup_.time_step_s;
   ++steps_;
   // The second half kick, and the state check of each sphere while it is at hand.
   team_.run([&](int t) {
     std::string& failure = member_failure_[t];
     failure.clear();
-    for (std::size_t i = n * t / members; i < n * (t + 1) / members; ++i) {
-      if (!p.driven[i]) half_kick(p, i, kick_velocity_[i], kick_spin_[i]);
-      if (failure.empty() && !state_ok(p, i, setup_)) check_sphere(i, failure);
-    }
+    const std::size_t end = n * (t + 1) / members;
+    const std::size_t bad = kick_and_check(view, n * t / members, end);
+    if (bad != end) check_sphere(bad, failure);
   });
   for (const auto& f : member_failure_) {
     if (failure_.empty() && !f.empty()) failure_ = f;  // the lowest sphere index first, as serially
@@ -319,6 +378,7 @@ std::uint64_t Simulation::coast(const std::vector<std::uint32_t>& flyers, std::u
   Particles& p = particles_;
   const double dt = setup_.time_step_s;
   const double g = setup_.gravity_m_s2.norm();
+  const SphereView view = sphere_view();
   std::uint64_t taken = 0;
   while (taken < max_steps) {
     const double slack = nearest_flyer_distance(p, setup_.box, flyers) - clear_distance_m;
@@ -327,9 +387,9 @@ std::uint64_t Simulation::coast(const std::vector<std::uint32_t>& flyers, std::u
     for (std::uint64_t k = 0; k < batch; ++k) {
       bool clear = true;
       for (std::uint32_t i : flyers) {
-        half_kick(p, i, kick_velocity_[i], kick_spin_[i]);  // gravity alone, as compute_forces would set
-        if (drift(p, i, dt, setup_, moved_since_build_[i])) ++lid_reflections_;
-        half_kick(p, i, kick_velocity_[i], kick_spin_[i]);
+        half_kick(view, i);  // gravity alone, as compute_forces would set
+        if (drift(view, i)) ++lid_reflections_;
+        half_kick(view, i);
         clear = clear && p.position_m[i].z() >= clear_height_m;
       }
       time_s_ += dt;

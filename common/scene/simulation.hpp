@@ -39,6 +39,8 @@ struct ForceShare {
   std::string* failure;
 };
 
+struct SphereView;  // simulation.cpp
+
 struct BondedPair {
   std::uint32_t i, j;
 };
@@ -88,6 +90,7 @@ class Simulation {
   struct Access;
 
  private:
+  SphereView sphere_view();
   void rebuild_neighbors();
   void derive_kicks();
   void compute_forces();
