@@ -32,7 +32,13 @@ struct ContactEvaluator {
   // exists after this step.
   static bool evaluate(const PairCoefficients& c, ContactHistory& h, const PairKinematics& k, double dt,
                        PairLoad& load) {
-    const double delta = k.overlap_m;
+    if (!keeps_contact(c, h, k.overlap_m)) return false;
+    apply(c, h, k, normal(c, h, k.overlap_m), dt, load);
+    return true;
+  }
+
+  // The hysteresis rule (2.3) on h: true if the contact exists at overlap δ after this step.
+  static bool keeps_contact(const PairCoefficients& c, ContactHistory& h, double delta) {
     if (!h.bonded) {
       if (!makes_contact(c, delta)) return false;
       h.reset();
@@ -41,7 +47,17 @@ struct ContactEvaluator {
       h.reset();
       return false;
     }
-    const NormalEval ne = kAdhesion ? c.jkr.evaluate(delta, h.jkr_root) : c.hertz.evaluate(delta);
+    return true;
+  }
+
+  // The normal role at overlap δ of a contact that exists (JKR warm-started from h's root).
+  static NormalEval normal(const PairCoefficients& c, ContactHistory& h, double delta) {
+    return kAdhesion ? c.jkr.evaluate(delta, h.jkr_root) : c.hertz.evaluate(delta);
+  }
+
+  // The load of a contact that exists, from its normal role's result `ne` at k.overlap_m.
+  static void apply(const PairCoefficients& c, ContactHistory& h, const PairKinematics& k, const NormalEval& ne,
+                    double dt, PairLoad& load) {
     const Vec3& n = k.normal;
     const double a = ne.contact_radius_m;
     const double vn = k.velocity_m_s.dot(n);
@@ -81,7 +97,6 @@ struct ContactEvaluator {
       load.torque_i += torque;
       load.torque_j -= torque;
     }
-    return true;
   }
 
   static bool makes_contact(const PairCoefficients& c, double delta) {

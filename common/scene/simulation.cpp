@@ -52,7 +52,13 @@ template <bool A, bool D, bool S, bool T, bool R>
   const NeighborPair* const pairs = sim.neighbors_.pairs().data();
   ContactHistory* const pair_history = sim.pair_history_.data();
   const contact::PairCoefficients sphere = sim.setup_.model.sphere;
-  PairLoad load;
+  // Two passes over the pairs. The first finds the contacts and solves their normal role (the
+  // JKR root is an iteration with a division at every turn); the second adds their loads. Every
+  // contact's load waits on its root, and the body of one contact fills the processor's window:
+  // in one pass the roots were solved one after the other, in a short pass of their own those of
+  // successive contacts overlap.
+  std::vector<TouchingPair>& touching = *share.touching;
+  touching.clear();
   for (std::size_t k = share.pair_begin; k < share.pair_end; ++k) {
     const std::uint32_t i = pairs[k].i, j = pairs[k].j;
     ContactHistory& h = pair_history[k];
@@ -61,23 +67,29 @@ template <bool A, bool D, bool S, bool T, bool R>
     const double dist2 = d.squaredNorm();
     if (!h.bonded && dist2 >= reach * reach) continue;  // the common case: neighbours not touching
     const double dist = std::sqrt(dist2);
-    // Levers to the contact plane (r - δ/2): a pair turning as a rigid body then has no slip.
     const double overlap = reach - dist;
-    const double lever_i = radius[i] - 0.5 * overlap, lever_j = radius[j] - 0.5 * overlap;
-    PairKinematics kin{d * (1.0 / dist),
-                       overlap,
-                       velocity[i] - velocity[j],
-                       lever_i * spin[i] + lever_j * spin[j],
-                       spin[i] - spin[j],
-                       lever_i,
-                       lever_j};
-    if (!Eval::evaluate(sphere, h, kin, dt, load)) continue;
+    if (!Eval::keeps_contact(sphere, h, overlap)) continue;
+    touching.push_back({d * (1.0 / dist), overlap, Eval::normal(sphere, h, overlap), static_cast<std::uint32_t>(k)});
+  }
+  PairLoad load;
+  for (const TouchingPair& c : touching) {
+    const std::uint32_t i = pairs[c.pair].i, j = pairs[c.pair].j;
+    // Levers to the contact plane (r - δ/2): a pair turning as a rigid body then has no slip.
+    const double lever_i = radius[i] - 0.5 * c.overlap_m, lever_j = radius[j] - 0.5 * c.overlap_m;
+    const PairKinematics kin{c.normal,
+                             c.overlap_m,
+                             velocity[i] - velocity[j],
+                             lever_i * spin[i] + lever_j * spin[j],
+                             spin[i] - spin[j],
+                             lever_i,
+                             lever_j};
+    Eval::apply(sphere, pair_history[c.pair], kin, c.normal_eval, dt, load);
     force[i] += load.force_i;
     force[j] -= load.force_i;
     torque[i] += load.torque_i;
     torque[j] += load.torque_j;
-    if (kin.overlap_m > overlap_bound * radius[i] && share.failure->empty()) {
-      *share.failure = describe_overlap(i, j, kin.overlap_m / radius[i]);
+    if (c.overlap_m > overlap_bound * radius[i] && share.failure->empty()) {
+      *share.failure = describe_overlap(i, j, c.overlap_m / radius[i]);
     }
   }
   if (!sim.setup_.floor) return;
@@ -143,6 +155,7 @@ Simulation::Simulation(SimulationSetup setup, Particles particles)
   member_force_.assign(team_.size() - 1, std::vector<Vec3>(particles_.size(), Vec3::Zero()));
   member_torque_.assign(team_.size() - 1, std::vector<Vec3>(particles_.size(), Vec3::Zero()));
   member_failure_.assign(team_.size(), std::string());
+  member_touching_.assign(team_.size(), {});
   member_moved2_.assign(team_.size(), 0.0);
   member_reflections_.assign(team_.size(), 0);
   force_loop_ = Access::select(setup_.model.flags);
@@ -197,7 +210,7 @@ void Simulation::compute_forces() {
     const auto [s0, s1] = share_of(n);
     Vec3* force = t == 0 ? particles_.force_N.data() : member_force_[t - 1].data();
     Vec3* torque = t == 0 ? particles_.torque_Nm.data() : member_torque_[t - 1].data();
-    force_loop_(*this, ForceShare{p0, p1, s0, s1, force, torque, &member_failure_[t]});
+    force_loop_(*this, ForceShare{p0, p1, s0, s1, force, torque, &member_failure_[t], &member_touching_[t]});
   });
   if (members > 1) {
     team_.run([&](int t) {

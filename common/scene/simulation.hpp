@@ -31,12 +31,21 @@ struct SimulationSetup {
   int threads = 1;                // force-loop threads; results are bit-identical per count
 };
 
+// A pair in contact after the force loop's first pass, with its normal role solved.
+struct TouchingPair {
+  Vec3 normal;                       // n, from j to i
+  double overlap_m;                  // δ
+  contact::NormalEval normal_eval;   // F_ne, a, √a at δ
+  std::uint32_t pair;                // index into the neighbour list and the pair history
+};
+
 // One force-loop member's share of the work and its private output (simulation.cpp).
 struct ForceShare {
   std::size_t pair_begin, pair_end, sphere_begin, sphere_end;
   Vec3* force;
   Vec3* torque;
   std::string* failure;
+  std::vector<TouchingPair>* touching;  // the member's scratch list for the second pass
 };
 
 struct SphereView;  // simulation.cpp
@@ -109,6 +118,7 @@ class Simulation {
   ThreadTeam team_;
   std::vector<std::vector<Vec3>> member_force_, member_torque_;  // members 1..T-1
   std::vector<std::string> member_failure_;
+  std::vector<std::vector<TouchingPair>> member_touching_;  // force-loop scratch, per member
   std::vector<double> member_moved2_;               // largest squared drift since the build, per member
   std::vector<std::uint64_t> member_reflections_;   // lid reflections of this step, per member
   using ForceLoop = void (*)(Simulation&, const ForceShare&);
