@@ -33,7 +33,9 @@ struct ContactEvaluator {
   static bool evaluate(const PairCoefficients& c, ContactHistory& h, const PairKinematics& k, double dt,
                        PairLoad& load) {
     if (!keeps_contact(c, h, k.overlap_m)) return false;
-    apply(c, h, k, normal(c, h, k.overlap_m), dt, load);
+    const NormalEval ne = normal(c, h, k.overlap_m);
+    carry_springs(h, k.normal);
+    apply(c, h, k, ne, dt, load);
     return true;
   }
 
@@ -55,7 +57,15 @@ struct ContactEvaluator {
     return kAdhesion ? c.jkr.evaluate(delta, h.jkr_root) : c.hertz.evaluate(delta);
   }
 
-  // The load of a contact that exists, from its normal role's result `ne` at k.overlap_m.
+  // Turns the stored tangential springs into the plane normal to n, keeping their lengths (2.8).
+  static void carry_springs(ContactHistory& h, const Vec3& n) {
+    if constexpr (kSliding && kRolling) project_keep_length(h.sliding_m, h.rolling_m, n);
+    else if constexpr (kSliding) project_keep_length(h.sliding_m, n);
+    else if constexpr (kRolling) project_keep_length(h.rolling_m, n);
+  }
+
+  // The load of a contact that exists, from its normal role's result `ne` at k.overlap_m, with
+  // its springs already carried to n.
   static void apply(const PairCoefficients& c, ContactHistory& h, const PairKinematics& k, const NormalEval& ne,
                     double dt, PairLoad& load) {
     const Vec3& n = k.normal;
@@ -67,10 +77,6 @@ struct ContactEvaluator {
     load.normal_elastic_N = ne.force_N;
     load.contact_radius_m = a;
     load.force_i = (ne.force_N - eta * vn) * n;
-
-    if constexpr (kSliding && kRolling) project_keep_length(h.sliding_m, h.rolling_m, n);
-    else if constexpr (kSliding) project_keep_length(h.sliding_m, n);
-    else if constexpr (kRolling) project_keep_length(h.rolling_m, n);
 
     if constexpr (kSliding || kTwisting) {
       const double k_t = c.sliding.stiffness(a);

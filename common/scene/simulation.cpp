@@ -52,10 +52,11 @@ template <bool A, bool D, bool S, bool T, bool R>
   const NeighborPair* const pairs = sim.neighbors_.pairs().data();
   ContactHistory* const pair_history = sim.pair_history_.data();
   const contact::PairCoefficients sphere = sim.setup_.model.sphere;
-  // Two passes over the pairs. The first finds the contacts and solves their normal role (the
-  // JKR root is an iteration with a division at every turn); the second adds their loads. Every
-  // contact's load waits on its root, and the body of one contact fills the processor's window:
-  // in one pass the roots were solved one after the other, in a short pass of their own those of
+  // Three passes over the contacts. The first finds them and solves their normal role (the JKR
+  // root is an iteration with a division at every turn), the second carries their springs to the
+  // new normal (a division and a root), the third adds their loads. Each contact's load waits on
+  // those results, and one contact's whole evaluation fills the processor's window: in one pass
+  // they were computed one contact after the other, in short passes of their own those of
   // successive contacts overlap.
   std::vector<TouchingPair>& touching = *share.touching;
   touching.clear();
@@ -71,6 +72,7 @@ template <bool A, bool D, bool S, bool T, bool R>
     if (!Eval::keeps_contact(sphere, h, overlap)) continue;
     touching.push_back({d * (1.0 / dist), overlap, Eval::normal(sphere, h, overlap), static_cast<std::uint32_t>(k)});
   }
+  for (const TouchingPair& c : touching) Eval::carry_springs(pair_history[c.pair], c.normal);
   PairLoad load;
   for (const TouchingPair& c : touching) {
     const std::uint32_t i = pairs[c.pair].i, j = pairs[c.pair].j;
