@@ -54,7 +54,7 @@ struct ContactEvaluator {
 
   // The normal role at overlap δ of a contact that exists (JKR warm-started from h's root).
   static NormalEval normal(const PairCoefficients& c, ContactHistory& h, double delta) {
-    return kAdhesion ? c.jkr.evaluate(delta, h.jkr_root) : c.hertz.evaluate(delta);
+    return kAdhesion ? c.jkr.evaluate(delta, h.jkr_root, h.jkr_root_trend) : c.hertz.evaluate(delta);
   }
 
   // Turns the stored tangential springs into the plane normal to n, keeping their lengths (2.8).

@@ -11,6 +11,7 @@ struct ContactHistory {
   Vec3 rolling_m = Vec3::Zero();  // ξ_R
   double twist_rad = 0.0;         // θ_t
   double jkr_root = 0.0;          // √(a/a0) of the last step: warm start of the JKR inversion
+  double jkr_root_trend = 0.0;    // its change over the last step (the start is extrapolated)
 
   void reset() { *this = ContactHistory{}; }
 };

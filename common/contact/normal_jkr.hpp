@@ -37,13 +37,19 @@ inline double jkr_overlap_ratio(double A) { return kCbrt6 * (2.0 * A * A - 4.0 /
 // root near the floor Halley's factor can vanish; there a Newton step is taken). Near separation
 // (s < 0.6, where f' → 0) and on a cold start (hint 0) it falls back to the closed form. The hint
 // is updated to the new root.
-inline double jkr_sqrt_contact_ratio_warm(double overlap_ratio, double& s_hint) {
+//
+// With `s_trend`, the root's change over the last step, the iteration starts from the hint moved
+// on by that change (the overlap of a contact moves smoothly from step to step): in a deposition
+// three contacts in four took two iterations from the hint alone and take one from the
+// extrapolated start. The trend is updated too, and zero where the closed form was used.
+inline double jkr_sqrt_contact_ratio_warm(double overlap_ratio, double& s_hint, double& s_trend) {
   constexpr double kHalleyFloor = 0.6;  // above separation's s = 6^(-1/3) = 0.5503
   constexpr double kLastStep = 4e-6;
   constexpr double kLastNewtonStep = 3e-8;
   if (s_hint > kHalleyFloor) {
     const double q = std::max(overlap_ratio, -1.0) * kInvCbrt6;
-    double s = s_hint;
+    const double start = s_hint + s_trend;
+    double s = start > kHalleyFloor ? start : s_hint;
     for (int it = 0; it < 4; ++it) {
       const double s2 = s * s;
       const double f = 2.0 * s2 * s2 - 4.0 / 3.0 * s - q;
@@ -57,13 +63,20 @@ inline double jkr_sqrt_contact_ratio_warm(double overlap_ratio, double& s_hint) 
       if (!(s > kHalleyFloor)) break;  // left the range where the iteration is safe (or NaN)
       // After a Newton step the error is below 11 h², so it has to be smaller to stop.
       if (std::abs(step) <= (use_halley ? kLastStep : kLastNewtonStep) * s) {
+        s_trend = s - s_hint;
         s_hint = s;
         return s;
       }
     }
   }
+  s_trend = 0.0;
   s_hint = std::sqrt(jkr_contact_ratio(overlap_ratio));
   return s_hint;
+}
+
+inline double jkr_sqrt_contact_ratio_warm(double overlap_ratio, double& s_hint) {
+  double trend = 0.0;
+  return jkr_sqrt_contact_ratio_warm(overlap_ratio, s_hint, trend);
 }
 
 inline double jkr_contact_ratio_warm(double overlap_ratio, double& s_hint) {
@@ -87,9 +100,13 @@ struct JkrNormal {
   NormalEval evaluate(double overlap_m) const {
     return from_root(std::sqrt(jkr_contact_ratio(overlap_m / s.critical_overlap_m)));
   }
-  // The engine's path: warm-started from the contact's last root (ContactHistory::jkr_root).
+  // Warm-started from a previous root (a hint of 0: cold).
   NormalEval evaluate(double overlap_m, double& root_hint) const {
     return from_root(jkr_sqrt_contact_ratio_warm(overlap_m * s.inv_critical_overlap, root_hint));
+  }
+  // The engine's path: from the contact's last root and its trend (ContactHistory::jkr_root).
+  NormalEval evaluate(double overlap_m, double& root_hint, double& root_trend) const {
+    return from_root(jkr_sqrt_contact_ratio_warm(overlap_m * s.inv_critical_overlap, root_hint, root_trend));
   }
   // MODEL.md (2.2) from s = √A: F/F_C = 4A³ - 4A s, a = A a0, √a = s √a0, with no root taken.
   NormalEval from_root(double root) const {

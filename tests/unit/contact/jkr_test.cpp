@@ -76,6 +76,38 @@ TEST(Jkr, WarmStartedRootSurvivesAnyJumpFromAnyHint) {
   EXPECT_LT(worst, 1e-12);
 }
 
+TEST(Jkr, ExtrapolatedStartMatchesTheClosedFormAlongAnOscillatingContact) {
+  // The engine's path: hint and trend carried from step to step through a contact that rings
+  // (turning points, where the extrapolation overshoots) and is then pulled to separation.
+  double hint = 0.0, trend = 0.0, worst = 0.0;
+  for (int k = 0; k <= 40000; ++k) {
+    const double x = k <= 30000 ? 5.0 + 4.0 * std::sin(k * 1e-3) * std::exp(-k * 5e-5) : 5.0 - 6.0 * (k - 30000) / 10000.0;
+    const double s = jkr_sqrt_contact_ratio_warm(x, hint, trend);
+    worst = std::max(worst, std::abs(s * s - jkr_contact_ratio(x)) / jkr_contact_ratio(x));
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
+TEST(Jkr, ExtrapolatedStartSurvivesAnyJumpFromAnyHintAndTrend) {
+  // A trend from a long-gone state, as large as the branch, either sign: the root is still the
+  // closed form's, finite, and the trend is the change of the root.
+  double worst = 0.0;
+  for (double from = -1.0; from <= 60.0; from += 0.74) {
+    for (double to = -1.0; to <= 60.0; to += 0.58) {
+      for (double trend0 : {-3.0, -0.1, -1e-6, 0.0, 1e-6, 0.1, 3.0}) {
+        const double before = std::sqrt(jkr_contact_ratio(from));
+        double hint = before, trend = trend0;
+        const double s = jkr_sqrt_contact_ratio_warm(to, hint, trend);
+        ASSERT_TRUE(std::isfinite(s)) << from << " -> " << to << " trend " << trend0;
+        ASSERT_EQ(hint, s);
+        ASSERT_TRUE(trend == 0.0 || trend == s - before) << from << " -> " << to;
+        worst = std::max(worst, std::abs(s * s - jkr_contact_ratio(to)) / jkr_contact_ratio(to));
+      }
+    }
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
 TEST(Jkr, StableBranchOnly) {
   // A ≥ 6^(-2/3) everywhere, and A grows with δ.
   double previous = 0.0;
