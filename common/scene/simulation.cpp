@@ -1,6 +1,7 @@
 #include "scene/simulation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -52,46 +53,52 @@ template <bool A, bool D, bool S, bool T, bool R>
   const NeighborPair* const pairs = sim.neighbors_.pairs().data();
   ContactHistory* const pair_history = sim.pair_history_.data();
   const contact::PairCoefficients sphere = sim.setup_.model.sphere;
-  // Three passes over the contacts. The first finds them and solves their normal role (the JKR
-  // root is an iteration with a division at every turn), the second carries their springs to the
-  // new normal (a division and a root), the third adds their loads. Each contact's load waits on
-  // those results, and one contact's whole evaluation fills the processor's window: in one pass
-  // they were computed one contact after the other, in short passes of their own those of
-  // successive contacts overlap.
-  std::vector<TouchingPair>& touching = *share.touching;
-  touching.clear();
-  for (std::size_t k = share.pair_begin; k < share.pair_end; ++k) {
-    const std::uint32_t i = pairs[k].i, j = pairs[k].j;
-    ContactHistory& h = pair_history[k];
-    const Vec3 d = box.separation(position[i], position[j]);
-    const double reach = radius[i] + radius[j];
-    const double dist2 = d.squaredNorm();
-    if (!h.bonded && dist2 >= reach * reach) continue;  // the common case: neighbours not touching
-    const double dist = std::sqrt(dist2);
-    const double overlap = reach - dist;
-    if (!Eval::keeps_contact(sphere, h, overlap)) continue;
-    touching.push_back({d * (1.0 / dist), overlap, Eval::normal(sphere, h, overlap), static_cast<std::uint32_t>(k)});
-  }
-  for (const TouchingPair& c : touching) Eval::carry_springs(pair_history[c.pair], c.normal);
+  // Three passes over the contacts of each block of pairs. The first finds them and solves their
+  // normal role (the JKR root is an iteration with a division at every turn), the second carries
+  // their springs to the new normal (a division and a root), the third adds their loads. Each
+  // contact's load waits on those results, and one contact's whole evaluation fills the
+  // processor's window: in one pass they were computed one contact after the other, in short
+  // passes of their own those of successive contacts overlap. Blocks of kForceBlockPairs keep the
+  // touching pairs and their histories in cache between the passes (over a whole share of 1e5
+  // spheres they would go to memory and back three times) and need no scratch on the heap.
+  std::array<TouchingPair, kForceBlockPairs> touching;
   PairLoad load;
-  for (const TouchingPair& c : touching) {
-    const std::uint32_t i = pairs[c.pair].i, j = pairs[c.pair].j;
-    // Levers to the contact plane (r - δ/2): a pair turning as a rigid body then has no slip.
-    const double lever_i = radius[i] - 0.5 * c.overlap_m, lever_j = radius[j] - 0.5 * c.overlap_m;
-    const PairKinematics kin{c.normal,
-                             c.overlap_m,
-                             velocity[i] - velocity[j],
-                             lever_i * spin[i] + lever_j * spin[j],
-                             spin[i] - spin[j],
-                             lever_i,
-                             lever_j};
-    Eval::apply(sphere, pair_history[c.pair], kin, c.normal_eval, dt, load);
-    force[i] += load.force_i;
-    force[j] -= load.force_i;
-    torque[i] += load.torque_i;
-    torque[j] += load.torque_j;
-    if (c.overlap_m > overlap_bound * radius[i] && share.failure->empty()) {
-      *share.failure = describe_overlap(i, j, c.overlap_m / radius[i]);
+  for (std::size_t k0 = share.pair_begin; k0 < share.pair_end; k0 += kForceBlockPairs) {
+    const std::size_t k1 = std::min(share.pair_end, k0 + kForceBlockPairs);
+    std::size_t count = 0;
+    for (std::size_t k = k0; k < k1; ++k) {
+      const std::uint32_t i = pairs[k].i, j = pairs[k].j;
+      ContactHistory& h = pair_history[k];
+      const Vec3 d = box.separation(position[i], position[j]);
+      const double reach = radius[i] + radius[j];
+      const double dist2 = d.squaredNorm();
+      if (!h.bonded && dist2 >= reach * reach) continue;  // the common case: neighbours not touching
+      const double dist = std::sqrt(dist2);
+      const double overlap = reach - dist;
+      if (!Eval::keeps_contact(sphere, h, overlap)) continue;
+      touching[count++] = {d * (1.0 / dist), overlap, Eval::normal(sphere, h, overlap), static_cast<std::uint32_t>(k)};
+    }
+    for (std::size_t c = 0; c < count; ++c) Eval::carry_springs(pair_history[touching[c].pair], touching[c].normal);
+    for (std::size_t c = 0; c < count; ++c) {
+      const TouchingPair& t = touching[c];
+      const std::uint32_t i = pairs[t.pair].i, j = pairs[t.pair].j;
+      // Levers to the contact plane (r - δ/2): a pair turning as a rigid body then has no slip.
+      const double lever_i = radius[i] - 0.5 * t.overlap_m, lever_j = radius[j] - 0.5 * t.overlap_m;
+      const PairKinematics kin{t.normal,
+                               t.overlap_m,
+                               velocity[i] - velocity[j],
+                               lever_i * spin[i] + lever_j * spin[j],
+                               spin[i] - spin[j],
+                               lever_i,
+                               lever_j};
+      Eval::apply(sphere, pair_history[t.pair], kin, t.normal_eval, dt, load);
+      force[i] += load.force_i;
+      force[j] -= load.force_i;
+      torque[i] += load.torque_i;
+      torque[j] += load.torque_j;
+      if (t.overlap_m > overlap_bound * radius[i] && share.failure->empty()) {
+        *share.failure = describe_overlap(i, j, t.overlap_m / radius[i]);
+      }
     }
   }
   if (!sim.setup_.floor) return;
@@ -157,7 +164,6 @@ Simulation::Simulation(SimulationSetup setup, Particles particles)
   member_force_.assign(team_.size() - 1, std::vector<Vec3>(particles_.size(), Vec3::Zero()));
   member_torque_.assign(team_.size() - 1, std::vector<Vec3>(particles_.size(), Vec3::Zero()));
   member_failure_.assign(team_.size(), std::string());
-  member_touching_.assign(team_.size(), {});
   member_moved2_.assign(team_.size(), 0.0);
   member_reflections_.assign(team_.size(), 0);
   force_loop_ = Access::select(setup_.model.flags);
@@ -212,7 +218,7 @@ void Simulation::compute_forces() {
     const auto [s0, s1] = share_of(n);
     Vec3* force = t == 0 ? particles_.force_N.data() : member_force_[t - 1].data();
     Vec3* torque = t == 0 ? particles_.torque_Nm.data() : member_torque_[t - 1].data();
-    force_loop_(*this, ForceShare{p0, p1, s0, s1, force, torque, &member_failure_[t], &member_touching_[t]});
+    force_loop_(*this, ForceShare{p0, p1, s0, s1, force, torque, &member_failure_[t]});
   });
   if (members > 1) {
     team_.run([&](int t) {

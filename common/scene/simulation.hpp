@@ -31,6 +31,9 @@ struct SimulationSetup {
   int threads = 1;                // force-loop threads; results are bit-identical per count
 };
 
+// Pairs the force loop takes through its passes at a time (simulation.cpp).
+inline constexpr std::size_t kForceBlockPairs = 256;
+
 // A pair in contact after the force loop's first pass, with its normal role solved.
 struct TouchingPair {
   Vec3 normal;                       // n, from j to i
@@ -45,7 +48,6 @@ struct ForceShare {
   Vec3* force;
   Vec3* torque;
   std::string* failure;
-  std::vector<TouchingPair>* touching;  // the member's scratch list for the second pass
 };
 
 struct SphereView;  // simulation.cpp
@@ -118,7 +120,6 @@ class Simulation {
   ThreadTeam team_;
   std::vector<std::vector<Vec3>> member_force_, member_torque_;  // members 1..T-1
   std::vector<std::string> member_failure_;
-  std::vector<std::vector<TouchingPair>> member_touching_;  // force-loop scratch, per member
   std::vector<double> member_moved2_;               // largest squared drift since the build, per member
   std::vector<std::uint64_t> member_reflections_;   // lid reflections of this step, per member
   using ForceLoop = void (*)(Simulation&, const ForceShare&);

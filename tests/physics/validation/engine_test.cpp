@@ -4,6 +4,11 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
+#include <random>
+#include <utility>
+
+#include "contact/contact_kernel.hpp"
 
 #include "driven_pair.hpp"
 #include "core/box.hpp"
@@ -69,6 +74,83 @@ TEST(Engine, ThreadedForceLoopIsBitIdenticalPerThreadCountAndMatchesSerial) {
   }
   ASSERT_GT(scale, 0.0);
   EXPECT_LT(worst, 1e-9 * scale);
+}
+
+TEST(Engine, ForceLoopPassesGiveTheOnePassEvaluatorsLoads) {
+  // The force loop splits each contact over three passes (roots, springs, loads). A cluster of
+  // driven spheres (their motion is known: x advances by Δt v each step) sliding, rolling and
+  // twisting against each other, making and breaking contacts, is followed by a brute-force
+  // reference that evaluates every pair in one call of ContactEvaluator::evaluate with its own
+  // history; the engine's forces and torques must match it at every step.
+  DrivenPair pair(contact::ModelFlags{});
+  scene::SimulationSetup setup;
+  setup.model = pair.model;
+  setup.time_step_s = 1e-10;
+  setup.floor = false;
+  const double r = DrivenPair::kRadius, spacing = 2 * r - 1.5 * pair.zero_load_overlap();
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Particles p;
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 4; ++i) {
+        p.add(Vec3(i * spacing, j * spacing, k * spacing), Vec3(u(rng), u(rng), u(rng)) * 2e-2, r, 2500);
+        p.spin_rad_s.back() = Vec3(u(rng), u(rng), u(rng)) * 4e3;
+        p.driven.back() = 1;
+      }
+  scene::Simulation sim(setup, p);
+
+  using Eval = contact::ContactEvaluator<true, true, true, true, true>;
+  std::map<std::pair<std::size_t, std::size_t>, contact::ContactHistory> history;
+  int made = 0, broken = 0;
+  double worst_force = 0, worst_torque = 0, force_scale = 0, torque_scale = 0;
+  // One reference evaluation at the current positions, compared with the engine's last forces.
+  auto compare = [&] {
+    std::vector<Vec3> force(p.size(), Vec3::Zero()), torque(p.size(), Vec3::Zero());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      for (std::size_t j = i + 1; j < p.size(); ++j) {
+        const Vec3 d = p.position_m[i] - p.position_m[j];
+        const double dist = d.norm(), overlap = 2 * r - dist;
+        if (overlap < -r) continue;
+        contact::ContactHistory& h = history[{i, j}];
+        const bool was_bonded = h.bonded;
+        const double lever = r - 0.5 * overlap;
+        const contact::PairKinematics kin{d / dist, overlap, p.velocity_m_s[i] - p.velocity_m_s[j],
+                                          lever * (p.spin_rad_s[i] + p.spin_rad_s[j]), p.spin_rad_s[i] - p.spin_rad_s[j],
+                                          lever, lever};
+        contact::PairLoad load;
+        const bool touching = Eval::evaluate(setup.model.sphere, h, kin, setup.time_step_s, load);
+        made += touching && !was_bonded;
+        broken += was_bonded && !touching;
+        if (!touching) continue;
+        force[i] += load.force_i;
+        force[j] -= load.force_i;
+        torque[i] += load.torque_i;
+        torque[j] += load.torque_j;
+      }
+    }
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      worst_force = std::max(worst_force, (sim.particles().force_N[i] - force[i]).norm());
+      worst_torque = std::max(worst_torque, (sim.particles().torque_Nm[i] - torque[i]).norm());
+      force_scale = std::max(force_scale, force[i].norm());
+      torque_scale = std::max(torque_scale, torque[i].norm());
+    }
+  };
+  compare();  // the forces of the constructor
+  for (int step = 0; step < 3000; ++step) {
+    sim.step();
+    ASSERT_TRUE(sim.ok()) << sim.failure();
+    for (std::size_t i = 0; i < p.size(); ++i) p.position_m[i] += setup.time_step_s * p.velocity_m_s[i];
+    compare();
+  }
+  ASSERT_GT(made, 0);
+  ASSERT_GT(broken, 0);  // contacts were made and broken, not only held
+  ASSERT_GT(torque_scale, 0.0);
+  RecordProperty("contacts_made", made);
+  RecordProperty("contacts_broken", broken);
+  // Both sides compute the same kinematics with differently fused arithmetic: round-off.
+  EXPECT_LT(worst_force, 1e-9 * force_scale);
+  EXPECT_LT(worst_torque, 1e-9 * torque_scale);
 }
 
 TEST(Engine, ContactHistorySurvivesNeighbourListRebuilds) {
