@@ -46,13 +46,30 @@ Column column_of(const json& spec, const SceneParams& p) {
   return {side, 2.0 * r, n * sphere_volume(r) / (phi0 * side * side)};
 }
 
-// Spheres that belong to the bed: bonded to another sphere or to the floor.
+// Spheres that belong to the bed: joined to the floor through bonded contacts. A cluster that
+// rebounded off the bed whole (two spheres stuck together on the way up) is in flight, not bed.
 std::vector<std::uint8_t> in_bed(const Simulation& sim) {
-  std::vector<std::uint8_t> touching(sim.particles().size(), 0);
-  for (const auto& pair : sim.bonded_pairs()) touching[pair.i] = touching[pair.j] = 1;
+  const std::size_t n = sim.particles().size();
+  const auto bonds = sim.bonded_pairs();
+  std::vector<std::uint32_t> start(n + 1, 0), neighbour(2 * bonds.size());
+  for (const auto& b : bonds) ++start[b.i + 1], ++start[b.j + 1];
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (const auto& b : bonds) neighbour[fill[b.i]++] = b.j, neighbour[fill[b.j]++] = b.i;
+  std::vector<std::uint8_t> bed(n, 0);
+  std::vector<std::uint32_t> frontier;
   const auto& floor = sim.floor_history();
-  for (std::size_t i = 0; i < touching.size(); ++i) touching[i] |= floor[i].bonded ? 1 : 0;
-  return touching;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if (floor[i].bonded) bed[i] = 1, frontier.push_back(i);
+  }
+  while (!frontier.empty()) {
+    const std::uint32_t i = frontier.back();
+    frontier.pop_back();
+    for (std::uint32_t e = start[i]; e < start[i + 1]; ++e) {
+      if (!bed[neighbour[e]]) bed[neighbour[e]] = 1, frontier.push_back(neighbour[e]);
+    }
+  }
+  return bed;
 }
 
 // At rest: kinetic energy below the threshold and every sphere in the bed (none still falling).
@@ -61,9 +78,9 @@ bool settled(const Simulation& sim, double rest_energy_J, const std::vector<std:
   return std::all_of(bed.begin(), bed.end(), [](std::uint8_t b) { return b != 0; });
 }
 
-// The spheres in free flight over a bed at rest, when coasting them is safe: the bed's kinetic
-// energy below the stop rule's threshold, at most kMaxFlyers spheres outside it, each clear above
-// the bed's top. Empty otherwise.
+// The spheres in flight over a bed at rest (alone or in clusters), when coasting them is safe: the
+// bed's kinetic energy below the stop rule's threshold, at most kMaxFlyers spheres outside it,
+// each clear above the bed's top. Empty otherwise.
 std::vector<std::uint32_t> flyers_over_resting_bed(const Simulation& sim, const std::vector<std::uint8_t>& bed,
                                                    double rest_energy_J, double radius_m, double& clear_height_m) {
   const Particles& p = sim.particles();

@@ -22,6 +22,17 @@ struct Simulation::Access {
 };
 
 namespace {
+// Pairs the force loop takes through its passes at a time.
+constexpr std::size_t kForceBlockPairs = 256;
+
+// A pair in contact after the force loop's first pass, with its normal role solved.
+struct TouchingPair {
+  Vec3 normal;                       // n, from j to i
+  double overlap_m;                  // δ
+  contact::NormalEval normal_eval;   // F_ne, a, √a at δ
+  std::uint32_t pair;                // index into the neighbour list and the pair history
+};
+
 std::string describe_overlap(std::uint32_t i, std::int64_t j, double ratio) {
   std::ostringstream msg;
   msg << "overlap of sphere " << i << " with " << (j < 0 ? std::string("the floor") : "sphere " + std::to_string(j))
@@ -66,7 +77,8 @@ template <bool A, bool D, bool S, bool T, bool R>
   for (std::size_t k0 = share.pair_begin; k0 < share.pair_end; k0 += kForceBlockPairs) {
     const std::size_t k1 = std::min(share.pair_end, k0 + kForceBlockPairs);
     std::size_t count = 0;
-    for (std::size_t k = k0; k < k1; ++k) {
+    for (std::size_t m = k0; m < k1; ++m) {
+      const std::size_t k = share.pair_index ? share.pair_index[m] : m;
       const std::uint32_t i = pairs[k].i, j = pairs[k].j;
       ContactHistory& h = pair_history[k];
       const Vec3 d = box.separation(position[i], position[j]);
@@ -389,13 +401,36 @@ double nearest_flyer_distance(const Particles& p, const Box& box, const std::vec
 std::uint64_t Simulation::coast(const std::vector<std::uint32_t>& flyers, std::uint64_t max_steps,
                                 double clear_height_m, double clear_distance_m) {
   if (!ok() || flyers.empty()) return 0;
-  std::vector<std::uint8_t> touching(particles_.size(), 0);
-  for (const auto& pair : bonded_pairs()) touching[pair.i] = touching[pair.j] = 1;
-  for (std::uint32_t i : flyers) {
-    if (touching[i] || floor_history_[i].bonded || particles_.driven[i]) {
-      throw std::logic_error("coast: sphere " + std::to_string(i) + " is not in free flight");
+  // Each flyer's slot, and the bonded pairs among the flyers (a cluster that left the bed whole).
+  const std::size_t count = flyers.size();
+  std::vector<std::int64_t> slot(particles_.size(), -1);
+  for (std::size_t a = 0; a < count; ++a) {
+    const std::uint32_t i = flyers[a];
+    if (floor_history_[i].bonded || particles_.driven[i]) {
+      throw std::logic_error("coast: sphere " + std::to_string(i) + " is not in flight");
     }
+    slot[i] = static_cast<std::int64_t>(a);
   }
+  std::vector<std::uint32_t> internal;
+  std::vector<std::uint8_t> joined(count * count, 0);
+  const auto& pairs = neighbors_.pairs();
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!pair_history_[k].bonded) continue;
+    const std::int64_t a = slot[pairs[k].i], b = slot[pairs[k].j];
+    if (a < 0 && b < 0) continue;
+    if (a < 0 || b < 0) {
+      throw std::logic_error("coast: sphere " + std::to_string(a < 0 ? pairs[k].j : pairs[k].i) +
+                             " touches a sphere that is held");
+    }
+    internal.push_back(static_cast<std::uint32_t>(k));
+    joined[a * count + b] = joined[b * count + a] = 1;
+  }
+  return internal.empty() ? coast_free(flyers, max_steps, clear_height_m, clear_distance_m)
+                          : coast_clusters(flyers, internal, joined, max_steps, clear_height_m, clear_distance_m);
+}
+
+std::uint64_t Simulation::coast_free(const std::vector<std::uint32_t>& flyers, std::uint64_t max_steps,
+                                     double clear_height_m, double clear_distance_m) {
   Particles& p = particles_;
   const double dt = setup_.time_step_s;
   const double g = setup_.gravity_m_s2.norm();
@@ -425,6 +460,59 @@ std::uint64_t Simulation::coast(const std::vector<std::uint32_t>& flyers, std::u
     check_state();
     if (!ok()) break;
   }
+  return taken;
+}
+
+// Flyers with contacts among themselves: step()'s operations on the flyers alone, their mutual
+// contacts through the force loop (the list is not rebuilt while coasting, so the pairs' indices
+// hold). Internal forces can turn a cluster's members at any rate, so the distances between
+// flyers of different clusters are checked every step, and the coast stops when a bond breaks.
+std::uint64_t Simulation::coast_clusters(const std::vector<std::uint32_t>& flyers,
+                                         const std::vector<std::uint32_t>& internal,
+                                         const std::vector<std::uint8_t>& joined, std::uint64_t max_steps,
+                                         double clear_height_m, double clear_distance_m) {
+  Particles& p = particles_;
+  const double dt = setup_.time_step_s;
+  const SphereView view = sphere_view();
+  const std::size_t count = flyers.size();
+  auto apart = [&] {
+    for (std::size_t a = 0; a < count; ++a)
+      for (std::size_t b = a + 1; b < count; ++b)
+        if (!joined[a * count + b] &&
+            setup_.box.separation(p.position_m[flyers[a]], p.position_m[flyers[b]]).squaredNorm() <
+                clear_distance_m * clear_distance_m)
+          return false;
+    return true;
+  };
+  auto intact = [&] {
+    return std::all_of(internal.begin(), internal.end(), [&](std::uint32_t k) { return pair_history_[k].bonded; });
+  };
+  std::uint64_t taken = 0;
+  if (!apart()) return 0;
+  std::string& failure = member_failure_[0];
+  while (taken < max_steps && ok()) {
+    for (std::uint32_t i : flyers) {
+      half_kick(view, i);
+      if (drift(view, i)) ++lid_reflections_;
+      p.force_N[i] = Vec3(p.mass_kg[i] * setup_.gravity_m_s2);  // as compute_forces sets it
+      p.torque_Nm[i].setZero();
+    }
+    failure.clear();
+    force_loop_(*this, ForceShare{0, internal.size(), 0, 0, p.force_N.data(), p.torque_Nm.data(), &failure,
+                                  internal.data()});
+    if (failure_.empty() && !failure.empty()) failure_ = failure;
+    bool clear = true;
+    for (std::uint32_t i : flyers) {
+      half_kick(view, i);
+      clear = clear && p.position_m[i].z() >= clear_height_m;
+    }
+    time_s_ += dt;
+    ++steps_;
+    ++taken;
+    ++coasted_steps_;
+    if (!clear || !intact() || !apart()) break;
+  }
+  check_state();
   return taken;
 }
 

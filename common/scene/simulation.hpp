@@ -31,23 +31,13 @@ struct SimulationSetup {
   int threads = 1;                // force-loop threads; results are bit-identical per count
 };
 
-// Pairs the force loop takes through its passes at a time (simulation.cpp).
-inline constexpr std::size_t kForceBlockPairs = 256;
-
-// A pair in contact after the force loop's first pass, with its normal role solved.
-struct TouchingPair {
-  Vec3 normal;                       // n, from j to i
-  double overlap_m;                  // δ
-  contact::NormalEval normal_eval;   // F_ne, a, √a at δ
-  std::uint32_t pair;                // index into the neighbour list and the pair history
-};
-
 // One force-loop member's share of the work and its private output (simulation.cpp).
 struct ForceShare {
   std::size_t pair_begin, pair_end, sphere_begin, sphere_end;
   Vec3* force;
   Vec3* torque;
   std::string* failure;
+  const std::uint32_t* pair_index = nullptr;  // set: pairs are pair_index[pair_begin..pair_end)
 };
 
 struct SphereView;  // simulation.cpp
@@ -66,14 +56,16 @@ class Simulation {
     for (std::uint64_t s = 0; s < steps && ok(); ++s) step();
   }
 
-  // Advances only `flyers`, spheres that touch nothing, by up to `max_steps` steps under gravity
-  // alone (the lid rule included) while every other sphere is held where it is: a sphere in free
-  // flight then costs a few nanoseconds a step instead of the whole bed's contact loop. For the
-  // flyers these are step()'s own operations, so their trajectories are bit-identical to
-  // stepping; holding the rest is the approximation, which the deposition takes only for a bed its
-  // stop rule calls at rest. Stops after the step that brings a flyer below `clear_height_m` or
-  // two flyers closer than `clear_distance_m`, so contact is never made while coasting. Throws
-  // std::logic_error if a flyer has a contact. Returns the steps taken; time and steps advance.
+  // Advances only `flyers`, spheres that touch nothing but each other, by up to `max_steps` steps
+  // under gravity and their mutual contacts (the lid rule included) while every other sphere is
+  // held where it is: a sphere in flight then costs a few nanoseconds a step instead of the whole
+  // bed's contact loop. For the flyers these are step()'s own operations, so the flight of a free
+  // sphere is bit-identical to stepping; holding the rest is the approximation, which the
+  // deposition takes only for a bed its stop rule calls at rest. Stops after the step that brings
+  // a flyer below `clear_height_m`, two flyers that are not bonded closer than
+  // `clear_distance_m`, or a bond between flyers broken, so no contact is made while coasting.
+  // Throws std::logic_error if a flyer touches the floor or a sphere that is not a flyer. Returns
+  // the steps taken; time and steps advance.
   std::uint64_t coast(const std::vector<std::uint32_t>& flyers, std::uint64_t max_steps, double clear_height_m,
                       double clear_distance_m);
   std::uint64_t coasted_steps() const noexcept { return coasted_steps_; }
@@ -102,6 +94,11 @@ class Simulation {
 
  private:
   SphereView sphere_view();
+  std::uint64_t coast_free(const std::vector<std::uint32_t>& flyers, std::uint64_t max_steps, double clear_height_m,
+                           double clear_distance_m);
+  std::uint64_t coast_clusters(const std::vector<std::uint32_t>& flyers, const std::vector<std::uint32_t>& internal,
+                               const std::vector<std::uint8_t>& joined, std::uint64_t max_steps, double clear_height_m,
+                               double clear_distance_m);
   void rebuild_neighbors();
   void derive_kicks();
   void compute_forces();

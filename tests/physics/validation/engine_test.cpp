@@ -297,5 +297,58 @@ TEST(Engine, CoastingStopsBeforeContactAndRefusesASphereThatTouches) {
   }
 }
 
+TEST(Engine, CoastingABondedPairInFlightMatchesSteppingItAndStopsWhenItsBondBreaks) {
+  // Two spheres stuck together on the way up off the bed, spinning about their common centre:
+  // coasted with their mutual contact, they follow stepping to round-off while the bed is held.
+  const double r = CoastScene::kR;
+  CoastScene scene;
+  const double neck = 2 * r - 2.0 / 3.0 * kCbrt6 * scene.setup.model.sphere.jkr.s.critical_overlap_m;
+  const std::uint32_t a = scene.add_flyer(Vec3(5 * r, 5 * r, 6 * r), Vec3(0.01, 0.0, 0.1));
+  const std::uint32_t b = scene.add_flyer(Vec3(5 * r + neck, 5 * r, 6 * r), Vec3(0.01, 0.0, 0.1));
+  scene.p.velocity_m_s[a].y() = 0.004;  // a slow tumble of the pair
+  scene.p.velocity_m_s[b].y() = -0.004;
+  scene.p.spin_rad_s[a] = scene.p.spin_rad_s[b] = Vec3(0, 0, -0.008 / neck);
+  scene::Simulation stepped(scene.setup, scene.p), coasted(scene.setup, scene.p);
+  ASSERT_EQ(coasted.bonded_pairs().size(), 1u);
+  const Vec3 bed_before = coasted.particles().position_m[0];
+  constexpr std::uint64_t kSteps = 20'000;
+  stepped.run(kSteps);
+  ASSERT_EQ(coasted.coast({a, b}, kSteps, 4 * r, 2.5 * r), kSteps);
+  ASSERT_TRUE(stepped.ok() && coasted.ok());
+  EXPECT_EQ(coasted.coasted_steps(), kSteps);
+  EXPECT_EQ(coasted.bonded_pairs().size(), 1u);
+  for (std::uint32_t i : {a, b}) {
+    EXPECT_LT((coasted.particles().position_m[i] - stepped.particles().position_m[i]).norm(), 1e-12 * r) << i;
+    EXPECT_LT((coasted.particles().velocity_m_s[i] - stepped.particles().velocity_m_s[i]).norm(), 1e-9 * 0.1) << i;
+  }
+  EXPECT_GT(coasted.particles().position_m[a].z(), 6 * r);  // it did fly
+  EXPECT_EQ(coasted.particles().position_m[0], bed_before);
+  coasted.step();
+  EXPECT_TRUE(coasted.ok());
+
+  // Pulled apart at 1 m/s, the bond breaks within a few steps, and the coast stops there.
+  CoastScene apart;
+  const std::uint32_t c = apart.add_flyer(Vec3(5 * r, 5 * r, 6 * r), Vec3(-0.5, 0, 0));
+  const std::uint32_t d = apart.add_flyer(Vec3(5 * r + neck, 5 * r, 6 * r), Vec3(0.5, 0, 0));
+  scene::Simulation breaking(apart.setup, apart.p);
+  ASSERT_EQ(breaking.bonded_pairs().size(), 1u);
+  const std::uint64_t taken = breaking.coast({c, d}, 1'000'000, 4 * r, 2.5 * r);
+  EXPECT_LT(taken, 1'000'000u);
+  EXPECT_EQ(breaking.bonded_pairs().size(), 0u);
+  EXPECT_TRUE(breaking.ok());
+}
+
+TEST(Engine, CoastingRefusesAFlyerBondedToASphereThatIsHeld) {
+  const double r = CoastScene::kR;
+  CoastScene scene;
+  const double neck = 2 * r - 2.0 / 3.0 * kCbrt6 * scene.setup.model.sphere.jkr.s.critical_overlap_m;
+  const std::uint32_t a = scene.add_flyer(Vec3(5 * r, 5 * r, 6 * r), Vec3::Zero());
+  scene.add_flyer(Vec3(5 * r + neck, 5 * r, 6 * r), Vec3::Zero());
+  scene::Simulation sim(scene.setup, scene.p);
+  ASSERT_EQ(sim.bonded_pairs().size(), 1u);
+  EXPECT_THROW(sim.coast({a}, 10, 4 * r, 2.5 * r), std::logic_error);
+  EXPECT_EQ(sim.steps(), 0u);
+}
+
 }  // namespace
 }  // namespace adh::test
