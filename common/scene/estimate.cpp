@@ -25,19 +25,20 @@ double settle_fall_times(double lambda) {
 }
 
 // Single-thread throughput of a deposition on the project's 2-core VM (AMD EPYC), spheres in free
-// flight and in the bed together, with the default build (ADH_NATIVE) [project: 9.61 M and 9.31 M
-// over the stepped steps of the two 1000-sphere standard depositions of docs/performance.md; 6e6
-// before the kernel work of issue 8, as in docs/fidelity.md]; other machines scale it.
-constexpr double kDepositionParticleStepsPerS = 9.5e6;
+// flight and in the bed together, with the default build (ADH_NATIVE) [project: 12.59 M and 12.27 M
+// over the stepped steps of the two 1000-sphere standard depositions of docs/performance.md, run
+// side by side on the two cores; 9.5e6 after the first round of issue 8, 6e6 before it, as in
+// docs/fidelity.md]; other machines scale it.
+constexpr double kDepositionParticleStepsPerS = 12.4e6;
 
 // Two-sphere scenes: a step of two spheres costs about as much as this many sphere-steps of a bed.
 constexpr double kTwoSphereStepCostParticleSteps = 20.0;
 
-// Threads pay off only once the force loop has enough pairs (docs/performance.md: 1.57× at 1e4,
-// 1.75× at 1e5 spheres on 2 threads).
+// Threads pay off only once the force loop has enough pairs (docs/performance.md: 1.81-2.00× at
+// 1e4, 1.95-2.08× at 1e5 spheres on 2 threads; below 1e4 not measured, so taken to fall off).
 double thread_speedup(int threads, double particles) {
   if (threads <= 1) return 1.0;
-  const double efficiency = 0.75 * std::min(1.0, particles / 1e4);  // 0.75 measured at 1e5 (0.57 at 1e4)
+  const double efficiency = 0.8 * std::min(1.0, particles / 1e4);  // the lowest measured at 1e4, 0.81
   return 1.0 + efficiency * (threads - 1);
 }
 
