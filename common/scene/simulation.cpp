@@ -448,10 +448,8 @@ std::uint64_t Simulation::coast_free(const std::vector<std::uint32_t>& flyers, s
         half_kick(view, i);
         clear = clear && p.position_m[i].z() >= clear_height_m;
       }
-      time_s_ += dt;
-      ++steps_;
+      count_coasted_step();
       ++taken;
-      ++coasted_steps_;
       if (!clear) {
         check_state();
         return taken;
@@ -472,7 +470,6 @@ std::uint64_t Simulation::coast_clusters(const std::vector<std::uint32_t>& flyer
                                          const std::vector<std::uint8_t>& joined, std::uint64_t max_steps,
                                          double clear_height_m, double clear_distance_m) {
   Particles& p = particles_;
-  const double dt = setup_.time_step_s;
   const SphereView view = sphere_view();
   const std::size_t count = flyers.size();
   auto apart = [&] {
@@ -506,10 +503,8 @@ std::uint64_t Simulation::coast_clusters(const std::vector<std::uint32_t>& flyer
       half_kick(view, i);
       clear = clear && p.position_m[i].z() >= clear_height_m;
     }
-    time_s_ += dt;
-    ++steps_;
+    count_coasted_step();
     ++taken;
-    ++coasted_steps_;
     if (!clear || !intact() || !apart()) break;
   }
   check_state();

@@ -99,6 +99,11 @@ class Simulation {
   std::uint64_t coast_clusters(const std::vector<std::uint32_t>& flyers, const std::vector<std::uint32_t>& internal,
                                const std::vector<std::uint8_t>& joined, std::uint64_t max_steps, double clear_height_m,
                                double clear_distance_m);
+  void count_coasted_step() noexcept {
+    time_s_ += setup_.time_step_s;
+    ++steps_;
+    ++coasted_steps_;
+  }
   void rebuild_neighbors();
   void derive_kicks();
   void compute_forces();
