@@ -100,10 +100,6 @@ struct JkrNormal {
   NormalEval evaluate(double overlap_m) const {
     return from_root(std::sqrt(jkr_contact_ratio(overlap_m / s.critical_overlap_m)));
   }
-  // Warm-started from a previous root (a hint of 0: cold).
-  NormalEval evaluate(double overlap_m, double& root_hint) const {
-    return from_root(jkr_sqrt_contact_ratio_warm(overlap_m * s.inv_critical_overlap, root_hint));
-  }
   // The engine's path: from the contact's last root and its trend (ContactHistory::jkr_root).
   NormalEval evaluate(double overlap_m, double& root_hint, double& root_trend) const {
     return from_root(jkr_sqrt_contact_ratio_warm(overlap_m * s.inv_critical_overlap, root_hint, root_trend));

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <random>
@@ -148,9 +149,13 @@ TEST(Engine, ForceLoopPassesGiveTheOnePassEvaluatorsLoads) {
   ASSERT_GT(torque_scale, 0.0);
   RecordProperty("contacts_made", made);
   RecordProperty("contacts_broken", broken);
-  // Both sides compute the same kinematics with differently fused arithmetic: round-off.
-  EXPECT_LT(worst_force, 1e-9 * force_scale);
-  EXPECT_LT(worst_torque, 1e-9 * torque_scale);
+  char relative[64];
+  std::snprintf(relative, sizeof relative, "force %.3g, torque %.3g", worst_force / force_scale, worst_torque / torque_scale);
+  RecordProperty("worst_relative_difference", relative);
+  // Both sides compute the same kinematics with differently fused arithmetic: round-off (6e-16
+  // and 2e-15 measured; carrying the springs after the loads instead of before gives 4e-8).
+  EXPECT_LT(worst_force, 1e-12 * force_scale);
+  EXPECT_LT(worst_torque, 1e-12 * torque_scale);
 }
 
 TEST(Engine, ContactHistorySurvivesNeighbourListRebuilds) {
