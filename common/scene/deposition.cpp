@@ -297,7 +297,7 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   }
   if (!at_rest) {
     res["settled_reason"] = sim.time_s() >= total_time_bound_s
-                                ? "a sphere in free flight had not landed within " + three_digits(kCoastTimeFactor) +
+                                ? "a sphere in flight had not landed within " + three_digits(kCoastTimeFactor) +
                                       " times the simulated-time cap; φ and Z are of an unsettled bed"
                                 : "simulated-time cap reached before the bed came to rest; φ and Z are of an unsettled bed";
   }

@@ -19,8 +19,8 @@ struct Fidelity {
   double time_step_override_s = 0;  // > 0: explicit Δt
   double rest_energy_fraction = 1e-8;  // stop rule of MODEL.md (4), a knob of (7)
   bool knobs_from_preset = true;       // no knob set by hand: the preset's error bound applies
-  // Deposition: hold a bed the stop rule calls at rest while the only spheres not in it are in free
-  // flight clear above it, and advance those alone (Simulation::coast).
+  // Deposition: hold a bed the stop rule calls at rest while the only spheres not in it are in
+  // flight clear above it, alone or stuck together, and advance those alone (Simulation::coast).
   bool coast_flights = true;
 };
 
