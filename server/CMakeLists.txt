@@ -33,6 +33,7 @@ add_library(adh_server STATIC
   jobs/job_manager.cpp
   http/problem.cpp
   http/query.cpp
+  http/json_body.cpp
   http/schemas.cpp
   http/handler.cpp
   http/server.cpp

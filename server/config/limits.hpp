@@ -11,6 +11,12 @@ namespace adh::server::limits {
 inline constexpr std::size_t kMaxBodyBytes = 1u << 20;          // 1 MiB request body -> 413
 inline constexpr std::size_t kMaxHeaderBytes = 16u << 10;       // 16 KiB of request headers -> 431
 inline constexpr std::size_t kMaxTargetBytes = 4u << 10;        // 4 KiB request target -> 414
+
+// JSON bodies. A valid job spec nests 2 levels of objects (a sweep request 3): 64 leaves room for any
+// future schema, and the parser stops at it while reading, so no deep body reaches anything
+// recursive (validation, dump, destruction) -> 400.
+inline constexpr std::size_t kMaxJsonDepth = 64;
+inline constexpr std::size_t kMaxFieldErrors = 100;             // a problem lists at most this many bad fields
 inline constexpr std::chrono::seconds kReadTimeout{30};         // whole request must arrive in this time
 inline constexpr std::chrono::seconds kWriteTimeout{60};        // a response must be taken in this time
 inline constexpr std::chrono::seconds kLingerTimeout{2};        // after a refused request, drain input this long

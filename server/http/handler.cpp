@@ -3,6 +3,7 @@
 #include "common/api/job_spec.hpp"
 #include "eos/eos.hpp"
 #include "server/config/limits.hpp"
+#include "server/http/json_body.hpp"
 #include "server/http/problem.hpp"
 #include "server/http/query.hpp"
 
@@ -40,7 +41,7 @@ json opt(const std::optional<T>& v) {
 Response json_response(int status, const json& body) {
   Response r;
   r.status = status;
-  r.body = body.dump();
+  r.body = safe_dump(body);
   return r;
 }
 
@@ -175,15 +176,26 @@ Body parse_json_body(const Request& req) {
     b.error = problem(400, "invalid-json", "Malformed JSON", "the request needs a JSON body", {{"", "empty body"}});
     return b;
   }
-  try {
-    b.doc = json::parse(req.body);
-  } catch (const json::parse_error& e) {
-    b.error = problem(400, "invalid-json", "Malformed JSON", "the request body is not valid JSON",
-                      {{"", std::string("byte ") + std::to_string(e.byte) + ": " + e.what()}});
-    return b;
+  auto parsed = parse_strict_json(req.body, lim::kMaxJsonDepth);
+  switch (parsed.fault) {
+    case JsonFault::none: b.doc = std::move(parsed.doc); break;
+    case JsonFault::syntax:
+      b.error = problem(400, "invalid-json", "Malformed JSON", "the request body is not valid JSON", parsed.errors);
+      break;
+    case JsonFault::too_deep:
+      b.error = problem(400, "json-too-deep", "JSON nested too deeply",
+                        "request bodies may nest at most " + std::to_string(lim::kMaxJsonDepth) +
+                            " levels of objects and arrays",
+                        parsed.errors);
+      break;
+    case JsonFault::non_finite:
+      b.error = problem(400, "invalid-json", "Non-finite number",
+                        "JSON numbers must be finite and within the range of a double", parsed.errors);
+      break;
+    case JsonFault::duplicate_key:
+      b.error = problem(400, "invalid-json", "Duplicate key", "a JSON object names the same key twice", parsed.errors);
+      break;
   }
-  if (auto bad = non_finite_numbers(b.doc); !bad.empty())
-    b.error = problem(400, "invalid-json", "Non-finite number", "JSON numbers must be finite", bad);
   return b;
 }
 
@@ -319,6 +331,10 @@ Response submit_sweep(const Request& req, const Target& t, AppContext& ctx) {
   if (body.error) return *body.error;
   if (auto errs = ctx.schemas.validate("sweep_request", body.doc); !errs.empty())
     return problem(422, "invalid-sweep", "Invalid sweep", "the sweep request failed validation", errs);
+  // The sweep schema only says `base` is an object; the expansion below reads and writes its
+  // sections, so a wrongly typed one must be refused here, at its pointer, not thrown on (500).
+  if (auto errs = ctx.schemas.validate("job_spec", body.doc["base"], "/base"); !errs.empty())
+    return problem(422, "invalid-sweep", "Invalid sweep", "the sweep's base is not a valid job spec", errs);
   const json& base = body.doc["base"];
   const json axes = body.doc.value("axes", json::object());
   std::vector<std::optional<double>> ads{std::nullopt}, radii{std::nullopt};

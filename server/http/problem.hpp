@@ -3,6 +3,8 @@
 // of each bad field in `errors`.
 #include "server/http/message.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <string>
 #include <vector>
 
@@ -12,6 +14,9 @@ struct FieldError {
   std::string pointer;
   std::string message;
 };
+
+// The compact JSON text of j; invalid UTF-8 in its strings becomes U+FFFD instead of throwing.
+std::string safe_dump(const nlohmann::json& j);
 
 // `type` is a short slug; the body carries "https://adhpack.dev/problems/<slug>".
 Response problem(int status, std::string slug, std::string title, std::string detail,

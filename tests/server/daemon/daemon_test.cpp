@@ -1,6 +1,8 @@
 // The real `adhpackd serve` on a loopback port with a real SQLite file.
 #include "tests/server/daemon/daemon_fixture.hpp"
 
+#include "server/config/limits.hpp"
+
 #include "eos/eos.hpp"
 #include "snapshot/snapshot.hpp"
 
@@ -97,7 +99,7 @@ TEST_F(DaemonTest, SmallDepositionResultSnapshotAndVoronoi) {
                   {"particles", {{"count", 100}}},
                   {"fidelity", {{"preset", "draft"}}},
                   {"deposition",
-                   {{"adhesion_number", 10}, {"box_side_radii", 5}, {"initial_volume_fraction", 0.3},
+                   {{"adhesion_number", 10}, {"box_side_radii", 5}, {"insertion", "column"}, {"initial_volume_fraction", 0.3},
                     {"max_sim_time_s", 0.0015}}}};
   const auto id = submit(spec);
   const auto job = d.wait_job(id, std::chrono::seconds(120));
@@ -490,4 +492,23 @@ TEST_F(DaemonTest, DryRunEstimatesAndEngineRefusalsAreCaughtAtSubmission) {
   EXPECT_EQ(refused.status, 422) << refused.body;
   EXPECT_NE(refused.body.find("/fidelity/time_step_s"), std::string::npos) << refused.body;
   EXPECT_TRUE(d.get_json("/v1/jobs")["items"].empty());
+}
+
+// ---- Hardening (issue 15): attacks a real daemon must survive ----
+
+// A 70 KB body nested 35 000 levels deep used to overflow the stack (SIGSEGV) with no token
+// needed. The daemon must answer 400 naming the depth limit on both write routes and live on.
+TEST_F(DaemonTest, DeeplyNestedBodyIsRefusedAndTheDaemonLives) {
+  auto& d = start(1);
+  const std::string deep = std::string(35000, '[') + std::string(35000, ']');
+  for (const char* route : {"/v1/jobs", "/v1/sweeps"}) {
+    const auto r = http_request(d.port(), "POST", route, deep);
+    EXPECT_EQ(r.status, 400) << route << ": " << r.body;
+    EXPECT_EQ(r.header("content-type"), "application/problem+json");
+    EXPECT_NE(json::parse(r.body)["detail"].get<std::string>().find(std::to_string(adh::server::limits::kMaxJsonDepth)),
+              std::string::npos)
+        << r.body;
+  }
+  EXPECT_EQ(d.get("/healthz").status, 200);
+  EXPECT_GT(submit(collision_spec(3501)), 0);  // and still takes work
 }

@@ -1,5 +1,6 @@
 // The request handler without sockets: a real ledger in a temp directory, a fake runner.
 #include "server/http/handler.hpp"
+#include "server/config/limits.hpp"
 #include "server/http/query.hpp"
 
 #include "common/api/job_spec.hpp"
@@ -294,4 +295,112 @@ TEST(Handler, SweepPointsCarryMeanStatisticalErrorAndFidelityBound) {
   EXPECT_DOUBLE_EQ(p["phi"]["fidelity_bound"].get<double>(), 0.02);
   EXPECT_NEAR(p["phi"]["combined_error"].get<double>(), std::hypot(0.01 / std::sqrt(3.0), 0.02), 1e-12);
   EXPECT_NEAR(p["z_mean"]["statistical_error"].get<double>(), 0.1 / std::sqrt(3.0), 1e-12);
+}
+
+// ---- Hardening (issue 15) ----
+
+namespace {
+// Every refusal must be a problem+json document a client can parse.
+json problem_body(const adh::http::Response& r) {
+  EXPECT_EQ(r.content_type, "application/problem+json") << r.body;
+  return json::parse(r.body);
+}
+
+std::string nested_arrays(std::size_t depth) { return std::string(depth, '[') + std::string(depth, ']'); }
+}  // namespace
+
+TEST(HandlerHardening, DeepJsonIsRefusedWhileParsingOnBothWriteRoutes) {
+  Harness h;
+  // 35 000 levels overflowed the stack of the old recursive walk (SIGSEGV); the parser must stop
+  // at the limit and answer 400 naming it.
+  for (const char* route : {"/v1/jobs", "/v1/sweeps"}) {
+    const auto r = h.call("POST", route, nested_arrays(35000));
+    EXPECT_EQ(r.status, 400) << route;
+    const auto j = problem_body(r);
+    EXPECT_NE(j["detail"].get<std::string>().find(std::to_string(adh::server::limits::kMaxJsonDepth)), std::string::npos)
+        << j.dump();
+    ASSERT_EQ(j["errors"].size(), 1u);
+    EXPECT_EQ(j["errors"][0]["pointer"].get<std::string>().size(), 2u * adh::server::limits::kMaxJsonDepth)
+        << "the pointer names the array element that opens the level past the limit";
+  }
+  // Exactly at the limit is still parsed (then refused by the schema, not by the parser).
+  const auto at = h.call("POST", "/v1/jobs", nested_arrays(adh::server::limits::kMaxJsonDepth));
+  EXPECT_EQ(at.status, 422) << at.body;
+  // Objects count as levels too, and the pointer names their keys.
+  std::string deep_obj;
+  for (std::size_t i = 0; i < 100; ++i) deep_obj += "{\"k\":";
+  deep_obj += "1" + std::string(100, '}');
+  const auto o = problem_body(h.call("POST", "/v1/jobs", deep_obj));
+  EXPECT_EQ(o["status"], 400);
+  std::string want;
+  for (std::size_t i = 0; i < adh::server::limits::kMaxJsonDepth; ++i) want += "/k";
+  EXPECT_EQ(o["errors"][0]["pointer"], want);
+}
+
+TEST(HandlerHardening, NumbersBeyondADoubleAre400NamingTheField) {
+  Harness h;
+  const auto r = h.call("POST", "/v1/jobs", R"({"scene":"collision","collision":{"velocity_m_s":1e400}})");
+  EXPECT_EQ(r.status, 400) << r.body;
+  EXPECT_TRUE(has_pointer(r, "/collision/velocity_m_s")) << r.body;
+  const auto s = h.call("POST", "/v1/sweeps",
+                        R"({"base":{"scene":"deposition"},"axes":{"adhesion_number":[1,-1e999]}})");
+  EXPECT_EQ(s.status, 400) << s.body;
+  EXPECT_TRUE(has_pointer(s, "/axes/adhesion_number/1")) << s.body;
+  // An integer literal too long for any integer type is read as a double: same answer.
+  const auto i = h.call("POST", "/v1/jobs", R"({"scene":"collision","seed":)" + std::string(400, '9') + "}");
+  EXPECT_EQ(i.status, 400) << i.body;
+  EXPECT_TRUE(has_pointer(i, "/seed")) << i.body;
+}
+
+TEST(HandlerHardening, DuplicateKeysAre400NamingTheKey) {
+  Harness h;
+  const auto r = h.call("POST", "/v1/jobs", R"({"scene":"collision","collision":{"velocity_m_s":1,"velocity_m_s":2}})");
+  EXPECT_EQ(r.status, 400) << r.body;
+  EXPECT_TRUE(has_pointer(r, "/collision/velocity_m_s")) << r.body;
+  EXPECT_NE(problem_body(r)["title"].get<std::string>().find("Duplicate"), std::string::npos);
+  // The same key in two different objects is not a duplicate.
+  EXPECT_EQ(h.call("POST", "/v1/jobs", R"({"scene":"collision","collision":{"velocity_m_s":1},"seed":3})").status, 202);
+}
+
+TEST(HandlerHardening, InvalidUtf8AnywhereIsA4xxWithValidJson) {
+  Harness h;
+  const std::string bad = "\xff\xfe\xc3";
+  struct Case {
+    std::string method, target, body;
+    std::map<std::string, std::string> headers;
+  };
+  const std::vector<Case> cases{
+      {"GET", "/v1/jobs?" + bad + "=1", "", {}},                       // query name
+      {"GET", "/v1/jobs?state=" + bad, "", {}},                        // query value
+      {"GET", "/v1/jobs?state=%FF%FE", "", {}},                        // percent-encoded
+      {"GET", "/v1/results?fidelity=" + bad, "", {}},
+      {"GET", "/v1/" + bad, "", {}},                                   // path
+      {"GET", "/v1/jobs/" + bad, "", {}},
+      {"POST", "/v1/jobs", collision().dump(), {{"content-type", "text/" + bad}}},  // header echoed
+      {"POST", "/v1/jobs", "{\"scene\":\"" + bad + "\"}", {}},         // body string
+      {"POST", "/v1/jobs", "{\"" + bad + "\":1}", {}},                  // body key
+      {"POST", "/v1/jobs", bad, {}},                                   // body garbage
+  };
+  for (const auto& c : cases) {
+    const auto r = h.call(c.method, c.target, c.body, c.headers);
+    EXPECT_GE(r.status, 400) << c.target << " " << c.body;
+    EXPECT_LT(r.status, 500) << c.target << " " << c.body << " -> " << r.body;
+    EXPECT_TRUE(json::accept(r.body)) << r.body;
+  }
+}
+
+TEST(HandlerHardening, SweepBaseWithWrongTypesIs422NamingTheField) {
+  Harness h;
+  const std::vector<std::pair<json, std::string>> cases{
+      {{{"scene", "deposition"}, {"deposition", "fast"}}, "/base/deposition"},
+      {{{"scene", "deposition"}, {"particles", 5}}, "/base/particles"},
+      {{{"scene", "deposition"}, {"seed", "one"}}, "/base/seed"},
+      {{{"scene", "deposition"}, {"seed", 1.5}}, "/base/seed"},
+  };
+  for (const auto& [base, pointer] : cases) {
+    const json sweep{{"base", base}, {"axes", {{"adhesion_number", {1.0}}, {"radius_um", {5.0}}}}};
+    const auto r = h.call("POST", "/v1/sweeps", sweep.dump());
+    EXPECT_EQ(r.status, 422) << base.dump() << " -> " << r.body;
+    EXPECT_TRUE(has_pointer(r, pointer)) << r.body;
+  }
 }
