@@ -34,6 +34,7 @@ add_library(adh_server STATIC
   http/problem.cpp
   http/query.cpp
   http/json_body.cpp
+  http/request_policy.cpp
   http/schemas.cpp
   http/handler.cpp
   http/server.cpp

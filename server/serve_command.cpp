@@ -46,6 +46,14 @@ class DataDirLock {
 }  // namespace
 
 namespace {
+// Loopback names, IP literals (in host_allowed) and what the admin listed.
+http::HostPolicy host_policy(const ServeOptions& o) {
+  http::HostPolicy p;
+  for (const auto& h : o.allowed_hosts) p.names.push_back(http::ascii_lower(h));
+  for (const auto& origin : o.allowed_origins) p.origins.push_back(http::ascii_lower(origin));
+  return p;
+}
+
 // `done` receives the exit status once the daemon has stopped (or failed to start).
 void register_serve(CLI::App& app, std::function<void(int)> done) {
   auto opts = std::make_shared<ServeOptions>();
@@ -62,14 +70,21 @@ void register_serve(CLI::App& app, std::function<void(int)> done) {
   cmd->add_option("--drain-timeout", opts->drain_timeout_s, "seconds to wait for running jobs on SIGTERM")
       ->check(CLI::Range(0, 86400))->capture_default_str();
   cmd->add_option("--log-level", opts->log_level, "trace|debug|info|warn|error")->capture_default_str();
+  cmd->add_option("--allowed-host", opts->allowed_hosts,
+                  "host name clients use to reach the daemon (repeatable; loopback and IP literals always work; * for any)");
+  cmd->add_option("--allowed-origin", opts->allowed_origins,
+                  "origin (http://host:port) whose web pages may write (repeatable)");
   cmd->callback([cmd, opts, config, done = std::move(done)] {
     ServeOptions o = *opts;
     if (!config->empty()) {
       std::string given = ",";  // keys set by a flag, which win over the file
-      for (const char* f : {"listen", "data", "workers", "io_threads", "token_file", "drain_timeout_s", "log_level"}) {
+      for (const char* f : {"listen", "data", "workers", "io_threads", "token_file", "drain_timeout_s", "log_level",
+                            "allowed_hosts", "allowed_origins"}) {
         std::string flag = std::string("--") + f;
         for (auto& c : flag) c = c == '_' ? '-' : c;
         if (flag == "--drain-timeout-s") flag = "--drain-timeout";
+        if (flag == "--allowed-hosts") flag = "--allowed-host";
+        if (flag == "--allowed-origins") flag = "--allowed-origin";
         if (cmd->count(flag) > 0) given += std::string(f) + ",";
       }
       try {
@@ -131,7 +146,7 @@ int run_serve(const ServeOptions& o) {
   http::AppContext ctx{store, jobs, schemas, token, normalize,
                        [version](const nlohmann::json& spec) { return api::spec_hash(spec, version); }, version,
                        [](const nlohmann::json& spec) { return scene::dry_run(spec, 1); },  // workers run 1 thread
-                       {false}, {0}, {}};
+                       {false}, {0}, {}, host_policy(o)};
 
   boost::asio::io_context ioc(o.io_threads);
   std::unique_ptr<http::Server> server;
@@ -145,6 +160,10 @@ int run_serve(const ServeOptions& o) {
   server->start();
   spdlog::info("adhpackd {} listening on {}:{} with {} worker(s), data in {}{}", version, addr.host, server->port(),
                workers, o.data.string(), token ? ", writes need a token" : "");
+  if (exposed_without_token(addr, token.has_value()))
+    spdlog::warn("listening on {} beyond loopback WITHOUT a token: anyone who reaches the port can submit and cancel "
+                 "jobs; give --token-file (docs/security.md)",
+                 addr.host);
 
   boost::asio::signal_set signals(ioc, SIGINT, SIGTERM);
   signals.async_wait([&](const boost::system::error_code& ec, int sig) {

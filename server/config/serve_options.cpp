@@ -1,5 +1,6 @@
 #include "server/config/serve_options.hpp"
 
+#include <boost/asio/ip/address.hpp>
 #include <nlohmann/json.hpp>
 
 #include <charconv>
@@ -33,6 +34,13 @@ ListenAddress parse_listen(const std::string& text) {
   return a;
 }
 
+bool exposed_without_token(const ListenAddress& addr, bool has_token) {
+  if (has_token) return false;
+  boost::system::error_code ec;
+  const auto a = boost::asio::ip::make_address(addr.host, ec);
+  return ec || !a.is_loopback();  // a name we cannot read as an address counts as exposed
+}
+
 std::string read_token_file(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read token file " + path.string());
@@ -56,7 +64,8 @@ void apply_config_file(const std::filesystem::path& path, ServeOptions& o, const
   if (!j.is_object()) throw std::runtime_error("config file " + path.string() + " must hold a JSON object");
   auto wanted = [&](const char* k) { return j.contains(k) && given.find(std::string(",") + k + ",") == std::string::npos; };
   for (auto it = j.begin(); it != j.end(); ++it) {
-    static const char* known[] = {"listen", "data", "workers", "io_threads", "token_file", "drain_timeout_s", "log_level"};
+    static const char* known[] = {"listen",          "data",      "workers",       "io_threads",     "token_file",
+                                  "drain_timeout_s", "log_level", "allowed_hosts", "allowed_origins"};
     bool ok = false;
     for (const char* k : known) ok = ok || it.key() == k;
     if (!ok) throw std::runtime_error("config file " + path.string() + ": unknown key '" + it.key() + "'");
@@ -69,6 +78,8 @@ void apply_config_file(const std::filesystem::path& path, ServeOptions& o, const
     if (wanted("token_file")) o.token_file = j["token_file"].get<std::string>();
     if (wanted("drain_timeout_s")) o.drain_timeout_s = j["drain_timeout_s"].get<int>();
     if (wanted("log_level")) o.log_level = j["log_level"].get<std::string>();
+    if (wanted("allowed_hosts")) o.allowed_hosts = j["allowed_hosts"].get<std::vector<std::string>>();
+    if (wanted("allowed_origins")) o.allowed_origins = j["allowed_origins"].get<std::vector<std::string>>();
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error("config file " + path.string() + ": " + e.what());
   }

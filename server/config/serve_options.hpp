@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace adh::server {
 
@@ -15,6 +16,10 @@ struct ServeOptions {
   std::filesystem::path token_file;        // empty: write endpoints are open
   int drain_timeout_s = 20;                // on SIGTERM, wait this long for running jobs
   std::string log_level = "info";
+  // Host names (besides loopback and IP literals) the daemon answers to, "*" for any; origins
+  // ("http://host:port") whose pages may write. See docs/security.md.
+  std::vector<std::string> allowed_hosts;
+  std::vector<std::string> allowed_origins;
 };
 
 struct ListenAddress {
@@ -24,11 +29,15 @@ struct ListenAddress {
 // "HOST:PORT" or "[v6]:PORT"; throws std::invalid_argument with the reason.
 ListenAddress parse_listen(const std::string& text);
 
+// True when the daemon would answer beyond this machine (not a loopback address) with no token:
+// then anyone who reaches the port can submit and cancel jobs, and the start-up log says so.
+bool exposed_without_token(const ListenAddress& addr, bool has_token);
+
 // Reads the token (first line, surrounding whitespace removed); throws if missing or empty.
 std::string read_token_file(const std::filesystem::path& path);
 
 // Applies the keys of a JSON config file ({"listen", "data", "workers", "io_threads",
-// "token_file", "drain_timeout_s", "log_level"}) to `opts`, except those named in `given`
+// "token_file", "drain_timeout_s", "log_level", "allowed_hosts", "allowed_origins"}) to `opts`, except those named in `given`
 // (set on the command line). Unknown keys are an error.
 void apply_config_file(const std::filesystem::path& path, ServeOptions& opts, const std::string& given);
 

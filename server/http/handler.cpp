@@ -146,17 +146,31 @@ std::string csv_row(const store::ResultRow& r) {
 
 // ---- auth ----
 bool token_ok(const Request& req, const std::string& token) {
-  const std::string h = req.header("authorization");
-  constexpr std::string_view bearer = "Bearer ";
-  if (h.size() <= bearer.size() || h.compare(0, bearer.size(), bearer) != 0) return false;
-  const std::string_view given = std::string_view(h).substr(bearer.size());
+  const std::string header = req.header("authorization");  // the view below points into it
+  const auto given = bearer_credentials(header);
+  if (!given) return false;
   // Constant-time compare over the longer length.
-  unsigned diff = given.size() == token.size() ? 0u : 1u;
-  for (std::size_t i = 0; i < std::max(given.size(), token.size()); ++i) {
-    const unsigned char a = i < given.size() ? given[i] : 0, b = i < token.size() ? token[i] : 0;
+  unsigned diff = given->size() == token.size() ? 0u : 1u;
+  for (std::size_t i = 0; i < std::max(given->size(), token.size()); ++i) {
+    const unsigned char a = i < given->size() ? (*given)[i] : 0, b = i < token.size() ? token[i] : 0;
     diff |= static_cast<unsigned>(a ^ b);
   }
   return diff == 0;
+}
+
+// A web page the user visits can send requests to a loopback daemon. Under its own DNS name
+// re-pointed at 127.0.0.1 (rebinding) it can even read the answers: refuse names we do not
+// serve. A cross-site form or fetch() carries the page's Origin: refuse writes from elsewhere.
+std::optional<Response> browser_guard(const Request& req, const AppContext& ctx) {
+  if (req.headers.count("host") && !host_allowed(req.header("host"), ctx.hosts))
+    return problem(421, "host-not-allowed", "Host not allowed",
+                   "this daemon does not answer to host '" + req.header("host") +
+                       "'; an administrator can add it with --allowed-host");
+  if (is_write(req.method) && req.headers.count("origin") &&
+      !origin_allowed(req.header("origin"), req.header("host"), ctx.hosts))
+    return problem(403, "origin-not-allowed", "Origin not allowed",
+                   "writes from origin '" + req.header("origin") + "' are refused; an administrator can allow it with --allowed-origin");
+  return std::nullopt;
 }
 
 // ---- body parsing ----
@@ -166,10 +180,14 @@ struct Body {
 };
 Body parse_json_body(const Request& req) {
   Body b;
+  // A browser sends a cross-site form (text/plain, form-urlencoded) without asking first: only
+  // an exact JSON media type is read, and a body without one is refused too.
+  const bool has_ct = req.headers.count("content-type") > 0;
   const std::string ct = req.header("content-type");
-  if (!ct.empty() && ct.find("application/json") == std::string::npos && ct.find("+json") == std::string::npos) {
+  if ((has_ct || !req.body.empty()) && !is_json_media_type(ct)) {
     b.error = problem(415, "unsupported-media-type", "Unsupported media type",
-                      "the request body must be application/json, got '" + ct + "'");
+                      has_ct ? "the request body must be application/json, got '" + ct + "'"
+                             : "a request body needs 'Content-Type: application/json'");
     return b;
   }
   if (req.body.empty()) {
@@ -617,9 +635,24 @@ StoredPoints stored_points(AppContext& ctx) {
   return sp;
 }
 
+// The theory parameters /v1/mlp and /v1/phase-diagram share, checked the same way for both:
+// the schema's ranges, then phi_mlp against what the EOS can reach at Z = 2 (calibrating b_mlp
+// is what /v1/mlp does with it; the phase diagram used to accept a target it cannot meet).
+json theory_query(const char* schema, const Target& t, AppContext& ctx, std::vector<FieldError>& errs) {
+  json q = ctx.schemas.query_object(schema, t.params, errs);
+  if (errs.empty() && q.contains("phi_mlp")) {
+    try {
+      (void)eos::calibrate_b_mlp(q["phi_mlp"].get<double>());
+    } catch (const std::invalid_argument& e) {
+      errs.push_back({"/query/phi_mlp", e.what()});
+    }
+  }
+  return q;
+}
+
 Response get_phase_diagram(const Target& t, AppContext& ctx) {
   std::vector<FieldError> errs;
-  json q = ctx.schemas.query_object("phase_diagram_query", t.params, errs);
+  json q = theory_query("phase_diagram_query", t, ctx, errs);
   if (!errs.empty()) return bad_query(errs);
   const auto p = branch_params(q);
   const auto d = eos::phase_diagram(p, q.value("points", lim::kDefaultEosPoints), 51, q.value("phi_mlp", 0.125));
@@ -647,7 +680,7 @@ Response get_phase_diagram(const Target& t, AppContext& ctx) {
 
 Response get_mlp(const Target& t, AppContext& ctx) {
   std::vector<FieldError> errs;
-  json q = ctx.schemas.query_object("mlp_query", t.params, errs);
+  json q = theory_query("mlp_query", t, ctx, errs);
   if (!errs.empty()) return bad_query(errs);
   eos::MlpCheckOptions o;
   o.theory = branch_params(q);
@@ -747,6 +780,7 @@ Response route(const Request& req, AppContext& ctx) {
   const std::string& m = req.method;
   const bool get = m == "GET" || m == "HEAD";
 
+  if (auto refused = browser_guard(req, ctx)) return *refused;
   if (ctx.token && is_write(m) && !token_ok(req, *ctx.token)) {
     Response r = problem(401, "unauthorized", "Unauthorized", "write endpoints need 'Authorization: Bearer <token>'");
     r.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"adhpackd\"");

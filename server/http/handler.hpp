@@ -3,6 +3,7 @@
 // route is testable without sockets. The Beast session calls it on an I/O thread; nothing in it
 // runs a simulation (jobs go to the JobManager's workers).
 #include "server/http/message.hpp"
+#include "server/http/request_policy.hpp"
 #include "server/http/schemas.hpp"
 #include "server/jobs/job_manager.hpp"
 #include "server/store/ledger.hpp"
@@ -40,6 +41,8 @@ struct AppContext {
   std::atomic<bool> draining{false};
   std::atomic<int> event_streams{0};
   AnalysisCache analysis_cache;
+  // Host names and origins the daemon answers to (DNS rebinding, CSRF); the default is loopback.
+  HostPolicy hosts;
 };
 
 Response handle(const Request& req, AppContext& ctx);

@@ -60,6 +60,11 @@ class Session : public std::enable_shared_from_this<Session> {
 
     auto& msg = parser_->get();
     keep_alive_ = msg.keep_alive();
+    // RFC 9112 3.2: an HTTP/1.1 request without Host, or with two, is a 400; the Host check of
+    // the handler (DNS rebinding) must not be skipped by leaving the header out.
+    const auto hosts = msg.count(bhttp::field::host);
+    if ((msg.version() >= 11 && hosts == 0) || hosts > 1)
+      return send_problem(problem(400, "bad-request", "Bad request", "an HTTP/1.1 request needs exactly one Host header"));
     Request req;
     req.method = std::string(msg.method_string());
     req.target = std::string(msg.target());

@@ -45,3 +45,27 @@ TEST(ServeOptions, ExampleConfigOfDeployIsAccepted) {
   EXPECT_EQ(o.listen, "127.0.0.1:8080");
   EXPECT_EQ(o.data, "/var/lib/adhpack");
 }
+
+TEST(ServeOptions, ExposureWithoutTokenIsFlaggedBeyondLoopbackOnly) {
+  EXPECT_FALSE(exposed_without_token(parse_listen("127.0.0.1:8080"), false));
+  EXPECT_FALSE(exposed_without_token(parse_listen("127.0.0.2:8080"), false));  // all of 127/8 is loopback
+  EXPECT_FALSE(exposed_without_token(parse_listen("[::1]:8080"), false));
+  EXPECT_TRUE(exposed_without_token(parse_listen("0.0.0.0:8080"), false));
+  EXPECT_TRUE(exposed_without_token(parse_listen("[::]:8080"), false));
+  EXPECT_TRUE(exposed_without_token(parse_listen("10.0.0.5:8080"), false));
+  EXPECT_FALSE(exposed_without_token(parse_listen("0.0.0.0:8080"), true));
+}
+
+TEST(ServeOptions, ConfigFileListsAllowedHostsAndOrigins) {
+  const auto dir = fs::temp_directory_path() / ("adh-config-" + std::to_string(std::random_device{}()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "c.json") << R"({"allowed_hosts": ["lab-server", "lab-server.example.org"],
+                                      "allowed_origins": ["http://notebook:8888"]})";
+  ServeOptions o;
+  apply_config_file(dir / "c.json", o, ",");
+  EXPECT_EQ(o.allowed_hosts, (std::vector<std::string>{"lab-server", "lab-server.example.org"}));
+  EXPECT_EQ(o.allowed_origins, (std::vector<std::string>{"http://notebook:8888"}));
+  std::ofstream(dir / "bad.json") << R"({"allowed_hosts": "lab-server"})";
+  EXPECT_THROW(apply_config_file(dir / "bad.json", o, ","), std::runtime_error) << "a list, not a string";
+  fs::remove_all(dir);
+}

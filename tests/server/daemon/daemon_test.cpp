@@ -162,7 +162,7 @@ TEST_F(DaemonTest, ProgressStreamsAsServerSentEvents) {
   auto& d = start();
   const auto id = submit(collision_spec(7));
   const std::string stream = raw_request(d.port(), "GET /v1/jobs/" + std::to_string(id) +
-                                                       "/events HTTP/1.1\r\nHost: x\r\n\r\n");
+                                                       "/events HTTP/1.1\r\nHost: localhost\r\n\r\n");
   EXPECT_NE(stream.find("Content-Type: text/event-stream"), std::string::npos) << stream;
   EXPECT_NE(stream.find("event: state"), std::string::npos) << stream;
   EXPECT_NE(stream.find("\"state\":\"succeeded\""), std::string::npos) << stream;
@@ -464,7 +464,7 @@ TEST_F(DaemonTest, MalformedRequestsGetProblemJson) {
   auto big = http_request(d.port(), "POST", "/v1/jobs", "{\"scene\":\"" + huge + "\"}");
   EXPECT_EQ(big.status, 413);
   EXPECT_EQ(big.header("content-type"), "application/problem+json");
-  auto hdr = raw_request(d.port(), "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(32u << 10, 'a') + "\r\n\r\n");
+  auto hdr = raw_request(d.port(), "GET /healthz HTTP/1.1\r\nHost: localhost\r\nX-Big: " + std::string(32u << 10, 'a') + "\r\n\r\n");
   EXPECT_EQ(hdr.rfind("HTTP/1.1 431", 0), 0u) << hdr.substr(0, 200);
   auto junk = raw_request(d.port(), "GARBAGE\r\n\r\n");
   EXPECT_EQ(junk.rfind("HTTP/1.1 400", 0), 0u) << junk.substr(0, 200);
@@ -511,4 +511,23 @@ TEST_F(DaemonTest, DeeplyNestedBodyIsRefusedAndTheDaemonLives) {
   }
   EXPECT_EQ(d.get("/healthz").status, 200);
   EXPECT_GT(submit(collision_spec(3501)), 0);  // and still takes work
+}
+
+// HTTP/1.1 makes Host mandatory (and single); without this a client could skip the Host
+// allow-list by leaving the header out.
+TEST_F(DaemonTest, HostIsRequiredOnHttp11AndMustBeOneWeServe) {
+  auto& d = start(1, {"--allowed-host", "lab-server"});
+  auto status_of = [](const std::string& reply) { return reply.substr(0, 12); };
+  EXPECT_EQ(status_of(raw_request(d.port(), "GET /healthz HTTP/1.1\r\nConnection: close\r\n\r\n")), "HTTP/1.1 400");
+  EXPECT_EQ(status_of(raw_request(d.port(), "GET /healthz HTTP/1.1\r\nHost: localhost\r\nHost: localhost\r\n"
+                                            "Connection: close\r\n\r\n")),
+            "HTTP/1.1 400");
+  EXPECT_EQ(status_of(raw_request(d.port(), "GET /healthz HTTP/1.0\r\n\r\n")), "HTTP/1.1 200");  // 1.0 has no Host
+  EXPECT_EQ(http_request(d.port(), "GET", "/healthz", "", {{"Host", "evil.example:80"}}).status, 421);
+  EXPECT_EQ(http_request(d.port(), "GET", "/healthz", "", {{"Host", "lab-server:80"}}).status, 200);
+  // A page on another origin cannot submit, even to a tokenless daemon.
+  EXPECT_EQ(http_request(d.port(), "POST", "/v1/jobs", collision_spec().dump(), {{"Origin", "http://evil.example"}}).status,
+            403);
+  EXPECT_EQ(http_request(d.port(), "POST", "/v1/jobs", collision_spec().dump(), {{"Content-Type", "text/plain"}}).status,
+            415);
 }

@@ -54,8 +54,15 @@ struct Harness {
     std::error_code ec;
     fs::remove_all(dir, ec);
   }
+  // As a client library sends it: a body comes with Content-Type: application/json unless told.
   adh::http::Response call(const std::string& method, const std::string& target, const std::string& body = "",
                            std::map<std::string, std::string> headers = {}) {
+    if (!body.empty()) headers.emplace("content-type", "application/json");
+    return call_bare(method, target, body, std::move(headers));
+  }
+  // Exactly these headers.
+  adh::http::Response call_bare(const std::string& method, const std::string& target, const std::string& body,
+                                std::map<std::string, std::string> headers) {
     adh::http::Request r{method, target, std::move(headers), body};
     return adh::http::handle(r, *ctx);
   }
@@ -403,4 +410,104 @@ TEST(HandlerHardening, SweepBaseWithWrongTypesIs422NamingTheField) {
     EXPECT_EQ(r.status, 422) << base.dump() << " -> " << r.body;
     EXPECT_TRUE(has_pointer(r, pointer)) << r.body;
   }
+}
+
+TEST(HandlerHardening, OnlyJsonMediaTypesAreReadAndABodyNeedsOne) {
+  Harness h;
+  int seed = 100;
+  auto post = [&](std::optional<std::string> ct) {
+    auto spec = collision();
+    spec["seed"] = ++seed;  // a new job each time, so success is 202
+    std::map<std::string, std::string> hd;
+    if (ct) hd["content-type"] = *ct;
+    return h.call_bare("POST", "/v1/jobs", spec.dump(), hd).status;
+  };
+  for (const char* ok : {"application/json", "application/json; charset=utf-8", "Application/JSON",
+                         "application/merge-patch+json", " application/json ;charset=UTF-8"})
+    EXPECT_EQ(post(std::string(ok)), 202) << ok;
+  // The old substring test let these through; a browser can send the first ones cross-site
+  // without a preflight.
+  for (const char* bad : {"text/plain", "text/plain; a=application/json", "application/x-www-form-urlencoded",
+                          "multipart/form-data; boundary=+json", "application/jsonx", "text/json",
+                          "application/+json", "application/json/x", "json", ""})
+    EXPECT_EQ(post(std::string(bad)), 415) << "'" << bad << "'";
+  EXPECT_EQ(post(std::nullopt), 415) << "a body without Content-Type";
+  EXPECT_EQ(h.call_bare("POST", "/v1/jobs", "", {}).status, 400) << "no body at all: the JSON body is missing";
+}
+
+TEST(HandlerHardening, HostMustBeLoopbackAnIpLiteralOrListed) {
+  Harness h;
+  auto get = [&](const std::string& host) { return h.call_bare("GET", "/healthz", "", {{"host", host}}).status; };
+  for (const char* ok : {"localhost", "localhost:8080", "LocalHost:1", "localhost.", "127.0.0.1", "127.0.0.1:8080",
+                         "[::1]:8080", "[::1]", "10.1.2.3:8080"})
+    EXPECT_EQ(get(ok), 200) << ok;
+  // A DNS-rebinding page reaches the daemon under its own name.
+  for (const char* bad : {"evil.example", "evil.example:8080", "localhost.evil.example", "lab-server:8080", "",
+                          "localhost:http", "[::1", "a b", "localhost:8080:1"})
+    EXPECT_EQ(get(bad), 421) << "'" << bad << "'";
+  const auto r = h.call_bare("GET", "/healthz", "", {{"host", "evil.example"}});
+  EXPECT_NE(problem_body(r)["detail"].get<std::string>().find("evil.example"), std::string::npos);
+  // What the admin lists is served, case-insensitively; "*" serves any name.
+  h.ctx->hosts.names.push_back("lab-server");
+  EXPECT_EQ(get("Lab-Server:8080"), 200);
+  EXPECT_EQ(get("evil.example"), 421);
+  h.ctx->hosts.names.push_back("*");
+  EXPECT_EQ(get("evil.example"), 200);
+}
+
+TEST(HandlerHardening, WritesFromAnotherOriginAreRefused) {
+  Harness h;
+  int seed = 200;
+  auto post = [&](const std::string& origin, const std::string& host = "localhost:8080") {
+    auto spec = collision();
+    spec["seed"] = ++seed;
+    return h.call("POST", "/v1/jobs", spec.dump(), {{"origin", origin}, {"host", host}}).status;
+  };
+  EXPECT_EQ(post("http://evil.example"), 403);
+  EXPECT_EQ(post("https://evil.example:8080"), 403);
+  EXPECT_EQ(post("null"), 403);                       // sandboxed iframe, file: page
+  EXPECT_EQ(post("http://localhost:3000"), 403);      // another local web app is another origin
+  EXPECT_EQ(post("http://localhost:8080"), 202);      // the daemon's own origin
+  EXPECT_EQ(post("HTTP://LOCALHOST:8080"), 202);
+  EXPECT_EQ(h.call_bare("DELETE", "/v1/jobs/1", "", {{"origin", "http://evil.example"}}).status, 403);
+  h.ctx->hosts.origins.push_back("http://notebook.lab:8888");
+  EXPECT_EQ(post("http://notebook.lab:8888"), 202);
+  // Reads are not writes (the Host check guards them; no CORS header lets a page read them).
+  EXPECT_EQ(h.call_bare("GET", "/v1/jobs", "", {{"origin", "http://evil.example"}}).status, 200);
+  // Without Origin it is not a browser: curl, the CLI.
+  EXPECT_EQ(h.call("POST", "/v1/jobs", collision().dump()).status, 202);
+}
+
+TEST(HandlerHardening, BearerSchemeIsCaseInsensitive) {
+  Harness h(std::string("s3cret"));
+  int seed = 300;
+  auto post = [&](const std::string& auth) {
+    auto spec = collision();
+    spec["seed"] = ++seed;
+    return h.call("POST", "/v1/jobs", spec.dump(), {{"authorization", auth}}).status;
+  };
+  EXPECT_EQ(post("bearer s3cret"), 202);
+  EXPECT_EQ(post("BEARER s3cret"), 202);
+  EXPECT_EQ(post("Bearer   s3cret"), 202);  // 1*SP
+  EXPECT_EQ(post("Bearers3cret"), 401);
+  EXPECT_EQ(post("Basic s3cret"), 401);
+  EXPECT_EQ(post("Bearer "), 401);
+  EXPECT_EQ(post("Bearer s3cre"), 401);
+}
+
+TEST(HandlerHardening, PhaseDiagramAndMlpRefuseTheSameTheoryParameters) {
+  Harness h;
+  // phi_mlp outside what φ(2) can reach (about [0.062, 0.366]) has no b_mlp: both routes say so
+  // at the parameter's pointer; inside it both answer.
+  for (const char* q : {"phi_mlp=0.001", "phi_mlp=0.5", "phi_mlp=0.999", "phi_mlp=0", "c3=0", "b_mlp=4", "c3=x"}) {
+    for (const char* route : {"/v1/mlp?", "/v1/phase-diagram?"}) {
+      const auto r = h.call("GET", std::string(route) + q);
+      EXPECT_EQ(r.status, 400) << route << q << " -> " << r.body;
+      const std::string name = std::string(q).substr(0, std::string(q).find('='));
+      EXPECT_TRUE(has_pointer(r, "/query/" + name)) << route << q << " -> " << r.body;
+    }
+  }
+  for (const char* q : {"phi_mlp=0.1", "phi_mlp=0.3", "b_mlp=0", "c3=10"})
+    for (const char* route : {"/v1/mlp?", "/v1/phase-diagram?"})
+      EXPECT_EQ(h.call("GET", std::string(route) + q).status, 200) << route << q;
 }
