@@ -17,30 +17,40 @@
 #include <unistd.h>
 
 #include <cstring>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <thread>
 
 namespace adh::server {
 namespace {
-// One daemon per data directory: a second one would be a second SQLite writer. flock is
-// released by the kernel when the process dies, so a kill -9 never leaves a stale lock.
+// One daemon per data directory: a second one would be a second SQLite writer. The lock is
+// flock on the directory itself, held open for the daemon's life: a lock *file* can be deleted
+// (then a second daemon creates a new one and locks that), the directory cannot while it holds
+// the database. The kernel drops the lock when the process dies, so kill -9 leaves none stale.
+// adhpackd.lock only tells an admin which process holds it. (flock needs a local filesystem,
+// as SQLite's WAL does.)
 class DataDirLock {
  public:
   explicit DataDirLock(const std::filesystem::path& dir) {
-    const auto path = dir / "adhpackd.lock";
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw std::runtime_error("cannot open " + path.string() + ": " + std::strerror(errno));
+    fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd_ < 0) throw std::runtime_error("cannot open " + dir.string() + ": " + std::strerror(errno));
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
       ::close(fd_);
-      throw std::runtime_error("another adhpackd is serving " + dir.string() + " (" + path.string() + " is locked)");
+      throw std::runtime_error("another adhpackd is serving " + dir.string() + " (the directory is locked: " +
+                               std::strerror(err) + ")");
     }
+    write_pid(dir / "adhpackd.lock");
   }
   ~DataDirLock() { ::close(fd_); }
   DataDirLock(const DataDirLock&) = delete;
   DataDirLock& operator=(const DataDirLock&) = delete;
 
  private:
+  static void write_pid(const std::filesystem::path& path) {
+    std::ofstream(path, std::ios::trunc) << ::getpid() << "\n";  // informational only
+  }
   int fd_ = -1;
 };
 }  // namespace

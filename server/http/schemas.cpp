@@ -133,22 +133,4 @@ nlohmann::json SchemaSet::query_object(const std::string& name,
   return out;
 }
 
-namespace {
-void walk(const nlohmann::json& j, const std::string& at, std::vector<FieldError>& out) {
-  if (j.is_number_float() && !std::isfinite(j.get<double>())) {
-    out.push_back({at, "number is not finite"});
-  } else if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end(); ++it) walk(it.value(), at + "/" + json_pointer_escape(it.key()), out);
-  } else if (j.is_array()) {
-    for (std::size_t i = 0; i < j.size(); ++i) walk(j[i], at + "/" + std::to_string(i), out);
-  }
-}
-}  // namespace
-
-std::vector<FieldError> non_finite_numbers(const nlohmann::json& doc, const std::string& prefix) {
-  std::vector<FieldError> out;
-  walk(doc, prefix, out);
-  return out;
-}
-
 }  // namespace adh::http

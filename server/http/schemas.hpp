@@ -36,9 +36,6 @@ class SchemaSet {
   std::map<std::string, std::unique_ptr<Compiled>> schemas_;
 };
 
-// Pointers of every non-finite number in a parsed document (nlohmann turns 1e999 into inf).
-std::vector<FieldError> non_finite_numbers(const nlohmann::json& doc, const std::string& prefix = "");
-
 std::string json_pointer_escape(std::string_view token);
 
 }  // namespace adh::http

@@ -272,6 +272,25 @@ TEST_F(DaemonTest, SecondDaemonOnTheSameDataDirectoryIsRefused) {
   EXPECT_EQ(d.get("/readyz").status, 200);
 }
 
+// The lock used to be a file's existence: delete it and a second daemon served the same
+// database. Now it is the directory's own lock, so deleting the file changes nothing.
+TEST_F(DaemonTest, SecondDaemonIsRefusedEvenAfterTheLockFileIsDeleted) {
+  auto& d = start(1);
+  std::error_code ec;
+  std::filesystem::remove(dir_ / "adhpackd.lock", ec);
+  ASSERT_FALSE(std::filesystem::exists(dir_ / "adhpackd.lock"));
+  Daemon second(dir_);
+  EXPECT_THROW(second.start(1), std::runtime_error) << "a second daemon started on a served data directory";
+  std::ifstream log(dir_ / "daemon.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("is locked"), std::string::npos) << text;
+  EXPECT_EQ(d.get("/readyz").status, 200);
+  // Once the first one has stopped, the directory is free again.
+  d.stop();
+  Daemon third(dir_);
+  EXPECT_NO_THROW(third.start(1));
+}
+
 TEST_F(DaemonTest, TokenGuardsWritesOnly) {
   const auto token = dir_ / "token";
   std::ofstream(token) << "t0ken-abc\n";
