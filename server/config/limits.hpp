@@ -33,6 +33,8 @@ inline constexpr std::size_t kMaxQueuedJobs = 10000;            // waiting jobs;
 inline constexpr std::size_t kMaxSweepJobs = 1000;              // jobs one sweep may expand to -> 422
 inline constexpr int kMaxWorkers = 256;
 inline constexpr int kMaxAttempts = 3;                          // a job that was running at this many crashes fails
+// While the ledger cannot be written (disk full), workers hold their jobs and retry this often.
+inline constexpr std::chrono::milliseconds kStoreRetryInterval{1000};
 
 // Pagination
 inline constexpr int kDefaultPageSize = 100;

@@ -52,6 +52,22 @@ Response queue_full() {
   return r;
 }
 
+Response with_retry_after(Response r) {
+  r.headers.emplace_back("Retry-After", "30");
+  return r;
+}
+
+// The ledger refused a write for want of storage: nothing was recorded, and the same request
+// will work once an admin frees space. 507 for a full disk, 503 for any other storage fault.
+Response storage_problem(const store::DbError& e) {
+  if (e.disk_full())
+    return with_retry_after(problem(507, "insufficient-storage", "Insufficient storage",
+                                    "the disk holding the ledger is full; nothing was recorded. Retry once space is freed: " +
+                                        std::string(e.what())));
+  return with_retry_after(problem(503, "storage-unavailable", "Storage unavailable",
+                                  "the ledger cannot be written; nothing was recorded: " + std::string(e.what())));
+}
+
 Response not_found(const std::string& what) { return problem(404, "not-found", "Not found", what); }
 
 Response bad_query(std::vector<FieldError> errors) {
@@ -795,6 +811,11 @@ Response route(const Request& req, AppContext& ctx) {
     if (s[0] == "readyz") {
       if (ctx.draining || !ctx.jobs.ready())
         return problem(503, "not-ready", "Not ready", ctx.draining ? "the daemon is shutting down" : "workers not started");
+      // Not ready while the ledger cannot take a write: submissions would fail. Probing only
+      // then keeps a healthy /readyz read-only, and notices the moment space returns.
+      if (!ctx.store.writable() && !ctx.store.probe_write())
+        return with_retry_after(problem(503, "storage-unavailable", "Storage unavailable",
+                                        "the ledger cannot be written: " + ctx.store.write_error()));
       ctx.store.count_by_state();  // the ledger answers
       return json_response(200, {{"status", "ready"}, {"workers", ctx.jobs.workers()}});
     }
@@ -901,6 +922,10 @@ Response handle(const Request& req, AppContext& ctx) {
   } catch (const std::invalid_argument& e) {
     // adh::eos validates its inputs; anything that slipped past the schemas lands here.
     r = problem(400, "invalid-argument", "Invalid argument", e.what());
+  } catch (const store::DbError& e) {
+    spdlog::error("{} {}: {}", req.method, req.target, e.what());
+    r = e.storage_unavailable() ? storage_problem(e)
+                                : problem(500, "internal", "Internal error", "the request could not be completed; see the daemon log");
   } catch (const std::exception& e) {
     spdlog::error("{} {}: {}", req.method, req.target, e.what());
     r = problem(500, "internal", "Internal error", "the request could not be completed; see the daemon log");

@@ -71,6 +71,7 @@ void JobManager::shutdown(std::chrono::milliseconds drain) {
     if (stopping_ && threads_.empty()) return;
     stopping_ = true;
     cv_.notify_all();
+    stop_cv_.notify_all();
     if (!running_.empty()) {
       spdlog::info("draining: waiting up to {} ms for {} running job(s)", drain.count(), running_.size());
       idle_cv_.wait_for(lk, drain, [&] { return running_.empty(); });
@@ -162,9 +163,38 @@ std::size_t JobManager::running_count() const {
   return running_.size();
 }
 
+bool JobManager::sleep_unless_stopping(std::chrono::milliseconds d) {
+  std::unique_lock lk(mu_);
+  return !stop_cv_.wait_for(lk, d, [&] { return stopping_.load(); });
+}
+
+// While the ledger cannot be written, taking a job would only fail to mark it running: hold
+// every queued job where it is and look again each kStoreRetryInterval.
+void JobManager::wait_for_storage() {
+  while (!store_.writable() && sleep_unless_stopping(server::limits::kStoreRetryInterval)) store_.probe_write();
+}
+
+// Runs a ledger write until it commits. A full disk is retried each kStoreRetryInterval; if the
+// daemon stops first the job stays `running` in the ledger, which start-up recovery re-queues,
+// so no job is ever left in a state nothing picks up again.
+bool JobManager::persist(std::int64_t id, const char* what, const std::function<void()>& write) {
+  for (bool logged = false;; logged = true) {
+    try {
+      write();
+      if (logged) spdlog::info("job {}: {} recorded after the ledger became writable again", id, what);
+      return true;
+    } catch (const store::DbError& e) {
+      if (!e.storage_unavailable()) throw;
+      if (!logged) spdlog::error("job {}: cannot record {} ({}); retrying until the disk takes writes", id, what, e.what());
+    }
+    if (!sleep_unless_stopping(server::limits::kStoreRetryInterval)) return false;
+  }
+}
+
 void JobManager::worker_loop(int index) {
   spdlog::debug("worker {} started", index);
   for (;;) {
+    wait_for_storage();
     std::int64_t id = 0;
     auto r = std::make_shared<Running>();
     {
@@ -175,8 +205,9 @@ void JobManager::worker_loop(int index) {
       queue_.pop_front();
       running_[id] = r;
     }
+    bool put_back = false;
     try {
-      run_one(id, r);
+      put_back = run_one(id, r);
     } catch (const std::exception& e) {
       // The ledger could not record the verdict: leave the row as it is; start-up recovery re-queues it.
       spdlog::error("job {}: ledger error: {}", id, e.what());
@@ -184,15 +215,21 @@ void JobManager::worker_loop(int index) {
     {
       std::lock_guard lk(mu_);
       running_.erase(id);
+      if (put_back) queue_.push_front(id);  // under the same lock, so no other worker holds it
     }
     idle_cv_.notify_all();
   }
 }
 
-void JobManager::run_one(std::int64_t id, const std::shared_ptr<Running>& r) {
-  if (!store_.mark_running(id)) return;  // cancelled between queue and start
+bool JobManager::run_one(std::int64_t id, const std::shared_ptr<Running>& r) {
+  try {
+    if (!store_.mark_running(id)) return false;  // cancelled between queue and start
+  } catch (const store::DbError& e) {
+    if (!e.storage_unavailable()) throw;
+    return true;  // still `queued` in the ledger: back to the head of the queue
+  }
   const auto job = store_.job(id);
-  if (!job) return;
+  if (!job) return false;
   spdlog::info("job {} ({}) started, attempt {}", id, job->scene, job->attempts);
   {
     // Depositions hold particles.count spheres; the validation scenes are two-body.
@@ -230,10 +267,18 @@ void JobManager::run_one(std::int64_t id, const std::shared_ptr<Running>& r) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   if (out.status == scene::RunStatus::cancelled && r->interrupted) {
+    // If even this fails the job stays `running`, and start-up recovery re-queues it.
     store_.requeue(id, "interrupted by daemon shutdown; re-queued");
     spdlog::info("job {} re-queued after shutdown interrupt", id);
-    return;
+    return false;
   }
+  record_verdict(id, out, *job, ctl, wall);
+  return false;
+}
+
+void JobManager::record_verdict(std::int64_t id, const scene::RunOutcome& run, const store::JobRow& job,
+                                const scene::RunControl& ctl, double wall) {
+  scene::RunOutcome out = run;
   if (!out.result.is_object()) out.result = nlohmann::json::object();
   auto number = [&](const char* key, double fallback) {
     auto it = out.result.find(key);
@@ -241,25 +286,31 @@ void JobManager::run_one(std::int64_t id, const std::shared_ptr<Running>& r) {
   };
   const double rate = number("particle_steps_per_s", 0.0);
   const double psteps = rate * number("wall_time_s", wall);
+  const auto snapshot_name = std::to_string(id) + ".h5";
   switch (out.status) {
     case scene::RunStatus::succeeded: {
       std::optional<std::string> snap;
-      if (!ctl.snapshot_path.empty() && std::filesystem::exists(snapshot_path)) snap = snapshot_name;
-      store_.finish_succeeded(id, out.result, store::index_of(job->spec, out.result), snap);
+      if (!ctl.snapshot_path.empty() && std::filesystem::exists(ctl.snapshot_path)) snap = snapshot_name;
+      const auto index = store::index_of(job.spec, out.result);
+      if (!persist(id, "its result", [&] { store_.finish_succeeded(id, out.result, index, snap); })) return;
       metrics_.observe_job("succeeded", wall, psteps, rate);
       spdlog::info("job {} succeeded in {:.3f} s", id, wall);
       break;
     }
-    case scene::RunStatus::cancelled:
-      store_.finish_failed(id, "cancelled", out.error.empty() ? "cancelled by request" : out.error);
+    case scene::RunStatus::cancelled: {
+      const std::string why = out.error.empty() ? "cancelled by request" : out.error;
+      if (!persist(id, "its cancellation", [&] { store_.finish_failed(id, "cancelled", why); })) return;
       metrics_.observe_job("cancelled", wall, psteps, rate);
       spdlog::info("job {} cancelled", id);
       break;
-    case scene::RunStatus::failed:
-      store_.finish_failed(id, "failed", out.error.empty() ? "failed" : out.error);
+    }
+    case scene::RunStatus::failed: {
+      const std::string why = out.error.empty() ? "failed" : out.error;
+      if (!persist(id, "its failure", [&] { store_.finish_failed(id, "failed", why); })) return;
       metrics_.observe_job("failed", wall, psteps, rate);
       spdlog::warn("job {} failed: {}", id, out.error);
       break;
+    }
   }
 }
 

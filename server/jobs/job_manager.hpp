@@ -68,7 +68,13 @@ class JobManager {
     double particles = 0;  // spheres in the scene, for the live particle-steps rate
   };
   void worker_loop(int index);
-  void run_one(std::int64_t id, const std::shared_ptr<Running>& r);
+  // True: the job could not be started for want of storage and goes back to the queue.
+  bool run_one(std::int64_t id, const std::shared_ptr<Running>& r);
+  void record_verdict(std::int64_t id, const scene::RunOutcome& out, const store::JobRow& job,
+                      const scene::RunControl& ctl, double wall);
+  bool persist(std::int64_t id, const char* what, const std::function<void()>& write);
+  void wait_for_storage();
+  bool sleep_unless_stopping(std::chrono::milliseconds d);
 
   store::Store& store_;
   std::filesystem::path snapshot_dir_;
@@ -80,6 +86,7 @@ class JobManager {
   mutable std::mutex mu_;
   std::condition_variable cv_;       // queue or stopping changed
   std::condition_variable idle_cv_;  // a running job finished
+  std::condition_variable stop_cv_;  // stopping: ends the waits for the disk to take writes
   std::deque<std::int64_t> queue_;
   std::map<std::int64_t, std::shared_ptr<Running>> running_;
   std::atomic<bool> started_{false};

@@ -237,6 +237,39 @@ void Store::writer_loop() {
   }
 }
 
+void Store::note_write_ok() {
+  if (writable_.exchange(true)) return;
+  spdlog::info("the ledger takes writes again");
+}
+
+void Store::note_write_error(const DbError& e) {
+  if (!e.storage_unavailable()) return;  // a constraint or a logic error says nothing about the disk
+  {
+    std::lock_guard lk(health_mu_);
+    write_error_ = e.what();
+  }
+  if (writable_.exchange(false)) spdlog::error("the ledger cannot be written: {}", e.what());
+}
+
+std::string Store::write_error() const {
+  std::lock_guard lk(health_mu_);
+  return writable_ ? std::string() : write_error_;
+}
+
+bool Store::probe_write() {
+  try {
+    // Rewriting user_version dirties the header page: one WAL frame, as small as a real write.
+    write([](Connection& c) {
+      Transaction t(c);
+      c.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
+      t.commit();
+    }).get();
+  } catch (const DbError& e) {
+    if (!e.storage_unavailable()) throw;
+  }
+  return writable();
+}
+
 std::pair<std::optional<std::int64_t>, std::vector<SubmitResult>> Store::submit(
     const std::vector<NewJob>& jobs, bool force, const nlohmann::json* sweep_request) {
   std::optional<nlohmann::json> sweep_copy;

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -17,6 +18,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 namespace adh::store {
@@ -101,15 +103,37 @@ class Store {
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
 
-  // Runs fn on the writer thread; the future carries its value or exception.
+  // Runs fn on the writer thread; the future carries its value or exception. Every outcome
+  // also updates writable(): a storage error (disk full, I/O) clears it, any commit sets it.
   template <class F>
   auto write(F&& fn) -> std::future<decltype(fn(std::declval<Connection&>()))> {
     using R = decltype(fn(std::declval<Connection&>()));
-    auto task = std::make_shared<std::packaged_task<R(Connection&)>>(std::forward<F>(fn));
+    auto tracked = [this, fn = std::forward<F>(fn)](Connection& c) mutable -> R {
+      try {
+        if constexpr (std::is_void_v<R>) {
+          fn(c);
+          note_write_ok();
+        } else {
+          R r = fn(c);
+          note_write_ok();
+          return r;
+        }
+      } catch (const DbError& e) {
+        note_write_error(e);
+        throw;
+      }
+    };
+    auto task = std::make_shared<std::packaged_task<R(Connection&)>>(std::move(tracked));
     auto fut = task->get_future();
     enqueue([task](Connection& c) { (*task)(c); });
     return fut;
   }
+
+  // False from a write that failed for want of storage until one succeeds again.
+  bool writable() const { return writable_.load(); }
+  std::string write_error() const;
+  // A one-page write transaction, to learn whether the disk takes writes again; returns writable().
+  bool probe_write();
 
   // Runs fn on a pooled read-only connection in the calling thread.
   template <class F>
@@ -165,6 +189,12 @@ class Store {
   };
   void enqueue(std::function<void(Connection&)> fn);
   void writer_loop();
+  void note_write_ok();
+  void note_write_error(const DbError& e);
+
+  std::atomic<bool> writable_{true};
+  mutable std::mutex health_mu_;
+  std::string write_error_;  // the last storage error while !writable_
 
   std::filesystem::path path_;
   std::unique_ptr<Connection> writer_;

@@ -13,6 +13,12 @@ namespace {
 }
 }  // namespace
 
+bool DbError::disk_full() const noexcept { return (code_ & 0xff) == SQLITE_FULL; }
+bool DbError::storage_unavailable() const noexcept {
+  const int primary = code_ & 0xff;
+  return primary == SQLITE_FULL || primary == SQLITE_IOERR || primary == SQLITE_READONLY || primary == SQLITE_CANTOPEN;
+}
+
 Connection::Connection(const std::string& path, Mode mode) {
   const int flags = (mode == Mode::read_only ? SQLITE_OPEN_READONLY
                                              : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) |

@@ -16,6 +16,10 @@ class DbError : public std::runtime_error {
  public:
   DbError(const std::string& what, int code) : std::runtime_error(what), code_(code) {}
   int code() const noexcept { return code_; }
+  // The disk is full (SQLITE_FULL), or the file cannot be written at all (I/O error, read-only,
+  // cannot open): the store is not broken by the request, it cannot take any write for now.
+  bool storage_unavailable() const noexcept;
+  bool disk_full() const noexcept;
 
  private:
   int code_;

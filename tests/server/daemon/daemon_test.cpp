@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/mount.h>
 
 #include <fstream>
 #include <set>
@@ -549,4 +550,77 @@ TEST_F(DaemonTest, HostIsRequiredOnHttp11AndMustBeOneWeServe) {
             403);
   EXPECT_EQ(http_request(d.port(), "POST", "/v1/jobs", collision_spec().dump(), {{"Content-Type", "text/plain"}}).status,
             415);
+}
+
+// ---- a full disk (a real one: the data directory on a small tmpfs, filled up) ----
+namespace {
+// Mounts a tmpfs of `bytes` at `dir` for the test's life (lazy unmount: the daemon may still
+// hold files when the test ends). Needs CAP_SYS_ADMIN; ok() is false without it.
+class SmallTmpfs {
+ public:
+  SmallTmpfs(std::filesystem::path dir, std::size_t bytes) : dir_(std::move(dir)) {
+    std::filesystem::create_directories(dir_);
+    const std::string opts = "size=" + std::to_string(bytes);
+    ok_ = ::mount("tmpfs", dir_.c_str(), "tmpfs", 0, opts.c_str()) == 0;
+  }
+  ~SmallTmpfs() {
+    if (ok_) ::umount2(dir_.c_str(), MNT_DETACH);
+  }
+  bool ok() const { return ok_; }
+  // Writes a file until the filesystem refuses (ENOSPC); returns its path.
+  std::filesystem::path fill() const {
+    const auto path = dir_ / "filler";
+    FILE* f = std::fopen(path.c_str(), "wb");
+    static const std::string block(4096, 'x');
+    if (f) {
+      while (std::fwrite(block.data(), 1, block.size(), f) == block.size()) {
+      }
+      std::fclose(f);
+    }
+    return path;
+  }
+
+ private:
+  std::filesystem::path dir_;
+  bool ok_ = false;
+};
+}  // namespace
+
+// The issue: the ledger write threw after the job had left the in-memory queue, so the running
+// job stayed `running`, the queued ones `queued`, and none ran again without a restart, while
+// /readyz said 200 and submissions got a generic 500. Now: 507 for submissions, /readyz 503 while
+// the disk is full, and once space returns every job finishes without a restart.
+TEST_F(DaemonTest, FullDiskStrandsNoJobAndSaysSo) {
+  SmallTmpfs disk(dir_ / "disk", 16u << 20);
+  if (!disk.ok()) GTEST_SKIP() << "cannot mount a tmpfs here (needs root/CAP_SYS_ADMIN)";
+  daemon_ = std::make_unique<Daemon>(dir_ / "disk");
+  auto& d = *daemon_;
+  d.start(1);
+  const auto running = submit(long_spec(71));
+  d.wait_state(running, "running");
+  const auto queued = submit(collision_spec(72));  // the one worker is busy: it waits
+  EXPECT_EQ(d.get_json("/v1/jobs/" + std::to_string(queued))["state"], "queued");
+
+  const auto filler = disk.fill();
+  const auto refused = d.post("/v1/jobs", collision_spec(73));
+  EXPECT_EQ(refused.status, 507) << refused.body;
+  EXPECT_EQ(refused.header("content-type"), "application/problem+json");
+  EXPECT_NE(refused.body.find("full"), std::string::npos) << refused.body;
+  EXPECT_EQ(d.get("/readyz").status, 503);
+  // Cancelling the running job needs no write to be accepted; recording it must wait.
+  EXPECT_EQ(d.del("/v1/jobs/" + std::to_string(running)).status, 202);
+  EXPECT_EQ(d.get("/readyz").status, 503);
+  EXPECT_EQ(d.get("/healthz").status, 200);  // alive, just not ready
+
+  std::filesystem::remove(filler);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (d.get("/readyz").status != 200 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(d.get("/readyz").status, 200) << "space is back, the daemon must be ready again";
+  EXPECT_EQ(d.wait_job(running, std::chrono::seconds(60))["state"], "cancelled");
+  EXPECT_EQ(d.wait_job(queued, std::chrono::seconds(60))["state"], "succeeded");
+  const auto again = submit(collision_spec(73));
+  EXPECT_EQ(d.wait_job(again)["state"], "succeeded");
+  d.stop();
+  EXPECT_EQ(sql_one(dir_ / "disk" / "adhpack.sqlite", "PRAGMA integrity_check"), "ok");
 }
