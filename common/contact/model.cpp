@@ -7,6 +7,20 @@ namespace adh::contact {
 
 namespace {
 
+// a_orig / a_r for the limits of the tangential roles under reduction: the JKR contact radius
+// scales with a0 ∝ (w R² / E)^(1/3), so a_orig = a_r · a0 / a0_r = a_r λ^(1/5) at γ_r = γ λ^(2/5);
+// without adhesion, the Hertz radius at the same force, a ∝ (F R / E)^(1/3): a_orig = a_r λ^(1/3).
+double original_contact_radius_scale(const Material& mat, const PairCoefficients& reduced, double lambda) {
+  if (lambda == 1.0) return 1.0;
+  if (mat.work_of_adhesion_J_m2 > 0.0) {
+    PairGeometry original = reduced.geometry;
+    original.modulus_Pa /= lambda;
+    original.shear_modulus_Pa /= lambda;
+    return jkr_scales(original, mat.work_of_adhesion_J_m2).zero_load_radius_m / reduced.jkr.s.zero_load_radius_m;
+  }
+  return std::cbrt(lambda);
+}
+
 PairCoefficients coefficients(const Material& mat, PairGeometry g, double lambda) {
   PairCoefficients c;
   const double original_pull_off = 1.5 * kPi * mat.work_of_adhesion_J_m2 * g.radius_m;
@@ -22,6 +36,7 @@ PairCoefficients coefficients(const Material& mat, PairGeometry g, double lambda
                mat.rolling_damping};
   c.rolling.derive();
   c.limit_pull_off_N = original_pull_off;
+  c.twisting.limit_radius_scale = original_contact_radius_scale(mat, c, lambda);
   return c;
 }
 

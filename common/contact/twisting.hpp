@@ -1,17 +1,23 @@
 #pragma once
 // Twisting spring-dashpot-slider, MODEL.md (2.6): k_Q = k_T a²/2, η_Q = η_T a²/2,
-// limit M_t,crit = 3π a F_s,crit / 16 (the paper's value, not LAMMPS's 2a/3).
+// limit M_t,crit = 3π a F_s,crit / 16 (the paper's value, not LAMMPS's 2a/3). Under stiffness
+// reduction the limit takes the original contact radius, a_orig = a · limit_radius_scale (docs/
+// physics-notes.md, "Stiffness reduction"): with the reduced a it would be inflated by λ^(-1/5).
 #include <cmath>
 
 namespace adh::contact {
 
 struct TwistingRole {
+  // a_orig / a at the same state of the contact: a0 / a0_r under adhesion, λ^(1/3) for Hertz (the
+  // same force); 1 at full stiffness. Derived once by compose.
+  double limit_radius_scale = 1.0;
+
   // Integrates θ_t by Ω_t dt and returns the twisting moment on i along n.
   double moment(double& theta, double twist_rate_rad_s, double k_T, double eta_T, double a_m,
                 double sliding_limit_N, double dt) const {
     const double kq = 0.5 * k_T * a_m * a_m;
     const double eq = 0.5 * eta_T * a_m * a_m;
-    const double limit = 3.0 * 3.14159265358979323846 * a_m * sliding_limit_N / 16.0;
+    const double limit = 3.0 * 3.14159265358979323846 * limit_radius_scale * a_m * sliding_limit_N / 16.0;
     theta += twist_rate_rad_s * dt;
     double m = -kq * theta - eq * twist_rate_rad_s;
     if (std::abs(m) > limit) {

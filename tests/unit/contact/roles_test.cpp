@@ -117,5 +117,28 @@ TEST(Compose, ReducedStiffnessKeepsOriginalLimits) {
   EXPECT_NEAR(reduced.sphere.geometry.modulus_Pa / full.sphere.geometry.modulus_Pa, 1e-2, 1e-12);
 }
 
+// The twisting limit under reduction takes the original contact radius: at the zero-load state of
+// the reduced contact (a = a0_r) the limit must be 3π a0 F_s / 16 with the full-stiffness a0, not
+// the reduced a0_r = a0 λ^(-1/5) (×1.88 at λ = 0.043). Both pairs and the floor; relative 1e-12.
+TEST(Compose, ReducedTwistingLimitUsesTheOriginalContactRadius) {
+  Material mat;
+  const double lambda = 0.043;
+  const ContactModel full = compose(mat, ModelFlags{}, 1e-6);
+  const ContactModel reduced = compose(mat, ModelFlags{}, 1e-6, StiffnessReduction{lambda});
+  for (auto [f, r] : {std::pair{&full.sphere, &reduced.sphere}, std::pair{&full.floor, &reduced.floor}}) {
+    const double a0 = f->jkr.s.zero_load_radius_m, a0_r = r->jkr.s.zero_load_radius_m;
+    EXPECT_NEAR(a0_r / a0, std::pow(lambda, -0.2), 1e-12 * std::pow(lambda, -0.2));
+    const double limit_s = 1e-6, kt = 1e3;
+    double theta = 0.0, m = 0.0;
+    for (int s = 0; s < 100; ++s) m = r->twisting.moment(theta, 1e6, kt, 0.0, a0_r, limit_s, 1e-6);
+    EXPECT_NEAR(std::abs(m), 3.0 * M_PI * a0 * limit_s / 16.0, 1e-12 * std::abs(m));
+    EXPECT_DOUBLE_EQ(f->twisting.limit_radius_scale, 1.0);
+  }
+  // Hertz (w = 0): the contact radius at the same force, a ∝ E^(-1/3).
+  mat.work_of_adhesion_J_m2 = 0.0;
+  const ContactModel hertz = compose(mat, ModelFlags{}, 1e-6, StiffnessReduction{lambda});
+  EXPECT_NEAR(hertz.sphere.twisting.limit_radius_scale, std::cbrt(lambda), 1e-15);
+}
+
 }  // namespace
 }  // namespace adh::contact
