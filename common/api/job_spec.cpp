@@ -140,7 +140,32 @@ void fill_defaults(json& value, const json& schema) {
 
 const char* const kSceneSections[] = {"collision", "pull_off", "deposition"};
 
-void scene_rules(json& spec, std::vector<FieldError>& errors) {
+// The fields of one insertion protocol are refused under the other; an inlet's flux is given once,
+// as a rate or as the stream's solid fraction (kDefaultInletVolumeFraction when neither is given).
+void insertion_rules(json& d, const json& raw, std::vector<FieldError>& errors) {
+  const bool inlet = d["insertion"] == "inlet";
+  const char* const inlet_fields[] = {"inlet_height_radii", "inlet_volume_fraction", "arrival_rate_per_s"};
+  if (inlet) {
+    if (raw.contains("initial_volume_fraction")) {
+      errors.push_back({"/deposition/initial_volume_fraction", "applies to insertion \"column\" only; an inlet's flux is "
+                                                               "inlet_volume_fraction [1e-05, 0.1] or arrival_rate_per_s"});
+    }
+    d.erase("initial_volume_fraction");
+    if (d.contains("inlet_volume_fraction") && d.contains("arrival_rate_per_s")) {
+      errors.push_back({"/deposition", "give inlet_volume_fraction [1e-05, 0.1] or arrival_rate_per_s (0, 1e15], not both"});
+    }
+    if (!d.contains("inlet_volume_fraction") && !d.contains("arrival_rate_per_s")) {
+      d["inlet_volume_fraction"] = kDefaultInletVolumeFraction;
+    }
+    return;
+  }
+  for (const char* f : inlet_fields) {
+    if (raw.contains(f)) errors.push_back({std::string("/deposition/") + f, "applies to insertion \"inlet\" only"});
+    d.erase(f);
+  }
+}
+
+void scene_rules(json& spec, const json& raw, std::vector<FieldError>& errors) {
   const std::string scene = spec["scene"];
   for (const char* section : kSceneSections) {
     if (scene != section && spec.contains(section)) {
@@ -163,6 +188,7 @@ void scene_rules(json& spec, std::vector<FieldError>& errors) {
     if (d.contains("adhesion_number") && spec["material"]["work_of_adhesion_mJ_m2"].get<double>() <= 0.0) {
       errors.push_back({"/deposition/adhesion_number", "Ad = w/(2 rho U0^2 r_p) needs work_of_adhesion_mJ_m2 > 0; give velocity_m_s instead"});
     }
+    insertion_rules(spec["deposition"], raw.value("deposition", json::object()), errors);
   } else if (spec["particles"].contains("count") && spec["particles"]["count"] != 1000) {
     errors.push_back({"/particles/count", "applies to scene \"deposition\" only"});
   }
@@ -189,7 +215,7 @@ json normalize_job_spec(const json& raw) {
   }
   if ((scene == "pull_off" || scene == "deposition") && !spec.contains(scene)) spec[scene] = json::object();
   fill_defaults(spec, schema_document());
-  scene_rules(spec, errors);
+  scene_rules(spec, raw, errors);
   if (!errors.empty()) throw SpecError(std::move(errors));
   spec.erase("label");  // free text: kept by the caller, not part of the physics or the hash
   return spec;

@@ -26,6 +26,10 @@ class SpecError : public std::runtime_error {
   std::vector<FieldError> errors_;
 };
 
+// An inlet deposition's arrival flux when the spec gives none: the stream's solid fraction
+// φ_in = rate V0 / (U0 L²) (docs/reproduction.md, "Arrival rate").
+inline constexpr double kDefaultInletVolumeFraction = 0.01;
+
 // Validates a job spec and returns it with every default filled in (the canonical form).
 // Throws SpecError listing every bad field.
 nlohmann::json normalize_job_spec(const nlohmann::json& raw);

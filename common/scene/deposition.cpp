@@ -1,8 +1,11 @@
-// The deposition scene, MODEL.md (4): N spheres fall at U0 from a dilute random column onto the
-// floor of a periodic box; the run ends when the bed is at rest or at a simulated-time cap
-// (then reported as not settled), and the bed is measured as in MODEL.md (5).
+// The deposition scene (docs/physics-notes.md, "Deposition"): N spheres enter a periodic box at U0,
+// one by one through an inlet above the bed (the paper's protocol) or all at once from a random
+// column, and land on the floor; the run ends when the bed is at rest, by its kinetic energy or by
+// its structure, or at a simulated-time cap (then reported as not settled), and the bed is measured
+// as in docs/analysis.md. The result reports the gravity effect on the impact speed as measured.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "analysis/packing.hpp"
 #include "api/job_spec.hpp"
@@ -31,20 +34,147 @@ constexpr double kCoastClearRadii = 2.5;
 constexpr std::uint64_t kCoastChunkSteps = 1'000'000;
 constexpr double kCoastTimeFactor = 20.0;
 
-struct Column {
-  double box_side_m;
-  double base_m;    // lowest insertion height of a centre
-  double height_m;  // column height ≈ N V0 / (φ0 L²)
+// The stop rule by structure [project]: a tenuous high-Ad network can sway for milliseconds above
+// the energy threshold while nothing in it changes. Once every sphere is in and in the bed, the
+// bed is compared across windows of kStructureWindowRadii r_p / U0 of simulated time; it is at
+// rest when, over kStructureQuietWindows windows in a row, no sphere moved more than
+// kStructureMaxMoveRadii r_p, the bonded contacts changed by at most kStructureMaxContactChange
+// per sphere (ΔZ ≤ 2 × that) and the kinetic energy stayed below kStructureEnergyFraction of
+// N ½ m U0². The result says which rule ended the run, with the figures of the last window.
+constexpr double kStructureWindowRadii = 20.0;
+constexpr int kStructureQuietWindows = 3;
+constexpr double kStructureMaxMoveRadii = 0.01;
+constexpr double kStructureMaxContactChange = 0.001;
+constexpr double kStructureEnergyFraction = 1e-3;
+// Contact times of ringing the default cap allows after the last fall [project]: with the twisting
+// limit at the original contact radius, a 100-sphere draft bed at Ad = 50 (1 µm, λ = 0.043) met
+// the energy rule after 1.6 ms of settling, 13 000 contact times; 5000 had been enough before.
+constexpr double kCapContactTimes = 20000.0;
+// A run whose mean impact speed exceeds U0 by more than this carries a warning: the paper keeps
+// the gravity effect below 3 % (Fr = U0 / √(g H) ≫ 1).
+constexpr double kGravityEffectLimit = 0.03;
+
+// Where the spheres enter: the box, and the column or the inlet.
+struct Geometry {
+  bool inlet = true;
+  double box_side_m = 0;
+  double base_m = 0;          // column: lowest insertion height of a centre
+  double height_m = 0;        // column: height ≈ N V0 / (φ0 L²)
+  double inlet_height_m = 0;  // inlet: H, from the bed's surface to the inlet plane of the centres
+  double rate_per_s = 0;      // inlet: arrivals per second
+  double inlet_volume_fraction = 0;  // inlet: φ_in = rate V0 / (U0 L²)
+  // The fall before a first impact: H to the bed's surface (a landing in a valley falls further), or
+  // from the column's top.
+  double fall_height_m() const { return inlet ? inlet_height_m : base_m + height_m; }
 };
 
-Column column_of(const json& spec, const SceneParams& p) {
+Geometry geometry_of(const json& spec, const SceneParams& p, double u0) {
   const json& d = spec["deposition"];
   const double r = p.radius_m;
   const double n = spec["particles"]["count"].get<double>();
-  const double side = d["box_side_radii"].get<double>() * r;
-  const double phi0 = d["initial_volume_fraction"];
-  return {side, 2.0 * r, n * sphere_volume(r) / (phi0 * side * side)};
+  Geometry g;
+  g.box_side_m = d["box_side_radii"].get<double>() * r;
+  g.inlet = d.value("insertion", "inlet") == "inlet";
+  const double area = g.box_side_m * g.box_side_m;
+  if (!g.inlet) {
+    const double phi0 = d["initial_volume_fraction"];
+    g.base_m = 2.0 * r;
+    g.height_m = n * sphere_volume(r) / (phi0 * area);
+    return g;
+  }
+  g.inlet_height_m = d["inlet_height_radii"].get<double>() * r;
+  if (d.contains("arrival_rate_per_s")) {
+    g.rate_per_s = d["arrival_rate_per_s"];
+    g.inlet_volume_fraction = g.rate_per_s * sphere_volume(r) / (u0 * area);
+  } else {
+    g.inlet_volume_fraction = d["inlet_volume_fraction"];
+    g.rate_per_s = g.inlet_volume_fraction * u0 * area / sphere_volume(r);
+  }
+  return g;
 }
+
+// Impact speeds as measured: a sphere's speed in free flight is recorded at each check, and the
+// last one before its first contact (with anything) is its impact speed. Between checks (at most
+// kSettleCheckInterval steps) gravity adds at most g × that time, below 1e-5 of U0 at the time
+// steps of a deposition.
+class ImpactLog {
+ public:
+  void update(const Simulation& sim, const std::vector<std::uint8_t>& touching) {
+    const Particles& p = sim.particles();
+    free_speed_.resize(p.size(), -1.0);
+    impact_speed_.resize(p.size(), -1.0);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (impact_speed_[i] >= 0.0) continue;
+      if (touching[i]) impact_speed_[i] = free_speed_[i] >= 0.0 ? free_speed_[i] : p.velocity_m_s[i].norm();
+      else free_speed_[i] = p.velocity_m_s[i].norm();
+    }
+  }
+  // Mean first-impact speed and how many spheres it averages; NaN before any impact.
+  std::pair<double, std::size_t> mean() const {
+    double sum = 0.0;
+    std::size_t count = 0;
+    for (double v : impact_speed_) {
+      if (v >= 0.0) sum += v, ++count;
+    }
+    return {count > 0 ? sum / static_cast<double>(count) : std::nan(""), count};
+  }
+
+ private:
+  std::vector<double> free_speed_, impact_speed_;
+};
+
+// Spheres touching anything (the floor or another sphere) through a bonded contact.
+std::vector<std::uint8_t> touching_spheres(const Simulation& sim) {
+  std::vector<std::uint8_t> t(sim.particles().size(), 0);
+  const auto& floor = sim.floor_history();
+  for (std::size_t i = 0; i < t.size(); ++i) t[i] = floor[i].bonded ? 1 : 0;
+  for (const auto& b : sim.bonded_pairs()) t[b.i] = t[b.j] = 1;
+  return t;
+}
+
+struct StructureReading {
+  double max_move_radii = std::nan("");
+  double contact_change_per_sphere = std::nan("");
+  double energy_fraction = std::nan("");
+  int quiet_windows = 0;
+};
+
+// The stop rule by structure (kStructure* above); fed at every window boundary.
+class StructureWatch {
+ public:
+  StructureWatch(std::uint64_t window_steps, double radius_m, double reference_energy_J)
+      : window_steps_(window_steps), radius_m_(radius_m), reference_energy_J_(reference_energy_J) {}
+  std::uint64_t window_steps() const noexcept { return window_steps_; }
+
+  // Returns true when the bed has been quiet for kStructureQuietWindows windows.
+  bool observe(const Simulation& sim) {
+    const auto& x = sim.particles().position_m;
+    const std::size_t contacts = sim.bonded_pairs().size() + sim.bonded_floor_contacts();
+    if (reference_.size() == x.size()) {
+      double move2 = 0.0;
+      for (std::size_t i = 0; i < x.size(); ++i) move2 = std::max(move2, sim.setup().box.separation(x[i], reference_[i]).squaredNorm());
+      const auto n = static_cast<double>(x.size());
+      reading_.max_move_radii = std::sqrt(move2) / radius_m_;
+      reading_.contact_change_per_sphere = std::abs(static_cast<double>(contacts) - static_cast<double>(contacts_)) / n;
+      reading_.energy_fraction = sim.kinetic_energy_J() / reference_energy_J_;
+      const bool quiet = reading_.max_move_radii <= kStructureMaxMoveRadii &&
+                         reading_.contact_change_per_sphere <= kStructureMaxContactChange &&
+                         reading_.energy_fraction <= kStructureEnergyFraction;
+      reading_.quiet_windows = quiet ? reading_.quiet_windows + 1 : 0;
+    }
+    reference_ = x;
+    contacts_ = contacts;
+    return reading_.quiet_windows >= kStructureQuietWindows;
+  }
+  const StructureReading& reading() const noexcept { return reading_; }
+
+ private:
+  std::uint64_t window_steps_;
+  double radius_m_, reference_energy_J_;
+  std::vector<Vec3> reference_;
+  std::size_t contacts_ = 0;
+  StructureReading reading_;
+};
 
 // Spheres that belong to the bed: joined to the floor through bonded contacts. A cluster that
 // rebounded off the bed whole (two spheres stuck together on the way up) is in flight, not bed.
@@ -103,10 +233,20 @@ std::vector<std::uint32_t> flyers_over_resting_bed(const Simulation& sim, const 
   return flyers;
 }
 
-// Progress: the fraction of spheres that have joined the bed.
-double deposited_fraction(const Simulation& sim) {
+// Progress: the fraction of all N spheres that have joined the bed.
+double deposited_fraction(const Simulation& sim, std::size_t n) {
   const auto bed = in_bed(sim);
-  return static_cast<double>(std::count(bed.begin(), bed.end(), std::uint8_t{1})) / static_cast<double>(bed.size());
+  return static_cast<double>(std::count(bed.begin(), bed.end(), std::uint8_t{1})) / static_cast<double>(n);
+}
+
+// Height of the bed's surface: the top of its highest sphere, the floor when it is empty.
+double bed_surface_m(const Simulation& sim, const std::vector<std::uint8_t>& bed) {
+  double top = 0.0;
+  const Particles& p = sim.particles();
+  for (std::size_t i = 0; i < bed.size(); ++i) {
+    if (bed[i]) top = std::max(top, p.position_m[i].z() + p.radius_m[i]);
+  }
+  return top;
 }
 
 json packing_json(const analysis::PackingResult& a) {
@@ -149,7 +289,7 @@ json uncertainty_json(const Fidelity& f) {
           {"fidelity", fidelity}};
 }
 
-void write_snapshot(const std::string& path, const Simulation& sim, const Column& col,
+void write_snapshot(const std::string& path, const Simulation& sim, const Geometry& col,
                     const std::vector<std::array<std::uint32_t, 2>>& contacts, const json& spec, const json& res) {
   snapshot::Snapshot s;
   s.creator_version = std::string(api::code_version());
@@ -182,78 +322,155 @@ double deposition_velocity(const json& spec, const SceneParams& p) {
 
 double deposition_impact_speed(const json& spec, const SceneParams& p) {
   const double u0 = deposition_velocity(spec, p);
-  const Column col = column_of(spec, p);
+  const Geometry geo = geometry_of(spec, p, u0);
   const double g = p.gravity ? kGravity_m_s2 : 0.0;
-  return std::sqrt(u0 * u0 + 2.0 * g * (col.base_m + col.height_m));
+  return std::sqrt(u0 * u0 + 2.0 * g * geo.fall_height_m());
+}
+
+double predicted_gravity_effect(double u0_m_s, double fall_height_m, bool gravity) {
+  if (!gravity) return 0.0;
+  return std::sqrt(1.0 + 2.0 * kGravity_m_s2 * fall_height_m / (u0_m_s * u0_m_s)) - 1.0;
 }
 
 DepositionPlan plan_deposition(const json& spec, const Preflight& pre) {
   DepositionPlan plan;
-  const Column col = column_of(spec, pre.params);
   plan.velocity_m_s = deposition_velocity(spec, pre.params);
+  const Geometry geo = geometry_of(spec, pre.params, plan.velocity_m_s);
   plan.particle_count = spec["particles"]["count"].get<std::size_t>();
-  plan.column_top_m = col.base_m + col.height_m;
+  plan.inlet = geo.inlet;
+  plan.fall_height_m = geo.fall_height_m();
+  plan.column_top_m = geo.inlet ? 0.0 : geo.base_m + geo.height_m;
+  plan.arrival_rate_per_s = geo.rate_per_s;
+  plan.inlet_volume_fraction = geo.inlet_volume_fraction;
+  plan.insertion_time_s = geo.inlet ? static_cast<double>(plan.particle_count - 1) / geo.rate_per_s : 0.0;
   const double g = pre.params.gravity ? kGravity_m_s2 : 0.0;
-  const double u0 = plan.velocity_m_s, h = plan.column_top_m;
+  const double u0 = plan.velocity_m_s, h = plan.fall_height_m;
   plan.fall_time_s = g > 0.0 ? (std::sqrt(u0 * u0 + 2.0 * g * h) - u0) / g : h / u0;
+  plan.structure_window_s = kStructureWindowRadii * pre.params.radius_m / u0;
+  plan.gravity_effect_predicted = predicted_gravity_effect(u0, h, pre.params.gravity);
+  plan.froude = pre.params.gravity ? u0 / std::sqrt(kGravity_m_s2 * h) : std::numeric_limits<double>::infinity();
   const TimeStep& t = pre.time_step;
   const double contact_time = std::max(t.hertz_s, std::isfinite(t.neck_period_s) ? t.neck_period_s : 0.0);
   const json& d = spec["deposition"];
+  // Default cap: the arrivals, three falls, kCapContactTimes of ringing and, for the stop rule by
+  // structure, ten of its windows.
+  const double settle_s = kCapContactTimes * contact_time + 10.0 * plan.structure_window_s;
   plan.sim_time_cap_s = d.contains("max_sim_time_s") ? d["max_sim_time_s"].get<double>()
-                                                      : 3.0 * h / u0 + 5000.0 * contact_time;
+                                                      : plan.insertion_time_s + 3.0 * h / u0 + settle_s;
   return plan;
 }
+
+std::vector<std::string> deposition_warnings(const DepositionPlan& plan) {
+  std::vector<std::string> w;
+  if (plan.gravity_effect_predicted > kGravityEffectLimit) {
+    w.push_back("gravity: over the fall of " + three_digits(plan.fall_height_m) + " m a sphere lands about " +
+                three_digits(100.0 * plan.gravity_effect_predicted) + " % faster than U0 (Fr = " +
+                three_digits(plan.froude) + "), above the paper's 3 %: the effective Ad is lower than the nominal one; " +
+                (plan.inlet ? "lower deposition.inlet_height_radii (min 4), raise U0, or set model.gravity false"
+                            : "use deposition.insertion \"inlet\" (a fall of H, not of the column), raise U0, or set "
+                              "model.gravity false"));
+  }
+  return w;
+}
+
+namespace {
+
+// The deposition's simulation: the spheres of a column, or the first of an inlet's (a Simulation
+// needs one sphere to size its list), under the lid.
+Simulation make_simulation(const Geometry& geo, const SceneParams& p, const Preflight& pre, const RunControl& control,
+                           double u0, std::size_t n, Inlet& inlet) {
+  const double r = p.radius_m;
+  Particles particles;
+  std::vector<Vec3> start = geo.inlet ? inlet.take_due(0.0, geo.inlet_height_m + r, {}, Box{geo.box_side_m})
+                                      : insert_column(n, r, {geo.box_side_m, geo.base_m, geo.height_m}, p.seed);
+  for (const Vec3& x : start) particles.add(x, Vec3(0, 0, -u0), r, p.material.density_kg_m3);
+  SimulationSetup setup;
+  setup.model = pre.model;
+  setup.time_step_s = pre.time_step.dt_s;
+  setup.gravity_m_s2 = p.gravity ? Vec3(0, 0, -kGravity_m_s2) : Vec3::Zero();
+  setup.box = Box{geo.box_side_m};
+  setup.threads = control.threads;
+  setup.lid_m = (geo.inlet ? geo.inlet_height_m + r : geo.base_m + geo.height_m) + r;
+  setup.ceiling_m = 2.0 * setup.lid_m + 10.0 * r;  // beyond the lid only a numerical blow-up goes
+  return Simulation(setup, std::move(particles));
+}
+
+}  // namespace
 
 RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunControl& control) {
   const SceneParams& p = pre.params;
   const double r = p.radius_m;
   const DepositionPlan plan = plan_deposition(spec, pre);
   const double u0 = plan.velocity_m_s;
-  const Column col = column_of(spec, p);
+  const Geometry geo = geometry_of(spec, p, u0);
   const std::size_t n = plan.particle_count;
-
-  Particles particles;
-  for (const Vec3& x : insert_column(n, r, {col.box_side_m, col.base_m, col.height_m}, p.seed)) particles.add(x, Vec3(0, 0, -u0), r, p.material.density_kg_m3);
-  SimulationSetup setup;
-  setup.model = pre.model;
-  setup.time_step_s = pre.time_step.dt_s;
-  setup.gravity_m_s2 = p.gravity ? Vec3(0, 0, -kGravity_m_s2) : Vec3::Zero();
-  setup.box = Box{col.box_side_m};
-  setup.threads = control.threads;
-  setup.lid_m = col.base_m + col.height_m + r;
-  setup.ceiling_m = 2.0 * setup.lid_m + 10.0 * r;  // beyond the lid only a numerical blow-up goes
-  Simulation sim(setup, std::move(particles));
+  Inlet inlet(geo.inlet ? n : 0, geo.inlet ? geo.rate_per_s : 1.0, r, geo.box_side_m, p.seed);
+  Simulation sim = make_simulation(geo, p, pre, control, u0, n, inlet);
 
   const double cap_s = plan.sim_time_cap_s;
   const double mass = sim.particles().mass_kg.front();
-  const double rest_energy = p.fidelity.rest_energy_fraction * static_cast<double>(n) * 0.5 * mass * u0 * u0;
+  const double reference_energy = static_cast<double>(n) * 0.5 * mass * u0 * u0;
+  const double rest_energy = p.fidelity.rest_energy_fraction * reference_energy;
+  const double dt = sim.setup().time_step_s;
+  StructureWatch structure(std::max<std::uint64_t>(kSettleCheckInterval,
+                                                   static_cast<std::uint64_t>(std::ceil(plan.structure_window_s / dt))),
+                           r, reference_energy);
+  ImpactLog impacts;
 
   Heartbeat heartbeat(control);
-  auto beat = [&] { return heartbeat.beat(sim.steps(), sim.time_s(), deposited_fraction(sim), sim.kinetic_energy_J()); };
-  const double dt = setup.time_step_s;
+  auto beat = [&] { return heartbeat.beat(sim.steps(), sim.time_s(), deposited_fraction(sim, n), sim.kinetic_energy_J()); };
   auto coasted_s = [&] { return static_cast<double>(sim.coasted_steps()) * dt; };
   const double total_time_bound_s = kCoastTimeFactor * cap_s;
-  std::uint64_t flights = 0;
-  bool at_rest = false, cancelled = false;
+  double lid = sim.setup().lid_m, inlet_z = geo.inlet_height_m + r;
+  std::uint64_t flights = 0, next_window = 0;
+  std::string settled_by;
+  bool cancelled = false;
+  auto insert_due = [&] {
+    if (inlet.remaining() == 0 || sim.time_s() < inlet.next_arrival_s()) return;
+    sim.add_spheres(inlet.take_due(sim.time_s(), inlet_z, sim.particles().position_m, sim.setup().box), Vec3(0, 0, -u0), r,
+                    p.material.density_kg_m3);
+  };
   while (sim.ok() && sim.time_s() - coasted_s() < cap_s && sim.time_s() < total_time_bound_s) {
+    insert_due();
     sim.step();
     if (sim.steps() % kSettleCheckInterval == 0) {
       const auto bed = in_bed(sim);
-      if (settled(sim, rest_energy, bed)) {
-        at_rest = true;
+      impacts.update(sim, touching_spheres(sim));
+      if (geo.inlet) {
+        // The inlet rides the bed's surface at H above it; the lid follows, never down.
+        inlet_z = std::max(inlet_z, bed_surface_m(sim, bed) + geo.inlet_height_m);
+        if (inlet_z + 2.0 * r > lid) {
+          lid = inlet_z + 2.0 * r;
+          sim.set_lid(lid, 2.0 * lid + 10.0 * r);
+        }
+      }
+      const bool all_in = inlet.remaining() == 0;
+      if (all_in && settled(sim, rest_energy, bed)) {
+        settled_by = "kinetic_energy";
         break;
+      }
+      if (all_in && std::all_of(bed.begin(), bed.end(), [](std::uint8_t b) { return b != 0; }) && sim.steps() >= next_window) {
+        next_window = sim.steps() + structure.window_steps();
+        if (structure.observe(sim)) {
+          settled_by = "structure";
+          break;
+        }
       }
       double clear_height = 0.0;
       const auto flyers = p.fidelity.coast_flights ? flyers_over_resting_bed(sim, bed, rest_energy, r, clear_height)
                                                    : std::vector<std::uint32_t>{};
       for (bool clear = !flyers.empty(), first = true; clear && !cancelled; first = false) {
         const auto left = static_cast<std::uint64_t>(std::max(0.0, (total_time_bound_s - sim.time_s()) / dt));
-        const std::uint64_t chunk = std::min(kCoastChunkSteps, left);
+        // A coast ends at the next arrival, which is inserted by stepping.
+        const double to_arrival = inlet.next_arrival_s() - sim.time_s();
+        const auto until_arrival = std::isfinite(to_arrival) ? static_cast<std::uint64_t>(std::max(0.0, to_arrival / dt)) : left;
+        const std::uint64_t chunk = std::min({kCoastChunkSteps, left, until_arrival});
         const std::uint64_t taken = chunk > 0 ? sim.coast(flyers, chunk, clear_height, kCoastClearRadii * r) : 0;
         if (first && taken > 0) ++flights;
-        clear = taken == chunk && chunk > 0;
+        clear = taken == chunk && chunk > 0 && chunk != until_arrival;
         cancelled = !beat();
       }
+      if (!flyers.empty()) impacts.update(sim, touching_spheres(sim));
     }
     if (sim.steps() % 500 == 0) cancelled = cancelled || !beat();
     if (cancelled) return {RunStatus::cancelled, {{"steps", sim.steps()}, {"sim_time_s", sim.time_s()}}, "cancelled"};
@@ -262,56 +479,98 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   RunOutcome out;
   json& res = out.result;
   const double wall = heartbeat.wall_time_s();
+  const double w = p.material.work_of_adhesion_J_m2, rho = p.material.density_kg_m3;
   // The requested Ad itself when given (recomputing it from U0 would not round-trip exactly).
   const json& dep = spec["deposition"];
-  res["ad"] = dep.contains("adhesion_number")
-                  ? dep["adhesion_number"].get<double>()
-                  : p.material.work_of_adhesion_J_m2 / (2.0 * p.material.density_kg_m3 * u0 * u0 * r);
+  res["ad"] = dep.contains("adhesion_number") ? dep["adhesion_number"].get<double>() : w / (2.0 * rho * u0 * u0 * r);
   res["velocity_m_s"] = u0;
-  res["froude"] = u0 / std::sqrt(kGravity_m_s2 * col.height_m);
+  res["insertion"] = geo.inlet ? "inlet" : "column";
+  res["gravity"] = p.gravity;
+  res["fall_height_m"] = geo.fall_height_m();
+  res["froude"] = std::isfinite(plan.froude) ? json(plan.froude) : json(nullptr);
+  const auto [impact_mean, impact_count] = impacts.mean();
+  const double gravity_effect = impact_mean / u0 - 1.0;
+  res["impact_speed_mean_m_s"] = std::isfinite(impact_mean) ? json(impact_mean) : json(nullptr);
+  res["impacts_measured"] = impact_count;
+  res["gravity_effect"] = std::isfinite(gravity_effect) ? json(gravity_effect) : json(nullptr);
+  res["gravity_effect_predicted"] = plan.gravity_effect_predicted;
+  res["ad_effective"] = std::isfinite(impact_mean) && w > 0.0 ? json(w / (2.0 * rho * impact_mean * impact_mean * r)) : json(nullptr);
+  if (std::isfinite(gravity_effect) && gravity_effect > kGravityEffectLimit) {
+    res["scene_warnings"].push_back("gravity: the mean impact speed was " + three_digits(100.0 * gravity_effect) +
+                                    " % above U0 (measured over " + std::to_string(impact_count) +
+                                    " first impacts), above the paper's 3 %: the bed was made at Ad_effective = " +
+                                    three_digits(res["ad_effective"].is_number() ? res["ad_effective"].get<double>() : 0.0) +
+                                    ", not the nominal Ad");
+  }
   res["radius_um"] = r * 1e6;
-  res["work_of_adhesion_mJ_m2"] = p.material.work_of_adhesion_J_m2 * 1e3;
+  res["work_of_adhesion_mJ_m2"] = w * 1e3;
   res["particle_count"] = n;
-  res["box_side_m"] = col.box_side_m;
-  res["column_height_m"] = col.height_m;
+  res["particles_inserted"] = sim.particles().size();
+  res["box_side_m"] = geo.box_side_m;
+  if (geo.inlet) {
+    res["inlet"] = {{"height_m", geo.inlet_height_m},
+                    {"arrival_rate_per_s", geo.rate_per_s},
+                    {"volume_fraction", geo.inlet_volume_fraction},
+                    {"insertion_time_s", plan.insertion_time_s},
+                    {"final_inlet_height_m", inlet_z},
+                    {"deferred_insertions", inlet.deferred_insertions()}};
+  } else {
+    res["column_height_m"] = geo.height_m;
+  }
   res["steps"] = sim.steps();
   res["sim_time_s"] = sim.time_s();
   res["sim_time_cap_s"] = cap_s;
   // Coasted steps move a few spheres only; the rate counts the steps of the whole bed.
   const auto stepped = static_cast<double>(sim.steps() - sim.coasted_steps());
-  res["particle_steps_per_s"] = wall > 0 ? stepped * static_cast<double>(n) / wall : 0.0;
+  res["particle_steps_per_s"] = wall > 0 ? stepped * static_cast<double>(sim.particles().size()) / wall : 0.0;
   res["coasting"] = {{"enabled", p.fidelity.coast_flights},
                      {"flights", flights},
                      {"steps", sim.coasted_steps()},
                      {"sim_time_s", coasted_s()}};
   res["neighbor_builds"] = sim.neighbor_builds();
-  res["lid_height_m"] = setup.lid_m;
+  res["lid_height_m"] = sim.setup().lid_m;
   res["lid_reflections"] = sim.lid_reflections();
   res["kinetic_energy_J"] = sim.kinetic_energy_J();
   res["rest_energy_threshold_J"] = rest_energy;
-  res["settled"] = at_rest;
+  res["settled"] = !settled_by.empty();
+  res["settled_by"] = settled_by.empty() ? json(nullptr) : json(settled_by);
+  const StructureReading& sr = structure.reading();
+  auto number = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+  res["structure"] = {{"window_s", static_cast<double>(structure.window_steps()) * dt},
+                      {"quiet_windows", sr.quiet_windows},
+                      {"quiet_windows_needed", kStructureQuietWindows},
+                      {"max_move_radii", number(sr.max_move_radii)},
+                      {"max_move_radii_bound", kStructureMaxMoveRadii},
+                      {"contact_change_per_sphere", number(sr.contact_change_per_sphere)},
+                      {"contact_change_per_sphere_bound", kStructureMaxContactChange},
+                      {"kinetic_energy_fraction", number(sr.energy_fraction)},
+                      {"kinetic_energy_fraction_bound", kStructureEnergyFraction}};
   if (!sim.ok()) {
     out.status = RunStatus::failed;
     out.error = sim.failure();
     return out;
   }
-  if (!at_rest) {
+  if (settled_by.empty()) {
     res["settled_reason"] = sim.time_s() >= total_time_bound_s
                                 ? "a sphere in flight had not landed within " + three_digits(kCoastTimeFactor) +
                                       " times the simulated-time cap; φ and Z are of an unsettled bed"
-                                : "simulated-time cap reached before the bed came to rest; φ and Z are of an unsettled bed";
+                            : inlet.remaining() > 0
+                                ? "simulated-time cap reached with " + std::to_string(inlet.remaining()) +
+                                      " spheres still to enter; φ and Z are of an unfinished bed"
+                                : "simulated-time cap reached before the bed came to rest (by its kinetic energy or its "
+                                  "structure); φ and Z are of an unsettled bed";
   }
 
   std::vector<std::array<std::uint32_t, 2>> contacts;
   for (const auto& pair : sim.bonded_pairs()) contacts.push_back({pair.i, pair.j});
-  analysis::PackingView view{sim.particles().position_m, r, col.box_side_m, contacts};
+  analysis::PackingView view{sim.particles().position_m, r, geo.box_side_m, contacts};
   const analysis::PackingResult packing = analysis::analyse_packing(view);
   res.update(packing_json(packing));
   res["uncertainty"] = uncertainty_json(p.fidelity);
   res["phi_fidelity_bound"] = res["uncertainty"]["fidelity"]["phi"];  // scalar copies for listings and CSV
   res["z_fidelity_bound"] = res["uncertainty"]["fidelity"]["z_mean"];
   if (!control.snapshot_path.empty()) {
-    write_snapshot(control.snapshot_path, sim, col, contacts, spec, res);
+    write_snapshot(control.snapshot_path, sim, geo, contacts, spec, res);
     res["snapshot"] = control.snapshot_path;
   }
   out.status = RunStatus::succeeded;

@@ -2,6 +2,7 @@
 #include "scene/insertion.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <stdexcept>
 #include <unordered_map>
@@ -54,6 +55,38 @@ std::vector<Vec3> insert_column(std::size_t n, double r, const ColumnGeometry& c
     out.push_back(x);
   }
   if (out.size() < n) throw std::runtime_error("could not insert all spheres without overlap; lower deposition.initial_volume_fraction");
+  return out;
+}
+
+Inlet::Inlet(std::size_t count, double rate_per_s, double radius_m, double box_side_m, std::uint64_t seed)
+    : count_(count), rate_per_s_(rate_per_s), radius_m_(radius_m), box_side_m_(box_side_m), rng_(seed) {
+  if (!(rate_per_s > 0.0) || !std::isfinite(rate_per_s)) throw std::invalid_argument("inlet: arrival rate must be positive and finite");
+}
+
+std::vector<Vec3> Inlet::take_due(double time_s, double inlet_z_m, std::span<const Vec3> existing, const Box& box) {
+  std::vector<Vec3> out;
+  const double reach2 = 4.0 * radius_m_ * radius_m_ * 1.0001;
+  // Only spheres within a diameter of the inlet plane can overlap a new one.
+  std::vector<Vec3> near;
+  for (const Vec3& x : existing) {
+    if (std::abs(x.z() - inlet_z_m) < 2.0 * radius_m_) near.push_back(x);
+  }
+  while (remaining() > 0 && next_arrival_s() <= time_s) {
+    bool placed = false;
+    for (int t = 0; t < kInletTries && !placed; ++t) {
+      const Vec3 x(uniform(rng_) * box_side_m_, uniform(rng_) * box_side_m_, inlet_z_m);
+      placed = std::none_of(near.begin(), near.end(), [&](const Vec3& y) { return box.separation(x, y).squaredNorm() < reach2; });
+      if (placed) {
+        near.push_back(x);
+        out.push_back(x);
+        ++inserted_;
+      }
+    }
+    if (!placed) {
+      ++deferred_;
+      break;
+    }
+  }
   return out;
 }
 

@@ -32,7 +32,11 @@ json model_with_knobs(const json& spec, const Preflight& pre) {
   if (pre.params.scene == "deposition") {
     m["fidelity"]["particle_count"] = spec["particles"]["count"];
     m["fidelity"]["box_side_radii"] = spec["deposition"]["box_side_radii"];
-    m["fidelity"]["initial_volume_fraction"] = spec["deposition"]["initial_volume_fraction"];
+    const json& d = spec["deposition"];
+    m["fidelity"]["insertion"] = d["insertion"];
+    for (const char* knob : {"initial_volume_fraction", "inlet_volume_fraction", "arrival_rate_per_s", "inlet_height_radii"}) {
+      if (d.contains(knob)) m["fidelity"][knob] = d[knob];
+    }
   }
   return m;
 }
@@ -65,6 +69,9 @@ Preflight preflight(const json& spec) {
   pre.validity = check_validity(pre.model, pre.params, pre.impact_speed_m_s);
   pre.time_step = choose_time_step(pre.params, pre.model, pre.impact_speed_m_s);
   check_time_step(pre.time_step);
+  if (pre.params.scene == "deposition") {
+    for (auto& w : deposition_warnings(plan_deposition(spec, pre))) pre.validity.warnings.push_back(std::move(w));
+  }
   return pre;
 }
 
@@ -103,7 +110,13 @@ RunOutcome run_job(const json& spec, const RunControl& control) {
   res["model"] = model_with_knobs(spec, pre);
   res["time_step"] = time_step_json(pre.time_step);
   res["time_step_s"] = pre.time_step.dt_s;
-  res["warnings"] = pre.validity.warnings;
+  // The preflight's warnings, then what the scene measured (a gravity effect above 3 %).
+  json warnings = pre.validity.warnings;
+  if (res.contains("scene_warnings")) {
+    for (const auto& w : res["scene_warnings"]) warnings.push_back(w);
+    res.erase("scene_warnings");
+  }
+  res["warnings"] = warnings;
   res["wall_time_s"] = now_s() - start;
   res["threads"] = pre.params.scene == "deposition" ? control.threads : 1;  // two-sphere scenes run serially
   res["provenance"] = {{"code_version", std::string(api::code_version())},

@@ -47,15 +47,26 @@ namespace adh::scene {
 double deposition_velocity(const nlohmann::json& spec, const SceneParams& p);
 double deposition_impact_speed(const nlohmann::json& spec, const SceneParams& p);
 
-// What a deposition will be, known before it runs: the fall of its column and its time cap.
+// What a deposition will be, known before it runs: its arrivals, the fall before an impact, the
+// gravity effect on the impact speed and its time cap.
 struct DepositionPlan {
   double velocity_m_s = 0;   // U0
   std::size_t particle_count = 0;
-  double column_top_m = 0;   // highest insertion height of a centre
-  double fall_time_s = 0;    // of the top sphere from the column top to the floor, gravity included
-  double sim_time_cap_s = 0; // given, or 3 × column top / U0 + 5000 contact times
+  bool inlet = true;
+  double fall_height_m = 0;  // to the bed's surface: H of the inlet; the column's top (to the floor)
+  double column_top_m = 0;   // column: highest insertion height of a centre
+  double arrival_rate_per_s = 0;     // inlet
+  double inlet_volume_fraction = 0;  // inlet: φ_in = rate V0 / (U0 L²)
+  double insertion_time_s = 0;       // inlet: time of the last arrival
+  double fall_time_s = 0;    // over fall_height_m, gravity included
+  double structure_window_s = 0;     // of the stop rule by structure
+  double gravity_effect_predicted = 0;  // √(1 + 2 g H / U0²) − 1 (a landing in a valley falls further), 0 without gravity
+  double froude = 0;         // U0 / √(g H); infinite without gravity
+  double sim_time_cap_s = 0; // given, or the arrivals + 3 falls + 5000 contact times + 10 windows
 };
 DepositionPlan plan_deposition(const nlohmann::json& spec, const Preflight& pre);
+// Warnings known before the run (a predicted gravity effect above 3 %).
+std::vector<std::string> deposition_warnings(const DepositionPlan& plan);
 
 // The cost of a run before it runs, for `adhpackd run --estimate` and POST /v1/jobs?dry_run=true
 // (estimate.cpp). Its constants are calibrated against measured runs in docs/fidelity.md.

@@ -249,6 +249,22 @@ void Simulation::compute_forces() {
   }
 }
 
+void Simulation::add_spheres(const std::vector<Vec3>& positions_m, const Vec3& velocity_m_s, double radius_m,
+                             double density_kg_m3) {
+  if (positions_m.empty()) return;
+  for (Vec3 x : positions_m) {
+    setup_.box.wrap(x);
+    particles_.add(x, velocity_m_s, radius_m, density_kg_m3);
+    particles_.force_N.back() = particles_.mass_kg.back() * setup_.gravity_m_s2;
+  }
+  const std::size_t n = particles_.size();
+  floor_history_.resize(n, ContactHistory{});
+  derive_kicks();
+  for (auto& f : member_force_) f.assign(n, Vec3::Zero());
+  for (auto& t : member_torque_) t.assign(n, Vec3::Zero());
+  rebuild_neighbors();
+}
+
 void Simulation::refresh_forces() {
   derive_kicks();
   for (Vec3& r : particles_.position_m) setup_.box.wrap(r);

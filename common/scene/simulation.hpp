@@ -89,6 +89,19 @@ class Simulation {
   // Recomputes forces for the current state without moving anything (after editing particles).
   void refresh_forces();
 
+  // Adds spheres between steps (an inlet): they join the arrays after the existing ones, so every
+  // pair's index and history holds, and the list is rebuilt at once. The caller places them clear
+  // of every other sphere and the floor (no contact at insertion), so their force is gravity's
+  // alone and nothing else's force changes; no contact is evaluated twice in a step.
+  void add_spheres(const std::vector<Vec3>& positions_m, const Vec3& velocity_m_s, double radius_m,
+                   double density_kg_m3);
+  // Moves the reflecting lid (SimulationSetup::lid_m) and the escape ceiling above it, e.g. up
+  // with an inlet above a growing bed.
+  void set_lid(double lid_m, double ceiling_m) noexcept {
+    setup_.lid_m = lid_m;
+    setup_.ceiling_m = ceiling_m;
+  }
+
   // Implementation detail of the templated force loop (contact_loop.cpp).
   struct Access;
 

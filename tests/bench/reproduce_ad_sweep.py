@@ -24,7 +24,7 @@ MAX_STEPS = 5_000_000  # per run: keeps the sweep near an hour on 2 cores; cappe
 def base_spec(seed, radius_um, count, box, phi0, preset):
     return {"scene": "deposition", "seed": seed,
             "particles": {"count": count, "radius_um": radius_um},
-            "deposition": {"box_side_radii": box, "initial_volume_fraction": phi0},
+            "deposition": {"box_side_radii": box, "insertion": "column", "initial_volume_fraction": phi0},
             "fidelity": {"preset": preset}}
 
 

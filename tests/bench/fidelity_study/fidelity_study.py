@@ -57,7 +57,7 @@ def spec_of(ad, seed, variant, radius_um=1.0):
         "seed": seed,
         "label": f"fidelity study: {variant}, Ad {ad}, seed {seed}",
         "particles": {"count": 100, "radius_um": radius_um},
-        "deposition": {"adhesion_number": ad, "box_side_radii": 5, "initial_volume_fraction": 0.1},
+        "deposition": {"adhesion_number": ad, "box_side_radii": 5, "insertion": "column", "initial_volume_fraction": 0.1},
         "model": {"gravity": False},
         "fidelity": fidelity,
     }

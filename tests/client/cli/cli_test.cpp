@@ -26,7 +26,7 @@ json deposition(double ad) {
   return {{"scene", "deposition"},
           {"seed", 1},
           {"particles", {{"count", 60}, {"radius_um", 5}}},
-          {"deposition", {{"adhesion_number", ad}, {"box_side_radii", 8}, {"initial_volume_fraction", 0.1}, {"max_sim_time_s", 3e-4}}},
+          {"deposition", {{"adhesion_number", ad}, {"box_side_radii", 8}, {"insertion", "column"}, {"initial_volume_fraction", 0.1}, {"max_sim_time_s", 3e-4}}},
           {"fidelity", {{"preset", "draft"}}}};
 }
 

@@ -22,13 +22,14 @@ json bed_spec(double ad) {
   return {{"scene", "deposition"},
           {"seed", 11},
           {"particles", {{"count", 100}, {"radius_um", 1}}},
-          {"deposition", {{"adhesion_number", ad}, {"box_side_radii", 5}, {"initial_volume_fraction", 0.05}}},
+          {"deposition", {{"adhesion_number", ad}, {"box_side_radii", 5}, {"insertion", "column"}, {"initial_volume_fraction", 0.05}}},
           {"model", {{"gravity", false}}},
           {"fidelity", {{"preset", "draft"}}}};
 }
 
 // Ad = 50 (sticky) against Ad = 1 (the edge of the RLP regime), run side by side.
-// Measured when written: φ 0.541 (Z 4.16) at Ad = 1 against 0.297 (Z 2.49) at Ad = 50.
+// Measured when written: φ 0.547 (Z 4.08) at Ad = 1 against 0.300 (Z 2.56) at Ad = 50 (0.541 / 4.16
+// and 0.297 / 2.49 before the twisting limit took the original contact radius).
 TEST(Deposition, HighAdBedIsLooserThanLowAdBedAndBothSettle) {
   json sticky, rlp;
   std::thread a([&] { sticky = run_spec(bed_spec(50.0)); });
@@ -62,7 +63,7 @@ json rebound_spec(double ad, double restitution) {
           {"seed", 1},
           {"particles", {{"count", 8}}},
           {"material", {{"restitution", restitution}}},
-          {"deposition", {{"adhesion_number", ad}, {"box_side_radii", 8}}},
+          {"deposition", {{"adhesion_number", ad}, {"box_side_radii", 8}, {"insertion", "column"}}},
           {"fidelity", {{"preset", "draft"}}}};
 }
 

@@ -23,7 +23,7 @@ json tiny_bed() {
   return {{"scene", "deposition"},
           {"seed", 3},
           {"particles", {{"count", 20}, {"radius_um", 1}}},
-          {"deposition", {{"adhesion_number", 10}, {"box_side_radii", 5}, {"initial_volume_fraction", 0.2}}},
+          {"deposition", {{"adhesion_number", 10}, {"box_side_radii", 5}, {"insertion", "column"}, {"initial_volume_fraction", 0.2}}},
           {"model", {{"gravity", false}}},
           {"fidelity", {{"preset", "draft"}}}};
 }
@@ -43,7 +43,10 @@ Outcome run_extreme(json raw) {
     EXPECT_FALSE(e.errors().front().pointer.empty()) << e.what();  // the field to change
     return Outcome::refused;
   }
-  EXPECT_TRUE(before["warnings"].empty()) << "a draft preset stretched JKR: " << before["warnings"].dump();
+  // No preset may stretch JKR (a gravity warning is the physics of a tall column of large spheres).
+  for (const auto& w : before["warnings"]) {
+    EXPECT_EQ(w.get<std::string>().rfind("gravity:", 0), 0u) << "a draft preset stretched JKR: " << w;
+  }
   spec["deposition"]["max_sim_time_s"] = 4.0 * before["estimate"]["sim_time_s"].get<double>();
   const scene::RunOutcome out = scene::run_job(spec, {});
   EXPECT_EQ(out.status, scene::RunStatus::succeeded) << out.error;

@@ -25,7 +25,7 @@ json small_deposition(std::uint64_t seed) {
           {"seed", seed},
           {"particles", {{"count", 120}, {"radius_um", 5}}},
           // Determinism needs no settled bed: a capped run through the first impacts is enough.
-          {"deposition", {{"adhesion_number", 5.0}, {"box_side_radii", 8}, {"initial_volume_fraction", 0.1},
+          {"deposition", {{"adhesion_number", 5.0}, {"box_side_radii", 8}, {"insertion", "column"}, {"initial_volume_fraction", 0.1},
                           {"max_sim_time_s", 3e-4}}},
           {"fidelity", {{"preset", "draft"}}}};
 }

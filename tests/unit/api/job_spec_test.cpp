@@ -28,6 +28,39 @@ bool names(const std::vector<FieldError>& errors, const std::string& pointer, co
   return false;
 }
 
+// The inlet is the default; its flux is given once (a rate or the stream's solid fraction, the
+// default fraction when neither), and each protocol refuses the other's fields by name.
+TEST(JobSpec, InsertionProtocolsKeepTheirOwnFields) {
+  const json base = {{"scene", "deposition"}, {"deposition", {{"adhesion_number", 10}}}};
+  const json spec = normalize_job_spec(base);
+  EXPECT_EQ(spec["deposition"]["insertion"], "inlet");
+  EXPECT_EQ(spec["deposition"]["inlet_volume_fraction"], kDefaultInletVolumeFraction);
+  EXPECT_EQ(spec["deposition"]["inlet_height_radii"], 10.0);
+  EXPECT_FALSE(spec["deposition"].contains("initial_volume_fraction"));
+
+  json rate = base;
+  rate["deposition"]["arrival_rate_per_s"] = 1e5;
+  EXPECT_FALSE(normalize_job_spec(rate)["deposition"].contains("inlet_volume_fraction"));
+  rate["deposition"]["inlet_volume_fraction"] = 0.01;
+  EXPECT_TRUE(names(errors_of(rate), "/deposition", "not both"));
+
+  json phi0 = base;
+  phi0["deposition"]["initial_volume_fraction"] = 0.05;
+  EXPECT_TRUE(names(errors_of(phi0), "/deposition/initial_volume_fraction", "column"));
+
+  json column = base;
+  column["deposition"]["insertion"] = "column";
+  const json col = normalize_job_spec(column);
+  EXPECT_EQ(col["deposition"]["initial_volume_fraction"], 0.05);
+  EXPECT_FALSE(col["deposition"].contains("inlet_height_radii"));
+  column["deposition"]["inlet_height_radii"] = 20;
+  EXPECT_TRUE(names(errors_of(column), "/deposition/inlet_height_radii", "inlet"));
+
+  json low = base;
+  low["deposition"]["inlet_height_radii"] = 2;
+  EXPECT_TRUE(names(errors_of(low), "/deposition/inlet_height_radii", "[4, 1000]"));
+}
+
 TEST(JobSpec, OutOfRangeNamesTheFieldAndTheRange) {
   const auto errors = errors_of({{"scene", "collision"}, {"collision", {{"velocity_m_s", 1}}}, {"particles", {{"radius_um", 5000}}}});
   EXPECT_TRUE(names(errors, "/particles/radius_um", "1000")) << errors.size();
