@@ -17,7 +17,8 @@ inline constexpr std::size_t kMaxTargetBytes = 4u << 10;        // 4 KiB request
 // recursive (validation, dump, destruction) -> 400.
 inline constexpr std::size_t kMaxJsonDepth = 64;
 inline constexpr std::size_t kMaxFieldErrors = 100;             // a problem lists at most this many bad fields
-inline constexpr std::chrono::seconds kReadTimeout{30};         // whole request must arrive in this time
+inline constexpr std::chrono::seconds kHeaderTimeout{10};       // from connect (or the last answer) to the end of the headers
+inline constexpr std::chrono::seconds kReadTimeout{30};         // the body must arrive in this time after the headers
 inline constexpr std::chrono::seconds kWriteTimeout{60};        // a response must be taken in this time
 inline constexpr std::chrono::seconds kLingerTimeout{2};        // after a refused request, drain input this long
 inline constexpr std::size_t kLingerMaxBytes = 8u << 20;        // ... or this many bytes, then close
@@ -25,6 +26,11 @@ inline constexpr std::chrono::seconds kSseMaxDuration{24 * 3600};  // one event 
 inline constexpr std::chrono::milliseconds kSsePollInterval{250};  // how often an event stream checks progress
 inline constexpr std::chrono::seconds kSseKeepAlive{15};        // comment line to keep proxies from closing
 inline constexpr int kMaxConnections = 512;                     // open sockets; more are refused at accept
+// Per remote address, so one slow or idle client (slowloris) cannot take every slot; with the
+// header deadline above, a slot it holds without sending a request is back in kHeaderTimeout.
+inline constexpr int kMaxConnectionsPerClient = 32;
+inline constexpr std::chrono::milliseconds kAcceptBackoff{100};  // pause after a failed accept (EMFILE): no spinning
+inline constexpr std::chrono::seconds kAcceptLogInterval{10};    // at most one log line per reason this often
 inline constexpr int kMaxEventStreams = 128;                    // concurrent SSE streams -> 503
 inline constexpr int kHandlerThreads = 4;                       // run request handlers (SQLite, EOS) off the I/O threads
 

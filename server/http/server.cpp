@@ -11,6 +11,8 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <map>
+#include <mutex>
 
 namespace adh::http {
 namespace beast = boost::beast;
@@ -21,15 +23,61 @@ namespace lim = adh::server::limits;
 
 namespace {
 
-std::atomic<int> g_connections{0};
+// Open connections, in total and per remote address: one client that opens sockets and sends
+// nothing (slowloris) can hold kMaxConnectionsPerClient of them, not all kMaxConnections.
+class ConnectionTable {
+ public:
+  enum class Admit { ok, per_client, total };
+  Admit admit(const net::ip::address& a) {
+    std::lock_guard lk(mu_);
+    if (total_ >= lim::kMaxConnections) return Admit::total;
+    auto it = per_client_.find(a);
+    if (it != per_client_.end() && it->second >= lim::kMaxConnectionsPerClient) return Admit::per_client;
+    ++per_client_[a];
+    ++total_;
+    return Admit::ok;
+  }
+  void release(const net::ip::address& a) {
+    std::lock_guard lk(mu_);
+    if (auto it = per_client_.find(a); it != per_client_.end() && --it->second == 0) per_client_.erase(it);
+    --total_;
+  }
+
+ private:
+  std::mutex mu_;
+  std::map<net::ip::address, int> per_client_;
+  int total_ = 0;
+};
+
+// A session's place in the table, given back when the session ends (it may outlive the server).
+struct ConnectionSlot {
+  ConnectionSlot(std::shared_ptr<ConnectionTable> t, net::ip::address a) : table(std::move(t)), client(a) {}
+  ~ConnectionSlot() { table->release(client); }
+  std::shared_ptr<ConnectionTable> table;
+  net::ip::address client;
+  ConnectionSlot(const ConnectionSlot&) = delete;
+  ConnectionSlot& operator=(const ConnectionSlot&) = delete;
+};
+
+// One line per kAcceptLogInterval, so a flood of refusals cannot flood the log too.
+class LogThrottle {
+ public:
+  bool due() {
+    const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
+    auto last = last_.load();
+    const auto gap = std::chrono::duration_cast<std::chrono::steady_clock::duration>(lim::kAcceptLogInterval).count();
+    return (last == 0 || now - last >= gap) && last_.compare_exchange_strong(last, now);
+  }
+
+ private:
+  std::atomic<std::chrono::steady_clock::rep> last_{0};
+};
 
 class Session : public std::enable_shared_from_this<Session> {
  public:
-  Session(tcp::socket&& s, AppContext& ctx, net::thread_pool& pool) : stream_(std::move(s)), ctx_(ctx), pool_(pool) {
-    ++g_connections;
-  }
+  Session(tcp::socket&& s, AppContext& ctx, net::thread_pool& pool, std::unique_ptr<ConnectionSlot> slot)
+      : stream_(std::move(s)), ctx_(ctx), pool_(pool), slot_(std::move(slot)) {}
   ~Session() {
-    --g_connections;
     if (sse_) --ctx_.event_streams;
   }
   void run() {
@@ -37,10 +85,20 @@ class Session : public std::enable_shared_from_this<Session> {
   }
 
  private:
+  // Two deadlines: the headers must be complete kHeaderTimeout after the connection opened (or
+  // the last answer was sent: this is also the keep-alive idle limit), then the body has
+  // kReadTimeout. A socket that trickles or sends nothing gives its slot back quickly.
   void do_read() {
     parser_.emplace();
     parser_->body_limit(lim::kMaxBodyBytes);
     parser_->header_limit(lim::kMaxHeaderBytes);
+    stream_.expires_after(lim::kHeaderTimeout);
+    bhttp::async_read_header(stream_, buffer_, *parser_,
+                             beast::bind_front_handler(&Session::on_header, shared_from_this()));
+  }
+
+  void on_header(beast::error_code ec, std::size_t) {
+    if (ec) return on_read(ec, 0);
     stream_.expires_after(lim::kReadTimeout);
     bhttp::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&Session::on_read, shared_from_this()));
   }
@@ -230,6 +288,7 @@ class Session : public std::enable_shared_from_this<Session> {
   beast::flat_buffer buffer_;
   AppContext& ctx_;
   net::thread_pool& pool_;
+  std::unique_ptr<ConnectionSlot> slot_;
   std::optional<bhttp::request_parser<bhttp::string_body>> parser_;
   bool keep_alive_ = false;
   bool head_ = false;
@@ -248,27 +307,64 @@ class Session : public std::enable_shared_from_this<Session> {
 }  // namespace
 
 struct Server::Impl {
-  Impl(net::io_context& io, AppContext& c) : ioc(io), ctx(c), acceptor(net::make_strand(io)), pool(lim::kHandlerThreads) {}
+  Impl(net::io_context& io, AppContext& c)
+      : ioc(io), ctx(c), acceptor(net::make_strand(io)), backoff(acceptor.get_executor()), pool(lim::kHandlerThreads) {}
   ~Impl() { pool.join(); }
+
   void do_accept() {
     acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
       if (ec == net::error::operation_aborted || !acceptor.is_open()) return;
-      if (!ec) {
-        if (g_connections.load() >= lim::kMaxConnections) {
-          spdlog::warn("connection refused: {} open connections", g_connections.load());
-          beast::error_code ignored;
-          socket.close(ignored);
-        } else {
-          std::make_shared<Session>(std::move(socket), ctx, pool)->run();
-        }
-      }
+      if (ec) return accept_failed(ec);
+      admit(std::move(socket));
       do_accept();
     });
   }
+
+  // Out of file descriptors (EMFILE/ENFILE) the pending connection stays in the backlog, so an
+  // immediate retry fails again at once: the loop used to spin a core. Pause, log, retry.
+  void accept_failed(const beast::error_code& ec) {
+    ctx.jobs.metrics().count_accept_error();
+    if (accept_log.due())
+      spdlog::error("accept failed: {}; pausing {} ms between attempts until it succeeds", ec.message(),
+                    lim::kAcceptBackoff.count());
+    backoff.expires_after(lim::kAcceptBackoff);
+    backoff.async_wait([this](beast::error_code e) {
+      if (e || !acceptor.is_open()) return;
+      do_accept();
+    });
+  }
+
+  void admit(tcp::socket socket) {
+    beast::error_code ec;
+    const auto peer = socket.remote_endpoint(ec);
+    if (ec) return;  // already gone
+    switch (connections->admit(peer.address())) {
+      case ConnectionTable::Admit::ok:
+        std::make_shared<Session>(std::move(socket), ctx, pool,
+                                  std::make_unique<ConnectionSlot>(connections, peer.address()))
+            ->run();
+        return;
+      case ConnectionTable::Admit::per_client:
+        ctx.jobs.metrics().count_refused_per_client();
+        if (refuse_log.due())
+          spdlog::warn("connection from {} refused: it holds {} connections already", peer.address().to_string(),
+                       lim::kMaxConnectionsPerClient);
+        break;
+      case ConnectionTable::Admit::total:
+        ctx.jobs.metrics().count_refused_total();
+        if (refuse_log.due()) spdlog::warn("connection refused: {} connections open", lim::kMaxConnections);
+        break;
+    }
+    socket.close(ec);
+  }
+
   net::io_context& ioc;
   AppContext& ctx;
   tcp::acceptor acceptor;
-  net::thread_pool pool;  // request handlers
+  net::steady_timer backoff;  // between failed accepts
+  net::thread_pool pool;      // request handlers
+  std::shared_ptr<ConnectionTable> connections = std::make_shared<ConnectionTable>();
+  LogThrottle accept_log, refuse_log;
 };
 
 Server::Server(net::io_context& ioc, AppContext& ctx, const std::string& host, std::uint16_t port)
@@ -289,6 +385,7 @@ void Server::stop_accepting() {
   net::post(impl_->acceptor.get_executor(), [this] {
     beast::error_code ec;
     impl_->acceptor.close(ec);
+    impl_->backoff.cancel();
   });
 }
 

@@ -35,7 +35,14 @@ void Metrics::render(std::string& out) const {
        "# TYPE adhpack_http_responses_total counter\n"
     << "adhpack_http_responses_total{class=\"ok\"} " << http_ok_.load() << "\n"
     << "adhpack_http_responses_total{class=\"4xx\"} " << http_4xx_.load() << "\n"
-    << "adhpack_http_responses_total{class=\"5xx\"} " << http_5xx_.load() << "\n";
+    << "adhpack_http_responses_total{class=\"5xx\"} " << http_5xx_.load() << "\n"
+    << "# HELP adhpack_connections_refused_total Connections closed at accept, by reason.\n"
+       "# TYPE adhpack_connections_refused_total counter\n"
+    << "adhpack_connections_refused_total{reason=\"per_client\"} " << refused_per_client_.load() << "\n"
+    << "adhpack_connections_refused_total{reason=\"total\"} " << refused_total_.load() << "\n"
+    << "# HELP adhpack_accept_errors_total Failed accepts (out of file descriptors, ...), each followed by a pause.\n"
+       "# TYPE adhpack_accept_errors_total counter\n"
+    << "adhpack_accept_errors_total " << accept_errors_.load() << "\n";
   out += o.str();
 }
 

@@ -30,6 +30,11 @@ class Metrics {
     else ++http_5xx_;
   }
 
+  // Connections closed at accept: over the per-client limit, over the total limit; accept errors.
+  void count_refused_per_client() { ++refused_per_client_; }
+  void count_refused_total() { ++refused_total_; }
+  void count_accept_error() { ++accept_errors_; }
+
   // Appends the job-duration histogram and particle-step figures.
   void render(std::string& out) const;
 
@@ -42,6 +47,7 @@ class Metrics {
   double last_rate_ = 0;
   std::uint64_t finished_ok_ = 0, finished_failed_ = 0, finished_cancelled_ = 0;
   std::atomic<std::uint64_t> http_ok_{0}, http_4xx_{0}, http_5xx_{0};
+  std::atomic<std::uint64_t> refused_per_client_{0}, refused_total_{0}, accept_errors_{0};
 };
 
 }  // namespace adh::jobs

@@ -54,6 +54,7 @@ class Daemon {
     return st;
   }
   bool running() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
 
   unsigned short port() const { return port_; }
   const std::filesystem::path& data() const { return data_; }

@@ -9,6 +9,10 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <sys/mount.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
+
+#include <cstring>
 
 #include <fstream>
 #include <set>
@@ -623,4 +627,115 @@ TEST_F(DaemonTest, FullDiskStrandsNoJobAndSaysSo) {
   EXPECT_EQ(d.wait_job(again)["state"], "succeeded");
   d.stop();
   EXPECT_EQ(sql_one(dir_ / "disk" / "adhpack.sqlite", "PRAGMA integrity_check"), "ok");
+}
+
+// ---- lock-outs: slow or idle sockets, and running out of file descriptors ----
+namespace {
+// Sockets connected to the daemon that never send a request (or only the start of one).
+std::vector<std::unique_ptr<boost::asio::ip::tcp::socket>> idle_sockets(boost::asio::io_context& ioc,
+                                                                       unsigned short port, int n,
+                                                                       const std::string& first_bytes = "") {
+  namespace net = boost::asio;
+  std::vector<std::unique_ptr<net::ip::tcp::socket>> out;
+  for (int i = 0; i < n; ++i) {
+    auto s = std::make_unique<net::ip::tcp::socket>(ioc);
+    boost::system::error_code ec;
+    s->connect(net::ip::tcp::endpoint(net::ip::make_address("127.0.0.1"), port), ec);
+    if (ec) continue;
+    if (!first_bytes.empty()) net::write(*s, net::buffer(first_bytes), ec);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+double metric(const std::string& text, const std::string& name) {
+  const auto p = text.find("\n" + name + " ");
+  return p == std::string::npos ? -1.0 : std::stod(text.substr(p + name.size() + 2));
+}
+
+// utime + stime of a process, in seconds.
+double cpu_seconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  std::getline(in, line);
+  std::istringstream rest(line.substr(line.rfind(')') + 2));
+  std::string field;
+  double ticks = 0;
+  for (int i = 3; rest >> field; ++i)
+    if (i == 14 || i == 15) ticks += std::stod(field);
+  return ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+}  // namespace
+
+// The issue: 512 idle sockets from one client filled the connection limit and every new client
+// was closed at accept. Now one client holds at most kMaxConnectionsPerClient, so another client
+// is served while 600 idle sockets (some with half a request) are open; the surplus is refused
+// and counted, and an idle socket is closed by the header deadline.
+TEST_F(DaemonTest, SlowlorisFromOneClientLocksNobodyOut) {
+  rlimit fds{};
+  getrlimit(RLIMIT_NOFILE, &fds);
+  if (fds.rlim_cur < 2000) {
+    fds.rlim_cur = std::min<rlim_t>(fds.rlim_max, 2000);
+    setrlimit(RLIMIT_NOFILE, &fds);
+  }
+  if (fds.rlim_cur < 700) GTEST_SKIP() << "this test needs 700 file descriptors";
+  auto& d = start(1);
+  boost::asio::io_context ioc;
+  auto idle = idle_sockets(ioc, d.port(), 300);
+  auto slow = idle_sockets(ioc, d.port(), 300, "GET /healthz HTTP/1.1\r\nHost: localhost\r\n");
+  ASSERT_GE(idle.size() + slow.size(), 600u);
+
+  EXPECT_EQ(http_get_from("127.0.0.2", d.port(), "/healthz").status, 200) << "a second client is locked out";
+  // The surplus of the first client was refused at accept, and counted as such.
+  const auto m = http_get_from("127.0.0.3", d.port(), "/metrics");
+  ASSERT_EQ(m.status, 200);
+  EXPECT_GE(metric(m.body, "adhpack_connections_refused_total{reason=\"per_client\"}"),
+            600.0 - adh::server::limits::kMaxConnectionsPerClient)
+      << m.body;
+
+  // A socket that never completes its headers is closed by the daemon (EOF), not held forever.
+  idle.clear();
+  slow.clear();
+  auto one = idle_sockets(ioc, d.port(), 1);
+  ASSERT_EQ(one.size(), 1u);
+  one[0]->non_blocking(false);
+  struct timeval cap{3 * static_cast<int>(adh::server::limits::kHeaderTimeout.count()), 0};
+  setsockopt(one[0]->native_handle(), SOL_SOCKET, SO_RCVTIMEO, &cap, sizeof cap);
+  char byte = 0;
+  const auto n = ::recv(one[0]->native_handle(), &byte, 1, 0);
+  EXPECT_EQ(n, 0) << "expected the daemon to close an idle socket (EOF); recv gave " << n << " errno " << errno;
+  EXPECT_EQ(d.get("/healthz").status, 200);
+}
+
+// The issue: out of file descriptors, the accept loop retried at once, forever (5 CPU-seconds in
+// 5 s, nothing logged, health unreachable). Now each failed accept is counted, logged (throttled)
+// and followed by a kAcceptBackoff pause; once descriptors are free the daemon serves again.
+TEST_F(DaemonTest, OutOfFileDescriptorsTheAcceptLoopBacksOffAndRecovers) {
+  auto& d = start(1);
+  // Leave the daemon a few descriptors beyond those it holds now.
+  const auto open_fds = std::distance(std::filesystem::directory_iterator("/proc/" + std::to_string(d.pid()) + "/fd"),
+                                      std::filesystem::directory_iterator());
+  rlimit normal{};
+  ASSERT_EQ(prlimit(d.pid(), RLIMIT_NOFILE, nullptr, &normal), 0) << std::strerror(errno);
+  const rlimit low{static_cast<rlim_t>(open_fds + 6), normal.rlim_max};  // soft only: it can be raised back
+  ASSERT_EQ(prlimit(d.pid(), RLIMIT_NOFILE, &low, nullptr), 0) << std::strerror(errno);
+  boost::asio::io_context ioc;
+  auto held = idle_sockets(ioc, d.port(), 20);  // the first few take the descriptors, the rest wait in the backlog
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let it reach EMFILE
+
+  // Over a one-second window of EMFILE the accept loop must mostly sleep: a spinning loop burns
+  // the whole second; the backoff leaves it under a quarter of that even on a loaded machine.
+  const double cpu0 = cpu_seconds(d.pid());
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  const double cpu = cpu_seconds(d.pid()) - cpu0;
+  EXPECT_LT(cpu, 0.25) << "the accept loop spins while out of file descriptors";
+
+  held.clear();  // descriptors come back as the daemon sees these close
+  ASSERT_EQ(prlimit(d.pid(), RLIMIT_NOFILE, &normal, nullptr), 0) << std::strerror(errno);
+  const auto m = d.get("/metrics");
+  ASSERT_EQ(m.status, 200) << "the daemon must serve again once descriptors are free";
+  EXPECT_GT(metric(m.body, "adhpack_accept_errors_total"), 0.0) << m.body;
+  std::ifstream log(dir_ / "daemon.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("accept failed"), std::string::npos) << text;
 }

@@ -61,6 +61,31 @@ inline HttpResult http_request(unsigned short port, const std::string& method, c
   return out;
 }
 
+// GET from a chosen local address (any of 127/8 reaches a loopback daemon): to the daemon
+// that is another client. status 0: the connection was closed unanswered.
+inline HttpResult http_get_from(const std::string& source, unsigned short port, const std::string& target) {
+  namespace net = boost::asio;
+  namespace bhttp = boost::beast::http;
+  net::io_context ioc;
+  boost::beast::tcp_stream stream(ioc);
+  stream.expires_after(std::chrono::seconds(30));
+  stream.socket().open(net::ip::tcp::v4());
+  stream.socket().bind(net::ip::tcp::endpoint(net::ip::make_address(source), 0));
+  stream.connect(net::ip::tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
+  bhttp::request<bhttp::empty_body> req(bhttp::verb::get, target, 11);
+  req.set(bhttp::field::host, "127.0.0.1");
+  boost::beast::error_code ec;
+  bhttp::write(stream, req, ec);
+  boost::beast::flat_buffer buf;
+  bhttp::response<bhttp::string_body> res;
+  if (!ec) bhttp::read(stream, buf, res, ec);
+  HttpResult out;
+  if (ec) return out;
+  out.status = res.result_int();
+  out.body = res.body();
+  return out;
+}
+
 // Sends bytes as they are and returns everything the server sends back until it closes
 // (or 10 s pass).
 inline std::string raw_request(unsigned short port, const std::string& bytes) {
