@@ -35,6 +35,7 @@ add_library(adh_server STATIC
   http/query.cpp
   http/json_body.cpp
   http/request_policy.cpp
+  http/sweep.cpp
   http/schemas.cpp
   http/handler.cpp
   http/server.cpp

@@ -6,6 +6,7 @@
 #include "server/http/json_body.hpp"
 #include "server/http/problem.hpp"
 #include "server/http/query.hpp"
+#include "server/http/sweep.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -233,12 +234,6 @@ Body parse_json_body(const Request& req) {
   return b;
 }
 
-std::vector<FieldError> spec_errors(const api::SpecError& e, const std::string& prefix) {
-  std::vector<FieldError> out;
-  for (const auto& f : e.errors()) out.push_back({prefix + f.pointer, f.message});
-  return out;
-}
-
 std::optional<bool> query_bool(const Target& t, const char* name, std::vector<FieldError>& errs) {
   auto it = t.params.find(name);
   if (it == t.params.end()) return std::nullopt;
@@ -278,7 +273,7 @@ std::optional<Response> read_write_query(const Target& t, WriteQuery& q, bool al
 }
 
 Response invalid_spec(const api::SpecError& e) {
-  return problem(422, "invalid-spec", "Invalid job spec", "the job spec failed validation", spec_errors(e, ""));
+  return problem(422, "invalid-spec", "Invalid job spec", "the job spec failed validation", spec_field_errors(e, ""));
 }
 
 Response dry_run_job(const json& spec, AppContext& ctx) {
@@ -356,58 +351,17 @@ Response cancel_job(std::int64_t id, AppContext& ctx) {
   return problem(500, "internal", "Internal error", "unreachable");
 }
 
-// Expands a sweep request into the specs of its jobs: base × Ad values × radii × replicas.
 Response submit_sweep(const Request& req, const Target& t, AppContext& ctx) {
   WriteQuery q;
   if (auto bad = read_write_query(t, q, false)) return *bad;
   const bool force = q.force;
   auto body = parse_json_body(req);
   if (body.error) return *body.error;
-  if (auto errs = ctx.schemas.validate("sweep_request", body.doc); !errs.empty())
-    return problem(422, "invalid-sweep", "Invalid sweep", "the sweep request failed validation", errs);
-  // The sweep schema only says `base` is an object; the expansion below reads and writes its
-  // sections, so a wrongly typed one must be refused here, at its pointer, not thrown on (500).
-  if (auto errs = ctx.schemas.validate("job_spec", body.doc["base"], "/base"); !errs.empty())
-    return problem(422, "invalid-sweep", "Invalid sweep", "the sweep's base is not a valid job spec", errs);
-  const json& base = body.doc["base"];
-  const json axes = body.doc.value("axes", json::object());
-  std::vector<std::optional<double>> ads{std::nullopt}, radii{std::nullopt};
-  if (axes.contains("adhesion_number")) {
-    ads.clear();
-    for (const auto& v : axes["adhesion_number"]) ads.push_back(v.get<double>());
-  }
-  if (axes.contains("radius_um")) {
-    radii.clear();
-    for (const auto& v : axes["radius_um"]) radii.push_back(v.get<double>());
-  }
-  const int replicas = axes.value("replicas", 1);
-  const std::size_t total = ads.size() * radii.size() * static_cast<std::size_t>(replicas);
-  if (total > lim::kMaxSweepJobs)
-    return problem(422, "sweep-too-large", "Sweep too large",
-                   "the sweep expands to " + std::to_string(total) + " jobs; the limit is " +
-                       std::to_string(lim::kMaxSweepJobs),
-                   {{"/axes", "product of the axis lengths and replicas exceeds the limit"}});
-  const std::int64_t base_seed = base.value("seed", std::int64_t{1});
+  auto expansion = expand_sweep(body.doc, ctx.schemas, ctx.normalize);
+  if (expansion.error) return *expansion.error;
   std::vector<store::NewJob> jobs;
-  jobs.reserve(total);
-  for (const auto& ad : ads)
-    for (const auto& radius : radii)
-      for (int k = 0; k < replicas; ++k) {
-        json spec = base;
-        if (ad) {
-          spec["deposition"]["adhesion_number"] = *ad;
-          if (spec["deposition"].is_object()) spec["deposition"].erase("velocity_m_s");
-        }
-        if (radius) spec["particles"]["radius_um"] = *radius;
-        spec["seed"] = base_seed + k;
-        try {
-          jobs.push_back(new_job(ctx, ctx.normalize(spec)));
-        } catch (const api::SpecError& e) {
-          return problem(422, "invalid-sweep", "Invalid sweep",
-                         "a job of the sweep failed validation (the first bad one is reported)",
-                         spec_errors(e, "/base"));
-        }
-      }
+  jobs.reserve(expansion.specs.size());
+  for (const auto& spec : expansion.specs) jobs.push_back(new_job(ctx, spec));
   if (!ctx.jobs.has_room(jobs.size())) return queue_full();
   auto [sweep_id, results] = ctx.store.submit(jobs, force, &body.doc);
   json items = json::array();
