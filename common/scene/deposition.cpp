@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "analysis/packing.hpp"
+#include "analysis/slab.hpp"
 #include "api/job_spec.hpp"
 #include "scene/fidelity.hpp"
 #include "scene/insertion.hpp"
@@ -35,16 +36,19 @@ constexpr std::uint64_t kCoastChunkSteps = 1'000'000;
 constexpr double kCoastTimeFactor = 20.0;
 
 // The stop rule by structure [project]: a tenuous high-Ad network can sway for milliseconds above
-// the energy threshold while nothing in it changes. Once every sphere is in and in the bed, the
-// bed is compared across windows of kStructureWindowRadii r_p / U0 of simulated time; it is at
-// rest when, over kStructureQuietWindows windows in a row, no sphere moved more than
-// kStructureMaxMoveRadii r_p, the bonded contacts changed by at most kStructureMaxContactChange
-// per sphere (ΔZ ≤ 2 × that) and the kinetic energy stayed below kStructureEnergyFraction of
-// N ½ m U0². The result says which rule ended the run, with the figures of the last window.
+// the energy threshold while nothing in it changes (1000 spheres at Ad = 96: spheres swinging by up
+// to 0.85 r_p in 20 r_p / U0 with not one contact made or broken, at 8e-5 of N ½ m U0²). Once
+// every sphere is in and in the bed, the bed is compared across windows of kStructureWindowRadii
+// r_p / U0 of simulated time; it is at rest when, over kStructureQuietWindows windows in a row, at
+// most kStructureMaxContactChange contacts per sphere were made or broken (sphere and floor
+// contacts; ΔZ ≤ 2 × that), the bed's volume fraction moved by at most kStructureMaxPhiChange and
+// the kinetic energy stayed below kStructureEnergyFraction of N ½ m U0²: what is measured (φ, Z,
+// the contact network) no longer changes. The largest displacement in the window is reported
+// beside them. The result says which rule ended the run, with the figures of the last window.
 constexpr double kStructureWindowRadii = 20.0;
 constexpr int kStructureQuietWindows = 3;
-constexpr double kStructureMaxMoveRadii = 0.01;
 constexpr double kStructureMaxContactChange = 0.001;
+constexpr double kStructureMaxPhiChange = 0.002;
 constexpr double kStructureEnergyFraction = 1e-3;
 // Contact times of ringing the default cap allows after the last fall [project]: with the twisting
 // limit at the original contact radius, a 100-sphere draft bed at Ad = 50 (1 µm, λ = 0.043) met
@@ -133,11 +137,47 @@ std::vector<std::uint8_t> touching_spheres(const Simulation& sim) {
 }
 
 struct StructureReading {
-  double max_move_radii = std::nan("");
-  double contact_change_per_sphere = std::nan("");
+  double contact_change_per_sphere = std::nan("");  // made + broken in the window, per sphere
+  double phi_change = std::nan("");                 // of the bed below its 95 % top
   double energy_fraction = std::nan("");
+  double max_move_radii = std::nan("");             // reported, not a criterion
   int quiet_windows = 0;
 };
+
+// Volume fraction of the bed below the height of 95 % of its centres, without the 5 r_p margin of
+// the floor and the top where the bed is thick enough (the measurement slab's rule), as a cheap
+// fingerprint of its density between windows.
+double bed_volume_fraction(const Simulation& sim) {
+  const auto& x = sim.particles().position_m;
+  const double r = sim.particles().radius_m.front();
+  const double top = analysis::bed_top_m(x, 0.95);
+  const analysis::Slab slab = top - 5.0 * r > 5.0 * r + 2.0 * r ? analysis::Slab{5.0 * r, top - 5.0 * r}
+                                                                 : analysis::Slab{0.0, std::max(top, 2.0 * r)};
+  return analysis::slab_volume_fraction(x, r, sim.setup().box.side_m, slab);
+}
+
+// The bed's contacts as sorted keys: sphere pairs i·N + j, floor contacts N² + i.
+std::vector<std::uint64_t> contact_keys(const Simulation& sim) {
+  const auto n = static_cast<std::uint64_t>(sim.particles().size());
+  std::vector<std::uint64_t> keys;
+  for (const auto& b : sim.bonded_pairs()) keys.push_back(std::uint64_t{b.i} * n + b.j);
+  const auto& floor = sim.floor_history();
+  for (std::uint64_t i = 0; i < floor.size(); ++i) {
+    if (floor[i].bonded) keys.push_back(n * n + i);
+  }
+  std::sort(keys.begin(), keys.end());
+  return keys;
+}
+
+std::size_t symmetric_difference_size(const std::vector<std::uint64_t>& a, const std::vector<std::uint64_t>& b) {
+  std::size_t d = 0;
+  for (std::size_t i = 0, j = 0; i < a.size() || j < b.size();) {
+    if (j == b.size() || (i < a.size() && a[i] < b[j])) ++d, ++i;
+    else if (i == a.size() || b[j] < a[i]) ++d, ++j;
+    else ++i, ++j;
+  }
+  return d;
+}
 
 // The stop rule by structure (kStructure* above); fed at every window boundary.
 class StructureWatch {
@@ -149,21 +189,24 @@ class StructureWatch {
   // Returns true when the bed has been quiet for kStructureQuietWindows windows.
   bool observe(const Simulation& sim) {
     const auto& x = sim.particles().position_m;
-    const std::size_t contacts = sim.bonded_pairs().size() + sim.bonded_floor_contacts();
+    std::vector<std::uint64_t> contacts = contact_keys(sim);
+    const double phi = bed_volume_fraction(sim);
     if (reference_.size() == x.size()) {
       double move2 = 0.0;
       for (std::size_t i = 0; i < x.size(); ++i) move2 = std::max(move2, sim.setup().box.separation(x[i], reference_[i]).squaredNorm());
       const auto n = static_cast<double>(x.size());
       reading_.max_move_radii = std::sqrt(move2) / radius_m_;
-      reading_.contact_change_per_sphere = std::abs(static_cast<double>(contacts) - static_cast<double>(contacts_)) / n;
+      reading_.contact_change_per_sphere = static_cast<double>(symmetric_difference_size(contacts, contacts_)) / n;
+      reading_.phi_change = std::abs(phi - phi_);
       reading_.energy_fraction = sim.kinetic_energy_J() / reference_energy_J_;
-      const bool quiet = reading_.max_move_radii <= kStructureMaxMoveRadii &&
-                         reading_.contact_change_per_sphere <= kStructureMaxContactChange &&
+      const bool quiet = reading_.contact_change_per_sphere <= kStructureMaxContactChange &&
+                         reading_.phi_change <= kStructureMaxPhiChange &&
                          reading_.energy_fraction <= kStructureEnergyFraction;
       reading_.quiet_windows = quiet ? reading_.quiet_windows + 1 : 0;
     }
     reference_ = x;
-    contacts_ = contacts;
+    contacts_ = std::move(contacts);
+    phi_ = phi;
     return reading_.quiet_windows >= kStructureQuietWindows;
   }
   const StructureReading& reading() const noexcept { return reading_; }
@@ -172,7 +215,8 @@ class StructureWatch {
   std::uint64_t window_steps_;
   double radius_m_, reference_energy_J_;
   std::vector<Vec3> reference_;
-  std::size_t contacts_ = 0;
+  std::vector<std::uint64_t> contacts_;
+  double phi_ = 0.0;
   StructureReading reading_;
 };
 
@@ -540,7 +584,8 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
                       {"quiet_windows", sr.quiet_windows},
                       {"quiet_windows_needed", kStructureQuietWindows},
                       {"max_move_radii", number(sr.max_move_radii)},
-                      {"max_move_radii_bound", kStructureMaxMoveRadii},
+                      {"phi_change", number(sr.phi_change)},
+                      {"phi_change_bound", kStructureMaxPhiChange},
                       {"contact_change_per_sphere", number(sr.contact_change_per_sphere)},
                       {"contact_change_per_sphere_bound", kStructureMaxContactChange},
                       {"kinetic_energy_fraction", number(sr.energy_fraction)},

@@ -31,6 +31,9 @@ double settle_fall_times(double lambda) {
 // docs/fidelity.md]; other machines scale it.
 constexpr double kDepositionParticleStepsPerS = 12.4e6;
 
+// The stop rule by structure needs three quiet windows after the bed is at rest (deposition.cpp).
+constexpr double kStructureQuietWindowsForEstimate = 3.0;
+
 // Two-sphere scenes: a step of two spheres costs about as much as this many sphere-steps of a bed.
 constexpr double kTwoSphereStepCostParticleSteps = 20.0;
 
@@ -42,6 +45,26 @@ double thread_speedup(int threads, double particles) {
   return 1.0 + efficiency * (threads - 1);
 }
 
+// An inlet run: the arrivals with the box filling up (N/2 spheres stepped on average), then the
+// last fall through H and the settling, taken as the column's settle time in falls plus the three
+// windows of the stop rule by structure, with all N stepped. Coasting over a bed at rest between
+// arrivals is not counted, so at low arrival rates this is an upper estimate.
+CostEstimate inlet_cost(const DepositionPlan& plan, double fall_times, double dt, double rate) {
+  CostEstimate e;
+  const double n = static_cast<double>(plan.particle_count);
+  const double settle_s = fall_times * plan.fall_time_s + kStructureQuietWindowsForEstimate * plan.structure_window_s;
+  e.sim_time_s = std::min(plan.insertion_time_s + settle_s, plan.sim_time_cap_s);
+  e.steps = std::ceil(e.sim_time_s / dt);
+  const double filling_steps = std::min(e.steps, std::ceil(plan.insertion_time_s / dt));
+  e.particle_steps = filling_steps * 0.5 * n + (e.steps - filling_steps) * n;
+  e.wall_time_s = e.particle_steps / rate;
+  e.max_wall_time_s = std::ceil(plan.sim_time_cap_s / dt) * n / rate;
+  e.basis = "inlet: " + three_digits(plan.insertion_time_s) + " s of arrivals (N/2 spheres on average), then " +
+            three_digits(settle_s) + " s to settle, at " + three_digits(rate) +
+            " particle-steps/s (calibrated on the project's 2-core VM; coasting between arrivals not counted)";
+  return e;
+}
+
 CostEstimate deposition_cost(const json& spec, const Preflight& pre, int threads) {
   const DepositionPlan plan = plan_deposition(spec, pre);
   const double dt = pre.time_step.dt_s;
@@ -49,6 +72,7 @@ CostEstimate deposition_cost(const json& spec, const Preflight& pre, int threads
   const double rate = kDepositionParticleStepsPerS * thread_speedup(threads, n);
   CostEstimate e;
   const double fall_times = settle_fall_times(pre.params.fidelity.stiffness_reduction);
+  if (plan.inlet) return inlet_cost(plan, fall_times, dt, rate);
   e.sim_time_s = std::min(fall_times * plan.fall_time_s, plan.sim_time_cap_s);
   e.steps = std::ceil(e.sim_time_s / dt);
   e.particle_steps = e.steps * n;

@@ -157,7 +157,8 @@ TEST(Inlet, TheStopRuleByStructureEndsARunTheEnergyRuleCannot) {
   EXPECT_EQ(r["settled_by"], "structure");
   const json& s = r["structure"];
   EXPECT_GE(s["quiet_windows"].get<int>(), 3);
-  EXPECT_LE(s["max_move_radii"].get<double>(), s["max_move_radii_bound"].get<double>());
+  EXPECT_LE(s["phi_change"].get<double>(), s["phi_change_bound"].get<double>());
+  EXPECT_TRUE(s["max_move_radii"].is_number());
   EXPECT_LE(s["contact_change_per_sphere"].get<double>(), s["contact_change_per_sphere_bound"].get<double>());
   EXPECT_LE(s["kinetic_energy_fraction"].get<double>(), s["kinetic_energy_fraction_bound"].get<double>());
 }

@@ -1,0 +1,282 @@
+#!/usr/bin/env python3
+"""The paper's experiment at the paper's scale, run through the daemon as sweeps, resumable.
+
+Liu, Li, Baule & Makse, "Adhesive loose packings of small dry particles", Soft Matter 2015
+(arXiv 1410.2165): N = 1000 spheres, box L = 20 r_p, the inlet protocol (spheres enter at U0
+through a plane H above the bed), radii 1-50 um, w = 5-30 mJ/m^2, Ad from 0.01 to ~100.
+
+Starts its own `adhpackd serve` on a loopback port with a data directory outside the repository,
+submits every run that is not yet in docs/data/reproduction/<set>.jsonl as sweeps (one sweep per
+base spec and seed, the Ad values as its axis), and appends each run to that file as soon as it
+finishes, with its full spec and result. A rerun skips what is there, so the campaign spans
+sessions; a run that failed goes to <set>.failed.jsonl and is tried again on the next rerun.
+
+  python3 tests/bench/reproduction/campaign.py --adhpackd build/server/adhpackd --workers 2 \
+      [--sets convergence,campaign] [--hours 2.5] [--list]
+
+docs/reproduction.md is written from those files by tests/bench/reproduction/report.py.
+"""
+import argparse
+import http.client
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+DATA = os.path.join(ROOT, "docs", "data", "reproduction")
+G = 9.81
+RHO = 2500.0  # default density, kg/m^3
+GRAVITY_LIMIT = 0.03  # the paper keeps the gravity effect on the impact speed below 3 %
+INLET_HEIGHT_RADII = 10.0  # the schema's default H
+
+# The adhesion numbers of the campaign: 0.01 to 96 (the paper's high point), log-spaced.
+CAMPAIGN_ADS = [0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 96.0]
+
+
+def u0_of(ad, radius_um, w_mJ):
+    return math.sqrt(w_mJ * 1e-3 / (2.0 * RHO * ad * radius_um * 1e-6))
+
+
+def gravity_effect(u0, radius_um, height_radii=INLET_HEIGHT_RADII):
+    return math.sqrt(1.0 + 2.0 * G * height_radii * radius_um * 1e-6 / u0 ** 2) - 1.0
+
+
+def deposition(seed, radius_um, ad=None, velocity=None, w_mJ=30.0, mu=None, preset="standard", count=1000,
+               box=20, phi_in=None, youngs=None, gravity=None):
+    """A deposition spec; gravity stays on only where it changes the impact speed by < 3 %."""
+    d = {"box_side_radii": box, "insertion": "inlet"}
+    if ad is not None:
+        d["adhesion_number"] = ad
+        u0 = u0_of(ad, radius_um, w_mJ)
+    else:
+        d["velocity_m_s"] = velocity
+        u0 = velocity
+    if phi_in is not None:
+        d["inlet_volume_fraction"] = phi_in
+    material = {"work_of_adhesion_mJ_m2": w_mJ}
+    if mu is not None:
+        material["friction_coefficient"] = mu
+    if youngs is not None:
+        material["youngs_modulus_Pa"] = youngs
+    if gravity is None:
+        gravity = gravity_effect(u0, radius_um) < GRAVITY_LIMIT
+    return {"scene": "deposition", "seed": seed, "particles": {"count": count, "radius_um": radius_um},
+            "material": material, "model": {"gravity": gravity}, "deposition": d, "fidelity": {"preset": preset}}
+
+
+def run_sets():
+    """Every set of the campaign in the order it is worth running, each a list of specs."""
+    sets = {}
+    # Arrival rate: halve phi_in until phi moves < 0.01 and Z < 0.05, at Ad ~ 10 and ~ 100, 3 seeds.
+    conv = []
+    for seed in (1, 2, 3):
+        for phi_in in (0.02, 0.01, 0.005, 0.0025):
+            for ad in (10.0, 96.0):
+                conv.append(deposition(seed, 1.0, ad=ad, phi_in=phi_in))
+    sets["convergence"] = conv
+    # The paper's fig. 1: U0 = 0.5, 2, 6 m/s at 1 um, and 1, 5, 10 um at 1 m/s (w = 30 mJ/m^2).
+    sets["fig1"] = [deposition(1, 1.0, velocity=v) for v in (0.5, 2.0, 6.0)] + \
+                   [deposition(1, r, velocity=1.0) for r in (1.0, 5.0, 10.0)]
+    # The sweep: w = 30 first at every radius, then 15 and 5; two seeds at Ad >= 1, one below.
+    camp = []
+    for w in (30.0, 15.0, 5.0):
+        for r in (1.0, 5.0, 10.0, 50.0):
+            for ad in CAMPAIGN_ADS:
+                for seed in ((1, 2) if ad >= 1 else (1,)):
+                    camp.append(deposition(seed, r, ad=ad, w_mJ=w))
+    # Seed 1 of w = 30 mJ/m^2 at 1 and 5 um first (the curve the paper draws), then the rest.
+    camp.sort(key=lambda s: (s["seed"], s["material"]["work_of_adhesion_mJ_m2"] != 30.0,
+                             s["particles"]["radius_um"] > 5))
+    sets["campaign"] = camp
+    # The reference preset beside the standard one: the fidelity bias at this scale.
+    sets["reference"] = [deposition(seed, r, ad=ad, preset="reference") for seed in (1, 2) for r in (1.0, 5.0)
+                         for ad in (3.0, 50.0)]
+    sets["standard_beside_reference"] = [deposition(seed, r, ad=ad) for seed in (1, 2) for r in (1.0, 5.0)
+                                         for ad in (3.0, 50.0)]
+    # Without adhesion: frictionless and frictional beds (U0 = 0.5 m/s, 5 um, gravity as the rule says).
+    sets["no_adhesion"] = [deposition(seed, 5.0, velocity=0.5, w_mJ=0.0, mu=mu) for seed in (1, 2)
+                           for mu in (0.0, 0.3, 1.0)]
+    # The sticking threshold scales with (E r_p / w)^(2/3), not with Ad alone: phi at equal Ad, other E.
+    sets["stiffness"] = [deposition(1, 5.0, ad=ad, youngs=e) for e in (1e8, 1e10) for ad in (10.0, 96.0)]
+    # Box size: L = 40 r_p with 4000 spheres (the same bed height) at two Ad.
+    sets["box40"] = [deposition(1, 1.0, ad=ad, box=40, count=4000) for ad in (10.0, 96.0)]
+    return sets
+
+
+def stage_of(name, spec):
+    """Submission order across sets: first what fixes the protocol and the paper's headline curve
+    (one seed of the rate study, fig. 1, seed 1 of w = 30 at 1 and 5 um), then the rest."""
+    seed, r = spec["seed"], spec["particles"]["radius_um"]
+    w = spec["material"]["work_of_adhesion_mJ_m2"]
+    if name == "convergence":
+        return 0 if seed == 1 else 2
+    if name == "fig1":
+        return 1
+    if name == "campaign":
+        return 1 if (seed == 1 and w == 30.0 and r <= 5) else 3
+    return 3
+
+
+def key_of(spec):
+    return json.dumps(spec, sort_keys=True, separators=(",", ":"))
+
+
+def done_keys(name):
+    path = os.path.join(DATA, name + ".jsonl")
+    keys = set()
+    if os.path.exists(path):
+        with open(path) as f:
+            for line in f:
+                line = line.strip()
+                if line:
+                    keys.add(json.loads(line)["key"])
+    return keys
+
+
+class Daemon:
+    def __init__(self, adhpackd, data_dir, port, workers):
+        self.port = port
+        os.makedirs(data_dir, exist_ok=True)
+        self.log = open(os.path.join(data_dir, "adhpackd.log"), "a")
+        self.proc = subprocess.Popen([adhpackd, "serve", "--listen", f"127.0.0.1:{port}", "--data", data_dir,
+                                      "--workers", str(workers)], stdout=self.log, stderr=subprocess.STDOUT)
+        for _ in range(200):
+            try:
+                if self.request("GET", "/readyz")[0] == 200:
+                    return
+            except OSError:
+                pass
+            if self.proc.poll() is not None:
+                sys.exit(f"adhpackd exited with {self.proc.returncode}; see {self.log.name}")
+            time.sleep(0.1)
+        sys.exit("adhpackd did not become ready")
+
+    def request(self, method, path, body=None):
+        c = http.client.HTTPConnection("127.0.0.1", self.port, timeout=30)
+        headers = {"Content-Type": "application/json"} if body is not None else {}
+        c.request(method, path, body=json.dumps(body) if body is not None else None, headers=headers)
+        r = c.getresponse()
+        data = r.read()
+        c.close()
+        return r.status, (json.loads(data) if data else None)
+
+    def stop(self):
+        self.proc.send_signal(signal.SIGTERM)
+        try:
+            self.proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+
+
+def sweeps_for(specs):
+    """Sweep requests covering `specs`: one per base (everything but Ad) and seed, Ad as the axis."""
+    groups = {}
+    for s in specs:
+        base = json.loads(json.dumps(s))
+        ad = base["deposition"].pop("adhesion_number", None)
+        groups.setdefault(key_of(base), (base, []))[1].append(ad)
+    out = []
+    for base, ads in groups.values():
+        if None in ads:  # given by U0: the spec is its own sweep of one point
+            out.append({"base": base})
+        else:
+            out.append({"base": base, "axes": {"adhesion_number": ads}})
+    return out
+
+
+def append(name, record):
+    os.makedirs(DATA, exist_ok=True)
+    with open(os.path.join(DATA, name + ".jsonl"), "a") as f:
+        f.write(json.dumps(record, sort_keys=True) + "\n")
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--adhpackd", default=os.path.join(ROOT, "build/server/adhpackd"))
+    ap.add_argument("--data-dir", default=os.path.expanduser("~/.local/share/adhpack-campaign"))
+    ap.add_argument("--port", type=int, default=18480)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--sets", default="convergence,fig1,campaign,standard_beside_reference,reference,no_adhesion,stiffness,box40")
+    ap.add_argument("--hours", type=float, default=1e9, help="stop submitting after this many hours")
+    ap.add_argument("--list", action="store_true", help="print what is done and what is left, run nothing")
+    a = ap.parse_args()
+
+    sets = run_sets()
+    names = [n for n in a.sets.split(",") if n]
+    todo = []
+    for n in names:
+        if n not in sets:
+            sys.exit(f"unknown set '{n}'; sets: {', '.join(sets)}")
+        done = done_keys(n)
+        left = [s for s in sets[n] if key_of(s) not in done]
+        print(f"{n}: {len(sets[n]) - len(left)} of {len(sets[n])} done, {len(left)} left", flush=True)
+        todo.extend((n, s) for s in left)
+    if a.list or not todo:
+        return
+
+    daemon = Daemon(a.adhpackd, a.data_dir, a.port, a.workers)
+    start = time.time()
+    pending = {}  # job id -> (set, key)
+    try:
+        # Submit stage by stage and set by set (the daemon runs its queue in order), as sweeps.
+        order = sorted({(stage_of(n, s), names.index(n), n) for n, s in todo})
+        for stage, _, n in order:
+            specs = [s for m, s in todo if m == n and stage_of(m, s) == stage]
+            for req in sweeps_for(specs):
+                req["label"] = f"reproduction/{n}"
+                status, body = daemon.request("POST", "/v1/sweeps", req)
+                if status not in (200, 201, 202):
+                    print(f"sweep refused ({status}): {json.dumps(body)[:400]}", flush=True)
+                    continue
+                status, sweep = daemon.request("GET", f"/v1/sweeps/{body['id']}")
+                for j in sweep["jobs"]:
+                    _, job = daemon.request("GET", f"/v1/jobs/{j['id']}")
+                    spec = raw_of(job["spec"], specs)
+                    if spec is not None:
+                        pending[j["id"]] = (n, key_of(spec), spec)
+        print(f"{len(pending)} runs queued", flush=True)
+        while pending and time.time() - start < a.hours * 3600:
+            time.sleep(20)
+            for jid in list(pending):
+                status, job = daemon.request("GET", f"/v1/jobs/{jid}")
+                if job["state"] in ("queued", "running"):
+                    continue
+                n, key, spec = pending.pop(jid)
+                record = {"key": key, "set": n, "job_id": jid, "state": job["state"], "spec": spec,
+                          "canonical_spec": job["spec"], "error": job.get("error")}
+                if job["state"] == "succeeded":
+                    _, res = daemon.request("GET", f"/v1/results/{jid}")
+                    record["result"] = res["result"]
+                    append(n, record)
+                    r = res["result"]
+                    print(f"{n} job {jid}: phi {r.get('phi')} Z {r.get('z_mean')} settled {r.get('settled')} "
+                          f"by {r.get('settled_by')} wall {r.get('wall_time_s', 0) / 60:.1f} min", flush=True)
+                else:
+                    append(n + ".failed", record)
+                    print(f"{n} job {jid}: {job['state']}: {job.get('error')}", flush=True)
+    finally:
+        daemon.stop()
+
+
+def raw_of(canonical, specs):
+    """The script's own spec that the daemon expanded into `canonical` (matched on what a sweep sets)."""
+    for s in specs:
+        d, c = s["deposition"], canonical["deposition"]
+        same = (s["seed"] == canonical["seed"] and s["particles"]["radius_um"] == canonical["particles"]["radius_um"]
+                and d.get("adhesion_number") == c.get("adhesion_number") and d.get("velocity_m_s") == c.get("velocity_m_s")
+                and all(canonical[sec].get(k) == v for sec in ("material", "model", "fidelity") for k, v in s[sec].items())
+                and all(c.get(k) == v for k, v in d.items())
+                and canonical["particles"]["count"] == s["particles"]["count"])
+        if same:
+            return s
+    return None
+
+
+if __name__ == "__main__":
+    main()
