@@ -65,18 +65,6 @@ double distance_to_mlp(const DataPoint& p, double phi_mlp) {
 }
 
 // Kendall τ-a between x and y; tied pairs count as neither concordant nor discordant.
-double kendall_tau(const std::vector<double>& x, const std::vector<double>& y) {
-  const std::size_t n = x.size();
-  double s = 0.0;
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = i + 1; j < n; ++j) {
-      const double sx = (x[i] < x[j]) - (x[i] > x[j]);
-      const double sy = (y[i] < y[j]) - (y[i] > y[j]);
-      s += sx * sy;
-    }
-  return s / (0.5 * n * (n - 1.0));
-}
-
 }  // namespace
 
 void C3FitOptions::validate() const {
@@ -130,7 +118,8 @@ void MlpCheckOptions::validate() const {
   detail::require_in_open_lo("c3_paper", c3_paper, 0.0, 10.0);
   detail::require_in("ad_min", ad_min, 0.0, 1e300);
   detail::require_int_in("min_points_fit", min_points_fit, 2, 1000000);
-  detail::require_int_in("min_points_trend", min_points_trend, 3, 1000000);
+  detail::require_int_in("min_points_extrapolation", min_points_extrapolation, 4, 1000000);
+  detail::require_in_open_lo("max_band_width", max_band_width, 0.0, 1.0);
   detail::require_in_open_lo("theory_tolerance", theory_tolerance, 0.0, 1.0);
   detail::require_in_open_lo("reach_distance", reach_distance, 0.0, 2.0);
   detail::require_in_open_lo("z_sigma", z_sigma, 0.0, 10.0);
@@ -212,35 +201,88 @@ void check_nearest(MlpCheck& m, const std::vector<DataPoint>& data, const MlpChe
                        num("%.3g", o.reach_distance) + ").");
 }
 
-void check_trend(MlpCheck& m, const std::vector<DataPoint>& adh, const MlpCheckOptions& o) {
-  if (adh.size() < 3) {
-    m.verdicts.push_back("Trend: fewer than 3 runs with Ad > " + num("%g", o.ad_min) +
-                         "; no trend with Ad can be stated.");
+// 95 % quantile of F(1, ν): exact at the tabulated ν, linear in 1/ν between them.
+double f_quantile_95(double nu) {
+  static constexpr double kNu[] = {1, 2, 3, 4, 5, 6, 8, 10, 15, 20, 30, 60, 120};
+  static constexpr double kF[] = {161.45, 18.51, 10.13, 7.71, 6.61, 5.99, 5.32, 4.96, 4.54, 4.35, 4.17, 4.00, 3.92};
+  constexpr int n = sizeof kNu / sizeof kNu[0];
+  if (nu >= kNu[n - 1]) return 3.92 + (3.84 - 3.92) * (1.0 - kNu[n - 1] / nu);
+  for (int i = 1; i < n; ++i) {
+    if (nu <= kNu[i]) {
+      const double t = (1.0 / nu - 1.0 / kNu[i - 1]) / (1.0 / kNu[i] - 1.0 / kNu[i - 1]);
+      return kF[i - 1] + t * (kF[i] - kF[i - 1]);
+    }
+  }
+  return 3.84;
+}
+
+MlpExtrapolation extrapolate_mlp(const std::vector<DataPoint>& pts, const MlpCheckOptions& o,
+                                 const QuadratureOptions& quad) {
+  // The profile SSR(b) on a grid of b(2), c3 refitted at each; the best b polished by Brent.
+  constexpr int kGrid = 31;
+  constexpr double kBMax = 2.999;  // b(2) = 3 exactly can round past the solver's [0, 3] in b(Z)
+  auto profile = [&](double b) {
+    const C3Fit f = fit_c3(pts, {b, 0.05, 10.0}, quad);
+    return std::pair{f.residual_rms * f.residual_rms * static_cast<double>(pts.size()), f.c3};
+  };
+  std::vector<double> grid(kGrid), ssr(kGrid);
+  for (int i = 0; i < kGrid; ++i) {
+    grid[i] = kBMax * i / (kGrid - 1);
+    ssr[i] = profile(grid[i]).first;
+  }
+  const int best = static_cast<int>(std::min_element(ssr.begin(), ssr.end()) - ssr.begin());
+  const double b_best = detail::brent_minimize([&](double b) { return profile(b).first; }, grid[std::max(best - 1, 0)],
+                                               grid[std::min(best + 1, kGrid - 1)], 1e-8);
+  const auto [ssr_min, c3_best] = profile(b_best);
+  const double n = static_cast<double>(pts.size());
+  const double limit = ssr_min * (1.0 + f_quantile_95(n - 2.0) / (n - 2.0)) + 1e-30;
+  // The band's ends: where the profile crosses the limit on either side of the best b(2).
+  auto crossing = [&](double inside, double outside) {
+    if (profile(outside).first <= limit) return outside;
+    for (int k = 0; k < 50; ++k) {
+      const double mid = 0.5 * (inside + outside);
+      (profile(mid).first <= limit ? inside : outside) = mid;
+    }
+    return inside;
+  };
+  const double b_lo = crossing(b_best, 0.0), b_hi = crossing(b_best, kBMax);
+  MlpExtrapolation e;
+  e.b_mlp = b_best;
+  e.c3 = c3_best;
+  e.n_points = static_cast<int>(pts.size());
+  e.phi_at_z2 = adhesive_point(kZMin, {b_best, c3_best}, quad).phi;
+  e.phi_high = adhesive_point(kZMin, {b_lo, c3_best}, quad).phi;
+  e.phi_low = adhesive_point(kZMin, {b_hi, c3_best}, quad).phi;
+  e.bounded = b_lo > 0.0 && b_hi < kBMax;
+  e.contains_mlp = o.phi_mlp >= e.phi_low - o.theory_tolerance && o.phi_mlp <= e.phi_high + o.theory_tolerance;
+  return e;
+}
+
+void check_extrapolation(MlpCheck& m, const std::vector<DataPoint>& adh, const MlpCheckOptions& o,
+                         const QuadratureOptions& quad) {
+  const auto n_inner = std::count_if(adh.begin(), adh.end(), constrains_c3);
+  if (static_cast<int>(adh.size()) < o.min_points_extrapolation || n_inner < 2) {
+    m.verdicts.push_back("Extrapolation: " + std::to_string(adh.size()) + " runs with Ad > " + num("%g", o.ad_min) +
+                         "; at least " + std::to_string(o.min_points_extrapolation) +
+                         " (two with 2 < Z < 6) are needed to fit b(2) and c3 together, so phi(2) was not "
+                         "extrapolated from the data.");
     return;
   }
-  std::vector<double> ad, dist;
-  for (const auto& p : adh) {
-    ad.push_back(p.ad);
-    dist.push_back(distance_to_mlp(p, o.phi_mlp));
-  }
-  const double n = static_cast<double>(adh.size());
-  const double tau = kendall_tau(ad, dist);
-  const double zs = 3.0 * tau * std::sqrt(n * (n - 1.0)) / std::sqrt(2.0 * (2.0 * n + 5.0));
-  m.trend_kendall_tau = tau;
-  m.trend_z_score = zs;
-  m.heads_toward_mlp = tau < 0.0;
-  const bool enough = static_cast<int>(adh.size()) >= o.min_points_trend;
-  m.established_trend_toward_mlp = enough && zs <= -o.z_sigma;
-  std::string s = "Trend: Kendall tau between Ad and distance to MLP is " + num("%.3f", tau) +
-                  " (z = " + num("%.2f", zs) + ", " + std::to_string(adh.size()) + " runs); ";
-  s += m.heads_toward_mlp ? "the data move toward MLP as Ad grows" : "the data do not move toward MLP as Ad grows";
-  if (!enough)
-    s += ", but " + std::to_string(adh.size()) + " runs are fewer than the " +
-         std::to_string(o.min_points_trend) + " needed, so the trend is not established.";
-  else if (m.established_trend_toward_mlp)
-    s += ", significant at " + num("%.3g", o.z_sigma) + " sigma.";
-  else
-    s += ", not significant at " + num("%.3g", o.z_sigma) + " sigma.";
+  m.extrapolation = extrapolate_mlp(adh, o, quad);
+  const MlpExtrapolation& e = *m.extrapolation;
+  const bool precise = e.phi_high - e.phi_low <= o.max_band_width;
+  m.established_extrapolation_contains_mlp = e.bounded && precise && e.contains_mlp;
+  m.established_extrapolation_excludes_mlp = !e.contains_mlp;
+  std::string s = "Extrapolation: with b(2) and c3 both fitted to the " + std::to_string(e.n_points) +
+                  " runs (b(2) = " + num("%.3g", e.b_mlp) + ", c3 = " + num("%.3g", e.c3) +
+                  "), the data give phi(2) = " + num("%.4f", e.phi_at_z2) + ", 95 % band [" +
+                  num("%.4f", e.phi_low) + ", " + num("%.4f", e.phi_high) + "]" +
+                  (e.bounded ? "" : " (open: b(2) is not constrained on one side, it reaches the end of [0, 3])") + "; MLP's " +
+                  num("%.4g", o.phi_mlp) + (e.contains_mlp ? " lies inside it" : " lies outside it");
+  if (e.contains_mlp && (!e.bounded || !precise))
+    s += ", but the band is " + std::string(e.bounded ? "wider than " + num("%.3g", o.max_band_width) : "open") +
+         ", so the data do not constrain phi(2) enough to establish it.";
+  else s += e.contains_mlp ? ": consistent with the MLP." : ": the data do not extrapolate to the MLP.";
   m.verdicts.push_back(s);
 }
 
@@ -262,7 +304,7 @@ MlpCheck check_mlp(const std::vector<DataPoint>& data, const MlpCheckOptions& o,
   check_theory(m, o, quad);
   check_fit(m, adh, o, quad);
   check_nearest(m, data, o);
-  check_trend(m, adh, o);
+  check_extrapolation(m, adh, o, quad);
   return m;
 }
 

@@ -45,7 +45,8 @@ struct MlpCheckOptions {
   double c3_paper = 1.0;             // Liu et al. (2015) fit
   double ad_min = 1.0;               // runs with ad > ad_min are the adhesive branch
   int min_points_fit = 3;            // fewer adhesive runs: the fit is not attempted
-  int min_points_trend = 5;          // fewer: the Ad trend is reported but not established
+  int min_points_extrapolation = 4;  // fewer: φ(2) is not extrapolated (two parameters are fitted)
+  double max_band_width = 0.05;      // a wider band of φ(2) establishes nothing
   double theory_tolerance = 1e-4;    // |φ_theory(2) − phi_mlp| that counts as "theory gives MLP"
   double reach_distance = 0.05;      // normalised (Z, φ) distance that counts as "data reach MLP"
   double z_sigma = 1.96;             // two-sided 95 % threshold for the statistical verdicts
@@ -61,6 +62,22 @@ struct NearestPoint {
   double distance = 0;   // sqrt(((z−2)/4)² + ((φ−φ_MLP)/(φ_RCP−φ_MLP))²): branch spans 0..√2
 };
 
+// The data's own φ at Z = 2: least squares in (b(2), c3) together, and the 95 % band of φ(2) from
+// the profile of the misfit over b(2) (c3 refitted at each): the b(2) whose best misfit stays below
+// SSR_min (1 + F(1, n−2; 0.95) / (n−2)). φ(2) falls monotonically with b(2), so the band is
+// [φ(2; b_hi), φ(2; b_lo)]. A band that reaches an end of b(2) ∈ [0, 3] is unbounded on that side:
+// the data do not constrain φ(2) there.
+struct MlpExtrapolation {
+  double b_mlp = 0;        // best b(2)
+  double c3 = 0;           // c3 at the best b(2)
+  double phi_at_z2 = 0;    // φ(2; best b(2))
+  double phi_low = 0;      // band
+  double phi_high = 0;
+  bool bounded = false;    // both ends inside b(2) ∈ (0, 3)
+  bool contains_mlp = false;  // φ_MLP within the band, widened by theory_tolerance
+  int n_points = 0;
+};
+
 struct MlpCheck {
   double phi_mlp = 0;
   double b_mlp = 0;                  // the theory's b(2)
@@ -73,13 +90,12 @@ struct MlpCheck {
   double c3_paper = 0;
   std::optional<double> c3_deviation_sigma;  // (c3 − c3_paper) / c3_stderr
   std::optional<NearestPoint> nearest;
-  std::optional<double> trend_kendall_tau;   // Kendall τ between ad and distance to MLP
-  std::optional<double> trend_z_score;       // its normal-approximation score
-  bool heads_toward_mlp = false;             // τ < 0: distance falls as Ad grows (descriptive)
+  std::optional<MlpExtrapolation> extrapolation;  // φ(2) from the data with b(2) free
   bool established_theory_mlp = false;
   bool established_c3_consistent = false;
   bool established_c3_differs = false;
-  bool established_trend_toward_mlp = false;
+  bool established_extrapolation_contains_mlp = false;  // a bounded band holds φ_MLP
+  bool established_extrapolation_excludes_mlp = false;  // the band misses φ_MLP
   bool established_reaches_mlp = false;
   std::vector<std::string> verdicts;         // plain-language, one finding per sentence
 };

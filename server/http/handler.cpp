@@ -14,6 +14,8 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <map>
+#include <optional>
 #include <sstream>
 
 namespace adh::http {
@@ -605,6 +607,68 @@ StoredPoints stored_points(AppContext& ctx) {
   return sp;
 }
 
+// The runs the MLP check fits by default: settled depositions of the adhesive regime (Ad > ad_min),
+// of one fidelity preset with its own knobs, whose measured gravity effect is below 3 %, with Z on
+// the branch's domain. Every other run is counted under the reason it was left out.
+constexpr double kMlpGravityEffectLimit = 0.03;
+struct MlpSelection {
+  StoredPoints points;
+  std::string fidelity;
+  std::map<std::string, int> excluded;
+  std::map<std::string, std::vector<std::int64_t>> excluded_examples;  // the first few of each reason
+};
+std::optional<std::string> mlp_exclusion(const store::ResultRow& r, double ad_min) {
+  const json& s = r.summary;
+  if (!r.index.z_mean || !r.index.phi) return "no phi or Z (the analysis was not valid)";
+  if (!s.value("settled", false)) return "not settled (phi and Z of a bed not at rest)";
+  if (r.index.ad.value_or(0.0) <= ad_min) return "Ad at or below ad_min (not the adhesive regime)";
+  if (!s.contains("gravity_effect") || !s["gravity_effect"].is_number()) return "no measured gravity effect (an older run)";
+  if (s["gravity_effect"].get<double>() > kMlpGravityEffectLimit) return "gravity effect above 3 %";
+  if (s.contains("phi_fidelity_bound") && s["phi_fidelity_bound"].is_null()) return "fidelity knobs set by hand";
+  const double z = *r.index.z_mean, phi = *r.index.phi;
+  if (!(z >= eos::kZMin && z <= eos::kZMax && phi > 0 && phi < 1)) return "Z outside the branch's domain [2, 6]";
+  return std::nullopt;
+}
+MlpSelection mlp_selection(AppContext& ctx, double ad_min, std::optional<std::string> fidelity) {
+  constexpr std::size_t kExamples = 10;
+  store::ResultFilter f;
+  f.scene = "deposition";
+  f.limit = lim::kMaxCsvRows;
+  std::vector<store::ResultRow> eligible;
+  std::map<std::string, int> per_fidelity;
+  MlpSelection sel;
+  auto exclude = [&](const std::string& why, std::int64_t id) {
+    ++sel.excluded[why];
+    if (sel.excluded_examples[why].size() < kExamples) sel.excluded_examples[why].push_back(id);
+  };
+  for (auto& r : ctx.store.results(f)) {
+    if (auto why = mlp_exclusion(r, ad_min)) {
+      exclude(*why, r.job_id);
+      continue;
+    }
+    ++per_fidelity[r.index.fidelity.value_or("")];
+    eligible.push_back(std::move(r));
+  }
+  // One fidelity: the one asked for, else the one with the most eligible runs.
+  if (fidelity) sel.fidelity = *fidelity;
+  else {
+    int most = -1;
+    for (const auto& [name, count] : per_fidelity)
+      if (count > most) most = count, sel.fidelity = name;
+  }
+  for (const auto& r : eligible) {
+    if (r.index.fidelity.value_or("") != sel.fidelity) {
+      exclude("another fidelity preset (" + r.index.fidelity.value_or("none") + ")", r.job_id);
+      continue;
+    }
+    sel.points.in_domain.push_back({*r.index.z_mean, *r.index.phi, r.index.ad.value_or(0.0)});
+    sel.points.ids.push_back(r.job_id);
+  }
+  sel.points.excluded = 0;
+  for (const auto& [_, count] : sel.excluded) sel.points.excluded += count;
+  return sel;
+}
+
 // The theory parameters /v1/mlp and /v1/phase-diagram share, checked the same way for both:
 // the schema's ranges, then phi_mlp against what the EOS can reach at Z = 2 (calibrating b_mlp
 // is what /v1/mlp does with it; the phase diagram used to accept a target it cannot meet).
@@ -657,13 +721,21 @@ Response get_mlp(const Target& t, AppContext& ctx) {
   o.phi_mlp = q.value("phi_mlp", o.phi_mlp);
   o.ad_min = q.value("ad_min", o.ad_min);
   o.c3_paper = q.value("c3_paper", o.c3_paper);
-  const auto sp = stored_points(ctx);
+  const auto sel = mlp_selection(ctx, o.ad_min, q.contains("fidelity") ? std::optional(q["fidelity"].get<std::string>()) : std::nullopt);
+  const auto& sp = sel.points;
   const auto m = eos::check_mlp(sp.in_domain, o);
   json fit = nullptr;
   if (m.fit)
     fit = {{"c3", m.fit->c3},           {"c3_stderr", opt(m.fit->c3_stderr)}, {"residual_rms", m.fit->residual_rms},
            {"phi_at_z2", m.fit->phi_at_z2}, {"b_mlp", m.fit->b_mlp},          {"n_points", m.fit->n_points},
            {"at_bound", m.fit->at_bound}};
+  json extrapolation = nullptr;
+  if (m.extrapolation) {
+    const auto& e = *m.extrapolation;
+    extrapolation = {{"b_mlp", e.b_mlp},         {"c3", e.c3},          {"phi_at_z2", e.phi_at_z2},
+                     {"phi_band", {e.phi_low, e.phi_high}}, {"bounded", e.bounded}, {"contains_mlp", e.contains_mlp},
+                     {"n_points", e.n_points}};
+  }
   json nearest = nullptr;
   if (m.nearest)
     nearest = {{"job_id", sp.ids.at(static_cast<std::size_t>(m.nearest->index))},
@@ -679,18 +751,25 @@ Response get_mlp(const Target& t, AppContext& ctx) {
                              {"n_points", m.n_points},
                              {"n_adhesive", m.n_adhesive},
                              {"n_excluded", sp.excluded},
+                             {"runs",
+                              {{"fidelity", sel.fidelity},
+                               {"used", sp.ids},
+                               {"rule", "settled depositions with Ad > ad_min, of one fidelity preset with its own knobs "
+                                        "(the one given, else the one with the most runs), measured gravity effect "
+                                        "below 3 %, Z in [2, 6]"},
+                               {"excluded", sel.excluded},
+                               {"excluded_examples", sel.excluded_examples}}},
                              {"fit", fit},
                              {"c3_paper", m.c3_paper},
                              {"c3_deviation_sigma", opt(m.c3_deviation_sigma)},
                              {"nearest", nearest},
-                             {"trend_kendall_tau", opt(m.trend_kendall_tau)},
-                             {"trend_z_score", opt(m.trend_z_score)},
-                             {"heads_toward_mlp", m.heads_toward_mlp},
+                             {"extrapolation", extrapolation},
                              {"established",
                               {{"theory_mlp", m.established_theory_mlp},
                                {"c3_consistent", m.established_c3_consistent},
                                {"c3_differs", m.established_c3_differs},
-                               {"trend_toward_mlp", m.established_trend_toward_mlp},
+                               {"extrapolation_contains_mlp", m.established_extrapolation_contains_mlp},
+                               {"extrapolation_excludes_mlp", m.established_extrapolation_excludes_mlp},
                                {"reaches_mlp", m.established_reaches_mlp}}},
                              {"verdicts", m.verdicts}});
 }

@@ -155,12 +155,18 @@ TEST_F(DaemonTest, SmallDepositionResultSnapshotAndVoronoi) {
     EXPECT_DOUBLE_EQ(vj["theory"]["p"][i].get<double>(), th.points[i].p);
   EXPECT_DOUBLE_EQ(vj["theory"]["phi"].get<double>(), th.phi);
 
-  // The stored point shows up in the phase diagram and the MLP check.
+  // The stored point shows up in the phase diagram; the MLP check leaves it out (a capped column
+  // run: unsettled, or its gravity effect above 3 %) and says why, naming the run.
   const auto pd = d.get_json("/v1/phase-diagram");
   ASSERT_EQ(pd["stored"].size(), 1u);
   EXPECT_EQ(pd["stored"][0]["job_id"], id);
   const auto mlp = d.get_json("/v1/mlp");
-  EXPECT_EQ(mlp["n_points"], 1);
+  EXPECT_EQ(mlp["n_points"], 0);
+  EXPECT_EQ(mlp["n_excluded"], 1);
+  ASSERT_EQ(mlp["runs"]["excluded"].size(), 1u) << mlp["runs"].dump();
+  const std::string reason = mlp["runs"]["excluded"].begin().key();
+  EXPECT_EQ(mlp["runs"]["excluded_examples"][reason], json::array({id})) << reason;
+  EXPECT_TRUE(mlp["runs"]["used"].empty());
 }
 
 TEST_F(DaemonTest, ProgressStreamsAsServerSentEvents) {

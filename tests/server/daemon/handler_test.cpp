@@ -11,7 +11,10 @@
 #include <filesystem>
 #include <random>
 #include <thread>
+#include "eos/eos.hpp"
+
 #include <chrono>
+#include <functional>
 #include <cmath>
 
 using nlohmann::json;
@@ -26,21 +29,24 @@ struct Harness {
   adh::http::SchemaSet schemas;
   std::unique_ptr<adh::http::AppContext> ctx;
 
-  explicit Harness(std::optional<std::string> token = std::nullopt, std::size_t max_queue = 100) {
+  using Runner = std::function<adh::scene::RunOutcome(const json&, const adh::scene::RunControl&)>;
+  // φ and Z differ by seed, so a sweep's replicas have a spread (0.01 in φ per seed).
+  static adh::scene::RunOutcome by_seed(const json& spec, const adh::scene::RunControl&) {
+    adh::scene::RunOutcome o;
+    o.status = adh::scene::RunStatus::succeeded;
+    const double seed = spec.value("seed", 0.0);
+    o.result = {{"scene", spec["scene"]}, {"steps", 10}, {"z_mean", 4.0 + 0.1 * seed}, {"phi", 0.5 + 0.01 * seed},
+                {"ad", spec["deposition"].value("adhesion_number", json())}, {"radius_um", 5.0},
+                {"work_of_adhesion_mJ_m2", 30.0}, {"phi_fidelity_bound", 0.02}, {"z_fidelity_bound", 0.3}};
+    return o;
+  }
+
+  explicit Harness(std::optional<std::string> token = std::nullopt, std::size_t max_queue = 100, Runner runner = by_seed) {
     dir = fs::temp_directory_path() / ("adh-handler-" + std::to_string(std::random_device{}()));
     fs::create_directories(dir);
     store = std::make_unique<adh::store::Store>(dir / "adhpack.sqlite");
     jobs = std::make_unique<adh::jobs::JobManager>(
-        *store, dir / "snapshots", 1, max_queue, [](const json& spec, const adh::scene::RunControl&) {
-          adh::scene::RunOutcome o;
-          o.status = adh::scene::RunStatus::succeeded;
-          // φ and Z differ by seed, so a sweep's replicas have a spread (0.01 in φ per seed).
-          const double seed = spec.value("seed", 0.0);
-          o.result = {{"scene", spec["scene"]}, {"steps", 10}, {"z_mean", 4.0 + 0.1 * seed}, {"phi", 0.5 + 0.01 * seed},
-                      {"ad", spec["deposition"].value("adhesion_number", json())}, {"radius_um", 5.0},
-                      {"work_of_adhesion_mJ_m2", 30.0}, {"phi_fidelity_bound", 0.02}, {"z_fidelity_bound", 0.3}};
-          return o;
-        });
+        *store, dir / "snapshots", 1, max_queue, std::move(runner));
     const std::string version(adh::api::code_version());
     ctx.reset(new adh::http::AppContext{*store, *jobs, schemas, token,
                                         [](const json& raw) { return adh::api::normalize_job_spec(raw); },
@@ -302,6 +308,55 @@ TEST(Handler, SweepPointsCarryMeanStatisticalErrorAndFidelityBound) {
   EXPECT_DOUBLE_EQ(p["phi"]["fidelity_bound"].get<double>(), 0.02);
   EXPECT_NEAR(p["phi"]["combined_error"].get<double>(), std::hypot(0.01 / std::sqrt(3.0), 0.02), 1e-12);
   EXPECT_NEAR(p["z_mean"]["statistical_error"].get<double>(), 0.1 / std::sqrt(3.0), 1e-12);
+}
+
+// The MLP check fits only settled adhesive-regime runs of one preset whose measured gravity effect
+// is below 3 %, and names the others with their reason: seeds 1-5 are eligible (on the theory's
+// curve, Z from 2.4 to 3.2), seed 6 did not settle, seed 7 fell with a 10 % gravity effect, seed 8
+// ran at the draft preset, and the Ad = 0.5 point is below the adhesive regime.
+TEST(Handler, MlpCheckUsesOnlySettledAdhesiveRunsOfOnePresetAndSaysWhy) {
+  Harness h(std::nullopt, 100, [](const json& spec, const adh::scene::RunControl&) {
+    adh::scene::RunOutcome o;
+    o.status = adh::scene::RunStatus::succeeded;
+    const int seed = spec["seed"].get<int>();
+    const double z = 2.2 + 0.2 * std::min(seed, 5);
+    o.result = {{"scene", "deposition"}, {"z_mean", z}, {"phi", adh::eos::adhesive_point(z).phi},
+                {"ad", spec["deposition"]["adhesion_number"]}, {"settled", seed != 6},
+                {"gravity_effect", seed == 7 ? 0.10 : 0.002}, {"phi_fidelity_bound", 0.02}};
+    return o;
+  });
+  h.jobs->start();
+  std::vector<std::int64_t> ids;
+  auto sweep = [&](double ad, int seed, int replicas, const char* preset) {
+    json base{{"scene", "deposition"}, {"seed", seed}, {"fidelity", {{"preset", preset}}}, {"deposition", {{"adhesion_number", ad}}}};
+    const auto r = h.call("POST", "/v1/sweeps", json{{"base", base}, {"axes", {{"replicas", replicas}}}}.dump());
+    ASSERT_EQ(r.status, 202) << r.body;
+    const json created = json::parse(r.body);
+    for (const auto& item : created["jobs"]) ids.push_back(item["id"].get<std::int64_t>());
+  };
+  sweep(20.0, 1, 7, "standard");  // seeds 1-7
+  sweep(20.0, 8, 1, "draft");
+  sweep(0.5, 1, 1, "standard");
+  ASSERT_EQ(ids.size(), 9u);
+  for (auto id : ids) {
+    for (int k = 0; k < 500 && h.store->job(id)->state != "succeeded"; ++k)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ASSERT_EQ(h.store->job(id)->state, "succeeded") << h.store->job(id)->error.value_or("");
+  }
+  const auto m = json::parse(h.call("GET", "/v1/mlp").body);
+  EXPECT_EQ(m["runs"]["fidelity"], "standard");
+  EXPECT_EQ(m["runs"]["used"], json(std::vector<std::int64_t>(ids.begin(), ids.begin() + 5)));
+  EXPECT_EQ(m["n_points"], 5);
+  const json& ex = m["runs"]["excluded"];
+  EXPECT_EQ(ex["not settled (phi and Z of a bed not at rest)"], 1) << ex.dump();
+  EXPECT_EQ(ex["gravity effect above 3 %"], 1);
+  EXPECT_EQ(ex["another fidelity preset (draft)"], 1);
+  EXPECT_EQ(ex["Ad at or below ad_min (not the adhesive regime)"], 1);
+  EXPECT_EQ(m["n_excluded"], 4);
+  // Points on the b(2) = 1.47 curve extrapolate to φ(2) = 0.1249, inside 1/8's tolerance.
+  ASSERT_TRUE(m["extrapolation"].is_object()) << m.dump();
+  EXPECT_NEAR(m["extrapolation"]["b_mlp"].get<double>(), 1.47, 1e-3);
+  EXPECT_TRUE(m["established"]["extrapolation_contains_mlp"].get<bool>());
 }
 
 // ---- Hardening (issue 15) ----

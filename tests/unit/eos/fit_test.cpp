@@ -86,11 +86,11 @@ TEST(eos_mlp, FewPointsSaySo) {
   EXPECT_EQ(m.n_points, 3);
   EXPECT_EQ(m.n_adhesive, 2);
   EXPECT_FALSE(m.fit.has_value());
-  EXPECT_FALSE(m.trend_kendall_tau.has_value());
-  EXPECT_FALSE(m.established_c3_consistent || m.established_c3_differs ||
-               m.established_trend_toward_mlp || m.established_reaches_mlp);
+  EXPECT_FALSE(m.extrapolation.has_value());
+  EXPECT_FALSE(m.established_c3_consistent || m.established_c3_differs || m.established_extrapolation_contains_mlp ||
+               m.established_extrapolation_excludes_mlp || m.established_reaches_mlp);
   EXPECT_TRUE(any_contains(m.verdicts, "not fitted"));
-  EXPECT_TRUE(any_contains(m.verdicts, "no trend"));
+  EXPECT_TRUE(any_contains(m.verdicts, "not extrapolated"));
   ASSERT_TRUE(m.nearest.has_value());
   EXPECT_EQ(m.nearest->index, 2);
 }
@@ -116,7 +116,7 @@ std::vector<DataPoint> sweep(bool toward) {
     const double z = toward ? 4.0 - 1.75 * i / (n - 1) : 2.25 + 1.75 * i / (n - 1);
     d.push_back({z, adhesive_point(z).phi, ad});
   }
-  d.push_back({5.8, 0.62, 0.01});  // a non-adhesive run: must not enter fit or trend
+  d.push_back({5.8, 0.62, 0.01});  // a non-adhesive run: must not enter fit or extrapolation
   return d;
 }
 
@@ -125,8 +125,13 @@ TEST(eos_mlp, DataHeadingTowardMlp) {
   for (const auto& v : m.verdicts) std::printf("[eos] %s\n", v.c_str());
   EXPECT_EQ(m.n_adhesive, 10);
   ASSERT_TRUE(m.fit.has_value());
-  EXPECT_TRUE(m.heads_toward_mlp);
-  EXPECT_TRUE(m.established_trend_toward_mlp);
+  ASSERT_TRUE(m.extrapolation.has_value());
+  // Exact points of the b(2) = 1.47 curve: the band is φ(2; 1.47) = 0.12491 itself, within the
+  // 1e-4 tolerance of 1/8, and the best b(2) is recovered to 1e-4.
+  EXPECT_NEAR(m.extrapolation->b_mlp, 1.47, 1e-4);
+  EXPECT_TRUE(m.extrapolation->bounded);
+  EXPECT_TRUE(m.established_extrapolation_contains_mlp);
+  EXPECT_FALSE(m.established_extrapolation_excludes_mlp);
   EXPECT_TRUE(m.established_c3_consistent) << "data were made with c3 = 1";
   EXPECT_FALSE(m.established_c3_differs);
   EXPECT_FALSE(m.established_reaches_mlp) << "Z = 2.25 stops short of MLP";
@@ -134,12 +139,31 @@ TEST(eos_mlp, DataHeadingTowardMlp) {
   EXPECT_EQ(m.nearest->index, 9) << "the largest Ad run";
 }
 
-TEST(eos_mlp, DataMovingAwayFromMlp) {
-  const MlpCheck m = check_mlp(sweep(false));
-  EXPECT_FALSE(m.heads_toward_mlp);
-  EXPECT_FALSE(m.established_trend_toward_mlp);
-  ASSERT_TRUE(m.trend_z_score.has_value());
-  EXPECT_GT(*m.trend_z_score, 1.96);
+// The statement can fail: data of a looser branch (b(2) = 1.0, so φ(2) ≈ 0.17) with σ = 0.003
+// noise extrapolate to a band that excludes 1/8; the same data between Z = 4.5 and 5.5 leave a band
+// wider than 0.05 that holds 1/8 and establish nothing either way.
+TEST(eos_mlp, ExtrapolationExcludesMlpForALooserBranchAndSaysSoWhenUnconstrained) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.003);
+  std::vector<DataPoint> loose, far;
+  for (int i = 0; i < 12; ++i) {
+    const double z = 2.2 + 2.0 * i / 11.0, zf = 4.5 + 1.0 * i / 11.0;
+    loose.push_back({z, adhesive_point(z, {1.0, 1.0}).phi + noise(rng), 10.0});
+    far.push_back({zf, adhesive_point(zf, {1.0, 1.0}).phi + noise(rng), 10.0});
+  }
+  const MlpCheck m = check_mlp(loose);
+  ASSERT_TRUE(m.extrapolation.has_value());
+  std::printf("[eos] %s\n", m.verdicts.back().c_str());
+  EXPECT_GT(m.extrapolation->phi_low, 0.125);
+  EXPECT_TRUE(m.established_extrapolation_excludes_mlp);
+  EXPECT_FALSE(m.established_extrapolation_contains_mlp);
+  EXPECT_NEAR(m.extrapolation->b_mlp, 1.0, 0.15);
+  const MlpCheck f = check_mlp(far);
+  ASSERT_TRUE(f.extrapolation.has_value());
+  std::printf("[eos] %s\n", f.verdicts.back().c_str());
+  EXPECT_FALSE(f.established_extrapolation_contains_mlp);
+  EXPECT_GT(f.extrapolation->phi_high - f.extrapolation->phi_low, 0.05) << "Z >= 4.5 barely constrains phi(2)";
+  EXPECT_FALSE(f.established_extrapolation_excludes_mlp);
 }
 
 TEST(eos_mlp, ConsistencyVerdictIsCalibrated) {
