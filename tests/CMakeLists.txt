@@ -33,6 +33,12 @@ foreach(dir unit physics server client)
   endif()
 endforeach()
 
+# libFuzzer targets (clang only; tests/fuzz/run.sh builds and runs them, .ci/run calls it).
+option(ADH_FUZZ "Build the libFuzzer targets of tests/fuzz (needs CMAKE_CXX_COMPILER=clang++)" OFF)
+if(ADH_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+
 # Benchmarks are built, never run by ctest.
 find_package(benchmark QUIET)
 if(benchmark_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)

@@ -59,7 +59,7 @@ bool is_json_media_type(std::string_view ct) {
 
 std::optional<std::string> host_name(std::string_view h) {
   h = trim(h);
-  std::string_view name, port;
+  std::string_view name;
   if (!h.empty() && h.front() == '[') {
     const auto close = h.find(']');
     if (close == std::string_view::npos) return std::nullopt;
@@ -74,7 +74,7 @@ std::optional<std::string> host_name(std::string_view h) {
   if (colon != std::string_view::npos && !is_port(h.substr(colon + 1))) return std::nullopt;
   if (name.empty()) return std::nullopt;
   for (char c : name)
-    if (!(is_tchar(c) && c != '*') ) return std::nullopt;  // reg-name characters, no wildcards
+    if (!is_tchar(c) || c == '*') return std::nullopt;  // reg-name characters, no wildcards
   std::string out = ascii_lower(name);
   if (out.back() == '.') out.pop_back();  // "localhost." is the same name
   if (out.empty()) return std::nullopt;
