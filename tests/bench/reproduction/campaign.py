@@ -33,6 +33,9 @@ RHO = 2500.0  # default density, kg/m^3
 GRAVITY_LIMIT = 0.03  # the paper keeps the gravity effect on the impact speed below 3 %
 INLET_HEIGHT_RADII = 10.0  # the schema's default H
 
+# Sets whose H5MD snapshots are kept in the repository (docs/data/reproduction/snapshots/).
+SNAPSHOT_SETS = ("fig1",)
+
 # The adhesion numbers of the campaign: 0.01 to 96 (the paper's high point), log-spaced.
 CAMPAIGN_ADS = [0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 96.0]
 
@@ -147,6 +150,9 @@ class Daemon:
         for _ in range(200):
             try:
                 if self.request("GET", "/readyz")[0] == 200:
+                    time.sleep(0.5)
+                    if self.proc.poll() is not None:  # refused: a daemon of an earlier run holds the port
+                        print(f"using the adhpackd already serving 127.0.0.1:{port} (see {self.log.name})", flush=True)
                     return
             except OSError:
                 pass
@@ -163,6 +169,19 @@ class Daemon:
         data = r.read()
         c.close()
         return r.status, (json.loads(data) if data else None)
+
+    def download(self, path, to):
+        c = http.client.HTTPConnection("127.0.0.1", self.port, timeout=60)
+        c.request("GET", path)
+        r = c.getresponse()
+        data = r.read()
+        c.close()
+        if r.status == 200:
+            os.makedirs(os.path.dirname(to), exist_ok=True)
+            with open(to + ".tmp", "wb") as f:
+                f.write(data)
+            os.replace(to + ".tmp", to)
+        return r.status
 
     def stop(self):
         self.proc.send_signal(signal.SIGTERM)
@@ -238,8 +257,8 @@ def main():
                 for j in sweep["jobs"]:
                     _, job = daemon.request("GET", f"/v1/jobs/{j['id']}")
                     spec = raw_of(job["spec"], specs)
-                    if spec is not None:
-                        pending[j["id"]] = (n, key_of(spec), spec)
+                    if spec is not None:  # one job may serve two sets (the daemon deduplicates)
+                        pending.setdefault(j["id"], []).append((n, key_of(spec), spec))
         print(f"{len(pending)} runs queued", flush=True)
         while pending and time.time() - start < a.hours * 3600:
             time.sleep(20)
@@ -247,19 +266,22 @@ def main():
                 status, job = daemon.request("GET", f"/v1/jobs/{jid}")
                 if job["state"] in ("queued", "running"):
                     continue
-                n, key, spec = pending.pop(jid)
-                record = {"key": key, "set": n, "job_id": jid, "state": job["state"], "spec": spec,
-                          "canonical_spec": job["spec"], "error": job.get("error")}
-                if job["state"] == "succeeded":
-                    _, res = daemon.request("GET", f"/v1/results/{jid}")
-                    record["result"] = res["result"]
-                    append(n, record)
-                    r = res["result"]
-                    print(f"{n} job {jid}: phi {r.get('phi')} Z {r.get('z_mean')} settled {r.get('settled')} "
-                          f"by {r.get('settled_by')} wall {r.get('wall_time_s', 0) / 60:.1f} min", flush=True)
-                else:
-                    append(n + ".failed", record)
-                    print(f"{n} job {jid}: {job['state']}: {job.get('error')}", flush=True)
+                res = daemon.request("GET", f"/v1/results/{jid}")[1] if job["state"] == "succeeded" else None
+                for n, key, spec in pending.pop(jid):
+                    record = {"key": key, "set": n, "job_id": jid, "state": job["state"], "spec": spec,
+                              "canonical_spec": job["spec"], "error": job.get("error")}
+                    if res is not None:
+                        record["result"] = res["result"]
+                        if n in SNAPSHOT_SETS:  # fig. 1 is drawn from the packings themselves
+                            daemon.download(f"/v1/results/{jid}/snapshot",
+                                            os.path.join(DATA, "snapshots", f"{n}-{jid}.h5"))
+                        append(n, record)
+                        r = res["result"]
+                        print(f"{n} job {jid}: phi {r.get('phi')} Z {r.get('z_mean')} settled {r.get('settled')} "
+                              f"by {r.get('settled_by')} wall {r.get('wall_time_s', 0) / 60:.1f} min", flush=True)
+                    else:
+                        append(n + ".failed", record)
+                        print(f"{n} job {jid}: {job['state']}: {job.get('error')}", flush=True)
     finally:
         daemon.stop()
 

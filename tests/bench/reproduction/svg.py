@@ -100,7 +100,8 @@ def packing(positions, contacts, side, x0, y0, scale, title, uid):
         v = z * ce - depth * se
         return u, v, depth * ce + z * se
 
-    out = [f'<text x="{x0}" y="{y0 - 8}" font-size="13">{title}</text>']
+    lines = title if isinstance(title, (list, tuple)) else [title]
+    out = [f'<text x="{x0}" y="{y0 - 8 - 15 * (len(lines) - 1 - k)}" font-size="13">{t}</text>' for k, t in enumerate(lines)]
     pts = []
     for (x, y, z), c in zip(positions, contacts):
         u, v, d = project(x, y, z)

@@ -1,0 +1,457 @@
+#!/usr/bin/env python3
+"""Writes docs/reproduction.md and its figures from the campaign's runs (campaign.py).
+
+Reads docs/data/reproduction/<set>.jsonl, and draws:
+  docs/reproduction_convergence.svg  phi and Z against the inlet's arrival rate (the rate study)
+  docs/reproduction_fig2.svg         phi against Ad, semi-log, markers per r_p and w, Z(Ad) inset
+  docs/reproduction_fig3.svg         (Z, phi) of every settled adhesive run on the adhesive EOS with
+                                     the fitted c3 and its band, and P(c) of three runs against theory
+  docs/reproduction_fig1.svg         six packings coloured by contact number (from H5MD snapshots)
+with the verdict table against the paper's figures. Nothing is tuned: a target missed is reported
+as missed, a target without enough settled runs as not established.
+
+  python3 tests/bench/reproduction/report.py [--build build]
+"""
+import argparse
+import json
+import math
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import svg  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+DATA = os.path.join(ROOT, "docs", "data", "reproduction")
+DOCS = os.path.join(ROOT, "docs")
+RADIUS_MARKER = {1.0: "circle", 5.0: "square", 10.0: "triangle", 50.0: "diamond"}
+W_COLOUR = {30.0: "#1f4e9c", 15.0: "#d1495b", 5.0: "#2a9d55", 0.0: "#555555"}
+
+
+def load(name):
+    path = os.path.join(DATA, name + ".jsonl")
+    if not os.path.exists(path):
+        return []
+    out, seen = [], set()
+    with open(path) as f:
+        for line in f:
+            if line.strip():
+                rec = json.loads(line)
+                if rec["key"] not in seen:
+                    seen.add(rec["key"])
+                    out.append(rec)
+    return out
+
+
+def row(rec):
+    """The figures of one run a table and a verdict need."""
+    s, r = rec["spec"], rec["result"]
+    d = s["deposition"]
+    return {"job": rec["job_id"], "seed": s["seed"], "r": s["particles"]["radius_um"], "n": s["particles"]["count"],
+            "w": s["material"]["work_of_adhesion_mJ_m2"], "mu": s["material"].get("friction_coefficient", 0.3),
+            "E": s["material"].get("youngs_modulus_Pa", 1e10), "box": d["box_side_radii"],
+            "ad": r.get("ad"), "ad_eff": r.get("ad_effective"), "u0": r.get("velocity_m_s"),
+            "phi_in": d.get("inlet_volume_fraction", 0.01), "gravity": s["model"]["gravity"],
+            "g_eff": r.get("gravity_effect"), "phi": r.get("phi"), "phi_v": r.get("phi_voronoi"), "z": r.get("z_mean"),
+            "settled": bool(r.get("settled")), "by": r.get("settled_by"), "preset": s["fidelity"]["preset"],
+            "wall": r.get("wall_time_s"), "valid": bool(r.get("analysis_valid")), "cdf": r.get("voronoi_cdf"),
+            "snapshot": r.get("snapshot")}
+
+
+def good(rows):
+    return [x for x in rows if x["settled"] and x["valid"] and x["phi"] is not None and x["z"] is not None]
+
+
+def mean_se(values):
+    if not values:
+        return None, None
+    m = statistics.fmean(values)
+    se = statistics.stdev(values) / math.sqrt(len(values)) if len(values) > 1 else None
+    return m, se
+
+
+def fmt(x, spec=".3f"):
+    return "—" if x is None else format(x, spec)
+
+
+def pm(m, se, spec=".3f"):
+    if m is None:
+        return "—"
+    return format(m, spec) + ("" if se is None else " ± " + format(se, spec))
+
+
+# ---------------------------------------------------------------- convergence in the arrival rate
+def convergence(rows):
+    """Per Ad: the rates halved in turn; converged at the highest rate whose phi and Z are within
+    0.01 and 0.05 of the next (halved) rate's."""
+    table, decisions = [], {}
+    for ad in sorted({x["ad"] for x in rows}):
+        rates = sorted({x["phi_in"] for x in rows if x["ad"] == ad}, reverse=True)
+        stats = {}
+        for q in rates:
+            g = good([x for x in rows if x["ad"] == ad and x["phi_in"] == q])
+            allr = [x for x in rows if x["ad"] == ad and x["phi_in"] == q]
+            stats[q] = (mean_se([x["phi"] for x in g]), mean_se([x["z"] for x in g]), len(g), len(allr))
+            table.append((ad, q, stats[q]))
+        chosen = None
+        for a, b in zip(rates, rates[1:]):
+            (pa, _), (za, _), na, _ = stats[a]
+            (pb, _), (zb, _), nb, _ = stats[b]
+            if na >= 2 and nb >= 2 and abs(pa - pb) < 0.01 and abs(za - zb) < 0.05:
+                chosen = a
+                break
+        decisions[ad] = chosen
+    return table, decisions
+
+
+def convergence_svg(table, path):
+    if not table:
+        return False
+    body = []
+    for k, (key, label, lo, hi) in enumerate((("phi", "φ", 0.0, 0.4), ("z", "Z", 1.5, 3.5))):
+        ax = svg.Axes(80 + 380 * k, 30, 300, 260, (0.001, 0.05), (lo, hi), xlog=True)
+        ax.frame("φ_in (solid fraction of the incoming stream)", label, [0.001, 0.01], [lo + (hi - lo) * i / 4 for i in range(5)])
+        body += ax.out
+        ax.out = body
+        for j, ad in enumerate(sorted({t[0] for t in table})):
+            colour = ["#1f4e9c", "#d1495b"][j % 2]
+            pts = []
+            for a, q, ((pm_, pse), (zm, zse), n, _) in table:
+                if a != ad or n == 0:
+                    continue
+                m, se = (pm_, pse) if key == "phi" else (zm, zse)
+                ax.point(q, m, "circle", colour, yerr=se)
+                pts.append((q, m))
+            if pts:
+                ax.polyline(sorted(pts), colour, 1)
+            body.append(f'<text x="{100 + 380 * k}" y="{50 + 16 * j}" fill="{colour}" font-size="12">Ad = {ad:g}</text>')
+    with open(path, "w") as f:
+        f.write(svg.document(780, 340, body))
+    return True
+
+
+# ---------------------------------------------------------------- fig. 2: phi(Ad), Z(Ad) inset
+def fig2_svg(rows, path):
+    pts = [x for x in rows if x["phi"] is not None and x["valid"] and x["ad"]]
+    if not pts:
+        return False
+    ax = svg.Axes(80, 30, 560, 380, (0.005, 200), (0.0, 0.7), xlog=True)
+    ax.frame("Ad (adhesion number, nominal)", "φ", [0.01, 0.1, 1, 10, 100], [0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7])
+    ax.hline(0.64, "RCP 0.64")
+    ax.vline(1.0, "Ad = 1")
+    ax.point(96, 0.154, "down", "black", filled=False, size=6, yerr=0.03)
+    for x in pts:
+        ax.point(x["ad"], x["phi"], RADIUS_MARKER.get(x["r"], "circle"), W_COLOUR.get(x["w"], "black"), filled=x["settled"])
+    inset = svg.Axes(420, 50, 200, 140, (0.005, 200), (1.5, 7.0), xlog=True)
+    inset.frame("Ad", "Z", [0.01, 1, 100], [2, 4, 6], font=10)
+    for x in pts:
+        inset.point(x["ad"], x["z"], RADIUS_MARKER.get(x["r"], "circle"), W_COLOUR.get(x["w"], "black"), filled=x["settled"], size=3)
+    legend = []
+    for k, (r, shape) in enumerate(RADIUS_MARKER.items()):
+        legend.append(svg.marker(shape, 100, 440 + 16 * k, 4.5, "white", "black"))
+        legend.append(f'<text x="112" y="{444 + 16 * k}" font-size="12">r_p = {r:g} µm</text>')
+    for k, (w, colour) in enumerate(W_COLOUR.items()):
+        if w == 0.0:
+            continue
+        legend.append(svg.marker("circle", 260, 440 + 16 * k, 4.5, colour, colour))
+        legend.append(f'<text x="272" y="{444 + 16 * k}" font-size="12">w = {w:g} mJ/m²</text>')
+    legend.append(svg.marker("down", 420, 440, 6, "white", "black"))
+    legend.append('<text x="432" y="444" font-size="12">paper: φ = 0.154 ± 0.03 at Ad = 96</text>')
+    legend.append('<text x="420" y="462" font-size="12">open marker: run not settled</text>')
+    with open(path, "w") as f:
+        f.write(svg.document(680, 520, ax.out + inset.out + legend))
+    return True
+
+
+# ---------------------------------------------------------------- fig. 3: EOS and P(c)
+def eos_report(build, points, cdf_runs):
+    tool = os.path.join(build, "tests", "bench", "reproduction", "adh_eos_report")
+    if not os.path.exists(tool) or not points:
+        return None
+    req = {"points": [{"z": x["z"], "phi": x["phi"], "ad": x["ad"]} for x in points if 2 <= x["z"] <= 6],
+           "cdf": [{"z": min(max(x["z"], 2.0), 6.0), "c": x["cdf"]["c"]} for x in cdf_runs]}
+    out = subprocess.run([tool], input=json.dumps(req), capture_output=True, text=True)
+    if out.returncode != 0:
+        print(out.stderr, file=sys.stderr)
+        return None
+    return json.loads(out.stdout)
+
+
+def fig3_svg(points, eos, cdf_runs, path):
+    if eos is None:
+        return False
+    ax = svg.Axes(80, 30, 420, 360, (1.8, 6.2), (0.0, 0.7))
+    ax.frame("Z", "φ", [2, 3, 4, 5, 6], [0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7])
+    c = eos["curves"]
+    if "fit_low" in c and "fit_high" in c:
+        ax.band([tuple(p) for p in c["fit_low"]], [tuple(p) for p in c["fit_high"]], "#1f4e9c")
+    if "fit" in c:
+        ax.polyline([tuple(p) for p in c["fit"]], "#1f4e9c", 2)
+    ax.polyline([tuple(p) for p in c["paper_c3_1"]], "#888888", 1.5, dash="6 4")
+    ax.point(2.0, 0.125, "down", "black", filled=False, size=6)
+    ax.point(4.0, 0.536, "square", "black", filled=False, size=5)
+    ax.point(6.0, 0.634, "diamond", "black", filled=False, size=6)
+    for x in points:
+        ax.point(x["z"], x["phi"], RADIUS_MARKER.get(x["r"], "circle"), W_COLOUR.get(x["w"], "black"), size=3.5)
+    m = eos["mlp"]
+    label = (f"fit: c3 = {m['c3']:.3g} ± {1.96 * m['c3_stderr']:.2g} (95 %)" if m.get("c3_stderr") else
+             ("fit: c3 = " + format(m["c3"], ".3g") if "c3" in m else "no fit (too few runs)"))
+    body = ax.out + [f'<text x="100" y="52" font-size="12" fill="#1f4e9c">{label}</text>',
+                     '<text x="100" y="68" font-size="12" fill="#888888">paper: c3 = 1</text>',
+                     '<text x="100" y="84" font-size="12">open: MLP (2, 1/8), RLP (4, 0.536), RCP (6, 0.634)</text>']
+    px = svg.Axes(580, 30, 300, 360, (1.0, 2.0), (0.0, 1.0))
+    px.frame("c (in r_p)", "P(c)", [1.0, 1.25, 1.5, 1.75, 2.0], [0, 0.25, 0.5, 0.75, 1.0])
+    for k, (x, th) in enumerate(zip(cdf_runs, eos["cdf"])):
+        colour = ["#1f4e9c", "#d1495b", "#2a9d55"][k % 3]
+        px.polyline([(cc, pp) for cc, pp in zip(x["cdf"]["c"], x["cdf"]["p"]) if cc <= 2.0], colour, 2)
+        px.polyline([(cc, pp) for cc, pp in zip(th["c"], th["p"]) if cc <= 2.0], colour, 1.2, dash="5 3")
+        body.append(f'<text x="700" y="{52 + 16 * k}" font-size="12" fill="{colour}">Ad {x["ad"]:.3g}, Z {x["z"]:.2f}</text>')
+    body.append('<text x="700" y="104" font-size="12">solid: measured, dashed: theory</text>')
+    with open(path, "w") as f:
+        f.write(svg.document(920, 440, body + px.out))
+    return True
+
+
+# ---------------------------------------------------------------- fig. 1: packings
+def fig1_svg(build, recs, path):
+    tool = os.path.join(build, "tests", "bench", "reproduction", "adh_snapshot_json")
+    panels = []
+    for rec in recs:
+        snap = os.path.join(DATA, "snapshots", f"{rec['set']}-{rec['job_id']}.h5")
+        if not (os.path.exists(tool) and os.path.exists(snap)):
+            continue
+        out = subprocess.run([tool, snap], capture_output=True, text=True)
+        if out.returncode == 0:
+            panels.append((rec, json.loads(out.stdout)))
+    if not panels:
+        return False
+    body, cols, cell = [], 3, 300
+    for k, (rec, p) in enumerate(panels):
+        s = rec["spec"]
+        r = rec["result"]
+        title = [f"r_p = {s['particles']['radius_um']:g} µm, U0 = {r['velocity_m_s']:.3g} m/s (Ad {r['ad']:.3g})",
+                 f"φ {fmt(r.get('phi'))}, Z {fmt(r.get('z_mean'), '.2f')}" + ("" if r.get("settled") else ", not settled")]
+        height = max(x[2] for x in p["position_radii"]) + 1
+        scale = min(cell / (1.45 * p["box_side_radii"]), (cell - 40) / (0.9 * height + 0.6 * p["box_side_radii"]))
+        body += svg.packing(p["position_radii"], p["contacts"], p["box_side_radii"], 20 + (k % cols) * cell,
+                            55 + (k // cols) * (cell + 45), scale, title, k)
+    rows_n = (len(panels) + cols - 1) // cols
+    body += svg.z_legend(20, 55 + rows_n * (cell + 45))
+    with open(path, "w") as f:
+        f.write(svg.document(cols * cell + 40, rows_n * (cell + 45) + 110, body))
+    return True
+
+
+# ---------------------------------------------------------------- verdicts
+def verdicts(camp, conv_rows, refs, box40, stiff, bias):
+    out = []
+
+    def add(target, verdict, evidence):
+        out.append((target, verdict, evidence))
+
+    g = good(camp)
+    near96 = [x for x in g if x["ad"] and abs(math.log(x["ad"] / 96)) < 0.05]
+    if near96:
+        m, se = mean_se([x["phi"] for x in near96])
+        add("φ(Ad ≈ 96) = 0.154 ± 0.03", "met" if abs(m - 0.154) <= 0.03 else "not met",
+            f"{len(near96)} settled runs at Ad = 96 (r_p {sorted({x['r'] for x in near96})} µm): φ = {pm(m, se)}")
+    else:
+        add("φ(Ad ≈ 96) = 0.154 ± 0.03", "not established", "no settled campaign run at Ad = 96 yet")
+    adh = [x for x in g if x["ad"] and x["ad"] > 1]
+    if adh:
+        low = min(adh, key=lambda x: x["z"])
+        z_corr = low["z"] + (bias["z"] if bias.get("z") is not None else 0.0)
+        ev = f"lowest settled Z {low['z']:.3f} (Ad {low['ad']:.3g}, r_p {low['r']:g} µm, `{low['preset']}`)"
+        if bias.get("z") is not None:
+            ev += f"; corrected by the measured reference − standard bias {bias['z']:+.3f}: {z_corr:.3f}"
+        else:
+            ev += "; the reference − standard bias at this scale is not measured yet, so uncorrected"
+        add("lowest Z = 2.25 ± 0.3", "met" if abs(z_corr - 2.25) <= 0.3 else "not met", ev)
+    else:
+        add("lowest Z = 2.25 ± 0.3", "not established", "no settled run with Ad > 1 yet")
+    lo = [x for x in g if x["ad"] and x["ad"] < 1]
+    if lo:
+        ok = all(0.55 <= x["phi"] <= 0.64 and 4 <= x["z"] <= 6 for x in lo)
+        add("Ad < 1: φ in [0.55, 0.64], 4 ≤ Z ≤ 6", "met" if ok else "not met",
+            ", ".join(f"Ad {x['ad']:.3g}/{x['r']:g} µm: φ {x['phi']:.3f}, Z {x['z']:.2f}" for x in lo[:12]))
+    else:
+        add("Ad < 1: φ in [0.55, 0.64], 4 ≤ Z ≤ 6", "not established", "no settled run with Ad < 1 yet")
+    at1 = [x for x in g if x["ad"] == 1.0]
+    if at1:
+        m, se = mean_se([x["z"] for x in at1])
+        add("Z ≈ 4 at Ad ≈ 1 (within 0.5)", "met" if abs(m - 4) <= 0.5 else "not met", f"{len(at1)} runs: Z = {pm(m, se)}")
+    else:
+        add("Z ≈ 4 at Ad ≈ 1", "not established", "no settled run at Ad = 1 yet")
+    spreads = []
+    for ad in sorted({x["ad"] for x in adh}):
+        groups = {}
+        for x in adh:
+            if x["ad"] == ad:
+                groups.setdefault((x["r"], x["w"]), []).append(x["phi"])
+        if len(groups) >= 2:
+            means = {k: statistics.fmean(v) for k, v in groups.items()}
+            spreads.append((ad, max(means.values()) - min(means.values()), len(groups)))
+    if spreads:
+        worst = max(s for _, s, _ in spreads)
+        add("Ad > 1: different r_p and w at equal Ad on one curve within 0.03", "met" if worst <= 0.03 else "not met",
+            "; ".join(f"Ad {a:g}: spread {s:.3f} over {n} (r_p, w)" for a, s, n in spreads))
+    else:
+        add("Ad > 1: one curve across r_p and w", "not established", "no Ad yet with two (r_p, w) settled")
+    fl = good([x for x in refs if x["w"] == 0 and x["mu"] == 0])
+    if fl:
+        m, se = mean_se([x["phi"] for x in fl])
+        zm, zse = mean_se([x["z"] for x in fl])
+        add("frictionless: φ ≤ 0.645, Z = 6 ± 0.3", "met" if m <= 0.645 and abs(zm - 6) <= 0.3 else "not met",
+            f"{len(fl)} runs: φ = {pm(m, se)}, Z = {pm(zm, zse)}")
+    else:
+        add("frictionless: φ ≤ 0.645, Z = 6 ± 0.3", "not established", "no settled frictionless run yet")
+    b40 = good(box40)
+    if b40:
+        ev = []
+        ok = True
+        for x in b40:
+            same = [y for y in g if y["ad"] == x["ad"] and y["r"] == x["r"] and y["w"] == x["w"]]
+            if len(same) >= 2:
+                m, se = mean_se([y["phi"] for y in same])
+                sd = statistics.stdev([y["phi"] for y in same])
+                ok = ok and abs(x["phi"] - m) <= 2 * sd
+                ev.append(f"Ad {x['ad']:g}: L = 40: {x['phi']:.3f} against L = 20: {pm(m, se)} (seed sd {sd:.3f})")
+        add("L = 40 r_p against 20 r_p within the seed scatter", ("met" if ok else "not met") if ev else "not established",
+            "; ".join(ev) or "the L = 20 runs at the same points are not all in yet")
+    else:
+        add("L = 40 r_p against 20 r_p within the seed scatter", "not established", "no settled L = 40 run yet")
+    reg = []
+    for lo_, hi_, name, test in ((0, 0.011, "RCP (φ ≥ 0.62)", lambda p: p >= 0.62), (0.011, 1.0, "RLP (0.53 ≤ φ < 0.62)", lambda p: 0.53 <= p < 0.62)):
+        xs = [x for x in g if x["ad"] and lo_ < x["ad"] <= hi_]
+        if xs:
+            reg.append((name, all(test(x["phi"]) for x in xs), ", ".join(f"{x['ad']:.3g}: {x['phi']:.3f}" for x in xs[:8])))
+    if reg:
+        add("regimes of the companion study (RCP Ad < 0.01, RLP 0.01–1)", "met" if all(r[1] for r in reg) else "not met",
+            "; ".join(f"{n}: {e}" for n, _, e in reg))
+    else:
+        add("regimes of the companion study", "not established", "no settled run below Ad = 1 yet")
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    a = ap.parse_args()
+    sets = {n: [row(r) for r in load(n)] for n in ("convergence", "fig1", "campaign", "standard_beside_reference",
+                                                     "reference", "no_adhesion", "stiffness", "box40")}
+    raw_fig1 = load("fig1")
+    conv_table, conv_dec = convergence(sets["convergence"])
+    # Fidelity bias at this scale: reference minus standard on the same points and seeds.
+    pairs = []
+    std = {(x["r"], x["ad"], x["seed"]): x for x in good(sets["standard_beside_reference"] + sets["campaign"])}
+    for x in good(sets["reference"]):
+        y = std.get((x["r"], x["ad"], x["seed"]))
+        if y:
+            pairs.append((x["phi"] - y["phi"], x["z"] - y["z"]))
+    bias = {"phi": statistics.fmean(p[0] for p in pairs) if pairs else None,
+            "z": statistics.fmean(p[1] for p in pairs) if len(pairs) >= 2 else None, "n": len(pairs)}
+    camp = sets["campaign"] + sets["convergence"]  # the rate study's default-rate runs are campaign points too
+    camp = [x for x in camp if x["phi_in"] == 0.01]
+    g = good(camp)
+    points_eos = [x for x in g if x["ad"] and x["ad"] > 1 and x["preset"] == "standard" and (x["g_eff"] or 0) < 0.03]
+    cdf_runs = sorted([x for x in points_eos if x["cdf"]], key=lambda x: x["ad"])
+    cdf_runs = [cdf_runs[i] for i in sorted({0, len(cdf_runs) // 2, len(cdf_runs) - 1})] if len(cdf_runs) >= 3 else cdf_runs
+    eos = eos_report(a.build, points_eos, cdf_runs)
+    figs = {"convergence": convergence_svg(conv_table, os.path.join(DOCS, "reproduction_convergence.svg")),
+            "fig2": fig2_svg(camp + sets["no_adhesion"], os.path.join(DOCS, "reproduction_fig2.svg")),
+            "fig3": fig3_svg(points_eos, eos, cdf_runs, os.path.join(DOCS, "reproduction_fig3.svg")),
+            "fig1": fig1_svg(a.build, raw_fig1, os.path.join(DOCS, "reproduction_fig1.svg"))}
+    checks = verdicts(camp, sets["convergence"], sets["no_adhesion"], sets["box40"], sets["stiffness"], bias)
+    write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks)
+
+
+def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks):
+    total = sum(len(v) for v in sets.values())
+    path = os.path.join(DOCS, "reproduction.md")
+    with open(path, "w") as f:
+        w = f.write
+        w("# Reproducing Liu, Li, Baule & Makse (2015) at the paper's scale\n\n")
+        w("Liu, Li, Baule & Makse, *Adhesive loose packings of small dry particles*, Soft Matter 2015 "
+          "(arXiv 1410.2165): 1000 spheres in a periodic box of side L = 20 r_p, entering at U0 through the "
+          "top of a control volume above the bed, gravity a correction below 3 % of the impact speed; "
+          "radii 1–50 µm, w = 5–30 mJ/m², Ad = w / (2 ρ U0² r_p) from 0.01 to ~100.\n\n")
+        w(f"This page is written by `python3 tests/bench/reproduction/report.py` from the {total} runs in "
+          "`docs/data/reproduction/*.jsonl` (each with its full spec and result), which "
+          "`tests/bench/reproduction/campaign.py` appends to as each run finishes, through the daemon as "
+          f"sweeps; a rerun of the campaign skips what is there. Written {time.strftime('%Y-%m-%d %H:%M')}.\n\n")
+        w("## What this replaces\n\n")
+        w("An earlier reproduction ran 100 spheres in a 5 r_p box (2.5 diameters), released as one dense "
+          "column at the `draft` preset with gravity over a ~200 r_p fall. It is withdrawn: frictionless beds "
+          "came out at φ 0.653–0.662, above random close packing, which points at ordering in the tiny box; "
+          "10 µm spheres at a nominal Ad = 50 landed at about twice U0 (Ad_effective ≈ 11) while the result "
+          "said 50; and φ at Ad = 100 depended on the column's φ0 (0.271 / 0.230 / 0.211 at φ0 = 0.05 / 0.02 "
+          "/ 0.01), so it was not converged in the arrival flux. Everything below is the paper's scene.\n\n")
+        w("## Protocol and material\n\n")
+        w("- Scene: N = 1000, L = 20 r_p, `insertion: inlet` with H = 10 r_p and the arrival rate below; "
+          "the floor at z = 0, x and y periodic, a reflecting lid one diameter above the inlet.\n")
+        w("- Material (the paper's constants are in its supplementary information, which we do not have): "
+          "ρ = 2500 kg/m³, E = 1e10 Pa, ν = 0.33, restitution 0.5, μ = 0.3, Θ_crit = 0.01 rad, "
+          "rolling damping η_R = η_N R; w as each run says.\n")
+        w("- Gravity is on where its predicted effect on the impact speed is below 3 % (g H / U0² < 0.03) "
+          "and off elsewhere (the paper's limit Fr → ∞); every run reports the measured effect "
+          "(`gravity_effect`) and Ad_effective beside the nominal Ad.\n")
+        w("- Fidelity: the `standard` preset throughout (λ raised by the validity guard where needed); "
+          "`reference` runs beside it at r_p 1 and 5 µm, Ad 3 and 50 measure the bias. Presets are never "
+          "mixed in one curve.\n")
+        w("- A run counts only when settled (by the energy rule or the structure rule, `settled_by`); an "
+          "unsettled run is drawn open and never enters a verdict.\n\n")
+        w("## Progress of the campaign\n\n| set | runs in | settled |\n|---|---|---|\n")
+        for n, v in sets.items():
+            w(f"| {n} | {len(v)} | {len(good(v))} |\n")
+        w("\n## Arrival rate: the convergence study\n\n")
+        w("φ_in = rate · V0 / (U0 L²), the solid fraction of the incoming stream. At Ad = 10 and 96 (r_p = 1 µm, "
+          "w = 30 mJ/m²) the rate is halved from φ_in = 0.02 until φ moves by less than 0.01 and Z by less "
+          "than 0.05 (3 seeds each).\n\n| Ad | φ_in | settled / runs | φ | Z |\n|---|---|---|---|---|\n")
+        for ad, q, ((pm_, pse), (zm, zse), n, nall) in conv_table:
+            w(f"| {ad:g} | {q:g} | {n} / {nall} | {pm(pm_, pse)} | {pm(zm, zse)} |\n")
+        for ad, c in conv_dec.items():
+            w(f"\nAd = {ad:g}: " + (f"converged at φ_in = {c:g}." if c else "not converged yet with the rates run so far "
+                                     "(or too few settled seeds to say)."))
+        w("\n\nThe default (`inlet_volume_fraction` 0.01) is provisional until both Ad have converged; the "
+          "campaign runs at it.\n\n")
+        if figs["convergence"]:
+            w("![φ and Z against the arrival rate](reproduction_convergence.svg)\n\n")
+        w("## Verdicts\n\n| the paper | verdict | evidence |\n|---|---|---|\n")
+        for t, v, e in checks:
+            w(f"| {t} | {v} | {e} |\n")
+        w("\n")
+        if bias["n"]:
+            w(f"Fidelity bias at this scale (reference − standard, {bias['n']} pairs): Δφ = {fmt(bias['phi'], '+.3f')}, "
+              f"ΔZ = {fmt(bias['z'], '+.3f')}.\n\n")
+        else:
+            w("Fidelity bias at this scale: not measured yet (the `reference` runs are queued after the campaign's "
+              "first seed).\n\n")
+        w("## Figures\n\n")
+        if figs["fig2"]:
+            w("Fig. 2: φ against Ad (markers per r_p, colours per w; open: not settled), Z(Ad) inset.\n\n"
+              "![fig. 2](reproduction_fig2.svg)\n\n")
+        if figs["fig3"]:
+            w("Fig. 3: (Z, φ) of the settled adhesive runs (Ad > 1, `standard`, gravity effect < 3 %) on the "
+              "adhesive branch of the equation of state (docs/eos.md) with the fitted c3 and its 95 % band, "
+              "and P(c) of three runs against the theory.\n\n![fig. 3](reproduction_fig3.svg)\n\n")
+            for v in eos["mlp"]["verdicts"]:
+                w(f"- {v}\n")
+            w("\n")
+        if figs["fig1"]:
+            w("Fig. 1: packings coloured by contact number (U0 = 0.5, 2, 6 m/s at 1 µm; 1, 5, 10 µm at 1 m/s; "
+              "w = 30 mJ/m²), drawn from their H5MD snapshots.\n\n![fig. 1](reproduction_fig1.svg)\n\n")
+        w("## Runs\n\n| set | job | r_p (µm) | w | Ad | Ad_eff | gravity | φ_in | preset | seed | φ | Z | settled | wall (min) |\n")
+        w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
+        for n, v in sets.items():
+            for x in sorted(v, key=lambda x: (x["w"], x["r"], x["ad"] or 0, x["seed"])):
+                w(f"| {n} | {x['job']} | {x['r']:g} | {x['w']:g} | {fmt(x['ad'], '.3g')} | {fmt(x['ad_eff'], '.3g')} | "
+                  f"{'on' if x['gravity'] else 'off'} | {x['phi_in']:g} | {x['preset']} | {x['seed']} | {fmt(x['phi'])} | "
+                  f"{fmt(x['z'], '.2f')} | {(x['by'] or 'no') if x['settled'] else 'no'} | {fmt((x['wall'] or 0) / 60, '.1f')} |\n")
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
