@@ -51,3 +51,7 @@ if(ADH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# The project's own documentation, where deploy/adhpackd.service's Documentation= points.
+install(FILES README.md ARCHITECTURE.md DESTINATION share/doc/adhpack)
+install(DIRECTORY docs/ DESTINATION share/doc/adhpack/docs)

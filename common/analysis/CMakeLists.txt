@@ -1,4 +1,4 @@
-# Packing measurements of MODEL.md (5): slab φ, Voronoi φ, coordination, P(c).
+# Packing measurements of docs/physics.md (5): slab φ, Voronoi φ, coordination, P(c).
 # voro++ (Debian voro++-dev 0.4.6) ships no CMake config, so it is located by hand and
 # linked PRIVATE: it stays behind analysis/voronoi.hpp and never reaches a public header.
 find_path(VORO_INCLUDE_DIR voro++/voro++.hh REQUIRED)

@@ -1,5 +1,5 @@
 #pragma once
-// Coordination number Z and its distribution P(z) over the slab spheres (MODEL.md 5).
+// Coordination number Z and its distribution P(z) over the slab spheres (docs/physics.md 5).
 
 #include <array>
 #include <cstdint>
@@ -23,7 +23,7 @@ struct CoordinationStats {
   double z_mean_no_rattlers = 0.0;           // NaN when every selected sphere is a rattler
   std::vector<std::uint64_t> z_distribution;  // counts for z = 0..max
   std::size_t n_selected = 0;
-  std::size_t n_rattlers = 0;                 // fewer than 2 contacts (MODEL.md 5)
+  std::size_t n_rattlers = 0;                 // fewer than 2 contacts (docs/physics.md 5)
 };
 // Statistics over the spheres whose `selected` flag is set (the slab spheres).
 CoordinationStats coordination(std::span<const std::uint32_t> per_sphere, std::span<const std::uint8_t> selected);

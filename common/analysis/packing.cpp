@@ -85,7 +85,7 @@ PackingResult analyse_packing(const PackingView& view, const AnalysisOptions& op
   const ContactCounts counts = count_contacts(view.position_m.size(), view.contacts);
   if (counts.problem) return invalid(r, *counts.problem);
 
-  // MODEL.md (5): top = height below which 95 % of centres lie; slab = [floor + 5 r_p, top - 5 r_p].
+  // docs/physics.md (5): top = height below which 95 % of centres lie; slab = [floor + 5 r_p, top - 5 r_p].
   const double margin_m = options.slab_margin_radii * view.radius_m;
   r.bed_height_m = bed_top_m(view.position_m, options.top_quantile);
   const Slab slab{0.0 + margin_m, r.bed_height_m - margin_m};

@@ -1,5 +1,5 @@
 #pragma once
-// Packing measurements of MODEL.md section 5 on a plain-array view of a settled bed.
+// Packing measurements of docs/physics.md section 5 on a plain-array view of a settled bed.
 // The view is engine-agnostic on purpose: the engine, the tests and offline tools all feed it.
 
 #include <array>
@@ -14,7 +14,7 @@
 
 namespace adh::analysis {
 
-// Monodisperse spheres; box periodic in x and y over [0, L), floor at z = 0, open top (MODEL.md 4).
+// Monodisperse spheres; box periodic in x and y over [0, L), floor at z = 0, open top (docs/physics.md 4).
 struct PackingView {
   std::span<const Eigen::Vector3d> position_m;             // centres, x and y wrapped into [0, L)
   double radius_m = 0.0;
@@ -23,8 +23,8 @@ struct PackingView {
 };
 
 struct AnalysisOptions {
-  double top_quantile = 0.95;       // bed top: height below which this fraction of centres lie (MODEL.md 5)
-  double slab_margin_radii = 5.0;   // slab = [floor + 5 r_p, top - 5 r_p] (MODEL.md 5)
+  double top_quantile = 0.95;       // bed top: height below which this fraction of centres lie (docs/physics.md 5)
+  double slab_margin_radii = 5.0;   // slab = [floor + 5 r_p, top - 5 r_p] (docs/physics.md 5)
   std::size_t directions_per_sphere = 256;  // Fibonacci-sphere directions sampled for P(c)
   std::vector<double> c_grid = default_c_grid();  // P(c) grid, strictly increasing, units of r_p
 };
@@ -48,7 +48,7 @@ struct PackingResult {
   VoronoiCdf voronoi_cdf;
 };
 
-// All of MODEL.md (5) in O(N log N): nth_element for the top, one pass for caps and contacts,
+// All of docs/physics.md (5) in O(N log N): nth_element for the top, one pass for caps and contacts,
 // one voro++ tessellation for the Voronoi volumes and the exact boundary distances.
 PackingResult analyse_packing(const PackingView& view, const AnalysisOptions& options = {});
 

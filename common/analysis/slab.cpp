@@ -43,7 +43,7 @@ std::optional<std::string> slab_problem(Slab slab, std::size_t n_centres_inside)
   std::ostringstream why;
   if (!(slab.z_max_m > slab.z_min_m)) {
     why << "slab is empty or inverted: [" << slab.z_min_m << ", " << slab.z_max_m
-        << "] m; the bed is too thin for the 5 r_p margins of MODEL.md (5)";
+        << "] m; the bed is too thin for the 5 r_p margins of docs/physics.md (5)";
     return why.str();
   }
   if (n_centres_inside == 0) {

@@ -1,5 +1,5 @@
 #pragma once
-// Bed top, measurement slab and the exact slab volume fraction of MODEL.md (5).
+// Bed top, measurement slab and the exact slab volume fraction of docs/physics.md (5).
 
 #include <optional>
 #include <span>

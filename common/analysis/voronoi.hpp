@@ -1,5 +1,5 @@
 #pragma once
-// Voronoi measurements of MODEL.md (5): cell volumes (phi_voronoi) and the boundary-distance
+// Voronoi measurements of docs/physics.md (5): cell volumes (phi_voronoi) and the boundary-distance
 // CDF P(c). voro++ stays inside voronoi.cpp; this header speaks only std and Eigen.
 
 #include <cstdint>
@@ -27,7 +27,7 @@ std::vector<double> default_c_grid();
 std::vector<Eigen::Vector3d> fibonacci_directions(std::size_t n);
 
 // c(s) = min over planes k with w_k.s > 0 of 1/(w_k.s), where w_k = 2 r_k/|r_k|^2 for the
-// neighbour vectors r_k: the same as min |r_k|^2/(2 r_k.s) of MODEL.md (5). Infinite when no
+// neighbour vectors r_k: the same as min |r_k|^2/(2 r_k.s) of docs/physics.md (5). Infinite when no
 // neighbour lies ahead of s (a cell closed only by a container wall in that direction).
 double boundary_distance(std::span<const Eigen::Vector3d> plane_w, const Eigen::Vector3d& s);
 

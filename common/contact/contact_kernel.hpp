@@ -1,13 +1,13 @@
 #pragma once
 // The per-contact evaluator: one small template, instantiated per combination of roles, so a
 // role that is off costs nothing (HOOMD's evaluator pattern). Stateless apart from the history
-// it is handed. Laws: MODEL.md (2.2)-(2.8).
+// it is handed. Laws: docs/physics.md (2.2)-(2.8).
 #include "contact/history.hpp"
 #include "contact/model.hpp"
 
 namespace adh::contact {
 
-// Relative kinematics of a contact, i seen from j (n points from j to i), MODEL.md (1).
+// Relative kinematics of a contact, i seen from j (n points from j to i), docs/physics.md (1).
 struct PairKinematics {
   Vec3 normal;            // n
   double overlap_m;       // δ = r_i + r_j - d

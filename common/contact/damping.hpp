@@ -1,5 +1,5 @@
 #pragma once
-// Normal damping from a restitution coefficient, MODEL.md (2.4):
+// Normal damping from a restitution coefficient, docs/physics.md (2.4):
 // F_nd = -η_N (v_ij·n), η_N = α √(m* k_N), k_N = (4/3) E a, α from Tsuji's fit of e.
 #include <cmath>
 
@@ -14,13 +14,13 @@ inline double tsuji_alpha(double e) {
 }
 
 // Tsuji's polynomial reproduces the requested e only with η_N = α √(2 m* k_N): integrating the
-// Hertz-Tsuji impact with η_N = α √(m* k_N), as MODEL.md (2.4) writes it, gives e = 0.617 for a
+// Hertz-Tsuji impact with η_N = α √(m* k_N), as the model first had it, gives e = 0.617 for a
 // requested 0.5, and the α that does give e is √2 times the polynomial's at every e in [0.1, 0.9]
 // (ratio² = 2.00 ± 0.01; docs/physics-notes.md). The factor 2 is kept here so that
 // material.restitution means what it says; the tests measure e against the request.
 inline constexpr double kTsujiMassStiffnessFactor = 2.0;
 
-// η_N = α √(2 m* k_N) with k_N = (4/3) E a, MODEL.md (2.4), is α √(2 m* (4/3) E) · √a: the factor in
+// η_N = α √(2 m* k_N) with k_N = (4/3) E a, docs/physics.md (2.4), is α √(2 m* (4/3) E) · √a: the factor in
 // front of √a is derived once, and the engine hands in √a from the normal role (no root per contact).
 struct NormalDamping {
   double alpha = 0;                // α

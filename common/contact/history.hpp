@@ -1,5 +1,5 @@
 #pragma once
-// Per-contact history, MODEL.md (2.8): displacements, not forces, so that the stiffnesses can
+// Per-contact history, docs/physics.md (2.8): displacements, not forces, so that the stiffnesses can
 // follow a(δ) from step to step.
 #include "core/vec.hpp"
 

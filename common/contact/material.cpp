@@ -30,14 +30,14 @@ void Material::validate() const {
 
 PairGeometry sphere_sphere(const Material& mat, double radius_m, double mass_kg) {
   const double nu = mat.poisson_ratio;
-  const double compliance = 2.0 * (1.0 - nu * nu) / mat.youngs_modulus_Pa;  // 1/E, MODEL.md (1)
+  const double compliance = 2.0 * (1.0 - nu * nu) / mat.youngs_modulus_Pa;  // 1/E, docs/physics.md (1)
   const double shear_compliance = 2.0 * (2.0 - nu) / mat.shear_modulus_Pa();
   return {radius_m / 2.0, mass_kg / 2.0, 1.0 / compliance, 1.0 / shear_compliance};
 }
 
 PairGeometry sphere_floor(const Material& mat, double radius_m, double mass_kg) {
   PairGeometry g = sphere_sphere(mat, radius_m, mass_kg);
-  g.radius_m = radius_m;  // R = r_p r_floor/(r_p + r_floor) -> r_p, MODEL.md (2.9)
+  g.radius_m = radius_m;  // R = r_p r_floor/(r_p + r_floor) -> r_p, docs/physics.md (2.9)
   g.mass_kg = mass_kg;
   return g;
 }

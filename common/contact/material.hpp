@@ -1,6 +1,6 @@
 #pragma once
-// Material and particle parameters as the user gives them (MODEL.md (8) defaults), and the
-// effective pair quantities of MODEL.md (1) derived from them once per pair type.
+// Material and particle parameters as the user gives them (docs/physics.md (8) defaults), and the
+// effective pair quantities of docs/physics.md (1) derived from them once per pair type.
 #include <string>
 
 namespace adh::contact {
@@ -13,14 +13,14 @@ struct Material {
   double friction_coefficient = 0.3;     // μ_f
   double critical_rolling_angle_rad = 0.01;  // Θ_crit
   double restitution = 0.5;              // e, sets the normal damping (2.4)
-  double rolling_damping = 1.0;          // η_R / (η_N R) [project], MODEL.md (2.7); see docs/physics-notes.md
+  double rolling_damping = 1.0;          // η_R / (η_N R) [project], docs/physics.md (2.7); see docs/physics-notes.md
 
   double shear_modulus_Pa() const { return youngs_modulus_Pa / (2.0 * (1.0 + poisson_ratio)); }
   // Throws std::invalid_argument naming the field and its allowed range.
   void validate() const;
 };
 
-// Effective quantities of one pair type (sphere-sphere or sphere-floor), MODEL.md (1), (2.9).
+// Effective quantities of one pair type (sphere-sphere or sphere-floor), docs/physics.md (1), (2.9).
 struct PairGeometry {
   double radius_m;        // R
   double mass_kg;         // m*

@@ -23,7 +23,7 @@ struct ModelFlags {
   friend bool operator==(const ModelFlags&, const ModelFlags&) = default;
 };
 
-// Speed/accuracy knob of MODEL.md (7): E_r = λ E and γ_r = γ λ^(2/5); the tangential limits and
+// Speed/accuracy knob of docs/physics.md (7): E_r = λ E and γ_r = γ λ^(2/5); the tangential limits and
 // the rolling stiffness keep the original pull-off force.
 struct StiffnessReduction {
   double lambda = 1.0;
@@ -38,7 +38,7 @@ struct PairCoefficients {
   SlidingRole sliding;
   TwistingRole twisting;
   RollingRole rolling;
-  double limit_pull_off_N = 0;  // original F_C = 1.5 π w R, MODEL.md (7)
+  double limit_pull_off_N = 0;  // original F_C = 1.5 π w R, docs/physics.md (7)
 
   // Largest centre-distance stretch a bonded contact can reach: δ_C under adhesion, else 0.
   double max_neck_stretch_m(bool adhesion) const { return adhesion ? jkr.s.critical_overlap_m : 0.0; }
@@ -47,7 +47,7 @@ struct PairCoefficients {
 struct ContactModel {
   ModelFlags flags;             // the effective roles (see compose)
   PairCoefficients sphere;      // sphere-sphere
-  PairCoefficients floor;       // sphere-floor, MODEL.md (2.9)
+  PairCoefficients floor;       // sphere-floor, docs/physics.md (2.9)
   std::string notes;            // roles dropped by the cross-role rules, for provenance
 };
 

@@ -1,5 +1,5 @@
 #pragma once
-// JKR elastic-adhesive normal force with Marshall's hysteresis, MODEL.md (2.1)-(2.3).
+// JKR elastic-adhesive normal force with Marshall's hysteresis, docs/physics.md (2.1)-(2.3).
 // Stateless: the contact radius follows from the overlap alone on the stable branch.
 #include <cmath>
 
@@ -8,7 +8,7 @@
 
 namespace adh::contact {
 
-// JKR scales of one pair type, MODEL.md (2.1).
+// JKR scales of one pair type, docs/physics.md (2.1).
 struct JkrScales {
   double pull_off_force_N = 0;     // F_C = 1.5 π w R
   double zero_load_radius_m = 0;   // a0 = (9 π γ R² / E)^(1/3), γ = w/2
@@ -24,7 +24,7 @@ double jkr_contact_ratio(double overlap_ratio);
 // The same by Newton iteration on s = √A (a reference for the closed form; slower).
 double jkr_contact_ratio_newton(double overlap_ratio);
 
-// MODEL.md (2.2): F/F_C and δ/δ_C as functions of A.
+// docs/physics.md (2.2): F/F_C and δ/δ_C as functions of A.
 inline double jkr_force_ratio(double A) { return 4.0 * A * A * A - 4.0 * A * std::sqrt(A); }
 inline double jkr_overlap_ratio(double A) { return kCbrt6 * (2.0 * A * A - 4.0 / 3.0 * std::sqrt(A)); }
 
@@ -91,7 +91,7 @@ struct NormalEval {
 };
 
 // The JKR role. Contact is made at δ ≥ 0 (the force jumps to -8/9 F_C) and kept while
-// δ ≥ -δ_C: Marshall's rule, not LAMMPS's break at maximum tension, MODEL.md (2.3).
+// δ ≥ -δ_C: Marshall's rule, not LAMMPS's break at maximum tension, docs/physics.md (2.3).
 struct JkrNormal {
   JkrScales s;
 
@@ -104,7 +104,7 @@ struct JkrNormal {
   NormalEval evaluate(double overlap_m, double& root_hint, double& root_trend) const {
     return from_root(jkr_sqrt_contact_ratio_warm(overlap_m * s.inv_critical_overlap, root_hint, root_trend));
   }
-  // MODEL.md (2.2) from s = √A: F/F_C = 4A³ - 4A s, a = A a0, √a = s √a0, with no root taken.
+  // docs/physics.md (2.2) from s = √A: F/F_C = 4A³ - 4A s, a = A a0, √a = s √a0, with no root taken.
   NormalEval from_root(double root) const {
     const double A = root * root;
     return {s.pull_off_force_N * (4.0 * A * A * A - 4.0 * A * root), A * s.zero_load_radius_m,

@@ -1,5 +1,5 @@
 #pragma once
-// Rolling spring-dashpot-slider, MODEL.md (2.7): k_R = 4 F_C (a/a0)^(3/2), M_r = -k_R ξ_R - η_R v_L,
+// Rolling spring-dashpot-slider, docs/physics.md (2.7): k_R = 4 F_C (a/a0)^(3/2), M_r = -k_R ξ_R - η_R v_L,
 // yield at |ξ_R| = Θ_crit R, i.e. M_r,crit = k_R Θ_crit R. The torque on i is n × M_r
 // (= R n × F_eq with F_eq = M_r / R) and the opposite on j.
 #include <cmath>

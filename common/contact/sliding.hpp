@@ -1,7 +1,7 @@
 #pragma once
-// Sliding spring-dashpot-slider, MODEL.md (2.5): k_T = 8 G a, η_T = η_N,
+// Sliding spring-dashpot-slider, docs/physics.md (2.5): k_T = 8 G a, η_T = η_N,
 // limit F_s,crit = μ_f |F_ne + 2 F_C|. Torque on i: -l_i n × F_s with the lever to the contact
-// plane l_i = r_i - δ/2 (the variant MODEL.md allows), used in the slip velocity too.
+// plane l_i = r_i - δ/2 (docs/physics.md (2.5)), used in the slip velocity too.
 #include <cmath>
 
 #include "core/vec.hpp"

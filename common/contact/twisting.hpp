@@ -1,5 +1,5 @@
 #pragma once
-// Twisting spring-dashpot-slider, MODEL.md (2.6): k_Q = k_T a²/2, η_Q = η_T a²/2,
+// Twisting spring-dashpot-slider, docs/physics.md (2.6): k_Q = k_T a²/2, η_Q = η_T a²/2,
 // limit M_t,crit = 3π a F_s,crit / 16 (the paper's value, not LAMMPS's 2a/3). Under stiffness
 // reduction the limit takes the original contact radius, a_orig = a · limit_radius_scale (docs/
 // physics-notes.md, "Stiffness reduction"): with the reduced a it would be inflated by λ^(-1/5).

@@ -1,5 +1,5 @@
 #pragma once
-// Square box periodic in x and y over [0, L), floor at z = 0, open top (MODEL.md (2.9), (4)).
+// Square box periodic in x and y over [0, L), floor at z = 0, open top (docs/physics.md (2.9), (4)).
 #include <cmath>
 
 #include "core/vec.hpp"

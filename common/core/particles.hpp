@@ -17,7 +17,7 @@ struct Particles {
   std::vector<Vec3> torque_Nm;
   std::vector<double> radius_m;
   std::vector<double> mass_kg;
-  std::vector<double> inertia_kg_m2;  // I = (2/5) m r², MODEL.md (3)
+  std::vector<double> inertia_kg_m2;  // I = (2/5) m r², docs/physics.md (3)
   // A driven particle keeps its velocity and spin (kinematic constraint); forces on it are
   // still computed, so validation scenes can read what a contact exerts.
   std::vector<std::uint8_t> driven;

@@ -1,5 +1,5 @@
 #pragma once
-// Physical constants and small numeric helpers. SI units throughout the engine (MODEL.md (1)).
+// Physical constants and small numeric helpers. SI units throughout the engine (docs/physics.md (1)).
 #include <cmath>
 #include <numbers>
 
@@ -7,7 +7,7 @@ namespace adh {
 
 inline constexpr double kPi = std::numbers::pi;
 
-// 6^(1/3) appears throughout the JKR law, MODEL.md (2.1)-(2.2).
+// 6^(1/3) appears throughout the JKR law, docs/physics.md (2.1)-(2.2).
 inline const double kCbrt6 = std::cbrt(6.0);
 inline const double kInvCbrt6 = 1.0 / kCbrt6;  // so the contact loop multiplies instead of dividing
 

@@ -1,4 +1,4 @@
-# Equation of state of adhesive loose packings, MODEL.md (6): pure numerics, standard library only.
+# Equation of state of adhesive loose packings, docs/physics.md (6): pure numerics, standard library only.
 add_library(adh_eos STATIC
   branch.cpp
   numerics.cpp

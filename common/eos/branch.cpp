@@ -17,12 +17,12 @@ constexpr double kBMax = 3.0;  // largest gap the branch is validated for (b_mlp
 // Everything about one (Z, b) that does not depend on W̄, computed once per solve.
 struct Integrand {
   double a;     // 2 + b: nearest distance of a bulk (non-contact) neighbour centre
-  double k;     // Z √3 / 2: contact term coefficient, MODEL.md (6) P(c, Z)
+  double k;     // Z √3 / 2: contact term coefficient, docs/physics.md (6) P(c, Z)
   double kink;  // c = a/2 = 1 + b/2: below it no bulk sphere can cut the Voronoi cell
 
   Integrand(double z, double b) : a(2.0 + b), k(z * kSqrt3 / 2.0), kink(1.0 + b / 2.0) {}
 
-  // V_B(c) of MODEL.md (6), in the factored form (π a³/6)(t−1)²(t²+2t+3)/t with t = 2c/a.
+  // V_B(c) of docs/physics.md (6), in the factored form (π a³/6)(t−1)²(t²+2t+3)/t with t = 2c/a.
   // It equals (2π/3)[2c³(1−x0⁴) − a³(1−x0)] but does not cancel near the kink, where V_B ~ 4πa(c−a/2)².
   double vb(double c) const {
     const double t = 2.0 * c / a;
@@ -185,7 +185,7 @@ double boundary_cdf(double c, const EosPoint& state) {
   if (!(state.wbar > kV0) || !std::isfinite(state.wbar))
     throw std::invalid_argument("wbar must be finite and greater than V0 = 4π/3, got " +
                                 detail::fmt(state.wbar));
-  if (c <= 1.0) return 1.0;  // MODEL.md (6) holds for c >= 1; below, the contact term would exceed 1
+  if (c <= 1.0) return 1.0;  // docs/physics.md (6) holds for c >= 1; below, the contact term would exceed 1
   const Integrand f(state.z, state.b);
   return std::exp(-f.vb(c) / (state.wbar - kV0) - f.contact_exponent(c));
 }

@@ -1,5 +1,5 @@
 #pragma once
-// Edwards-type equation of state of adhesive loose packings, MODEL.md (6).
+// Edwards-type equation of state of adhesive loose packings, docs/physics.md (6).
 // Pure numerics: every input is validated here and a bad one throws std::invalid_argument
 // whose message names the field and its allowed range; results are always finite.
 // Units: r_p = 1, so V0 = 4π/3 and c is a distance in sphere radii.
@@ -12,7 +12,7 @@ inline constexpr double kV0 = 4.0 * std::numbers::pi / 3.0;
 inline constexpr double kZMin = 2.0;  // isostatic limit of adhesive packings (MLP end)
 inline constexpr double kZMax = 6.0;  // frictionless isostatic limit (RCP end)
 
-// Parameters of the gap law b(Z) = c1 + c2 e^{-c3 Z}, MODEL.md (6) "Constraints".
+// Parameters of the gap law b(Z) = c1 + c2 e^{-c3 Z}, docs/physics.md (6) "Constraints".
 struct AdhesiveBranchParams {
   double b_mlp = 1.47;  // b(2), allowed [0, 3]
   double c3 = 1.0;      // decay rate of the gap with Z, allowed (0, 10]
@@ -39,7 +39,7 @@ struct QuadratureOptions {
   void validate() const;
 };
 
-// One solved state of MODEL.md (6): wbar = W̄ (mean Voronoi volume), phi = V0 / W̄.
+// One solved state of docs/physics.md (6): wbar = W̄ (mean Voronoi volume), phi = V0 / W̄.
 struct EosPoint {
   double z = 0;
   double phi = 0;
@@ -47,7 +47,7 @@ struct EosPoint {
   double wbar = 0;
 };
 
-// Solve W̄ for an explicit gap b in [0, 3] (b ≡ const gives the b ≡ 0 check of MODEL.md (6)).
+// Solve W̄ for an explicit gap b in [0, 3] (b ≡ const gives the b ≡ 0 check of docs/physics.md (6)).
 EosPoint solve_at_gap(double z, double b, const QuadratureOptions& quad = {});
 
 // The adhesive branch: b = b(Z) from params.
@@ -75,7 +75,7 @@ struct MlpCalibration {
 };
 MlpCalibration calibrate_b_mlp(double phi_mlp = 0.125, const QuadratureOptions& quad = {});
 
-// P(c, Z) of MODEL.md (6) at a solved state (z, b, wbar). c >= 1 is the physical range; for
+// P(c, Z) of docs/physics.md (6) at a solved state (z, b, wbar). c >= 1 is the physical range; for
 // c < 1 the fraction is 1 by definition (no Voronoi boundary is nearer than the sphere surface).
 double boundary_cdf(double c, const EosPoint& state);
 

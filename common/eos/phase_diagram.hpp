@@ -1,5 +1,5 @@
 #pragma once
-// The (Z, φ) phase diagram of MODEL.md (6) as data: adhesive branch, frictional branch,
+// The (Z, φ) phase diagram of docs/physics.md (6) as data: adhesive branch, frictional branch,
 // RCP line and the RLP and MLP points.
 #include <vector>
 
@@ -10,7 +10,7 @@ namespace adh::eos {
 // Song, Wang & Makse (2008): φ = Z / (Z + 2√3); defined on the frictional range 4 <= Z <= 6.
 double frictional_phi(double z);
 
-// φ at the frictionless isostatic point Z = 6, √3/(1 + √3) = 0.63397 (MODEL.md quotes 0.634).
+// φ at the frictionless isostatic point Z = 6, √3/(1 + √3) = 0.63397 (docs/physics.md quotes 0.634).
 double rcp_phi();
 
 struct PhasePoint {
@@ -21,7 +21,7 @@ struct PhasePoint {
 struct PhaseDiagram {
   double b_mlp = 0;
   double c3 = 0;
-  std::vector<EosPoint> adhesive;     // 2 <= Z <= 6, MODEL.md (6) with b(Z)
+  std::vector<EosPoint> adhesive;     // 2 <= Z <= 6, docs/physics.md (6) with b(Z)
   std::vector<PhasePoint> frictional; // 4 <= Z <= 6
   std::vector<PhasePoint> rcp_line;   // φ = φ_RCP for 4 <= Z <= 6 (its two ends)
   PhasePoint rlp;                     // (4, frictional_phi(4)) = (4, 0.536)

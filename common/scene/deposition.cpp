@@ -359,7 +359,7 @@ void write_snapshot(const std::string& path, const Simulation& sim, const Geomet
 double deposition_velocity(const json& spec, const SceneParams& p) {
   const json& d = spec["deposition"];
   if (d.contains("velocity_m_s")) return d["velocity_m_s"];
-  // Ad = w / (2 ρ U0² r_p), MODEL.md (1), with the material as given (not reduced).
+  // Ad = w / (2 ρ U0² r_p), docs/physics.md (1), with the material as given (not reduced).
   const double ad = d["adhesion_number"];
   return std::sqrt(p.material.work_of_adhesion_J_m2 / (2.0 * p.material.density_kg_m3 * ad * p.radius_m));
 }

@@ -1,5 +1,5 @@
 #pragma once
-// The fidelity presets of MODEL.md (7): the knobs each sets and the error bound measured for it by
+// The fidelity presets of docs/physics.md (7): the knobs each sets and the error bound measured for it by
 // tests/bench/fidelity_study (docs/fidelity.md). One table, read by the spec reader, the result
 // writer and the docs.
 #include <string>
@@ -8,8 +8,8 @@ namespace adh::scene {
 
 struct PresetKnobs {
   double stiffness_reduction;   // nominal λ = E_r / E, raised per spec by the validity guard
-  double time_step_factor;      // s of MODEL.md (3)
-  double rest_energy_fraction;  // stop rule of MODEL.md (4)
+  double time_step_factor;      // s of docs/physics.md (3)
+  double rest_energy_fraction;  // stop rule of docs/physics.md (4)
 };
 
 // Measured against the full-stiffness, half-step reference on the same seeds (docs/fidelity.md):
@@ -32,7 +32,7 @@ struct ContactScale {
 
 // Under the reduction a0 grows as λ^(-1/5) (a0 ∝ (w_r R² / E_r)^(1/3), w_r = w λ^(2/5)) and δ_max as
 // λ^(-2/5) (Hertz, δ_max ∝ (m* U² / (E √R))^(2/5)). A preset keeps a0_r / R ≤ 0.1 (JKR's warning
-// level, MODEL.md (7)) and the impact's contact radius √(R δ_max) ≤ 0.3 R, so that a spec valid at
+// level, docs/physics.md (7)) and the impact's contact radius √(R δ_max) ≤ 0.3 R, so that a spec valid at
 // full stiffness is never refused under a preset. Returns λ ≥ nominal.
 double guarded_reduction(double nominal_lambda, const ContactScale& full);
 constexpr double kPresetMaxA0OverR = 0.1;

@@ -23,7 +23,7 @@ double impact_speed(const json& spec, const SceneParams& p) {
   return 0.0;  // pull_off: quasi-static, no impact
 }
 
-// The effective fidelity knobs of MODEL.md (7), with where λ came from; a deposition adds the
+// The effective fidelity knobs of docs/physics.md (7), with where λ came from; a deposition adds the
 // scene knobs the user keeps (N, box side, φ0).
 json model_with_knobs(const json& spec, const Preflight& pre) {
   json m = model_json(pre.model, pre.params);

@@ -102,7 +102,7 @@ TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& m, 
       if (impact_speed > 0.0) t.resolution_cap_s = std::min(t.resolution_cap_s, c->jkr.s.critical_overlap_m / (5.0 * impact_speed));
     }
   }
-  // The factor s scales the rule of MODEL.md (3); below 1 it refines the neck resolution too, above 1
+  // The factor s scales the rule of docs/physics.md (3); below 1 it refines the neck resolution too, above 1
   // it never loosens that below δ_C / (U0 Δt) = 5 [project].
   const double s = p.fidelity.time_step_factor;
   struct Candidate { double dt; const char* name; };

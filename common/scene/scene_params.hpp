@@ -1,6 +1,6 @@
 #pragma once
 // The physics of a normalised job spec in SI units, read once at the boundary, plus the
-// derived model and time step every scene shares (MODEL.md (3), (7), (8)).
+// derived model and time step every scene shares (docs/physics.md (3), (7), (8)).
 #include <nlohmann/json.hpp>
 
 #include <string>
@@ -17,7 +17,7 @@ struct Fidelity {
   std::string stiffness_reduction_source;  // "preset", "spec" or "validity guard"
   double time_step_factor = 1;      // s
   double time_step_override_s = 0;  // > 0: explicit Δt
-  double rest_energy_fraction = 1e-8;  // stop rule of MODEL.md (4), a knob of (7)
+  double rest_energy_fraction = 1e-8;  // stop rule of docs/physics.md (4), a knob of (7)
   bool knobs_from_preset = true;       // no knob set by hand: the preset's error bound applies
   // Deposition: hold a bed the stop rule calls at rest while the only spheres not in it are in
   // flight clear above it, alone or stuck together, and advance those alone (Simulation::coast).
@@ -36,7 +36,7 @@ struct SceneParams {
 
 SceneParams read_scene_params(const nlohmann::json& spec);
 
-// MODEL.md (3): Δt = s · min(0.2 Δt_R, t_H / 20, T_eq / 20), and δ_C / (U0 Δt) ≥ 5.
+// docs/physics.md (3): Δt = s · min(0.2 Δt_R, t_H / 20, T_eq / 20), and δ_C / (U0 Δt) ≥ 5.
 struct TimeStep {
   double dt_s = 0;
   double rayleigh_s = 0;     // Δt_R
@@ -55,7 +55,7 @@ std::string three_digits(double x);
 // Refuses an explicit Δt above the stability bound or with δ_C / (U0 Δt) < 5, naming the knob.
 void check_time_step(const TimeStep& t);
 
-// Validity of JKR and of the reduction, MODEL.md (7): a0/R > 0.1 warns, > 0.3 refuses; an impact
+// Validity of JKR and of the reduction, docs/physics.md (7): a0/R > 0.1 warns, > 0.3 refuses; an impact
 // whose Hertz overlap would pass the engine's limit (SimulationSetup::max_overlap_ratio) refuses.
 struct Validity {
   double a0_over_R = 0;

@@ -1,6 +1,6 @@
 #pragma once
 // The DEM engine proper: particles, the periodic box with its floor, the Verlet list, the
-// contact history and the velocity-Verlet integrator with rotation, MODEL.md (2)-(3).
+// contact history and the velocity-Verlet integrator with rotation, docs/physics.md (2)-(3).
 // Scenes build one of these and step it; it knows nothing about JSON or scenes.
 #include <cstdint>
 #include <string>
@@ -20,7 +20,7 @@ struct SimulationSetup {
   double time_step_s = 0;
   Vec3 gravity_m_s2 = Vec3::Zero();
   Box box;                        // side 0: unbounded in x, y
-  bool floor = true;              // sphere-floor contact at z = 0, MODEL.md (2.9)
+  bool floor = true;              // sphere-floor contact at z = 0, docs/physics.md (2.9)
   double ceiling_m = 0;           // > 0: a sphere above this height has escaped (run fails)
   // > 0: a reflecting lid at this height [project]. At Fr ≫ 1 gravity cannot bring back a sphere
   // that rebounds off the bed at low Ad, so the deposition closes its column with a lid that

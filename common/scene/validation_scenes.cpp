@@ -118,7 +118,7 @@ RunOutcome run_pull_off(const json& spec, const Preflight& pre, const RunControl
   const double r = pre.params.radius_m;
   const auto& jkr = pre.model.sphere.jkr.s;
   const double dt = pre.time_step.dt_s;
-  const double zero_load_overlap = 2.0 / 3.0 * kCbrt6 * jkr.critical_overlap_m;  // A = 1, MODEL.md (2.2)
+  const double zero_load_overlap = 2.0 / 3.0 * kCbrt6 * jkr.critical_overlap_m;  // A = 1, docs/physics.md (2.2)
   const auto pull_steps = spec["pull_off"]["pull_steps"].get<std::uint64_t>();
   // Displacement control: the break comes at -δ_C, where the stable branch ends (2.3).
   const double pull_speed = (zero_load_overlap + jkr.critical_overlap_m) / (static_cast<double>(pull_steps) * dt);

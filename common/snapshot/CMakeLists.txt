@@ -1,4 +1,4 @@
-# H5MD 1.1 snapshots (DESIGN.md, Storage). The only module that includes HDF5; hdf5.h stays in
+# H5MD 1.1 snapshots (docs/analysis.md, Snapshots). The only module that includes HDF5; hdf5.h stays in
 # the .cpp files and h5.hpp (private to this folder), never in snapshot.hpp.
 # FindHDF5's C component test-compiles a C file, and the project enables only CXX.
 enable_language(C)

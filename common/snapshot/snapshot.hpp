@@ -1,5 +1,5 @@
 #pragma once
-// One settled bed as an H5MD 1.1 file (DESIGN.md, Storage): positions, velocities, radii, box,
+// One settled bed as an H5MD 1.1 file (docs/analysis.md, Snapshots): positions, velocities, radii, box,
 // bonded contacts, observables and the job spec for provenance. HDF5 stays behind this header.
 //
 // Layout written:

@@ -320,7 +320,7 @@ Response list_jobs(const Target& t, AppContext& ctx) {
   if (!errs.empty()) return bad_query(errs);
   store::JobFilter f;
   if (q.contains("state")) f.state = q["state"].get<std::string>();
-  else if (q.contains("status")) f.state = q["status"].get<std::string>();  // DESIGN.md's spelling
+  else if (q.contains("status")) f.state = q["status"].get<std::string>();  // the first API's spelling, kept as an alias
   if (q.contains("sweep_id")) f.sweep_id = q["sweep_id"].get<std::int64_t>();
   f.limit = q.value("limit", lim::kDefaultPageSize);
   const std::string key = "state=" + f.state.value_or("") + "&sweep=" + std::to_string(f.sweep_id.value_or(0));

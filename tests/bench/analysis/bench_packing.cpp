@@ -1,4 +1,4 @@
-// Wall time of the MODEL.md (5) analysis on random (RSA, phi ~ 0.3) beds of 1e4 and 1e5 spheres,
+// Wall time of the docs/physics.md (5) analysis on random (RSA, phi ~ 0.3) beds of 1e4 and 1e5 spheres,
 // whole and by part, so a regression can be traced to the slab, the contacts or voro++.
 #include <benchmark/benchmark.h>
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The fidelity trade of MODEL.md (7), measured: wall time, |Δφ| and |ΔZ| of each preset and of a
+"""The fidelity trade of docs/physics.md (7), measured: wall time, |Δφ| and |ΔZ| of each preset and of a
 sweep of the stiffness reduction λ and the time-step factor s, against a full-stiffness, small-Δt
 reference on the same seeds.
 

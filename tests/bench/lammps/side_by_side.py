@@ -184,15 +184,15 @@ def derive(mat, res):
     m = mat["density"] * 4.0 / 3.0 * math.pi * r ** 3
     u0 = res["velocity_m_s"]
     E_r = lam * mat["E"]
-    w_r = mat["w"] * lam ** 0.4                          # MODEL.md (7)
+    w_r = mat["w"] * lam ** 0.4                          # docs/physics.md (7)
     gamma_r = 0.5 * w_r                                  # LAMMPS jkr takes gamma = w/2
-    E_star = E_r / (2.0 * (1.0 - nu * nu))               # MODEL.md (1), equal spheres (and the floor)
+    E_star = E_r / (2.0 * (1.0 - nu * nu))               # docs/physics.md (1), equal spheres (and the floor)
     G_r = E_r / (2.0 * (1.0 + nu))
     G_star = G_r / (2.0 * (2.0 - nu))
     alpha = tsuji_alpha(mat["e"])
 
     def pair(R, m_eff):
-        fc_orig = 1.5 * math.pi * mat["w"] * R           # limits keep the original F_C, MODEL.md (7)
+        fc_orig = 1.5 * math.pi * mat["w"] * R           # limits keep the original F_C, docs/physics.md (7)
         fc_red = 1.5 * math.pi * w_r * R
         a0 = (9.0 * math.pi * gamma_r * R * R / E_star) ** (1.0 / 3.0)
         delta_c = a0 * a0 / (2.0 * 6.0 ** (1.0 / 3.0) * R)

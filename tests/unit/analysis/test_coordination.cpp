@@ -1,4 +1,4 @@
-// Coordination of MODEL.md (5): Z over slab spheres, rattlers (< 2 contacts) and P(z), and the
+// Coordination of docs/physics.md (5): Z over slab spheres, rattlers (< 2 contacts) and P(z), and the
 // contact-list contract (i < j, in range, each once) enforced rather than miscounted.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Full MODEL.md (5) analysis on lattices with closed-form answers: simple cubic (Voronoi cells
+// Full docs/physics.md (5) analysis on lattices with closed-form answers: simple cubic (Voronoi cells
 // are cubes, c(s) = 1/max|s_k|) and FCC (rhombic dodecahedra), with the lattice shifted so that
 // centres sit on or across the periodic faces x, y = 0 and L.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Exact slab estimator of MODEL.md (5): cap volumes, lattice fractions wherever the planes cut,
+// Exact slab estimator of docs/physics.md (5): cap volumes, lattice fractions wherever the planes cut,
 // the 95 % bed top, and the refusal of an empty or inverted slab.
 #include <gtest/gtest.h>
 

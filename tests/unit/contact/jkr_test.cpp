@@ -1,4 +1,4 @@
-// JKR law, MODEL.md (2.1)-(2.3): the key points of the table, the inversion, the energy of a
+// JKR law, docs/physics.md (2.1)-(2.3): the key points of the table, the inversion, the energy of a
 // make-and-break cycle.
 #include <gtest/gtest.h>
 
@@ -14,7 +14,7 @@ struct KeyPoint {
   double A, overlap_ratio, force_ratio;
 };
 
-// MODEL.md (2.2) table, exact values behind the rounded ones printed there.
+// docs/physics.md (2.2) table, exact values behind the rounded ones printed there.
 const KeyPoint kTable[] = {
     {"separation", std::pow(6.0, -2.0 / 3.0), -1.0, -5.0 / 9.0},
     {"maximum tension", std::pow(2.0, -2.0 / 3.0), -std::pow(3.0, -2.0 / 3.0), -1.0},
@@ -120,7 +120,7 @@ TEST(Jkr, StableBranchOnly) {
 }
 
 TEST(Jkr, MakeAndBreakCycleLosesTheStatedEnergy) {
-  // ∫_{-δ_C}^{0} |F| dδ / (F_C δ_C) ≈ 0.9355, MODEL.md (2.3); Simpson on 20 000 intervals.
+  // ∫_{-δ_C}^{0} |F| dδ / (F_C δ_C) ≈ 0.9355, docs/physics.md (2.3); Simpson on 20 000 intervals.
   const int n = 20000;
   double sum = 0.0;
   for (int k = 0; k <= n; ++k) {
@@ -133,7 +133,7 @@ TEST(Jkr, MakeAndBreakCycleLosesTheStatedEnergy) {
 }
 
 TEST(Jkr, ScalesOfEqualSilicaSpheres) {
-  // 5 µm spheres, defaults of MODEL.md (8): F_C = 1.5π w R, a0, δ_C of (2.1).
+  // 5 µm spheres, defaults of docs/physics.md (8): F_C = 1.5π w R, a0, δ_C of (2.1).
   PairGeometry g{2.5e-6, 1.0, 1e10 / (2 * (1 - 0.33 * 0.33)), 1.0};
   const JkrScales s = jkr_scales(g, 0.030);
   EXPECT_NEAR(s.pull_off_force_N, 1.5 * M_PI * 0.030 * 2.5e-6, 1e-18);

@@ -1,4 +1,4 @@
-// The tangential roles and the history projection as formulas, MODEL.md (2.4)-(2.8).
+// The tangential roles and the history projection as formulas, docs/physics.md (2.4)-(2.8).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,7 +14,7 @@ namespace adh::contact {
 namespace {
 
 TEST(Damping, TsujiAlphaAtKnownRestitutions) {
-  EXPECT_NEAR(tsuji_alpha(0.5), 0.34, 0.01);  // MODEL.md (8): e = 0.5 gives α ≈ 0.34
+  EXPECT_NEAR(tsuji_alpha(0.5), 0.34, 0.01);  // docs/physics.md (8): e = 0.5 gives α ≈ 0.34
   EXPECT_NEAR(tsuji_alpha(1.0), 0.0, 1e-3);   // elastic: no damping
   EXPECT_GT(tsuji_alpha(0.1), tsuji_alpha(0.5));
 }

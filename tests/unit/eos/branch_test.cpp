@@ -1,4 +1,4 @@
-// Unit tests of the equation of state, MODEL.md (6): checks built into the theory (b ≡ 0,
+// Unit tests of the equation of state, docs/physics.md (6): checks built into the theory (b ≡ 0,
 // pinned ends), an independent quadrature of W̄, convergence of the rule, and input contracts.
 #include <gtest/gtest.h>
 
@@ -56,7 +56,7 @@ TEST(eos_gap, PinnedEndsAndMatchesC1C2Form) {
 }
 
 TEST(eos_solver, ZeroGapReproducesSongWangMakse) {
-  // MODEL.md (6): with b ≡ 0 the self-consistent solution is φ = Z/(Z+2√3) (exact, docs/eos.md).
+  // docs/physics.md (6): with b ≡ 0 the self-consistent solution is φ = Z/(Z+2√3) (exact, docs/eos.md).
   double worst = 0;
   for (int i = 0; i < 20; ++i) {
     const double z = 2.0 + 4.0 * i / 19.0;
@@ -129,7 +129,7 @@ TEST(eos_solver, QuadratureConvergedAgainstRefinedRule) {
 }
 
 TEST(eos_solver, IndependentQuadratureReproducesWbar) {
-  // W̄ = V0 + 4π ∫_1^∞ c² P(c) dc must hold at the solved state (MODEL.md (6)).
+  // W̄ = V0 + 4π ∫_1^∞ c² P(c) dc must hold at the solved state (docs/physics.md (6)).
   double worst = 0;
   for (double z : {2.0, 3.3, 6.0})
     for (double b : {0.0, 1.47, 3.0}) {
@@ -224,8 +224,8 @@ TEST(eos_phase_diagram, BranchesMeetAtTheQuotedPoints) {
   ASSERT_EQ(d.adhesive.size(), 200u);
   ASSERT_EQ(d.frictional.size(), 51u);
   EXPECT_NEAR(d.adhesive.back().phi, d.frictional.back().phi, 1e-9) << "both reach RCP at Z=6";
-  EXPECT_NEAR(d.rcp.phi, 0.634, 5e-4) << "MODEL.md (6) RCP line";
-  EXPECT_NEAR(d.rlp.phi, 0.536, 5e-4) << "MODEL.md (6) RLP point";
+  EXPECT_NEAR(d.rcp.phi, 0.634, 5e-4) << "docs/physics.md (6) RCP line";
+  EXPECT_NEAR(d.rlp.phi, 0.536, 5e-4) << "docs/physics.md (6) RLP point";
   EXPECT_EQ(d.rlp.z, 4.0);
   EXPECT_EQ(d.mlp.z, 2.0);
   EXPECT_EQ(d.mlp.phi, 0.125);
