@@ -72,6 +72,7 @@ void C3FitOptions::validate() const {
   detail::require_in_open_lo("c3_min", c3_min, 0.0, 10.0);
   detail::require_in("c3_max", c3_max, c3_min, 10.0);
   if (!(c3_max > c3_min)) throw std::invalid_argument("c3_max must be greater than c3_min");
+  detail::require_int_in("scan_points", scan_points, 5, 1001);
 }
 
 C3Fit fit_c3(const std::vector<DataPoint>& points, const C3FitOptions& opt,
@@ -85,7 +86,7 @@ C3Fit fit_c3(const std::vector<DataPoint>& points, const C3FitOptions& opt,
 
   // The misfit need not be unimodal in c3; a log-spaced scan picks the basin, Brent polishes it.
   auto s = [&](double c3) { return sum_sq(points, opt.b_mlp, c3, quad); };
-  constexpr int kScan = 41;
+  const int kScan = opt.scan_points;
   std::vector<double> grid(kScan), val(kScan);
   const double r = std::log(opt.c3_max / opt.c3_min);
   for (int i = 0; i < kScan; ++i) {
@@ -219,10 +220,12 @@ double f_quantile_95(double nu) {
 MlpExtrapolation extrapolate_mlp(const std::vector<DataPoint>& pts, const MlpCheckOptions& o,
                                  const QuadratureOptions& quad) {
   // The profile SSR(b) on a grid of b(2), c3 refitted at each; the best b polished by Brent.
-  constexpr int kGrid = 31;
+  // 16 values of b(2), c3 refitted at each from a 15-point scan (the misfit is smooth in c3 here),
+  // the best polished by Brent and the band's ends bisected to 3e-6 in b(2).
+  constexpr int kGrid = 16, kScan = 15, kBisections = 20;
   constexpr double kBMax = 2.999;  // b(2) = 3 exactly can round past the solver's [0, 3] in b(Z)
   auto profile = [&](double b) {
-    const C3Fit f = fit_c3(pts, {b, 0.05, 10.0}, quad);
+    const C3Fit f = fit_c3(pts, {b, 0.05, 10.0, kScan}, quad);
     return std::pair{f.residual_rms * f.residual_rms * static_cast<double>(pts.size()), f.c3};
   };
   std::vector<double> grid(kGrid), ssr(kGrid);
@@ -239,7 +242,7 @@ MlpExtrapolation extrapolate_mlp(const std::vector<DataPoint>& pts, const MlpChe
   // The band's ends: where the profile crosses the limit on either side of the best b(2).
   auto crossing = [&](double inside, double outside) {
     if (profile(outside).first <= limit) return outside;
-    for (int k = 0; k < 50; ++k) {
+    for (int k = 0; k < kBisections; ++k) {
       const double mid = 0.5 * (inside + outside);
       (profile(mid).first <= limit ? inside : outside) = mid;
     }
@@ -304,7 +307,7 @@ MlpCheck check_mlp(const std::vector<DataPoint>& data, const MlpCheckOptions& o,
   check_theory(m, o, quad);
   check_fit(m, adh, o, quad);
   check_nearest(m, data, o);
-  check_extrapolation(m, adh, o, quad);
+  if (o.extrapolate) check_extrapolation(m, adh, o, quad);
   return m;
 }
 

@@ -21,6 +21,7 @@ struct C3FitOptions {
   double b_mlp = 1.47;   // held fixed; allowed [0, 3]
   double c3_min = 0.05;  // search range, 0 < c3_min < c3_max <= 10
   double c3_max = 10.0;
+  int scan_points = 41;  // log-spaced scan that picks the basin before Brent, allowed [5, 1001]
   void validate() const;
 };
 
@@ -47,6 +48,7 @@ struct MlpCheckOptions {
   int min_points_fit = 3;            // fewer adhesive runs: the fit is not attempted
   int min_points_extrapolation = 4;  // fewer: φ(2) is not extrapolated (two parameters are fitted)
   double max_band_width = 0.05;      // a wider band of φ(2) establishes nothing
+  bool extrapolate = true;           // false: skip the extrapolation (its profile costs ~80 c3 fits)
   double theory_tolerance = 1e-4;    // |φ_theory(2) − phi_mlp| that counts as "theory gives MLP"
   double reach_distance = 0.05;      // normalised (Z, φ) distance that counts as "data reach MLP"
   double z_sigma = 1.96;             // two-sided 95 % threshold for the statistical verdicts

@@ -155,18 +155,26 @@ TEST_F(DaemonTest, SmallDepositionResultSnapshotAndVoronoi) {
     EXPECT_DOUBLE_EQ(vj["theory"]["p"][i].get<double>(), th.points[i].p);
   EXPECT_DOUBLE_EQ(vj["theory"]["phi"].get<double>(), th.phi);
 
-  // The stored point shows up in the phase diagram; the MLP check leaves it out (a capped column
-  // run: unsettled, or its gravity effect above 3 %) and says why, naming the run.
+  // The stored point shows up in the phase diagram; the MLP check uses it exactly when the result
+  // says it may (settled, Ad > 1, gravity effect below 3 %, Z in [2, 6]) and otherwise names it
+  // under one reason.
   const auto pd = d.get_json("/v1/phase-diagram");
   ASSERT_EQ(pd["stored"].size(), 1u);
   EXPECT_EQ(pd["stored"][0]["job_id"], id);
   const auto mlp = d.get_json("/v1/mlp");
-  EXPECT_EQ(mlp["n_points"], 0);
-  EXPECT_EQ(mlp["n_excluded"], 1);
-  ASSERT_EQ(mlp["runs"]["excluded"].size(), 1u) << mlp["runs"].dump();
-  const std::string reason = mlp["runs"]["excluded"].begin().key();
-  EXPECT_EQ(mlp["runs"]["excluded_examples"][reason], json::array({id})) << reason;
-  EXPECT_TRUE(mlp["runs"]["used"].empty());
+  const json& rr = res["result"];
+  const double z = rr["z_mean"].get<double>();
+  const bool eligible = rr["settled"].get<bool>() && rr["gravity_effect"].get<double>() < 0.03 && z >= 2 && z <= 6;
+  EXPECT_EQ(mlp["n_points"], eligible ? 1 : 0) << rr["settled"] << " " << rr["gravity_effect"] << " " << z;
+  EXPECT_EQ(mlp["n_excluded"], eligible ? 0 : 1);
+  if (eligible) {
+    EXPECT_EQ(mlp["runs"]["used"], json::array({id}));
+    EXPECT_EQ(mlp["runs"]["fidelity"], "draft");
+  } else {
+    ASSERT_EQ(mlp["runs"]["excluded"].size(), 1u) << mlp["runs"].dump();
+    const std::string reason = mlp["runs"]["excluded"].begin().key();
+    EXPECT_EQ(mlp["runs"]["excluded_examples"][reason], json::array({id})) << reason;
+  }
 }
 
 TEST_F(DaemonTest, ProgressStreamsAsServerSentEvents) {

@@ -168,10 +168,13 @@ TEST(eos_mlp, ExtrapolationExcludesMlpForALooserBranchAndSaysSoWhenUnconstrained
 
 TEST(eos_mlp, ConsistencyVerdictIsCalibrated) {
   // Data made with the paper's c3 = 1: a 1.96-sigma test should cry "differs" ~5 % of the time.
+  // The extrapolation is not what this measures and costs ~80 c3 fits per trial, so it is off.
   const int trials = 40;
   int differs = 0, consistent = 0;
+  MlpCheckOptions o;
+  o.extrapolate = false;
   for (int s = 0; s < trials; ++s) {
-    const MlpCheck m = check_mlp(synthetic(1.0, 10, 0.003, 100 + s));
+    const MlpCheck m = check_mlp(synthetic(1.0, 10, 0.003, 100 + s), o);
     differs += m.established_c3_differs;
     consistent += m.established_c3_consistent;
   }
