@@ -19,6 +19,11 @@ Target parse_target(std::string_view target);
 
 std::optional<std::int64_t> parse_id(std::string_view s);  // positive decimal id
 
+// Well-formed UTF-8 (RFC 3629: no overlong forms, no surrogates, nothing above U+10FFFF).
+// Percent-decoded query text can be any bytes; valijson's string-length check reads past its
+// table on malformed UTF-8, so such text must never reach it.
+bool is_valid_utf8(std::string_view s);
+
 // A cursor says "after row id N of the listing with these filters". It is base64url of a small
 // JSON document with a checksum, so a forged, truncated or reused-with-other-filters cursor is a 400.
 std::string encode_cursor(std::string_view listing, std::int64_t after_id, std::string_view filter_key);

@@ -1,5 +1,7 @@
 #include "server/http/schemas.hpp"
 
+#include "server/http/query.hpp"
+
 #include <valijson/adapters/nlohmann_json_adapter.hpp>
 #include <valijson/schema.hpp>
 #include <valijson/schema_parser.hpp>
@@ -93,6 +95,10 @@ nlohmann::json SchemaSet::query_object(const std::string& name,
   nlohmann::json out = nlohmann::json::object();
   for (const auto& [key, value] : params) {
     const std::string pointer = "/query/" + json_pointer_escape(key);
+    if (!is_valid_utf8(key) || !is_valid_utf8(value)) {
+      errors.push_back({pointer, "parameter is not valid UTF-8"});
+      continue;
+    }
     if (out.contains(key)) {
       errors.push_back({pointer, "parameter given more than once"});
       continue;

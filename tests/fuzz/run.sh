@@ -11,8 +11,10 @@ cd "$(dirname "$0")/../.."
 SECONDS_PER_TARGET=${1:-60}
 BUILD_DIR=${BUILD_DIR:-build-asan}
 JOBS=${JOBS:-2}
-TARGETS=${TARGETS:-job_spec sweep query handler}
-SAN_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+TARGETS=${TARGETS-job_spec sweep query handler}  # TARGETS="" builds and runs none
+# vptr is off: libfmt and spdlog come from Debian, built by gcc, and the vptr check reports
+# their classes as of the wrong type across that boundary (a false positive, seen in daemon logs).
+SAN_FLAGS="-fsanitize=address,undefined -fno-sanitize=vptr -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 
 if [[ -z "${SKIP_BUILD:-}" ]]; then
   # One tree serves the fuzzers and the sanitizer run of the unit and server tests (.ci/run):

@@ -566,3 +566,29 @@ TEST(HandlerHardening, PhaseDiagramAndMlpRefuseTheSameTheoryParameters) {
     for (const char* route : {"/v1/mlp?", "/v1/phase-diagram?"})
       EXPECT_EQ(h.call("GET", std::string(route) + q).status, 200) << route << q;
 }
+
+// Found by fuzz_query: percent-decoded query text can be any bytes, and valijson's maxLength
+// check (the cursor's) read past its UTF-8 table on malformed input (UBSan: index 20 out of
+// bounds). Malformed UTF-8 in a query name or value is refused before validation, at its pointer.
+TEST(HandlerHardening, QueryTextMustBeUtf8BeforeValidation) {
+  Harness h;
+  for (const char* target : {"/v1/jobs?cursor=%A4%86J2", "/v1/results?cursor=%FF", "/v1/jobs?state=%C0%80",
+                             "/v1/jobs?state=%ED%A0%80", "/v1/jobs?state=%F4%90%80%80", "/v1/jobs?state=%E2%82"}) {
+    const auto r = h.call("GET", target);
+    EXPECT_EQ(r.status, 400) << target << " -> " << r.body;
+    const std::string name = std::string(target).substr(std::string(target).find('?') + 1,
+                                                        std::string(target).find('=') - std::string(target).find('?') - 1);
+    EXPECT_TRUE(has_pointer(r, "/query/" + name)) << target << " -> " << r.body;
+  }
+  EXPECT_EQ(h.call("GET", "/v1/results?fidelity=%E2%82%AC").status, 400) << "valid UTF-8 (EUR sign) reaches the enum check";
+  EXPECT_TRUE(has_pointer(h.call("GET", "/v1/results?fidelity=%E2%82%AC"), "/query/fidelity"));
+}
+
+TEST(Utf8, AcceptsRfc3629AndNothingElse) {
+  using adh::http::is_valid_utf8;
+  for (const char* ok : {"", "abc", "\xC3\xA9", "\xE2\x82\xAC", "\xF0\x9F\x98\x80", "\xF4\x8F\xBF\xBF", "\xED\x9F\xBF"})
+    EXPECT_TRUE(is_valid_utf8(ok)) << ok;
+  for (const char* bad : {"\x80", "\xC0\x80", "\xC1\xBF", "\xE0\x80\x80", "\xED\xA0\x80", "\xF4\x90\x80\x80",
+                          "\xF5\x80\x80\x80", "\xFF", "\xE2\x82", "\xC3", "a\xC3", "\xC3\x28"})
+    EXPECT_FALSE(is_valid_utf8(bad)) << bad;
+}
