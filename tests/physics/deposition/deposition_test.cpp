@@ -15,40 +15,52 @@ namespace {
 
 using nlohmann::json;
 
-// 1 µm spheres from a dilute column (MODEL.md's φ0 = 0.05) without gravity: the paper's regime
-// Fr ≫ 1. A dense column (φ0 = 0.3) makes high-Ad beds far denser (φ 0.41 against 0.30 at Ad = 50),
-// and gravity over a tall column compacts large spheres, so neither is used here.
-json bed_spec(double ad) {
+// 1 µm spheres from a dilute column (φ0 = 0.05) without gravity: the paper's regime Fr ≫ 1. A
+// dense column (φ0 = 0.3) makes high-Ad beds far denser (φ 0.41 against 0.30 at Ad = 50), and
+// gravity over a tall column compacts large spheres, so neither is used here.
+json bed_spec(double ad, int seed = 11) {
   return {{"scene", "deposition"},
-          {"seed", 11},
+          {"seed", seed},
           {"particles", {{"count", 100}, {"radius_um", 1}}},
           {"deposition", {{"adhesion_number", ad}, {"box_side_radii", 5}, {"insertion", "column"}, {"initial_volume_fraction", 0.05}}},
           {"model", {{"gravity", false}}},
           {"fidelity", {{"preset", "draft"}}}};
 }
 
-// Ad = 50 (sticky) against Ad = 1 (the edge of the RLP regime), run side by side.
-// Measured when written: φ 0.547 (Z 4.08) at Ad = 1 against 0.300 (Z 2.56) at Ad = 50 (0.541 / 4.16
-// and 0.297 / 2.49 before the twisting limit took the original contact radius).
+// Ad = 50 (sticky) against Ad = 1 (the edge of the RLP regime) over three seeds, two runs at a
+// time: every bed settles with a valid analysis, the loosest Ad = 1 bed is denser than the densest
+// Ad = 50 bed by more than 0.1 (the two sets do not overlap), the mean difference exceeds 0.15, and
+// Z is lower at Ad = 50 for every seed. Measured when written (seed 11): φ 0.547 (Z 4.08) at Ad = 1
+// against 0.300 (Z 2.56) at Ad = 50.
 TEST(Deposition, HighAdBedIsLooserThanLowAdBedAndBothSettle) {
-  json sticky, rlp;
-  std::thread a([&] { sticky = run_spec(bed_spec(50.0)); });
-  std::thread b([&] { rlp = run_spec(bed_spec(1.0)); });
-  a.join();
-  b.join();
-  for (const json* r : {&sticky, &rlp}) {
-    ASSERT_TRUE((*r)["settled"].get<bool>()) << r->dump();
-    ASSERT_TRUE((*r)["analysis_valid"].get<bool>()) << (*r)["analysis_reason"];
-    EXPECT_GT((*r)["n_in_slab"].get<int>(), 20);
-    EXPECT_GT((*r)["phi"].get<double>(), 0.05);
-    EXPECT_LT((*r)["phi"].get<double>(), 0.7405);  // below FCC
-    EXPECT_NEAR((*r)["phi_voronoi"].get<double>(), (*r)["phi"].get<double>(), 0.05);  // two estimators agree
+  const int seeds[] = {11, 12, 13};
+  json sticky[3], rlp[3];
+  for (int k = 0; k < 3; ++k) {
+    std::thread a([&, k] { sticky[k] = run_spec(bed_spec(50.0, seeds[k])); });
+    std::thread b([&, k] { rlp[k] = run_spec(bed_spec(1.0, seeds[k])); });
+    a.join();
+    b.join();
   }
-  const double d_phi = rlp["phi"].get<double>() - sticky["phi"].get<double>();
-  std::printf("phi(Ad=1) = %.4f, phi(Ad=50) = %.4f, delta %.4f; Z %.3f vs %.3f\n", rlp["phi"].get<double>(),
-              sticky["phi"].get<double>(), d_phi, rlp["z_mean"].get<double>(), sticky["z_mean"].get<double>());
-  EXPECT_GT(d_phi, 0.15);
-  EXPECT_LT(sticky["z_mean"].get<double>(), rlp["z_mean"].get<double>());
+  double loosest_rlp = 1.0, densest_sticky = 0.0, mean_gap = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    for (const json* r : {&sticky[k], &rlp[k]}) {
+      ASSERT_TRUE((*r)["settled"].get<bool>()) << r->dump();
+      ASSERT_TRUE((*r)["analysis_valid"].get<bool>()) << (*r)["analysis_reason"];
+      EXPECT_GT((*r)["n_in_slab"].get<int>(), 20);
+      EXPECT_GT((*r)["phi"].get<double>(), 0.05);
+      EXPECT_LT((*r)["phi"].get<double>(), 0.7405);  // below FCC
+      EXPECT_NEAR((*r)["phi_voronoi"].get<double>(), (*r)["phi"].get<double>(), 0.05);  // two estimators agree
+    }
+    const double hi = rlp[k]["phi"].get<double>(), lo = sticky[k]["phi"].get<double>();
+    std::printf("seed %d: phi(Ad=1) = %.4f, phi(Ad=50) = %.4f, delta %.4f; Z %.3f vs %.3f\n", seeds[k], hi, lo, hi - lo,
+                rlp[k]["z_mean"].get<double>(), sticky[k]["z_mean"].get<double>());
+    loosest_rlp = std::min(loosest_rlp, hi);
+    densest_sticky = std::max(densest_sticky, lo);
+    mean_gap += (hi - lo) / 3.0;
+    EXPECT_LT(sticky[k]["z_mean"].get<double>(), rlp[k]["z_mean"].get<double>()) << "seed " << seeds[k];
+  }
+  EXPECT_GT(loosest_rlp - densest_sticky, 0.1);
+  EXPECT_GT(mean_gap, 0.15);
 }
 
 // Low Ad and lively spheres (e = 0.7-0.8), where most landings rebound: a sphere in flight over a
@@ -113,13 +125,18 @@ TEST(Deposition, ProgressIsReportedAndCancellationStopsTheRun) {
   const json spec = api::normalize_job_spec(bed_spec(50.0));
   std::atomic<bool> cancel{false};
   int calls = 0;
-  double last_fraction = -1;
-  bool monotone = true;
+  double last_fraction = -1, last_time = -1;
+  std::uint64_t last_steps = 0;
+  bool monotone = true, in_range = true;
   scene::RunControl control;
   control.cancel = &cancel;
   control.on_progress = [&](const scene::Progress& p) {
     ++calls;
-    monotone = monotone && p.sim_time_s >= 0 && p.steps > 0;
+    // Each report later than the one before, in steps and in simulated time.
+    monotone = monotone && p.steps > last_steps && p.sim_time_s > last_time;
+    in_range = in_range && p.fraction >= 0.0 && p.fraction <= 1.0;
+    last_steps = p.steps;
+    last_time = p.sim_time_s;
     last_fraction = p.fraction;
     if (p.steps > 20000) cancel = true;
   };
@@ -127,8 +144,8 @@ TEST(Deposition, ProgressIsReportedAndCancellationStopsTheRun) {
   EXPECT_EQ(out.status, scene::RunStatus::cancelled);
   EXPECT_GT(calls, 5);
   EXPECT_TRUE(monotone);
+  EXPECT_TRUE(in_range);
   EXPECT_GE(last_fraction, 0.0);
-  EXPECT_LE(last_fraction, 1.0);
   EXPECT_LT(out.result["steps"].get<double>(), 30000);  // stopped within a heartbeat of the request
 }
 

@@ -6,11 +6,15 @@
 // that is valid at full stiffness.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <map>
+
 #include <cmath>
 #include <cstdio>
 #include <string>
 
 #include "../validation/physics_helpers.hpp"
+#include "scene/fidelity.hpp"
 #include "scene/runner.hpp"
 
 namespace adh::test {
@@ -150,8 +154,9 @@ TEST(DepositionUncertainty, PresetBoundAppliesOnlyToThePresetsOwnKnobs) {
   spec["deposition"]["max_sim_time_s"] = 1e-7;  // a few hundred steps: only the result's shape matters
   const json preset = run_spec(spec);
   EXPECT_TRUE(preset["uncertainty"]["fidelity"]["applies"].get<bool>());
-  EXPECT_DOUBLE_EQ(preset["uncertainty"]["fidelity"]["phi"].get<double>(), 0.035);
-  EXPECT_DOUBLE_EQ(preset["uncertainty"]["fidelity"]["z_mean"].get<double>(), 0.55);
+  const scene::ErrorBound draft = scene::preset_error_bound("draft");  // tied to the study below
+  EXPECT_DOUBLE_EQ(preset["uncertainty"]["fidelity"]["phi"].get<double>(), draft.phi);
+  EXPECT_DOUBLE_EQ(preset["uncertainty"]["fidelity"]["z_mean"].get<double>(), draft.z_mean);
   EXPECT_TRUE(preset["uncertainty"]["statistical"]["phi"].is_null());  // one run, no replicas
   EXPECT_EQ(preset["model"]["fidelity"]["particle_count"], 20);        // every knob recorded
   spec["fidelity"]["stiffness_reduction"] = 0.1;
@@ -160,6 +165,40 @@ TEST(DepositionUncertainty, PresetBoundAppliesOnlyToThePresetsOwnKnobs) {
   EXPECT_TRUE(by_hand["uncertainty"]["fidelity"]["phi"].is_null());
   EXPECT_TRUE(by_hand["phi_fidelity_bound"].is_null());
   EXPECT_EQ(by_hand["model"]["fidelity"]["stiffness_reduction_source"], "spec");
+}
+
+// The presets' error bounds are the fidelity study's largest |Δφ| and |ΔZ| against the
+// full-stiffness, half-step reference on the same beds, rounded up to 0.005 and 0.05
+// (docs/fidelity.md): recomputed here from the study's own runs (docs/data/fidelity/study.jsonl),
+// so a bound that drifts from its data, or data that outgrow their bound, fail.
+TEST(DepositionUncertainty, PresetBoundsAreTheStudysLargestDifferencesRoundedUp) {
+  std::ifstream in(std::string(ADH_SOURCE_DIR) + "/docs/data/fidelity/study.jsonl");
+  ASSERT_TRUE(in) << "docs/data/fidelity/study.jsonl";
+  std::vector<json> runs;
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) runs.push_back(json::parse(line));
+  auto key = [](const json& r) {
+    return std::to_string(r["spec"]["particles"]["radius_um"].get<double>()) + "/" + std::to_string(r["ad"].get<double>()) +
+           "/" + std::to_string(r["seed"].get<int>());
+  };
+  std::map<std::string, json> reference;
+  for (const auto& r : runs)
+    if (r["variant"].get<std::string>().rfind("reference (", 0) == 0) reference[key(r)] = r;
+  for (const char* preset : {"draft", "standard", "reference"}) {
+    double phi = 0, z = 0;
+    int pairs = 0;
+    for (const auto& r : runs) {
+      if (r["variant"] != std::string("preset ") + preset || !reference.count(key(r))) continue;
+      const json& ref = reference[key(r)];
+      phi = std::max(phi, std::abs(r["phi"].get<double>() - ref["phi"].get<double>()));
+      z = std::max(z, std::abs(r["z_mean"].get<double>() - ref["z_mean"].get<double>()));
+      ++pairs;
+    }
+    EXPECT_EQ(pairs, 12) << preset;
+    const scene::ErrorBound b = scene::preset_error_bound(preset);
+    EXPECT_NEAR(b.phi, std::ceil(phi / 0.005 - 1e-9) * 0.005, 1e-12) << preset << ": largest |dphi| " << phi;
+    EXPECT_NEAR(b.z_mean, std::ceil(z / 0.05 - 1e-9) * 0.05, 1e-12) << preset << ": largest |dZ| " << z;
+  }
 }
 
 }  // namespace

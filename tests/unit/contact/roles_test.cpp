@@ -97,13 +97,23 @@ TEST(History, PairProjectionMatchesTwoSingleOnesFromTinyToHugeSprings) {
   }
 }
 
+// w = 0: adhesion requested is Hertz (no pull-off, no neck stretch) and rolling resistance, whose
+// stiffness 4 F_C (a/a0)^1.5 vanishes, is dropped; each rule says so in the notes. With adhesion
+// both stay and nothing is noted.
 TEST(Compose, CrossRoleRules) {
   Material mat;
+  const ContactModel adhesive = compose(mat, ModelFlags{}, 5e-6);
+  EXPECT_TRUE(adhesive.flags.adhesion && adhesive.flags.rolling);
+  EXPECT_TRUE(adhesive.notes.empty()) << adhesive.notes;
+  EXPECT_GT(adhesive.sphere.max_neck_stretch_m(true), 0.0);
   mat.work_of_adhesion_J_m2 = 0.0;
   const ContactModel m = compose(mat, ModelFlags{}, 5e-6);
   EXPECT_FALSE(m.flags.adhesion);
   EXPECT_FALSE(m.flags.rolling);
-  EXPECT_FALSE(m.notes.empty());
+  EXPECT_TRUE(m.flags.sliding && m.flags.twisting && m.flags.damping) << "the other roles stay";
+  EXPECT_NE(m.notes.find("Hertz"), std::string::npos) << m.notes;
+  EXPECT_NE(m.notes.find("rolling resistance dropped"), std::string::npos) << m.notes;
+  EXPECT_EQ(m.sphere.max_neck_stretch_m(m.flags.adhesion), 0.0);
   mat.restitution = 1.5;
   EXPECT_THROW(compose(mat, ModelFlags{}, 5e-6), std::invalid_argument);
 }
