@@ -4,6 +4,7 @@
 // (= R n × F_eq with F_eq = M_r / R) and the opposite on j.
 #include <cmath>
 
+#include "contact/slider.hpp"
 #include "core/vec.hpp"
 
 namespace adh::contact {
@@ -29,16 +30,8 @@ struct RollingRole {
     return moment_at_stiffness(xi, rolling_velocity_m_s, stiffness(a_m), eta_N, dt);
   }
   Vec3 moment_at_stiffness(Vec3& xi, const Vec3& rolling_velocity_m_s, double k, double eta_N, double dt) const {
-    const double eta = damping_factor * eta_N * radius_m;
-    xi += rolling_velocity_m_s * dt;
-    Vec3 m = -k * xi - eta * rolling_velocity_m_s;
-    const double limit = k * critical_angle_rad * radius_m;
-    const double mag2 = m.squaredNorm();
-    if (mag2 > limit * limit) {
-      m *= limit / std::sqrt(mag2);
-      xi = k > 0.0 ? Vec3((m + eta * rolling_velocity_m_s) * (-1.0 / k)) : Vec3::Zero();
-    }
-    return m;
+    return spring_dashpot_slider(xi, rolling_velocity_m_s, k, damping_factor * eta_N * radius_m,
+                                 k * critical_angle_rad * radius_m, dt);
   }
 };
 

@@ -4,6 +4,7 @@
 // plane l_i = r_i - δ/2 (docs/physics.md (2.5)), used in the slip velocity too.
 #include <cmath>
 
+#include "contact/slider.hpp"
 #include "core/vec.hpp"
 
 namespace adh::contact {
@@ -20,14 +21,7 @@ struct SlidingRole {
 
   // Integrates ξ_s by v_s dt, returns F_s on i; on yield caps F_s and resets ξ_s to match it.
   Vec3 force(Vec3& xi, const Vec3& slip_m_s, double k, double eta, double limit_N, double dt) const {
-    xi += slip_m_s * dt;
-    Vec3 f = -k * xi - eta * slip_m_s;
-    const double mag2 = f.squaredNorm();
-    if (mag2 > limit_N * limit_N) {
-      f *= limit_N / std::sqrt(mag2);
-      xi = k > 0.0 ? Vec3((f + eta * slip_m_s) * (-1.0 / k)) : Vec3::Zero();
-    }
-    return f;
+    return spring_dashpot_slider(xi, slip_m_s, k, eta, limit_N, dt);
   }
 };
 

@@ -5,6 +5,8 @@
 // physics-notes.md, "Stiffness reduction"): with the reduced a it would be inflated by λ^(-1/5).
 #include <cmath>
 
+#include "contact/slider.hpp"
+
 namespace adh::contact {
 
 struct TwistingRole {
@@ -18,13 +20,7 @@ struct TwistingRole {
     const double kq = 0.5 * k_T * a_m * a_m;
     const double eq = 0.5 * eta_T * a_m * a_m;
     const double limit = 3.0 * 3.14159265358979323846 * limit_radius_scale * a_m * sliding_limit_N / 16.0;
-    theta += twist_rate_rad_s * dt;
-    double m = -kq * theta - eq * twist_rate_rad_s;
-    if (std::abs(m) > limit) {
-      m = std::copysign(limit, m);
-      theta = kq > 0.0 ? -(m + eq * twist_rate_rad_s) / kq : 0.0;
-    }
-    return m;
+    return spring_dashpot_slider(theta, twist_rate_rad_s, kq, eq, limit, dt);
   }
 };
 
