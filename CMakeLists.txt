@@ -40,6 +40,17 @@ if(ADH_NATIVE)
 endif()
 add_compile_options(-fno-math-errno)
 
+# GCC 12's libstdc++ std::string (operator+ and insert inlined at -O2/-O3) raises -Wrestrict false
+# positives inside /usr/include/c++/12/bits/char_traits.h ("__builtin_memcpy accessing
+# 9223372036854775810 or more bytes ... may overlap"; GCC bugs 105329, 105651). Turned off only for
+# the targets that hit it (adh_api, adh_server, adhpack), only on GCC 12, so a real one elsewhere still shows.
+function(adh_no_gcc12_restrict_false_positives target)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
+     AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
+endfunction()
+
 add_subdirectory(common)
 if(ADH_BUILD_SERVER)
   add_subdirectory(server)

@@ -48,6 +48,7 @@ target_link_libraries(adh_server
   PRIVATE SQLite::SQLite3 valijson)
 # Beast/Asio as header-only, no deprecated interfaces.
 target_compile_definitions(adh_server PUBLIC BOOST_ASIO_NO_DEPRECATED)
+adh_no_gcc12_restrict_false_positives(adh_server)  # top-level CMakeLists.txt says why
 
 add_executable(adhpackd main.cpp run_command.cpp)
 target_link_libraries(adhpackd PRIVATE adh_server adh_scene adh_api)
