@@ -132,7 +132,15 @@ int run_serve(const ServeOptions& o) {
   std::unique_ptr<DataDirLock> lock;
   try {
     addr = parse_listen(o.listen);
-    if (!o.token_file.empty()) token = read_token_file(o.token_file);
+    if (!o.token_file.empty()) {
+      token = read_token_file(o.token_file);
+      // Anyone who can read the token can submit and cancel jobs.
+      std::error_code pec;
+      const auto perms = std::filesystem::status(o.token_file, pec).permissions();
+      if (!pec && (perms & std::filesystem::perms::others_read) != std::filesystem::perms::none)
+        spdlog::warn("the token file {} is readable by all users; restrict it with `chmod 600 {}` (or 640 and a group)",
+                     o.token_file.string(), o.token_file.string());
+    }
     std::filesystem::create_directories(o.data / "snapshots");
     lock = std::make_unique<DataDirLock>(o.data);
   } catch (const std::exception& e) {
