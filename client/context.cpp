@@ -2,12 +2,15 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
 #include <sstream>
+#include <vector>
 
 namespace adh::client {
 using nlohmann::json;
@@ -27,6 +30,44 @@ std::optional<fs::path> default_config_file() {
     base = home + "/.config";
   }
   return fs::path(base) / "adhpack" / "config.json";
+}
+
+std::string lower(std::string s) {
+  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// adhpackd answers every request with "Server: adhpackd" and a JSON, problem+json, CSV or HDF5
+// body. A reply that names another server, or carries an HTML page, comes from something else
+// listening on that address (a web server, a proxy's error page).
+bool from_another_server(const HttpResponse& r) {
+  const std::string server = lower(r.header("server"));
+  const std::string type = lower(r.content_type());
+  if (!server.empty() && server.rfind("adhpackd", 0) != 0) return true;
+  if (type.find("html") != std::string::npos) return true;
+  if (type.empty() && server.empty()) {
+    const auto b = r.body.find_first_not_of(" \t\r\n");
+    return b != std::string::npos && r.body[b] == '<';  // markup, not JSON
+  }
+  return false;
+}
+
+// The keys a config file may hold; anything else is most likely a misspelling.
+constexpr const char* kConfigKeys[] = {"url", "token"};
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> d(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t prev = d[0];
+    d[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t cur = d[j];
+      d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      prev = cur;
+    }
+  }
+  return d[b.size()];
 }
 
 std::string fmt_g(double v) {
@@ -55,6 +96,23 @@ void Context::resolve() {
       if (cfg.contains(k) && !cfg[k].is_string())
         throw CliError(kExitError, "the config file " + path->string() + ": '" + k + "' must be a string");
     cfg_name = path->string();
+    for (auto it = cfg.begin(); it != cfg.end(); ++it) {
+      if (std::find_if(std::begin(kConfigKeys), std::end(kConfigKeys), [&](const char* k) { return it.key() == k; }) !=
+          std::end(kConfigKeys))
+        continue;
+      std::string hint;
+      for (const char* k : kConfigKeys)
+        if (edit_distance(lower(it.key()), k) <= 2) hint = " (did you mean '" + std::string(k) + "'?)";
+      std::cerr << "warning: the config file " << cfg_name << " has an unknown key '" << it.key() << "'" << hint
+                << "; it is ignored (known keys: url, token)\n";
+    }
+    // A token that others on the machine can read is a token they can use.
+    std::error_code ec;
+    const auto perms = fs::status(*path, ec).permissions();
+    if (!ec && cfg.contains("token") && (perms & (fs::perms::group_read | fs::perms::others_read)) != fs::perms::none)
+      std::cerr << "warning: the config file " << cfg_name << " holds a token and is readable by "
+                << ((perms & fs::perms::others_read) != fs::perms::none ? "all users" : "its group")
+                << "; restrict it with `chmod 600 " << cfg_name << "`\n";
   }
   if (!g.url.empty()) url = g.url, url_source = "--url";
   else if (!env("ADHPACK_URL").empty()) url = env("ADHPACK_URL"), url_source = "ADHPACK_URL";
@@ -79,7 +137,17 @@ HttpClient Context::http() const {
 
 HttpResponse Context::raw(const std::string& method, const std::string& target, const std::string& body) const {
   try {
-    return http().request(method, target, body);
+    HttpResponse r = http().request(method, target, body);
+    if (from_another_server(r)) {
+      std::vector<std::string> details;
+      std::string what = "it answered " + method + " " + target + " with HTTP " + std::to_string(r.status);
+      if (!r.content_type().empty()) what += " (" + r.content_type() + ")";
+      if (!r.header("server").empty()) what += " from '" + r.header("server") + "'";
+      details.push_back(what);
+      details.push_back("check --url, ADHPACK_URL or the config file (URL from " + url_source + ")");
+      throw CliError(kExitError, "the server at " + url + " is not an adhpackd", details);
+    }
+    return r;
   } catch (const TransportError& e) {
     throw CliError(kExitError, e.what());
   }

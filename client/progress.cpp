@@ -70,6 +70,30 @@ std::string progress_text(const Progress& p) {
   return buf;
 }
 
+// How many queued jobs a queued job waits behind: the job's own queue_position when the server
+// reports one, else the queued jobs with a lower id (workers take them in id order), from one page
+// of GET /v1/jobs?state=queued. nullopt when neither can be had.
+std::optional<long long> queued_ahead(const Context& ctx, const json& j, std::int64_t id) {
+  if (j.contains("queue_position") && j["queue_position"].is_number_integer())
+    return std::max<long long>(0, j["queue_position"].get<long long>());
+  try {
+    const json page = ctx.get("/v1/jobs?state=queued&limit=1000");
+    long long ahead = 0;
+    for (const auto& q : page.at("items"))
+      if (q.value("id", std::int64_t{0}) < id) ++ahead;
+    if (page.contains("next_cursor") && page["next_cursor"].is_string()) return std::nullopt;  // more than a page
+    return ahead;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+std::string queued_text(std::optional<long long> ahead, double waited_s) {
+  std::string s = ahead ? (*ahead == 0 ? std::string("next for a worker") : std::to_string(*ahead) + " queued ahead of it")
+                        : std::string("waiting for a worker");
+  return s + ", waited " + duration(waited_s);
+}
+
 std::string final_line(const json& j) {
   const std::int64_t id = j.value("id", std::int64_t{0});
   const std::string state = j.value("state", "?");
@@ -101,6 +125,8 @@ WaitResult wait_for_jobs(const Context& ctx, const std::vector<std::int64_t>& id
   std::map<std::size_t, std::string> last_state;
   std::map<std::size_t, Clock::time_point> last_line;
   std::map<std::size_t, double> last_fraction;
+  std::map<std::size_t, std::optional<long long>> ahead;  // queue position at the last check
+  std::map<std::size_t, Clock::time_point> ahead_checked;
   bool bar_drawn = false;
   auto clear_bar = [&] {
     if (bar_drawn) std::cerr << "\r\033[2K" << std::flush;
@@ -128,8 +154,22 @@ WaitResult wait_for_jobs(const Context& ctx, const std::vector<std::int64_t>& id
         }
         continue;
       }
-      if (quiet || tty) continue;
+      if (quiet) continue;
+      if (state == "queued" && (!ahead_checked.count(i) || now - ahead_checked[i] >= kQueuedHeartbeat)) {
+        ahead[i] = queued_ahead(ctx, j, ids[i]);
+        ahead_checked[i] = now;
+      }
+      if (tty) continue;
       const Progress p = progress_of(j);
+      const double waited = std::chrono::duration<double>(now - start).count();
+      if (state == "queued") {  // no progress to show: the queue position, then a heartbeat
+        if (last_state[i] != state || now - last_line[i] >= kQueuedHeartbeat) {
+          std::cerr << "job " << ids[i] << ": queued, " << queued_text(ahead[i], waited) << '\n';
+          last_state[i] = state;
+          last_line[i] = now;
+        }
+        continue;
+      }
       const bool state_changed = last_state[i] != state;
       const bool due = !last_line.count(i) || now - last_line[i] >= kPlainProgressEvery;
       const bool moved = p.has && (!last_fraction.count(i) || p.fraction != last_fraction[i]);
@@ -156,7 +196,7 @@ WaitResult wait_for_jobs(const Context& ctx, const std::vector<std::int64_t>& id
       std::string line;
       if (ids.size() > 1) line += std::to_string(n_done) + "/" + std::to_string(ids.size()) + " done  ";
       line += "job " + std::to_string(ids[k]) + " " + j.value("state", "?") + " " + bar(p.fraction, 24) + " ";
-      line += p.has ? progress_text(p) : std::string("waiting for a worker");
+      line += p.has ? progress_text(p) : j.value("state", "") == "queued" ? queued_text(ahead[k], elapsed) : std::string("starting");
       line += "  (" + duration(elapsed) + ")";
       std::cerr << "\r\033[2K" << line << std::flush;
       bar_drawn = true;
@@ -184,11 +224,19 @@ WaitResult wait_for_jobs(const Context& ctx, const std::vector<std::int64_t>& id
 
 void print_job_summaries(const std::vector<json>& jobs, Format f) {
   if (f == Format::json) return print_json(jobs);
-  Table t{{"id", "state", "scene", "ad", "phi", "z_mean", "settled", "error"}, {}};
-  for (const auto& j : jobs)
-    t.rows.push_back({cell_at(j, "/id"), cell_at(j, "/state"), cell_at(j, "/scene"),
-                      cell_at(j, "/spec/deposition/adhesion_number"), cell_at(j, "/result/phi"),
-                      cell_at(j, "/result/z_mean"), cell_at(j, "/result/settled"), cell_at(j, "/error")});
+  Table t{{"id", "state", "scene", "ad", "phi", "z_mean", "settled", "error_or_note"}, {}};
+  for (const auto& j : jobs) {
+    std::string phi = cell_at(j, "/result/phi"), z = cell_at(j, "/result/z_mean"), note_or_error = cell_at(j, "/error");
+    const auto valid = "/result/analysis_valid"_json_pointer;
+    if (j.contains(valid) && j.at(valid).is_boolean() && !j.at(valid).get<bool>()) {  // a bed too thin to measure
+      const std::string reason = cell_at(j, "/result/analysis_reason");
+      note_or_error = "no phi/Z: " + (reason.empty() ? std::string("analysis invalid") : reason);
+      if (phi.empty()) phi = "-";
+      if (z.empty()) z = "-";
+    }
+    t.rows.push_back({cell_at(j, "/id"), cell_at(j, "/state"), cell_at(j, "/scene"), cell_at(j, "/spec/deposition/adhesion_number"),
+                      phi, z, cell_at(j, "/result/settled"), note_or_error});
+  }
   print_table(t, f);
 }
 

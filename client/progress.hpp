@@ -12,6 +12,7 @@ namespace adh::client {
 
 inline constexpr std::chrono::milliseconds kPollInterval{250};
 inline constexpr std::chrono::milliseconds kPlainProgressEvery{1000};  // at most one line per job per second
+inline constexpr std::chrono::milliseconds kQueuedHeartbeat{10000};    // a queued job: position and a line every 10 s
 
 struct WaitResult {
   std::vector<nlohmann::json> jobs;  // last seen job documents, in the order asked

@@ -40,7 +40,7 @@ int run_list(const ListOptions& o, Context& ctx) {
 
 void setup_list(CLI::App& app, Context& ctx) {
   auto opt = std::make_shared<ListOptions>();
-  auto* sub = app.add_subcommand("list", "List jobs (newest first as the server orders them)");
+  auto* sub = app.add_subcommand("list", "List jobs, oldest first (the server lists them in id order)");
   sub->add_option("--state", opt->state, "only jobs in this state")
       ->check(CLI::IsMember({"queued", "running", "succeeded", "failed", "cancelled"}));
   sub->add_option("--sweep", opt->sweep_id, "only jobs of this sweep")->check(id_check());

@@ -1,5 +1,5 @@
 // adhpack plot eos|ad|phase -o FILE.svg: hand-written SVG plots of what the server stores.
-//   ad:    phi(Ad) and Z(Ad) of the stored deposition runs (means over runs of equal Ad)
+//   ad:    phi(Ad) and Z(Ad) of the stored deposition runs, one series per radius (means over runs of equal Ad)
 //   eos:   the EOS phi(Z) (adhesive and frictional branches), the stored runs and the MLP point
 //   phase: the phase diagram (branches, RCP line, RLP/RCP/MLP landmarks, stored runs)
 #include "client/commands/commands.hpp"
@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 
 namespace adh::client {
 namespace {
@@ -49,30 +50,56 @@ std::string plot_ad(const PlotOptions& o, const Context& ctx, std::size_t& n) {
     for (auto& j : page.at("items")) items.push_back(std::move(j));
     cursor = page["next_cursor"].is_string() ? page["next_cursor"].get<std::string>() : "";
   } while (!cursor.empty());
-  std::map<double, std::pair<std::vector<double>, std::vector<double>>> by_ad;
+  // One series per radius (runs of different radii are different experiments), each point the
+  // mean over the runs of equal Ad; the title counts the runs drawn (those with Ad and φ or Z).
+  struct Slot {
+    std::vector<double> phi, z;
+  };
+  std::map<double, std::map<double, Slot>> by_radius;  // radius (NaN sorts apart: -1) -> Ad -> runs
+  std::size_t drawn = 0;
+  double ad_lo = 0, ad_hi = 0;
   for (const auto& r : items) {
-    if (!r["ad"].is_number()) continue;
-    auto& slot = by_ad[r["ad"].get<double>()];
-    if (r["phi"].is_number()) slot.first.push_back(r["phi"].get<double>());
-    if (r["z_mean"].is_number()) slot.second.push_back(r["z_mean"].get<double>());
+    if (!r["ad"].is_number() || !(r["phi"].is_number() || r["z_mean"].is_number())) continue;
+    const double ad = r["ad"].get<double>();
+    const double radius = r["radius_um"].is_number() ? r["radius_um"].get<double>() : -1.0;
+    Slot& slot = by_radius[radius][ad];
+    if (r["phi"].is_number()) slot.phi.push_back(r["phi"].get<double>());
+    if (r["z_mean"].is_number()) slot.z.push_back(r["z_mean"].get<double>());
+    ad_lo = drawn == 0 ? ad : std::min(ad_lo, ad);
+    ad_hi = drawn == 0 ? ad : std::max(ad_hi, ad);
+    ++drawn;
   }
   auto mean = [](const std::vector<double>& v) {
     double s = 0;
     for (double x : v) s += x;
     return s / static_cast<double>(v.size());
   };
-  std::vector<std::pair<double, double>> phi, z;
-  for (const auto& [ad, v] : by_ad) {
-    if (!v.first.empty()) phi.emplace_back(ad, mean(v.first));
-    if (!v.second.empty()) z.emplace_back(ad, mean(v.second));
+  const bool log_x = drawn > 0 && ad_lo > 0 && ad_hi / ad_lo > 20;
+  svg::Panel a{"packing fraction", log_x ? "adhesion number Ad (log)" : "adhesion number Ad", "packing fraction \xcf\x86", log_x, {}};
+  svg::Panel b{"coordination number", a.x_label, "mean coordination Z", log_x, {}};
+  const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+  std::size_t k = 0;
+  std::set<double> ads;
+  for (const auto& [radius, by_ad] : by_radius) {
+    std::vector<std::pair<double, double>> phi, z;
+    for (const auto& [ad, v] : by_ad) {
+      ads.insert(ad);
+      if (!v.phi.empty()) phi.emplace_back(ad, mean(v.phi));
+      if (!v.z.empty()) z.emplace_back(ad, mean(v.z));
+    }
+    // Series ids are letters, digits and '-': r_p = 2.5 µm is "r2p5".
+    std::string rid = radius < 0 ? std::string("unknown") : fmt_num(radius, 6);
+    for (auto& ch : rid)
+      if (ch == '.') ch = 'p';
+    const std::string rlabel = radius < 0 ? std::string("radius unknown") : "r_p = " + fmt_num(radius, 6) + " \xc2\xb5m";
+    const std::string color = colors[k++ % (sizeof colors / sizeof *colors)];
+    a.series.push_back(make("phi-r" + rid, "\xcf\x86(Ad), " + rlabel, phi, true, true, color));
+    b.series.push_back(make("z-r" + rid, "Z(Ad), " + rlabel, z, true, true, color));
   }
-  n = by_ad.size();
-  const bool log_x = !by_ad.empty() && by_ad.begin()->first > 0 && by_ad.rbegin()->first / by_ad.begin()->first > 20;
-  svg::Panel a{"packing fraction", log_x ? "adhesion number Ad (log)" : "adhesion number Ad", "packing fraction \xcf\x86", log_x,
-               {make("phi", "\xcf\x86(Ad), stored runs", phi, true, true, "#1f77b4")}};
-  svg::Panel b{"coordination number", a.x_label, "mean coordination Z", log_x,
-               {make("z", "Z(Ad), stored runs", z, true, true, "#d62728")}};
-  return svg::render("adhpack: \xcf\x86(Ad) and Z(Ad) of " + std::to_string(items.size()) + " stored deposition runs", {a, b});
+  n = ads.size();
+  return svg::render("adhpack: \xcf\x86(Ad) and Z(Ad) of " + std::to_string(drawn) + " stored deposition run" + (drawn == 1 ? "" : "s") +
+                         (by_radius.size() > 1 ? ", " + std::to_string(by_radius.size()) + " radii" : ""),
+                     {a, b});
 }
 
 std::string plot_eos(const PlotOptions& o, const Context& ctx, std::size_t& n) {

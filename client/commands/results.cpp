@@ -48,11 +48,21 @@ int run_results(const ResultsOptions& o, Context& ctx) {
     cursor = page.contains("next_cursor") && page["next_cursor"].is_string() ? page["next_cursor"].get<std::string>() : "";
   } while (!cursor.empty() && static_cast<int>(items.size()) < o.limit);
   if (ctx.format() == Format::json) return print_json(items), kExitOk;
-  Table t{{"job", "scene", "ad", "radius_um", "fidelity", "phi", "z_mean", "settled", "sim_time_s"}, {}};
-  for (const auto& r : items)
+  // A deposition whose bed has no measurement slab has no φ or Z; the note says why, in place of
+  // blank columns (docs/physics.md (5.1)).
+  Table t{{"job", "scene", "ad", "radius_um", "fidelity", "phi", "z_mean", "settled", "sim_time_s", "note"}, {}};
+  for (const auto& r : items) {
+    std::string phi = cell_at(r, "/phi"), z = cell_at(r, "/z_mean"), why;
+    const json* valid = r.contains("/result/analysis_valid"_json_pointer) ? &r.at("/result/analysis_valid"_json_pointer) : nullptr;
+    if (valid && valid->is_boolean() && !valid->get<bool>()) {
+      const std::string reason = cell_at(r, "/result/analysis_reason");
+      why = "no phi/Z: " + (reason.empty() ? std::string("analysis invalid") : reason);
+      if (phi.empty()) phi = "-";
+      if (z.empty()) z = "-";
+    }
     t.rows.push_back({cell_at(r, "/job_id"), cell_at(r, "/scene"), cell_at(r, "/ad"), cell_at(r, "/radius_um"),
-                      cell_at(r, "/fidelity"), cell_at(r, "/phi"), cell_at(r, "/z_mean"), cell_at(r, "/result/settled"),
-                      cell_at(r, "/result/sim_time_s")});
+                      cell_at(r, "/fidelity"), phi, z, cell_at(r, "/result/settled"), cell_at(r, "/result/sim_time_s"), why});
+  }
   print_table(t, ctx.format());
   if (!cursor.empty()) note("more results than --limit " + std::to_string(o.limit) + "; raise --limit to see them");
   return kExitOk;

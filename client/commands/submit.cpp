@@ -13,14 +13,22 @@ struct SubmitOptions {
   bool dry_run = false;
 };
 
+// A dry run whose expected wall time is above this gets a warning (a day).
+constexpr double kLongRunWarningS = 86400.0;
+
 // POST /v1/jobs?dry_run=true: what the run would cost; nothing is queued.
 int print_estimate(const json& spec, Context& ctx) {
   const json e = ctx.post("/v1/jobs?dry_run=true", spec);
+  const json& est = e.at("estimate");
+  const double wall = est.value("wall_time_s", 0.0);
+  const bool long_run = wall > kLongRunWarningS;
+  const std::string long_run_warning = "warning: this run is expected to take " + fmt_num(wall / 86400.0, 3) +
+                                       " days of wall time; consider a lower fidelity preset, fewer spheres or a smaller box";
   if (ctx.format() == Format::json) {
     print_json(e);
+    if (long_run) note(long_run_warning);
     return kExitOk;
   }
-  const json& est = e.at("estimate");
   json flat = {{"scene", e.value("scene", "")},
                {"time_step_s", e.at("time_step").value("time_step_s", 0.0)},
                {"limited_by", e.at("time_step").value("limited_by", "")},
@@ -31,6 +39,7 @@ int print_estimate(const json& spec, Context& ctx) {
                {"max_wall_time_s", est.value("max_wall_time_s", 0.0)}};
   print_fields(flat, ctx.format());
   for (const auto& w : e.value("warnings", json::array())) note("warning: " + w.get<std::string>());
+  if (long_run) note(long_run_warning);
   note("dry run: nothing was queued");
   return kExitOk;
 }

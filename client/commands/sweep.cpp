@@ -3,6 +3,9 @@
 #include "client/output.hpp"
 #include "client/progress.hpp"
 
+#include <algorithm>
+#include <limits>
+
 namespace adh::client {
 namespace {
 using nlohmann::json;
@@ -14,6 +17,20 @@ struct SweepOptions {
 
 // One row per sweep point: φ and Z over its replicas, the standard error over seeds and the
 // preset's fidelity bound (GET /v1/sweeps/{id}, `points`); "-" where there is none.
+// Points in numeric order of (Ad, radius, w); a missing value sorts first.
+json sorted_points(json points) {
+  if (!points.is_array()) return json::array();
+  auto num = [](const json& p, const char* k) {
+    return p.contains(k) && p[k].is_number() ? p[k].get<double>() : -std::numeric_limits<double>::infinity();
+  };
+  std::stable_sort(points.begin(), points.end(), [&](const json& a, const json& b) {
+    for (const char* k : {"ad", "radius_um", "work_of_adhesion_mJ_m2"})
+      if (num(a, k) != num(b, k)) return num(a, k) < num(b, k);
+    return false;
+  });
+  return points;
+}
+
 void print_points(const json& points, Format f) {
   Table t{{"ad", "radius_um", "replicas", "phi", "phi_stat_err", "phi_fidelity_bound", "z_mean", "z_stat_err",
            "z_fidelity_bound"},
@@ -46,7 +63,7 @@ int run_sweep(const SweepOptions& o, Context& ctx) {
   }
   const WaitResult w = wait_for_jobs(ctx, ids, o.flags.wait_timeout_s, o.flags.quiet);
   if (w.interrupted || w.timed_out) return wait_exit_code(w);
-  const json points = ctx.get("/v1/sweeps/" + std::to_string(sid)).value("points", json::array());
+  const json points = sorted_points(ctx.get("/v1/sweeps/" + std::to_string(sid)).value("points", json::array()));
   if (ctx.format() == Format::json) {
     print_json({{"id", sid}, {"jobs", w.jobs}, {"points", points}});
   } else {

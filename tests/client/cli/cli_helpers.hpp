@@ -102,11 +102,13 @@ class Daemon {
  public:
   Daemon(fs::path data, std::string token) : data_(std::move(data)), token_(std::move(token)) {}
   ~Daemon() { stop(); }
-  void start(int workers = 2) {
+  // The token file is private to its owner (0600) unless `token_perms` says otherwise.
+  void start(int workers = 2, fs::perms token_perms = fs::perms::owner_read | fs::perms::owner_write) {
     port_ = free_port();
     fs::create_directories(data_);
     const auto token_file = data_ / "token";
     std::ofstream(token_file) << token_ << "\n";
+    fs::permissions(token_file, token_perms, fs::perm_options::replace);
     std::vector<std::string> args{ADHPACKD_PATH, "serve", "--listen", "127.0.0.1:" + std::to_string(port_), "--data",
                                   (data_ / "store").string(), "--workers", std::to_string(workers), "--token-file",
                                   token_file.string(), "--drain-timeout", "1", "--log-level", "warn"};

@@ -1,16 +1,20 @@
 // The built `adhpack` against a real `adhpackd serve` on loopback: submit/wait/results/cancel
 // flows, exit codes (3 job cancelled, 4 auth, 5 not found, 2 usage, 1 error), the SVG plots
 // parsed back, plain progress lines when stderr is not a terminal, and refusals of an
-// unreachable server, a silent one and a malformed reply.
+// unreachable server, a silent one and a malformed reply; and what a new user meets in the first
+// hour (issue 16): list order, sweep point order, the Ad plot's count and series, a queued wait, a
+// long dry run, a bed without φ, config and token-file warnings, a server that is not adhpackd.
 #include "tests/client/cli/cli_helpers.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <fstream>
 #include <memory>
 #include <regex>
 #include <set>
+#include <sstream>
 
 #ifndef ADHPACK_PATH
 #error "ADHPACK_PATH must name the adhpack binary"
@@ -22,6 +26,14 @@ using nlohmann::json;
 
 const json kCollision = {{"scene", "collision"}, {"collision", {{"velocity_m_s", 1.0}}}};
 const json kLong = {{"scene", "pull_off"}, {"seed", 7}, {"pull_off", {{"pull_steps", 10000000}}}};
+// Settles in a few seconds with a bed ~20 r_p tall, so φ and Z are measured (a sweep point needs them).
+json measured_deposition(double ad) {
+  return {{"scene", "deposition"},
+          {"seed", 1},
+          {"particles", {{"count", 60}, {"radius_um", 5}}},
+          {"deposition", {{"adhesion_number", ad}, {"box_side_radii", 5}, {"insertion", "column"}, {"initial_volume_fraction", 0.2}}},
+          {"fidelity", {{"preset", "draft"}}}};
+}
 json deposition(double ad) {
   return {{"scene", "deposition"},
           {"seed", 1},
@@ -123,6 +135,7 @@ TEST_F(CliTest, DryRunPrintsTheEstimateAndQueuesNothing) {
   ASSERT_EQ(t.code, 0) << t.err;
   EXPECT_NE(t.out.find("expected_wall_time_s:"), std::string::npos) << t.out;
   EXPECT_NE(t.err.find("nothing was queued"), std::string::npos) << t.err;
+  EXPECT_EQ(t.err.find("days of wall time"), std::string::npos) << "no long-run warning for a short run: " << t.err;
   EXPECT_EQ(jobs_now(), before);
 }
 
@@ -219,14 +232,14 @@ TEST_F(CliTest, PlotsWriteValidSvgWithTheExpectedSeries) {
   EXPECT_EQ(a.name, "svg");
   EXPECT_EQ(a.attrs["xmlns"], "http://www.w3.org/2000/svg");
   auto s = series_of(a);
-  ASSERT_TRUE(s.count("series-phi") && s.count("series-z")) << read(ad);
+  ASSERT_TRUE(s.count("series-phi-r5") && s.count("series-z-r5")) << read(ad);  // one series per radius
   // One marker per Ad value with a measured Z (capped runs may report none), a polyline through >= 2.
   auto res = json::parse(cli({"--json", "results", "--scene", "deposition"}).out);
   std::set<double> ads_with_z;
   for (const auto& it : res)
-    if (it["z_mean"].is_number()) ads_with_z.insert(it["ad"].get<double>());
+    if (it["z_mean"].is_number() && it["radius_um"] == 5.0) ads_with_z.insert(it["ad"].get<double>());
   const std::size_t nz = ads_with_z.size();
-  EXPECT_EQ(s["series-z"], nz + (nz >= 2 ? 1 : 0)) << read(ad);
+  EXPECT_EQ(s["series-z-r5"], nz + (nz >= 2 ? 1 : 0)) << read(ad);
   bool has_label = false;
   a.visit([&](const XmlElement& e) { has_label |= e.name == "text" && e.text.find("adhesion number Ad") != std::string::npos; });
   EXPECT_TRUE(has_label);
@@ -320,6 +333,189 @@ TEST_F(CliTest, UsageErrorsExitTwoAndHelpShowsAnExample) {
     EXPECT_NE(h.out.find("Example:"), std::string::npos) << sub << "\n" << h.out;
     EXPECT_NE(h.out.find("adhpack " + std::string(sub)), std::string::npos) << sub;
   }
+}
+
+// --- The first hour (issue 16): what a new user meets. ---
+
+TEST_F(CliTest, ListIsOldestFirstAndItsHelpSaysSo) {
+  json a = kCollision, b = kCollision;
+  a["collision"]["velocity_m_s"] = 0.61;
+  b["collision"]["velocity_m_s"] = 0.62;
+  const auto first = submit(a, "order-a.json"), second = submit(b, "order-b.json");
+  ASSERT_LT(first, second);
+  auto r = cli({"--json", "list"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::vector<std::int64_t> ids;
+  for (const auto& j : json::parse(r.out)) ids.push_back(j.at("id").get<std::int64_t>());
+  ASSERT_GE(ids.size(), 2u);
+  EXPECT_TRUE(std::is_sorted(ids.begin(), ids.end())) << r.out;
+  auto h = run(ADHPACK_PATH, {"list", "--help"});
+  EXPECT_NE(h.out.find("oldest first"), std::string::npos) << h.out;
+  EXPECT_EQ(h.out.find("newest first"), std::string::npos) << h.out;
+}
+
+TEST_F(CliTest, SweepPointsAreInNumericOrder) {
+  // Ad 1, 20, 5, 50 sort as text as 1, 20, 5, 50; numerically 1, 5, 20, 50.
+  json sweep = {{"base", measured_deposition(5.0)}, {"axes", {{"adhesion_number", {1.0, 20.0, 5.0, 50.0}}}}};
+  auto r = cli({"--json", "sweep", write("order-sweep.json", sweep), "--wait"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json reply = json::parse(r.out);
+  std::vector<double> ads;
+  for (const auto& p : reply.at("points")) ads.push_back(p.at("ad").get<double>());
+  ASSERT_EQ(ads.size(), 4u) << r.out;  // every point has a measured φ
+  EXPECT_TRUE(std::is_sorted(ads.begin(), ads.end())) << r.out;
+  // The table too: the AD column top to bottom.
+  auto t = cli({"sweep", write("order-sweep.json", sweep), "--wait"});
+  ASSERT_EQ(t.code, 0) << t.err;
+  const auto at = t.out.find("FIDELITY_BOUND");
+  ASSERT_NE(at, std::string::npos) << t.out;
+  std::istringstream rows(t.out.substr(t.out.find('\n', at) + 1));
+  std::vector<double> table_ads;
+  for (std::string line; std::getline(rows, line);)
+    if (!line.empty()) table_ads.push_back(std::stod(line));
+  EXPECT_EQ(table_ads, ads) << t.out;
+}
+
+TEST_F(CliTest, AdPlotTitleCountsTheRunsDrawnWithOneSeriesPerRadius) {
+  ensure_depositions();
+  json sweep = {{"base", deposition(5.0)}, {"axes", {{"radius_um", {2.5}}, {"adhesion_number", {5.0, 20.0}}}}};
+  ASSERT_EQ(cli({"sweep", write("radius-sweep.json", sweep), "--wait"}).code, 0);
+  // A run without φ or Z (a collision has neither; a deposition may lack both) is not drawn.
+  const auto path = *dir_ / "ad-radii.svg";
+  auto r = cli({"plot", "ad", "-o", path.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  XmlElement doc = XmlReader(read(path)).parse();
+  const auto s = series_of(doc);
+  EXPECT_TRUE(s.count("series-phi-r5") && s.count("series-phi-r2p5")) << read(path);
+  EXPECT_TRUE(s.count("series-z-r5") && s.count("series-z-r2p5")) << read(path);
+  std::size_t drawn = 0;
+  for (const auto& it : json::parse(cli({"--json", "results", "--scene", "deposition"}).out))
+    drawn += it["ad"].is_number() && (it["phi"].is_number() || it["z_mean"].is_number());
+  std::string title;
+  doc.visit([&](const XmlElement& e) {
+    if (e.name == "text" && e.text.find("stored deposition run") != std::string::npos) title = e.text;
+  });
+  EXPECT_NE(title.find("of " + std::to_string(drawn) + " stored deposition run"), std::string::npos) << title;
+  EXPECT_NE(title.find("2 radii"), std::string::npos) << title;
+}
+
+TEST_F(CliTest, WaitOnAQueuedJobShowsItsPlaceAndKeepsReporting) {
+  // Both workers busy and one job queued ahead: the waited job is second in the queue.
+  std::vector<std::int64_t> ids;
+  for (int seed : {101, 102, 103, 104}) {  // depositions of minutes each, cancelled at the end
+    json spec = {{"scene", "deposition"}, {"seed", seed}, {"particles", {{"count", 1000}}},
+                 {"deposition", {{"adhesion_number", 10.0}}}, {"fidelity", {{"preset", "draft"}}}};
+    ids.push_back(submit(spec, "queued-" + std::to_string(seed) + ".json"));
+  }
+  auto w = cli({"wait", std::to_string(ids.back()), "--wait-timeout", "12"});
+  for (auto id : ids) cli({"cancel", std::to_string(id)});
+  EXPECT_EQ(w.code, 1) << w.err;  // gave up waiting
+  const std::string line = "job " + std::to_string(ids.back()) + ": queued, 1 queued ahead of it, waited ";
+  std::size_t lines = 0;
+  for (auto at = w.err.find(line); at != std::string::npos; at = w.err.find(line, at + 1)) ++lines;
+  EXPECT_GE(lines, 2u) << "the position and then a heartbeat every 10 s:\n" << w.err;
+}
+
+TEST_F(CliTest, DryRunOfDaysWarns) {
+  const json huge = {{"scene", "deposition"},
+                     {"particles", {{"count", 200000}}},
+                     {"deposition", {{"adhesion_number", 10.0}}},
+                     {"fidelity", {{"preset", "reference"}}}};
+  auto j = cli({"--json", "submit", write("huge.json", huge), "--dry-run"});
+  ASSERT_EQ(j.code, 0) << j.err;
+  const double wall = json::parse(j.out).at("estimate").at("wall_time_s").get<double>();
+  ASSERT_GT(wall, 4 * 86400.0) << "the spec must be one of days for this test";
+  EXPECT_NE(j.err.find("days of wall time"), std::string::npos) << j.err;
+  auto t = cli({"submit", write("huge.json", huge), "--dry-run"});
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.err.find("warning: this run is expected to take"), std::string::npos) << t.err;
+}
+
+TEST_F(CliTest, ResultsTableSaysWhyABedHasNoPhi) {
+  // Ten spheres make a bed far thinner than the slab's 5 r_p margins: no φ, no Z, and the reason.
+  json thin = deposition(5.0);
+  thin["particles"]["count"] = 10;
+  auto r = cli({"--json", "submit", write("thin.json", thin), "--wait"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json res = json::parse(r.out);
+  ASSERT_FALSE(res.at("result").at("analysis_valid").get<bool>()) << res.dump();
+  const std::string reason = res["result"]["analysis_reason"].get<std::string>();
+  ASSERT_FALSE(reason.empty());
+  auto t = cli({"results", "--scene", "deposition"});
+  ASSERT_EQ(t.code, 0) << t.err;
+  const std::string id = std::to_string(res.at("job_id").get<std::int64_t>());
+  std::istringstream rows(t.out);
+  std::string row;
+  for (std::string line; std::getline(rows, line);) {
+    const auto b = line.find_first_not_of(' ');
+    if (b != std::string::npos && line.compare(b, id.size() + 1, id + " ") == 0) row = line;
+  }
+  ASSERT_FALSE(row.empty()) << t.out;
+  EXPECT_NE(row.find("no phi/Z: " + reason.substr(0, 30)), std::string::npos) << row;
+  // And the jobs table of `wait` (and `sweep --wait`).
+  auto w = cli({"wait", id});
+  ASSERT_EQ(w.code, 0) << w.err;
+  EXPECT_NE(w.out.find("no phi/Z: " + reason.substr(0, 30)), std::string::npos) << w.out;
+}
+
+TEST_F(CliTest, ConfigFileWithAMisspeltKeyOrAnOpenTokenWarns) {
+  const auto xdg = *dir_ / "xdg-warn";
+  fs::create_directories(xdg / "adhpack");
+  const auto cfg = xdg / "adhpack" / "config.json";
+  std::ofstream(cfg) << json{{"url", daemon_->url()}, {"tokne", kToken}}.dump();
+  fs::permissions(cfg, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
+  auto r = run(ADHPACK_PATH, {"health"}, {{"XDG_CONFIG_HOME", xdg.string()}});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("unknown key 'tokne' (did you mean 'token'?)"), std::string::npos) << r.err;
+  // A token in a file every user can read.
+  std::ofstream(cfg, std::ios::trunc) << json{{"url", daemon_->url()}, {"token", kToken}}.dump();
+  fs::permissions(cfg, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read | fs::perms::others_read,
+                  fs::perm_options::replace);
+  auto open = run(ADHPACK_PATH, {"health"}, {{"XDG_CONFIG_HOME", xdg.string()}});
+  EXPECT_EQ(open.code, 0) << open.err;
+  EXPECT_NE(open.err.find("readable by all users"), std::string::npos) << open.err;
+  EXPECT_NE(open.err.find("chmod 600"), std::string::npos) << open.err;
+  // Private: silent.
+  fs::permissions(cfg, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
+  auto priv = run(ADHPACK_PATH, {"health"}, {{"XDG_CONFIG_HOME", xdg.string()}});
+  EXPECT_EQ(priv.code, 0) << priv.err;
+  EXPECT_EQ(priv.err.find("warning"), std::string::npos) << priv.err;
+}
+
+TEST(CliFirstHour, DaemonWarnsOfATokenFileReadableByAll) {
+  const auto dir = temp_dir("open-token");
+  {
+    Daemon open(dir / "open", "t0ken");
+    open.start(1, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read | fs::perms::others_read);
+    Daemon priv(dir / "private", "t0ken");
+    priv.start(1);
+    open.stop();
+    priv.stop();
+  }
+  std::ifstream ol(dir / "open" / "daemon.log"), pl(dir / "private" / "daemon.log");
+  const std::string open_log{std::istreambuf_iterator<char>(ol), {}}, private_log{std::istreambuf_iterator<char>(pl), {}};
+  EXPECT_NE(open_log.find("is readable by all users"), std::string::npos) << open_log;
+  EXPECT_EQ(private_log.find("readable by all"), std::string::npos) << private_log;
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+}
+
+TEST(CliRefusals, AServerThatIsNotAdhpackdIsNamedNotDumped) {
+  const std::string page = "<!DOCTYPE html><html><head><title>Welcome to nginx!</title></head><body>hi</body></html>";
+  for (const std::string status : {"200 OK", "404 Not Found"}) {
+    FakeServer web("HTTP/1.1 " + status + "\r\nServer: nginx/1.22.1\r\nContent-Type: text/html\r\nContent-Length: " +
+                   std::to_string(page.size()) + "\r\nConnection: close\r\n\r\n" + page);
+    auto r = run(ADHPACK_PATH, {"--url", web.url(), "status", "1"});
+    EXPECT_EQ(r.code, 1) << status;
+    EXPECT_NE(r.err.find("the server at " + web.url() + " is not an adhpackd"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("<html"), std::string::npos) << "raw HTML printed: " << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  // No Server header, no content type, markup: the same.
+  FakeServer bare("HTTP/1.1 200 OK\r\nContent-Length: " + std::to_string(page.size()) + "\r\nConnection: close\r\n\r\n" + page);
+  auto b = run(ADHPACK_PATH, {"--url", bare.url(), "list"});
+  EXPECT_EQ(b.code, 1);
+  EXPECT_NE(b.err.find("is not an adhpackd"), std::string::npos) << b.err;
 }
 
 TEST(CliRefusals, UnreachableServer) {
