@@ -50,18 +50,9 @@ TEST(Inlet, ArrivalsAreOnTimeAndNeverOverlap) {
 // stack and the newcomer), and the newcomer falls freely, z = z0 - u t - g t²/2 (relative 1e-9).
 TEST(Inlet, ASphereAddedBetweenStepsLeavesTheRestUnchangedAndFallsFreely) {
   DrivenPair pair(contact::ModelFlags{});
-  scene::SimulationSetup setup;
-  setup.model = pair.model;
-  setup.time_step_s = 1e-10;
+  auto [setup, p] = pair.stack(6, 3);
   setup.gravity_m_s2 = Vec3(0, 0, -9.81);
-  setup.box = Box{10 * 2 * DrivenPair::kRadius};
-  Particles p;
   const double spacing = 2 * DrivenPair::kRadius - pair.zero_load_overlap() * 1.5;
-  for (int k = 0; k < 3; ++k)
-    for (int j = 0; j < 6; ++j)
-      for (int i = 0; i < 6; ++i)
-        p.add(Vec3((i + 0.5) * spacing, (j + 0.5) * spacing, DrivenPair::kRadius + k * spacing),
-              Vec3(1e-3 * i, -2e-3 * j, 0), DrivenPair::kRadius, 2500);
   scene::Simulation plain(setup, p), fed(setup, p);
   plain.run(20);
   fed.run(20);

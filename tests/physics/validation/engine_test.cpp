@@ -52,17 +52,7 @@ TEST(Engine, ThreadedForceLoopIsBitIdenticalPerThreadCountAndMatchesSerial) {
 
   // One force evaluation of a dense stack: serial and two members differ only by regrouped sums.
   DrivenPair pair(contact::ModelFlags{});
-  scene::SimulationSetup setup;
-  setup.model = pair.model;
-  setup.time_step_s = 1e-10;
-  setup.box = Box{10 * 2 * DrivenPair::kRadius};
-  Particles p;
-  const double spacing = 2 * DrivenPair::kRadius - pair.zero_load_overlap() * 1.5;
-  for (int k = 0; k < 4; ++k)
-    for (int j = 0; j < 10; ++j)
-      for (int i = 0; i < 10; ++i)
-        p.add(Vec3((i + 0.5) * spacing, (j + 0.5) * spacing, DrivenPair::kRadius + k * spacing),
-              Vec3(1e-3 * i, -2e-3 * j, 0), DrivenPair::kRadius, 2500);
+  const auto [setup, p] = pair.stack(10, 4);
   scene::SimulationSetup threaded = setup;
   threaded.threads = 2;
   scene::Simulation serial_sim(setup, p), threaded_sim(threaded, p);
