@@ -62,7 +62,7 @@ struct DepositionPlan {
   double structure_window_s = 0;     // of the stop rule by structure
   double gravity_effect_predicted = 0;  // √(1 + 2 g H / U0²) − 1 (a landing in a valley falls further), 0 without gravity
   double froude = 0;         // U0 / √(g H); infinite without gravity
-  double sim_time_cap_s = 0; // given, or the arrivals + 3 falls + 5000 contact times + 10 windows
+  double sim_time_cap_s = 0; // given, or the arrivals + 3 falls + 20000 contact times + 10 windows
 };
 DepositionPlan plan_deposition(const nlohmann::json& spec, const Preflight& pre);
 // Warnings known before the run (a predicted gravity effect above 3 %).
