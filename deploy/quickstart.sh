@@ -3,56 +3,91 @@
 # start adhpackd on loopback, run a small demo sweep over the adhesion number Ad with the
 # `adhpack` client, and print the phi/Z table, the EOS beside the stored runs and the MLP check.
 #
-#   bash deploy/quickstart.sh                 # PORT=8080, data in ~/.local/share/adhpack
-#   PORT=9090 ADHPACK_DATA=/tmp/adh bash deploy/quickstart.sh
+#   bash deploy/quickstart.sh                 # port 8080 (another free one if 8080 is taken), data in ~/.local/share/adhpack
+#   PORT=9090 ADHPACK_DATA=/tmp/adh bash deploy/quickstart.sh   # a PORT you name must be free, or it stops
 #   SKIP_DEPS=1 bash deploy/quickstart.sh     # dependencies already installed
+#   BUILD_DIR=build-x SWEEP=my-sweep.json ... # another build directory, another sweep
 #
-# The demo: 3 values of Ad, draft fidelity, 60 spheres, capped at 0.3 ms of simulated time
-# (examples/demo-sweep.json) -- a couple of minutes on two cores. Capped runs report
-# settled:false: they show the workflow, not converged packings.
+# The demo: 4 values of Ad, draft fidelity, 150 spheres of 1 um in a 6 r_p box entering through the
+# inlet (examples/demo-sweep.json) -- a few minutes on two cores; every run settles and reports phi
+# and Z. The script starts its own daemon, checks that it is that daemon which answers (never one
+# already running on the port), writes the plots, and stops the daemon at the end.
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
+PORT_GIVEN="${PORT:-}"
 PORT="${PORT:-8080}"
 DATA="${ADHPACK_DATA:-$HOME/.local/share/adhpack}"
 JOBS="${JOBS:-2}"
 SWEEP="${SWEEP:-examples/demo-sweep.json}"
+BUILD="${BUILD_DIR:-build}"
 
 if [ "${SKIP_DEPS:-0}" != "1" ]; then
   bash deploy/install-deps.sh
 fi
 
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DADH_BUILD_SERVER=ON -DADH_BUILD_CLIENT=ON -DADH_SKIP_MODULES=
-cmake --build build -j"$JOBS" --target adhpackd adhpack
+cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release -DADH_BUILD_SERVER=ON -DADH_BUILD_CLIENT=ON -DADH_SKIP_MODULES=
+cmake --build "$BUILD" -j"$JOBS" --target adhpackd adhpack
 
-ADHPACKD=build/server/adhpackd
-ADHPACK=build/client/adhpack
-export ADHPACK_URL="http://127.0.0.1:${PORT}"
+ADHPACKD="$BUILD/server/adhpackd"
+ADHPACK="$BUILD/client/adhpack"
+
+port_busy() { (exec 3<>"/dev/tcp/127.0.0.1/$1") 2>/dev/null; }
+LISTEN_PORT="$PORT"
+if port_busy "$PORT"; then
+  if [ -n "${PORT_GIVEN:-}" ]; then
+    echo "error: 127.0.0.1:$PORT is already in use (another adhpackd or another server); choose another PORT" >&2
+    exit 1
+  fi
+  echo "127.0.0.1:$PORT is already in use; the demo daemon takes a free port instead" >&2
+  LISTEN_PORT=0  # the kernel picks one; the daemon's log says which
+fi
 
 mkdir -p "$DATA"
 LOG="$DATA/quickstart-adhpackd.log"
-"$ADHPACKD" serve --data "$DATA" --listen "127.0.0.1:${PORT}" >"$LOG" 2>&1 &
+: >"$LOG"
+"$ADHPACKD" serve --data "$DATA" --listen "127.0.0.1:${LISTEN_PORT}" >"$LOG" 2>&1 &
 DAEMON_PID=$!
+DAEMON_UP=0
 stop_daemon() {
   if kill -0 "$DAEMON_PID" 2>/dev/null; then
     kill -TERM "$DAEMON_PID" 2>/dev/null || true
     wait "$DAEMON_PID" 2>/dev/null || true
+    if [ "$DAEMON_UP" = 1 ]; then
+      echo >&2
+      echo "stopped the demo adhpackd (pid $DAEMON_PID, $ADHPACK_URL). Its data stays in $DATA" >&2
+      echo "(database adhpack.sqlite, snapshots/, log quickstart-adhpackd.log). To look at it again:" >&2
+      echo "  $ADHPACKD serve --data $DATA --listen 127.0.0.1:$PORT &" >&2
+      echo "  ADHPACK_URL=http://127.0.0.1:$PORT $ADHPACK results --scene deposition" >&2
+    fi
   fi
 }
 trap stop_daemon EXIT
 trap 'exit 130' INT TERM
 
-echo "waiting for adhpackd on $ADHPACK_URL (log: $LOG) ..." >&2
-for _ in $(seq 1 100); do
+# It must be this daemon that answers: wait for its own "listening on HOST:PORT" line while its
+# process is alive, and take the URL from that line (a daemon already on the port would answer a
+# health check just as well, and the demo's jobs would go into its database).
+echo "starting adhpackd (data: $DATA, log: $LOG) ..." >&2
+BOUND=""
+for _ in $(seq 1 150); do
   if ! kill -0 "$DAEMON_PID" 2>/dev/null; then
-    echo "adhpackd exited at start:" >&2
+    echo "error: adhpackd exited at start (nothing was submitted anywhere):" >&2
     tail -n 20 "$LOG" >&2
     exit 1
   fi
-  if "$ADHPACK" --timeout 2 health >/dev/null 2>&1; then break; fi
+  BOUND=$(sed -n 's/.*listening on \(127\.0\.0\.1:[0-9][0-9]*\).*/\1/p' "$LOG" | head -n 1)
+  [ -n "$BOUND" ] && break
   sleep 0.2
 done
-"$ADHPACK" health
+if [ -z "$BOUND" ]; then
+  echo "error: adhpackd (pid $DAEMON_PID) did not report listening within 30 s; see $LOG" >&2
+  exit 1
+fi
+PORT="${BOUND##*:}"
+export ADHPACK_URL="http://$BOUND"
+DAEMON_UP=1
+"$ADHPACK" --timeout 5 health
 
 echo >&2
 echo "== demo sweep: $SWEEP ==" >&2
@@ -68,4 +103,9 @@ echo
 echo "== the maximal loose packing check (adhpack mlp) =="
 "$ADHPACK" mlp
 echo
-echo "Plots: $ADHPACK plot ad -o phi_z_vs_ad.svg; $ADHPACK plot eos -o eos.svg; $ADHPACK plot phase -o phase.svg" >&2
+PLOTS="$DATA/plots"
+mkdir -p "$PLOTS"
+"$ADHPACK" plot ad -o "$PLOTS/phi_z_vs_ad.svg"
+"$ADHPACK" plot eos -o "$PLOTS/eos.svg"
+"$ADHPACK" plot phase -o "$PLOTS/phase.svg"
+echo "plots: $PLOTS/phi_z_vs_ad.svg $PLOTS/eos.svg $PLOTS/phase.svg" >&2
