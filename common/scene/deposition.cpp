@@ -97,20 +97,31 @@ Geometry geometry_of(const json& spec, const SceneParams& p, double u0) {
   return g;
 }
 
-// Impact speeds as measured: a sphere's speed in free flight is recorded at each check, and the
-// last one before its first contact (with anything) is its impact speed. Between checks (at most
-// kSettleCheckInterval steps) gravity adds at most g × that time, below 1e-5 of U0 at the time
-// steps of a deposition.
+// Impact speeds as measured: a sphere's state in free flight is recorded at each check, and its
+// speed at the last check before its first contact (with anything) is its impact speed. Between
+// checks (at most kSettleCheckInterval steps, or a coast) gravity adds at most g × that time, below
+// 1e-5 of U0 at the time steps of a deposition. A contact can come and go between two checks (a
+// rebound lasts ~100 steps): free flight keeps the horizontal velocity and ½ v² − g·x (a lid
+// reflection too), so a change of either beyond round-off (kFreeFlightTolerance of ½ U0², of U0)
+// is a contact as well, and the speed before it is the impact speed, not the rebound's.
 class ImpactLog {
  public:
+  static constexpr double kFreeFlightTolerance = 1e-9;
+
+  ImpactLog(double u0_m_s, const Vec3& gravity_m_s2) : u0_(u0_m_s), g_(gravity_m_s2) {}
+
   void update(const Simulation& sim, const std::vector<std::uint8_t>& touching) {
     const Particles& p = sim.particles();
-    free_speed_.resize(p.size(), -1.0);
+    state_.resize(p.size());
     impact_speed_.resize(p.size(), -1.0);
     for (std::size_t i = 0; i < p.size(); ++i) {
       if (impact_speed_[i] >= 0.0) continue;
-      if (touching[i]) impact_speed_[i] = free_speed_[i] >= 0.0 ? free_speed_[i] : p.velocity_m_s[i].norm();
-      else free_speed_[i] = p.velocity_m_s[i].norm();
+      FreeState& f = state_[i];
+      const Vec3& v = p.velocity_m_s[i];
+      const double energy = 0.5 * v.squaredNorm() - g_.dot(p.position_m[i]);
+      const bool touched = touching[i] || (f.seen && !still_free(f, v, energy));
+      if (touched) impact_speed_[i] = f.seen ? f.speed : v.norm();
+      else f = {true, v.norm(), v.x(), v.y(), energy};
     }
   }
   // Mean first-impact speed and how many spheres it averages; NaN before any impact.
@@ -124,7 +135,18 @@ class ImpactLog {
   }
 
  private:
-  std::vector<double> free_speed_, impact_speed_;
+  struct FreeState {
+    bool seen = false;
+    double speed = 0, vx = 0, vy = 0, energy = 0;  // energy per mass: ½ v² − g·x
+  };
+  bool still_free(const FreeState& f, const Vec3& v, double energy) const {
+    const double tol_v = kFreeFlightTolerance * u0_, tol_e = kFreeFlightTolerance * 0.5 * u0_ * u0_;
+    return std::abs(v.x() - f.vx) <= tol_v && std::abs(v.y() - f.vy) <= tol_v && std::abs(energy - f.energy) <= tol_e;
+  }
+  double u0_;
+  Vec3 g_;
+  std::vector<FreeState> state_;
+  std::vector<double> impact_speed_;
 };
 
 // Spheres touching anything (the floor or another sphere) through a bonded contact.
@@ -459,7 +481,7 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   StructureWatch structure(std::max<std::uint64_t>(kSettleCheckInterval,
                                                    static_cast<std::uint64_t>(std::ceil(plan.structure_window_s / dt))),
                            r, reference_energy);
-  ImpactLog impacts;
+  ImpactLog impacts(u0, sim.setup().gravity_m_s2);
 
   Heartbeat heartbeat(control);
   auto beat = [&] { return heartbeat.beat(sim.steps(), sim.time_s(), deposited_fraction(sim, n), sim.kinetic_energy_J()); };

@@ -104,6 +104,26 @@ TEST(Inlet, ADepositionThroughTheInletInsertsEverySphereAndSettles) {
   EXPECT_NEAR(r["ad_effective"].get<double>(), 10.0, 2e-2);
 }
 
+// Without gravity every sphere lands at U0 exactly, so the measured gravity effect is zero to
+// round-off (|effect| < 1e-9), also where spheres rebound between two checks (200 steps): free
+// flight keeps ½ v² − g·x and the horizontal velocity, so a contact that came and went is found
+// and the speed before it counted, not the rebound's. 300 spheres of 1 µm at Ad = 10 in the
+// paper's 20 r_p box at `standard`: the first rule, contacts seen only at the checks, read
+// -0.79 % here (and -0.2 % in the 1000-sphere runs of the reproduction).
+TEST(Inlet, WithoutGravityEveryFirstImpactIsAtU0EvenWhenSpheresRebound) {
+  json raw = inlet_bed(10.0);
+  raw["seed"] = 3;
+  raw["particles"]["count"] = 300;
+  raw["deposition"]["box_side_radii"] = 20;
+  raw["deposition"]["max_sim_time_s"] = 1.2e-3;
+  raw["fidelity"]["preset"] = "standard";
+  const json r = run_spec(raw);
+  std::printf("300 spheres, Ad 10, no gravity: %d impacts, effect %.2e\n", r["impacts_measured"].get<int>(),
+              r["gravity_effect"].get<double>());
+  EXPECT_EQ(r["impacts_measured"].get<int>(), 300);
+  EXPECT_LT(std::abs(r["gravity_effect"].get<double>()), 1e-9);
+}
+
 // 10 µm spheres at Ad = 50 under gravity, H = 10 r_p: U0 = 0.110 m/s and g H / U0² = 0.082, so a
 // sphere that falls H to the bed's surface lands 7.9 % faster than U0 (Fr = 3.5). The dry run
 // predicts it and warns; the run measures it (from 0.8 of the prediction, the spheres that stop on
