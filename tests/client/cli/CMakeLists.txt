@@ -7,6 +7,7 @@ if(TARGET adhpack AND TARGET adhpackd)
     LABELS client
     TIMEOUT 180)
   target_compile_definitions(client_cli_test PRIVATE
-    ADHPACKD_PATH="$<TARGET_FILE:adhpackd>" ADHPACK_PATH="$<TARGET_FILE:adhpack>" BOOST_ASIO_NO_DEPRECATED)
+    ADHPACKD_PATH="$<TARGET_FILE:adhpackd>" ADHPACK_PATH="$<TARGET_FILE:adhpack>" BOOST_ASIO_NO_DEPRECATED
+    ADH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(client_cli_test adhpackd adhpack)
 endif()

@@ -500,6 +500,34 @@ TEST(CliFirstHour, DaemonWarnsOfATokenFileReadableByAll) {
   fs::remove_all(dir, ec);
 }
 
+// The README's examples must measure a bed: the demo sweep's every point is a spec the daemon
+// accepts (an inlet refuses initial_volume_fraction), and the draft deposition settles with φ and Z.
+TEST(CliFirstHour, ExamplesAreAcceptedAndTheDraftDepositionMeasuresABed) {
+  const fs::path examples = fs::path(ADH_SOURCE_DIR) / "examples";
+  std::ifstream sf(examples / "demo-sweep.json");
+  const json sweep = json::parse(sf);
+  const auto dir = temp_dir("examples");
+  for (const auto& ad : sweep.at("axes").at("adhesion_number")) {
+    json spec = sweep.at("base");
+    spec["deposition"]["adhesion_number"] = ad;
+    const auto path = dir / "point.json";
+    std::ofstream(path) << spec.dump();
+    auto e = run(ADHPACKD_PATH, {"run", "--estimate", path.string()});
+    EXPECT_EQ(e.code, 0) << "demo sweep point Ad = " << ad << ": " << e.err;
+  }
+  auto r = run(ADHPACKD_PATH, {"run", (examples / "deposition-draft.json").string()}, {}, 170);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json res = json::parse(r.out);
+  EXPECT_TRUE(res.at("analysis_valid").get<bool>()) << res.value("analysis_reason", "");
+  ASSERT_TRUE(res.at("phi").is_number()) << r.out.substr(0, 400);
+  ASSERT_TRUE(res.at("z_mean").is_number());
+  EXPECT_GT(res["phi"].get<double>(), 0.1);
+  EXPECT_LT(res["phi"].get<double>(), 0.7);
+  EXPECT_TRUE(res.at("settled").get<bool>());
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+}
+
 TEST(CliRefusals, AServerThatIsNotAdhpackdIsNamedNotDumped) {
   const std::string page = "<!DOCTYPE html><html><head><title>Welcome to nginx!</title></head><body>hi</body></html>";
   for (const std::string status : {"200 OK", "404 Not Found"}) {
