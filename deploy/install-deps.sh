@@ -19,6 +19,7 @@ BUILD_PACKAGES=(
 )
 TEST_PACKAGES=(
   curl hdf5-tools python3
+  clang-14 libfuzzer-14-dev libclang-rt-14-dev  # .ci/run: the ASan + UBSan tree and the fuzzers (tests/fuzz)
 )
 # Optional: the side-by-side LAMMPS benchmark and the HTTP load benchmark.
 BENCH_PACKAGES=(lammps wrk)
