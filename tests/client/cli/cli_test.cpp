@@ -311,7 +311,8 @@ TEST_F(CliTest, UrlAndTokenFromEnvironmentAndConfigFile) {
 }
 
 TEST_F(CliTest, ListFiltersByState) {
-  submit(kCollision, "c3.json");
+  // Waited for: a job still queued or running when `list --state succeeded` asks would not be listed.
+  ASSERT_EQ(cli({"submit", write("c3.json", kCollision), "--wait"}).code, 0);
   auto r = cli({"--json", "list", "--state", "succeeded"});
   ASSERT_EQ(r.code, 0) << r.err;
   const json items = json::parse(r.out);
