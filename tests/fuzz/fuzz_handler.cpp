@@ -26,6 +26,7 @@ namespace {
 using nlohmann::json;
 
 struct Daemon {
+  std::filesystem::path dir;
   std::unique_ptr<adh::store::Store> store;
   std::unique_ptr<adh::jobs::JobManager> jobs;
   adh::http::SchemaSet schemas;
@@ -37,8 +38,9 @@ struct Daemon {
     std::string dir = std::string(base ? base : (std::filesystem::exists("/dev/shm") ? "/dev/shm" : "/tmp")) +
                       "/adh-fuzz-handler-XXXXXX";
     if (!mkdtemp(dir.data())) adh::fuzz::violated("mkdtemp failed");
-    store = std::make_unique<adh::store::Store>(std::filesystem::path(dir) / "adhpack.sqlite");
-    jobs = std::make_unique<adh::jobs::JobManager>(*store, std::filesystem::path(dir) / "snapshots", 1, 1u << 30,
+    this->dir = dir;
+    store = std::make_unique<adh::store::Store>(this->dir / "adhpack.sqlite");
+    jobs = std::make_unique<adh::jobs::JobManager>(*store, this->dir / "snapshots", 1, 1u << 30,
                                                    [](const json&, const adh::scene::RunControl&) {
                                                      return adh::scene::RunOutcome{};  // never started
                                                    });
@@ -52,6 +54,14 @@ struct Daemon {
         },
         [version](const json& s) { return adh::api::spec_hash(s, version); }, version,
         [](const json& s) { return adh::scene::dry_run(s, 1); }, {false}, {0}, {}, {}});
+  }
+  // libFuzzer ends a bounded run with exit(): the ledger goes with it (/dev/shm is memory).
+  ~Daemon() {
+    ctx.reset();
+    jobs.reset();
+    store.reset();
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
   }
 };
 
