@@ -1,4 +1,4 @@
-// CI-sized deposition physics, MODEL.md (4)-(5): a narrow box (5 r_p) so the slab is not empty,
+// CI-sized deposition physics, docs/physics.md (4)-(5): a narrow box (5 r_p) so the slab is not empty,
 // draft fidelity, and the Ad trend of the paper in its weakest, established form.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Collision scene against MODEL.md (2.2)-(2.4) and (3): Hertz energy and contact time, Tsuji
+// Collision scene against docs/physics.md (2.2)-(2.4) and (3): Hertz energy and contact time, Tsuji
 // damping, JKR sticking threshold, time-step convergence.
 #include <gtest/gtest.h>
 

@@ -17,7 +17,7 @@ struct DrivenPair {
   double dt_s = 1e-10;
 
   explicit DrivenPair(contact::ModelFlags roles) {
-    contact::Material mat;  // MODEL.md (8)
+    contact::Material mat;  // docs/physics.md (8)
     model = contact::compose(mat, roles, kRadius);
   }
   double zero_load_overlap() const { return 2.0 / 3.0 * kCbrt6 * model.sphere.jkr.s.critical_overlap_m; }

@@ -1,4 +1,4 @@
-// The collision scene at the extremes of MODEL.md's parameter space: every run ends as a result
+// The collision scene at the extremes of its parameter space (docs/physics.md): every run ends as a result
 // with finite numbers or as a clear refusal, never NaN, and an elastic impact never gains energy.
 #include <gtest/gtest.h>
 

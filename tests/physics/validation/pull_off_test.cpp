@@ -1,4 +1,4 @@
-// Quasi-static pull-off through the full engine, MODEL.md (2.1)-(2.3).
+// Quasi-static pull-off through the full engine, docs/physics.md (2.1)-(2.3).
 #include <gtest/gtest.h>
 
 #include <cmath>

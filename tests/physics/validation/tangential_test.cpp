@@ -1,4 +1,4 @@
-// Sliding, twisting and rolling each hold below and yield at their limit, MODEL.md (2.5)-(2.7),
+// Sliding, twisting and rolling each hold below and yield at their limit, docs/physics.md (2.5)-(2.7),
 // and the sliding spring turns with a contact that rotates as a whole (2.8).
 #include <gtest/gtest.h>
 
