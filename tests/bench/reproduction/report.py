@@ -145,24 +145,25 @@ def fig2_svg(rows, path):
     ax.point(96, 0.154, "down", "black", filled=False, size=6, yerr=0.03)
     for x in pts:
         ax.point(x["ad"], x["phi"], RADIUS_MARKER.get(x["r"], "circle"), W_COLOUR.get(x["w"], "black"), filled=x["settled"])
-    inset = svg.Axes(420, 50, 200, 140, (0.005, 200), (1.5, 7.0), xlog=True)
+    # Low Ad and low φ stay empty (beds there are dense): the Z(Ad) inset goes in that corner.
+    inset = svg.Axes(130, 225, 210, 130, (0.005, 200), (1.5, 7.0), xlog=True)
     inset.frame("Ad", "Z", [0.01, 1, 100], [2, 4, 6], font=10)
     for x in pts:
         inset.point(x["ad"], x["z"], RADIUS_MARKER.get(x["r"], "circle"), W_COLOUR.get(x["w"], "black"), filled=x["settled"], size=3)
     legend = []
     for k, (r, shape) in enumerate(RADIUS_MARKER.items()):
-        legend.append(svg.marker(shape, 100, 440 + 16 * k, 4.5, "white", "black"))
-        legend.append(f'<text x="112" y="{444 + 16 * k}" font-size="12">r_p = {r:g} µm</text>')
+        legend.append(svg.marker(shape, 100, 480 + 16 * k, 4.5, "white", "black"))
+        legend.append(f'<text x="112" y="{484 + 16 * k}" font-size="12">r_p = {r:g} µm</text>')
     for k, (w, colour) in enumerate(W_COLOUR.items()):
         if w == 0.0:
             continue
-        legend.append(svg.marker("circle", 260, 440 + 16 * k, 4.5, colour, colour))
-        legend.append(f'<text x="272" y="{444 + 16 * k}" font-size="12">w = {w:g} mJ/m²</text>')
-    legend.append(svg.marker("down", 420, 440, 6, "white", "black"))
-    legend.append('<text x="432" y="444" font-size="12">paper: φ = 0.154 ± 0.03 at Ad = 96</text>')
-    legend.append('<text x="420" y="462" font-size="12">open marker: run not settled</text>')
+        legend.append(svg.marker("circle", 260, 480 + 16 * k, 4.5, colour, colour))
+        legend.append(f'<text x="272" y="{484 + 16 * k}" font-size="12">w = {w:g} mJ/m²</text>')
+    legend.append(svg.marker("down", 420, 480, 6, "white", "black"))
+    legend.append('<text x="432" y="484" font-size="12">paper: φ = 0.154 ± 0.03 at Ad = 96</text>')
+    legend.append('<text x="420" y="502" font-size="12">open marker: run not settled</text>')
     with open(path, "w") as f:
-        f.write(svg.document(680, 520, ax.out + inset.out + legend))
+        f.write(svg.document(680, 560, ax.out + inset.out + legend))
     return True
 
 
@@ -204,14 +205,17 @@ def fig3_svg(points, eos, cdf_runs, path):
                      '<text x="100" y="84" font-size="12">open: MLP (2, 1/8), RLP (4, 0.536), RCP (6, 0.634)</text>']
     px = svg.Axes(580, 30, 300, 360, (1.0, 2.0), (0.0, 1.0))
     px.frame("c (in r_p)", "P(c)", [1.0, 1.25, 1.5, 1.75, 2.0], [0, 0.25, 0.5, 0.75, 1.0])
+    body += px.out
+    px.out = body  # the curves and their labels go over the frame
     for k, (x, th) in enumerate(zip(cdf_runs, eos["cdf"])):
         colour = ["#1f4e9c", "#d1495b", "#2a9d55"][k % 3]
         px.polyline([(cc, pp) for cc, pp in zip(x["cdf"]["c"], x["cdf"]["p"]) if cc <= 2.0], colour, 2)
         px.polyline([(cc, pp) for cc, pp in zip(th["c"], th["p"]) if cc <= 2.0], colour, 1.2, dash="5 3")
-        body.append(f'<text x="700" y="{52 + 16 * k}" font-size="12" fill="{colour}">Ad {x["ad"]:.3g}, Z {x["z"]:.2f}</text>')
-    body.append('<text x="700" y="104" font-size="12">solid: measured, dashed: theory</text>')
+        body.append(f'<text x="690" y="{52 + 16 * k}" font-size="12" fill="{colour}">Ad {x["ad"]:.3g}, Z {x["z"]:.2f}</text>')
+    body.append('<text x="690" y="104" font-size="12">solid: measured</text>')
+    body.append('<text x="690" y="120" font-size="12">dashed: theory at that Z</text>')
     with open(path, "w") as f:
-        f.write(svg.document(920, 440, body + px.out))
+        f.write(svg.document(920, 440, body))
     return True
 
 
@@ -256,7 +260,10 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias):
     near96 = [x for x in g if x["ad"] and abs(math.log(x["ad"] / 96)) < 0.05]
     if near96:
         m, se = mean_se([x["phi"] for x in near96])
-        add("φ(Ad ≈ 96) = 0.154 ± 0.03", "met" if abs(m - 0.154) <= 0.03 else "not met",
+        verdict = "met" if abs(m - 0.154) <= 0.03 else "not met"
+        if len(near96) < 2:
+            verdict = "provisional (one run): " + verdict
+        add("φ(Ad ≈ 96) = 0.154 ± 0.03", verdict,
             f"{len(near96)} settled runs at Ad = 96 (r_p {sorted({x['r'] for x in near96})} µm): φ = {pm(m, se)}")
     else:
         add("φ(Ad ≈ 96) = 0.154 ± 0.03", "not established", "no settled campaign run at Ad = 96 yet")
@@ -269,7 +276,10 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias):
             ev += f"; corrected by the measured reference − standard bias {bias['z']:+.3f}: {z_corr:.3f}"
         else:
             ev += "; the reference − standard bias at this scale is not measured yet, so uncorrected"
-        add("lowest Z = 2.25 ± 0.3", "met" if abs(z_corr - 2.25) <= 0.3 else "not met", ev)
+        verdict = "met" if abs(z_corr - 2.25) <= 0.3 else "not met"
+        if bias.get("z") is None:
+            verdict = "provisional (bias not measured): " + verdict
+        add("lowest Z = 2.25 ± 0.3", verdict, ev)
     else:
         add("lowest Z = 2.25 ± 0.3", "not established", "no settled run with Ad > 1 yet")
     lo = [x for x in g if x["ad"] and x["ad"] < 1]
@@ -355,6 +365,7 @@ def main():
             "z": statistics.fmean(p[1] for p in pairs) if len(pairs) >= 2 else None, "n": len(pairs)}
     camp = sets["campaign"] + sets["convergence"]  # the rate study's default-rate runs are campaign points too
     camp = [x for x in camp if x["phi_in"] == 0.01]
+    camp = list({x["job"]: x for x in camp}.values())  # one job can be a point of both sets
     g = good(camp)
     points_eos = [x for x in g if x["ad"] and x["ad"] > 1 and x["preset"] == "standard" and (x["g_eff"] or 0) < 0.03]
     cdf_runs = sorted([x for x in points_eos if x["cdf"]], key=lambda x: x["ad"])

@@ -52,7 +52,7 @@ class Axes:
 
     def hline(self, y, label, color="gray"):
         self.out.append(f'<line x1="{self.x0}" y1="{self.Y(y):.1f}" x2="{self.x0+self.w}" y2="{self.Y(y):.1f}" stroke="{color}" stroke-dasharray="5 4"/>')
-        self.out.append(f'<text x="{self.x0+self.w-4}" y="{self.Y(y)-4:.1f}" text-anchor="end" fill="{color}" font-size="11">{label}</text>')
+        self.out.append(f'<text x="{self.x0+4}" y="{self.Y(y)-4:.1f}" fill="{color}" font-size="11">{label}</text>')
 
     def vline(self, x, label, color="gray"):
         self.out.append(f'<line x1="{self.X(x):.1f}" y1="{self.y0}" x2="{self.X(x):.1f}" y2="{self.y0+self.h}" stroke="{color}" stroke-dasharray="5 4"/>')
