@@ -15,6 +15,10 @@ sessions; a run that failed goes to <set>.failed.jsonl and is tried again on the
       [--sets convergence,campaign] [--hours 2.5] [--list]
 
 docs/reproduction.md is written from those files by tests/bench/reproduction/report.py.
+
+The daemon's data directory keeps its queue: after a rebuild (a new code version, so new spec
+hashes) a rerun on the same directory queues the runs again beside the old ones; cancel the old
+queued jobs (DELETE /v1/jobs/{id}) or use a fresh --data-dir.
 """
 import argparse
 import http.client
