@@ -45,6 +45,25 @@ TEST(Inlet, ArrivalsAreOnTimeAndNeverOverlap) {
   EXPECT_GE(closest, 2.0 * r);
 }
 
+// An inlet whose plane is covered waits instead of overlapping: with a 2 r_p box holding one sphere
+// at the inlet height, no spot is free (every point of the plane is within 2 r of it), so the due
+// sphere is deferred and counted; once the plane is clear it enters at the next call.
+TEST(Inlet, ACoveredInletDefersTheArrivalAndCountsIt) {
+  const double r = 1e-6, side = 2 * r, z = 20 * r;
+  const Box box{side};
+  scene::Inlet inlet(2, 1e6, r, side, 3);
+  const std::vector<Vec3> first = inlet.take_due(0.0, z, {}, box);
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_TRUE(inlet.take_due(1e-6, z, first, box).empty());
+  EXPECT_EQ(inlet.deferred_insertions(), 1u);
+  EXPECT_EQ(inlet.remaining(), 1u);
+  const std::vector<Vec3> moved{first[0] - Vec3(0, 0, 3 * r)};
+  const std::vector<Vec3> second = inlet.take_due(2e-6, z, moved, box);
+  ASSERT_EQ(second.size(), 1u);
+  EXPECT_GE(box.separation(second[0], moved[0]).norm(), 2 * r);
+  EXPECT_EQ(inlet.remaining(), 0u);
+}
+
 // A sphere added between steps joins without disturbing the others: the stack's forces after 20
 // more steps equal those of the same stack stepped without it (relative 1e-12; no pair between the
 // stack and the newcomer), and the newcomer falls freely, z = z0 - u t - g t²/2 (relative 1e-9).
