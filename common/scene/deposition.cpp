@@ -413,6 +413,7 @@ DepositionPlan plan_deposition(const json& spec, const Preflight& pre) {
   const double u0 = plan.velocity_m_s, h = plan.fall_height_m;
   plan.fall_time_s = g > 0.0 ? (std::sqrt(u0 * u0 + 2.0 * g * h) - u0) / g : h / u0;
   plan.structure_window_s = kStructureWindowRadii * pre.params.radius_m / u0;
+  plan.structure_quiet_windows = kStructureQuietWindows;
   plan.gravity_effect_predicted = predicted_gravity_effect(u0, h, pre.params.gravity);
   plan.froude = pre.params.gravity ? u0 / std::sqrt(kGravity_m_s2 * h) : std::numeric_limits<double>::infinity();
   const TimeStep& t = pre.time_step;

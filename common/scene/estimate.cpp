@@ -31,9 +31,6 @@ double settle_fall_times(double lambda) {
 // docs/fidelity.md]; other machines scale it.
 constexpr double kDepositionParticleStepsPerS = 12.4e6;
 
-// The stop rule by structure needs three quiet windows after the bed is at rest (deposition.cpp).
-constexpr double kStructureQuietWindowsForEstimate = 3.0;
-
 // Two-sphere scenes: a step of two spheres costs about as much as this many sphere-steps of a bed.
 constexpr double kTwoSphereStepCostParticleSteps = 20.0;
 
@@ -52,7 +49,7 @@ double thread_speedup(int threads, double particles) {
 CostEstimate inlet_cost(const DepositionPlan& plan, double fall_times, double dt, double rate) {
   CostEstimate e;
   const double n = static_cast<double>(plan.particle_count);
-  const double settle_s = fall_times * plan.fall_time_s + kStructureQuietWindowsForEstimate * plan.structure_window_s;
+  const double settle_s = fall_times * plan.fall_time_s + plan.structure_quiet_windows * plan.structure_window_s;
   e.sim_time_s = std::min(plan.insertion_time_s + settle_s, plan.sim_time_cap_s);
   e.steps = std::ceil(e.sim_time_s / dt);
   const double filling_steps = std::min(e.steps, std::ceil(plan.insertion_time_s / dt));

@@ -60,6 +60,7 @@ struct DepositionPlan {
   double insertion_time_s = 0;       // inlet: time of the last arrival
   double fall_time_s = 0;    // over fall_height_m, gravity included
   double structure_window_s = 0;     // of the stop rule by structure
+  int structure_quiet_windows = 0;   // quiet windows that rule needs
   double gravity_effect_predicted = 0;  // √(1 + 2 g H / U0²) − 1 (a landing in a valley falls further), 0 without gravity
   double froude = 0;         // U0 / √(g H); infinite without gravity
   double sim_time_cap_s = 0; // given, or the arrivals + 3 falls + 20000 contact times + 10 windows
