@@ -116,11 +116,11 @@ def run_sets():
 
 def stage_of(name, spec):
     """Submission order across sets: first what fixes the protocol and the paper's headline curve
-    (one seed of the rate study, fig. 1, seed 1 of w = 30 at 1 and 5 um), then the rest."""
+    (two seeds of the rate study, fig. 1, seed 1 of w = 30 at 1 and 5 um), then the rest."""
     seed, r = spec["seed"], spec["particles"]["radius_um"]
     w = spec["material"]["work_of_adhesion_mJ_m2"]
     if name == "convergence":
-        return 0 if seed == 1 else 2
+        return 0 if seed <= 2 else 2
     if name == "fig1":
         return 1
     if name == "campaign":
