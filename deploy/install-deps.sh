@@ -19,6 +19,7 @@ BUILD_PACKAGES=(
 )
 TEST_PACKAGES=(
   curl hdf5-tools python3
+  chromium                # the dashboard's browser test (tests/server/dashboard), headless
   clang-14 libfuzzer-14-dev libclang-rt-14-dev  # .ci/run: the ASan + UBSan tree and the fuzzers (tests/fuzz)
 )
 # Optional: the side-by-side LAMMPS benchmark and the HTTP load benchmark.
@@ -33,3 +34,11 @@ $SUDO apt-get install -y -q --no-install-recommends "${BUILD_PACKAGES[@]}" "${TE
 if [ "${ADH_WITH_BENCH_DEPS:-0}" = "1" ]; then
   $SUDO apt-get install -y -q --no-install-recommends "${BENCH_PACKAGES[@]}"
 fi
+
+# The dashboard's npm packages (three.js, Plotly, esbuild; puppeteer-core for its browser test),
+# exactly as server/dashboard/package-lock.json pins them. Node comes from Debian where the
+# machine has none.
+if ! command -v npm >/dev/null; then
+  $SUDO apt-get install -y -q --no-install-recommends nodejs npm
+fi
+(cd "$(dirname "$0")/../server/dashboard" && PUPPETEER_SKIP_DOWNLOAD=1 npm ci --no-audit --no-fund)

@@ -39,17 +39,27 @@ add_library(adh_server STATIC
   http/schemas.cpp
   http/handler.cpp
   http/server.cpp
+  http/dashboard.cpp
+  http/packing.cpp
   serve_command.cpp
   ${_embed_src})
 target_include_directories(adh_server PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/common)
 target_link_libraries(adh_server
   PUBLIC adh_api adh_scene adh_eos nlohmann_json::nlohmann_json Boost::headers spdlog::spdlog CLI11::CLI11
          Threads::Threads
-  PRIVATE SQLite::SQLite3 valijson)
+  PRIVATE SQLite::SQLite3 valijson adh_snapshot adh_analysis)
 # Beast/Asio as header-only, no deprecated interfaces.
 target_compile_definitions(adh_server PUBLIC BOOST_ASIO_NO_DEPRECATED)
 adh_no_gcc12_restrict_false_positives(adh_server)  # top-level CMakeLists.txt says why
 
+# The dashboard (server/dashboard): bundled by esbuild when its npm packages are installed; the
+# daemon reads the bundle from its install prefix, else from this build tree.
+add_subdirectory(dashboard)
+target_compile_definitions(adh_server PRIVATE ADH_DASHBOARD_BUILD_DIR="${ADH_DASHBOARD_BUILD_DIR}")
+
 add_executable(adhpackd main.cpp run_command.cpp)
 target_link_libraries(adhpackd PRIVATE adh_server adh_scene adh_api)
+if(ADH_DASHBOARD_BUILT)
+  add_dependencies(adhpackd adh_dashboard)
+endif()
 install(TARGETS adhpackd RUNTIME DESTINATION bin)

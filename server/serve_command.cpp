@@ -20,6 +20,7 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <thread>
 
 namespace adh::server {
@@ -56,6 +57,21 @@ class DataDirLock {
 }  // namespace
 
 namespace {
+#ifndef ADH_DASHBOARD_BUILD_DIR
+#define ADH_DASHBOARD_BUILD_DIR ""
+#endif
+// The dashboard's files, read once at start-up; a daemon without them still serves the API.
+std::optional<http::DashboardAssets> dashboard_assets(const ServeOptions& o) {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const auto dir = http::find_dashboard_dir(o.dashboard_dir, ec ? std::filesystem::path() : exe, ADH_DASHBOARD_BUILD_DIR);
+  auto assets = dir.empty() ? std::nullopt : http::load_dashboard(dir);
+  if (assets) spdlog::info("dashboard at / from {}", assets->dir.string());
+  else spdlog::warn("no dashboard files found{}; / answers 404 (the API is unaffected)",
+                    o.dashboard_dir.empty() ? "" : " in " + o.dashboard_dir.string());
+  return assets;
+}
+
 // Loopback names, IP literals (in host_allowed) and what the admin listed.
 http::HostPolicy host_policy(const ServeOptions& o) {
   http::HostPolicy p;
@@ -84,6 +100,9 @@ void register_serve(CLI::App& app, std::function<void(int)> done) {
                   "host name clients use to reach the daemon (repeatable; loopback and IP literals always work; * for any)");
   cmd->add_option("--allowed-origin", opts->allowed_origins,
                   "origin (http://host:port) whose web pages may write (repeatable)");
+  cmd->add_option("--dashboard-dir", opts->dashboard_dir,
+                  "folder of the bundled dashboard served at / (default: the installed one, else the build tree's)")
+      ->check(CLI::ExistingDirectory);
   cmd->callback([cmd, opts, config, done = std::move(done)] {
     ServeOptions o = *opts;
     if (!config->empty()) {
@@ -165,6 +184,8 @@ int run_serve(const ServeOptions& o) {
                        [version](const nlohmann::json& spec) { return api::spec_hash(spec, version); }, version,
                        [](const nlohmann::json& spec) { return scene::dry_run(spec, 1); },  // workers run 1 thread
                        {false}, {0}, {}, host_policy(o)};
+  const auto dashboard = dashboard_assets(o);
+  if (dashboard) ctx.dashboard = &*dashboard;
 
   boost::asio::io_context ioc(o.io_threads);
   std::unique_ptr<http::Server> server;

@@ -20,6 +20,8 @@ struct ServeOptions {
   // ("http://host:port") whose pages may write. See docs/security.md.
   std::vector<std::string> allowed_hosts;
   std::vector<std::string> allowed_origins;
+  // The dashboard's bundle; empty: the installed copy beside the executable, else the build tree's.
+  std::filesystem::path dashboard_dir;
 };
 
 struct ListenAddress {

@@ -1,9 +1,11 @@
 #include "server/http/handler.hpp"
 
 #include "common/api/job_spec.hpp"
+#include "common/snapshot/snapshot.hpp"
 #include "eos/eos.hpp"
 #include "server/config/limits.hpp"
 #include "server/http/json_body.hpp"
+#include "server/http/packing.hpp"
 #include "server/http/problem.hpp"
 #include "server/http/query.hpp"
 #include "server/http/sweep.hpp"
@@ -112,6 +114,7 @@ json job_json(AppContext& ctx, const store::JobRow& j, bool with_result) {
     if (j.scene == "deposition") {
       o["links"]["snapshot"] = "/v1/results/" + std::to_string(j.id) + "/snapshot";
       o["links"]["voronoi"] = "/v1/results/" + std::to_string(j.id) + "/voronoi";
+      o["links"]["packing"] = "/v1/results/" + std::to_string(j.id) + "/packing";
     }
     if (with_result) {
       if (auto r = ctx.store.result(j.id)) o["result"] = store::scalar_summary(r->result);
@@ -138,7 +141,8 @@ json result_json(const store::ResultRow& r, bool full) {
 // ---- CSV ----
 const char* const kCsvColumns[] = {"job_id", "scene", "ad", "radius_um", "work_of_adhesion_mJ_m2", "fidelity",
                                    "phi", "phi_voronoi", "z_mean", "z_mean_no_rattlers", "froude", "settled",
-                                   "sim_time_s", "steps", "wall_time_s", "finished_at"};
+                                   "sim_time_s", "steps", "wall_time_s", "finished_at", "phi_fidelity_bound",
+                                   "z_fidelity_bound"};
 
 std::string csv_cell(const json& v) {
   if (v.is_null()) return "";
@@ -528,6 +532,25 @@ Response get_snapshot(std::int64_t id, AppContext& ctx) {
   return resp;
 }
 
+// The snapshot as positions, radii and per-sphere Z (http/packing.hpp), with the result's
+// measurement slab: what the dashboard's viewer draws.
+Response get_packing(std::int64_t id, AppContext& ctx) {
+  auto r = ctx.store.result(id);
+  if (!r) return not_found("no result for job " + std::to_string(id));
+  if (!r->snapshot) return not_found("job " + std::to_string(id) + " has no snapshot (only depositions write one)");
+  const auto path = ctx.jobs.snapshot_dir() / *r->snapshot;
+  if (!std::filesystem::exists(path)) return not_found("the snapshot file of job " + std::to_string(id) + " is missing");
+  std::optional<MeasurementSlab> slab;
+  const json& res = r->result;
+  if (res.contains("slab_z_min_m") && res["slab_z_min_m"].is_number() && res.contains("slab_z_max_m") &&
+      res["slab_z_max_m"].is_number())
+    slab = MeasurementSlab{res["slab_z_min_m"].get<double>(), res["slab_z_max_m"].get<double>()};
+  Response resp;
+  resp.content_type = kPackingMediaType;
+  resp.body = encode_packing(snapshot::read_h5md(path.string()), slab);
+  return resp;
+}
+
 eos::AdhesiveBranchParams branch_params(const json& q) {
   eos::AdhesiveBranchParams p;
   p.b_mlp = q.value("b_mlp", p.b_mlp);
@@ -848,6 +871,8 @@ Response route(const Request& req, AppContext& ctx) {
     return r;
   }
 
+  if (auto page = dashboard_response(m, t.path, ctx.dashboard)) return *page;
+
   std::vector<FieldError> qerr;
   if (s.size() == 1 && (s[0] == "healthz" || s[0] == "readyz" || s[0] == "metrics" || s[0] == "openapi.json")) {
     if (!get) return method_not_allowed("GET, HEAD");
@@ -948,6 +973,10 @@ Response route(const Request& req, AppContext& ctx) {
       return get_snapshot(*id, ctx);
     }
     if (s.size() == 4 && s[3] == "voronoi") return get_voronoi(*id, t, ctx);
+    if (s.size() == 4 && s[3] == "packing") {
+      if (!no_query(t, qerr)) return bad_query(qerr);
+      return get_packing(*id, ctx);
+    }
     return not_found("no route " + t.path);
   }
   if (s.size() == 2 && (s[1] == "eos" || s[1] == "mlp" || s[1] == "phase-diagram")) {

@@ -2,6 +2,7 @@
 // The request handler: a pure function of (request, application context) to a response, so every
 // route is testable without sockets. The Beast session calls it on an I/O thread; nothing in it
 // runs a simulation (jobs go to the JobManager's workers).
+#include "server/http/dashboard.hpp"
 #include "server/http/message.hpp"
 #include "server/http/request_policy.hpp"
 #include "server/http/schemas.hpp"
@@ -43,6 +44,8 @@ struct AppContext {
   AnalysisCache analysis_cache;
   // Host names and origins the daemon answers to (DNS rebinding, CSRF); the default is loopback.
   HostPolicy hosts;
+  // The dashboard's files served at / (null: started without them; / then says so).
+  const DashboardAssets* dashboard = nullptr;
 };
 
 Response handle(const Request& req, AppContext& ctx);

@@ -7,6 +7,11 @@ adh_add_gtest(server_handler_test
   LIBS adh_server
   LABELS server)
 
+adh_add_gtest(server_dashboard_test
+  SOURCES dashboard_test.cpp
+  LIBS adh_server
+  LABELS server)
+
 adh_add_gtest(server_daemon_test
   SOURCES daemon_test.cpp
   LIBS adh_eos adh_snapshot nlohmann_json::nlohmann_json Boost::headers SQLite::SQLite3

@@ -144,6 +144,43 @@ TEST_F(DaemonTest, SmallDepositionResultSnapshotAndVoronoi) {
   const auto h5 = adh::snapshot::read_h5md(copy.string());
   EXPECT_EQ(h5.position_m.size(), 100u);
 
+  // The packing the dashboard draws is the stored snapshot: the same spheres at the same places
+  // (to float32 rounding), each sphere's Z its count of bonded contacts in the file, and the
+  // result's measurement slab (docs/api.md, the packing layout).
+  auto pk = d.get("/v1/results/" + std::to_string(id) + "/packing");
+  ASSERT_EQ(pk.status, 200) << pk.body;
+  EXPECT_EQ(pk.header("content-type"), "application/vnd.adhpack.packing");
+  const std::size_t n = h5.position_m.size();
+  ASSERT_EQ(pk.body.size(), 32 + 17 * n);
+  EXPECT_EQ(pk.body.substr(0, 8), "ADHPACK1");
+  auto f32 = [&](std::size_t at) {
+    float f;
+    std::memcpy(&f, pk.body.data() + at, 4);
+    return static_cast<double>(f);
+  };
+  std::uint32_t n_read;
+  std::memcpy(&n_read, pk.body.data() + 8, 4);
+  EXPECT_EQ(n_read, n);
+  EXPECT_NEAR(f32(16), h5.box_side_m, 1e-7 * h5.box_side_m);
+  EXPECT_NEAR(f32(24), res["result"]["slab_z_min_m"].get<double>(), 1e-7 * h5.box_height_m);
+  EXPECT_NEAR(f32(28), res["result"]["slab_z_max_m"].get<double>(), 1e-7 * h5.box_height_m);
+  std::vector<int> contacts_of(n, 0);
+  for (const auto& c : h5.contacts) ++contacts_of[c[0]], ++contacts_of[c[1]];
+  const double slab_lo = res["result"]["slab_z_min_m"], slab_hi = res["result"]["slab_z_max_m"];
+  double z_slab = 0;
+  int in_slab = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) ASSERT_NEAR(f32(32 + 12 * i + 4 * k), h5.position_m[i][k], 1e-7 * h5.box_height_m) << i;
+    ASSERT_NEAR(f32(32 + 12 * n + 4 * i), h5.radius_m[i], 1e-7 * h5.radius_m[i]) << i;
+    const int zi = static_cast<unsigned char>(pk.body[32 + 16 * n + i]);
+    ASSERT_EQ(zi, contacts_of[i]) << i;
+    if (h5.position_m[i].z() >= slab_lo && h5.position_m[i].z() <= slab_hi) z_slab += zi, ++in_slab;
+  }
+  // What the viewer colours is what the result measured: Z averaged over the slab's spheres.
+  ASSERT_EQ(in_slab, res["result"]["n_in_slab"].get<int>());
+  EXPECT_NEAR(z_slab / in_slab, res["z_mean"].get<double>(), 1e-12);
+  EXPECT_EQ(job["links"]["packing"], "/v1/results/" + std::to_string(id) + "/packing");
+
   auto v = d.get("/v1/results/" + std::to_string(id) + "/voronoi");
   ASSERT_EQ(v.status, 200) << v.body;
   const auto vj = json::parse(v.body);

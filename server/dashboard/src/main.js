@@ -1,0 +1,64 @@
+// The dashboard's shell: the token form, and a hash router (#/queue, #/submit, #/results,
+// #/plots, #/run/ID). Each page renders into <main> and returns a function that stops its timers
+// and streams when the user leaves it. The plots and the viewer load their libraries on demand.
+import { setToken, token } from './api.js';
+import { notice } from './dom.js';
+import * as queue from './queue.js';
+import * as results from './results.js';
+import * as submit from './submit.js';
+
+const pages = {
+  queue: queue.render,
+  submit: submit.render,
+  results: results.render,
+  plots: async (view) => (await import('./plots.js')).render(view),
+  run: async (view, id) => (await import('./run.js')).render(view, id),
+};
+
+let leave = null;
+let generation = 0;
+
+async function show() {
+  const [, name = 'queue', arg] = (location.hash || '#/queue').split('/');
+  const render = pages[name] || pages.queue;
+  if (leave) leave();
+  leave = null;
+  const mine = ++generation;
+  for (const a of document.querySelectorAll('header nav a')) {
+    if (a.dataset.page === name) a.setAttribute('aria-current', 'page');
+    else a.removeAttribute('aria-current');
+  }
+  const view = document.getElementById('view');
+  view.replaceChildren();
+  view.dataset.page = name;
+  try {
+    const stop = await render(view, arg);
+    if (mine === generation) leave = stop || null;
+    else if (stop) stop();
+  } catch (e) {
+    view.append(notice('error', 'This page failed to load: ' + (e && e.message ? e.message : e)));
+  }
+}
+
+function tokenForm() {
+  const input = document.getElementById('token-input');
+  const state = document.getElementById('token-state');
+  const paint = () => {
+    state.textContent = token() ? 'token set for this tab' : 'no token';
+  };
+  document.getElementById('token-form').addEventListener('submit', (e) => {
+    e.preventDefault();
+    setToken(input.value.trim());
+    input.value = '';
+    paint();
+  });
+  document.getElementById('token-forget').addEventListener('click', () => {
+    setToken('');
+    paint();
+  });
+  paint();
+}
+
+tokenForm();
+window.addEventListener('hashchange', show);
+show();

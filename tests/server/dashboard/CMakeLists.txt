@@ -1,0 +1,11 @@
+# The dashboard in a real browser: Debian's Chromium driven by puppeteer-core (both installed by
+# deploy/install-deps.sh) against a real adhpackd. Skips (exit 77) only where Chromium cannot start.
+if(ADH_DASHBOARD_BUILT)
+  add_test(NAME dashboard_browser
+           COMMAND ${ADH_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/dashboard_test.mjs
+                   --adhpackd $<TARGET_FILE:adhpackd> --dashboard ${ADH_DASHBOARD_BUILD_DIR})
+else()
+  add_test(NAME dashboard_browser
+           COMMAND sh -c "echo 'the dashboard is not bundled: run deploy/install-deps.sh (npm ci in server/dashboard), then cmake again' >&2; exit 1")
+endif()
+set_tests_properties(dashboard_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "server;browser")

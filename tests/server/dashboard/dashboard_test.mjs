@@ -1,0 +1,258 @@
+// The dashboard in a real browser (Debian's headless Chromium driven by puppeteer-core) against a
+// real adhpackd with real small jobs. Every step asserts what a user would see:
+//   every page loads with no console error; a write without the token is refused in the page;
+//   a bad field shows the daemon's own message at that field; the dry run shows an estimate;
+//   a deposition submitted from the form reaches `succeeded`; its packing is drawn (pixels that
+//   are not background, as many spheres as the run had, rattlers hidden on demand); the results
+//   table and the φ(Ad) plot hold the new run; the queue shows a running job's progress and a
+//   queued job's position and cancels both.
+// Usage: node dashboard_test.mjs --adhpackd BIN --dashboard DIR [--chromium BIN] [--screenshots DIR]
+// Exit 0: passed; 1: failed; 77: skipped because Chromium cannot start here (ctest's SKIP_RETURN_CODE).
+import { existsSync, mkdirSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { launchChromium, startDaemon } from './daemon.mjs';
+
+const here = dirname(fileURLToPath(import.meta.url));
+const require = createRequire(join(here, '../../../server/dashboard/package.json'));
+const puppeteer = require('puppeteer-core');
+
+const arg = (name, fallback) => {
+  const i = process.argv.indexOf('--' + name);
+  return i > 0 ? process.argv[i + 1] : fallback;
+};
+const adhpackd = arg('adhpackd');
+const dashboardDir = arg('dashboard');
+const chromiumPath = arg('chromium', '/usr/bin/chromium');
+const shots = arg('screenshots');
+const TOKEN = 'dashboard-test-token';
+const STEP_TIMEOUT_MS = 90000;
+
+let passed = 0;
+function check(cond, what) {
+  if (!cond) throw new Error('FAILED: ' + what);
+  passed++;
+  console.log('ok   ' + what);
+}
+
+if (!existsSync(chromiumPath)) {
+  console.log('SKIP: no Chromium at ' + chromiumPath + ' (deploy/install-deps.sh installs the chromium package)');
+  process.exit(77);
+}
+let browser;
+try {
+  browser = await launchChromium(puppeteer, chromiumPath);
+} catch (e) {
+  console.log('SKIP: Chromium cannot start here: ' + e.message.split('\n')[0]);
+  process.exit(77);
+}
+
+const daemon = await startDaemon({ adhpackd, dashboardDir, token: TOKEN });
+const api = async (method, path, body, token = TOKEN) => {
+  const res = await fetch(daemon.base + path, {
+    method, headers: { Authorization: 'Bearer ' + token, ...(body ? { 'Content-Type': 'application/json' } : {}) },
+    body: body ? JSON.stringify(body) : undefined,
+  });
+  return { status: res.status, json: await res.json().catch(() => null) };
+};
+
+let failed = false;
+try {
+  const page = await browser.newPage();
+  await page.setViewport({ width: 1280, height: 800 });
+  // Console errors fail the test, except the browser's own line for an answer the step expects
+  // (the 401 of a write without the token, the 422 of a bad field).
+  const errors = [];
+  let expected = [];
+  page.on('console', (m) => {
+    if (m.type() !== 'error') return;
+    const text = m.text();
+    if (expected.some((code) => text.includes('status of ' + code))) return;
+    errors.push(text);
+  });
+  page.on('pageerror', (e) => errors.push('page error: ' + e.message));
+  const noErrors = (where) => check(errors.length === 0, 'no console errors on ' + where + (errors.length ? ': ' + errors.join(' | ') : ''));
+  // The screenshots of docs/dashboard.md, at the 1280×800 viewport (a whole page where it is longer).
+  const shot = async (name, fullPage = false) => {
+    if (!shots) return;
+    mkdirSync(shots, { recursive: true });
+    await page.screenshot({ path: join(shots, 'dashboard-' + name + '.png'), fullPage });
+  };
+  const go = async (hash, ready) => {
+    await page.goto(daemon.base + '/' + hash, { waitUntil: 'load' });
+    await page.waitForSelector(ready, { timeout: STEP_TIMEOUT_MS });
+  };
+
+  // ---- every page loads ----
+  await go('#/queue', '#view[data-page=queue] table');
+  check((await page.$$eval('header nav a', (as) => as.map((a) => a.textContent))).join(',') === 'Queue,Submit,Results,Plots', 'the navigation names the four pages');
+  noErrors('the queue page');
+  await go('#/results', '#results-table tbody tr');
+  noErrors('the results page (empty ledger)');
+  await go('#/plots', '#plot-phi .main-svg');
+  noErrors('the plots page (empty ledger)');
+  await go('#/submit', '#spec-form');
+  noErrors('the submit page');
+
+  // ---- the form comes from the schema ----
+  const schema = await (await fetch(daemon.base + '/schemas/v1/job_spec.schema.json')).json();
+  const count = await page.$eval('#f-particles-count', (el) => ({ min: el.min, max: el.max, placeholder: el.placeholder }));
+  const cp = schema.properties.particles.properties.count;
+  check(count.min === String(cp.minimum) && count.max === String(cp.maximum) && count.placeholder === 'default ' + cp.default,
+    'particles.count takes its range and default from the schema (' + JSON.stringify(count) + ')');
+  check((await page.$eval('label[for=f-particles-radius_um]', (l) => l.textContent)).includes('(µm)'), 'radius_um is labelled in µm');
+
+  // A small real deposition: 50 spheres, draft preset, a released column, 1.5 ms simulated.
+  const setField = async (id, value) => {
+    await page.$eval(id, (el, v) => { el.value = v; el.dispatchEvent(new Event('input', { bubbles: true })); el.dispatchEvent(new Event('change', { bubbles: true })); }, String(value));
+  };
+  await setField('#f-particles-count', 50);
+  await setField('#f-fidelity-preset', 'draft');
+  await setField('#f-deposition-adhesion_number', 10);
+  await setField('#f-deposition-box_side_radii', 5);
+  await setField('#f-deposition-insertion', 'column');
+  await setField('#f-deposition-initial_volume_fraction', 0.3);
+  await setField('#f-deposition-max_sim_time_s', 0.0015);
+  await setField('#f-seed', 7);
+
+  // ---- a write without the token is refused, in the page ----
+  expected = [401];
+  await page.click('#btn-submit');
+  await page.waitForSelector('#submit-status .notice.error', { timeout: STEP_TIMEOUT_MS });
+  const refusal = await page.$eval('#submit-status', (el) => el.textContent);
+  check(/401/.test(refusal) && /token/.test(refusal), 'a submission without the token is refused in the page: "' + refusal + '"');
+  check((await api('GET', '/v1/jobs')).json.items.length === 0, 'and nothing was queued');
+  await shot('token-refused');
+  expected = [];
+
+  await page.type('#token-input', TOKEN);
+  await page.click('#token-save');
+  check((await page.$eval('#token-state', (el) => el.textContent)) === 'token set for this tab', 'the token is kept for this tab');
+  check(!page.url().includes(TOKEN) && (await page.evaluate(() => sessionStorage.getItem('adhpack.token'))) === TOKEN,
+    'the token lives in sessionStorage, not in the URL');
+
+  // ---- a bad field shows the daemon's message at that field ----
+  expected = [422];
+  await setField('#f-particles-count', 0);
+  await page.click('#btn-submit');
+  await page.waitForSelector('.field.invalid[data-pointer="/particles/count"]', { timeout: STEP_TIMEOUT_MS });
+  const shown = await page.$eval('#f-particles-count-error', (el) => el.textContent);
+  const bad = await api('POST', '/v1/jobs?dry_run=true', { scene: 'deposition', particles: { count: 0 } });
+  const daemonMsg = bad.json.errors.find((e) => e.pointer === '/particles/count').message;
+  check(bad.status === 422 && shown === daemonMsg, 'the field shows the daemon\'s own message: "' + shown + '"');
+  await shot('submit-error');
+  expected = [];
+  await setField('#f-particles-count', 50);
+
+  // ---- the dry-run estimate ----
+  await page.click('#btn-estimate');
+  await page.waitForSelector('#estimate-figures dd', { timeout: STEP_TIMEOUT_MS });
+  const est = await page.$eval('#estimate-figures', (el) => el.textContent);
+  check(/time step/.test(est) && /expected steps/.test(est) && /expected wall time/.test(est), 'the dry run shows Δt, steps and wall time');
+  check((await api('GET', '/v1/jobs')).json.items.length === 0, 'the estimate queued nothing');
+  await shot('submit', true);
+  noErrors('the submit steps');
+
+  // ---- submit; the run reaches succeeded ----
+  await page.click('#btn-submit');
+  await page.waitForSelector('#submitted-link', { timeout: STEP_TIMEOUT_MS });
+  const jobId = Number((await page.$eval('#submitted-link', (a) => a.getAttribute('href'))).split('/').pop());
+  const job = (await api('GET', '/v1/jobs/' + jobId)).json;
+  check(job.spec.particles.count === 50 && job.spec.fidelity.preset === 'draft' && job.spec.deposition.insertion === 'column',
+    'the daemon holds job ' + jobId + ' with the form\'s values');
+  await page.click('#submitted-link');
+  await page.waitForSelector('#run-state [data-state=succeeded]', { timeout: STEP_TIMEOUT_MS });
+  check(true, 'job ' + jobId + ' reached succeeded on its run page');
+
+  // ---- the viewer draws the packing ----
+  await page.waitForFunction(() => Number(document.querySelector('#packing-canvas')?.dataset.frames) > 0, { timeout: STEP_TIMEOUT_MS });
+  const packing = new Uint8Array(await (await fetch(daemon.base + '/v1/results/' + jobId + '/packing')).arrayBuffer());
+  const n = new DataView(packing.buffer).getUint32(8, true);
+  const z = packing.slice(32 + 16 * n, 32 + 17 * n);
+  const rattlers = z.filter((v) => v < 2).length;
+  const drawn = await page.$eval('#packing-canvas', (c) => ({ ...c.dataset }));
+  check(n === 50 && Number(drawn.spheres) === n, 'the viewer draws all ' + n + ' spheres (drew ' + drawn.spheres + ')');
+  check(Number(drawn.triangles) >= n * Number(drawn.trianglesPerSphere), 'the renderer drew ' + drawn.triangles + ' triangles, at least ' + n + ' × ' + drawn.trianglesPerSphere);
+  const pixels = await page.$eval('#packing-canvas', (c) => {
+    const t = document.createElement('canvas');
+    t.width = c.width; t.height = c.height;
+    const g = t.getContext('2d');
+    g.drawImage(c, 0, 0);
+    const d = g.getImageData(0, 0, t.width, t.height).data;
+    let lit = 0;
+    const colours = new Set();
+    for (let i = 0; i < d.length; i += 4) {
+      if (Math.abs(d[i] - 0x10) + Math.abs(d[i + 1] - 0x14) + Math.abs(d[i + 2] - 0x18) > 24) lit++;
+      colours.add((d[i] >> 3) << 10 | (d[i + 1] >> 3) << 5 | d[i + 2] >> 3);
+    }
+    return { lit: lit / (d.length / 4), colours: colours.size };
+  });
+  check(pixels.lit > 0.01 && pixels.colours > 20, 'the canvas is not blank: ' + (100 * pixels.lit).toFixed(1) + ' % of pixels lit, ' + pixels.colours + ' colours');
+  const legend = await page.$$eval('#packing-legend [data-z]', (els) => els.map((e) => Number(e.dataset.z)));
+  check(legend.length > 0 && legend.every((v) => z.includes(v)), 'the legend lists the contact numbers present (' + legend.join(', ') + ')');
+  await page.click('#hide-rattlers');
+  await page.waitForFunction((want) => document.querySelector('#packing-canvas').dataset.spheres === String(want), { timeout: 10000 }, n - rattlers);
+  check(true, 'hiding rattlers draws ' + (n - rattlers) + ' spheres (' + rattlers + ' have Z < 2)');
+  await page.click('#hide-rattlers');
+  await page.select('#colour-by', 'height');
+  await page.waitForSelector('#packing-legend .bar', { timeout: 10000 });
+  check(true, 'colour by height shows a height scale');
+  await page.select('#colour-by', 'z');
+  await page.waitForFunction((want) => document.querySelector('#packing-canvas').dataset.spheres === String(want), { timeout: 10000 }, n);
+  await shot('run');
+  noErrors('the run page');
+
+  // ---- results and plots hold the new run ----
+  await go('#/results', '#results-table tbody tr[data-job="' + jobId + '"]');
+  const row = await page.$eval('#results-table tbody tr[data-job="' + jobId + '"]', (tr) => tr.textContent);
+  check(row.includes('deposition') && row.includes('draft'), 'the results table lists job ' + jobId + ': ' + row.slice(0, 80));
+  await page.click('#results-table th:nth-child(3) button');
+  check((await page.$eval('#results-table th:nth-child(3)', (th) => th.getAttribute('aria-sort'))) === 'ascending', 'the table sorts by Ad');
+  await setField('#f-ad-min', 11);
+  check((await page.$$('#results-table tbody tr[data-job]')).length === 0, 'filtering Ad ≥ 11 hides the run (Ad 10)');
+  await setField('#f-ad-min', '');
+  await setField('#f-preset', 'draft');
+  check((await page.$$('#results-table tbody tr[data-job]')).length === 1, 'filtering by preset draft shows it');
+  await shot('results');
+  noErrors('the results page');
+  await go('#/plots', '#plot-phi .main-svg');
+  await page.waitForSelector('#mlp-verdicts', { timeout: STEP_TIMEOUT_MS });
+  const traces = await page.$eval('#plot-phi', (el) => el.data.map((t) => ({ x: t.x, y: t.y, text: t.text })));
+  const phi = (await api('GET', '/v1/results/' + jobId)).json.phi;
+  check(typeof phi === 'number', 'the run measured φ = ' + phi);
+  check(traces.some((t) => t.x.includes(10) && t.text.some((s) => s.includes('#' + jobId)) && t.y.some((y) => Math.abs(y - phi) < 1e-9)),
+    'the φ(Ad) plot holds job ' + jobId + ' at Ad 10, φ ' + phi);
+  const stored = await page.$eval('#plot-phase', (el) => el.data.find((t) => t.name === 'stored runs').text);
+  check(stored.some((s) => s.startsWith('#' + jobId)), 'the phase diagram holds the run');
+  await shot('plots', true);
+  noErrors('the plots page');
+
+  // ---- the queue: progress of a running job, position of a queued one, cancel ----
+  const long = { scene: 'deposition', seed: 11, particles: { count: 2000 }, fidelity: { preset: 'standard' }, deposition: { adhesion_number: 10 } };
+  const a = (await api('POST', '/v1/jobs', long)).json.id;
+  const b = (await api('POST', '/v1/jobs', { ...long, seed: 12 })).json.id;
+  await go('#/queue', '#view[data-page=queue] tr[data-job="' + b + '"]');
+  await page.waitForSelector('tr[data-job="' + a + '"] progress', { timeout: STEP_TIMEOUT_MS });
+  const pos = await page.$eval('tr[data-job="' + b + '"] td', (td) => td.textContent);
+  check(pos === '1', 'job ' + b + ' waits at queue position 1');
+  await page.waitForFunction((id) => Number(document.querySelector('tr[data-job="' + id + '"] progress')?.value) > 0, { timeout: STEP_TIMEOUT_MS }, a);
+  const prog = await page.$eval('tr[data-job="' + a + '"]', (tr) => tr.textContent);
+  check(/%/.test(prog), 'job ' + a + ' shows live progress: ' + prog.slice(0, 90));
+  await shot('queue');
+  await page.$eval('tr[data-job="' + b + '"] button', (el) => el.click());
+  await page.$eval('tr[data-job="' + a + '"] button', (el) => el.click());
+  const ended = async (id) => { for (let i = 0; i < 200; i++) { const s = (await api('GET', '/v1/jobs/' + id)).json.state; if (s === 'cancelled') return true; await new Promise((r) => setTimeout(r, 100)); } return false; };
+  check(await ended(a) && await ended(b), 'the Cancel buttons cancelled both jobs');
+  noErrors('the queue page');
+  console.log(passed + ' passed, 0 failed');
+} catch (e) {
+  failed = true;
+  console.log(e.stack || String(e));
+  console.log(passed + ' passed, 1 failed');
+  console.log('daemon log: ' + daemon.log);
+} finally {
+  await browser.close();
+  await daemon.stop({ keep: failed });
+}
+process.exit(failed ? 1 : 0);
