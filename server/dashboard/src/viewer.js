@@ -29,18 +29,20 @@ export async function mountViewer(box, url) {
     return null;
   }
   const canvas = h('canvas', { id: 'packing-canvas', tabindex: 0, role: 'img',
-    'aria-label': 'three-dimensional view of ' + p.n + ' spheres; drag or use the arrow keys to turn, wheel to zoom' });
+    'aria-label': 'three-dimensional view of ' + p.n + ' spheres; drag to turn, wheel or + and − to zoom, arrow keys pan, Shift with the arrow keys turns' });
   const colourBy = h('select', { id: 'colour-by' }, h('option', { value: 'z' }, 'contact number Z'), h('option', { value: 'height' }, 'height'));
   const hideRattlers = h('input', { type: 'checkbox', id: 'hide-rattlers' });
   const showSlab = h('input', { type: 'checkbox', id: 'show-slab', checked: true });
   const resetView = h('button', { type: 'button', id: 'reset-view' }, 'Reset view');
+  const zoomIn = h('button', { type: 'button', id: 'zoom-in', 'aria-label': 'Zoom in' }, '+');
+  const zoomOut = h('button', { type: 'button', id: 'zoom-out', 'aria-label': 'Zoom out' }, '−');
   const legend = h('div', { class: 'legend', id: 'packing-legend' });
   const counts = h('p', { class: 'muted', id: 'packing-counts' });
   status.replaceWith(h('div', { class: 'toolbar' },
     h('label', { for: 'colour-by' }, 'Colour by', colourBy),
     h('label', { for: 'hide-rattlers' }, h('span', {}, 'Hide rattlers (Z < 2)'), hideRattlers),
     h('label', { for: 'show-slab' }, h('span', {}, 'Show measurement slab'), showSlab),
-    resetView),
+    zoomIn, zoomOut, resetView),
   h('div', { class: 'viewer-wrap' }, canvas), legend, counts);
 
   // Scene units are mean radii, so the camera's near/far and the controls work at any r_p.
@@ -172,6 +174,18 @@ export async function mountViewer(box, url) {
   resize.observe(canvas);
   for (const el of [colourBy, hideRattlers, showSlab]) el.addEventListener('change', () => { fill(); request(); });
   resetView.addEventListener('click', () => { home(); request(); });
+  // Zoom from the keyboard too (+ and − on the focused picture): the camera moves along its line
+  // of sight to the target, as the wheel does.
+  const zoom = (factor) => {
+    camera.position.sub(controls.target).multiplyScalar(factor).add(controls.target);
+    controls.update();
+  };
+  zoomIn.addEventListener('click', () => zoom(0.8));
+  zoomOut.addEventListener('click', () => zoom(1.25));
+  canvas.addEventListener('keydown', (e) => {
+    if (e.key === '+' || e.key === '=') zoom(0.8);
+    else if (e.key === '-') zoom(1.25);
+  });
   fill();
   home();
   draw();

@@ -161,7 +161,20 @@ try {
   const job = (await api('GET', '/v1/jobs/' + jobId)).json;
   check(job.spec.particles.count === 50 && job.spec.fidelity.preset === 'draft' && job.spec.deposition.insertion === 'column',
     'the daemon holds job ' + jobId + ' with the form\'s values');
-  await page.click('#submitted-link');
+
+  // ---- the sweep builder: axes × replicas from the same form ----
+  await setField('#sweep-ad', '3, 30');
+  await setField('#sweep-replicas', 2);
+  check((await page.$eval('#sweep-count', (el) => el.textContent)) === '4 jobs', 'the sweep builder counts 2 Ad × 2 replicas = 4 jobs');
+  await page.click('#btn-sweep');
+  await page.waitForFunction(() => /Sweep \d+/.test(document.querySelector('#submit-status')?.textContent || ''), { timeout: STEP_TIMEOUT_MS });
+  const sweepId = Number((await page.$eval('#submit-status', (el) => el.textContent)).match(/Sweep (\d+)/)[1]);
+  const sweep = (await api('GET', '/v1/sweeps/' + sweepId)).json;
+  const sweepSpecs = await Promise.all(sweep.jobs.map(async (j) => (await api('GET', '/v1/jobs/' + j.id)).json.spec));
+  check(sweep.jobs.length === 4 && sweepSpecs.map((sp) => sp.deposition.adhesion_number + '/' + sp.seed).sort().join(',') === '3/7,3/8,30/7,30/8',
+    'sweep ' + sweepId + ' holds Ad 3 and 30, seeds 7 and 8, each with the form\'s spec');
+  for (const j of sweep.jobs) await api('DELETE', '/v1/jobs/' + j.id);
+  await page.goto(daemon.base + '/#/run/' + jobId, { waitUntil: 'load' });
   await page.waitForSelector('#run-state [data-state=succeeded]', { timeout: STEP_TIMEOUT_MS });
   check(true, 'job ' + jobId + ' reached succeeded on its run page');
 
@@ -191,6 +204,21 @@ try {
   check(pixels.lit > 0.01 && pixels.colours > 20, 'the canvas is not blank: ' + (100 * pixels.lit).toFixed(1) + ' % of pixels lit, ' + pixels.colours + ' colours');
   const legend = await page.$$eval('#packing-legend [data-z]', (els) => els.map((e) => Number(e.dataset.z)));
   check(legend.length > 0 && legend.every((v) => z.includes(v)), 'the legend lists the contact numbers present (' + legend.join(', ') + ')');
+  // The keyboard turns and zooms the picture: each key asks for a new frame.
+  const framesAt = () => page.$eval('#packing-canvas', (c) => Number(c.dataset.frames));
+  let before = await framesAt();
+  await page.focus('#packing-canvas');
+  await page.keyboard.down('Shift');
+  await page.keyboard.press('ArrowLeft');
+  await page.keyboard.up('Shift');
+  await page.keyboard.press('+');
+  await page.waitForFunction((f) => Number(document.querySelector('#packing-canvas').dataset.frames) >= f + 1, { timeout: 10000 }, before);
+  check(true, 'Shift+arrow and + on the focused picture redraw it');
+  before = await framesAt();
+  await page.click('#zoom-out');
+  await page.waitForFunction((f) => Number(document.querySelector('#packing-canvas').dataset.frames) > f, { timeout: 10000 }, before);
+  check(true, 'the zoom-out button redraws it');
+  await page.click('#reset-view');
   await page.click('#hide-rattlers');
   await page.waitForFunction((want) => document.querySelector('#packing-canvas').dataset.spheres === String(want), { timeout: 10000 }, n - rattlers);
   check(true, 'hiding rattlers draws ' + (n - rattlers) + ' spheres (' + rattlers + ' have Z < 2)');
