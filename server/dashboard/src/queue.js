@@ -138,7 +138,7 @@ export function render(view) {
     const ids = [...new Set(active.map((j) => j.sweep_id).filter((s) => s))].slice(0, 20);
     const rows = await Promise.all(ids.map((id) => getJSON('/v1/sweeps/' + id)));
     if (stopped) return;
-    sweeps.replaceChildren(...(rows.length ? rows.map((s) => h('tr', {},
+    sweeps.replaceChildren(...(rows.length ? rows.map((s) => h('tr', { 'data-sweep': s.id },
       h('td', {}, '#' + s.id), h('td', {}, s.request?.label ?? ''), h('td', { class: 'num' }, s.jobs.length),
       ...['queued', 'running', 'succeeded', 'failed', 'cancelled'].map((k) => h('td', { class: 'num' }, s.counts[k] ?? 0)))) : [emptyRow(8, 'no sweep has jobs waiting or running')]));
   }

@@ -258,9 +258,12 @@ try {
 
   // ---- the queue: progress of a running job, position of a queued one, cancel ----
   const long = { scene: 'deposition', seed: 11, particles: { count: 2000 }, fidelity: { preset: 'standard' }, deposition: { adhesion_number: 10 } };
-  const a = (await api('POST', '/v1/jobs', long)).json.id;
-  const b = (await api('POST', '/v1/jobs', { ...long, seed: 12 })).json.id;
+  const queuedSweep = (await api('POST', '/v1/sweeps', { base: long, label: 'two seeds', axes: { replicas: 2 } })).json;
+  const [a, b] = queuedSweep.jobs.map((j) => j.id);
   await go('#/queue', '#view[data-page=queue] tr[data-job="' + b + '"]');
+  await page.waitForSelector('tr[data-sweep="' + queuedSweep.id + '"]', { timeout: 10000 });
+  const sweepRow = await page.$eval('tr[data-sweep="' + queuedSweep.id + '"]', (tr) => tr.textContent);
+  check(sweepRow && sweepRow.includes('two seeds'), 'the queue lists sweep ' + queuedSweep.id + ' with its label and counts: ' + sweepRow);
   await page.waitForSelector('tr[data-job="' + a + '"] progress', { timeout: STEP_TIMEOUT_MS });
   const pos = await page.$eval('tr[data-job="' + b + '"] td', (td) => td.textContent);
   check(pos === '1', 'job ' + b + ' waits at queue position 1');
