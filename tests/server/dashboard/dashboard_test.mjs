@@ -79,9 +79,15 @@ try {
     mkdirSync(shots, { recursive: true });
     await page.screenshot({ path: join(shots, 'dashboard-' + name + '.png'), fullPage });
   };
+  // Readable at 1280×800: no page is wider than the window (a wide table scrolls inside its box).
+  const fitsWidth = async (where) => {
+    const w = await page.evaluate(() => document.documentElement.scrollWidth);
+    check(w <= 1280, where + ' fits 1280 px without sideways scrolling (' + w + ' px)');
+  };
   const go = async (hash, ready) => {
     await page.goto(daemon.base + '/' + hash, { waitUntil: 'load' });
     await page.waitForSelector(ready, { timeout: STEP_TIMEOUT_MS });
+    await fitsWidth(hash);
   };
 
   // ---- every page loads ----
@@ -204,6 +210,17 @@ try {
   check(pixels.lit > 0.01 && pixels.colours > 20, 'the canvas is not blank: ' + (100 * pixels.lit).toFixed(1) + ' % of pixels lit, ' + pixels.colours + ' colours');
   const legend = await page.$$eval('#packing-legend [data-z]', (els) => els.map((e) => Number(e.dataset.z)));
   check(legend.length > 0 && legend.every((v) => z.includes(v)), 'the legend lists the contact numbers present (' + legend.join(', ') + ')');
+  await fitsWidth('the run page');
+  // Every control of the viewer is reached with Tab alone, in order, the picture included.
+  await page.evaluate(() => document.querySelector('header a.brand').focus());
+  const reached = new Set();
+  for (let i = 0; i < 40; i++) {
+    await page.keyboard.press('Tab');
+    const id = await page.evaluate(() => document.activeElement?.id || '');
+    if (id) reached.add(id);
+  }
+  const controls = ['colour-by', 'hide-rattlers', 'show-slab', 'zoom-in', 'zoom-out', 'reset-view', 'packing-canvas'];
+  check(controls.every((c) => reached.has(c)), 'Tab reaches every viewer control: ' + controls.filter((c) => reached.has(c)).join(', '));
   // The keyboard turns and zooms the picture: each key asks for a new frame.
   const framesAt = () => page.$eval('#packing-canvas', (c) => Number(c.dataset.frames));
   let before = await framesAt();
