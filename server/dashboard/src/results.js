@@ -32,7 +32,7 @@ export async function render(view) {
   const scenes = [...new Set(data.items.map((r) => r.scene).filter(Boolean))].sort();
 
   const f = {
-    text: h('input', { type: 'text', id: 'f-text', placeholder: 'job, label, submitter…', size: 16 }),
+    text: h('input', { type: 'text', id: 'f-text', placeholder: 'any text in the row', size: 16 }),
     scene: select('f-scene', ['', ...scenes]),
     preset: select('f-preset', ['', ...presets]),
     settled: select('f-settled', ['', 'true', 'false']),

@@ -17,6 +17,11 @@ const Z_SCALE_MAX = 8; // Z runs 0..8 in these beds; higher values take the top 
 const DETAILED_BELOW = 20000;
 const COARSE_FROM = 50000;
 const sphereDetail = (n) => (n < DETAILED_BELOW ? 2 : n < COARSE_FROM ? 1 : 0);
+// From POINTS_FROM spheres on, the default drawing is one shaded point sprite per sphere
+// (THREE.Points: one vertex each instead of 20 triangles), for machines without a fast GPU; the
+// mesh stays one choice away. Sprites are sized by the mean radius (one r_p per bed here) and
+// overlap by their centres' depth, not exactly where two spheres cut each other.
+const POINTS_FROM = 50000;
 
 export async function mountViewer(box, url) {
   const status = h('p', { class: 'muted', 'aria-live': 'polite' }, 'loading the packing…');
@@ -33,6 +38,8 @@ export async function mountViewer(box, url) {
   const colourBy = h('select', { id: 'colour-by' }, h('option', { value: 'z' }, 'contact number Z'), h('option', { value: 'height' }, 'height'));
   const hideRattlers = h('input', { type: 'checkbox', id: 'hide-rattlers' });
   const showSlab = h('input', { type: 'checkbox', id: 'show-slab', checked: true });
+  const drawAs = h('select', { id: 'draw-as' }, h('option', { value: 'mesh' }, 'spheres (mesh)'), h('option', { value: 'points' }, 'points (fast)'));
+  drawAs.value = p.n >= POINTS_FROM ? 'points' : 'mesh';
   const resetView = h('button', { type: 'button', id: 'reset-view' }, 'Reset view');
   const zoomIn = h('button', { type: 'button', id: 'zoom-in', 'aria-label': 'Zoom in' }, '+');
   const zoomOut = h('button', { type: 'button', id: 'zoom-out', 'aria-label': 'Zoom out' }, '−');
@@ -40,6 +47,7 @@ export async function mountViewer(box, url) {
   const counts = h('p', { class: 'muted', id: 'packing-counts' });
   status.replaceWith(h('div', { class: 'toolbar' },
     h('label', { for: 'colour-by' }, 'Colour by', colourBy),
+    h('label', { for: 'draw-as' }, 'Draw as', drawAs),
     h('label', { for: 'hide-rattlers' }, h('span', {}, 'Hide rattlers (Z < 2)'), hideRattlers),
     h('label', { for: 'show-slab' }, h('span', {}, 'Show measurement slab'), showSlab),
     zoomIn, zoomOut, resetView),
@@ -72,6 +80,16 @@ export async function mountViewer(box, url) {
   world.rotation.x = -Math.PI / 2;
   world.position.set(-L / 2, 0, L / 2);
   world.add(mesh);
+  const pointGeometry = new THREE.BufferGeometry();
+  pointGeometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(3 * p.n), 3));
+  pointGeometry.setAttribute('color', new THREE.BufferAttribute(new Float32Array(3 * p.n), 3));
+  const ball = ballTexture();
+  // PointsMaterial scales a sprite by (canvas height / 2) / depth; a sphere of radius 1 at that
+  // depth spans (canvas height / 2) / (depth tan(fov / 2)) pixels: hence the size.
+  const pointMaterial = new THREE.PointsMaterial({ size: 2 / Math.tan((camera.fov * Math.PI) / 360), sizeAttenuation: true,
+    vertexColors: true, map: ball, alphaTest: 0.5 });
+  const points = new THREE.Points(pointGeometry, pointMaterial);
+  world.add(points);
   scene.add(world);
 
   const boxLines = new THREE.LineSegments(new THREE.EdgesGeometry(new THREE.BoxGeometry(L, L, H)),
@@ -104,23 +122,43 @@ export async function mountViewer(box, url) {
     controls.update();
   }
 
+  let drawn = 0;
   const m4 = new THREE.Matrix4(), colour = new THREE.Color(), q = new THREE.Quaternion(), pos = new THREE.Vector3(), scl = new THREE.Vector3();
   function fill() {
     const byHeight = colourBy.value === 'height';
+    const asPoints = drawAs.value === 'points';
+    const pp = pointGeometry.attributes.position.array, pc = pointGeometry.attributes.color.array;
     let k = 0;
     for (let i = 0; i < p.n; i++) {
       if (hideRattlers.checked && p.z[i] < RATTLER_Z) continue;
       const r = p.radius[i] * u;
       pos.set(p.position[3 * i] * u, p.position[3 * i + 1] * u, p.position[3 * i + 2] * u);
-      scl.set(r, r, r);
-      mesh.setMatrixAt(k, m4.compose(pos, q, scl));
       const t = byHeight ? (zTop > 0 ? pos.z / zTop : 0) : Math.min(p.z[i], Z_SCALE_MAX) / Z_SCALE_MAX;
-      mesh.setColorAt(k, colour.set(interpolateViridis(t)));
+      colour.set(interpolateViridis(t));
+      if (asPoints) {
+        pos.toArray(pp, 3 * k);
+        colour.toArray(pc, 3 * k);
+      } else {
+        scl.set(r, r, r);
+        mesh.setMatrixAt(k, m4.compose(pos, q, scl));
+        mesh.setColorAt(k, colour);
+      }
       k++;
     }
-    mesh.count = k;
-    mesh.instanceMatrix.needsUpdate = true;
-    if (mesh.instanceColor) mesh.instanceColor.needsUpdate = true;
+    mesh.visible = !asPoints;
+    points.visible = asPoints;
+    if (asPoints) {
+      pointMaterial.size = (2 * rMean * u) / Math.tan((camera.fov * Math.PI) / 360);
+      pointGeometry.setDrawRange(0, k);
+      pointGeometry.attributes.position.needsUpdate = true;
+      pointGeometry.attributes.color.needsUpdate = true;
+      pointGeometry.computeBoundingSphere();
+    } else {
+      mesh.count = k;
+      mesh.instanceMatrix.needsUpdate = true;
+      if (mesh.instanceColor) mesh.instanceColor.needsUpdate = true;
+    }
+    drawn = k;
     slab.visible = showSlab.checked;
     paintLegend(byHeight, k);
   }
@@ -158,7 +196,9 @@ export async function mountViewer(box, url) {
     const gl = renderer.getContext();
     gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
     canvas.dataset.frameMs = (performance.now() - t0).toFixed(1);
-    canvas.dataset.spheres = String(mesh.count);
+    canvas.dataset.spheres = String(drawn);
+    canvas.dataset.drawAs = drawAs.value;
+    canvas.dataset.points = String(renderer.info.render.points);
     canvas.dataset.triangles = String(renderer.info.render.triangles);
     canvas.dataset.trianglesPerSphere = String(geometry.index ? geometry.index.count / 3 : geometry.attributes.position.count / 3);
     canvas.dataset.frames = String(Number(canvas.dataset.frames || 0) + 1);
@@ -172,7 +212,7 @@ export async function mountViewer(box, url) {
   controls.addEventListener('change', request);
   const resize = new ResizeObserver(request);
   resize.observe(canvas);
-  for (const el of [colourBy, hideRattlers, showSlab]) el.addEventListener('change', () => { fill(); request(); });
+  for (const el of [colourBy, drawAs, hideRattlers, showSlab]) el.addEventListener('change', () => { fill(); request(); });
   resetView.addEventListener('click', () => { home(); request(); });
   // Zoom from the keyboard too (+ and − on the focused picture): the camera moves along its line
   // of sight to the target, as the wheel does.
@@ -195,7 +235,29 @@ export async function mountViewer(box, url) {
       controls.dispose();
       geometry.dispose();
       material.dispose();
+      pointGeometry.dispose();
+      pointMaterial.dispose();
+      ball.dispose();
       renderer.dispose();
     },
   };
+}
+
+// A lit ball as a sprite: white with a soft shade towards the rim and a highlight, so the colour
+// of each point (multiplied in) reads as a sphere; outside the disc it is transparent.
+function ballTexture() {
+  const size = 64, c = document.createElement('canvas');
+  c.width = c.height = size;
+  const g = c.getContext('2d');
+  const grad = g.createRadialGradient(size * 0.38, size * 0.35, size * 0.05, size / 2, size / 2, size / 2);
+  grad.addColorStop(0, '#ffffff');
+  grad.addColorStop(0.75, '#b8b8b8');
+  grad.addColorStop(1, '#5a5a5a');
+  g.fillStyle = grad;
+  g.beginPath();
+  g.arc(size / 2, size / 2, size / 2 - 1, 0, 2 * Math.PI);
+  g.fill();
+  const t = new THREE.CanvasTexture(c);
+  t.colorSpace = THREE.SRGBColorSpace;
+  return t;
 }

@@ -20,7 +20,7 @@ const puppeteer = createRequire(join(here, '../../../server/dashboard/package.js
 const build = process.argv[2] || 'build';
 const RUNS = Number(process.argv[3] || 5);
 const STORED = 10000, SPHERES = 100000;
-const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+const median = (xs) => { const v = xs.filter(Number.isFinite).sort((a, b) => a - b); return v[Math.floor(v.length / 2)]; };
 
 const data = mkdtempSync(join(tmpdir(), 'adhpack-dashboard-bench-'));
 execFileSync(join(build, 'tests/bench/server/adh_bench_seed_results'), [data, String(STORED)]);
@@ -50,7 +50,7 @@ try {
   }
 
   // ---- 2. the viewer at 1e5 spheres ----
-  const n = SPHERES, side = 40; // radii: a 40 r_p box, spheres on a jittered cubic lattice of spacing 2.2 r_p
+  const n = SPHERES, side = 120; // radii: a 120 r_p box, spheres on a jittered cubic lattice of spacing 2.2 r_p
   const buf = new ArrayBuffer(32 + 17 * n), dv = new DataView(buf);
   'ADHPACK1'.split('').forEach((c, i) => dv.setUint8(i, c.charCodeAt(0)));
   const r = 5e-6, perLayer = Math.floor(side / 2.2) ** 2, layers = Math.ceil(n / perLayer);
@@ -85,29 +85,36 @@ try {
   await page.goto(daemon.base + '/#/run/' + id, { waitUntil: 'domcontentloaded' });
   await page.waitForFunction(() => Number(document.querySelector('#packing-canvas')?.dataset.frames) > 0, { timeout: 600000 });
   const loaded = Date.now() - t0;
+  const renderer = await page.evaluate(() => {
+    const gl = document.createElement('canvas').getContext('webgl2');
+    const ext = gl && gl.getExtension('WEBGL_debug_renderer_info');
+    return ext ? gl.getParameter(ext.UNMASKED_RENDERER_WEBGL) : 'unknown';
+  });
   const first = await page.$eval('#packing-canvas', (c) => ({ ...c.dataset }));
-  console.log('viewer, ' + first.spheres + ' spheres (' + (buf.byteLength / 1e6).toFixed(1) + ' MB packing, ' + first.triangles +
-    ' triangles): navigation to first frame ' + loaded + ' ms, first frame ' + first.frameMs + ' ms');
+  console.log('viewer, ' + first.spheres + ' spheres drawn as ' + first.drawAs + ' (' + (buf.byteLength / 1e6).toFixed(1) +
+    ' MB packing): navigation to first frame ' + loaded + ' ms, first frame ' + first.frameMs + ' ms; renderer ' + renderer);
+  if (process.env.SHOT) await page.screenshot({ path: process.env.SHOT });
   // Orbit: a drag across the canvas; every controls change asks for one frame.
-  const box = await (await page.$('#packing-canvas')).boundingBox();
-  const framesBefore = Number(first.frames);
-  const t1 = Date.now();
-  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
-  await page.mouse.down();
-  const times = [];
-  for (let i = 0; i < 20; i++) {
-    await page.mouse.move(box.x + box.width / 2 + 10 * (i + 1), box.y + box.height / 2);
-    await page.waitForFunction((f) => Number(document.querySelector('#packing-canvas').dataset.frames) > f, { timeout: 60000 }, framesBefore + i);
-    times.push(Number(await page.$eval('#packing-canvas', (c) => c.dataset.frameMs)));
-  }
-  await page.mouse.up();
-  const elapsed = Date.now() - t1;
-  console.log('viewer orbit at ' + n + ' spheres: median frame ' + median(times).toFixed(0) + ' ms, ' + (20000 / elapsed).toFixed(1) +
-    ' frames/s over a 20-step drag (renderer: ' + (await page.evaluate(() => {
-      const gl = document.createElement('canvas').getContext('webgl2');
-      const ext = gl && gl.getExtension('WEBGL_debug_renderer_info');
-      return ext ? gl.getParameter(ext.UNMASKED_RENDERER_WEBGL) : 'unknown';
-    })) + ')');
+  const orbit = async (label) => {
+    const box = await (await page.$('#packing-canvas')).boundingBox();
+    const before = Number(await page.$eval('#packing-canvas', (c) => c.dataset.frames));
+    const t1 = Date.now(), times = [];
+    await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+    await page.mouse.down();
+    for (let i = 0; i < 20; i++) {
+      await page.mouse.move(box.x + box.width / 2 + 10 * (i + 1), box.y + box.height / 2);
+      await page.waitForFunction((f) => Number(document.querySelector('#packing-canvas').dataset.frames) > f, { timeout: 120000 }, before + i);
+      times.push(Number(await page.$eval('#packing-canvas', (c) => c.dataset.frameMs)));
+    }
+    await page.mouse.up();
+    const d = await page.$eval('#packing-canvas', (c) => ({ ...c.dataset }));
+    console.log('viewer orbit, ' + d.spheres + ' spheres as ' + label + ' (' + (d.drawAs === 'points' ? d.points + ' points' : d.triangles + ' triangles') +
+      '): median frame ' + median(times).toFixed(0) + ' ms, ' + (20000 / (Date.now() - t1)).toFixed(1) + ' frames/s over a 20-step drag');
+  };
+  await orbit(first.drawAs);
+  await page.select('#draw-as', first.drawAs === 'points' ? 'mesh' : 'points');
+  await page.waitForFunction((f) => Number(document.querySelector('#packing-canvas').dataset.frames) > f, { timeout: 600000 }, Number(first.frames) + 20);
+  await orbit(first.drawAs === 'points' ? 'mesh' : 'points');
 } finally {
   await browser.close();
   await daemon.stop();

@@ -77,6 +77,7 @@ try {
   const shot = async (name, fullPage = false) => {
     if (!shots) return;
     mkdirSync(shots, { recursive: true });
+    await page.evaluate(() => window.scrollTo(0, 0));
     await page.screenshot({ path: join(shots, 'dashboard-' + name + '.png'), fullPage });
   };
   // Readable at 1280×800: no page is wider than the window (a wide table scrolls inside its box).
@@ -193,7 +194,7 @@ try {
   const drawn = await page.$eval('#packing-canvas', (c) => ({ ...c.dataset }));
   check(n === 50 && Number(drawn.spheres) === n, 'the viewer draws all ' + n + ' spheres (drew ' + drawn.spheres + ')');
   check(Number(drawn.triangles) >= n * Number(drawn.trianglesPerSphere), 'the renderer drew ' + drawn.triangles + ' triangles, at least ' + n + ' × ' + drawn.trianglesPerSphere);
-  const pixels = await page.$eval('#packing-canvas', (c) => {
+  const readPixels = () => page.$eval('#packing-canvas', (c) => {
     const t = document.createElement('canvas');
     t.width = c.width; t.height = c.height;
     const g = t.getContext('2d');
@@ -207,6 +208,7 @@ try {
     }
     return { lit: lit / (d.length / 4), colours: colours.size };
   });
+  const pixels = await readPixels();
   check(pixels.lit > 0.01 && pixels.colours > 20, 'the canvas is not blank: ' + (100 * pixels.lit).toFixed(1) + ' % of pixels lit, ' + pixels.colours + ' colours');
   const legend = await page.$$eval('#packing-legend [data-z]', (els) => els.map((e) => Number(e.dataset.z)));
   check(legend.length > 0 && legend.every((v) => z.includes(v)), 'the legend lists the contact numbers present (' + legend.join(', ') + ')');
@@ -240,6 +242,13 @@ try {
   await page.waitForFunction((want) => document.querySelector('#packing-canvas').dataset.spheres === String(want), { timeout: 10000 }, n - rattlers);
   check(true, 'hiding rattlers draws ' + (n - rattlers) + ' spheres (' + rattlers + ' have Z < 2)');
   await page.click('#hide-rattlers');
+  // Drawn as point sprites (the default from 50 000 spheres): one point per sphere, still lit.
+  check((await page.$eval('#draw-as', (el) => el.value)) === 'mesh', 'a small bed is drawn as meshes by default');
+  await page.select('#draw-as', 'points');
+  await page.waitForFunction((want) => { const d = document.querySelector('#packing-canvas').dataset; return d.drawAs === 'points' && d.points === String(want); }, { timeout: 10000 }, n);
+  const spritePixels = await readPixels();
+  check(spritePixels.lit > 0.01, 'drawn as points: ' + n + ' points, ' + (100 * spritePixels.lit).toFixed(1) + ' % of pixels lit');
+  await page.select('#draw-as', 'mesh');
   await page.select('#colour-by', 'height');
   await page.waitForSelector('#packing-legend .bar', { timeout: 10000 });
   check(true, 'colour by height shows a height scale');
