@@ -3,6 +3,8 @@
 // F_nd = -η_N (v_ij·n), η_N = α √(m* k_N), k_N = (4/3) E a, α from Tsuji's fit of e.
 #include <cmath>
 
+#include "contact/role_kit.hpp"
+
 namespace adh::contact {
 
 // Tsuji et al.'s polynomial α(e); valid for 0 < e ≤ 1 (α(1) ≈ 0 to 1e-4).
@@ -33,5 +35,17 @@ struct NormalDamping {
   // η_N for a contact of radius a, from √a; shared with the tangential roles (η_T = η_N).
   double coefficient_from_sqrt_radius(double sqrt_contact_radius) const { return eta_per_sqrt_radius * sqrt_contact_radius; }
 };
+
+namespace roles {
+// The damping slot: η_N of the contact, which the tangential roles share as η_T.
+struct Damping {
+  static constexpr const char* kName = "damping";
+  static bool chosen(const ModelFlags& f) { return f.damping; }
+  template <class Pair>
+  static double eta(const Pair& c, const NormalEval& ne) {
+    return c.damping.coefficient_from_sqrt_radius(ne.sqrt_contact_radius);
+  }
+};
+}  // namespace roles
 
 }  // namespace adh::contact

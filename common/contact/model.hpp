@@ -8,20 +8,12 @@
 #include "contact/material.hpp"
 #include "contact/normal_hertz.hpp"
 #include "contact/normal_jkr.hpp"
+#include "contact/role_kit.hpp"
 #include "contact/rolling.hpp"
 #include "contact/sliding.hpp"
 #include "contact/twisting.hpp"
 
 namespace adh::contact {
-
-struct ModelFlags {
-  bool adhesion = true;
-  bool damping = true;
-  bool sliding = true;
-  bool twisting = true;
-  bool rolling = true;
-  friend bool operator==(const ModelFlags&, const ModelFlags&) = default;
-};
 
 // Speed/accuracy knob of docs/physics.md (7): E_r = λ E and γ_r = γ λ^(2/5); the tangential limits and
 // the rolling stiffness keep the original pull-off force.

@@ -24,4 +24,24 @@ struct HertzNormal {
   }
 };
 
+namespace roles {
+// The normal slot's choice without adhesion.
+struct Hertz {
+  static constexpr const char* kName = "hertz";
+  static bool chosen(const ModelFlags& f) { return !f.adhesion; }
+  template <class Pair>
+  static bool makes_contact(const Pair& c, double overlap_m) {
+    return c.hertz.makes_contact(overlap_m);
+  }
+  template <class Pair>
+  static bool breaks_contact(const Pair& c, double overlap_m) {
+    return c.hertz.breaks_contact(overlap_m);
+  }
+  template <class Pair>
+  static NormalEval evaluate(const Pair& c, ContactHistory&, double overlap_m) {
+    return c.hertz.evaluate(overlap_m);
+  }
+};
+}  // namespace roles
+
 }  // namespace adh::contact

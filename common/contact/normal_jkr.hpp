@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "contact/material.hpp"
+#include "contact/role_kit.hpp"
 #include "core/units.hpp"
 
 namespace adh::contact {
@@ -84,12 +85,6 @@ inline double jkr_contact_ratio_warm(double overlap_ratio, double& s_hint) {
   return s * s;
 }
 
-struct NormalEval {
-  double force_N;           // F_ne, repulsive positive
-  double contact_radius_m;  // a
-  double sqrt_contact_radius;  // √a (m^1/2), for the a^(1/2) and a^(3/2) laws of damping and rolling
-};
-
 // The JKR role. Contact is made at δ ≥ 0 (the force jumps to -8/9 F_C) and kept while
 // δ ≥ -δ_C: Marshall's rule, not LAMMPS's break at maximum tension, docs/physics.md (2.3).
 struct JkrNormal {
@@ -111,5 +106,25 @@ struct JkrNormal {
             root * s.sqrt_zero_load_radius};
   }
 };
+
+namespace roles {
+// The normal slot's adhesive choice: the force from the contact's warm-started JKR root.
+struct Jkr {
+  static constexpr const char* kName = "jkr";
+  static bool chosen(const ModelFlags& f) { return f.adhesion; }
+  template <class Pair>
+  static bool makes_contact(const Pair& c, double overlap_m) {
+    return c.jkr.makes_contact(overlap_m);
+  }
+  template <class Pair>
+  static bool breaks_contact(const Pair& c, double overlap_m) {
+    return c.jkr.breaks_contact(overlap_m);
+  }
+  template <class Pair>
+  static NormalEval evaluate(const Pair& c, ContactHistory& h, double overlap_m) {
+    return c.jkr.evaluate(overlap_m, h.jkr_root, h.jkr_root_trend);
+  }
+};
+}  // namespace roles
 
 }  // namespace adh::contact

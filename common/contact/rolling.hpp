@@ -4,6 +4,7 @@
 // (= R n × F_eq with F_eq = M_r / R) and the opposite on j.
 #include <cmath>
 
+#include "contact/role_kit.hpp"
 #include "contact/slider.hpp"
 #include "core/vec.hpp"
 
@@ -34,5 +35,26 @@ struct RollingRole {
                                  k * critical_angle_rad * radius_m, dt);
   }
 };
+
+namespace roles {
+// Rolling resistance: a moment in the contact plane, equal and opposite on the two spheres.
+struct Rolling {
+  static constexpr const char* kName = "rolling";
+  static constexpr bool kNeedsSlidingLimit = false;
+  static constexpr bool kVectorSpring = true;
+  static bool chosen(const ModelFlags& f) { return f.rolling; }
+  static Vec3* vector_spring(ContactHistory& h) { return &h.rolling_m; }
+  template <class Pair>
+  static void apply(const Pair& c, const ContactState& s, PairLoad& load) {
+    const Vec3& n = s.k.normal;
+    const Vec3 v_roll = c.rolling.radius_m * s.k.spin_rel_rad_s.cross(n);
+    const Vec3 mr = c.rolling.moment_at_stiffness(s.h.rolling_m, v_roll,
+                                                  c.rolling.stiffness_from_sqrt_radius(s.ne.sqrt_contact_radius), s.eta, s.dt_s);
+    const Vec3 torque = n.cross(mr);
+    load.torque_i += torque;
+    load.torque_j -= torque;
+  }
+};
+}  // namespace roles
 
 }  // namespace adh::contact

@@ -4,6 +4,7 @@
 // plane l_i = r_i - δ/2 (docs/physics.md (2.5)), used in the slip velocity too.
 #include <cmath>
 
+#include "contact/role_kit.hpp"
 #include "contact/slider.hpp"
 #include "core/vec.hpp"
 
@@ -24,5 +25,26 @@ struct SlidingRole {
     return spring_dashpot_slider(xi, slip_m_s, k, eta, limit_N, dt);
   }
 };
+
+namespace roles {
+// Sliding friction: the force in the contact plane and its torques about the two centres.
+struct Sliding {
+  static constexpr const char* kName = "sliding";
+  static constexpr bool kNeedsSlidingLimit = true;
+  static constexpr bool kVectorSpring = true;
+  static bool chosen(const ModelFlags& f) { return f.sliding; }
+  static Vec3* vector_spring(ContactHistory& h) { return &h.sliding_m; }
+  template <class Pair>
+  static void apply(const Pair& c, const ContactState& s, PairLoad& load) {
+    const Vec3& n = s.k.normal;
+    const Vec3 slip = s.k.velocity_m_s - s.normal_speed_m_s * n - s.k.spin_lever_m_s.cross(n);
+    const Vec3 fs = c.sliding.force(s.h.sliding_m, slip, s.tangential_stiffness_N_m, s.eta, s.sliding_limit_N, s.dt_s);
+    load.force_i += fs;
+    const Vec3 arm = n.cross(fs);
+    load.torque_i -= s.k.lever_i_m * arm;
+    load.torque_j -= s.k.lever_j_m * arm;
+  }
+};
+}  // namespace roles
 
 }  // namespace adh::contact

@@ -5,6 +5,7 @@
 // physics-notes.md, "Stiffness reduction"): with the reduced a it would be inflated by λ^(-1/5).
 #include <cmath>
 
+#include "contact/role_kit.hpp"
 #include "contact/slider.hpp"
 
 namespace adh::contact {
@@ -23,5 +24,25 @@ struct TwistingRole {
     return spring_dashpot_slider(theta, twist_rate_rad_s, kq, eq, limit, dt);
   }
 };
+
+namespace roles {
+// Twisting resistance: a moment along n, with the sliding law's stiffness and limit.
+struct Twisting {
+  static constexpr const char* kName = "twisting";
+  static constexpr bool kNeedsSlidingLimit = true;
+  static constexpr bool kVectorSpring = false;
+  static bool chosen(const ModelFlags& f) { return f.twisting; }
+  static Vec3* vector_spring(ContactHistory&) { return nullptr; }
+  template <class Pair>
+  static void apply(const Pair& c, const ContactState& s, PairLoad& load) {
+    const Vec3& n = s.k.normal;
+    const double twist_rate = s.k.spin_rel_rad_s.dot(n);
+    const double mt = c.twisting.moment(s.h.twist_rad, twist_rate, s.tangential_stiffness_N_m, s.eta,
+                                        s.ne.contact_radius_m, s.sliding_limit_N, s.dt_s);
+    load.torque_i += mt * n;
+    load.torque_j -= mt * n;
+  }
+};
+}  // namespace roles
 
 }  // namespace adh::contact

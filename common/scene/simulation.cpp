@@ -16,8 +16,12 @@ using contact::PairKinematics;
 using contact::PairLoad;
 
 struct Simulation::Access {
-  template <bool A, bool D, bool S, bool T, bool R>
+  template <class... Roles>
   static void force_loop(Simulation& sim, const ForceShare& share);
+  template <class... Roles>
+  struct LoopOf {
+    static constexpr ForceLoop value = &force_loop<Roles...>;
+  };
   static ForceLoop select(const contact::ModelFlags& f);
 };
 
@@ -45,9 +49,9 @@ std::string describe_overlap(std::uint32_t i, std::int64_t j, double ratio) {
 // of spheres [sphere_begin, sphere_end), with the roles fixed at compile time. Loads go into the
 // member's own buffers, so members never write the same memory; each pair's history belongs to
 // exactly one member.
-template <bool A, bool D, bool S, bool T, bool R>
+template <class... Roles>
 [[gnu::flatten]] void Simulation::Access::force_loop(Simulation& sim, const ForceShare& share) {
-  using Eval = contact::ContactEvaluator<A, D, S, T, R>;
+  using Eval = contact::ContactEvaluator<Roles...>;
   // Everything the loop reads is copied into locals first (the coefficients too): Eigen's vector
   // stores may alias anything, so through references the compiler would reload every pointer and
   // coefficient after each force it adds.
@@ -133,19 +137,8 @@ template <bool A, bool D, bool S, bool T, bool R>
 }
 
 Simulation::ForceLoop Simulation::Access::select(const contact::ModelFlags& f) {
-  // 32 instantiations; the index is the flag bits.
-  static constexpr ForceLoop table[32] = {
-#define ADH_LOOP(n) &force_loop<bool((n) & 16), bool((n) & 8), bool((n) & 4), bool((n) & 2), bool((n) & 1)>
-      ADH_LOOP(0),  ADH_LOOP(1),  ADH_LOOP(2),  ADH_LOOP(3),  ADH_LOOP(4),  ADH_LOOP(5),  ADH_LOOP(6),
-      ADH_LOOP(7),  ADH_LOOP(8),  ADH_LOOP(9),  ADH_LOOP(10), ADH_LOOP(11), ADH_LOOP(12), ADH_LOOP(13),
-      ADH_LOOP(14), ADH_LOOP(15), ADH_LOOP(16), ADH_LOOP(17), ADH_LOOP(18), ADH_LOOP(19), ADH_LOOP(20),
-      ADH_LOOP(21), ADH_LOOP(22), ADH_LOOP(23), ADH_LOOP(24), ADH_LOOP(25), ADH_LOOP(26), ADH_LOOP(27),
-      ADH_LOOP(28), ADH_LOOP(29), ADH_LOOP(30), ADH_LOOP(31),
-#undef ADH_LOOP
-  };
-  const int index = (f.adhesion ? 16 : 0) | (f.damping ? 8 : 0) | (f.sliding ? 4 : 0) | (f.twisting ? 2 : 0) |
-                    (f.rolling ? 1 : 0);
-  return table[index];
+  // One force loop per combination of the role list's choices, generated from the list.
+  return contact::RoleTable<ForceLoop, LoopOf, contact::ContactRoles>::lookup(f);
 }
 
 namespace {

@@ -16,7 +16,7 @@ using namespace adh;
 
 contact::ContactModel default_model() { return contact::compose(contact::Material{}, contact::ModelFlags{}, 5e-6); }
 
-template <bool A, bool D, bool S, bool T, bool R>
+template <class... Roles>
 void BM_ContactEvaluation(benchmark::State& state) {
   const contact::ContactModel model = default_model();
   contact::ContactHistory h;
@@ -26,18 +26,25 @@ void BM_ContactEvaluation(benchmark::State& state) {
                             5e-6, 5e-6};
   double sink = 0;
   for (auto _ : state) {
-    contact::ContactEvaluator<A, D, S, T, R>::evaluate(model.sphere, h, k, 1e-9, load);
+    contact::ContactEvaluator<Roles...>::evaluate(model.sphere, h, k, 1e-9, load);
     sink += load.force_i.x();
     benchmark::DoNotOptimize(sink);
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_ContactEvaluation<false, false, false, false, false>)->Name("contact/hertz");
-BENCHMARK(BM_ContactEvaluation<false, true, false, false, false>)->Name("contact/hertz+damping");
-BENCHMARK(BM_ContactEvaluation<false, true, true, false, false>)->Name("contact/hertz+damping+sliding");
-BENCHMARK(BM_ContactEvaluation<false, true, true, true, false>)->Name("contact/hertz+damping+sliding+twisting");
-BENCHMARK(BM_ContactEvaluation<true, true, true, true, false>)->Name("contact/jkr+damping+sliding+twisting");
-BENCHMARK(BM_ContactEvaluation<true, true, true, true, true>)->Name("contact/jkr+all");
+namespace r = contact::roles;
+using contact::Off;
+BENCHMARK(BM_ContactEvaluation<r::Hertz, Off<r::Damping>, Off<r::Sliding>, Off<r::Twisting>, Off<r::Rolling>>)
+    ->Name("contact/hertz");
+BENCHMARK(BM_ContactEvaluation<r::Hertz, r::Damping, Off<r::Sliding>, Off<r::Twisting>, Off<r::Rolling>>)
+    ->Name("contact/hertz+damping");
+BENCHMARK(BM_ContactEvaluation<r::Hertz, r::Damping, r::Sliding, Off<r::Twisting>, Off<r::Rolling>>)
+    ->Name("contact/hertz+damping+sliding");
+BENCHMARK(BM_ContactEvaluation<r::Hertz, r::Damping, r::Sliding, r::Twisting, Off<r::Rolling>>)
+    ->Name("contact/hertz+damping+sliding+twisting");
+BENCHMARK(BM_ContactEvaluation<r::Jkr, r::Damping, r::Sliding, r::Twisting, Off<r::Rolling>>)
+    ->Name("contact/jkr+damping+sliding+twisting");
+BENCHMARK(BM_ContactEvaluation<r::Jkr, r::Damping, r::Sliding, r::Twisting, r::Rolling>)->Name("contact/jkr+all");
 
 // A dense bed: a simple-cubic stack at the JKR zero-load spacing with a little random jitter,
 // so every sphere has ~6 live contacts (Z ≈ 6, φ ≈ 0.52) and the state stays finite.

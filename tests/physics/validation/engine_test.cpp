@@ -91,7 +91,8 @@ TEST(Engine, ForceLoopPassesGiveTheOnePassEvaluatorsLoads) {
       }
   scene::Simulation sim(setup, p);
 
-  using Eval = contact::ContactEvaluator<true, true, true, true, true>;
+  using Eval = contact::ContactEvaluator<contact::roles::Jkr, contact::roles::Damping, contact::roles::Sliding,
+                                        contact::roles::Twisting, contact::roles::Rolling>;
   std::map<std::pair<std::size_t, std::size_t>, contact::ContactHistory> history;
   int made = 0, broken = 0;
   double worst_force = 0, worst_torque = 0, force_scale = 0, torque_scale = 0;

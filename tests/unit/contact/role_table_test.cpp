@@ -1,0 +1,119 @@
+// The role list as types: the dispatch table generated from it, the one-choice-per-slot rule,
+// and a role added to a kernel by naming it (the kernel knows no role by name).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+#include "contact/contact_kernel.hpp"
+#include "contact/model.hpp"
+#include "contact/role_list.hpp"
+
+namespace adh::contact {
+namespace {
+
+// Each entry of a table remembers which roles it was made of, as a bit mask in slot order: a bit
+// is set for a role that is on, and in the normal slot for JKR (Hertz and "off" leave it clear).
+constexpr bool sets_bit(const char* name) { return !(name[0] == 'o' && name[1] == 'f') && name[0] != 'h'; }
+template <class... Roles>
+struct MaskOf {
+  static constexpr unsigned value = [] {
+    unsigned mask = 0, bit = 1;
+    ((mask |= (sets_bit(Roles::kName) ? bit : 0u), bit <<= 1), ...);
+    return mask;
+  }();
+};
+
+using Table = RoleTable<unsigned, MaskOf, ContactRoles>;
+
+ModelFlags flags_of(unsigned bits) {
+  return {bool(bits & 1), bool(bits & 2), bool(bits & 4), bool(bits & 8), bool(bits & 16)};
+}
+
+TEST(RoleTable, EveryCombinationOfTheListHasItsOwnEntryMadeOfTheChosenRoles) {
+  static_assert(Table::kSize == 32, "2 normal laws x 4 on/off roles");
+  std::set<std::size_t> seen;
+  for (unsigned bits = 0; bits < 32; ++bits) {
+    const ModelFlags f = flags_of(bits);
+    seen.insert(Table::index(f));
+    const unsigned mask = Table::lookup(f);
+    EXPECT_EQ(bool(mask & 1), f.adhesion) << bits;
+    EXPECT_EQ(bool(mask & 2), f.damping) << bits;
+    EXPECT_EQ(bool(mask & 4), f.sliding) << bits;
+    EXPECT_EQ(bool(mask & 8), f.twisting) << bits;
+    EXPECT_EQ(bool(mask & 16), f.rolling) << bits;
+  }
+  EXPECT_EQ(seen.size(), 32u) << "each set of flags picks a different instantiation";
+  EXPECT_EQ((Choices<roles::Hertz, roles::Jkr>::chosen_index(ModelFlags{})), 1u) << "adhesion on: JKR";
+  ModelFlags dry;
+  dry.adhesion = false;
+  EXPECT_EQ((Choices<roles::Hertz, roles::Jkr>::chosen_index(dry)), 0u) << "adhesion off: Hertz";
+}
+
+TEST(RoleTable, ASlotWhereTwoRolesAreChosenIsRefused) {
+  // Sliding and Damping are both chosen by the default flags: as two choices of one slot they clash.
+  EXPECT_THROW((Choices<roles::Sliding, roles::Damping>::chosen_index(ModelFlags{})), std::logic_error);
+  ModelFlags none;
+  none.sliding = none.damping = false;
+  EXPECT_THROW((Choices<roles::Sliding, roles::Damping>::chosen_index(none)), std::logic_error);
+}
+
+// A role the library does not have: a constant force along n, taking the sliding limit so the
+// kernel must compute it for it alone.
+struct ConstantPush {
+  static constexpr const char* kName = "push";
+  static constexpr bool kNeedsSlidingLimit = true;
+  static constexpr bool kVectorSpring = false;
+  static inline double last_limit_N = -1.0;
+  static bool chosen(const ModelFlags&) { return true; }
+  static Vec3* vector_spring(ContactHistory&) { return nullptr; }
+  template <class Pair>
+  static void apply(const Pair&, const ContactState& s, PairLoad& load) {
+    last_limit_N = s.sliding_limit_N;
+    load.force_i += 1e-9 * s.k.normal;
+  }
+};
+
+TEST(ContactKernel, ARoleNamedInTheKernelIsAppliedAfterTheNormalForceAndGetsTheSlidingLimit) {
+  Material mat;
+  mat.friction_coefficient = 0.3;
+  const ContactModel m = compose(mat, ModelFlags{}, 5e-6);
+  const PairKinematics k{Vec3(0, 0, 1), 0.5 * m.sphere.jkr.s.critical_overlap_m, Vec3::Zero(), Vec3::Zero(),
+                         Vec3::Zero(), 5e-6, 5e-6};
+  ContactHistory h_plain, h_pushed;
+  PairLoad plain, pushed;
+  ASSERT_TRUE((ContactEvaluator<roles::Jkr, Off<roles::Damping>>::evaluate(m.sphere, h_plain, k, 1e-9, plain)));
+  ASSERT_TRUE((ContactEvaluator<roles::Jkr, Off<roles::Damping>, ConstantPush>::evaluate(m.sphere, h_pushed, k, 1e-9,
+                                                                                         pushed)));
+  // 1e-9 N on a normal force of ~1e-6 N: equal to the round-off of that sum.
+  EXPECT_NEAR(pushed.force_i.z() - plain.force_i.z(), 1e-9, 1e-15 * std::abs(plain.force_i.z()) * 1e3)
+      << "the new role's force, added once";
+  EXPECT_DOUBLE_EQ(pushed.normal_elastic_N, plain.normal_elastic_N);
+  EXPECT_NEAR(ConstantPush::last_limit_N, m.sphere.sliding.limit(plain.normal_elastic_N, m.sphere.limit_pull_off_N),
+              1e-15) << "the sliding limit computed for a role that asks for it, with sliding itself absent";
+}
+
+TEST(ContactKernel, AnAbsentRoleAddsNothingAndLeavesItsHistoryUntouched) {
+  // A contact spinning about its normal, sliding and rolling, for 50 steps with and without
+  // twisting: only the torque along n and the twist spring differ.
+  const ContactModel m = compose(Material{}, ModelFlags{}, 5e-6);
+  using All = ContactEvaluator<roles::Jkr, roles::Damping, roles::Sliding, roles::Twisting, roles::Rolling>;
+  using NoTwist = ContactEvaluator<roles::Jkr, roles::Damping, roles::Sliding, Off<roles::Twisting>, roles::Rolling>;
+  const PairKinematics k{Vec3(0, 0, 1), 0.3 * m.sphere.jkr.s.critical_overlap_m, Vec3(1e-3, -2e-3, -1e-2),
+                         Vec3(1e-6, 2e-6, 0), Vec3(2e2, -1e2, 3e2), 5e-6, 5e-6};
+  ContactHistory h1, h2;
+  PairLoad all, no_twist;
+  for (int step = 0; step < 50; ++step) {
+    ASSERT_TRUE(All::evaluate(m.sphere, h1, k, 1e-9, all));
+    ASSERT_TRUE(NoTwist::evaluate(m.sphere, h2, k, 1e-9, no_twist));
+  }
+  EXPECT_EQ(all.force_i, no_twist.force_i) << "twisting adds torque along n only";
+  EXPECT_NE(all.torque_i.z(), no_twist.torque_i.z()) << "the spin about n is resisted only with twisting on";
+  EXPECT_EQ(all.torque_i.x(), no_twist.torque_i.x());
+  EXPECT_NE(h1.twist_rad, 0.0);
+  EXPECT_EQ(h2.twist_rad, 0.0) << "an absent role leaves its history untouched";
+}
+
+}  // namespace
+}  // namespace adh::contact
