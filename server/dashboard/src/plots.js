@@ -5,37 +5,7 @@ import Plotly from 'plotly.js-basic-dist-min';
 import { explain, getJSON, getText } from './api.js';
 import { fmt, h, notice } from './dom.js';
 import { parseCsv } from './csv.js';
-
-// One point per (r_p, w, Ad): the mean over its replicas. Its error bar is the standard error
-// over the replicas (two or more) and the preset's fidelity bound combined in quadrature, as
-// GET /v1/sweeps/{id} reports them; a bound is read from each run's result.
-export function seriesOf(items, field, boundField) {
-  const series = new Map();
-  for (const r of items) {
-    if (r.scene !== 'deposition' || r[field] === '' || r.ad === '') continue;
-    const key = 'r_p ' + fmt(r.radius_um) + ' µm, w ' + fmt(r.work_of_adhesion_mJ_m2) + ' mJ/m²';
-    if (!series.has(key)) series.set(key, new Map());
-    const points = series.get(key);
-    const ad = Number(r.ad);
-    if (!points.has(ad)) points.set(ad, { values: [], bound: 0, ids: [] });
-    const pt = points.get(ad);
-    pt.values.push(Number(r[field]));
-    pt.ids.push(r.job_id);
-    if (r[boundField] !== undefined && r[boundField] !== '') pt.bound = Math.max(pt.bound, Number(r[boundField]));
-  }
-  return [...series].sort().map(([name, points]) => {
-    const ads = [...points.keys()].sort((a, b) => a - b);
-    const x = [], y = [], err = [], text = [];
-    for (const ad of ads) {
-      const { values, bound, ids } = points.get(ad);
-      const n = values.length, mean = values.reduce((s, v) => s + v, 0) / n;
-      const sem = n > 1 ? Math.sqrt(values.reduce((s, v) => s + (v - mean) ** 2, 0) / (n - 1) / n) : 0;
-      x.push(ad); y.push(mean); err.push(Math.hypot(sem, bound));
-      text.push('runs ' + ids.map((i) => '#' + i).join(', '));
-    }
-    return { name, x, y, text, error_y: { type: 'data', array: err, visible: true }, mode: 'markers+lines', type: 'scatter' };
-  });
-}
+import { grouping, MAX_ERROR_BARS, MAX_SERIES, seriesOf } from './series.js';
 
 const LAYOUT = { margin: { l: 60, r: 20, t: 40, b: 50 }, legend: { orientation: 'h', y: -0.2 }, font: { size: 13 } };
 const CONFIG = { responsive: true, displaylogo: false };
@@ -58,8 +28,18 @@ export async function render(view) {
     return;
   }
   const axisAd = { title: { text: 'Ad' }, type: 'log' };
-  const phiSeries = seriesOf(data.items, 'phi', 'phi_fidelity_bound');
-  const zSeries = seriesOf(data.items, 'z_mean', 'z_fidelity_bound');
+  const level = grouping(data.items);
+  const phiSeries = seriesOf(data.items, 'phi', 'phi_fidelity_bound', level);
+  const zSeries = seriesOf(data.items, 'z_mean', 'z_fidelity_bound', level);
+  const nPoints = phiSeries.reduce((n, t) => n + t.x.length, 0);
+  if (nPoints > MAX_ERROR_BARS) {
+    for (const t of phiSeries.concat(zSeries)) t.error_y.visible = false;
+    status.append(h('p', { class: 'muted', id: 'error-bar-note' }, nPoints + ' points: error bars are drawn up to ' + MAX_ERROR_BARS +
+      ' points a plot; hover a point for its error, or filter the runs on the Results page.'));
+  }
+  if (level !== 'rw')
+    status.append(h('p', { class: 'muted', id: 'series-note' }, 'More than ' + MAX_SERIES + ' (r_p, w) pairs are stored: the series are ' +
+      (level === 'r' ? 'per r_p' : 'all runs together') + ', each point still one (r_p, w, Ad); hover a point for its w.'));
   if (!phiSeries.length) status.append(h('p', { class: 'muted' }, 'No deposition has a φ yet: submit one.'));
   await Plotly.newPlot(phiPlot, phiSeries, { ...LAYOUT, xaxis: axisAd, yaxis: { title: { text: 'φ' } } }, CONFIG);
   await Plotly.newPlot(zPlot, zSeries, { ...LAYOUT, xaxis: axisAd, yaxis: { title: { text: 'Z' } } }, CONFIG);

@@ -49,6 +49,19 @@ try {
       ' ms, page usable ' + median(usable).toFixed(0) + ' ms (median of ' + RUNS + ', cold cache)');
   }
 
+  // The plots page draws every stored run (10 000 markers in each of three plots): one load.
+  {
+    const page = await browser.newPage();
+    await page.setCacheEnabled(false);
+    await page.goto(daemon.base + '/#/plots', { waitUntil: 'domcontentloaded' });
+    await page.waitForSelector('#mlp-verdicts', { timeout: 300000 });
+    const t = await page.evaluate(() => ({ fcp: performance.getEntriesByName('first-contentful-paint')[0]?.startTime, now: performance.now(),
+      series: document.getElementById('plot-phi').data.length }));
+    console.log('#/plots with ' + STORED + ' stored results: first contentful paint ' + t.fcp.toFixed(0) + ' ms, all three plots drawn ' +
+      t.now.toFixed(0) + ' ms (' + t.series + ' series)');
+    await page.close();
+  }
+
   // ---- 2. the viewer at 1e5 spheres ----
   const n = SPHERES, side = 120; // radii: a 120 r_p box, spheres on a jittered cubic lattice of spacing 2.2 r_p
   const buf = new ArrayBuffer(32 + 17 * n), dv = new DataView(buf);

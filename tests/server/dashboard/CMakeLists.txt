@@ -9,3 +9,10 @@ else()
            COMMAND sh -c "echo 'the dashboard is not bundled: run deploy/install-deps.sh (npm ci in server/dashboard), then cmake again' >&2; exit 1")
 endif()
 set_tests_properties(dashboard_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "server;browser")
+
+# The page's data logic (CSV reader, the plots' series and error bars, the packing decoder) under
+# node's own test runner; it needs no npm package.
+if(ADH_NODE)
+  add_test(NAME dashboard_logic COMMAND ${ADH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/logic_test.mjs)
+  set_tests_properties(dashboard_logic PROPERTIES TIMEOUT 60 LABELS "server")
+endif()

@@ -1,0 +1,72 @@
+// The dashboard's data logic without a browser (node --test): the CSV reader, the plots' series
+// (mean, standard error over replicas, fidelity bound in quadrature, the grouping fallback) and
+// the packing decoder against the layout of server/http/packing.hpp.
+import assert from 'node:assert/strict';
+import test from 'node:test';
+import { parseCsv } from '../../../server/dashboard/src/csv.js';
+import { decodePacking } from '../../../server/dashboard/src/packing.js';
+import { grouping, MAX_SERIES, seriesOf } from '../../../server/dashboard/src/series.js';
+
+const HEADER = 'job_id,scene,ad,radius_um,work_of_adhesion_mJ_m2,fidelity,phi,z_mean,phi_fidelity_bound\r\n';
+
+test('the CSV reader keeps quoted commas, doubled quotes and each row\'s line', () => {
+  const t = parseCsv('a,b\r\n"x,y",2\r\n3,"q""r"\r\n');
+  assert.deepEqual(t.columns, ['a', 'b']);
+  assert.deepEqual(t.items.map((r) => [r.a, r.b]), [['x,y', '2'], ['3', 'q"r']]);
+  assert.equal(t.items[0]._line, '"x,y",2\r\n');
+  const fast = parseCsv(HEADER + '7,deposition,10,5,30,draft,0.5,4,0.035\r\n8,deposition,,5,30,draft,,,\r\n');
+  assert.equal(fast.items.length, 2);
+  assert.equal(fast.items[1].ad, '');
+  assert.equal(fast.header + fast.items.map((r) => r._line).join(''), HEADER + '7,deposition,10,5,30,draft,0.5,4,0.035\r\n8,deposition,,5,30,draft,,,\r\n');
+});
+
+test('replicas of one (r_p, w, Ad) are one point: mean, standard error and bound in quadrature', () => {
+  const rows = parseCsv(HEADER +
+    '1,deposition,10,5,30,draft,0.50,4,0.035\r\n' +
+    '2,deposition,10,5,30,draft,0.52,4,0.035\r\n' +
+    '3,deposition,10,5,30,draft,0.54,4,0.035\r\n' +
+    '4,deposition,1,5,30,draft,0.60,5,0.035\r\n' +
+    '5,deposition,10,1,30,draft,0.40,3,\r\n' +
+    '6,pull_off,,,,,,,\r\n').items;
+  const series = seriesOf(rows, 'phi', 'phi_fidelity_bound');
+  assert.deepEqual(series.map((s) => s.name), ['r_p 1 µm, w 30 mJ/m²', 'r_p 5 µm, w 30 mJ/m²']);
+  const s5 = series[1];
+  assert.deepEqual(s5.x, [1, 10]);
+  assert.ok(Math.abs(s5.y[1] - 0.52) < 1e-12);
+  const sem = Math.sqrt(((0.02 ** 2) * 2) / 2 / 3); // sample sd 0.02, n = 3
+  assert.ok(Math.abs(s5.error_y.array[1] - Math.hypot(sem, 0.035)) < 1e-12, String(s5.error_y.array[1]));
+  assert.equal(s5.error_y.array[0], 0.035); // one run: the bound alone
+  assert.equal(series[0].error_y.array[0], 0); // no bound recorded, one run: no error claimed
+  assert.match(s5.text[1], /#1, #2, #3/);
+});
+
+test('more (r_p, w) pairs than a legend can hold fall back to series per r_p, then to one', () => {
+  const many = (radii) => parseCsv(HEADER + Array.from({ length: 3 * MAX_SERIES }, (_, i) =>
+    `${i + 1},deposition,${i + 1},${radii(i)},${10 + i},draft,0.5,4,0.03\r\n`).join('')).items;
+  const perRadius = many((i) => [1, 5, 10][i % 3]);
+  assert.equal(grouping(perRadius), 'r');
+  const s = seriesOf(perRadius, 'phi', 'phi_fidelity_bound');
+  assert.equal(s.length, 3);
+  assert.equal(s.reduce((n, t) => n + t.x.length, 0), 3 * MAX_SERIES); // every (r_p, w, Ad) still its own point
+  const allRadii = many((i) => i + 1);
+  assert.equal(grouping(allRadii), 'all');
+  assert.equal(seriesOf(allRadii, 'phi', 'phi_fidelity_bound').length, 1);
+});
+
+test('the packing decoder reads the daemon\'s layout and refuses a truncated or foreign buffer', () => {
+  const n = 3, buf = new ArrayBuffer(32 + 17 * n), dv = new DataView(buf);
+  [...'ADHPACK1'].forEach((c, i) => dv.setUint8(i, c.charCodeAt(0)));
+  dv.setUint32(8, n, true); dv.setUint32(12, 32, true);
+  dv.setFloat32(16, 1e-4, true); dv.setFloat32(20, 2e-4, true); dv.setFloat32(24, NaN, true); dv.setFloat32(28, NaN, true);
+  for (let i = 0; i < 3 * n; i++) dv.setFloat32(32 + 4 * i, i * 1e-6, true);
+  for (let i = 0; i < n; i++) { dv.setFloat32(32 + 12 * n + 4 * i, 5e-6, true); dv.setUint8(32 + 16 * n + i, i + 2); }
+  const p = decodePacking(buf);
+  assert.equal(p.n, 3);
+  assert.ok(Math.abs(p.boxSide - 1e-4) < 1e-10 && Number.isNaN(p.slabMin));
+  assert.ok(Math.abs(p.position[7] - 7e-6) < 1e-12);
+  assert.deepEqual([...p.z], [2, 3, 4]);
+  assert.throws(() => decodePacking(buf.slice(0, 40)), /truncated/);
+  const other = buf.slice(0);
+  new DataView(other).setUint8(0, 0x58);
+  assert.throws(() => decodePacking(other), /not an adhpack packing/);
+});
