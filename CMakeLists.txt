@@ -4,8 +4,8 @@ project(adhpack VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 probes with a C co
 option(ADH_BUILD_SERVER "Build the adhpackd daemon" ON)
 option(ADH_BUILD_CLIENT "Build the adhpack CLI client" ON)
 option(ADH_BUILD_TESTS  "Build the tests and benchmarks" ON)
-option(ADH_WITH_HDF5    "H5MD snapshots through HDF5" ON)
-option(ADH_WITH_VORO    "Voronoi analysis through voro++" ON)
+# HDF5 (snapshots) and voro++ (Voronoi φ) are required, not options: every deposition result
+# carries both, and the scenes link them (common/CMakeLists.txt).
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -1,9 +1,10 @@
-# adhpackd: the daemon. adh_server holds the serve mode (HTTP, jobs, store, config); the
-# executable adds the lead's main.cpp and the one-shot `run` mode.
+# adhpackd: the daemon. adh_server holds the serve mode (HTTP, jobs, store, config) and runs it
+# from a ServeOptions (run_serve); the executable adds the command line (CLI11: main.cpp, the
+# `serve` flags in serve_cli.cpp) and the one-shot `run` mode. The tests link adh_server without
+# CLI11.
 find_package(Boost 1.74 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(spdlog CONFIG REQUIRED)
-find_package(valijson CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 
 # The API contract (schemas/v1/*.schema.json and schemas/openapi.json) is compiled in, so the
@@ -45,9 +46,8 @@ add_library(adh_server STATIC
   ${_embed_src})
 target_include_directories(adh_server PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/common)
 target_link_libraries(adh_server
-  PUBLIC adh_api adh_scene adh_eos nlohmann_json::nlohmann_json Boost::headers spdlog::spdlog CLI11::CLI11
-         Threads::Threads
-  PRIVATE SQLite::SQLite3 valijson adh_snapshot adh_analysis)
+  PUBLIC adh_api adh_scene adh_eos nlohmann_json::nlohmann_json Boost::headers spdlog::spdlog Threads::Threads
+  PRIVATE SQLite::SQLite3 adh_snapshot adh_analysis)
 # Beast/Asio as header-only, no deprecated interfaces.
 target_compile_definitions(adh_server PUBLIC BOOST_ASIO_NO_DEPRECATED)
 adh_no_gcc12_restrict_false_positives(adh_server)  # top-level CMakeLists.txt says why
@@ -57,8 +57,8 @@ adh_no_gcc12_restrict_false_positives(adh_server)  # top-level CMakeLists.txt sa
 add_subdirectory(dashboard)
 target_compile_definitions(adh_server PRIVATE ADH_DASHBOARD_BUILD_DIR="${ADH_DASHBOARD_BUILD_DIR}")
 
-add_executable(adhpackd main.cpp run_command.cpp)
-target_link_libraries(adhpackd PRIVATE adh_server adh_scene adh_api)
+add_executable(adhpackd main.cpp serve_cli.cpp run_command.cpp)
+target_link_libraries(adhpackd PRIVATE adh_server adh_scene adh_api CLI11::CLI11)
 if(ADH_DASHBOARD_BUILT)
   add_dependencies(adhpackd adh_dashboard)
 endif()

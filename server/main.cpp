@@ -2,7 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "server/run_command.hpp"
-#include "server/serve_command.hpp"
+#include "server/serve_cli.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"adhpackd: adhesive DEM simulation service"};

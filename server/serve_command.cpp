@@ -8,7 +8,6 @@
 #include "server/jobs/job_manager.hpp"
 #include "server/store/ledger.hpp"
 
-#include <CLI/CLI.hpp>
 #include <boost/asio.hpp>
 #include <spdlog/spdlog.h>
 
@@ -18,7 +17,6 @@
 
 #include <cstring>
 #include <fstream>
-#include <functional>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -79,70 +77,7 @@ http::HostPolicy host_policy(const ServeOptions& o) {
   for (const auto& origin : o.allowed_origins) p.origins.push_back(http::ascii_lower(origin));
   return p;
 }
-
-// `done` receives the exit status once the daemon has stopped (or failed to start).
-void register_serve(CLI::App& app, std::function<void(int)> done) {
-  auto opts = std::make_shared<ServeOptions>();
-  auto config = std::make_shared<std::string>();
-  auto* cmd = app.add_subcommand("serve", "Run the HTTP daemon: queue, run and serve deposition jobs");
-  cmd->add_option("--listen", opts->listen, "HOST:PORT to listen on")->capture_default_str();
-  cmd->add_option("--data", opts->data, "data directory (adhpack.sqlite, snapshots/)")->capture_default_str();
-  cmd->add_option("--workers", opts->workers, "worker threads that run jobs (0: one per core)")
-      ->check(CLI::Range(0, limits::kMaxWorkers));
-  cmd->add_option("--io-threads", opts->io_threads, "HTTP I/O threads")->check(CLI::Range(1, 64))->capture_default_str();
-  cmd->add_option("--token-file", opts->token_file, "file holding the bearer token write endpoints require")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--config", *config, "JSON config file (flags override it)")->check(CLI::ExistingFile);
-  cmd->add_option("--drain-timeout", opts->drain_timeout_s, "seconds to wait for running jobs on SIGTERM")
-      ->check(CLI::Range(0, 86400))->capture_default_str();
-  cmd->add_option("--log-level", opts->log_level, "trace|debug|info|warn|error")->capture_default_str();
-  cmd->add_option("--allowed-host", opts->allowed_hosts,
-                  "host name clients use to reach the daemon (repeatable; loopback and IP literals always work; * for any)");
-  cmd->add_option("--allowed-origin", opts->allowed_origins,
-                  "origin (http://host:port) whose web pages may write (repeatable)");
-  cmd->add_option("--dashboard-dir", opts->dashboard_dir,
-                  "folder of the bundled dashboard served at / (default: the installed one, else the build tree's)")
-      ->check(CLI::ExistingDirectory);
-  cmd->callback([cmd, opts, config, done = std::move(done)] {
-    ServeOptions o = *opts;
-    if (!config->empty()) {
-      std::string given = ",";  // keys set by a flag, which win over the file
-      for (const char* f : {"listen", "data", "workers", "io_threads", "token_file", "drain_timeout_s", "log_level",
-                            "allowed_hosts", "allowed_origins"}) {
-        std::string flag = std::string("--") + f;
-        for (auto& c : flag) c = c == '_' ? '-' : c;
-        if (flag == "--drain-timeout-s") flag = "--drain-timeout";
-        if (flag == "--allowed-hosts") flag = "--allowed-host";
-        if (flag == "--allowed-origins") flag = "--allowed-origin";
-        if (cmd->count(flag) > 0) given += std::string(f) + ",";
-      }
-      try {
-        apply_config_file(*config, o, given);
-      } catch (const std::exception& e) {
-        spdlog::error("{}", e.what());
-        return done(2);
-      }
-    }
-    int rc = 1;
-    try {
-      rc = run_serve(o);
-    } catch (const std::exception& e) {
-      spdlog::critical("adhpackd serve: {}", e.what());
-    }
-    done(rc);
-  });
-}
 }  // namespace
-
-void add_serve_command(CLI::App& app, int& exit_code) {
-  register_serve(app, [&exit_code](int rc) { exit_code = rc; });
-}
-
-void add_serve_command(CLI::App& app) {
-  register_serve(app, [](int rc) {
-    if (rc != 0) std::exit(rc);  // the daemon has already shut down and released everything
-  });
-}
 
 int run_serve(const ServeOptions& o) {
   spdlog::set_level(spdlog::level::from_str(o.log_level));

@@ -5,7 +5,6 @@
 #include <nlohmann/json.hpp>
 
 #include "api/job_spec.hpp"
-#include "scene/scenes.hpp"
 
 namespace adh::api {
 namespace {
@@ -88,19 +87,6 @@ TEST(JobSpec, DefaultsFillTheCanonicalFormAndTheHashIgnoresSpelling) {
   EXPECT_EQ(a["fidelity"]["preset"], "reference");
   EXPECT_EQ(spec_hash(a, "v"), spec_hash(b, "v"));
   EXPECT_NE(spec_hash(a, "v"), spec_hash(a, "w"));  // the code version is part of the identity
-}
-
-TEST(JobSpec, TooSoftForJkrIsRefusedBeforeRunning) {
-  // E = 1e5 Pa: a0/R ≈ 1.5 at full stiffness, beyond JKR's small-contact assumption.
-  const json spec = normalize_job_spec(
-      {{"scene", "collision"}, {"collision", {{"velocity_m_s", 1}}}, {"material", {{"youngs_modulus_Pa", 1e5}}}});
-  try {
-    scene::preflight(spec);
-    FAIL() << "expected a refusal";
-  } catch (const SpecError& e) {
-    EXPECT_EQ(e.errors().front().pointer, "/material/youngs_modulus_Pa");  // full stiffness: the modulus is the knob
-    EXPECT_NE(e.errors().front().message.find("0.3"), std::string::npos);
-  }
 }
 
 }  // namespace

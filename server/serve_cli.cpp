@@ -1,0 +1,76 @@
+// `adhpackd serve`'s command line (CLI11): the flags, the config file they override, and the
+// exit status. Part of the adhpackd executable, not of adh_server, which runs the daemon
+// (run_serve) without knowing how its options were given.
+#include "server/serve_cli.hpp"
+
+#include "server/config/limits.hpp"
+#include "server/serve_command.hpp"
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace adh::server {
+namespace {
+// `done` receives the exit status once the daemon has stopped (or failed to start).
+void register_serve(CLI::App& app, std::function<void(int)> done) {
+  auto opts = std::make_shared<ServeOptions>();
+  auto config = std::make_shared<std::string>();
+  auto* cmd = app.add_subcommand("serve", "Run the HTTP daemon: queue, run and serve deposition jobs");
+  cmd->add_option("--listen", opts->listen, "HOST:PORT to listen on")->capture_default_str();
+  cmd->add_option("--data", opts->data, "data directory (adhpack.sqlite, snapshots/)")->capture_default_str();
+  cmd->add_option("--workers", opts->workers, "worker threads that run jobs (0: one per core)")
+      ->check(CLI::Range(0, limits::kMaxWorkers));
+  cmd->add_option("--io-threads", opts->io_threads, "HTTP I/O threads")->check(CLI::Range(1, 64))->capture_default_str();
+  cmd->add_option("--token-file", opts->token_file, "file holding the bearer token write endpoints require")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--config", *config, "JSON config file (flags override it)")->check(CLI::ExistingFile);
+  cmd->add_option("--drain-timeout", opts->drain_timeout_s, "seconds to wait for running jobs on SIGTERM")
+      ->check(CLI::Range(0, 86400))->capture_default_str();
+  cmd->add_option("--log-level", opts->log_level, "trace|debug|info|warn|error")->capture_default_str();
+  cmd->add_option("--allowed-host", opts->allowed_hosts,
+                  "host name clients use to reach the daemon (repeatable; loopback and IP literals always work; * for any)");
+  cmd->add_option("--allowed-origin", opts->allowed_origins,
+                  "origin (http://host:port) whose web pages may write (repeatable)");
+  cmd->add_option("--dashboard-dir", opts->dashboard_dir,
+                  "folder of the bundled dashboard served at / (default: the installed one, else the build tree's)")
+      ->check(CLI::ExistingDirectory);
+  cmd->callback([cmd, opts, config, done = std::move(done)] {
+    ServeOptions o = *opts;
+    if (!config->empty()) {
+      std::string given = ",";  // keys set by a flag, which win over the file
+      for (const char* f : {"listen", "data", "workers", "io_threads", "token_file", "drain_timeout_s", "log_level",
+                            "allowed_hosts", "allowed_origins"}) {
+        std::string flag = std::string("--") + f;
+        for (auto& c : flag) c = c == '_' ? '-' : c;
+        if (flag == "--drain-timeout-s") flag = "--drain-timeout";
+        if (flag == "--allowed-hosts") flag = "--allowed-host";
+        if (flag == "--allowed-origins") flag = "--allowed-origin";
+        if (cmd->count(flag) > 0) given += std::string(f) + ",";
+      }
+      try {
+        apply_config_file(*config, o, given);
+      } catch (const std::exception& e) {
+        spdlog::error("{}", e.what());
+        return done(2);
+      }
+    }
+    int rc = 1;
+    try {
+      rc = run_serve(o);
+    } catch (const std::exception& e) {
+      spdlog::critical("adhpackd serve: {}", e.what());
+    }
+    done(rc);
+  });
+}
+}  // namespace
+
+void add_serve_command(CLI::App& app, int& exit_code) {
+  register_serve(app, [&exit_code](int rc) { exit_code = rc; });
+}
+
+}  // namespace adh::server

@@ -1,0 +1,20 @@
+# cmake -DCXX=... -DINCLUDES=a;b -DSOURCES=x.cpp;y.cpp -P check_engine_includes.cmake
+# Lists every header each source includes (the compiler's -M) and fails on one of the service's.
+set(forbidden "nlohmann/" "valijson/" "openssl/" "spdlog/" "CLI/" "boost/" "sqlite3.h" "hdf5.h" "voro\\+\\+"
+              "/api/" "/scene/scene_params" "/scene/runner" "/snapshot/" "/analysis/")
+set(flags -std=c++20 -M)
+foreach(dir ${INCLUDES})
+  list(APPEND flags -I${dir})
+endforeach()
+foreach(src ${SOURCES})
+  execute_process(COMMAND ${CXX} ${flags} ${src} OUTPUT_VARIABLE deps ERROR_VARIABLE err RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "cannot preprocess ${src}: ${err}")
+  endif()
+  foreach(pattern ${forbidden})
+    if(deps MATCHES "[^ \n]*${pattern}[^ \n]*")
+      message(FATAL_ERROR "${src} includes ${CMAKE_MATCH_0}: the engine must not reach the service's headers")
+    endif()
+  endforeach()
+  message(STATUS "${src}: engine headers only")
+endforeach()
