@@ -1,5 +1,6 @@
 # adhpack: the thin CLI client of adhpackd. It speaks HTTP/JSON only: nlohmann_json, Beast
-# (header-only) and CLI11 -- never the engine (adh_core/adh_contact/adh_scene).
+# (header-only), CLI11 and the header-only common/api/ascii.hpp (header names) -- never the engine
+# (adh_engine/adh_scene) or another library of common/.
 find_package(Boost 1.74 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 

@@ -1,9 +1,10 @@
 #include "client/context.hpp"
 
+#include "common/api/ascii.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -32,17 +33,12 @@ std::optional<fs::path> default_config_file() {
   return fs::path(base) / "adhpack" / "config.json";
 }
 
-std::string lower(std::string s) {
-  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 // adhpackd answers every request with "Server: adhpackd" and a JSON, problem+json, CSV or HDF5
 // body. A reply that names another server, or carries an HTML page, comes from something else
 // listening on that address (a web server, a proxy's error page).
 bool from_another_server(const HttpResponse& r) {
-  const std::string server = lower(r.header("server"));
-  const std::string type = lower(r.content_type());
+  const std::string server = api::ascii_lower(r.header("server"));
+  const std::string type = api::ascii_lower(r.content_type());
   if (!server.empty() && server.rfind("adhpackd", 0) != 0) return true;
   if (type.find("html") != std::string::npos) return true;
   if (type.empty() && server.empty()) {
@@ -102,7 +98,7 @@ void Context::resolve() {
         continue;
       std::string hint;
       for (const char* k : kConfigKeys)
-        if (edit_distance(lower(it.key()), k) <= 2) hint = " (did you mean '" + std::string(k) + "'?)";
+        if (edit_distance(api::ascii_lower(it.key()), k) <= 2) hint = " (did you mean '" + std::string(k) + "'?)";
       std::cerr << "warning: the config file " << cfg_name << " has an unknown key '" << it.key() << "'" << hint
                 << "; it is ignored (known keys: url, token)\n";
     }

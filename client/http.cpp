@@ -1,5 +1,7 @@
 #include "client/http.hpp"
 
+#include "common/api/ascii.hpp"
+
 #include <utility>  // Boost 1.74 asio/awaitable.hpp uses std::exchange without it
 
 #include <boost/asio.hpp>
@@ -20,7 +22,7 @@ Url parse_url(const std::string& text) {
   const auto sep = text.find("://");
   if (sep == std::string::npos) throw std::invalid_argument("'" + text + "' is not a URL (expected http://HOST:PORT)");
   u.scheme = text.substr(0, sep);
-  for (auto& c : u.scheme) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  u.scheme = api::ascii_lower(u.scheme);
   if (u.scheme == "https")
     throw std::invalid_argument("https is not supported by this client; reach adhpackd over http (e.g. through an SSH tunnel)");
   if (u.scheme != "http") throw std::invalid_argument("unsupported URL scheme '" + u.scheme + "' (expected http)");
@@ -163,9 +165,7 @@ HttpResponse HttpClient::do_request(const std::string& method, const std::string
   HttpResponse out;
   out.status = res.result_int();
   for (const auto& f : res) {
-    std::string n(f.name_string());
-    for (auto& c : n) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    out.headers[n] = std::string(f.value());
+    out.headers[api::ascii_lower(std::string(f.name_string()))] = std::string(f.value());
   }
   out.body = std::move(res.body());
   stream.socket().shutdown(net::ip::tcp::socket::shutdown_both, ec);

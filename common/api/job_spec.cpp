@@ -1,17 +1,13 @@
 #include "api/job_spec.hpp"
 
+#include "api/schema.hpp"
+
 #include <openssl/evp.h>
 
 #include <nlohmann/json.hpp>
-#include <valijson/adapters/nlohmann_json_adapter.hpp>
-#include <valijson/schema.hpp>
-#include <valijson/schema_parser.hpp>
-#include <valijson/validation_results.hpp>
-#include <valijson/validator.hpp>
 
 #include <cmath>
 #include <iomanip>
-#include <memory>
 #include <sstream>
 
 namespace adh::api {
@@ -29,102 +25,9 @@ std::string join_messages(const std::vector<FieldError>& errors) {
   return text;
 }
 
-const json& schema_document() {
-  static const json doc = json::parse(job_spec_schema_text());
-  return doc;
-}
-
-const valijson::Schema& compiled_schema() {
-  static const std::unique_ptr<valijson::Schema> schema = [] {
-    auto s = std::make_unique<valijson::Schema>();
-    valijson::SchemaParser parser;
-    valijson::adapters::NlohmannJsonAdapter adapter(schema_document());
-    parser.populateSchema(adapter, *s);
-    return s;
-  }();
-  return *schema;
-}
-
-// valijson's context is ["<root>", "[particles]", "[radius_um]"]; RFC 6901 wants /particles/radius_um.
-std::string to_pointer(const std::vector<std::string>& context) {
-  std::string pointer;
-  for (const std::string& part : context) {
-    if (part.size() < 2 || part.front() != '[' || part.back() != ']') continue;
-    std::string key = part.substr(1, part.size() - 2);
-    std::string escaped;
-    for (char c : key) escaped += c == '~' ? "~0" : c == '/' ? "~1" : std::string(1, c);
-    pointer += "/" + escaped;
-  }
-  return pointer;
-}
-
-// The schema's own range words for a field, so every message states the allowed range.
-std::string allowed_range(const std::string& pointer) {
-  const json* node = &schema_document();
-  std::string token;
-  std::istringstream in(pointer);
-  std::getline(in, token, '/');
-  while (std::getline(in, token, '/')) {
-    if (!node->contains("properties") || !(*node)["properties"].contains(token)) return "";
-    node = &(*node)["properties"][token];
-  }
-  std::ostringstream out;
-  if (node->contains("enum")) out << "one of " << (*node)["enum"].dump();
-  const bool has_lo = node->contains("minimum") || node->contains("exclusiveMinimum");
-  const bool has_hi = node->contains("maximum");
-  if (has_lo || has_hi) {
-    out << (node->contains("exclusiveMinimum") ? "(" : "[");
-    if (node->contains("exclusiveMinimum")) out << (*node)["exclusiveMinimum"].dump();
-    else if (node->contains("minimum")) out << (*node)["minimum"].dump();
-    else out << "-inf";
-    out << ", " << (has_hi ? (*node)["maximum"].dump() : "inf") << "]";
-  }
-  if (node->contains("type")) out << (out.tellp() > 0 ? " " : "") << "(" << (*node)["type"].get<std::string>() << ")";
-  return out.str();
-}
-
-// The properties the schema allows beside an unknown field, for the error message.
-std::string allowed_fields(const std::string& pointer) {
-  const json* node = &schema_document();
-  std::istringstream in(pointer.substr(0, pointer.rfind('/')));
-  std::string token;
-  std::getline(in, token, '/');
-  while (std::getline(in, token, '/')) {
-    if (!node->contains("properties") || !(*node)["properties"].contains(token)) return "";
-    node = &(*node)["properties"][token];
-  }
-  std::string names;
-  if (node->contains("properties")) {
-    for (const auto& [key, _] : (*node)["properties"].items()) names += (names.empty() ? "" : ", ") + key;
-  }
-  return names;
-}
-
-std::vector<FieldError> schema_errors(const json& raw) {
-  valijson::Validator validator;
-  valijson::ValidationResults results;
-  valijson::adapters::NlohmannJsonAdapter target(raw);
-  std::vector<FieldError> errors;
-  if (validator.validate(compiled_schema(), target, &results)) return errors;
-  valijson::ValidationResults::Error e;
-  while (results.popError(e)) {
-    // valijson also reports every enclosing object; the leaf errors carry the information.
-    if (e.description.rfind("Failed to validate against schema associated with property", 0) == 0) continue;
-    if (e.description.rfind("Failed to validate", 0) == 0 && e.context.size() > 1) continue;
-    std::string pointer = to_pointer(e.context);
-    // An unknown field is reported at its parent; point at the field itself.
-    const std::string unknown = "constraints: '";
-    if (const auto at = e.description.find(unknown); at != std::string::npos &&
-        e.description.find("additionalProperties") != std::string::npos) {
-      const std::string name = e.description.substr(at + unknown.size(), e.description.rfind('\'') - at - unknown.size());
-      pointer += "/" + name;
-      errors.push_back({pointer, "unknown field; allowed here: " + allowed_fields(pointer)});
-      continue;
-    }
-    const std::string range = allowed_range(pointer);
-    errors.push_back({pointer, e.description + (range.empty() ? "" : "; allowed: " + range)});
-  }
-  return errors;
+const CompiledSchema& compiled_schema() {
+  static const CompiledSchema schema(json::parse(job_spec_schema_text()));
+  return schema;
 }
 
 // Numbers declared "number" are stored as doubles so 5 and 5.0 give one canonical form.
@@ -206,7 +109,7 @@ SpecError::SpecError(std::vector<FieldError> errors)
 
 json normalize_job_spec(const json& raw) {
   if (!raw.is_object()) throw SpecError("", "a job spec must be a JSON object");
-  std::vector<FieldError> errors = schema_errors(raw);
+  std::vector<FieldError> errors = compiled_schema().validate(raw);
   if (!errors.empty()) throw SpecError(std::move(errors));
   json spec = raw;
   const std::string scene = spec["scene"];
@@ -214,7 +117,7 @@ json normalize_job_spec(const json& raw) {
     if (!spec.contains(section)) spec[section] = json::object();
   }
   if ((scene == "pull_off" || scene == "deposition") && !spec.contains(scene)) spec[scene] = json::object();
-  fill_defaults(spec, schema_document());
+  fill_defaults(spec, compiled_schema().document());
   scene_rules(spec, raw, errors);
   if (!errors.empty()) throw SpecError(std::move(errors));
   spec.erase("label");  // free text: kept by the caller, not part of the physics or the hash

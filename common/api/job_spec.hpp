@@ -2,6 +2,8 @@
 // The JobSpec boundary: raw JSON from a user -> validated, defaults-filled canonical JSON.
 // Validation runs the JSON Schema in schemas/v1/job_spec.schema.json (embedded at build time)
 // and then the cross-field physics rules; every error names the field by JSON pointer.
+#include "api/field_error.hpp"
+
 #include <nlohmann/json_fwd.hpp>
 
 #include <stdexcept>
@@ -10,11 +12,6 @@
 #include <vector>
 
 namespace adh::api {
-
-struct FieldError {
-  std::string pointer;  // RFC 6901 JSON pointer of the offending field, "" for the document
-  std::string message;  // what is wrong and the allowed range
-};
 
 class SpecError : public std::runtime_error {
  public:

@@ -1,6 +1,7 @@
 #pragma once
 // RFC 9457 problem details. Every error the daemon answers is one of these, with the JSON pointer
 // of each bad field in `errors`.
+#include "api/field_error.hpp"
 #include "server/http/message.hpp"
 
 #include <nlohmann/json.hpp>
@@ -10,10 +11,7 @@
 
 namespace adh::http {
 
-struct FieldError {
-  std::string pointer;
-  std::string message;
-};
+using api::FieldError;
 
 // The compact JSON text of j; invalid UTF-8 in its strings becomes U+FFFD instead of throwing.
 std::string safe_dump(const nlohmann::json& j);

@@ -34,13 +34,6 @@ bool listed(const std::vector<std::string>& list, std::string_view v) {
 
 }  // namespace
 
-std::string ascii_lower(std::string_view s) {
-  std::string out(s);
-  for (auto& c : out)
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
-  return out;
-}
-
 std::optional<std::string> media_type_essence(std::string_view ct) {
   const std::string_view essence = trim(ct.substr(0, ct.find(';')));
   const auto slash = essence.find('/');

@@ -2,6 +2,8 @@
 // What a request must carry before any route sees it: the checks that keep a web page the user
 // happens to visit from driving a tokenless daemon (CSRF, DNS rebinding), and the parsing of the
 // headers they read. Pure functions of header text, so they are unit-tested and fuzzed directly.
+#include "api/ascii.hpp"
+
 #include <optional>
 #include <string>
 #include <string_view>
@@ -38,6 +40,6 @@ bool origin_allowed(std::string_view origin, std::string_view host_header, const
 // (RFC 9110 11.1); nullopt for any other scheme or an empty token.
 std::optional<std::string_view> bearer_credentials(std::string_view authorization);
 
-std::string ascii_lower(std::string_view s);
+using api::ascii_lower;  // header names and tokens are compared lower-cased
 
 }  // namespace adh::http

@@ -1,13 +1,14 @@
 #pragma once
-// The request schemas of schemas/v1 (embedded at build time) compiled once with valijson.
+// The request schemas of schemas/v1 (embedded at build time), each compiled once
+// (api::CompiledSchema, which reads valijson's errors the same way for every schema).
 // Query strings are validated too: each parameter is converted to the type its schema property
 // declares, then the object of parameters is validated like a body.
+#include "api/schema.hpp"
 #include "server/http/problem.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <map>
-#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,7 +23,9 @@ class SchemaSet {
  public:
   SchemaSet();  // compiles every embedded schema; throws on a broken schema
   ~SchemaSet();
-  // name: file name without ".schema.json", e.g. "sweep_request".
+  // name: file name without ".schema.json", e.g. "sweep_request"; throws std::logic_error for a
+  // name no embedded schema has.
+  const api::CompiledSchema& schema(const std::string& name) const;
   std::vector<FieldError> validate(const std::string& name, const nlohmann::json& doc,
                                    const std::string& pointer_prefix = "") const;
   // Converts ?a=1&b=x into {"a": 1, "b": "x"} using the schema's property types; conversion
@@ -32,10 +35,9 @@ class SchemaSet {
                               std::vector<FieldError>& errors) const;
 
  private:
-  struct Compiled;
-  std::map<std::string, std::unique_ptr<Compiled>> schemas_;
+  std::map<std::string, api::CompiledSchema> schemas_;
 };
 
-std::string json_pointer_escape(std::string_view token);
+using api::json_pointer_escape;
 
 }  // namespace adh::http

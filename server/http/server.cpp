@@ -1,5 +1,6 @@
 #include "server/http/server.hpp"
 
+#include "api/ascii.hpp"
 #include "server/config/limits.hpp"
 #include "server/http/problem.hpp"
 
@@ -127,9 +128,7 @@ class Session : public std::enable_shared_from_this<Session> {
     req.method = std::string(msg.method_string());
     req.target = std::string(msg.target());
     for (const auto& f : msg) {
-      std::string name(f.name_string());
-      for (auto& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-      req.headers[name] = std::string(f.value());
+      req.headers[api::ascii_lower(std::string(f.name_string()))] = std::string(f.value());
     }
     req.body = std::move(msg.body());
     head_ = req.method == "HEAD";

@@ -125,6 +125,55 @@ TEST(Schemas, QueryParametersAreTypedAndChecked) {
   EXPECT_EQ(errs[0].pointer, "/query/what");
 }
 
+// One reader of valijson's errors (api::CompiledSchema): a bad job spec gets the same pointer and
+// message whether it is normalised (POST /v1/jobs, `adhpackd run`) or checked as a sweep's base
+// against the daemon's schema set (POST /v1/sweeps, under /base).
+TEST(Schemas, AJobSpecAndASweepBaseReportTheSameErrors) {
+  struct Case {
+    std::string what;
+    json spec;
+    std::string pointer, word;  // the field, and a word its message must hold
+  };
+  const std::vector<Case> cases{
+      {"missing required property", {{"scene", "collision"}, {"collision", json::object()}},
+       "/collision/velocity_m_s", "required field is missing"},
+      {"out of range", {{"scene", "collision"}, {"collision", {{"velocity_m_s", 1}}}, {"particles", {{"radius_um", 5000}}}},
+       "/particles/radius_um", "1000]"},
+      {"wrong type", {{"scene", "collision"}, {"collision", {{"velocity_m_s", "fast"}}}}, "/collision/velocity_m_s",
+       "(number)"},
+      {"unknown property", {{"scene", "collision"}, {"collision", {{"velocity_m_s", 1}}}, {"material", {{"bogus", 1}}}},
+       "/material/bogus", "allowed here: "}};
+  Harness h;
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.what);
+    std::vector<adh::http::FieldError> normalised;
+    try {
+      adh::api::normalize_job_spec(c.spec);
+    } catch (const adh::api::SpecError& e) {
+      normalised = e.errors();
+    }
+    ASSERT_EQ(normalised.size(), 1u);
+    EXPECT_EQ(normalised[0].pointer, c.pointer);
+    EXPECT_NE(normalised[0].message.find(c.word), std::string::npos) << normalised[0].message;
+    const auto base = h.schemas.validate("job_spec", c.spec, "/base");
+    ASSERT_EQ(base.size(), 1u);
+    EXPECT_EQ(base[0].pointer, "/base" + c.pointer);
+    EXPECT_EQ(base[0].message, normalised[0].message);
+
+    const auto job = h.call("POST", "/v1/jobs", c.spec.dump());
+    const auto sweep = h.call("POST", "/v1/sweeps", json{{"base", c.spec}}.dump());
+    ASSERT_EQ(job.status, 422);
+    ASSERT_EQ(sweep.status, 422);
+    const json job_errors = json::parse(job.body)["errors"], sweep_errors = json::parse(sweep.body)["errors"];
+    ASSERT_EQ(job_errors.size(), 1u) << job.body;
+    ASSERT_EQ(sweep_errors.size(), 1u) << sweep.body;
+    EXPECT_EQ(job_errors[0]["pointer"], c.pointer);
+    EXPECT_EQ(sweep_errors[0]["pointer"], "/base" + c.pointer);
+    EXPECT_EQ(job_errors[0]["message"], normalised[0].message);
+    EXPECT_EQ(sweep_errors[0]["message"], normalised[0].message);
+  }
+}
+
 TEST(Handler, SubmitDedupForceAndFetch) {
   Harness h;
   auto a = h.call("POST", "/v1/jobs", collision().dump());

@@ -3,6 +3,8 @@
 // malformed requests a well-behaved client cannot send.
 #include <utility>  // Boost 1.74 asio/awaitable.hpp uses std::exchange without it
 
+#include "common/api/ascii.hpp"
+
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
@@ -51,9 +53,7 @@ inline HttpResult http_request(unsigned short port, const std::string& method, c
   HttpResult out;
   out.status = res.result_int();
   for (const auto& f : res) {
-    std::string n(f.name_string());
-    for (auto& c : n) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    out.headers[n] = std::string(f.value());
+    out.headers[adh::api::ascii_lower(std::string(f.name_string()))] = std::string(f.value());
   }
   out.body = res.body();
   boost::beast::error_code ec;
