@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <thread>
@@ -29,9 +30,10 @@ json bed_spec(double ad, int seed = 11) {
 
 // Ad = 50 (sticky) against Ad = 1 (the edge of the RLP regime) over three seeds, two runs at a
 // time: every bed settles with a valid analysis, the loosest Ad = 1 bed is denser than the densest
-// Ad = 50 bed by more than 0.1 (the two sets do not overlap), the mean difference exceeds 0.15, and
-// Z is lower at Ad = 50 for every seed. Measured when written (seed 11): φ 0.547 (Z 4.08) at Ad = 1
-// against 0.300 (Z 2.56) at Ad = 50.
+// Ad = 50 bed by more than 0.1 (the two sets do not overlap), the mean difference less twice its
+// standard error over the seeds (their scatter) exceeds 0.15, and Z is lower at Ad = 50 for every
+// seed. Measured when written (seed 11): φ 0.547 (Z 4.08) at Ad = 1 against 0.300 (Z 2.56) at
+// Ad = 50; Δφ 0.247, 0.274, 0.265 for seeds 11-13.
 TEST(Deposition, HighAdBedIsLooserThanLowAdBedAndBothSettle) {
   const int seeds[] = {11, 12, 13};
   json sticky[3], rlp[3];
@@ -41,7 +43,7 @@ TEST(Deposition, HighAdBedIsLooserThanLowAdBedAndBothSettle) {
     a.join();
     b.join();
   }
-  double loosest_rlp = 1.0, densest_sticky = 0.0, mean_gap = 0.0;
+  double loosest_rlp = 1.0, densest_sticky = 0.0, mean_gap = 0.0, gaps[3];
   for (int k = 0; k < 3; ++k) {
     for (const json* r : {&sticky[k], &rlp[k]}) {
       ASSERT_TRUE((*r)["settled"].get<bool>()) << r->dump();
@@ -56,11 +58,17 @@ TEST(Deposition, HighAdBedIsLooserThanLowAdBedAndBothSettle) {
                 rlp[k]["z_mean"].get<double>(), sticky[k]["z_mean"].get<double>());
     loosest_rlp = std::min(loosest_rlp, hi);
     densest_sticky = std::max(densest_sticky, lo);
-    mean_gap += (hi - lo) / 3.0;
+    gaps[k] = hi - lo;
+    mean_gap += gaps[k] / 3.0;
     EXPECT_LT(sticky[k]["z_mean"].get<double>(), rlp[k]["z_mean"].get<double>()) << "seed " << seeds[k];
   }
+  double variance = 0.0;
+  for (double g : gaps) variance += (g - mean_gap) * (g - mean_gap) / 2.0;  // sample variance, 3 seeds
+  const double standard_error = std::sqrt(variance / 3.0);
+  std::printf("mean delta %.4f, seed-to-seed sd %.4f, standard error %.4f\n", mean_gap, std::sqrt(variance),
+              standard_error);
   EXPECT_GT(loosest_rlp - densest_sticky, 0.1);
-  EXPECT_GT(mean_gap, 0.15);
+  EXPECT_GT(mean_gap - 2.0 * standard_error, 0.15);
 }
 
 // Low Ad and lively spheres (e = 0.7-0.8), where most landings rebound: a sphere in flight over a

@@ -6,14 +6,12 @@
 // that is valid at full stiffness.
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <map>
-
 #include <cmath>
 #include <cstdio>
 #include <string>
 
 #include "../validation/physics_helpers.hpp"
+#include "tests/support/fidelity_study.hpp"
 #include "scene/fidelity.hpp"
 #include "scene/runner.hpp"
 
@@ -168,36 +166,23 @@ TEST(DepositionUncertainty, PresetBoundAppliesOnlyToThePresetsOwnKnobs) {
 }
 
 // The presets' error bounds are the fidelity study's largest |Δφ| and |ΔZ| against the
-// full-stiffness, half-step reference on the same beds, rounded up to 0.005 and 0.05
-// (docs/fidelity.md): recomputed here from the study's own runs (docs/data/fidelity/study.jsonl),
-// so a bound that drifts from its data, or data that outgrow their bound, fail.
+// full-stiffness, half-step reference on the same beds, rounded up (docs/fidelity.md): recomputed
+// from the study's own runs (docs/data/fidelity/study.jsonl), so a bound in the code or in the
+// documentation's table that drifts from its data, or data that outgrow their bound, fail.
 TEST(DepositionUncertainty, PresetBoundsAreTheStudysLargestDifferencesRoundedUp) {
-  std::ifstream in(std::string(ADH_SOURCE_DIR) + "/docs/data/fidelity/study.jsonl");
-  ASSERT_TRUE(in) << "docs/data/fidelity/study.jsonl";
-  std::vector<json> runs;
-  for (std::string line; std::getline(in, line);)
-    if (!line.empty()) runs.push_back(json::parse(line));
-  auto key = [](const json& r) {
-    return std::to_string(r["spec"]["particles"]["radius_um"].get<double>()) + "/" + std::to_string(r["ad"].get<double>()) +
-           "/" + std::to_string(r["seed"].get<int>());
-  };
-  std::map<std::string, json> reference;
-  for (const auto& r : runs)
-    if (r["variant"].get<std::string>().rfind("reference (", 0) == 0) reference[key(r)] = r;
+  const auto study = study_bounds(ADH_SOURCE_DIR);
+  const auto documented = documented_bounds(ADH_SOURCE_DIR);
   for (const char* preset : {"draft", "standard", "reference"}) {
-    double phi = 0, z = 0;
-    int pairs = 0;
-    for (const auto& r : runs) {
-      if (r["variant"] != std::string("preset ") + preset || !reference.count(key(r))) continue;
-      const json& ref = reference[key(r)];
-      phi = std::max(phi, std::abs(r["phi"].get<double>() - ref["phi"].get<double>()));
-      z = std::max(z, std::abs(r["z_mean"].get<double>() - ref["z_mean"].get<double>()));
-      ++pairs;
-    }
-    EXPECT_EQ(pairs, 12) << preset;
+    SCOPED_TRACE(preset);
+    ASSERT_TRUE(study.count(preset));
+    const StudyBound& s = study.at(preset);
+    EXPECT_EQ(s.pairs, 12);
     const scene::ErrorBound b = scene::preset_error_bound(preset);
-    EXPECT_NEAR(b.phi, std::ceil(phi / 0.005 - 1e-9) * 0.005, 1e-12) << preset << ": largest |dphi| " << phi;
-    EXPECT_NEAR(b.z_mean, std::ceil(z / 0.05 - 1e-9) * 0.05, 1e-12) << preset << ": largest |dZ| " << z;
+    EXPECT_NEAR(b.phi, s.phi, 1e-12);
+    EXPECT_NEAR(b.z_mean, s.z_mean, 1e-12);
+    ASSERT_TRUE(documented.count(preset)) << "docs/fidelity.md's presets table has no row for it";
+    EXPECT_NEAR(documented.at(preset).phi, s.phi, 1e-12);
+    EXPECT_NEAR(documented.at(preset).z_mean, s.z_mean, 1e-12);
   }
 }
 

@@ -17,7 +17,7 @@ adh_add_gtest(server_daemon_test
   LIBS adh_eos adh_snapshot nlohmann_json::nlohmann_json Boost::headers SQLite::SQLite3
   LABELS server
   TIMEOUT 400)
-target_compile_definitions(server_daemon_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
+target_compile_definitions(server_daemon_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>" ADH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(server_daemon_test adhpackd)
 
 adh_add_gtest(server_store_test

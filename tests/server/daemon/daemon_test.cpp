@@ -2,6 +2,7 @@
 #include "tests/server/daemon/daemon_fixture.hpp"
 
 #include "server/config/limits.hpp"
+#include "tests/support/fidelity_study.hpp"
 
 #include "eos/eos.hpp"
 #include "snapshot/snapshot.hpp"
@@ -10,12 +11,18 @@
 #include <sqlite3.h>
 #include <sys/mount.h>
 #include <sys/resource.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/time.h>
+#include <unistd.h>
 
 #include <cstring>
 
 #include <fstream>
+#include <functional>
 #include <set>
+#include <sstream>
 
 using nlohmann::json;
 using namespace adh::test;
@@ -121,8 +128,10 @@ TEST_F(DaemonTest, SmallDepositionResultSnapshotAndVoronoi) {
   EXPECT_TRUE(res["result"].contains("voronoi_cdf"));
   // The preset's measured fidelity bound travels with the result; one run has no statistical error.
   EXPECT_EQ(res["result"]["uncertainty"]["fidelity"]["preset"], "draft");
-  EXPECT_DOUBLE_EQ(res["result"]["uncertainty"]["fidelity"]["phi"].get<double>(), 0.035);  // docs/fidelity.md
-  EXPECT_DOUBLE_EQ(res["result"]["phi_fidelity_bound"].get<double>(), 0.035);
+  const StudyBound draft = study_bounds(ADH_SOURCE_DIR).at("draft");  // docs/data/fidelity/study.jsonl
+  EXPECT_NEAR(res["result"]["uncertainty"]["fidelity"]["phi"].get<double>(), draft.phi, 1e-12);
+  EXPECT_NEAR(res["result"]["uncertainty"]["fidelity"]["z_mean"].get<double>(), draft.z_mean, 1e-12);
+  EXPECT_NEAR(res["result"]["phi_fidelity_bound"].get<double>(), draft.phi, 1e-12);
   EXPECT_TRUE(res["result"]["uncertainty"]["statistical"]["phi"].is_null());
 
   auto csv = d.get("/v1/results?format=csv&scene=deposition&ad_min=9&ad_max=11");
@@ -214,37 +223,138 @@ TEST_F(DaemonTest, SmallDepositionResultSnapshotAndVoronoi) {
   }
 }
 
+namespace {
+// Reads GET /v1/jobs/{id}/events frame by frame, handing each frame's event name and data to
+// `on_frame`, until the daemon closes the stream or `limit` has passed (the stream sends a
+// keep-alive comment every 15 s, so the limit is checked at least that often). Returns the
+// response head.
+std::string read_job_events(unsigned short port, std::int64_t id, std::chrono::seconds limit,
+                            const std::function<void(const std::string&, const json&)>& on_frame) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(port);
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  timeval timeout{60, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  const std::string request = "GET /v1/jobs/" + std::to_string(id) + "/events HTTP/1.1\r\nHost: localhost\r\n\r\n";
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 ||
+      ::send(fd, request.data(), request.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(request.size())) {
+    ::close(fd);
+    return "";
+  }
+  std::string pending, head;
+  char chunk[4096];
+  for (ssize_t n; std::chrono::steady_clock::now() < deadline && (n = ::recv(fd, chunk, sizeof chunk, 0)) > 0;) {
+    pending.append(chunk, static_cast<std::size_t>(n));
+    if (head.empty()) {
+      const auto end = pending.find("\r\n\r\n");
+      if (end == std::string::npos) continue;
+      head = pending.substr(0, end);
+      pending.erase(0, end + 4);
+    }
+    for (auto end = pending.find("\n\n"); end != std::string::npos; end = pending.find("\n\n")) {
+      std::istringstream frame(pending.substr(0, end));
+      pending.erase(0, end + 2);
+      std::string event, data;
+      for (std::string line; std::getline(frame, line);) {
+        if (line.rfind("event: ", 0) == 0) event = line.substr(7);
+        if (line.rfind("data: ", 0) == 0) data += line.substr(6);
+      }
+      if (!event.empty()) on_frame(event, json::parse(data));  // ": keep-alive" comments carry no event
+    }
+  }
+  ::close(fd);
+  return head;
+}
+}  // namespace
+
+// A long job's stream: a frame arrives each time its progress changes, steps, simulated time and
+// wall time rising frame to frame; cancelled after four such frames, the stream's last frame is the
+// terminal state and the daemon closes it.
 TEST_F(DaemonTest, ProgressStreamsAsServerSentEvents) {
-  auto& d = start();
-  const auto id = submit(collision_spec(7));
-  const std::string stream = raw_request(d.port(), "GET /v1/jobs/" + std::to_string(id) +
-                                                       "/events HTTP/1.1\r\nHost: localhost\r\n\r\n");
-  EXPECT_NE(stream.find("Content-Type: text/event-stream"), std::string::npos) << stream;
-  EXPECT_NE(stream.find("event: state"), std::string::npos) << stream;
-  EXPECT_NE(stream.find("\"state\":\"succeeded\""), std::string::npos) << stream;
+  auto& d = start(1);
+  const auto id = submit(long_spec(7));
+  constexpr std::size_t kFrames = 4;
+  std::vector<json> progress;
+  std::string last_event;
+  json last;
+  bool cancelled = false;
+  const std::string head = read_job_events(d.port(), id, std::chrono::seconds(120), [&](const std::string& event, const json& data) {
+    if (event == "progress" && data["progress"].is_object()) progress.push_back(data["progress"]);
+    if (progress.size() == kFrames && !cancelled) cancelled = d.del("/v1/jobs/" + std::to_string(id)).status == 202;
+    last_event = event;
+    last = data;
+  });
+  EXPECT_NE(head.find("Content-Type: text/event-stream"), std::string::npos) << head;
+  ASSERT_GE(progress.size(), kFrames);
+  EXPECT_TRUE(cancelled);
+  for (std::size_t k = 1; k < progress.size(); ++k) {
+    SCOPED_TRACE(progress[k].dump());
+    EXPECT_GT(progress[k]["steps"].get<std::uint64_t>(), progress[k - 1]["steps"].get<std::uint64_t>());
+    EXPECT_GT(progress[k]["sim_time_s"].get<double>(), progress[k - 1]["sim_time_s"].get<double>());
+    EXPECT_GT(progress[k]["wall_time_s"].get<double>(), progress[k - 1]["wall_time_s"].get<double>());
+    EXPECT_GE(progress[k]["fraction"].get<double>(), 0.0);
+    EXPECT_LE(progress[k]["fraction"].get<double>(), 1.0);
+  }
+  EXPECT_EQ(last_event, "state");
+  EXPECT_EQ(last["state"], "cancelled") << last.dump();
 }
 
+namespace {
+// The steps of a running job's latest progress report, once they exceed `after` (polled).
+std::uint64_t wait_progress(const Daemon& d, std::int64_t id, std::uint64_t after) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline) {
+    const json j = d.get_json("/v1/jobs/" + std::to_string(id));
+    if (j["progress"].is_object() && j["progress"]["steps"].get<std::uint64_t>() > after)
+      return j["progress"]["steps"].get<std::uint64_t>();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ADD_FAILURE() << "job " << id << " reported no progress beyond " << after << " steps";
+  return after;
+}
+
+// A gauge's value in the /metrics text, -1 when it is absent.
+double metric(const std::string& text, const std::string& name) {
+  const auto at = text.find("\n" + name + " ");
+  return at == std::string::npos ? -1.0 : std::stod(text.substr(at + name.size() + 2));
+}
+}  // namespace
+
+// One worker: the first long job runs (its progress advances, the rate gauge shows it), the second
+// waits. Cancelling the queued one ends it at once without it ever starting; cancelling the running
+// one stops it, which frees the only worker: the next job runs and succeeds.
 TEST_F(DaemonTest, CancelQueuedAndRunningJobs) {
   auto& d = start(1);
   const auto running = submit(long_spec(1));
   const auto queued = submit(long_spec(2));
   d.wait_state(running, "running");
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let it report progress
+  const std::uint64_t first = wait_progress(d, running, 0);
+  EXPECT_GT(wait_progress(d, running, first), first);
   const auto m = d.get("/metrics").body;
-  const auto at = m.find("\nadhpack_particle_steps_per_second ");
-  ASSERT_NE(at, std::string::npos) << m;
-  EXPECT_GT(std::stod(m.substr(at + 35)), 0.0) << m.substr(at, 80);
-  EXPECT_NE(m.find("adhpack_queue_depth 1"), std::string::npos);
+  EXPECT_GT(metric(m, "adhpack_particle_steps_per_second"), 0.0) << m;
+  EXPECT_EQ(metric(m, "adhpack_queue_depth"), 1.0) << m;
   EXPECT_EQ(d.get_json("/v1/jobs/" + std::to_string(queued))["state"], "queued");
 
   auto cq = d.del("/v1/jobs/" + std::to_string(queued));
   EXPECT_EQ(cq.status, 200) << cq.body;
   EXPECT_EQ(json::parse(cq.body)["state"], "cancelled");
+  const json q = d.get_json("/v1/jobs/" + std::to_string(queued));
+  EXPECT_EQ(q["state"], "cancelled");
+  EXPECT_TRUE(q["started_at"].is_null()) << q.dump();  // it never ran
 
   auto cr = d.del("/v1/jobs/" + std::to_string(running));
   EXPECT_EQ(cr.status, 202) << cr.body;
-  EXPECT_EQ(d.wait_job(running, std::chrono::seconds(30))["state"], "cancelled");
+  const json r = d.wait_job(running, std::chrono::seconds(30));
+  EXPECT_EQ(r["state"], "cancelled");
+  EXPECT_TRUE(r["progress"].is_null()) << r.dump();
+  EXPECT_FALSE(r["finished_at"].is_null()) << r.dump();
   EXPECT_EQ(d.del("/v1/jobs/" + std::to_string(running)).status, 409);
+  // The cancelled job let go of the only worker: a new job starts and finishes.
+  EXPECT_EQ(d.wait_job(submit(collision_spec(5)), std::chrono::seconds(60))["state"], "succeeded");
+  EXPECT_EQ(metric(d.get("/metrics").body, "adhpack_queue_depth"), 0.0);
 }
 
 TEST_F(DaemonTest, SweepOfFourJobsOnTwoWorkers) {
@@ -469,9 +579,8 @@ TEST_F(DaemonTest, MalformedRequestsGetProblemJson) {
       {"seed negative", "POST", "/v1/jobs", spec_with("/seed", -1), 422, "/seed"},
       {"seed string", "POST", "/v1/jobs", spec_with("/seed", "abc"), 422, "/seed"},
       {"seed fractional", "POST", "/v1/jobs", spec_with("/seed", 1.5), 422, "/seed"},
-      // adh_api reports an unknown field at its parent object for now: check the status only.
-      {"unknown field", "POST", "/v1/jobs", spec_with("/bogus", 1), 422, "-"},
-      {"unknown nested field", "POST", "/v1/jobs", spec_with("/material/colour", "red"), 422, "-"},
+      {"unknown field", "POST", "/v1/jobs", spec_with("/bogus", 1), 422, "/bogus"},
+      {"unknown nested field", "POST", "/v1/jobs", spec_with("/material/colour", "red"), 422, "/material/colour"},
       {"unknown sweep field", "POST", "/v1/sweeps", json{{"base", collision_spec()}, {"colour", 1}}.dump(), 422, "/colour"},
       {"radius zero", "POST", "/v1/jobs", spec_with("/particles/radius_um", 0), 422, "/particles/radius_um"},
       {"count too large", "POST", "/v1/jobs", spec_with("/particles/count", 1000000000), 422, "/particles/count"},
@@ -697,11 +806,6 @@ std::vector<std::unique_ptr<boost::asio::ip::tcp::socket>> idle_sockets(boost::a
     out.push_back(std::move(s));
   }
   return out;
-}
-
-double metric(const std::string& text, const std::string& name) {
-  const auto p = text.find("\n" + name + " ");
-  return p == std::string::npos ? -1.0 : std::stod(text.substr(p + name.size() + 2));
 }
 
 // utime + stime of a process, in seconds.

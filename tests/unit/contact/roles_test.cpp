@@ -114,6 +114,23 @@ TEST(Compose, CrossRoleRules) {
   EXPECT_NE(m.notes.find("Hertz"), std::string::npos) << m.notes;
   EXPECT_NE(m.notes.find("rolling resistance dropped"), std::string::npos) << m.notes;
   EXPECT_EQ(m.sphere.max_neck_stretch_m(m.flags.adhesion), 0.0);
+  // Each rule alone, and the notes name only the one that acted: w = 0 without rolling asked is
+  // Hertz and nothing else; adhesion switched off with w > 0 drops rolling and keeps w.
+  ModelFlags no_rolling;
+  no_rolling.rolling = false;
+  const ContactModel hertz = compose(mat, no_rolling, 5e-6);
+  EXPECT_FALSE(hertz.flags.adhesion);
+  EXPECT_NE(hertz.notes.find("Hertz"), std::string::npos) << hertz.notes;
+  EXPECT_EQ(hertz.notes.find("rolling"), std::string::npos) << hertz.notes;
+  mat.work_of_adhesion_J_m2 = 0.030;
+  ModelFlags no_adhesion;
+  no_adhesion.adhesion = false;
+  const ContactModel dry = compose(mat, no_adhesion, 5e-6);
+  EXPECT_FALSE(dry.flags.adhesion);
+  EXPECT_FALSE(dry.flags.rolling);
+  EXPECT_TRUE(dry.flags.sliding && dry.flags.twisting && dry.flags.damping);
+  EXPECT_NE(dry.notes.find("rolling resistance dropped"), std::string::npos) << dry.notes;
+  EXPECT_EQ(dry.notes.find("Hertz"), std::string::npos) << dry.notes;
   mat.restitution = 1.5;
   EXPECT_THROW(compose(mat, ModelFlags{}, 5e-6), std::invalid_argument);
 }
