@@ -1,7 +1,8 @@
 #pragma once
 // The request handler: a pure function of (request, application context) to a response, so every
-// route is testable without sockets. The Beast session calls it on an I/O thread; nothing in it
-// runs a simulation (jobs go to the JobManager's workers).
+// route is testable without sockets. The Beast session calls it on the handler pool (server.cpp),
+// off the I/O threads, since a route may block on SQLite; nothing in it runs a simulation (jobs go
+// to the JobManager's workers).
 #include "server/http/dashboard.hpp"
 #include "server/http/message.hpp"
 #include "server/http/request_policy.hpp"

@@ -1,6 +1,6 @@
 #pragma once
-// The job queue and its worker threads. Only these threads run simulations; HTTP I/O threads
-// only enqueue, cancel and read progress. The SQLite ledger is the source of truth: the
+// The job queue and its worker threads. Only these threads run simulations; the HTTP threads (the
+// handler pool, and the I/O threads for event streams) only enqueue, cancel and read progress. The SQLite ledger is the source of truth: the
 // in-memory queue is rebuilt from it at start-up.
 #include "common/scene/runner.hpp"
 #include "server/jobs/metrics.hpp"

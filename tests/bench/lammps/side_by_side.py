@@ -37,7 +37,7 @@ SCHEMA = os.path.join(ROOT, "schemas", "v1", "job_spec.schema.json")
 SCENE = os.path.join(HERE, "scene.json")
 TEMPLATE = os.path.join(HERE, "deposition.lmp.in")
 
-# LAMMPS-NOTES.md: with the length unit r_p / S, fix wall/gran's faulty JKR pull-off distance equals
+# With the length unit r_p / S, fix wall/gran's faulty JKR pull-off distance equals
 # the correct one. S = x^-3 where x^2 - (4/3) sqrt(x) = 1/3.
 S = 0.38230854937939246
 TSUJI = (1.2728, -4.2783, 11.087, -22.348, 27.467, -18.022, 4.8218)
