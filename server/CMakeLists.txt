@@ -31,6 +31,7 @@ add_library(adh_server STATIC
   config/serve_options.cpp
   store/sqlite.cpp
   store/ledger.cpp
+  store/backup.cpp
   jobs/job_manager.cpp
   http/problem.cpp
   http/query.cpp
@@ -43,10 +44,12 @@ add_library(adh_server STATIC
   http/dashboard.cpp
   http/packing.cpp
   serve_command.cpp
+  data_dir_lock.cpp
+  import.cpp
   ${_embed_src})
 target_include_directories(adh_server PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/common)
 target_link_libraries(adh_server
-  PUBLIC adh_api adh_scene adh_eos nlohmann_json::nlohmann_json Boost::headers spdlog::spdlog Threads::Threads
+  PUBLIC adh_api adh_bundle adh_scene adh_eos nlohmann_json::nlohmann_json Boost::headers spdlog::spdlog Threads::Threads
   PRIVATE SQLite::SQLite3 adh_snapshot adh_analysis)
 # Beast/Asio as header-only, no deprecated interfaces.
 target_compile_definitions(adh_server PUBLIC BOOST_ASIO_NO_DEPRECATED)
@@ -57,7 +60,8 @@ adh_no_gcc12_restrict_false_positives(adh_server)  # top-level CMakeLists.txt sa
 add_subdirectory(dashboard)
 target_compile_definitions(adh_server PRIVATE ADH_DASHBOARD_BUILD_DIR="${ADH_DASHBOARD_BUILD_DIR}")
 
-add_executable(adhpackd main.cpp serve_cli.cpp run_command.cpp)
+# The command line (CLI11) lives in the executable: serve's flags, run, and the admin commands.
+add_executable(adhpackd main.cpp serve_cli.cpp run_command.cpp backup_command.cpp restore_command.cpp import_command.cpp)
 target_link_libraries(adhpackd PRIVATE adh_server adh_scene adh_api CLI11::CLI11)
 if(ADH_DASHBOARD_BUILT)
   add_dependencies(adhpackd adh_dashboard)

@@ -1,6 +1,8 @@
-// adhpackd: `serve` runs the lab's daemon; `run` runs one job spec here (batch schedulers).
+// adhpackd: `serve` runs the lab's daemon; `run` runs one job spec here (batch schedulers);
+// `backup`, `restore` (and `import`) are the admin's commands on a data directory.
 #include <CLI/CLI.hpp>
 
+#include "server/admin_commands.hpp"
 #include "server/run_command.hpp"
 #include "server/serve_cli.hpp"
 
@@ -10,6 +12,9 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   adh::server::add_run_command(app, exit_code);
   adh::server::add_serve_command(app, exit_code);
+  adh::server::add_backup_command(app, exit_code);
+  adh::server::add_restore_command(app, exit_code);
+  adh::server::add_import_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

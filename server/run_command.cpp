@@ -6,12 +6,16 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <ctime>
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <iostream>
 #include <memory>
 #include <sstream>
 
 #include "api/job_spec.hpp"
+#include "bundle/bundle.hpp"
 #include "scene/runner.hpp"
 #include "scene/scenes.hpp"
 
@@ -29,6 +33,7 @@ struct RunOptions {
   int threads = 1;
   bool progress = false;
   bool estimate = false;
+  std::string out_dir;  // a results bundle of this run, for `adhpack import` / `adhpackd import`
 };
 
 std::atomic<bool> g_cancel{false};
@@ -52,10 +57,46 @@ void print_spec_errors(const api::SpecError& e) {
   for (const auto& f : e.errors()) std::cerr << "  " << (f.pointer.empty() ? "/" : f.pointer) << ": " << f.message << "\n";
 }
 
+std::string read_bytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The bundle of one finished run: its record and, for a deposition, its snapshot.
+void write_run_bundle(const RunOptions& opt, const nlohmann::json& raw, const nlohmann::json& spec,
+                      const nlohmann::json& result, double started, const std::string& snapshot_path) {
+  const std::string version(api::code_version());
+  nlohmann::json record{{"spec", spec},
+                        {"spec_hash", api::spec_hash(spec, version)},
+                        {"code_version", version},
+                        {"seed", spec.value("seed", std::int64_t{0})},
+                        {"scene", spec.value("scene", std::string())},
+                        {"label", raw.contains("label") && raw["label"].is_string() ? raw["label"] : nlohmann::json()},
+                        {"host", bundle::host_name()},
+                        {"created_at", bundle::rfc3339(started)},
+                        {"finished_at", bundle::rfc3339(static_cast<double>(std::time(nullptr)))},
+                        {"origin_job_id", nullptr},
+                        {"result", result},
+                        {"snapshot", nullptr}};
+  std::map<std::string, std::string> snapshots;
+  if (!snapshot_path.empty() && std::filesystem::exists(snapshot_path)) {
+    const std::string in_bundle = std::string(bundle::kSnapshotDir) + "/1.h5";
+    record["snapshot"] = in_bundle;
+    snapshots[in_bundle] = read_bytes(snapshot_path);
+  }
+  bundle::write_bundle(opt.out_dir, {"adhpackd run " + version, "adhpackd run"}, {record}, snapshots);
+}
+
 int run(const RunOptions& opt) {
-  nlohmann::json spec;
+  nlohmann::json spec, raw;
   try {
-    spec = api::normalize_job_spec(nlohmann::json::parse(read_text(opt.spec_path)));
+    raw = nlohmann::json::parse(read_text(opt.spec_path));
+    spec = api::normalize_job_spec(raw);
+    if (!opt.out_dir.empty() && std::filesystem::exists(opt.out_dir) &&
+        !(std::filesystem::is_directory(opt.out_dir) && std::filesystem::is_empty(opt.out_dir)))
+      throw std::runtime_error("--out " + opt.out_dir + " exists and is not an empty directory");
     const nlohmann::json before = scene::dry_run(spec, opt.threads);  // refuses what cannot run
     if (opt.estimate) {
       std::cout << before.dump(2) << std::endl;
@@ -77,6 +118,13 @@ int run(const RunOptions& opt) {
   control.cancel = &g_cancel;
   control.threads = opt.threads;
   control.snapshot_path = opt.snapshot_path;
+  // A deposition's bundle carries its snapshot: written beside the bundle when --snapshot names none.
+  std::string bundle_snapshot;
+  if (!opt.out_dir.empty() && spec.value("scene", std::string()) == "deposition" && opt.snapshot_path.empty()) {
+    bundle_snapshot = opt.out_dir + ".snapshot.h5";
+    control.snapshot_path = bundle_snapshot;
+  }
+  const double started = static_cast<double>(std::time(nullptr));
   if (opt.progress) {
     control.on_progress = [](const scene::Progress& p) {
       std::fprintf(stderr, "progress %.3f sim_time_s %.4g steps %llu kinetic_energy_J %.3g wall_s %.1f\n", p.fraction,
@@ -85,6 +133,22 @@ int run(const RunOptions& opt) {
   }
   const scene::RunOutcome out = scene::run_job(spec, control);
   std::cout << out.result.dump(2) << std::endl;
+  if (out.status == scene::RunStatus::succeeded && !opt.out_dir.empty()) {
+    std::string failure;
+    try {
+      write_run_bundle(opt, raw, spec, out.result, started, control.snapshot_path);
+      std::cerr << "adhpackd run: wrote the bundle " << opt.out_dir << " (import it with `adhpack import " << opt.out_dir
+                << "`)\n";
+    } catch (const std::exception& e) {
+      failure = e.what();
+    }
+    std::error_code ec;
+    if (!bundle_snapshot.empty()) std::filesystem::remove(bundle_snapshot, ec);
+    if (!failure.empty()) {
+      std::cerr << "adhpackd run: cannot write the bundle " << opt.out_dir << ": " << failure << "\n";
+      return kExitRunFailed;
+    }
+  }
   if (out.status != scene::RunStatus::succeeded) {
     std::cerr << "adhpackd run: " << (out.status == scene::RunStatus::cancelled ? "cancelled" : "failed") << ": "
               << out.error << "\n";
@@ -103,6 +167,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--snapshot", opt->snapshot_path, "write the final packing as an H5MD file (deposition)");
   cmd->add_option("--threads", opt->threads, "worker threads for this job")->check(CLI::Range(1, 256));
   cmd->add_flag("--progress", opt->progress, "print progress lines on stderr");
+  cmd->add_option("--out", opt->out_dir, "also write the run as a results bundle (a new directory) for adhpack import");
   cmd->add_flag("--estimate", opt->estimate, "print the time step, the derived model and the expected steps and wall time; run nothing");
   cmd->callback([opt, &exit_code] { exit_code = run(*opt); });
 }

@@ -4,16 +4,13 @@
 #include "common/scene/runner.hpp"
 #include "common/scene/scenes.hpp"
 #include "server/config/limits.hpp"
+#include "server/data_dir_lock.hpp"
 #include "server/http/server.hpp"
 #include "server/jobs/job_manager.hpp"
 #include "server/store/ledger.hpp"
 
 #include <boost/asio.hpp>
 #include <spdlog/spdlog.h>
-
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
 
 #include <cstring>
 #include <fstream>
@@ -22,37 +19,6 @@
 #include <thread>
 
 namespace adh::server {
-namespace {
-// One daemon per data directory: a second one would be a second SQLite writer. The lock is
-// flock on the directory itself, held open for the daemon's life: a lock *file* can be deleted
-// (then a second daemon creates a new one and locks that), the directory cannot while it holds
-// the database. The kernel drops the lock when the process dies, so kill -9 leaves none stale.
-// adhpackd.lock only tells an admin which process holds it. (flock needs a local filesystem,
-// as SQLite's WAL does.)
-class DataDirLock {
- public:
-  explicit DataDirLock(const std::filesystem::path& dir) {
-    fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (fd_ < 0) throw std::runtime_error("cannot open " + dir.string() + ": " + std::strerror(errno));
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      const int err = errno;
-      ::close(fd_);
-      throw std::runtime_error("another adhpackd is serving " + dir.string() + " (the directory is locked: " +
-                               std::strerror(err) + ")");
-    }
-    write_pid(dir / "adhpackd.lock");
-  }
-  ~DataDirLock() { ::close(fd_); }
-  DataDirLock(const DataDirLock&) = delete;
-  DataDirLock& operator=(const DataDirLock&) = delete;
-
- private:
-  static void write_pid(const std::filesystem::path& path) {
-    std::ofstream(path, std::ios::trunc) << ::getpid() << "\n";  // informational only
-  }
-  int fd_ = -1;
-};
-}  // namespace
 
 namespace {
 #ifndef ADH_DASHBOARD_BUILD_DIR

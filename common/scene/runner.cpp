@@ -1,5 +1,7 @@
 #include "scene/runner.hpp"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 
@@ -7,6 +9,13 @@
 #include "scene/scenes.hpp"
 
 namespace adh::scene {
+namespace {
+std::string host_name() {
+  char buf[256] = {};
+  return ::gethostname(buf, sizeof buf - 1) == 0 ? std::string(buf) : std::string("unknown");
+}
+}  // namespace
+
 
 using nlohmann::json;
 
@@ -121,7 +130,8 @@ RunOutcome run_job(const json& spec, const RunControl& control) {
   res["threads"] = pre.params.scene == "deposition" ? control.threads : 1;  // two-sphere scenes run serially
   res["provenance"] = {{"code_version", std::string(api::code_version())},
                        {"seed", pre.params.seed},
-                       {"spec_hash", api::spec_hash(spec, api::code_version())}};
+                       {"spec_hash", api::spec_hash(spec, api::code_version())},
+                       {"host", host_name()}};  // where it ran: travels with an exported result
   if (out.status != RunStatus::succeeded) res["error"] = out.error;
   return out;
 }

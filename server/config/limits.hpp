@@ -9,6 +9,9 @@ namespace adh::server::limits {
 
 // HTTP transport
 inline constexpr std::size_t kMaxBodyBytes = 1u << 20;          // 1 MiB request body -> 413
+// POST /v1/import carries a results bundle with its snapshots (base64): an authorised request
+// (or any, on a daemon without a token) may send this much.
+inline constexpr std::size_t kMaxImportBodyBytes = 512u << 20;  // 512 MiB -> 413
 inline constexpr std::size_t kMaxHeaderBytes = 16u << 10;       // 16 KiB of request headers -> 431
 inline constexpr std::size_t kMaxTargetBytes = 4u << 10;        // 4 KiB request target -> 414
 

@@ -52,6 +52,13 @@ std::string read_token_file(const std::filesystem::path& path) {
   return line.substr(b, e - b + 1);
 }
 
+const std::vector<std::string>& config_file_keys() {
+  static const std::vector<std::string> keys{"listen",          "data",      "workers",       "io_threads",
+                                             "token_file",      "drain_timeout_s", "log_level", "allowed_hosts",
+                                             "allowed_origins"};
+  return keys;
+}
+
 void apply_config_file(const std::filesystem::path& path, ServeOptions& o, const std::string& given) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read config file " + path.string());
@@ -63,12 +70,16 @@ void apply_config_file(const std::filesystem::path& path, ServeOptions& o, const
   }
   if (!j.is_object()) throw std::runtime_error("config file " + path.string() + " must hold a JSON object");
   auto wanted = [&](const char* k) { return j.contains(k) && given.find(std::string(",") + k + ",") == std::string::npos; };
+  const auto& known = config_file_keys();
   for (auto it = j.begin(); it != j.end(); ++it) {
-    static const char* known[] = {"listen",          "data",      "workers",       "io_threads",     "token_file",
-                                  "drain_timeout_s", "log_level", "allowed_hosts", "allowed_origins"};
     bool ok = false;
-    for (const char* k : known) ok = ok || it.key() == k;
-    if (!ok) throw std::runtime_error("config file " + path.string() + ": unknown key '" + it.key() + "'");
+    for (const auto& k : known) ok = ok || it.key() == k;
+    if (!ok) {
+      std::string names;
+      for (const auto& k : known) names += (names.empty() ? "" : ", ") + k;
+      throw std::runtime_error("config file " + path.string() + ": unknown key '" + it.key() + "'; the keys it may hold: " +
+                               names);
+    }
   }
   try {
     if (wanted("listen")) o.listen = j["listen"].get<std::string>();

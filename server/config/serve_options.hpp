@@ -38,6 +38,9 @@ bool exposed_without_token(const ListenAddress& addr, bool has_token);
 // Reads the token (first line, surrounding whitespace removed); throws if missing or empty.
 std::string read_token_file(const std::filesystem::path& path);
 
+// The keys a config file may hold (docs/lab-admin.md lists each; a test keeps the two in step).
+const std::vector<std::string>& config_file_keys();
+
 // Applies the keys of a JSON config file ({"listen", "data", "workers", "io_threads",
 // "token_file", "drain_timeout_s", "log_level", "allowed_hosts", "allowed_origins"}) to `opts`, except those named in `given`
 // (set on the command line). Unknown keys are an error.

@@ -9,6 +9,7 @@
 #include "server/http/problem.hpp"
 #include "server/http/query.hpp"
 #include "server/http/sweep.hpp"
+#include "server/import.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -97,8 +98,13 @@ json job_json(AppContext& ctx, const store::JobRow& j, bool with_result) {
          {"started_at", opt_time(j.started_at)},
          {"finished_at", opt_time(j.finished_at)},
          {"error", opt(j.error)},
+         {"label", opt(j.label)},
+         {"origin", j.origin ? *j.origin : json(nullptr)},
          {"progress", nullptr},
          {"links", {{"self", self}, {"events", self + "/events"}}}};
+  if (j.state == "queued") {
+    if (auto pos = ctx.jobs.queue_position(j.id)) o["queue_position"] = *pos;
+  }
   if (j.state == "running") {
     if (auto p = ctx.jobs.progress(j.id)) {
       o["progress"] = {{"fraction", p->progress.fraction},
@@ -133,7 +139,9 @@ json result_json(const store::ResultRow& r, bool full) {
          {"phi", opt(r.index.phi)},
          {"z_mean", opt(r.index.z_mean)},
          {"finished_at", rfc3339(r.finished_at)},
+         {"label", opt(r.label)},
          {"has_snapshot", r.snapshot.has_value()}};
+  if (r.snapshot) o["links"] = {{"snapshot", "/v1/results/" + std::to_string(r.job_id) + "/snapshot"}};
   o["result"] = full ? r.result : r.summary;
   return o;
 }
@@ -142,7 +150,7 @@ json result_json(const store::ResultRow& r, bool full) {
 const char* const kCsvColumns[] = {"job_id", "scene", "ad", "radius_um", "work_of_adhesion_mJ_m2", "fidelity",
                                    "phi", "phi_voronoi", "z_mean", "z_mean_no_rattlers", "froude", "settled",
                                    "sim_time_s", "steps", "wall_time_s", "finished_at", "phi_fidelity_bound",
-                                   "z_fidelity_bound"};
+                                   "z_fidelity_bound", "label"};
 
 std::string csv_cell(const json& v) {
   if (v.is_null()) return "";
@@ -251,8 +259,15 @@ std::optional<bool> query_bool(const Target& t, const char* name, std::vector<Fi
   return std::nullopt;
 }
 
-store::NewJob new_job(AppContext& ctx, const json& spec) {
+// The label of a job spec (or of a sweep request): free text the schema allows at the top level.
+std::optional<std::string> label_of(const json& doc) {
+  if (doc.is_object() && doc.contains("label") && doc["label"].is_string()) return doc["label"].get<std::string>();
+  return std::nullopt;
+}
+
+store::NewJob new_job(AppContext& ctx, const json& spec, std::optional<std::string> label) {
   store::NewJob nj;
+  nj.label = std::move(label);
   nj.spec = spec;
   nj.spec_hash = ctx.hash(spec);
   nj.seed = spec.value("seed", std::int64_t{0});
@@ -311,7 +326,7 @@ Response submit_job(const Request& req, const Target& t, AppContext& ctx) {
   }
   if (q.dry_run) return dry_run_job(spec, ctx);
   if (!ctx.jobs.has_room(1)) return queue_full();
-  auto [sweep, results] = ctx.store.submit({new_job(ctx, spec)}, force);
+  auto [sweep, results] = ctx.store.submit({new_job(ctx, spec, label_of(body.doc))}, force);
   const auto& r = results.front();
   if (r.created) ctx.jobs.enqueue(r.id);
   auto row = ctx.store.job(r.id);
@@ -328,8 +343,10 @@ Response list_jobs(const Target& t, AppContext& ctx) {
   if (q.contains("state")) f.state = q["state"].get<std::string>();
   else if (q.contains("status")) f.state = q["status"].get<std::string>();  // the first API's spelling, kept as an alias
   if (q.contains("sweep_id")) f.sweep_id = q["sweep_id"].get<std::int64_t>();
+  if (q.contains("label")) f.label = q["label"].get<std::string>();
   f.limit = q.value("limit", lim::kDefaultPageSize);
-  const std::string key = "state=" + f.state.value_or("") + "&sweep=" + std::to_string(f.sweep_id.value_or(0));
+  const std::string key = "state=" + f.state.value_or("") + "&sweep=" + std::to_string(f.sweep_id.value_or(0)) +
+                          "&label=" + json(f.label.value_or("")).dump();
   if (q.contains("cursor")) {
     auto after = decode_cursor(q["cursor"].get<std::string>(), "jobs", key);
     if (!after) return bad_query({{"/query/cursor", "not a cursor of this listing (malformed, or other filters)"}});
@@ -369,7 +386,9 @@ Response submit_sweep(const Request& req, const Target& t, AppContext& ctx) {
   if (expansion.error) return *expansion.error;
   std::vector<store::NewJob> jobs;
   jobs.reserve(expansion.specs.size());
-  for (const auto& spec : expansion.specs) jobs.push_back(new_job(ctx, spec));
+  // Every job of a sweep carries the sweep's label, else its base spec's.
+  const auto label = label_of(body.doc) ? label_of(body.doc) : label_of(body.doc.value("base", json::object()));
+  for (const auto& spec : expansion.specs) jobs.push_back(new_job(ctx, spec, label));
   if (!ctx.jobs.has_room(jobs.size())) return queue_full();
   auto [sweep_id, results] = ctx.store.submit(jobs, force, &body.doc);
   json items = json::array();
@@ -483,6 +502,7 @@ Response list_results(const Target& t, AppContext& ctx) {
   if (auto w = num("work_of_adhesion_mJ_m2")) f.w_min = f.w_max = w;
   if (q.contains("fidelity")) f.fidelity = q["fidelity"].get<std::string>();
   if (q.contains("scene")) f.scene = q["scene"].get<std::string>();
+  if (q.contains("label")) f.label = q["label"].get<std::string>();
   if (f.ad_min && f.ad_max && *f.ad_min > *f.ad_max)
     return bad_query({{"/query/ad_min", "ad_min is greater than ad_max"}});
   if (f.w_min && f.w_max && *f.w_min > *f.w_max)
@@ -493,7 +513,7 @@ Response list_results(const Target& t, AppContext& ctx) {
   std::ostringstream key;
   key << q.value("ad_min", json()).dump() << q.value("ad_max", json()).dump() << q.value("radius_um", json()).dump()
       << (f.w_min ? *f.w_min : -1) << (f.w_max ? *f.w_max : -1) << f.fidelity.value_or("") << "|"
-      << f.scene.value_or("");
+      << f.scene.value_or("") << "|" << json(f.label.value_or("")).dump();
   if (q.contains("cursor")) {
     auto after = decode_cursor(q["cursor"].get<std::string>(), "results", key.str());
     if (!after) return bad_query({{"/query/cursor", "not a cursor of this listing (malformed, or other filters)"}});
@@ -517,6 +537,25 @@ Response list_results(const Target& t, AppContext& ctx) {
   json items = json::array();
   for (int i = 0; i < n; ++i) items.push_back(result_json(rows[i], false));
   return json_response(200, {{"items", items}, {"next_cursor", next ? json(*next) : json(nullptr)}});
+}
+
+// POST /v1/import: a results bundle in its wire form ({"manifest", "files": {path: base64}}, as
+// `adhpack import` sends it), verified against its checksums and merged in one transaction.
+Response import_results(const Request& req, const Target& t, AppContext& ctx) {
+  std::vector<FieldError> qerr;
+  for (const auto& [k, v] : t.params) qerr.push_back({"/query/" + json_pointer_escape(k), "unknown query parameter"});
+  if (!qerr.empty()) return bad_query(qerr);
+  auto body = parse_json_body(req);
+  if (body.error) return *body.error;
+  try {
+    const bundle::Bundle b = bundle::from_wire(body.doc);
+    const auto summary = server::import_bundle(ctx.store, b, ctx.jobs.snapshot_dir());
+    spdlog::info("import: {} of {} result(s) imported, {} already here (bundle from {})", summary.imported,
+                 summary.records, summary.existing, b.manifest.value("host", std::string("?")));
+    return json_response(200, summary.to_json());
+  } catch (const bundle::BundleError& e) {
+    return problem(422, "invalid-bundle", "Invalid bundle", std::string(e.what()) + "; nothing was imported");
+  }
 }
 
 Response get_snapshot(std::int64_t id, AppContext& ctx) {
@@ -954,6 +993,10 @@ Response route(const Request& req, AppContext& ctx) {
     auto id = parse_id(s[2]);
     if (!id) return not_found("'" + s[2] + "' is not a sweep id");
     return get_sweep(*id, ctx);
+  }
+  if (s.size() == 2 && s[1] == "import") {
+    if (m == "POST") return import_results(req, t, ctx);
+    return method_not_allowed("POST");
   }
   if (s.size() == 2 && s[1] == "results") {
     if (!get) return method_not_allowed("GET, HEAD");

@@ -89,6 +89,14 @@ class Session : public std::enable_shared_from_this<Session> {
   // Two deadlines: the headers must be complete kHeaderTimeout after the connection opened (or
   // the last answer was sent: this is also the keep-alive idle limit), then the body has
   // kReadTimeout. A socket that trickles or sends nothing gives its slot back quickly.
+  // A bundle import may be larger than any other body, and only from a client the daemon lets
+  // write (the token is checked again, in full, by the handler).
+  template <class Message>
+  bool import_request(const Message& m) const {
+    if (m.method() != bhttp::verb::post || m.target() != "/v1/import") return false;
+    return !ctx_.token || m.count(bhttp::field::authorization) > 0;
+  }
+
   void do_read() {
     parser_.emplace();
     parser_->body_limit(lim::kMaxBodyBytes);
@@ -100,6 +108,7 @@ class Session : public std::enable_shared_from_this<Session> {
 
   void on_header(beast::error_code ec, std::size_t) {
     if (ec) return on_read(ec, 0);
+    if (import_request(parser_->get())) parser_->body_limit(lim::kMaxImportBodyBytes);
     stream_.expires_after(lim::kReadTimeout);
     bhttp::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&Session::on_read, shared_from_this()));
   }
@@ -110,7 +119,10 @@ class Session : public std::enable_shared_from_this<Session> {
       return close();
     if (ec == bhttp::error::body_limit)
       return send_problem(problem(413, "payload-too-large", "Payload too large",
-                                  "request bodies are limited to " + std::to_string(lim::kMaxBodyBytes) + " bytes"));
+                                  "request bodies are limited to " +
+                                      std::to_string(import_request(parser_->get()) ? lim::kMaxImportBodyBytes
+                                                                                    : lim::kMaxBodyBytes) +
+                                      " bytes"));
     if (ec == bhttp::error::header_limit)
       return send_problem(problem(431, "headers-too-large", "Request header fields too large",
                                   "request headers are limited to " + std::to_string(lim::kMaxHeaderBytes) + " bytes"));

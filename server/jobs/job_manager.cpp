@@ -150,6 +150,13 @@ std::size_t JobManager::queue_depth() const {
   return queue_.size();
 }
 
+std::optional<std::size_t> JobManager::queue_position(std::int64_t id) const {
+  std::lock_guard lk(mu_);
+  const auto it = std::find(queue_.begin(), queue_.end(), id);
+  if (it == queue_.end()) return std::nullopt;
+  return static_cast<std::size_t>(it - queue_.begin());
+}
+
 double JobManager::live_particle_steps_per_s() const {
   std::vector<std::shared_ptr<Running>> now;
   {
@@ -298,6 +305,11 @@ void JobManager::record_verdict(std::int64_t id, const scene::RunOutcome& run, c
     case scene::RunStatus::succeeded: {
       std::optional<std::string> snap;
       if (!ctl.snapshot_path.empty() && std::filesystem::exists(ctl.snapshot_path)) snap = snapshot_name;
+      // The scene records where it wrote the file; a result names it by the route that serves it,
+      // never by a path on the server's disk (which a lab member cannot open, and which a backup,
+      // an export or a move of the data directory would leave wrong).
+      if (out.result.contains("snapshot"))
+        out.result["snapshot"] = snap ? nlohmann::json("/v1/results/" + std::to_string(id) + "/snapshot") : nlohmann::json();
       const auto index = store::index_of(job.spec, out.result);
       if (!persist(id, "its result", [&] { store_.finish_succeeded(id, out.result, index, snap); })) return;
       metrics_.observe_job("succeeded", wall, psteps, rate);

@@ -50,6 +50,8 @@ class JobManager {
   std::optional<LiveProgress> progress(std::int64_t id) const;
 
   std::size_t queue_depth() const;
+  // How many queued jobs a worker takes before this one (0: it is next); nullopt if it is not queued.
+  std::optional<std::size_t> queue_position(std::int64_t id) const;
   std::size_t running_count() const;
   // Sum over running jobs of particles x steps / wall time so far.
   double live_particle_steps_per_s() const;

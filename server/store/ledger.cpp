@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <fstream>
 
 namespace adh::store {
 namespace {
@@ -56,6 +57,18 @@ CREATE TABLE results(
 CREATE INDEX results_by_ad     ON results(ad);
 CREATE INDEX results_by_radius ON results(radius_um);
 )SQL",
+    // 2: job labels (free text for the lab, kept beside the spec), where an imported run came
+    // from (origin, JSON), and stored results name their
+    // snapshot by its API path instead of the file's path on the server's disk.
+    R"SQL(
+ALTER TABLE jobs ADD COLUMN label TEXT;
+ALTER TABLE jobs ADD COLUMN origin TEXT;
+CREATE INDEX jobs_by_label ON jobs(label, id);
+UPDATE results SET
+  result  = json_set(result,  '$.snapshot', '/v1/results/' || job_id || '/snapshot'),
+  summary = json_set(summary, '$.snapshot', '/v1/results/' || job_id || '/snapshot')
+WHERE json_type(result, '$.snapshot') = 'text';
+)SQL",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion);
 
@@ -64,13 +77,15 @@ int user_version(Connection& c) {
   return s.step() ? static_cast<int>(s.get_int(0)) : 0;
 }
 
-void migrate(Connection& c) {
+}  // namespace
+
+void migrate(Connection& c, int target) {
   int v = user_version(c);
   if (v > kSchemaVersion)
     throw DbError("database schema version " + std::to_string(v) + " is newer than this daemon (" +
                       std::to_string(kSchemaVersion) + ")",
                   0);
-  for (; v < kSchemaVersion; ++v) {
+  for (; v < target && v < kSchemaVersion; ++v) {
     Transaction t(c);
     c.exec(kMigrations[v]);
     c.exec("PRAGMA user_version = " + std::to_string(v + 1));
@@ -79,9 +94,11 @@ void migrate(Connection& c) {
   }
 }
 
+namespace {
+
 constexpr const char* kJobColumns =
     "id, state, spec, spec_hash, seed, code_version, scene, sweep_id, attempts, created_at, "
-    "started_at, finished_at, error, EXISTS(SELECT 1 FROM results r WHERE r.job_id = jobs.id)";
+    "started_at, finished_at, error, EXISTS(SELECT 1 FROM results r WHERE r.job_id = jobs.id), label, origin";
 
 JobRow read_job(const Statement& s) {
   JobRow j;
@@ -99,14 +116,18 @@ JobRow read_job(const Statement& s) {
   j.finished_at = s.get_opt_double(11);
   j.error = s.get_opt_text(12);
   j.has_result = s.get_int(13) != 0;
+  j.label = s.get_opt_text(14);
+  if (auto o = s.get_opt_text(15)) j.origin = nlohmann::json::parse(*o);
   return j;
 }
 
 constexpr const char* kResultIndexColumns =
     "job_id, scene, ad, radius_um, work_of_adhesion_mJ_m2, fidelity, phi, z_mean, snapshot, finished_at";
+// The job's label beside a result row (column 11 of a results query).
+constexpr const char* kResultLabelColumn = "(SELECT label FROM jobs WHERE jobs.id = results.job_id)";
 
 // Columns 0-9 as kResultIndexColumns, then the document at column 10 (the full result, or
-// the scalar summary that listings use so they never parse the large arrays).
+// the scalar summary that listings use so they never parse the large arrays), the label at 11.
 ResultRow read_result(const Statement& s, bool full) {
   ResultRow r;
   r.job_id = s.get_int(0);
@@ -120,6 +141,7 @@ ResultRow read_result(const Statement& s, bool full) {
   r.snapshot = s.get_opt_text(8);
   r.finished_at = s.get_double(9);
   (full ? r.result : r.summary) = nlohmann::json::parse(s.get_text(10));
+  r.label = s.get_opt_text(11);
   return r;
 }
 
@@ -288,7 +310,7 @@ std::pair<std::optional<std::int64_t>, std::vector<SubmitResult>> Store::submit(
                           "state IN ('queued','running','succeeded') ORDER BY id DESC LIMIT 1");
            Statement ins(c,
                          "INSERT INTO jobs(state, spec, spec_hash, seed, code_version, scene, sweep_id, "
-                         "created_at) VALUES ('queued', ?, ?, ?, ?, ?, ?, ?)");
+                         "created_at, label) VALUES ('queued', ?, ?, ?, ?, ?, ?, ?, ?)");
            Statement link(c, "INSERT INTO sweep_jobs(sweep_id, position, job_id) VALUES (?, ?, ?)");
            std::vector<SubmitResult> out;
            out.reserve(jobs.size());
@@ -309,7 +331,7 @@ std::pair<std::optional<std::int64_t>, std::vector<SubmitResult>> Store::submit(
                  .bind(5, std::string_view(j.scene));
              if (sweep_id) ins.bind(6, *sweep_id);
              else ins.bind(6, std::nullopt);
-             ins.bind(7, now).run();
+             ins.bind(7, now).bind(8, j.label).run();
              out.push_back({c.last_insert_rowid(), true, "queued"});
            }
            if (sweep_id) {
@@ -415,6 +437,81 @@ Store::Recovery Store::recover_interrupted(int max_attempts) {
       .get();
 }
 
+std::vector<ImportOutcome> Store::import_runs(const std::vector<ImportedRun>& runs,
+                                             const std::filesystem::path& snapshot_dir) {
+  return write([&runs, &snapshot_dir](Connection& c) {
+           std::vector<std::filesystem::path> written;
+           try {
+             Transaction t(c);
+             Statement find(c,
+                            "SELECT id FROM jobs WHERE spec_hash = ? AND code_version = ? AND state = 'succeeded' "
+                            "ORDER BY id LIMIT 1");
+             Statement job(c,
+                           "INSERT INTO jobs(state, spec, spec_hash, seed, code_version, scene, created_at, finished_at, "
+                           "attempts, label, origin) VALUES ('succeeded', ?, ?, ?, ?, ?, ?, ?, 1, ?, ?)");
+             Statement res(c, std::string("INSERT INTO results(") + kResultIndexColumns +
+                                  ", result, summary) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
+             std::vector<ImportOutcome> out;
+             for (const auto& run : runs) {
+               find.reset();
+               find.bind(1, std::string_view(run.job.spec_hash)).bind(2, std::string_view(run.job.code_version));
+               if (find.step()) {
+                 out.push_back({find.get_int(0), false});
+                 continue;
+               }
+               job.reset();
+               job.bind(1, std::string_view(run.job.spec.dump()))
+                   .bind(2, std::string_view(run.job.spec_hash))
+                   .bind(3, run.job.seed)
+                   .bind(4, std::string_view(run.job.code_version))
+                   .bind(5, std::string_view(run.job.scene))
+                   .bind(6, run.created_at)
+                   .bind(7, run.finished_at)
+                   .bind(8, run.job.label)
+                   .bind(9, std::string_view(run.origin.dump()))
+                   .run();
+               const std::int64_t id = c.last_insert_rowid();
+               nlohmann::json result = run.result;
+               std::optional<std::string> snap;
+               if (run.snapshot) {
+                 snap = std::to_string(id) + ".h5";
+                 const auto path = snapshot_dir / *snap, partial = snapshot_dir / (*snap + ".partial");
+                 std::ofstream(partial, std::ios::binary | std::ios::trunc)
+                     .write(run.snapshot->data(), static_cast<std::streamsize>(run.snapshot->size()));
+                 std::filesystem::rename(partial, path);
+                 written.push_back(path);
+               }
+               // The route of this ledger, or none: the source's route names a job of another daemon.
+               if (result.contains("snapshot"))
+                 result["snapshot"] = snap ? nlohmann::json("/v1/results/" + std::to_string(id) + "/snapshot") : nlohmann::json();
+               const ResultIndex ix = index_of(run.job.spec, result);
+               res.reset();
+               res.bind(1, id)
+                   .bind(2, std::string_view(run.job.scene))
+                   .bind(3, ix.ad)
+                   .bind(4, ix.radius_um)
+                   .bind(5, ix.work_of_adhesion_mJ_m2)
+                   .bind(6, ix.fidelity)
+                   .bind(7, ix.phi)
+                   .bind(8, ix.z_mean)
+                   .bind(9, snap)
+                   .bind(10, run.finished_at)
+                   .bind(11, std::string_view(result.dump()))
+                   .bind(12, std::string_view(scalar_summary(result).dump()))
+                   .run();
+               out.push_back({id, true});
+             }
+             t.commit();
+             return out;
+           } catch (...) {
+             std::error_code ec;
+             for (const auto& p : written) std::filesystem::remove(p, ec);  // nothing of a failed import stays
+             throw;
+           }
+         })
+      .get();
+}
+
 std::optional<JobRow> Store::job(std::int64_t id) {
   return read([id](Connection& c) -> std::optional<JobRow> {
     Statement s(c, std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?");
@@ -429,12 +526,14 @@ std::vector<JobRow> Store::jobs(const JobFilter& f) {
     std::string sql = std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id > ?";
     if (f.state) sql += " AND state = ?";
     if (f.sweep_id) sql += " AND sweep_id = ?";
+    if (f.label) sql += " AND label = ?";
     sql += " ORDER BY id LIMIT ?";
     Statement s(c, sql);
     int i = 1;
     s.bind(i++, f.after_id);
     if (f.state) s.bind(i++, std::string_view(*f.state));
     if (f.sweep_id) s.bind(i++, *f.sweep_id);
+    if (f.label) s.bind(i++, std::string_view(*f.label));
     s.bind(i++, static_cast<std::int64_t>(f.limit));
     std::vector<JobRow> out;
     while (s.step()) out.push_back(read_job(s));
@@ -463,7 +562,8 @@ std::map<std::string, std::int64_t> Store::count_by_state() {
 
 std::optional<ResultRow> Store::result(std::int64_t job_id) {
   return read([job_id](Connection& c) -> std::optional<ResultRow> {
-    Statement s(c, std::string("SELECT ") + kResultIndexColumns + ", result FROM results WHERE job_id = ?");
+    Statement s(c, std::string("SELECT ") + kResultIndexColumns + ", result, " + kResultLabelColumn +
+                       " FROM results WHERE job_id = ?");
     s.bind(1, job_id);
     if (!s.step()) return std::nullopt;
     return read_result(s, true);
@@ -472,7 +572,8 @@ std::optional<ResultRow> Store::result(std::int64_t job_id) {
 
 std::vector<ResultRow> Store::results(const ResultFilter& f) {
   return read([&f](Connection& c) {
-    std::string sql = std::string("SELECT ") + kResultIndexColumns + ", summary FROM results WHERE job_id > ?";
+    std::string sql = std::string("SELECT ") + kResultIndexColumns + ", summary, " + kResultLabelColumn +
+                      " FROM results WHERE job_id > ?";
     if (f.ad_min) sql += " AND ad >= ?";
     if (f.ad_max) sql += " AND ad <= ?";
     // Radii are stored from floating-point input: match within 1e-9 relative.
@@ -481,6 +582,7 @@ std::vector<ResultRow> Store::results(const ResultFilter& f) {
     if (f.w_max) sql += " AND work_of_adhesion_mJ_m2 <= ?";
     if (f.fidelity) sql += " AND fidelity = ?";
     if (f.scene) sql += " AND scene = ?";
+    if (f.label) sql += std::string(" AND ") + kResultLabelColumn + " = ?";
     sql += " ORDER BY job_id LIMIT ?";
     Statement s(c, sql);
     int i = 1;
@@ -489,6 +591,7 @@ std::vector<ResultRow> Store::results(const ResultFilter& f) {
       if (*v) s.bind(i++, **v);
     if (f.fidelity) s.bind(i++, std::string_view(*f.fidelity));
     if (f.scene) s.bind(i++, std::string_view(*f.scene));
+    if (f.label) s.bind(i++, std::string_view(*f.label));
     s.bind(i++, static_cast<std::int64_t>(f.limit));
     std::vector<ResultRow> out;
     while (s.step()) out.push_back(read_result(s, false));

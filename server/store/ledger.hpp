@@ -23,7 +23,7 @@
 
 namespace adh::store {
 
-inline constexpr int kSchemaVersion = 1;  // PRAGMA user_version after all migrations
+inline constexpr int kSchemaVersion = 2;  // PRAGMA user_version after all migrations
 
 struct JobRow {
   std::int64_t id = 0;
@@ -39,6 +39,8 @@ struct JobRow {
   std::optional<double> started_at, finished_at;
   std::optional<std::string> error;
   bool has_result = false;
+  std::optional<std::string> label;  // free text for the lab (the spec's or the sweep's label)
+  std::optional<nlohmann::json> origin;  // an imported run: where it ran (host, bundle, job id there)
 };
 
 struct NewJob {
@@ -47,6 +49,7 @@ struct NewJob {
   std::int64_t seed = 0;
   std::string code_version;
   std::string scene;
+  std::optional<std::string> label;  // stored beside the spec, not in it: no part of the hash
 };
 
 struct SubmitResult {
@@ -72,11 +75,13 @@ struct ResultRow {
   nlohmann::json summary;  // its scalar fields: filled by Store::results(filter) only
   std::optional<std::string> snapshot;  // file name under snapshots/
   double finished_at = 0;
+  std::optional<std::string> label;  // its job's label
 };
 
 struct JobFilter {
   std::optional<std::string> state;
   std::optional<std::int64_t> sweep_id;
+  std::optional<std::string> label;  // exact match
   std::int64_t after_id = 0;  // cursor
   int limit = 100;
 };
@@ -84,8 +89,22 @@ struct JobFilter {
 struct ResultFilter {
   std::optional<double> ad_min, ad_max, radius_um, w_min, w_max;
   std::optional<std::string> fidelity, scene;
+  std::optional<std::string> label;  // exact match on the job's label
   std::int64_t after_id = 0;
   int limit = 100;
+};
+
+// A finished run from elsewhere (an export bundle, `adhpackd run --out`), stored as a succeeded job.
+struct ImportedRun {
+  NewJob job;
+  nlohmann::json result;
+  double created_at = 0, finished_at = 0;
+  nlohmann::json origin;                // host, bundle and job id where it ran, its submitter there
+  std::optional<std::string> snapshot;  // the H5MD file's bytes
+};
+struct ImportOutcome {
+  std::int64_t id = 0;
+  bool created = false;  // false: a succeeded job of the same spec hash and code version was there
 };
 
 struct SweepRow {
@@ -165,6 +184,10 @@ class Store {
     int failed = 0;
   };
   Recovery recover_interrupted(int max_attempts);
+  // Stores runs done elsewhere, in one transaction: each one whose spec hash and code version
+  // already have a succeeded job returns that job instead; snapshots are written to
+  // snapshot_dir/<id>.h5 and removed again if the transaction fails. All or nothing.
+  std::vector<ImportOutcome> import_runs(const std::vector<ImportedRun>& runs, const std::filesystem::path& snapshot_dir);
 
   // ---- reads ----
   std::optional<JobRow> job(std::int64_t id);
@@ -209,5 +232,9 @@ class Store {
 };
 
 double now_unix();
+
+// Brings c's schema up to `target` (PRAGMA user_version), one transaction per step; throws if the
+// database is newer than this build. Store does it at open; tests build old-schema databases with it.
+void migrate(Connection& c, int target = kSchemaVersion);
 
 }  // namespace adh::store

@@ -131,4 +131,20 @@ void Transaction::commit() {
   done_ = true;
 }
 
+void backup_database(Connection& from, Connection& to) {
+  sqlite3_backup* b = sqlite3_backup_init(to.raw(), "main", from.raw(), "main");
+  if (!b) fail(to.raw(), sqlite3_errcode(to.raw()), "backup");
+  // -1: every page in one step. A stepwise copy restarts whenever another process writes the
+  // source, and a daemon that finishes jobs often could keep it restarting for ever.
+  int rc = SQLITE_OK;
+  for (int tries = 0; tries < 600; ++tries) {  // the source busy (a checkpoint): retry for a minute
+    rc = sqlite3_backup_step(b, -1);
+    if (rc != SQLITE_BUSY && rc != SQLITE_LOCKED) break;
+    sqlite3_sleep(100);
+  }
+  const int finish = sqlite3_backup_finish(b);
+  if (rc != SQLITE_DONE) throw DbError(std::string("backup: ") + sqlite3_errstr(rc), rc);
+  if (finish != SQLITE_OK) fail(to.raw(), finish, "backup");
+}
+
 }  // namespace adh::store

@@ -87,4 +87,10 @@ class Transaction {
   bool done_ = false;
 };
 
+// Copies the whole database of `from` into `to` through SQLite's online backup API
+// (sqlite3_backup_*), as one step: one read transaction on `from`, so the copy is the database as
+// it stood at one commit, while other connections (a serving daemon) keep reading and writing.
+// In WAL mode that read transaction blocks no writer. Throws DbError.
+void backup_database(Connection& from, Connection& to);
+
 }  // namespace adh::store

@@ -30,3 +30,11 @@ adh_add_gtest(server_config_test
   LIBS adh_server
   LABELS server)
 target_compile_definitions(server_config_test PRIVATE ADH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+adh_add_gtest(server_admin_test
+  SOURCES admin_test.cpp
+  LIBS nlohmann_json::nlohmann_json Boost::headers SQLite::SQLite3
+  LABELS server
+  TIMEOUT 300)
+target_compile_definitions(server_admin_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
+add_dependencies(server_admin_test adhpackd)

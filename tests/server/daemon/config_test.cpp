@@ -6,6 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
+
+#include <nlohmann/json.hpp>
 
 using namespace adh::server;
 namespace fs = std::filesystem;
@@ -31,7 +34,14 @@ TEST(ServeOptions, ConfigFileAppliesWhereNoFlagWasGiven) {
   EXPECT_EQ(o.workers, 8);  // given on the command line
   EXPECT_EQ(o.log_level, "debug");
   std::ofstream(dir / "bad.json") << R"({"listen": "x:1", "colour": "red"})";
-  EXPECT_THROW(apply_config_file(dir / "bad.json", o, ","), std::runtime_error);
+  try {
+    apply_config_file(dir / "bad.json", o, ",");
+    ADD_FAILURE() << "an unknown key was accepted";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("unknown key 'colour'"), std::string::npos) << what;
+    EXPECT_NE(what.find("the keys it may hold: listen, data, workers"), std::string::npos) << what;
+  }
   std::ofstream(dir / "token") << "  abc123 \n";
   EXPECT_EQ(read_token_file(dir / "token"), "abc123");
   std::ofstream(dir / "empty") << "\n";
@@ -68,4 +78,27 @@ TEST(ServeOptions, ConfigFileListsAllowedHostsAndOrigins) {
   std::ofstream(dir / "bad.json") << R"({"allowed_hosts": "lab-server"})";
   EXPECT_THROW(apply_config_file(dir / "bad.json", o, ","), std::runtime_error) << "a list, not a string";
   fs::remove_all(dir);
+}
+
+// docs/lab-admin.md's table of config keys lists exactly the keys the daemon accepts, each with
+// its flag; the example config of deploy/ uses only those keys.
+TEST(ServeOptions, LabAdminDocumentsEveryConfigKey) {
+  std::ifstream doc(fs::path(ADH_SOURCE_DIR) / "docs" / "lab-admin.md");
+  ASSERT_TRUE(doc) << "docs/lab-admin.md";
+  std::set<std::string> documented;
+  bool in_section = false;
+  for (std::string line; std::getline(doc, line);) {
+    if (line.rfind("## ", 0) == 0) in_section = line == "## Configuration keys";
+    if (!in_section || line.rfind("| `", 0) != 0) continue;
+    const auto end = line.find('`', 3);
+    ASSERT_NE(end, std::string::npos) << line;
+    documented.insert(line.substr(3, end - 3));
+    EXPECT_NE(line.find("| `--"), std::string::npos) << "no flag for " << line;
+  }
+  const auto& keys = config_file_keys();
+  const std::set<std::string> accepted(keys.begin(), keys.end());
+  EXPECT_EQ(documented, accepted) << "docs/lab-admin.md, section 'Configuration keys', against config_file_keys()";
+  std::ifstream example(fs::path(ADH_SOURCE_DIR) / "deploy" / "adhpackd.example.json");
+  const auto j = nlohmann::json::parse(example);
+  for (const auto& [k, v] : j.items()) EXPECT_TRUE(accepted.count(k)) << k;
 }

@@ -133,6 +133,11 @@ TEST_F(DaemonTest, SmallDepositionResultSnapshotAndVoronoi) {
   EXPECT_NEAR(res["result"]["uncertainty"]["fidelity"]["z_mean"].get<double>(), draft.z_mean, 1e-12);
   EXPECT_NEAR(res["result"]["phi_fidelity_bound"].get<double>(), draft.phi, 1e-12);
   EXPECT_TRUE(res["result"]["uncertainty"]["statistical"]["phi"].is_null());
+  // The snapshot is named by the route that serves it, never by the file's path on the server.
+  const std::string route = "/v1/results/" + std::to_string(id) + "/snapshot";
+  EXPECT_EQ(res["result"]["snapshot"], route);
+  EXPECT_EQ(res["links"]["snapshot"], route);
+  EXPECT_EQ(res.dump().find(d.data().string()), std::string::npos) << "a server path in the result";
 
   auto csv = d.get("/v1/results?format=csv&scene=deposition&ad_min=9&ad_max=11");
   ASSERT_EQ(csv.status, 200);
@@ -221,6 +226,64 @@ TEST_F(DaemonTest, SmallDepositionResultSnapshotAndVoronoi) {
     const std::string reason = mlp["runs"]["excluded"].begin().key();
     EXPECT_EQ(mlp["runs"]["excluded_examples"][reason], json::array({id})) << reason;
   }
+}
+
+// Labels are free text for the lab: kept with the job (outside the spec and its hash), returned
+// on jobs and results, and a filter of both listings; a sweep's jobs carry the sweep's label.
+TEST_F(DaemonTest, LabelsAreStoredReturnedAndFilterJobsAndResults) {
+  auto& d = start(2);
+  json spec = collision_spec(31);
+  spec["label"] = "silica, batch 7";
+  const auto id = submit(spec);
+  const auto job = d.wait_job(id);
+  ASSERT_EQ(job["state"], "succeeded") << job.dump();
+  EXPECT_EQ(job["label"], "silica, batch 7");
+  EXPECT_FALSE(job["spec"].contains("label"));
+  const auto unlabelled = submit(collision_spec(32));
+  d.wait_job(unlabelled);
+  EXPECT_TRUE(d.get_json("/v1/jobs/" + std::to_string(unlabelled))["label"].is_null());
+  const json sweep{{"label", "sweep over Ad"},
+                   {"base", {{"scene", "collision"}, {"seed", 40}, {"collision", {{"velocity_m_s", 0.5}}}}},
+                   {"axes", {{"radius_um", {2.0, 3.0}}}}};
+  const auto sw = d.post("/v1/sweeps", sweep);
+  ASSERT_EQ(sw.status, 202) << sw.body;
+  const json swept = json::parse(sw.body);
+  for (const auto& j : swept["jobs"]) ASSERT_EQ(d.wait_job(j["id"].get<std::int64_t>())["state"], "succeeded");
+
+  const auto labelled = d.get_json("/v1/jobs?label=silica%2C%20batch%207");
+  ASSERT_EQ(labelled["items"].size(), 1u) << labelled.dump();
+  EXPECT_EQ(labelled["items"][0]["id"], id);
+  EXPECT_EQ(d.get_json("/v1/jobs?label=sweep%20over%20Ad")["items"].size(), 2u);
+  const auto results = d.get_json("/v1/results?label=sweep%20over%20Ad");
+  ASSERT_EQ(results["items"].size(), 2u) << results.dump();
+  for (const auto& r : results["items"]) EXPECT_EQ(r["label"], "sweep over Ad");
+  EXPECT_EQ(d.get_json("/v1/results/" + std::to_string(id))["label"], "silica, batch 7");
+  EXPECT_TRUE(d.get_json("/v1/results?label=nobody")["items"].empty());
+  auto csv = d.get("/v1/results?format=csv&label=silica%2C%20batch%207");
+  ASSERT_EQ(csv.status, 200);
+  EXPECT_NE(csv.body.find(",\"silica, batch 7\"\r\n"), std::string::npos) << csv.body;
+  // A label longer than the schema's 200 characters is refused at its pointer.
+  json long_label = collision_spec(33);
+  long_label["label"] = std::string(201, 'x');
+  const auto refused = d.post("/v1/jobs", long_label);
+  EXPECT_EQ(refused.status, 422);
+  EXPECT_NE(refused.body.find("/label"), std::string::npos) << refused.body;
+}
+
+// A queued job reports how many queued jobs a worker takes before it, and the number falls as
+// the queue moves.
+TEST_F(DaemonTest, QueuedJobsReportTheirQueuePosition) {
+  auto& d = start(1);
+  const auto running = submit(long_spec(61));
+  d.wait_state(running, "running");
+  const auto first = submit(long_spec(62)), second = submit(long_spec(63));
+  EXPECT_EQ(d.get_json("/v1/jobs/" + std::to_string(first))["queue_position"], 0);
+  EXPECT_EQ(d.get_json("/v1/jobs/" + std::to_string(second))["queue_position"], 1);
+  EXPECT_FALSE(d.get_json("/v1/jobs/" + std::to_string(running)).contains("queue_position"));
+  ASSERT_EQ(d.del("/v1/jobs/" + std::to_string(first)).status, 200);
+  EXPECT_EQ(d.get_json("/v1/jobs/" + std::to_string(second))["queue_position"], 0);
+  d.del("/v1/jobs/" + std::to_string(second));
+  d.del("/v1/jobs/" + std::to_string(running));
 }
 
 namespace {

@@ -91,3 +91,74 @@ TEST(Store, AJobRunningAtRepeatedCrashesFailsInsteadOfLooping) {
   EXPECT_EQ(j->attempts, 3);
   EXPECT_NE(j->error->find("3 times"), std::string::npos) << *j->error;
 }
+
+// A database written by a daemon of schema version 1 (no labels; results naming their snapshot by
+// its path on the server's disk) opens under this build: the migration keeps every job and result,
+// adds the label column, and rewrites the snapshot field to the route that serves the file.
+TEST(Store, MigratesASchemaOneDatabaseKeepingItsRowsAndRenamingSnapshots) {
+  TempDb t;
+  {
+    adh::store::Connection c(t.db().string(), adh::store::Connection::Mode::read_write);
+    adh::store::migrate(c, 1);
+    c.exec(R"SQL(
+INSERT INTO jobs(id, state, spec, spec_hash, seed, code_version, scene, created_at, finished_at)
+  VALUES (1, 'succeeded', '{"scene":"deposition"}', 'h1', 1, 'old', 'deposition', 10, 20),
+         (2, 'succeeded', '{"scene":"collision"}', 'h2', 1, 'old', 'collision', 11, 21);
+INSERT INTO results(job_id, scene, phi, z_mean, result, summary, snapshot, finished_at)
+  VALUES (1, 'deposition', 0.25, 3.5,
+          '{"phi":0.25,"z_mean":3.5,"snapshot":"/var/lib/adhpack/snapshots/1.h5","contacts":[1,2]}',
+          '{"phi":0.25,"z_mean":3.5,"snapshot":"/var/lib/adhpack/snapshots/1.h5"}', '1.h5', 20),
+         (2, 'collision', NULL, NULL, '{"restitution":0.5}', '{"restitution":0.5}', NULL, 21);
+)SQL");
+  }
+  ASSERT_EQ(user_version(t.db()), 1);
+  adh::store::Store s(t.db());
+  EXPECT_EQ(user_version(t.db()), adh::store::kSchemaVersion);
+  auto j1 = s.job(1);
+  ASSERT_TRUE(j1);
+  EXPECT_EQ(j1->state, "succeeded");
+  EXPECT_FALSE(j1->label.has_value());
+  auto r1 = s.result(1);
+  ASSERT_TRUE(r1);
+  EXPECT_EQ(r1->result.at("snapshot"), "/v1/results/1/snapshot");
+  EXPECT_DOUBLE_EQ(r1->result.at("phi").get<double>(), 0.25);
+  EXPECT_EQ(r1->result.at("contacts"), json::array({1, 2}));
+  EXPECT_EQ(r1->snapshot, "1.h5");  // the file name under snapshots/ stays for the daemon's own use
+  auto r2 = s.result(2);
+  ASSERT_TRUE(r2);
+  EXPECT_FALSE(r2->result.contains("snapshot"));
+  adh::store::ResultFilter all;
+  auto listed = s.results(all);
+  ASSERT_EQ(listed.size(), 2u);
+  EXPECT_EQ(listed[0].summary.at("snapshot"), "/v1/results/1/snapshot");
+  EXPECT_EQ(s.integrity_check(), "ok");
+}
+
+TEST(Store, LabelsAreKeptOutsideTheSpecAndFilterJobsAndResults) {
+  TempDb t;
+  adh::store::Store s(t.db());
+  auto a = job("a"), b = job("b"), c = job("c");
+  a.label = "silica 5 um";
+  b.label = "glass";
+  auto [sweep, r] = s.submit({a, b, c}, false);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_EQ(s.job(r[0].id)->label, "silica 5 um");
+  EXPECT_FALSE(s.job(r[2].id)->label.has_value());
+  EXPECT_FALSE(s.job(r[0].id)->spec.contains("label"));
+  adh::store::JobFilter f;
+  f.label = "silica 5 um";
+  auto jobs = s.jobs(f);
+  ASSERT_EQ(jobs.size(), 1u);
+  EXPECT_EQ(jobs[0].id, r[0].id);
+  for (const auto& x : r) {
+    ASSERT_TRUE(s.mark_running(x.id));
+    s.finish_succeeded(x.id, json{{"phi", 0.3}}, {}, std::nullopt);
+  }
+  adh::store::ResultFilter rf;
+  rf.label = "glass";
+  auto res = s.results(rf);
+  ASSERT_EQ(res.size(), 1u);
+  EXPECT_EQ(res[0].job_id, r[1].id);
+  EXPECT_EQ(res[0].label, "glass");
+  EXPECT_EQ(s.result(r[0].id)->label, "silica 5 um");
+}

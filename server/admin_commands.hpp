@@ -1,0 +1,34 @@
+#pragma once
+// The admin's offline commands on a data directory: `adhpackd backup` (beside a serving daemon),
+// `adhpackd restore` and `adhpackd import` (each holds the directory's lock while it writes, so
+// none runs beside a daemon on the same directory). Each lives in its own file; all print a JSON
+// summary on stdout, messages on stderr, and exit 0, 2 for a refusal (bad input, directory in
+// use, a corrupt or foreign file) or 1 for any other failure.
+#include <filesystem>
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace adh::server {
+
+void add_backup_command(CLI::App& app, int& exit_code);
+void add_restore_command(CLI::App& app, int& exit_code);
+void add_import_command(CLI::App& app, int& exit_code);
+
+// The data directory a command works on: --data when given, else the config file's "data" (the
+// daemon's --config file), else the daemon's default.
+struct DataDirOption {
+  std::filesystem::path data;
+  std::string config;
+  bool data_given = false;
+  std::filesystem::path resolve() const;
+};
+void add_data_dir_options(CLI::App* cmd, DataDirOption& o);
+
+inline constexpr int kAdminExitOk = 0;
+inline constexpr int kAdminExitFailed = 1;
+inline constexpr int kAdminExitRefused = 2;
+
+}  // namespace adh::server

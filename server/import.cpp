@@ -1,0 +1,58 @@
+#include "server/import.hpp"
+
+#include "api/job_spec.hpp"
+
+namespace adh::server {
+using nlohmann::json;
+
+json ImportSummary::to_json() const {
+  return {{"records", records}, {"imported", imported}, {"existing", existing}, {"snapshots", snapshots}, {"jobs", jobs}};
+}
+
+namespace {
+store::ImportedRun imported_run(const bundle::Bundle& b, const json& r, std::size_t index) {
+  const std::string where = "record " + std::to_string(index + 1) + ": ";
+  store::ImportedRun run;
+  run.job.spec = r["spec"];
+  run.job.spec_hash = r["spec_hash"].get<std::string>();
+  run.job.code_version = r["code_version"].get<std::string>();
+  run.job.seed = r["seed"].get<std::int64_t>();
+  run.job.scene = r["scene"].get<std::string>();
+  if (r.contains("label") && r["label"].is_string()) run.job.label = r["label"].get<std::string>();
+  // The hash is what deduplication trusts: it must be the one of this spec and code version.
+  if (api::spec_hash(run.job.spec, run.job.code_version) != run.job.spec_hash)
+    throw bundle::BundleError(where + "spec_hash does not match its spec and code version (the record was edited)");
+  if (run.job.spec.value("scene", std::string()) != run.job.scene)
+    throw bundle::BundleError(where + "its scene differs from its spec's");
+  run.result = r["result"];
+  run.created_at = bundle::parse_rfc3339(r["created_at"].get<std::string>());
+  run.finished_at = bundle::parse_rfc3339(r["finished_at"].get<std::string>());
+  run.origin = {{"host", r.value("host", json())},
+                {"job_id", r.value("origin_job_id", json())},
+                {"submitter", r.value("submitter", json())},
+                {"bundle_host", b.manifest.value("host", json())},
+                {"bundle_created_at", b.manifest.value("created_at", json())},
+                {"exported_by", b.manifest.value("exported_by", json())},
+                {"source", b.manifest.value("source", json())},
+                {"imported_at", bundle::rfc3339(store::now_unix())}};
+  if (r.contains("snapshot") && r["snapshot"].is_string()) run.snapshot = b.files.at(r["snapshot"].get<std::string>());
+  return run;
+}
+}  // namespace
+
+ImportSummary import_bundle(store::Store& store, const bundle::Bundle& b, const std::filesystem::path& snapshot_dir) {
+  std::vector<store::ImportedRun> runs;
+  runs.reserve(b.records.size());
+  for (std::size_t i = 0; i < b.records.size(); ++i) runs.push_back(imported_run(b, b.records[i], i));
+  const auto outcomes = store.import_runs(runs, snapshot_dir);
+  ImportSummary s;
+  s.records = runs.size();
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    (outcomes[i].created ? s.imported : s.existing)++;
+    if (outcomes[i].created && runs[i].snapshot) ++s.snapshots;
+    s.jobs.push_back({{"id", outcomes[i].id}, {"spec_hash", runs[i].job.spec_hash}, {"created", outcomes[i].created}});
+  }
+  return s;
+}
+
+}  // namespace adh::server

@@ -1,0 +1,24 @@
+#pragma once
+// Merging a results bundle (common/bundle) into the ledger: what POST /v1/import and the offline
+// `adhpackd import` share. Every record's spec hash is recomputed from its spec and code version
+// (an edited record is refused), then the whole bundle goes in in one transaction, deduplicated
+// by spec hash and code version against what the ledger already holds.
+#include "bundle/bundle.hpp"
+#include "server/store/ledger.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+
+namespace adh::server {
+
+struct ImportSummary {
+  std::size_t records = 0, imported = 0, existing = 0, snapshots = 0;
+  nlohmann::json jobs = nlohmann::json::array();  // [{"id", "spec_hash", "created"}] in record order
+  nlohmann::json to_json() const;
+};
+
+// Throws bundle::BundleError for a record that does not hold together; store errors pass through.
+ImportSummary import_bundle(store::Store& store, const bundle::Bundle& b, const std::filesystem::path& snapshot_dir);
+
+}  // namespace adh::server
