@@ -96,11 +96,14 @@ void Context::resolve() {
       if (std::find_if(std::begin(kConfigKeys), std::end(kConfigKeys), [&](const char* k) { return it.key() == k; }) !=
           std::end(kConfigKeys))
         continue;
-      std::string hint;
-      for (const char* k : kConfigKeys)
+      // Refused, not ignored: a misspelt "token" would otherwise send every write without one.
+      std::string hint, known;
+      for (const char* k : kConfigKeys) {
         if (edit_distance(api::ascii_lower(it.key()), k) <= 2) hint = " (did you mean '" + std::string(k) + "'?)";
-      std::cerr << "warning: the config file " << cfg_name << " has an unknown key '" << it.key() << "'" << hint
-                << "; it is ignored (known keys: url, token)\n";
+        known += std::string(known.empty() ? "" : ", ") + k;
+      }
+      throw CliError(kExitUsage, "the config file " + cfg_name + " has an unknown key '" + it.key() + "'" + hint,
+                     {"the keys a config file may hold: " + known});
     }
     // A token that others on the machine can read is a token they can use.
     std::error_code ec;

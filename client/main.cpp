@@ -49,6 +49,8 @@ int main(int argc, char** argv) {
   setup_download(app, ctx);
   setup_health(app, ctx);
   setup_plot(app, ctx);
+  setup_export(app, ctx);
+  setup_import(app, ctx);
 
   try {
     app.parse(argc, argv);

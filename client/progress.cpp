@@ -127,6 +127,7 @@ WaitResult wait_for_jobs(const Context& ctx, const std::vector<std::int64_t>& id
   std::map<std::size_t, double> last_fraction;
   std::map<std::size_t, std::optional<long long>> ahead;  // queue position at the last check
   std::map<std::size_t, Clock::time_point> ahead_checked;
+  std::map<std::size_t, std::optional<long long>> ahead_printed;  // the position the last line showed
   bool bar_drawn = false;
   auto clear_bar = [&] {
     if (bar_drawn) std::cerr << "\r\033[2K" << std::flush;
@@ -155,18 +156,22 @@ WaitResult wait_for_jobs(const Context& ctx, const std::vector<std::int64_t>& id
         continue;
       }
       if (quiet) continue;
-      if (state == "queued" && (!ahead_checked.count(i) || now - ahead_checked[i] >= kQueuedHeartbeat)) {
+      // The daemon reports the job's queue_position on every poll; only without it is the
+      // position worked out from the queue listing, and then at the heartbeat's pace.
+      if (state == "queued" && (j.contains("queue_position") || !ahead_checked.count(i) ||
+                                now - ahead_checked[i] >= kQueuedHeartbeat)) {
         ahead[i] = queued_ahead(ctx, j, ids[i]);
         ahead_checked[i] = now;
       }
       if (tty) continue;
       const Progress p = progress_of(j);
       const double waited = std::chrono::duration<double>(now - start).count();
-      if (state == "queued") {  // no progress to show: the queue position, then a heartbeat
-        if (last_state[i] != state || now - last_line[i] >= kQueuedHeartbeat) {
+      if (state == "queued") {  // no progress to show: the queue position as it moves, and a heartbeat
+        if (last_state[i] != state || now - last_line[i] >= kQueuedHeartbeat || ahead[i] != ahead_printed[i]) {
           std::cerr << "job " << ids[i] << ": queued, " << queued_text(ahead[i], waited) << '\n';
           last_state[i] = state;
           last_line[i] = now;
+          ahead_printed[i] = ahead[i];
         }
         continue;
       }

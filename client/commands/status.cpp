@@ -24,7 +24,7 @@ int run_status(const StatusOptions& o, Context& ctx) {
   if (ctx.format() == Format::json) return print_json(j), kExitOk;
   json flat = json::object();
   for (const char* k : {"id", "state", "scene", "seed", "sweep_id", "attempts", "created_at", "started_at", "finished_at", "error",
-                        "spec_hash", "code_version"})
+                        "spec_hash", "code_version", "label"})
     if (j.contains(k)) flat[k] = j[k];
   if (j.contains("progress") && j["progress"].is_object()) flat["progress"] = j["progress"];
   if (j.contains("result") && j["result"].is_object()) flat["result"] = j["result"];

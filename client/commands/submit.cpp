@@ -11,6 +11,7 @@ struct SubmitOptions {
   std::string spec;
   SubmitFlags flags;
   bool dry_run = false;
+  std::string label;
 };
 
 // A dry run whose expected wall time is above this gets a warning (a day).
@@ -68,7 +69,8 @@ int print_result(const Context& ctx, const json& job, Format f) {
 }
 
 int run_submit(const SubmitOptions& o, Context& ctx) {
-  const json spec = read_json_file(o.spec);
+  json spec = read_json_file(o.spec);
+  if (!o.label.empty() && spec.is_object()) spec["label"] = o.label;  // the server checks its length
   if (o.dry_run) return print_estimate(spec, ctx);
   const json job = ctx.post(std::string("/v1/jobs") + (o.flags.force ? "?force=true" : ""), spec);
   const std::int64_t id = job.at("id").get<std::int64_t>();
@@ -92,6 +94,7 @@ void setup_submit(CLI::App& app, Context& ctx) {
   auto* sub = app.add_subcommand("submit", "Submit one job spec (JSON, see schemas/v1/job_spec.schema.json)");
   sub->add_option("SPEC", opt->spec, "job spec file, or - for stdin")->required();
   add_submit_flags(sub, opt->flags, "wait for the job, then print its result", "run again even if an identical spec already ran");
+  sub->add_option("--label", opt->label, "free text for the lab, stored with the job (replaces the spec's label)");
   sub->add_flag("--dry-run", opt->dry_run, "print the time step and the expected steps and wall time; queue nothing");
   sub->footer(example(
       "  echo '{\"scene\":\"collision\",\"collision\":{\"velocity_m_s\":1.0}}' > collision.json\n"

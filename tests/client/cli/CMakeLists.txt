@@ -11,3 +11,29 @@ if(TARGET adhpack AND TARGET adhpackd)
     ADH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(client_cli_test adhpackd adhpack)
 endif()
+
+# deploy/quickstart.sh on the binaries of this tree, beside a busy port (tens of seconds).
+if(TARGET adhpack AND TARGET adhpackd)
+  adh_add_gtest(deploy_quickstart_test
+    SOURCES quickstart_test.cpp
+    LIBS nlohmann_json::nlohmann_json Boost::headers
+    LABELS client
+    TIMEOUT 600)
+  target_compile_definitions(deploy_quickstart_test PRIVATE BOOST_ASIO_NO_DEPRECATED
+    ADHPACKD_PATH="$<TARGET_FILE:adhpackd>" ADHPACK_PATH="$<TARGET_FILE:adhpack>"
+    ADH_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ADH_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  add_dependencies(deploy_quickstart_test adhpackd adhpack)
+endif()
+
+# Results exchange between two real daemons (export, import, refusals, adhpackd run --out).
+if(TARGET adhpack AND TARGET adhpackd)
+  find_package(OpenSSL REQUIRED)
+  adh_add_gtest(client_exchange_test
+    SOURCES exchange_test.cpp
+    LIBS nlohmann_json::nlohmann_json Boost::headers OpenSSL::Crypto
+    LABELS client
+    TIMEOUT 300)
+  target_compile_definitions(client_exchange_test PRIVATE BOOST_ASIO_NO_DEPRECATED
+    ADHPACKD_PATH="$<TARGET_FILE:adhpackd>" ADHPACK_PATH="$<TARGET_FILE:adhpack>")
+  add_dependencies(client_exchange_test adhpackd adhpack)
+endif()

@@ -408,13 +408,44 @@ TEST_F(CliTest, WaitOnAQueuedJobShowsItsPlaceAndKeepsReporting) {
                  {"deposition", {{"adhesion_number", 10.0}}}, {"fidelity", {{"preset", "draft"}}}};
     ids.push_back(submit(spec, "queued-" + std::to_string(seed) + ".json"));
   }
-  auto w = cli({"wait", std::to_string(ids.back()), "--wait-timeout", "12"});
+  // 13 s into the wait the job ahead is cancelled: the waited job moves up and the wait says so.
+  std::thread mover([&] {
+    std::this_thread::sleep_for(std::chrono::seconds(13));
+    cli({"cancel", std::to_string(ids[2])});
+  });
+  auto w = cli({"wait", std::to_string(ids.back()), "--wait-timeout", "16"});
+  mover.join();
   for (auto id : ids) cli({"cancel", std::to_string(id)});
   EXPECT_EQ(w.code, 1) << w.err;  // gave up waiting
   const std::string line = "job " + std::to_string(ids.back()) + ": queued, 1 queued ahead of it, waited ";
   std::size_t lines = 0;
   for (auto at = w.err.find(line); at != std::string::npos; at = w.err.find(line, at + 1)) ++lines;
   EXPECT_GE(lines, 2u) << "the position and then a heartbeat every 10 s:\n" << w.err;
+  const auto moved = w.err.find("job " + std::to_string(ids.back()) + ": queued, next for a worker, waited ");
+  ASSERT_NE(moved, std::string::npos) << "the new position once the job ahead left the queue:\n" << w.err;
+  EXPECT_GT(moved, w.err.rfind(line)) << w.err;
+}
+
+TEST_F(CliTest, LabelsAreKeptAndFilterListAndResults) {
+  const auto id = submit(kCollision, "labelled.json");  // no label: kCollision ran before, or runs now
+  auto labelled = cli({"--json", "submit", write("lab-label.json", json{{"scene", "collision"}, {"seed", 77},
+                                                                          {"collision", {{"velocity_m_s", 1.0}}}}),
+                       "--label", "batch 7", "--wait"});
+  ASSERT_EQ(labelled.code, 0) << labelled.err;
+  const auto lid = json::parse(labelled.out).at("job_id").get<std::int64_t>();
+  EXPECT_NE(lid, id);
+  EXPECT_EQ(json::parse(labelled.out).at("label"), "batch 7");
+  auto list = cli({"--json", "list", "--label", "batch 7"});
+  ASSERT_EQ(list.code, 0) << list.err;
+  const json items = json::parse(list.out);
+  ASSERT_EQ(items.size(), 1u) << list.out;
+  EXPECT_EQ(items[0]["id"], lid);
+  auto table = cli({"list", "--label", "batch 7"});
+  EXPECT_NE(table.out.find("batch 7"), std::string::npos) << table.out;
+  auto res = cli({"--json", "results", "--label", "batch 7"});
+  ASSERT_EQ(res.code, 0) << res.err;
+  ASSERT_EQ(json::parse(res.out).size(), 1u) << res.out;
+  EXPECT_EQ(json::parse(res.out)[0]["job_id"], lid);
 }
 
 TEST_F(CliTest, DryRunOfDaysWarns) {
@@ -459,15 +490,18 @@ TEST_F(CliTest, ResultsTableSaysWhyABedHasNoPhi) {
   EXPECT_NE(w.out.find("no phi/Z: " + reason.substr(0, 30)), std::string::npos) << w.out;
 }
 
-TEST_F(CliTest, ConfigFileWithAMisspeltKeyOrAnOpenTokenWarns) {
+TEST_F(CliTest, ConfigFileWithAMisspeltKeyIsRefusedAndAnOpenTokenWarns) {
   const auto xdg = *dir_ / "xdg-warn";
   fs::create_directories(xdg / "adhpack");
   const auto cfg = xdg / "adhpack" / "config.json";
   std::ofstream(cfg) << json{{"url", daemon_->url()}, {"tokne", kToken}}.dump();
   fs::permissions(cfg, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
+  // Refused (a usage error), naming the key and the keys a config file may hold: ignored, the
+  // misspelt token would send every write without one.
   auto r = run(ADHPACK_PATH, {"health"}, {{"XDG_CONFIG_HOME", xdg.string()}});
-  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("unknown key 'tokne' (did you mean 'token'?)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the keys a config file may hold: url, token"), std::string::npos) << r.err;
   // A token in a file every user can read.
   std::ofstream(cfg, std::ios::trunc) << json{{"url", daemon_->url()}, {"token", kToken}}.dump();
   fs::permissions(cfg, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read | fs::perms::others_read,

@@ -1,0 +1,115 @@
+// adhpack export DEST [filters] [--snapshots]: the results the filters select, with everything
+// needed to trust and reuse them elsewhere (canonical spec, spec hash, code version, seed, label,
+// submitter, host, times, the full result, optionally the H5MD snapshots), as a results bundle:
+// a directory with a manifest of SHA-256 checksums that `adhpack import` / `adhpackd import` merge.
+#include "bundle/bundle.hpp"
+#include "client/commands/commands.hpp"
+#include "client/output.hpp"
+
+namespace adh::client {
+namespace {
+using nlohmann::json;
+
+struct ExportOptions {
+  std::string dest;
+  std::optional<double> ad_min, ad_max, radius_um;
+  std::string fidelity, scene, label;
+  bool snapshots = false;
+  int limit = static_cast<int>(bundle::kMaxRecords);
+};
+
+std::vector<std::int64_t> selected_ids(const ExportOptions& o, Context& ctx) {
+  std::vector<std::int64_t> ids;
+  std::string cursor;
+  do {
+    Query q;
+    q.add("ad_min", o.ad_min).add("ad_max", o.ad_max).add("radius_um", o.radius_um);
+    q.add("fidelity", o.fidelity).add("scene", o.scene).add("label", o.label);
+    q.add("limit", std::optional<long long>(std::min(1000, o.limit - static_cast<int>(ids.size())))).add("cursor", cursor);
+    const json page = ctx.get("/v1/results" + q.str());
+    for (const auto& r : page.at("items")) ids.push_back(r.at("job_id").get<std::int64_t>());
+    cursor = page.contains("next_cursor") && page["next_cursor"].is_string() ? page["next_cursor"].get<std::string>() : "";
+  } while (!cursor.empty() && static_cast<int>(ids.size()) < o.limit);
+  return ids;
+}
+
+json value_or_null(const json& doc, const char* pointer) {
+  const json::json_pointer p(pointer);
+  return doc.contains(p) ? doc.at(p) : json();
+}
+
+int run_export(const ExportOptions& o, Context& ctx) {
+  const auto ids = selected_ids(o, ctx);
+  std::vector<json> records;
+  std::map<std::string, std::string> snapshots;
+  for (const auto id : ids) {
+    const std::string sid = std::to_string(id);
+    const json job = ctx.get("/v1/jobs/" + sid);
+    const json res = ctx.get("/v1/results/" + sid);
+    json record{{"spec", job.at("spec")},
+                {"spec_hash", job.at("spec_hash")},
+                {"code_version", job.at("code_version")},
+                {"seed", job.at("seed")},
+                {"scene", job.at("scene")},
+                {"label", value_or_null(job, "/label")},
+                {"submitter", value_or_null(job, "/submitter")},  // present once the ledger records one
+                {"host", value_or_null(res, "/result/provenance/host")},
+                {"created_at", job.at("created_at")},
+                {"finished_at", job.at("finished_at")},
+                {"origin_job_id", id},
+                {"result", res.at("result")},
+                {"snapshot", nullptr}};
+    // A run this ledger imported keeps the host and submitter it had where it ran.
+    if (job.contains("origin") && job["origin"].is_object()) {
+      for (const char* k : {"host", "submitter"})
+        if (record[k].is_null() && job["origin"].contains(k)) record[k] = job["origin"][k];
+    }
+    if (o.snapshots && res.value("has_snapshot", false)) {
+      const std::string target = "/v1/results/" + sid + "/snapshot";
+      HttpResponse r;
+      try {
+        r = ctx.http().request_with_timeout("GET", target, kDownloadTimeout, std::size_t{4} << 30);
+      } catch (const TransportError& e) {
+        throw CliError(kExitError, e.what());
+      }
+      if (r.status != 200) throw_http_error(r, "GET " + target);
+      const std::string path = std::string(bundle::kSnapshotDir) + "/" + sid + ".h5";
+      record["snapshot"] = path;
+      snapshots[path] = std::move(r.body);
+    }
+    records.push_back(std::move(record));
+  }
+  try {
+    bundle::write_bundle(o.dest, {std::string("adhpack ") + ADH_CODE_VERSION, ctx.url}, records, snapshots);
+  } catch (const bundle::BundleError& e) {
+    throw CliError(kExitError, std::string("cannot write the bundle: ") + e.what());
+  }
+  const json summary{{"bundle", o.dest}, {"records", records.size()}, {"snapshots", snapshots.size()}};
+  if (ctx.format() == Format::json) print_json(summary);
+  else print_fields(summary, ctx.format());
+  note("exported " + std::to_string(records.size()) + " result(s) to " + o.dest + "; merge it elsewhere with `adhpack import " +
+       o.dest + "`");
+  return kExitOk;
+}
+}  // namespace
+
+void setup_export(CLI::App& app, Context& ctx) {
+  auto opt = std::make_shared<ExportOptions>();
+  auto* sub = app.add_subcommand("export", "Write stored results (with spec, hash, code version, provenance) as a bundle");
+  sub->add_option("DEST", opt->dest, "a new directory for the bundle")->required();
+  sub->add_option("--ad-min", opt->ad_min, "adhesion number Ad >= X")->check(CLI::NonNegativeNumber);
+  sub->add_option("--ad-max", opt->ad_max, "adhesion number Ad <= Y")->check(CLI::NonNegativeNumber);
+  sub->add_option("--radius-um", opt->radius_um, "sphere radius in um (exact)")->check(CLI::PositiveNumber);
+  sub->add_option("--fidelity", opt->fidelity, "fidelity preset")->check(CLI::IsMember({"draft", "standard", "reference"}));
+  sub->add_option("--scene", opt->scene, "scene")->check(CLI::IsMember({"collision", "pull_off", "deposition"}));
+  sub->add_option("--label", opt->label, "only results of jobs with exactly this label");
+  sub->add_flag("--snapshots", opt->snapshots, "include the H5MD snapshots of depositions");
+  sub->add_option("--limit", opt->limit, "at most this many results")
+      ->check(CLI::Range(1, static_cast<int>(bundle::kMaxRecords)))
+      ->capture_default_str();
+  sub->footer(example("  adhpack export silica-5um --label 'silica 5 um' --snapshots\n"
+                      "  adhpack --url http://other-lab:8080 export their-runs --scene deposition"));
+  on_run(sub, ctx, opt, run_export);
+}
+
+}  // namespace adh::client
