@@ -31,11 +31,15 @@ find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # The engine is built where it runs (deploy/install-deps.sh + cmake): tuning for this CPU (AVX2/
-# AVX-512, FMA) is 1.3x on the contact loop (docs/performance.md). Turn it off for a binary that
-# must run on other machines. No errno from sqrt: the engine never reads errno, and the check
-# costs a branch per root in the contact loop.
+# AVX-512, FMA) is 1.3x on the contact loop (docs/performance.md). A binary that must run on other
+# machines (a shared install, a cluster of mixed CPUs) is built with -DADH_NATIVE=OFF, or with
+# -DADH_MARCH=<the oldest CPU's level, e.g. x86-64-v3> (docs/lab-admin.md). No errno from sqrt: the
+# engine never reads errno, and the check costs a branch per root in the contact loop.
 option(ADH_NATIVE "Tune the build for this machine's CPU (-march=native)" ON)
-if(ADH_NATIVE)
+set(ADH_MARCH "" CACHE STRING "Target this CPU level instead of this machine's (-march=VALUE, e.g. x86-64-v3); overrides ADH_NATIVE")
+if(ADH_MARCH)
+  add_compile_options(-march=${ADH_MARCH})
+elseif(ADH_NATIVE)
   add_compile_options(-march=native)
 endif()
 add_compile_options(-fno-math-errno)
@@ -66,3 +70,14 @@ endif()
 # The project's own documentation, where deploy/adhpackd.service's Documentation= points.
 install(FILES README.md ARCHITECTURE.md DESTINATION share/doc/adhpack)
 install(DIRECTORY docs/ DESTINATION share/doc/adhpack/docs)
+install(FILES deploy/adhpackd.example.json DESTINATION share/doc/adhpack/examples)
+# The systemd unit, naming the installed binary and docs: deploy/adhpackd.service is written for
+# the default prefix (/usr/local); at install time its paths become those of the prefix in use
+# (cmake --install --prefix P gives P/bin/adhpackd). systemd reads PREFIX/lib/systemd/system for
+# /usr/local and /usr; other prefixes copy or link it into /etc/systemd/system (docs/lab-admin.md).
+install(CODE "
+  file(READ \"${CMAKE_SOURCE_DIR}/deploy/adhpackd.service\" _unit)
+  string(REPLACE \"/usr/local/\" \"\${CMAKE_INSTALL_PREFIX}/\" _unit \"\${_unit}\")
+  file(WRITE \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/lib/systemd/system/adhpackd.service\" \"\${_unit}\")
+  message(STATUS \"Installing: \$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/lib/systemd/system/adhpackd.service\")
+")

@@ -6,7 +6,9 @@
 #   bash deploy/quickstart.sh                 # port 8080 (another free one if 8080 is taken), data in ~/.local/share/adhpack
 #   PORT=9090 ADHPACK_DATA=/tmp/adh bash deploy/quickstart.sh   # a PORT you name must be free, or it stops
 #   SKIP_DEPS=1 bash deploy/quickstart.sh     # dependencies already installed
+#   SKIP_BUILD=1 BUILD_DIR=build ...          # binaries already built in BUILD_DIR
 #   BUILD_DIR=build-x SWEEP=my-sweep.json ... # another build directory, another sweep
+#   PREFERRED_PORT=9191 ...                   # the port tried first when PORT is not given (8080)
 #
 # The demo: 4 values of Ad, draft fidelity, 150 spheres of 1 um in a 6 r_p box entering through the
 # inlet (examples/demo-sweep.json) -- a few minutes on two cores; every run settles and reports phi
@@ -16,7 +18,7 @@ set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 PORT_GIVEN="${PORT:-}"
-PORT="${PORT:-8080}"
+PORT="${PORT:-${PREFERRED_PORT:-8080}}"
 DATA="${ADHPACK_DATA:-$HOME/.local/share/adhpack}"
 JOBS="${JOBS:-2}"
 SWEEP="${SWEEP:-examples/demo-sweep.json}"
@@ -26,9 +28,12 @@ if [ "${SKIP_DEPS:-0}" != "1" ]; then
   bash deploy/install-deps.sh
 fi
 
-cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release -DADH_BUILD_SERVER=ON -DADH_BUILD_CLIENT=ON -DADH_SKIP_MODULES=
-cmake --build "$BUILD" -j"$JOBS" --target adhpackd adhpack
+if [ "${SKIP_BUILD:-0}" != "1" ]; then
+  cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release -DADH_BUILD_SERVER=ON -DADH_BUILD_CLIENT=ON -DADH_SKIP_MODULES=
+  cmake --build "$BUILD" -j"$JOBS" --target adhpackd adhpack
+fi
 
+case "$BUILD" in /*) ;; *) BUILD="$PWD/$BUILD" ;; esac  # the hints at the end work from any directory
 ADHPACKD="$BUILD/server/adhpackd"
 ADHPACK="$BUILD/client/adhpack"
 
@@ -44,6 +49,7 @@ if port_busy "$PORT"; then
 fi
 
 mkdir -p "$DATA"
+DATA="$(cd "$DATA" && pwd)"
 LOG="$DATA/quickstart-adhpackd.log"
 : >"$LOG"
 "$ADHPACKD" serve --data "$DATA" --listen "127.0.0.1:${LISTEN_PORT}" >"$LOG" 2>&1 &

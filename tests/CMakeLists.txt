@@ -27,7 +27,7 @@ function(adh_add_module_subdirectories)
 endfunction()
 
 # Each test folder may hold sub-folders (one per module) with their own CMakeLists.txt.
-foreach(dir unit physics server client)
+foreach(dir unit physics server client deploy)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
