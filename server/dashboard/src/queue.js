@@ -110,7 +110,7 @@ export function render(view) {
         const text = h('span', { class: 'muted' });
         const eta = h('td', {});
         progressCells.set(j.id, { bar, text, eta });
-        const row = h('tr', { 'data-job': j.id }, h('td', {}, jobLink(j)), h('td', {}, j.scene), h('td', {}, j.spec?.label ?? ''),
+        const row = h('tr', { 'data-job': j.id }, h('td', {}, jobLink(j)), h('td', {}, j.scene), h('td', {}, j.label ?? ''),
           h('td', {}, j.sweep_id ?? ''), h('td', {}, (j.started_at || '').replace('T', ' ').slice(0, 19)),
           h('td', {}, bar, ' ', text), eta, h('td', {}, cancelButton(j)));
         paintProgress(j.id, j.progress);
@@ -118,7 +118,7 @@ export function render(view) {
         return row;
       }) : [emptyRow(8, 'nothing running')]));
       if (!same(queued, wait)) queued.replaceChildren(...(wait.length ? wait.map((j, i) => h('tr', { 'data-job': j.id },
-        h('td', { class: 'num' }, i + 1), h('td', {}, jobLink(j)), h('td', {}, j.scene), h('td', {}, j.spec?.label ?? ''),
+        h('td', { class: 'num' }, i + 1), h('td', {}, jobLink(j)), h('td', {}, j.scene), h('td', {}, j.label ?? ''),
         h('td', {}, j.sweep_id ?? ''), h('td', {}, j.created_at.replace('T', ' ').slice(0, 19)),
         h('td', {}, cancelButton(j)))) : [emptyRow(7, 'the queue is empty')]));
       const ended = failed.concat(cancelled).sort((a, b) => (b.finished_at || '').localeCompare(a.finished_at || '')).slice(0, 20);
