@@ -1,8 +1,9 @@
-# adhpack: the thin CLI client of adhpackd. It speaks HTTP/JSON only: nlohmann_json, Beast
-# (header-only), CLI11 and the header-only common/api/ascii.hpp (header names) -- never the engine
-# (adh_engine/adh_scene) or another library of common/.
+# adhpack: the thin CLI client of adhpackd. It speaks HTTP(S)/JSON only: nlohmann_json, Beast
+# (header-only), OpenSSL, CLI11 and the header-only common/api/ascii.hpp (header names) -- never
+# the engine (adh_engine/adh_scene) or another library of common/.
 find_package(Boost 1.74 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+find_package(OpenSSL REQUIRED)  # https:// (Beast's ssl_stream), the certificate checked against the host
 
 add_executable(adhpack
   main.cpp
@@ -25,7 +26,8 @@ add_executable(adhpack
   commands/health.cpp
   commands/plot.cpp)
 target_include_directories(adhpack PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(adhpack PRIVATE nlohmann_json::nlohmann_json Boost::headers CLI11::CLI11 Threads::Threads)
+target_link_libraries(adhpack PRIVATE nlohmann_json::nlohmann_json Boost::headers CLI11::CLI11 Threads::Threads
+                                      OpenSSL::SSL OpenSSL::Crypto)
 target_compile_definitions(adhpack PRIVATE BOOST_ASIO_NO_DEPRECATED ADH_CODE_VERSION="${ADH_CODE_VERSION}")
 adh_no_gcc12_restrict_false_positives(adhpack)  # top-level CMakeLists.txt says why
 install(TARGETS adhpack RUNTIME DESTINATION bin)

@@ -49,7 +49,7 @@ bool from_another_server(const HttpResponse& r) {
 }
 
 // The keys a config file may hold; anything else is most likely a misspelling.
-constexpr const char* kConfigKeys[] = {"url", "token"};
+constexpr const char* kConfigKeys[] = {"url", "token", "ca_file"};
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> d(b.size() + 1);
@@ -88,7 +88,7 @@ void Context::resolve() {
       throw CliError(kExitError, "the config file " + path->string() + " is not valid JSON", {e.what()});
     }
     if (!cfg.is_object()) throw CliError(kExitError, "the config file " + path->string() + " must hold a JSON object");
-    for (const char* k : {"url", "token"})
+    for (const char* k : kConfigKeys)
       if (cfg.contains(k) && !cfg[k].is_string())
         throw CliError(kExitError, "the config file " + path->string() + ": '" + k + "' must be a string");
     cfg_name = path->string();
@@ -100,7 +100,7 @@ void Context::resolve() {
       for (const char* k : kConfigKeys)
         if (edit_distance(api::ascii_lower(it.key()), k) <= 2) hint = " (did you mean '" + std::string(k) + "'?)";
       std::cerr << "warning: the config file " << cfg_name << " has an unknown key '" << it.key() << "'" << hint
-                << "; it is ignored (known keys: url, token)\n";
+                << "; it is ignored (known keys: url, token, ca_file)\n";
     }
     // A token that others on the machine can read is a token they can use.
     std::error_code ec;
@@ -117,6 +117,9 @@ void Context::resolve() {
   if (!g.token.empty()) token = g.token;
   else if (!env("ADHPACK_TOKEN").empty()) token = env("ADHPACK_TOKEN");
   else if (cfg.contains("token")) token = cfg["token"].get<std::string>();
+  if (!g.ca_file.empty()) ca_file = g.ca_file;
+  else if (!env("ADHPACK_CA_FILE").empty()) ca_file = env("ADHPACK_CA_FILE");
+  else if (cfg.contains("ca_file")) ca_file = cfg["ca_file"].get<std::string>();
   try {
     (void)parse_url(url);
   } catch (const std::invalid_argument& e) {
@@ -128,8 +131,10 @@ HttpClient Context::http() const {
   Timeouts t;
   t.connect = std::chrono::milliseconds(static_cast<long long>(g.connect_timeout_s * 1000));
   t.request = std::chrono::milliseconds(static_cast<long long>(g.timeout_s * 1000));
-  return HttpClient(parse_url(url), token, t);
+  return HttpClient(parse_url(url), token, t, TlsOptions{ca_file});
 }
+
+std::string Context::whoami() const { return get("/v1/whoami").at("name").get<std::string>(); }
 
 HttpResponse Context::raw(const std::string& method, const std::string& target, const std::string& body) const {
   try {

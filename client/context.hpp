@@ -41,7 +41,7 @@ class CliError : public std::runtime_error {
 enum class Format { table, json, csv };
 
 struct GlobalOptions {
-  std::string url, token, config_file;
+  std::string url, token, config_file, ca_file;
   bool json = false, csv = false;
   double timeout_s = 30;
   double connect_timeout_s = 5;
@@ -52,13 +52,16 @@ struct Context {
   std::string url;         // resolved
   std::string token;       // resolved (may be empty)
   std::string url_source;  // "--url", "ADHPACK_URL", the config file, or "default"
+  std::string ca_file;     // resolved: --ca-file, ADHPACK_CA_FILE or "ca_file" (empty: the system's CAs)
   std::function<int()> run;  // set by the chosen subcommand's callback
 
-  // Resolves URL and token: flags, then ADHPACK_URL/ADHPACK_TOKEN, then the config file
+  // Resolves URL, token and CA file: flags, then ADHPACK_URL/ADHPACK_TOKEN/ADHPACK_CA_FILE, then the config file
   // ($XDG_CONFIG_HOME/adhpack/config.json, else ~/.config/adhpack/config.json), then the default.
   void resolve();
   Format format() const { return g.json ? Format::json : g.csv ? Format::csv : Format::table; }
   HttpClient http() const;
+  // The name the daemon records as this client's submitter (GET /v1/whoami).
+  std::string whoami() const;
 
   // JSON calls: 2xx → the parsed body; anything else → CliError with the problem+json shown.
   nlohmann::json get(const std::string& target) const;

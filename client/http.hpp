@@ -7,6 +7,10 @@
 #include <stdexcept>
 #include <string>
 
+namespace boost::asio {
+class io_context;
+}
+
 namespace adh::client {
 
 // How long one step may take before the client gives up.
@@ -20,7 +24,8 @@ struct Url {
   std::string scheme, host, port, base;  // base: path prefix without a trailing '/'
   std::string str() const;
 };
-// Parses http://HOST[:PORT][/PREFIX]; throws std::invalid_argument with a readable reason.
+// Parses http(s)://HOST[:PORT][/PREFIX] (port 80 or 443 by default); throws std::invalid_argument
+// with a readable reason.
 Url parse_url(const std::string& text);
 
 struct HttpResponse {
@@ -36,9 +41,16 @@ class TransportError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// How an https:// server's certificate is checked: always against its host name, and against
+// the system's CA store unless ca_file names the one CA (PEM) to trust instead.
+struct TlsOptions {
+  std::string ca_file;
+};
+
 class HttpClient {
  public:
-  HttpClient(Url url, std::string token, Timeouts t) : url_(std::move(url)), token_(std::move(token)), t_(t) {}
+  HttpClient(Url url, std::string token, Timeouts t, TlsOptions tls = {})
+      : url_(std::move(url)), token_(std::move(token)), t_(t), tls_(std::move(tls)) {}
   HttpResponse request(const std::string& method, const std::string& target, const std::string& body = "",
                        const std::string& content_type = "application/json",
                        std::size_t body_limit = 64u << 20) const;
@@ -50,9 +62,15 @@ class HttpClient {
   HttpResponse do_request(const std::string& method, const std::string& target, const std::string& body,
                           const std::string& content_type, std::chrono::milliseconds request_timeout,
                           std::size_t body_limit) const;
+  // Writes the request and reads the reply over a connected stream (TCP, or TLS over TCP).
+  template <class Stream>
+  HttpResponse exchange(Stream& stream, boost::asio::io_context& ioc, const std::string& method,
+                        const std::string& target, const std::string& body, const std::string& content_type,
+                        std::chrono::milliseconds request_timeout, std::size_t body_limit) const;
   Url url_;
   std::string token_;
   Timeouts t_;
+  TlsOptions tls_;
 };
 
 // Percent-encodes a query value.

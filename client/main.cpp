@@ -19,14 +19,16 @@ int main(int argc, char** argv) {
       "\nServer: --url, else ADHPACK_URL, else \"url\" in $XDG_CONFIG_HOME/adhpack/config.json, else " +
       std::string(kDefaultUrl) +
       ".\nToken (write endpoints): --token, else ADHPACK_TOKEN, else \"token\" in the config file.\n"
+      "CA for https:// (default: the system's): --ca-file, else ADHPACK_CA_FILE, else \"ca_file\" in the config file.\n"
       "Exit codes: 0 ok, 1 error, 2 usage, 3 job failed or cancelled, 4 auth, 5 not found, 130 interrupted wait.\n"
       "\nExample:\n  adhpack --url http://127.0.0.1:8080 submit examples/collision.json --wait\n"
       "  adhpack results --ad-min 1 --csv > phi_z.csv\n");
   app.require_subcommand(1);
   app.fallthrough();  // global options are accepted after the subcommand too
-  app.add_option("--url", ctx.g.url, "adhpackd base URL (http://HOST:PORT)");
+  app.add_option("--url", ctx.g.url, "adhpackd base URL (http://HOST:PORT or https://HOST:PORT)");
   app.add_option("--token", ctx.g.token, "bearer token for write endpoints");
-  app.add_option("--config", ctx.g.config_file, "config file (JSON: {\"url\": ..., \"token\": ...})");
+  app.add_option("--config", ctx.g.config_file, "config file (JSON: {\"url\": ..., \"token\": ..., \"ca_file\": ...})");
+  app.add_option("--ca-file", ctx.g.ca_file, "PEM CA certificate(s) to verify an https:// daemon with (default: the system's)");
   auto* json_flag = app.add_flag("--json", ctx.g.json, "print JSON (for scripts)");
   app.add_flag("--csv", ctx.g.csv, "print CSV with a header row (for scripts)")->excludes(json_flag);
   app.add_option("--timeout", ctx.g.timeout_s, "seconds to wait for each HTTP reply")

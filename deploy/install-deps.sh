@@ -14,12 +14,13 @@ BUILD_PACKAGES=(
   voro++-dev              # Voronoi cells
   libcli11-dev            # command-line parsing
   libspdlog-dev           # logging
-  libssl-dev              # SHA-256 of canonical job specs (dedup)
+  libssl-dev              # TLS (https), SHA-256 of job specs and of tokens, random tokens
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 TEST_PACKAGES=(
   curl hdf5-tools python3
   chromium                # the dashboard's browser test (tests/server/dashboard), headless
+  openssl                 # the TLS tests make their own CA and certificate with it
   clang-14 libfuzzer-14-dev libclang-rt-14-dev  # .ci/run: the ASan + UBSan tree and the fuzzers (tests/fuzz)
 )
 # Optional: the side-by-side LAMMPS benchmark and the HTTP load benchmark.

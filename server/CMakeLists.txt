@@ -1,11 +1,12 @@
 # adhpackd: the daemon. adh_server holds the serve mode (HTTP, jobs, store, config) and runs it
 # from a ServeOptions (run_serve); the executable adds the command line (CLI11: main.cpp, the
-# `serve` flags in serve_cli.cpp) and the one-shot `run` mode. The tests link adh_server without
+# `serve` flags in serve_cli.cpp, `token` in token_command.cpp) and the one-shot `run` mode. The tests link adh_server without
 # CLI11.
 find_package(Boost 1.74 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(spdlog CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+find_package(OpenSSL REQUIRED)  # TLS (Beast's ssl_stream), token hashes and random tokens
 
 # The API contract (schemas/v1/*.schema.json and schemas/openapi.json) is compiled in, so the
 # daemon validates and serves exactly the files of the commit it was built from.
@@ -31,6 +32,8 @@ add_library(adh_server STATIC
   config/serve_options.cpp
   store/sqlite.cpp
   store/ledger.cpp
+  store/tokens.cpp
+  auth/tokens.cpp
   jobs/job_manager.cpp
   http/problem.cpp
   http/query.cpp
@@ -47,7 +50,7 @@ add_library(adh_server STATIC
 target_include_directories(adh_server PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/common)
 target_link_libraries(adh_server
   PUBLIC adh_api adh_scene adh_eos nlohmann_json::nlohmann_json Boost::headers spdlog::spdlog Threads::Threads
-  PRIVATE SQLite::SQLite3 adh_snapshot adh_analysis)
+  PRIVATE SQLite::SQLite3 adh_snapshot adh_analysis OpenSSL::SSL OpenSSL::Crypto)
 # Beast/Asio as header-only, no deprecated interfaces.
 target_compile_definitions(adh_server PUBLIC BOOST_ASIO_NO_DEPRECATED)
 adh_no_gcc12_restrict_false_positives(adh_server)  # top-level CMakeLists.txt says why
@@ -57,7 +60,7 @@ adh_no_gcc12_restrict_false_positives(adh_server)  # top-level CMakeLists.txt sa
 add_subdirectory(dashboard)
 target_compile_definitions(adh_server PRIVATE ADH_DASHBOARD_BUILD_DIR="${ADH_DASHBOARD_BUILD_DIR}")
 
-add_executable(adhpackd main.cpp serve_cli.cpp run_command.cpp)
+add_executable(adhpackd main.cpp serve_cli.cpp token_command.cpp run_command.cpp)
 target_link_libraries(adhpackd PRIVATE adh_server adh_scene adh_api CLI11::CLI11)
 if(ADH_DASHBOARD_BUILT)
   add_dependencies(adhpackd adh_dashboard)

@@ -1,8 +1,10 @@
-// adhpackd: `serve` runs the lab's daemon; `run` runs one job spec here (batch schedulers).
+// adhpackd: `serve` runs the lab's daemon; `run` runs one job spec here (batch schedulers);
+// `token` manages the lab's named tokens.
 #include <CLI/CLI.hpp>
 
 #include "server/run_command.hpp"
 #include "server/serve_cli.hpp"
+#include "server/token_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"adhpackd: adhesive DEM simulation service"};
@@ -10,6 +12,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   adh::server::add_run_command(app, exit_code);
   adh::server::add_serve_command(app, exit_code);
+  adh::server::add_token_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -38,12 +38,15 @@ void register_serve(CLI::App& app, std::function<void(int)> done) {
   cmd->add_option("--dashboard-dir", opts->dashboard_dir,
                   "folder of the bundled dashboard served at / (default: the installed one, else the build tree's)")
       ->check(CLI::ExistingDirectory);
+  cmd->add_flag("--read-token-required", opts->read_token_required,
+                "reads need a token too (named or --token-file); /healthz and /readyz stay open");
+  cmd->add_option("--tls-cert", opts->tls_cert, "PEM certificate (chain) to serve https with; needs --tls-key");
+  cmd->add_option("--tls-key", opts->tls_key, "PEM private key of --tls-cert");
   cmd->callback([cmd, opts, config, done = std::move(done)] {
     ServeOptions o = *opts;
     if (!config->empty()) {
       std::string given = ",";  // keys set by a flag, which win over the file
-      for (const char* f : {"listen", "data", "workers", "io_threads", "token_file", "drain_timeout_s", "log_level",
-                            "allowed_hosts", "allowed_origins"}) {
+      for (const char* f : kConfigKeys) {
         std::string flag = std::string("--") + f;
         for (auto& c : flag) c = c == '_' ? '-' : c;
         if (flag == "--drain-timeout-s") flag = "--drain-timeout";

@@ -82,10 +82,18 @@ http::HostPolicy host_policy(const ServeOptions& o) {
 int run_serve(const ServeOptions& o) {
   spdlog::set_level(spdlog::level::from_str(o.log_level));
   ListenAddress addr;
+  std::optional<http::TlsFiles> tls;
   std::optional<std::string> token;
   std::unique_ptr<DataDirLock> lock;
   try {
     addr = parse_listen(o.listen);
+    if (o.tls_cert.empty() != o.tls_key.empty())
+      throw std::runtime_error(o.tls_cert.empty() ? "--tls-key needs --tls-cert (the certificate it belongs to)"
+                                                  : "--tls-cert needs --tls-key (the certificate's private key)");
+    if (!o.tls_cert.empty()) {
+      tls = http::TlsFiles{o.tls_cert, o.tls_key};
+      http::check_tls_files(*tls);
+    }
     if (!o.token_file.empty()) {
       token = read_token_file(o.token_file);
       // Anyone who can read the token can submit and cancel jobs.
@@ -121,22 +129,34 @@ int run_serve(const ServeOptions& o) {
                        {false}, {0}, {}, host_policy(o)};
   const auto dashboard = dashboard_assets(o);
   if (dashboard) ctx.dashboard = &*dashboard;
+  ctx.read_token_required = o.read_token_required;
 
   boost::asio::io_context ioc(o.io_threads);
   std::unique_ptr<http::Server> server;
   try {
-    server = std::make_unique<http::Server>(ioc, ctx, addr.host, addr.port);
+    server = std::make_unique<http::Server>(ioc, ctx, addr.host, addr.port, tls);
   } catch (const std::exception& e) {
     spdlog::error("cannot listen on {}: {}", o.listen, e.what());
     return 2;
   }
   jobs.start();
   server->start();
-  spdlog::info("adhpackd {} listening on {}:{} with {} worker(s), data in {}{}", version, addr.host, server->port(),
-               workers, o.data.string(), token ? ", writes need a token" : "");
-  if (exposed_without_token(addr, token.has_value()))
+  const bool named_tokens = store.tokens_configured();
+  const bool writes_guarded = token.has_value() || named_tokens;
+  spdlog::info("adhpackd {} listening on {}:{}{} with {} worker(s), data in {}{}{}", version, addr.host, server->port(),
+               tls ? " (https)" : "", workers, o.data.string(), o.read_token_required ? ", reads and writes need a token" : writes_guarded ? ", writes need a token" : "",
+               named_tokens ? " (named tokens: adhpackd token list)" : "");
+  if (o.read_token_required && !writes_guarded)
+    spdlog::warn("--read-token-required with no token yet: nothing but /healthz and /readyz answers until "
+                 "`adhpackd token --data {} add NAME` makes one",
+                 o.data.string());
+  if (exposed_without_token(addr, writes_guarded))
     spdlog::warn("listening on {} beyond loopback WITHOUT a token: anyone who reaches the port can submit and cancel "
                  "jobs; give --token-file (docs/security.md)",
+                 addr.host);
+  else if (!tls && exposed_without_token(addr, false))
+    spdlog::warn("listening on {} beyond loopback over plain HTTP: tokens and results cross the network in clear "
+                 "text; give --tls-cert and --tls-key (docs/lab-admin.md)",
                  addr.host);
 
   boost::asio::signal_set signals(ioc, SIGINT, SIGTERM);

@@ -50,6 +50,19 @@ inline void add_submit_flags(CLI::App* sub, SubmitFlags& f, const std::string& w
   sub->add_option("--wait-timeout", f.wait_timeout_s, "give up waiting after this many seconds (0: never)");
 }
 
+// --mine / --by NAME: only the work of one submitter (the daemon records a token's name).
+struct SubmitterFilter {
+  bool mine = false;
+  std::string by;
+};
+inline void add_submitter_flags(CLI::App* sub, SubmitterFilter& f, const std::string& what) {
+  auto* mine = sub->add_flag("--mine", f.mine, "only " + what + " submitted with this client's token");
+  sub->add_option("--by", f.by, "only " + what + " submitted by NAME (a token name, shared-token, anonymous)")
+      ->excludes(mine);
+}
+// The submitter to filter on: empty for everyone, this token's name for --mine.
+inline std::string submitter_of(const SubmitterFilter& f, const Context& ctx) { return f.mine ? ctx.whoami() : f.by; }
+
 // Registers `run` as what happens after parsing when this subcommand is chosen.
 template <class Options, class Run>
 void on_run(CLI::App* sub, Context& ctx, std::shared_ptr<Options> opt, Run run) {

@@ -1,4 +1,4 @@
-// adhpack list [--state S] [--sweep ID]: GET /v1/jobs, following next_cursor up to --limit.
+// adhpack list [--state S] [--sweep ID] [--mine | --by NAME]: GET /v1/jobs, following next_cursor up to --limit.
 #include "client/commands/commands.hpp"
 #include "client/output.hpp"
 
@@ -9,28 +9,30 @@ using nlohmann::json;
 struct ListOptions {
   std::string state;
   std::optional<long long> sweep_id;
+  SubmitterFilter who;
   int limit = 100;
 };
 
 int run_list(const ListOptions& o, Context& ctx) {
+  const std::string submitter = submitter_of(o.who, ctx);
   json items = json::array();
   std::string cursor;
   do {
     Query q;
-    q.add("state", o.state).add("sweep_id", o.sweep_id).add("limit", std::optional<long long>(std::min(1000, o.limit - static_cast<int>(items.size()))));
+    q.add("submitter", submitter).add("state", o.state).add("sweep_id", o.sweep_id).add("limit", std::optional<long long>(std::min(1000, o.limit - static_cast<int>(items.size()))));
     q.add("cursor", cursor);
     json page = ctx.get("/v1/jobs" + q.str());
     for (auto& j : page.at("items")) items.push_back(std::move(j));
     cursor = page.contains("next_cursor") && page["next_cursor"].is_string() ? page["next_cursor"].get<std::string>() : "";
   } while (!cursor.empty() && static_cast<int>(items.size()) < o.limit);
   if (ctx.format() == Format::json) return print_json(items), kExitOk;
-  Table t{{"id", "state", "scene", "sweep", "created", "progress", "error"}, {}};
+  Table t{{"id", "state", "scene", "sweep", "created", "submitter", "progress", "error"}, {}};
   for (const auto& j : items) {
     std::string prog;
     if (j.contains("progress") && j["progress"].is_object())
       prog = fmt_num(100.0 * j["progress"].value("fraction", 0.0), 3) + "%";
     t.rows.push_back({cell_at(j, "/id"), cell_at(j, "/state"), cell_at(j, "/scene"), cell_at(j, "/sweep_id"),
-                      cell_at(j, "/created_at"), prog, cell_at(j, "/error")});
+                      cell_at(j, "/created_at"), cell_at(j, "/submitter"), prog, cell_at(j, "/error")});
   }
   print_table(t, ctx.format());
   if (!cursor.empty()) note("more jobs than --limit " + std::to_string(o.limit) + "; raise --limit to see them");
@@ -44,6 +46,7 @@ void setup_list(CLI::App& app, Context& ctx) {
   sub->add_option("--state", opt->state, "only jobs in this state")
       ->check(CLI::IsMember({"queued", "running", "succeeded", "failed", "cancelled"}));
   sub->add_option("--sweep", opt->sweep_id, "only jobs of this sweep")->check(id_check());
+  add_submitter_flags(sub, opt->who, "jobs");
   sub->add_option("--limit", opt->limit, "at most this many jobs")->check(CLI::Range(1, 1000000))->capture_default_str();
   sub->footer(example("  adhpack list --state running\n  adhpack list --sweep 3 --csv"));
   on_run(sub, ctx, opt, run_list);

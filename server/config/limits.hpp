@@ -22,6 +22,8 @@ inline constexpr std::chrono::seconds kReadTimeout{30};         // the body must
 inline constexpr std::chrono::seconds kWriteTimeout{60};        // a response must be taken in this time
 inline constexpr std::chrono::seconds kLingerTimeout{2};        // after a refused request, drain input this long
 inline constexpr std::size_t kLingerMaxBytes = 8u << 20;        // ... or this many bytes, then close
+inline constexpr std::chrono::seconds kTlsHandshakeTimeout{10}; // https: from connect to the end of the TLS handshake
+inline constexpr std::chrono::seconds kTlsShutdownTimeout{2};   // https: wait this long for the peer's close_notify
 inline constexpr std::chrono::seconds kSseMaxDuration{24 * 3600};  // one event stream stays open at most this
 inline constexpr std::chrono::milliseconds kSsePollInterval{250};  // how often an event stream checks progress
 inline constexpr std::chrono::seconds kSseKeepAlive{15};        // comment line to keep proxies from closing

@@ -64,10 +64,8 @@ void apply_config_file(const std::filesystem::path& path, ServeOptions& o, const
   if (!j.is_object()) throw std::runtime_error("config file " + path.string() + " must hold a JSON object");
   auto wanted = [&](const char* k) { return j.contains(k) && given.find(std::string(",") + k + ",") == std::string::npos; };
   for (auto it = j.begin(); it != j.end(); ++it) {
-    static const char* known[] = {"listen",          "data",      "workers",       "io_threads",     "token_file",
-                                  "drain_timeout_s", "log_level", "allowed_hosts", "allowed_origins"};
     bool ok = false;
-    for (const char* k : known) ok = ok || it.key() == k;
+    for (const char* k : kConfigKeys) ok = ok || it.key() == k;
     if (!ok) throw std::runtime_error("config file " + path.string() + ": unknown key '" + it.key() + "'");
   }
   try {
@@ -80,6 +78,9 @@ void apply_config_file(const std::filesystem::path& path, ServeOptions& o, const
     if (wanted("log_level")) o.log_level = j["log_level"].get<std::string>();
     if (wanted("allowed_hosts")) o.allowed_hosts = j["allowed_hosts"].get<std::vector<std::string>>();
     if (wanted("allowed_origins")) o.allowed_origins = j["allowed_origins"].get<std::vector<std::string>>();
+    if (wanted("read_token_required")) o.read_token_required = j["read_token_required"].get<bool>();
+    if (wanted("tls_cert")) o.tls_cert = j["tls_cert"].get<std::string>();
+    if (wanted("tls_key")) o.tls_key = j["tls_key"].get<std::string>();
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error("config file " + path.string() + ": " + e.what());
   }

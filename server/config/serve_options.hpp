@@ -22,6 +22,9 @@ struct ServeOptions {
   std::vector<std::string> allowed_origins;
   // The dashboard's bundle; empty: the installed copy beside the executable, else the build tree's.
   std::filesystem::path dashboard_dir;
+  bool read_token_required = false;   // reads need a token too (/healthz and /readyz stay open)
+  std::filesystem::path tls_cert;     // PEM certificate chain; with tls_key, the daemon speaks https only
+  std::filesystem::path tls_key;      // PEM private key of tls_cert
 };
 
 struct ListenAddress {
@@ -38,9 +41,14 @@ bool exposed_without_token(const ListenAddress& addr, bool has_token);
 // Reads the token (first line, surrounding whitespace removed); throws if missing or empty.
 std::string read_token_file(const std::filesystem::path& path);
 
-// Applies the keys of a JSON config file ({"listen", "data", "workers", "io_threads",
-// "token_file", "drain_timeout_s", "log_level", "allowed_hosts", "allowed_origins"}) to `opts`, except those named in `given`
-// (set on the command line). Unknown keys are an error.
+// The keys a config file may hold, each the long flag's name with '_' for '-' (kConfigFlags
+// pairs the three whose flag is spelt otherwise).
+inline constexpr const char* kConfigKeys[] = {"listen",          "data",          "workers",         "io_threads",
+                                              "token_file",      "drain_timeout_s", "log_level",     "allowed_hosts",
+                                              "allowed_origins", "read_token_required", "tls_cert",  "tls_key"};
+
+// Applies the keys of a JSON config file (kConfigKeys) to `opts`, except those named in `given`
+// (",key,key,": set on the command line). Unknown keys are an error.
 void apply_config_file(const std::filesystem::path& path, ServeOptions& opts, const std::string& given);
 
 }  // namespace adh::server

@@ -2,6 +2,7 @@
 
 #include "common/api/job_spec.hpp"
 #include "common/snapshot/snapshot.hpp"
+#include "server/auth/tokens.hpp"
 #include "eos/eos.hpp"
 #include "server/config/limits.hpp"
 #include "server/http/json_body.hpp"
@@ -21,6 +22,7 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <variant>
 
 namespace adh::http {
 namespace {
@@ -97,6 +99,7 @@ json job_json(AppContext& ctx, const store::JobRow& j, bool with_result) {
          {"started_at", opt_time(j.started_at)},
          {"finished_at", opt_time(j.finished_at)},
          {"error", opt(j.error)},
+         {"submitter", j.submitter},
          {"progress", nullptr},
          {"links", {{"self", self}, {"events", self + "/events"}}}};
   if (j.state == "running") {
@@ -133,6 +136,7 @@ json result_json(const store::ResultRow& r, bool full) {
          {"phi", opt(r.index.phi)},
          {"z_mean", opt(r.index.z_mean)},
          {"finished_at", rfc3339(r.finished_at)},
+         {"submitter", r.submitter},
          {"has_snapshot", r.snapshot.has_value()}};
   o["result"] = full ? r.result : r.summary;
   return o;
@@ -142,7 +146,7 @@ json result_json(const store::ResultRow& r, bool full) {
 const char* const kCsvColumns[] = {"job_id", "scene", "ad", "radius_um", "work_of_adhesion_mJ_m2", "fidelity",
                                    "phi", "phi_voronoi", "z_mean", "z_mean_no_rattlers", "froude", "settled",
                                    "sim_time_s", "steps", "wall_time_s", "finished_at", "phi_fidelity_bound",
-                                   "z_fidelity_bound"};
+                                   "z_fidelity_bound", "submitter"};
 
 std::string csv_cell(const json& v) {
   if (v.is_null()) return "";
@@ -170,17 +174,30 @@ std::string csv_row(const store::ResultRow& r) {
 }
 
 // ---- auth ----
-bool token_ok(const Request& req, const std::string& token) {
+Response unauthorized(const std::string& detail) {
+  Response r = problem(401, "unauthorized", "Unauthorized", detail);
+  r.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"adhpackd\"");
+  return r;
+}
+
+// Who sends the request, or the 401 it gets. A request that carries a token must carry a valid
+// one (a revoked token stops working at once, reads included); one without a token is
+// "anonymous", refused where a token is needed: writes once any token is configured, and every
+// route but the probes under --read-token-required.
+std::variant<auth::Identity, Response> caller(const Request& req, AppContext& ctx, bool probe) {
   const std::string header = req.header("authorization");  // the view below points into it
-  const auto given = bearer_credentials(header);
-  if (!given) return false;
-  // Constant-time compare over the longer length.
-  unsigned diff = given->size() == token.size() ? 0u : 1u;
-  for (std::size_t i = 0; i < std::max(given->size(), token.size()); ++i) {
-    const unsigned char a = i < given->size() ? (*given)[i] : 0, b = i < token.size() ? token[i] : 0;
-    diff |= static_cast<unsigned>(a ^ b);
+  if (!header.empty()) {
+    const auto given = bearer_credentials(header);
+    auto who = given ? auth::identify(std::string(*given), {ctx.token}, ctx.store) : std::nullopt;
+    if (who) return *who;
+    if (probe) return auth::Identity{store::kAnonymousSubmitter, false};
+    return unauthorized(given ? "the bearer token is not known to this daemon (mistyped, or revoked)"
+                              : "the Authorization header must be 'Bearer <token>'");
   }
-  return diff == 0;
+  if (!probe && ctx.read_token_required) return unauthorized("this daemon needs 'Authorization: Bearer <token>' for reads too");
+  if (!probe && is_write(req.method) && (ctx.token || ctx.store.tokens_configured()))
+    return unauthorized("write endpoints need 'Authorization: Bearer <token>'");
+  return auth::Identity{store::kAnonymousSubmitter, false};
 }
 
 // A web page the user visits can send requests to a loopback daemon. Under its own DNS name
@@ -251,8 +268,9 @@ std::optional<bool> query_bool(const Target& t, const char* name, std::vector<Fi
   return std::nullopt;
 }
 
-store::NewJob new_job(AppContext& ctx, const json& spec) {
+store::NewJob new_job(AppContext& ctx, const json& spec, const std::string& submitter) {
   store::NewJob nj;
+  nj.submitter = submitter;
   nj.spec = spec;
   nj.spec_hash = ctx.hash(spec);
   nj.seed = spec.value("seed", std::int64_t{0});
@@ -297,7 +315,7 @@ Response dry_run_job(const json& spec, AppContext& ctx) {
   }
 }
 
-Response submit_job(const Request& req, const Target& t, AppContext& ctx) {
+Response submit_job(const Request& req, const Target& t, AppContext& ctx, const auth::Identity& who) {
   WriteQuery q;
   if (auto bad = read_write_query(t, q, true)) return *bad;
   const bool force = q.force;
@@ -311,7 +329,7 @@ Response submit_job(const Request& req, const Target& t, AppContext& ctx) {
   }
   if (q.dry_run) return dry_run_job(spec, ctx);
   if (!ctx.jobs.has_room(1)) return queue_full();
-  auto [sweep, results] = ctx.store.submit({new_job(ctx, spec)}, force);
+  auto [sweep, results] = ctx.store.submit({new_job(ctx, spec, who.name)}, force);
   const auto& r = results.front();
   if (r.created) ctx.jobs.enqueue(r.id);
   auto row = ctx.store.job(r.id);
@@ -328,8 +346,10 @@ Response list_jobs(const Target& t, AppContext& ctx) {
   if (q.contains("state")) f.state = q["state"].get<std::string>();
   else if (q.contains("status")) f.state = q["status"].get<std::string>();  // the first API's spelling, kept as an alias
   if (q.contains("sweep_id")) f.sweep_id = q["sweep_id"].get<std::int64_t>();
+  if (q.contains("submitter")) f.submitter = q["submitter"].get<std::string>();
   f.limit = q.value("limit", lim::kDefaultPageSize);
-  const std::string key = "state=" + f.state.value_or("") + "&sweep=" + std::to_string(f.sweep_id.value_or(0));
+  const std::string key = "state=" + f.state.value_or("") + "&sweep=" + std::to_string(f.sweep_id.value_or(0)) +
+                          "&by=" + f.submitter.value_or("");
   if (q.contains("cursor")) {
     auto after = decode_cursor(q["cursor"].get<std::string>(), "jobs", key);
     if (!after) return bad_query({{"/query/cursor", "not a cursor of this listing (malformed, or other filters)"}});
@@ -345,8 +365,11 @@ Response list_jobs(const Target& t, AppContext& ctx) {
   return json_response(200, {{"items", items}, {"next_cursor", next}});
 }
 
-Response cancel_job(std::int64_t id, AppContext& ctx) {
-  switch (ctx.jobs.cancel(id)) {
+Response cancel_job(std::int64_t id, AppContext& ctx, const auth::Identity& who) {
+  const auto outcome = ctx.jobs.cancel(id);
+  if (outcome == jobs::CancelOutcome::cancelled || outcome == jobs::CancelOutcome::cancelling)
+    spdlog::info("job {} cancelled by {}", id, who.name);  // the admin log of who stopped whose work
+  switch (outcome) {
     case jobs::CancelOutcome::not_found: return not_found("no job " + std::to_string(id));
     case jobs::CancelOutcome::already_finished: {
       auto row = ctx.store.job(id);
@@ -359,7 +382,7 @@ Response cancel_job(std::int64_t id, AppContext& ctx) {
   return problem(500, "internal", "Internal error", "unreachable");
 }
 
-Response submit_sweep(const Request& req, const Target& t, AppContext& ctx) {
+Response submit_sweep(const Request& req, const Target& t, AppContext& ctx, const auth::Identity& who) {
   WriteQuery q;
   if (auto bad = read_write_query(t, q, false)) return *bad;
   const bool force = q.force;
@@ -369,7 +392,7 @@ Response submit_sweep(const Request& req, const Target& t, AppContext& ctx) {
   if (expansion.error) return *expansion.error;
   std::vector<store::NewJob> jobs;
   jobs.reserve(expansion.specs.size());
-  for (const auto& spec : expansion.specs) jobs.push_back(new_job(ctx, spec));
+  for (const auto& spec : expansion.specs) jobs.push_back(new_job(ctx, spec, who.name));
   if (!ctx.jobs.has_room(jobs.size())) return queue_full();
   auto [sweep_id, results] = ctx.store.submit(jobs, force, &body.doc);
   json items = json::array();
@@ -463,6 +486,7 @@ Response get_sweep(std::int64_t id, AppContext& ctx) {
     }
   }
   return json_response(200, {{"id", s->id}, {"request", s->request}, {"created_at", rfc3339(s->created_at)},
+                             {"submitter", s->submitter},
                              {"counts", by_state}, {"jobs", jobs}, {"points", sweep_points(s->job_ids, ctx)}});
 }
 
@@ -483,6 +507,7 @@ Response list_results(const Target& t, AppContext& ctx) {
   if (auto w = num("work_of_adhesion_mJ_m2")) f.w_min = f.w_max = w;
   if (q.contains("fidelity")) f.fidelity = q["fidelity"].get<std::string>();
   if (q.contains("scene")) f.scene = q["scene"].get<std::string>();
+  if (q.contains("submitter")) f.submitter = q["submitter"].get<std::string>();
   if (f.ad_min && f.ad_max && *f.ad_min > *f.ad_max)
     return bad_query({{"/query/ad_min", "ad_min is greater than ad_max"}});
   if (f.w_min && f.w_max && *f.w_min > *f.w_max)
@@ -493,7 +518,7 @@ Response list_results(const Target& t, AppContext& ctx) {
   std::ostringstream key;
   key << q.value("ad_min", json()).dump() << q.value("ad_max", json()).dump() << q.value("radius_um", json()).dump()
       << (f.w_min ? *f.w_min : -1) << (f.w_max ? *f.w_max : -1) << f.fidelity.value_or("") << "|"
-      << f.scene.value_or("");
+      << f.scene.value_or("") << "|" << f.submitter.value_or("");
   if (q.contains("cursor")) {
     auto after = decode_cursor(q["cursor"].get<std::string>(), "results", key.str());
     if (!after) return bad_query({{"/query/cursor", "not a cursor of this listing (malformed, or other filters)"}});
@@ -865,13 +890,13 @@ Response route(const Request& req, AppContext& ctx) {
   const bool get = m == "GET" || m == "HEAD";
 
   if (auto refused = browser_guard(req, ctx)) return *refused;
-  if (ctx.token && is_write(m) && !token_ok(req, *ctx.token)) {
-    Response r = problem(401, "unauthorized", "Unauthorized", "write endpoints need 'Authorization: Bearer <token>'");
-    r.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"adhpackd\"");
-    return r;
-  }
-
+  // The dashboard's own files hold no data: a browser loads them without a token, even under
+  // --read-token-required; the page's API calls then carry the user's token.
   if (auto page = dashboard_response(m, t.path, ctx.dashboard)) return *page;
+  const bool probe = s.size() == 1 && (s[0] == "healthz" || s[0] == "readyz");
+  auto who_or_refusal = caller(req, ctx, probe);
+  if (auto* refusal = std::get_if<Response>(&who_or_refusal)) return *refusal;
+  const auto& who = std::get<auth::Identity>(who_or_refusal);
 
   std::vector<FieldError> qerr;
   if (s.size() == 1 && (s[0] == "healthz" || s[0] == "readyz" || s[0] == "metrics" || s[0] == "openapi.json")) {
@@ -916,7 +941,7 @@ Response route(const Request& req, AppContext& ctx) {
   }
   if (s.empty() || s[0] != "v1") return not_found("no route " + t.path);
   if (s.size() == 2 && s[1] == "jobs") {
-    if (m == "POST") return submit_job(req, t, ctx);
+    if (m == "POST") return submit_job(req, t, ctx, who);
     if (get) return list_jobs(t, ctx);
     return method_not_allowed("GET, HEAD, POST");
   }
@@ -929,7 +954,7 @@ Response route(const Request& req, AppContext& ctx) {
         auto row = ctx.store.job(*id);
         return row ? json_response(200, job_json(ctx, *row, true)) : not_found("no job " + std::to_string(*id));
       }
-      if (m == "DELETE") return cancel_job(*id, ctx);
+      if (m == "DELETE") return cancel_job(*id, ctx, who);
       return method_not_allowed("GET, HEAD, DELETE");
     }
     if (s.size() == 4 && s[3] == "events") {
@@ -945,8 +970,13 @@ Response route(const Request& req, AppContext& ctx) {
     }
     return not_found("no route " + t.path);
   }
+  if (s.size() == 2 && s[1] == "whoami") {
+    if (!get) return method_not_allowed("GET, HEAD");
+    if (!no_query(t, qerr)) return bad_query(qerr);
+    return json_response(200, {{"name", who.name}, {"authenticated", who.authenticated}});
+  }
   if (s.size() == 2 && s[1] == "sweeps") {
-    if (m == "POST") return submit_sweep(req, t, ctx);
+    if (m == "POST") return submit_sweep(req, t, ctx, who);
     return method_not_allowed("POST");
   }
   if (s.size() == 3 && s[1] == "sweeps") {

@@ -32,7 +32,9 @@ struct AppContext {
   store::Store& store;
   jobs::JobManager& jobs;
   const SchemaSet& schemas;
-  std::optional<std::string> token;  // with a value, write endpoints need "Authorization: Bearer <token>"
+  // The --token-file token. With it, or once a named token exists in the ledger, write endpoints
+  // need "Authorization: Bearer <token>"; a request that sends a token must send a valid one.
+  std::optional<std::string> token;
   // Spec normalisation (adh::api::normalize_job_spec in the daemon); throws adh::api::SpecError.
   std::function<nlohmann::json(const nlohmann::json&)> normalize;
   std::function<std::string(const nlohmann::json&)> hash;  // spec_hash(canonical, code_version)
@@ -47,6 +49,8 @@ struct AppContext {
   HostPolicy hosts;
   // The dashboard's files served at / (null: started without them; / then says so).
   const DashboardAssets* dashboard = nullptr;
+  // Reads too need a token (of --token-file or a named one); /healthz and /readyz stay open.
+  bool read_token_required = false;
 };
 
 Response handle(const Request& req, AppContext& ctx);

@@ -7,13 +7,20 @@
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <boost/beast/ssl.hpp>
+#include <openssl/err.h>
+#include <openssl/ssl.h>
+#include <openssl/x509.h>
 #include <spdlog/spdlog.h>
 
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cstring>
+#include <fstream>
 #include <map>
 #include <mutex>
+#include <type_traits>
 
 namespace adh::http {
 namespace beast = boost::beast;
@@ -74,18 +81,44 @@ class LogThrottle {
   std::atomic<std::chrono::steady_clock::rep> last_{0};
 };
 
-class Session : public std::enable_shared_from_this<Session> {
+// One connection: Stream is beast::tcp_stream (http) or beast::ssl_stream over it (https).
+template <class Stream>
+class Session : public std::enable_shared_from_this<Session<Stream>> {
+  static constexpr bool kTls = !std::is_same_v<Stream, beast::tcp_stream>;
+  using std::enable_shared_from_this<Session<Stream>>::shared_from_this;
+
  public:
-  Session(tcp::socket&& s, AppContext& ctx, net::thread_pool& pool, std::unique_ptr<ConnectionSlot> slot)
-      : stream_(std::move(s)), ctx_(ctx), pool_(pool), slot_(std::move(slot)) {}
+  template <class... TlsContext>
+  Session(tcp::socket&& s, AppContext& ctx, net::thread_pool& pool, std::unique_ptr<ConnectionSlot> slot,
+          TlsContext&... tls)
+      : stream_(std::move(s), tls...), ctx_(ctx), pool_(pool), slot_(std::move(slot)) {}
   ~Session() {
     if (sse_) --ctx_.event_streams;
   }
   void run() {
-    net::dispatch(stream_.get_executor(), beast::bind_front_handler(&Session::do_read, shared_from_this()));
+    net::dispatch(stream_.get_executor(), beast::bind_front_handler(&Session::start, shared_from_this()));
   }
 
  private:
+  auto& lowest() { return beast::get_lowest_layer(stream_); }
+
+  // https: the handshake first, under its own deadline; a client that speaks plain HTTP to the
+  // port fails here and is closed (logged at debug, as a scan would be).
+  void start() {
+    if constexpr (kTls) {
+      lowest().expires_after(lim::kTlsHandshakeTimeout);
+      stream_.async_handshake(net::ssl::stream_base::server, [self = shared_from_this()](beast::error_code ec) {
+        if (ec) {
+          spdlog::debug("TLS handshake failed: {}", ec.message());
+          return self->close_socket();
+        }
+        self->do_read();
+      });
+    } else {
+      do_read();
+    }
+  }
+
   // Two deadlines: the headers must be complete kHeaderTimeout after the connection opened (or
   // the last answer was sent: this is also the keep-alive idle limit), then the body has
   // kReadTimeout. A socket that trickles or sends nothing gives its slot back quickly.
@@ -93,18 +126,23 @@ class Session : public std::enable_shared_from_this<Session> {
     parser_.emplace();
     parser_->body_limit(lim::kMaxBodyBytes);
     parser_->header_limit(lim::kMaxHeaderBytes);
-    stream_.expires_after(lim::kHeaderTimeout);
+    lowest().expires_after(lim::kHeaderTimeout);
     bhttp::async_read_header(stream_, buffer_, *parser_,
                              beast::bind_front_handler(&Session::on_header, shared_from_this()));
   }
 
   void on_header(beast::error_code ec, std::size_t) {
     if (ec) return on_read(ec, 0);
-    stream_.expires_after(lim::kReadTimeout);
+    lowest().expires_after(lim::kReadTimeout);
     bhttp::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&Session::on_read, shared_from_this()));
   }
 
   void on_read(beast::error_code ec, std::size_t) {
+    if constexpr (kTls) {
+      // The peer closed without close_notify, or sent something that is not TLS: nothing to answer.
+      if (ec == net::ssl::error::stream_truncated || ec.category() == net::error::get_ssl_category())
+        return close_socket();
+    }
     if (ec == bhttp::error::end_of_stream || ec == net::error::eof || ec == beast::error::timeout ||
         ec == net::error::operation_aborted || ec == net::error::connection_reset)
       return close();
@@ -173,7 +211,7 @@ class Session : public std::enable_shared_from_this<Session> {
     const auto n = r.body.size();
     if (!head_) m->body() = std::move(r.body);
     m->content_length(n);
-    stream_.expires_after(lim::kWriteTimeout);
+    lowest().expires_after(lim::kWriteTimeout);
     bhttp::async_write(stream_, *m, [self = shared_from_this(), m](beast::error_code ec, std::size_t) {
       self->after_write(ec, m->need_eof());
     });
@@ -185,7 +223,7 @@ class Session : public std::enable_shared_from_this<Session> {
     body.open(r.file_path.c_str(), beast::file_mode::scan, ec);
     if (ec) return send(problem(404, "not-found", "Not found", "the file could not be opened"));
     const auto size = body.size();
-    stream_.expires_after(lim::kWriteTimeout);
+    lowest().expires_after(lim::kWriteTimeout);
     if (head_) {
       auto h = std::make_shared<bhttp::response<bhttp::empty_body>>(bhttp::status::ok, 11);
       common_headers(*h, r);
@@ -214,10 +252,11 @@ class Session : public std::enable_shared_from_this<Session> {
   // Lingering close (as nginx does): stop sending, then read and drop what the client still
   // sends for a moment, so it gets to read our 4xx instead of a reset on its next write.
   void linger_close() {
+    if constexpr (kTls) return close();  // TLS ends with close_notify; the client reads our answer first
     beast::error_code ec;
-    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    lowest().socket().shutdown(tcp::socket::shutdown_send, ec);
     linger_budget_ = lim::kLingerMaxBytes;
-    stream_.expires_after(lim::kLingerTimeout);
+    lowest().expires_after(lim::kLingerTimeout);
     linger_read();
   }
   void linger_read() {
@@ -260,7 +299,7 @@ class Session : public std::enable_shared_from_this<Session> {
   void write_raw(bool then_close) {
     auto buf = std::make_shared<std::string>(std::move(out_));
     out_.clear();
-    stream_.expires_after(lim::kWriteTimeout);
+    lowest().expires_after(lim::kWriteTimeout);
     net::async_write(stream_, net::buffer(*buf), [self = shared_from_this(), buf, then_close](beast::error_code ec, std::size_t) {
       if (ec || then_close) return self->close();
       self->last_write_ = std::chrono::steady_clock::now();
@@ -269,7 +308,7 @@ class Session : public std::enable_shared_from_this<Session> {
   }
 
   void sse_wait() {
-    stream_.expires_never();
+    lowest().expires_never();
     timer_->expires_after(lim::kSsePollInterval);
     timer_->async_wait([self = shared_from_this()](beast::error_code ec) {
       if (ec) return self->close();
@@ -278,12 +317,23 @@ class Session : public std::enable_shared_from_this<Session> {
   }
 
   void close() {
+    if constexpr (kTls) {
+      if (tls_closing_) return close_socket();
+      tls_closing_ = true;
+      lowest().expires_after(lim::kTlsShutdownTimeout);
+      stream_.async_shutdown([self = shared_from_this()](beast::error_code) { self->close_socket(); });
+    } else {
+      close_socket();
+    }
+  }
+  void close_socket() {
     beast::error_code ec;
-    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
-    stream_.socket().close(ec);
+    lowest().socket().shutdown(tcp::socket::shutdown_send, ec);
+    lowest().socket().close(ec);
   }
 
-  beast::tcp_stream stream_;
+  Stream stream_;
+  bool tls_closing_ = false;
   beast::flat_buffer buffer_;
   AppContext& ctx_;
   net::thread_pool& pool_;
@@ -303,11 +353,45 @@ class Session : public std::enable_shared_from_this<Session> {
   std::chrono::steady_clock::time_point sse_started_, last_write_;
 };
 
+// The server's TLS context: TLS 1.2 or newer, the certificate chain and its key, checked to match.
+std::unique_ptr<net::ssl::context> tls_context(const TlsFiles& files) {
+  for (const auto& [what, path] : {std::pair{"certificate", files.cert}, std::pair{"key", files.key}}) {
+    std::ifstream in(path);
+    if (!in)
+      throw std::runtime_error(std::string("cannot read the TLS ") + what + " file " + path.string() + ": " +
+                               std::strerror(errno));
+  }
+  auto ctx = std::make_unique<net::ssl::context>(net::ssl::context::tls_server);
+  ctx->set_options(net::ssl::context::default_workarounds | net::ssl::context::no_sslv2 | net::ssl::context::no_sslv3 |
+                   net::ssl::context::no_tlsv1 | net::ssl::context::no_tlsv1_1 | net::ssl::context::single_dh_use);
+  beast::error_code ec;
+  ctx->use_certificate_chain_file(files.cert.string(), ec);
+  if (ec)
+    throw std::runtime_error("the TLS certificate file " + files.cert.string() + " holds no PEM certificate: " + ec.message());
+  const auto mismatch = [&] {
+    ERR_clear_error();
+    return std::runtime_error("the TLS key " + files.key.string() + " does not belong to the certificate " +
+                              files.cert.string());
+  };
+  ctx->use_private_key_file(files.key.string(), net::ssl::context::pem, ec);
+  // OpenSSL checks the key against the certificate as it loads it.
+  if (ec && ec.category() == net::error::get_ssl_category() &&
+      ERR_GET_REASON(static_cast<unsigned long>(ec.value())) == X509_R_KEY_VALUES_MISMATCH)
+    throw mismatch();
+  if (ec) throw std::runtime_error("the TLS key file " + files.key.string() + " holds no PEM private key: " + ec.message());
+  if (SSL_CTX_check_private_key(ctx->native_handle()) != 1) throw mismatch();
+  return ctx;
+}
+
 }  // namespace
 
+void check_tls_files(const TlsFiles& files) { (void)tls_context(files); }
+
 struct Server::Impl {
-  Impl(net::io_context& io, AppContext& c)
-      : ioc(io), ctx(c), acceptor(net::make_strand(io)), backoff(acceptor.get_executor()), pool(lim::kHandlerThreads) {}
+  Impl(net::io_context& io, AppContext& c, const std::optional<TlsFiles>& tls_files)
+      : ioc(io), ctx(c), acceptor(net::make_strand(io)), backoff(acceptor.get_executor()), pool(lim::kHandlerThreads) {
+    if (tls_files) tls = tls_context(*tls_files);
+  }
   ~Impl() { pool.join(); }
 
   void do_accept() {
@@ -338,11 +422,15 @@ struct Server::Impl {
     const auto peer = socket.remote_endpoint(ec);
     if (ec) return;  // already gone
     switch (connections->admit(peer.address())) {
-      case ConnectionTable::Admit::ok:
-        std::make_shared<Session>(std::move(socket), ctx, pool,
-                                  std::make_unique<ConnectionSlot>(connections, peer.address()))
-            ->run();
+      case ConnectionTable::Admit::ok: {
+        auto slot = std::make_unique<ConnectionSlot>(connections, peer.address());
+        if (tls)
+          std::make_shared<Session<beast::ssl_stream<beast::tcp_stream>>>(std::move(socket), ctx, pool, std::move(slot), *tls)
+              ->run();
+        else
+          std::make_shared<Session<beast::tcp_stream>>(std::move(socket), ctx, pool, std::move(slot))->run();
         return;
+      }
       case ConnectionTable::Admit::per_client:
         ctx.jobs.metrics().count_refused_per_client();
         if (refuse_log.due())
@@ -362,12 +450,14 @@ struct Server::Impl {
   tcp::acceptor acceptor;
   net::steady_timer backoff;  // between failed accepts
   net::thread_pool pool;      // request handlers
+  std::unique_ptr<net::ssl::context> tls;  // https only, when set
   std::shared_ptr<ConnectionTable> connections = std::make_shared<ConnectionTable>();
   LogThrottle accept_log, refuse_log;
 };
 
-Server::Server(net::io_context& ioc, AppContext& ctx, const std::string& host, std::uint16_t port)
-    : impl_(std::make_unique<Impl>(ioc, ctx)) {
+Server::Server(net::io_context& ioc, AppContext& ctx, const std::string& host, std::uint16_t port,
+               const std::optional<TlsFiles>& tls)
+    : impl_(std::make_unique<Impl>(ioc, ctx, tls)) {
   const tcp::endpoint ep(net::ip::make_address(host), port);
   auto& a = impl_->acceptor;
   a.open(ep.protocol());

@@ -56,6 +56,29 @@ CREATE TABLE results(
 CREATE INDEX results_by_ad     ON results(ad);
 CREATE INDEX results_by_radius ON results(radius_um);
 )SQL",
+    // 1 -> 2: who submitted each job and sweep (copied onto its result, so results filter by it
+    // without a join), the named tokens (their SHA-256 only) and the admin log.
+    R"SQL(
+ALTER TABLE sweeps  ADD COLUMN submitter TEXT NOT NULL DEFAULT 'unrecorded';
+ALTER TABLE jobs    ADD COLUMN submitter TEXT NOT NULL DEFAULT 'unrecorded';
+ALTER TABLE results ADD COLUMN submitter TEXT NOT NULL DEFAULT 'unrecorded';
+CREATE INDEX jobs_by_submitter    ON jobs(submitter, id);
+CREATE INDEX results_by_submitter ON results(submitter, job_id);
+CREATE TABLE tokens(
+  name       TEXT PRIMARY KEY,
+  sha256     TEXT NOT NULL,
+  created_at REAL NOT NULL,
+  created_by TEXT NOT NULL,
+  revoked_at REAL
+);
+CREATE TABLE admin_log(
+  id      INTEGER PRIMARY KEY AUTOINCREMENT,
+  at      REAL NOT NULL,
+  actor   TEXT NOT NULL,
+  action  TEXT NOT NULL,
+  subject TEXT NOT NULL
+);
+)SQL",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion);
 
@@ -81,7 +104,7 @@ void migrate(Connection& c) {
 
 constexpr const char* kJobColumns =
     "id, state, spec, spec_hash, seed, code_version, scene, sweep_id, attempts, created_at, "
-    "started_at, finished_at, error, EXISTS(SELECT 1 FROM results r WHERE r.job_id = jobs.id)";
+    "started_at, finished_at, error, EXISTS(SELECT 1 FROM results r WHERE r.job_id = jobs.id), submitter";
 
 JobRow read_job(const Statement& s) {
   JobRow j;
@@ -99,13 +122,14 @@ JobRow read_job(const Statement& s) {
   j.finished_at = s.get_opt_double(11);
   j.error = s.get_opt_text(12);
   j.has_result = s.get_int(13) != 0;
+  j.submitter = s.get_text(14);
   return j;
 }
 
 constexpr const char* kResultIndexColumns =
-    "job_id, scene, ad, radius_um, work_of_adhesion_mJ_m2, fidelity, phi, z_mean, snapshot, finished_at";
+    "job_id, scene, ad, radius_um, work_of_adhesion_mJ_m2, fidelity, phi, z_mean, snapshot, finished_at, submitter";
 
-// Columns 0-9 as kResultIndexColumns, then the document at column 10 (the full result, or
+// Columns 0-10 as kResultIndexColumns, then the document at column 11 (the full result, or
 // the scalar summary that listings use so they never parse the large arrays).
 ResultRow read_result(const Statement& s, bool full) {
   ResultRow r;
@@ -119,7 +143,8 @@ ResultRow read_result(const Statement& s, bool full) {
   r.index.z_mean = s.get_opt_double(7);
   r.snapshot = s.get_opt_text(8);
   r.finished_at = s.get_double(9);
-  (full ? r.result : r.summary) = nlohmann::json::parse(s.get_text(10));
+  r.submitter = s.get_text(10);
+  (full ? r.result : r.summary) = nlohmann::json::parse(s.get_text(11));
   return r;
 }
 
@@ -279,8 +304,10 @@ std::pair<std::optional<std::int64_t>, std::vector<SubmitResult>> Store::submit(
            const double now = now_unix();
            std::optional<std::int64_t> sweep_id;
            if (sweep_copy) {
-             Statement s(c, "INSERT INTO sweeps(request, created_at) VALUES (?, ?)");
-             s.bind(1, std::string_view(sweep_copy->dump())).bind(2, now).run();
+             // A sweep's jobs are one request's: they share its submitter.
+             const std::string submitter = jobs.empty() ? kAnonymousSubmitter : jobs.front().submitter;
+             Statement s(c, "INSERT INTO sweeps(request, created_at, submitter) VALUES (?, ?, ?)");
+             s.bind(1, std::string_view(sweep_copy->dump())).bind(2, now).bind(3, std::string_view(submitter)).run();
              sweep_id = c.last_insert_rowid();
            }
            Statement find(c,
@@ -288,7 +315,7 @@ std::pair<std::optional<std::int64_t>, std::vector<SubmitResult>> Store::submit(
                           "state IN ('queued','running','succeeded') ORDER BY id DESC LIMIT 1");
            Statement ins(c,
                          "INSERT INTO jobs(state, spec, spec_hash, seed, code_version, scene, sweep_id, "
-                         "created_at) VALUES ('queued', ?, ?, ?, ?, ?, ?, ?)");
+                         "created_at, submitter) VALUES ('queued', ?, ?, ?, ?, ?, ?, ?, ?)");
            Statement link(c, "INSERT INTO sweep_jobs(sweep_id, position, job_id) VALUES (?, ?, ?)");
            std::vector<SubmitResult> out;
            out.reserve(jobs.size());
@@ -309,7 +336,7 @@ std::pair<std::optional<std::int64_t>, std::vector<SubmitResult>> Store::submit(
                  .bind(5, std::string_view(j.scene));
              if (sweep_id) ins.bind(6, *sweep_id);
              else ins.bind(6, std::nullopt);
-             ins.bind(7, now).run();
+             ins.bind(7, now).bind(8, std::string_view(j.submitter)).run();
              out.push_back({c.last_insert_rowid(), true, "queued"});
            }
            if (sweep_id) {
@@ -340,15 +367,16 @@ void Store::finish_succeeded(std::int64_t id, const nlohmann::json& result, cons
   write([&](Connection& c) {
     Transaction t(c);
     const double now = now_unix();
-    std::string scene;
+    std::string scene, submitter;
     {
-      Statement q(c, "SELECT scene FROM jobs WHERE id = ?");
+      Statement q(c, "SELECT scene, submitter FROM jobs WHERE id = ?");
       q.bind(1, id);
       if (!q.step()) throw DbError("no job " + std::to_string(id), 0);
       scene = q.get_text(0);
+      submitter = q.get_text(1);
     }
     Statement r(c, std::string("INSERT OR REPLACE INTO results(") + kResultIndexColumns +
-                       ", result, summary) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
+                       ", result, summary) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)");
     r.bind(1, id)
         .bind(2, std::string_view(scene))
         .bind(3, ix.ad)
@@ -359,8 +387,9 @@ void Store::finish_succeeded(std::int64_t id, const nlohmann::json& result, cons
         .bind(8, ix.z_mean)
         .bind(9, snapshot)
         .bind(10, now)
-        .bind(11, std::string_view(result.dump()))
-        .bind(12, std::string_view(scalar_summary(result).dump()))
+        .bind(11, std::string_view(submitter))
+        .bind(12, std::string_view(result.dump()))
+        .bind(13, std::string_view(scalar_summary(result).dump()))
         .run();
     Statement u(c, "UPDATE jobs SET state = 'succeeded', finished_at = ?, error = NULL WHERE id = ?");
     u.bind(1, now).bind(2, id).run();
@@ -429,12 +458,14 @@ std::vector<JobRow> Store::jobs(const JobFilter& f) {
     std::string sql = std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id > ?";
     if (f.state) sql += " AND state = ?";
     if (f.sweep_id) sql += " AND sweep_id = ?";
+    if (f.submitter) sql += " AND submitter = ?";
     sql += " ORDER BY id LIMIT ?";
     Statement s(c, sql);
     int i = 1;
     s.bind(i++, f.after_id);
     if (f.state) s.bind(i++, std::string_view(*f.state));
     if (f.sweep_id) s.bind(i++, *f.sweep_id);
+    if (f.submitter) s.bind(i++, std::string_view(*f.submitter));
     s.bind(i++, static_cast<std::int64_t>(f.limit));
     std::vector<JobRow> out;
     while (s.step()) out.push_back(read_job(s));
@@ -481,6 +512,7 @@ std::vector<ResultRow> Store::results(const ResultFilter& f) {
     if (f.w_max) sql += " AND work_of_adhesion_mJ_m2 <= ?";
     if (f.fidelity) sql += " AND fidelity = ?";
     if (f.scene) sql += " AND scene = ?";
+    if (f.submitter) sql += " AND submitter = ?";
     sql += " ORDER BY job_id LIMIT ?";
     Statement s(c, sql);
     int i = 1;
@@ -489,6 +521,7 @@ std::vector<ResultRow> Store::results(const ResultFilter& f) {
       if (*v) s.bind(i++, **v);
     if (f.fidelity) s.bind(i++, std::string_view(*f.fidelity));
     if (f.scene) s.bind(i++, std::string_view(*f.scene));
+    if (f.submitter) s.bind(i++, std::string_view(*f.submitter));
     s.bind(i++, static_cast<std::int64_t>(f.limit));
     std::vector<ResultRow> out;
     while (s.step()) out.push_back(read_result(s, false));
@@ -498,13 +531,14 @@ std::vector<ResultRow> Store::results(const ResultFilter& f) {
 
 std::optional<SweepRow> Store::sweep(std::int64_t id) {
   return read([id](Connection& c) -> std::optional<SweepRow> {
-    Statement s(c, "SELECT id, request, created_at FROM sweeps WHERE id = ?");
+    Statement s(c, "SELECT id, request, created_at, submitter FROM sweeps WHERE id = ?");
     s.bind(1, id);
     if (!s.step()) return std::nullopt;
     SweepRow w;
     w.id = s.get_int(0);
     w.request = nlohmann::json::parse(s.get_text(1));
     w.created_at = s.get_double(2);
+    w.submitter = s.get_text(3);
     Statement j(c, "SELECT job_id FROM sweep_jobs WHERE sweep_id = ? ORDER BY position");
     j.bind(1, id);
     while (j.step()) w.job_ids.push_back(j.get_int(0));

@@ -23,7 +23,12 @@
 
 namespace adh::store {
 
-inline constexpr int kSchemaVersion = 1;  // PRAGMA user_version after all migrations
+inline constexpr int kSchemaVersion = 2;  // PRAGMA user_version after all migrations
+
+// Who submitted a job or sweep: a named token's name, or one of these fixed names.
+inline constexpr const char* kSharedTokenSubmitter = "shared-token";  // the --token-file token
+inline constexpr const char* kAnonymousSubmitter = "anonymous";       // no token (writes open)
+inline constexpr const char* kUnrecordedSubmitter = "unrecorded";     // stored before submitters were
 
 struct JobRow {
   std::int64_t id = 0;
@@ -39,6 +44,7 @@ struct JobRow {
   std::optional<double> started_at, finished_at;
   std::optional<std::string> error;
   bool has_result = false;
+  std::string submitter;
 };
 
 struct NewJob {
@@ -47,6 +53,7 @@ struct NewJob {
   std::int64_t seed = 0;
   std::string code_version;
   std::string scene;
+  std::string submitter = kAnonymousSubmitter;
 };
 
 struct SubmitResult {
@@ -72,18 +79,20 @@ struct ResultRow {
   nlohmann::json summary;  // its scalar fields: filled by Store::results(filter) only
   std::optional<std::string> snapshot;  // file name under snapshots/
   double finished_at = 0;
+  std::string submitter;  // the job's
 };
 
 struct JobFilter {
   std::optional<std::string> state;
   std::optional<std::int64_t> sweep_id;
+  std::optional<std::string> submitter;
   std::int64_t after_id = 0;  // cursor
   int limit = 100;
 };
 
 struct ResultFilter {
   std::optional<double> ad_min, ad_max, radius_um, w_min, w_max;
-  std::optional<std::string> fidelity, scene;
+  std::optional<std::string> fidelity, scene, submitter;
   std::int64_t after_id = 0;
   int limit = 100;
 };
@@ -93,6 +102,24 @@ struct SweepRow {
   nlohmann::json request;
   double created_at = 0;
   std::vector<std::int64_t> job_ids;
+  std::string submitter;
+};
+
+// A named token (server/store/tokens.cpp). Only the SHA-256 of the token is stored.
+struct TokenRow {
+  std::string name;
+  double created_at = 0;
+  std::string created_by;  // the account that ran `adhpackd token add`
+  std::optional<double> revoked_at;
+};
+struct TokenHash {
+  std::string name;
+  std::string sha256_hex;
+};
+// One line of the admin log: token added or revoked, and by whom.
+struct AdminLogRow {
+  double at = 0;
+  std::string actor, action, subject;
 };
 
 class Store {
@@ -177,6 +204,19 @@ class Store {
   // Changes whenever a result is stored: "<count>:<max job id>".
   std::string results_version();
   std::string integrity_check();
+
+  // ---- named tokens (server/store/tokens.cpp) ----
+  // Stores a new token for `name` and logs it; false if `name` already has a live token (a
+  // revoked name gets the new token: the same person, a fresh secret).
+  bool add_token(const std::string& name, const std::string& sha256_hex, const std::string& actor);
+  // Marks the name's token revoked and logs it; false if it has no live token.
+  bool revoke_token(const std::string& name, const std::string& actor);
+  std::vector<TokenRow> tokens();
+  std::vector<TokenHash> live_token_hashes();
+  // True once any named token was ever added: from then on writes need a token, even after the
+  // last one is revoked (revoking must never open the daemon).
+  bool tokens_configured();
+  std::vector<AdminLogRow> admin_log(int limit);
 
   const std::filesystem::path& path() const { return path_; }
 

@@ -60,6 +60,7 @@ inline RunResult run(const std::string& exe, const std::vector<std::string>& arg
     dup2(devnull, 0);
     unsetenv("ADHPACK_URL");
     unsetenv("ADHPACK_TOKEN");
+    unsetenv("ADHPACK_CA_FILE");
     for (const auto& [k, v] : env) setenv(k.c_str(), v.c_str(), 1);
     std::vector<std::string> a{exe};
     a.insert(a.end(), args.begin(), args.end());

@@ -30,3 +30,12 @@ adh_add_gtest(server_config_test
   LIBS adh_server
   LABELS server)
 target_compile_definitions(server_config_test PRIVATE ADH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# Named tokens, submitters and --read-token-required against the real daemon and `adhpackd token`.
+adh_add_gtest(server_auth_test
+  SOURCES auth_test.cpp
+  LIBS adh_server Boost::headers
+  LABELS server
+  TIMEOUT 200)
+target_compile_definitions(server_auth_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
+add_dependencies(server_auth_test adhpackd)

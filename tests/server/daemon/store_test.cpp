@@ -91,3 +91,102 @@ TEST(Store, AJobRunningAtRepeatedCrashesFailsInsteadOfLooping) {
   EXPECT_EQ(j->attempts, 3);
   EXPECT_NE(j->error->find("3 times"), std::string::npos) << *j->error;
 }
+
+namespace {
+// What a daemon of schema version 1 (before submitters and named tokens) left on disk: its
+// tables as it created them, one succeeded job with its result and one queued job.
+void write_version1_database(const fs::path& db) {
+  adh::store::Connection c(db.string(), adh::store::Connection::Mode::read_write);
+  c.exec(R"SQL(
+CREATE TABLE sweeps(id INTEGER PRIMARY KEY AUTOINCREMENT, request TEXT NOT NULL, created_at REAL NOT NULL);
+CREATE TABLE jobs(
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  state TEXT NOT NULL CHECK (state IN ('queued','running','succeeded','failed','cancelled')),
+  spec TEXT NOT NULL, spec_hash TEXT NOT NULL, seed INTEGER NOT NULL, code_version TEXT NOT NULL,
+  scene TEXT NOT NULL, sweep_id INTEGER REFERENCES sweeps(id), attempts INTEGER NOT NULL DEFAULT 0,
+  created_at REAL NOT NULL, started_at REAL, finished_at REAL, error TEXT);
+CREATE INDEX jobs_by_hash  ON jobs(spec_hash);
+CREATE INDEX jobs_by_state ON jobs(state, id);
+CREATE INDEX jobs_by_sweep ON jobs(sweep_id, id);
+CREATE TABLE sweep_jobs(sweep_id INTEGER NOT NULL REFERENCES sweeps(id), position INTEGER NOT NULL,
+  job_id INTEGER NOT NULL REFERENCES jobs(id), PRIMARY KEY (sweep_id, position));
+CREATE TABLE results(
+  job_id INTEGER PRIMARY KEY REFERENCES jobs(id), scene TEXT NOT NULL, ad REAL, radius_um REAL,
+  work_of_adhesion_mJ_m2 REAL, fidelity TEXT, phi REAL, z_mean REAL, result TEXT NOT NULL,
+  summary TEXT NOT NULL, snapshot TEXT, finished_at REAL NOT NULL);
+CREATE INDEX results_by_ad     ON results(ad);
+CREATE INDEX results_by_radius ON results(radius_um);
+INSERT INTO jobs(state, spec, spec_hash, seed, code_version, scene, created_at, finished_at)
+  VALUES ('succeeded', '{"scene":"collision"}', 'old-hash', 1, 'v0', 'collision', 1.0, 2.0);
+INSERT INTO results(job_id, scene, phi, result, summary, finished_at)
+  VALUES (1, 'collision', 0.5, '{"phi":0.5}', '{"phi":0.5}', 2.0);
+INSERT INTO jobs(state, spec, spec_hash, seed, code_version, scene, created_at)
+  VALUES ('queued', '{"scene":"collision"}', 'old-queued', 2, 'v0', 'collision', 3.0);
+PRAGMA user_version = 1;
+)SQL");
+}
+}  // namespace
+
+TEST(Store, AVersionOneDatabaseUpgradesInPlaceKeepingItsJobs) {
+  TempDb t;
+  write_version1_database(t.db());
+  adh::store::Store s(t.db());
+  EXPECT_EQ(user_version(t.db()), adh::store::kSchemaVersion);
+  // The old rows are all there, with a submitter that says it was not recorded.
+  auto old = s.job(1);
+  ASSERT_TRUE(old);
+  EXPECT_EQ(old->state, "succeeded");
+  EXPECT_EQ(old->spec_hash, "old-hash");
+  EXPECT_EQ(old->submitter, adh::store::kUnrecordedSubmitter);
+  EXPECT_TRUE(old->has_result);
+  auto res = s.result(1);
+  ASSERT_TRUE(res);
+  EXPECT_DOUBLE_EQ(res->result.at("phi").get<double>(), 0.5);
+  EXPECT_EQ(res->submitter, adh::store::kUnrecordedSubmitter);
+  EXPECT_EQ(s.queued_ids(), std::vector<std::int64_t>{2});
+  // New work records its submitter, on the job and on its result, and filters by it.
+  auto j = job("new");
+  j.submitter = "alice";
+  auto [sweep, r] = s.submit({j}, false);
+  ASSERT_TRUE(s.mark_running(r[0].id));
+  s.finish_succeeded(r[0].id, json{{"phi", 0.6}}, {}, std::nullopt);
+  EXPECT_EQ(s.job(r[0].id)->submitter, "alice");
+  adh::store::ResultFilter by_alice;
+  by_alice.submitter = "alice";
+  auto mine = s.results(by_alice);
+  ASSERT_EQ(mine.size(), 1u);
+  EXPECT_EQ(mine[0].job_id, r[0].id);
+  EXPECT_EQ(mine[0].submitter, "alice");
+  adh::store::JobFilter unrecorded;
+  unrecorded.submitter = adh::store::kUnrecordedSubmitter;
+  EXPECT_EQ(s.jobs(unrecorded).size(), 2u);
+  EXPECT_FALSE(s.tokens_configured());
+  EXPECT_EQ(s.integrity_check(), "ok");
+}
+
+TEST(Store, TokensAreAddedOnceRevokedThenReissuedAndEveryChangeIsLogged) {
+  TempDb t;
+  adh::store::Store s(t.db());
+  EXPECT_FALSE(s.tokens_configured());
+  EXPECT_TRUE(s.add_token("alice", std::string(64, 'a'), "admin"));
+  EXPECT_FALSE(s.add_token("alice", std::string(64, 'b'), "admin"));  // a live token: revoke first
+  EXPECT_TRUE(s.tokens_configured());
+  ASSERT_EQ(s.live_token_hashes().size(), 1u);
+  EXPECT_EQ(s.live_token_hashes()[0].sha256_hex, std::string(64, 'a'));
+  EXPECT_TRUE(s.revoke_token("alice", "admin"));
+  EXPECT_FALSE(s.revoke_token("alice", "admin"));  // nothing live to revoke
+  EXPECT_TRUE(s.live_token_hashes().empty());
+  EXPECT_TRUE(s.tokens_configured());  // revoking the last token never opens the daemon
+  ASSERT_EQ(s.tokens().size(), 1u);
+  EXPECT_TRUE(s.tokens()[0].revoked_at.has_value());
+  EXPECT_TRUE(s.add_token("alice", std::string(64, 'c'), "admin2"));  // a fresh secret for the same person
+  EXPECT_EQ(s.live_token_hashes().at(0).sha256_hex, std::string(64, 'c'));
+  EXPECT_FALSE(s.tokens()[0].revoked_at.has_value());
+  const auto log = s.admin_log(100);
+  ASSERT_EQ(log.size(), 3u);
+  EXPECT_EQ(log[0].action, "token add");
+  EXPECT_EQ(log[1].action, "token revoke");
+  EXPECT_EQ(log[2].action, "token add");
+  EXPECT_EQ(log[2].actor, "admin2");
+  EXPECT_EQ(log[2].subject, "alice");
+}
