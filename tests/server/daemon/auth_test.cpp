@@ -196,6 +196,10 @@ TEST_F(AuthTest, ReadTokenRequiredClosesReadsButNotTheProbes) {
   auto& d = start({"--token-file", file.string(), "--read-token-required"});
   EXPECT_EQ(d.get("/healthz").status, 200);
   EXPECT_EQ(d.get("/readyz").status, 200);
+  // The dashboard's page holds no data: a browser loads it without a token (200, or 404 where
+  // this build has no dashboard files), never 401.
+  const auto page = d.get("/");
+  EXPECT_TRUE(page.status == 200 || page.status == 404) << page.status << " " << page.body;
   for (const char* target : {"/v1/jobs", "/v1/results", "/v1/eos", "/metrics", "/openapi.json", "/v1/whoami"}) {
     auto r = d.get(target);
     EXPECT_EQ(r.status, 401) << target;
