@@ -19,6 +19,9 @@ store::ImportedRun imported_run(const bundle::Bundle& b, const json& r, std::siz
   run.job.seed = r["seed"].get<std::int64_t>();
   run.job.scene = r["scene"].get<std::string>();
   if (r.contains("label") && r["label"].is_string()) run.job.label = r["label"].get<std::string>();
+  // Its submitter where it ran (the origin says where that was), or unrecorded.
+  run.job.submitter = r.contains("submitter") && r["submitter"].is_string() ? r["submitter"].get<std::string>()
+                                                                          : store::kUnrecordedSubmitter;
   // The hash is what deduplication trusts: it must be the one of this spec and code version.
   if (api::spec_hash(run.job.spec, run.job.code_version) != run.job.spec_hash)
     throw bundle::BundleError(where + "spec_hash does not match its spec and code version (the record was edited)");

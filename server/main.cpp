@@ -1,10 +1,12 @@
 // adhpackd: `serve` runs the lab's daemon; `run` runs one job spec here (batch schedulers);
-// `backup`, `restore` (and `import`) are the admin's commands on a data directory.
+// `backup`, `restore` (and `import`) are the admin's commands on a data directory; `token`
+// manages the lab's named tokens.
 #include <CLI/CLI.hpp>
 
 #include "server/admin_commands.hpp"
 #include "server/run_command.hpp"
 #include "server/serve_cli.hpp"
+#include "server/token_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"adhpackd: adhesive DEM simulation service"};
@@ -15,6 +17,7 @@ int main(int argc, char** argv) {
   adh::server::add_backup_command(app, exit_code);
   adh::server::add_restore_command(app, exit_code);
   adh::server::add_import_command(app, exit_code);
+  adh::server::add_token_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

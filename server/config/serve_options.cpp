@@ -53,9 +53,7 @@ std::string read_token_file(const std::filesystem::path& path) {
 }
 
 const std::vector<std::string>& config_file_keys() {
-  static const std::vector<std::string> keys{"listen",          "data",      "workers",       "io_threads",
-                                             "token_file",      "drain_timeout_s", "log_level", "allowed_hosts",
-                                             "allowed_origins"};
+  static const std::vector<std::string> keys(std::begin(kConfigKeys), std::end(kConfigKeys));
   return keys;
 }
 
@@ -91,6 +89,9 @@ void apply_config_file(const std::filesystem::path& path, ServeOptions& o, const
     if (wanted("log_level")) o.log_level = j["log_level"].get<std::string>();
     if (wanted("allowed_hosts")) o.allowed_hosts = j["allowed_hosts"].get<std::vector<std::string>>();
     if (wanted("allowed_origins")) o.allowed_origins = j["allowed_origins"].get<std::vector<std::string>>();
+    if (wanted("read_token_required")) o.read_token_required = j["read_token_required"].get<bool>();
+    if (wanted("tls_cert")) o.tls_cert = j["tls_cert"].get<std::string>();
+    if (wanted("tls_key")) o.tls_key = j["tls_key"].get<std::string>();
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error("config file " + path.string() + ": " + e.what());
   }

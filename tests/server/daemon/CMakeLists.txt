@@ -38,3 +38,11 @@ adh_add_gtest(server_admin_test
   TIMEOUT 300)
 target_compile_definitions(server_admin_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
 add_dependencies(server_admin_test adhpackd)
+# Named tokens, submitters and --read-token-required against the real daemon and `adhpackd token`.
+adh_add_gtest(server_auth_test
+  SOURCES auth_test.cpp
+  LIBS adh_server Boost::headers
+  LABELS server
+  TIMEOUT 200)
+target_compile_definitions(server_auth_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
+add_dependencies(server_auth_test adhpackd)
