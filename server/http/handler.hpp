@@ -2,12 +2,12 @@
 // The request handler: a pure function of (request, application context) to a response, so every
 // route is testable without sockets. The Beast session calls it on the handler pool (server.cpp),
 // off the I/O threads, since a route may block on SQLite; nothing in it runs a simulation (jobs go
-// to the JobManager's workers).
+// to the executor: worker threads or Slurm).
 #include "server/http/dashboard.hpp"
 #include "server/http/message.hpp"
 #include "server/http/request_policy.hpp"
 #include "server/http/schemas.hpp"
-#include "server/jobs/job_manager.hpp"
+#include "server/jobs/executor.hpp"
 #include "server/store/ledger.hpp"
 
 #include <nlohmann/json.hpp>
@@ -30,7 +30,7 @@ struct AnalysisCache {
 
 struct AppContext {
   store::Store& store;
-  jobs::JobManager& jobs;
+  jobs::Executor& jobs;
   const SchemaSet& schemas;
   std::optional<std::string> token;  // with a value, write endpoints need "Authorization: Bearer <token>"
   // Spec normalisation (adh::api::normalize_job_spec in the daemon); throws adh::api::SpecError.

@@ -1,9 +1,10 @@
 #pragma once
-// The job queue and its worker threads. Only these threads run simulations; the HTTP threads (the
-// handler pool, and the I/O threads for event streams) only enqueue, cancel and read progress. The SQLite ledger is the source of truth: the
-// in-memory queue is rebuilt from it at start-up.
+// The local executor: the job queue and its worker threads. Only these threads run simulations;
+// the HTTP threads (the handler pool, and the I/O threads for event streams) only enqueue, cancel
+// and read progress. The SQLite ledger is the source of truth: the in-memory queue is rebuilt
+// from it at start-up.
 #include "common/scene/runner.hpp"
-#include "server/jobs/metrics.hpp"
+#include "server/jobs/executor.hpp"
 #include "server/store/ledger.hpp"
 
 #include <atomic>
@@ -24,41 +25,31 @@ namespace adh::jobs {
 
 using Runner = std::function<scene::RunOutcome(const nlohmann::json&, const scene::RunControl&)>;
 
-struct LiveProgress {
-  scene::Progress progress;
-  std::optional<double> eta_s;
-};
-
-enum class CancelOutcome { cancelled, cancelling, already_finished, not_found };
-
-class JobManager {
+class JobManager final : public Executor {
  public:
   JobManager(store::Store& store, std::filesystem::path snapshot_dir, int workers, std::size_t max_queue,
              Runner runner);
-  ~JobManager();
+  ~JobManager() override;
   JobManager(const JobManager&) = delete;
   JobManager& operator=(const JobManager&) = delete;
 
   // Re-queues jobs a crash left running, loads the queue from the ledger, starts the workers.
-  void start();
+  void start() override;
   // Stops taking jobs, waits up to `drain` for the running ones, then interrupts and re-queues them.
-  void shutdown(std::chrono::milliseconds drain);
+  void shutdown(std::chrono::milliseconds drain) override;
 
-  bool has_room(std::size_t n) const;
-  void enqueue(std::int64_t id);
-  CancelOutcome cancel(std::int64_t id);
-  std::optional<LiveProgress> progress(std::int64_t id) const;
+  bool has_room(std::size_t n) const override;
+  void enqueue(std::int64_t id) override;
+  CancelOutcome cancel(std::int64_t id) override;
+  std::optional<LiveProgress> progress(std::int64_t id) const override;
 
-  std::size_t queue_depth() const;
-  // How many queued jobs a worker takes before this one (0: it is next); nullopt if it is not queued.
-  std::optional<std::size_t> queue_position(std::int64_t id) const;
-  std::size_t running_count() const;
-  // Sum over running jobs of particles x steps / wall time so far.
-  double live_particle_steps_per_s() const;
-  int workers() const { return n_workers_; }
-  bool ready() const { return started_ && !stopping_; }
-  const std::filesystem::path& snapshot_dir() const { return snapshot_dir_; }
-  Metrics& metrics() { return metrics_; }
+  std::size_t queue_depth() const override;
+  std::optional<std::size_t> queue_position(std::int64_t id) const override;
+  std::size_t running_count() const override;
+  double live_particle_steps_per_s() const override;
+  int workers() const override { return n_workers_; }
+  bool ready() const override { return started_ && !stopping_; }
+  const std::filesystem::path& snapshot_dir() const override { return snapshot_dir_; }
 
  private:
   struct Running {
@@ -83,7 +74,6 @@ class JobManager {
   int n_workers_;
   std::size_t max_queue_;
   Runner runner_;
-  Metrics metrics_;
 
   mutable std::mutex mu_;
   std::condition_variable cv_;       // queue or stopping changed

@@ -13,6 +13,7 @@
 #include "common/scene/runner.hpp"
 #include "common/scene/scenes.hpp"
 #include "server/http/handler.hpp"
+#include "server/jobs/job_manager.hpp"
 #include "server/http/request_policy.hpp"
 
 #include <spdlog/spdlog.h>

@@ -1,5 +1,6 @@
 // The request handler without sockets: a real ledger in a temp directory, a fake runner.
 #include "server/http/handler.hpp"
+#include "server/jobs/job_manager.hpp"
 #include "server/config/limits.hpp"
 #include "server/http/query.hpp"
 
