@@ -18,6 +18,9 @@
 #include "bundle/bundle.hpp"
 #include "scene/runner.hpp"
 #include "scene/scenes.hpp"
+#include "server/jobs/spool.hpp"
+
+#include <chrono>
 
 namespace adh::server {
 
@@ -27,9 +30,15 @@ constexpr int kExitOk = 0;
 constexpr int kExitUsage = 2;
 constexpr int kExitRunFailed = 3;
 
+// A progress file is rewritten at most this often: on a shared filesystem each rewrite costs
+// the file server a create and a rename.
+constexpr std::chrono::seconds kProgressFileInterval{1};
+
 struct RunOptions {
   std::string spec_path;
   std::string snapshot_path;
+  std::string result_path;    // {status, error, result}, written atomically at the end
+  std::string progress_path;  // the latest progress as JSON, rewritten atomically
   int threads = 1;
   bool progress = false;
   bool estimate = false;
@@ -87,6 +96,41 @@ void write_run_bundle(const RunOptions& opt, const nlohmann::json& raw, const nl
     snapshots[in_bundle] = read_bytes(snapshot_path);
   }
   bundle::write_bundle(opt.out_dir, {"adhpackd run " + version, "adhpackd run"}, {record}, snapshots);
+const char* status_name(scene::RunStatus s) {
+  switch (s) {
+    case scene::RunStatus::succeeded: return "succeeded";
+    case scene::RunStatus::cancelled: return "cancelled";
+    case scene::RunStatus::failed: break;
+  }
+  return "failed";
+}
+
+// The envelope a scheduler-run job leaves for the daemon (docs/cluster.md). A failure to write
+// it is reported; the exit status still tells the batch script what happened.
+void write_result_file(const RunOptions& opt, const char* status, const std::string& error,
+                       const nlohmann::json& result) {
+  if (opt.result_path.empty()) return;
+  using namespace std::chrono;
+  const nlohmann::json doc{{"status", status},
+                           {"error", error},
+                           {"result", result},
+                           {"finished_at", duration<double>(system_clock::now().time_since_epoch()).count()}};
+  try {
+    jobs::spool::write_atomically(opt.result_path, doc.dump());
+  } catch (const std::exception& e) {
+    std::cerr << "adhpackd run: " << e.what() << "\n";
+  }
+}
+
+void write_progress_file(const std::string& path, const scene::Progress& p) {
+  const nlohmann::json doc{{"fraction", p.fraction},         {"sim_time_s", p.sim_time_s},
+                           {"steps", p.steps},               {"kinetic_energy_J", p.kinetic_energy_J},
+                           {"wall_time_s", p.wall_time_s}};
+  try {
+    jobs::spool::write_atomically(path, doc.dump());
+  } catch (const std::exception&) {
+    // Progress is advisory: a full or flaky spool must not end the run.
+  }
 }
 
 int run(const RunOptions& opt) {
@@ -104,12 +148,17 @@ int run(const RunOptions& opt) {
     }
   } catch (const nlohmann::json::parse_error& e) {
     std::cerr << "adhpackd run: " << opt.spec_path << " is not valid JSON: " << e.what() << "\n";
+    write_result_file(opt, "failed", std::string("the job spec is not valid JSON: ") + e.what(), nullptr);
     return kExitUsage;
   } catch (const api::SpecError& e) {
     print_spec_errors(e);
+    std::string why = "invalid job spec:";
+    for (const auto& f : e.errors()) why += " " + (f.pointer.empty() ? std::string("/") : f.pointer) + ": " + f.message + ";";
+    write_result_file(opt, "failed", why, nullptr);
     return kExitUsage;
   } catch (const std::exception& e) {
     std::cerr << "adhpackd run: " << e.what() << "\n";
+    write_result_file(opt, "failed", e.what(), nullptr);
     return kExitUsage;
   }
   std::signal(SIGINT, on_interrupt);
@@ -125,14 +174,22 @@ int run(const RunOptions& opt) {
     control.snapshot_path = bundle_snapshot;
   }
   const double started = static_cast<double>(std::time(nullptr));
-  if (opt.progress) {
-    control.on_progress = [](const scene::Progress& p) {
-      std::fprintf(stderr, "progress %.3f sim_time_s %.4g steps %llu kinetic_energy_J %.3g wall_s %.1f\n", p.fraction,
-                   p.sim_time_s, static_cast<unsigned long long>(p.steps), p.kinetic_energy_J, p.wall_time_s);
+  auto last_file_write = std::chrono::steady_clock::time_point{};
+  if (opt.progress || !opt.progress_path.empty()) {
+    control.on_progress = [&opt, &last_file_write](const scene::Progress& p) {
+      if (opt.progress)
+        std::fprintf(stderr, "progress %.3f sim_time_s %.4g steps %llu kinetic_energy_J %.3g wall_s %.1f\n", p.fraction,
+                     p.sim_time_s, static_cast<unsigned long long>(p.steps), p.kinetic_energy_J, p.wall_time_s);
+      const auto now = std::chrono::steady_clock::now();
+      if (!opt.progress_path.empty() && now - last_file_write >= kProgressFileInterval) {
+        last_file_write = now;
+        write_progress_file(opt.progress_path, p);
+      }
     };
   }
   const scene::RunOutcome out = scene::run_job(spec, control);
   std::cout << out.result.dump(2) << std::endl;
+  write_result_file(opt, status_name(out.status), out.error, out.result);
   if (out.status == scene::RunStatus::succeeded && !opt.out_dir.empty()) {
     std::string failure;
     try {
@@ -165,6 +222,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->footer("Example:\n  adhpackd run examples/collision.json --threads 1 > result.json");
   cmd->add_option("spec", opt->spec_path, "job spec JSON file ('-' for stdin)")->required();
   cmd->add_option("--snapshot", opt->snapshot_path, "write the final packing as an H5MD file (deposition)");
+  cmd->add_option("--result", opt->result_path,
+                  "also write {status, error, result} as JSON to this file, atomically (what a Slurm job leaves for the daemon)");
+  cmd->add_option("--progress-file", opt->progress_path, "rewrite this file atomically with the latest progress as JSON (at most once a second)");
   cmd->add_option("--threads", opt->threads, "worker threads for this job")->check(CLI::Range(1, 256));
   cmd->add_flag("--progress", opt->progress, "print progress lines on stderr");
   cmd->add_option("--out", opt->out_dir, "also write the run as a results bundle (a new directory) for adhpack import");
