@@ -33,6 +33,9 @@ add_library(adh_server STATIC
   store/ledger.cpp
   store/backup.cpp
   jobs/job_manager.cpp
+  jobs/slurm.cpp
+  jobs/slurm_executor.cpp
+  jobs/spool.cpp
   http/problem.cpp
   http/query.cpp
   http/json_body.cpp

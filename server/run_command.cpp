@@ -96,6 +96,8 @@ void write_run_bundle(const RunOptions& opt, const nlohmann::json& raw, const nl
     snapshots[in_bundle] = read_bytes(snapshot_path);
   }
   bundle::write_bundle(opt.out_dir, {"adhpackd run " + version, "adhpackd run"}, {record}, snapshots);
+}
+
 const char* status_name(scene::RunStatus s) {
   switch (s) {
     case scene::RunStatus::succeeded: return "succeeded";

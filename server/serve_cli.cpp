@@ -12,6 +12,8 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace adh::server {
 namespace {
@@ -38,10 +40,26 @@ void register_serve(CLI::App& app, std::function<void(int)> done) {
   cmd->add_option("--dashboard-dir", opts->dashboard_dir,
                   "folder of the bundled dashboard served at / (default: the installed one, else the build tree's)")
       ->check(CLI::ExistingDirectory);
+  cmd->add_option("--executor", opts->executor, "where jobs run: local (worker threads) or slurm (docs/cluster.md)")
+      ->check(CLI::IsMember({"local", "slurm"}))->capture_default_str();
+  cmd->add_option("--slurm-spool", opts->slurm.spool, "executor slurm: spool directory every compute node mounts");
+  cmd->add_option("--slurm-partition", opts->slurm.partition, "executor slurm: partition (sbatch --partition)");
+  cmd->add_option("--slurm-account", opts->slurm.account, "executor slurm: account (sbatch --account)");
+  cmd->add_option("--slurm-qos", opts->slurm.qos, "executor slurm: QOS (sbatch --qos)");
+  cmd->add_option("--slurm-poll-interval", opts->slurm.poll_interval_s, "executor slurm: seconds between squeue polls")
+      ->check(CLI::Range(0.2, 3600.0));
   cmd->callback([cmd, opts, config, done = std::move(done)] {
     ServeOptions o = *opts;
     if (!config->empty()) {
       std::string given = ",";  // keys set by a flag, which win over the file
+      for (const auto& [flag, key] : std::vector<std::pair<std::string, std::string>>{
+               {"--executor", "executor"},
+               {"--slurm-spool", "slurm.spool"},
+               {"--slurm-partition", "slurm.partition"},
+               {"--slurm-account", "slurm.account"},
+               {"--slurm-qos", "slurm.qos"},
+               {"--slurm-poll-interval", "slurm.poll_interval_s"}})
+        if (cmd->count(flag) > 0) given += key + ",";
       for (const char* f : {"listen", "data", "workers", "io_threads", "token_file", "drain_timeout_s", "log_level",
                             "allowed_hosts", "allowed_origins"}) {
         std::string flag = std::string("--") + f;
@@ -57,6 +75,12 @@ void register_serve(CLI::App& app, std::function<void(int)> done) {
         spdlog::error("{}", e.what());
         return done(2);
       }
+    }
+    try {
+      validate_executor(o);
+    } catch (const std::exception& e) {
+      spdlog::error("{}", e.what());
+      return done(2);
     }
     int rc = 1;
     try {

@@ -7,6 +7,7 @@
 #include "server/data_dir_lock.hpp"
 #include "server/http/server.hpp"
 #include "server/jobs/job_manager.hpp"
+#include "server/jobs/slurm_executor.hpp"
 #include "server/store/ledger.hpp"
 
 #include <boost/asio.hpp>
@@ -70,8 +71,17 @@ int run_serve(const ServeOptions& o) {
   const int workers = o.workers > 0 ? o.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 
   store::Store store(o.data / "adhpack.sqlite");
-  jobs::JobManager jobs(store, o.data / "snapshots", workers, limits::kMaxQueuedJobs,
-                        [](const nlohmann::json& spec, const scene::RunControl& ctl) { return scene::run_job(spec, ctl); });
+  std::unique_ptr<jobs::Executor> executor;
+  if (o.executor == "slurm") {
+    executor = std::make_unique<jobs::SlurmExecutor>(
+        store, o.data / "snapshots", o.slurm, limits::kMaxQueuedJobs,
+        [](const nlohmann::json& spec, int threads) { return scene::dry_run(spec, threads); });
+  } else {
+    executor = std::make_unique<jobs::JobManager>(
+        store, o.data / "snapshots", workers, limits::kMaxQueuedJobs,
+        [](const nlohmann::json& spec, const scene::RunControl& ctl) { return scene::run_job(spec, ctl); });
+  }
+  jobs::Executor& jobs = *executor;
   http::SchemaSet schemas;
   const std::string version(api::code_version());
   // A spec the engine would refuse (JKR invalid this soft, an under-resolved explicit Δt) is
@@ -83,7 +93,10 @@ int run_serve(const ServeOptions& o) {
   };
   http::AppContext ctx{store, jobs, schemas, token, normalize,
                        [version](const nlohmann::json& spec) { return api::spec_hash(spec, version); }, version,
-                       [](const nlohmann::json& spec) { return scene::dry_run(spec, 1); },  // workers run 1 thread
+                       // A local worker runs one thread; a Slurm job slurm.cpus_per_job.
+                       [threads = o.executor == "slurm" ? o.slurm.cpus_per_job : 1](const nlohmann::json& spec) {
+                         return scene::dry_run(spec, threads);
+                       },
                        {false}, {0}, {}, host_policy(o)};
   const auto dashboard = dashboard_assets(o);
   if (dashboard) ctx.dashboard = &*dashboard;
@@ -96,10 +109,19 @@ int run_serve(const ServeOptions& o) {
     spdlog::error("cannot listen on {}: {}", o.listen, e.what());
     return 2;
   }
-  jobs.start();
+  try {
+    jobs.start();
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
   server->start();
-  spdlog::info("adhpackd {} listening on {}:{} with {} worker(s), data in {}{}", version, addr.host, server->port(),
-               workers, o.data.string(), token ? ", writes need a token" : "");
+  if (o.executor == "slurm")
+    spdlog::info("adhpackd {} listening on {}:{}, jobs run as Slurm jobs (spool {}), data in {}{}", version, addr.host,
+                 server->port(), o.slurm.spool.string(), o.data.string(), token ? ", writes need a token" : "");
+  else
+    spdlog::info("adhpackd {} listening on {}:{} with {} worker(s), data in {}{}", version, addr.host, server->port(),
+                 workers, o.data.string(), token ? ", writes need a token" : "");
   if (exposed_without_token(addr, token.has_value()))
     spdlog::warn("listening on {} beyond loopback WITHOUT a token: anyone who reaches the port can submit and cancel "
                  "jobs; give --token-file (docs/security.md)",

@@ -55,7 +55,7 @@ std::string read_token_file(const std::filesystem::path& path) {
 const std::vector<std::string>& config_file_keys() {
   static const std::vector<std::string> keys{"listen",          "data",      "workers",       "io_threads",
                                              "token_file",      "drain_timeout_s", "log_level", "allowed_hosts",
-                                             "allowed_origins"};
+                                             "allowed_origins", "executor",  "slurm"};
   return keys;
 }
 
@@ -91,9 +91,63 @@ void apply_config_file(const std::filesystem::path& path, ServeOptions& o, const
     if (wanted("log_level")) o.log_level = j["log_level"].get<std::string>();
     if (wanted("allowed_hosts")) o.allowed_hosts = j["allowed_hosts"].get<std::vector<std::string>>();
     if (wanted("allowed_origins")) o.allowed_origins = j["allowed_origins"].get<std::vector<std::string>>();
+    if (wanted("executor")) o.executor = j["executor"].get<std::string>();
+    if (j.contains("slurm")) apply_slurm_config(j["slurm"], o.slurm, given);
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error("config file " + path.string() + ": " + e.what());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error("config file " + path.string() + ": " + e.what());
   }
+}
+
+void apply_slurm_config(const nlohmann::json& j, SlurmOptions& o, const std::string& given) {
+  if (!j.is_object()) throw std::runtime_error("'slurm' must be an object");
+  static const char* known[] = {"spool",          "partition",        "account",       "qos",
+                                "sbatch_args",    "adhpackd",         "bin_dir",       "job_name",
+                                "cpus_per_job",   "poll_interval_s",  "max_array_size", "max_submitted",
+                                "time_limit_factor", "memory_mb"};
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    bool ok = false;
+    for (const char* k : known) ok = ok || it.key() == k;
+    if (!ok) throw std::runtime_error("unknown key 'slurm." + it.key() + "'");
+  }
+  auto wanted = [&](const char* k) { return j.contains(k) && given.find(std::string(",slurm.") + k + ",") == std::string::npos; };
+  if (wanted("spool")) o.spool = j["spool"].get<std::string>();
+  if (wanted("partition")) o.partition = j["partition"].get<std::string>();
+  if (wanted("account")) o.account = j["account"].get<std::string>();
+  if (wanted("qos")) o.qos = j["qos"].get<std::string>();
+  if (wanted("sbatch_args")) o.sbatch_args = j["sbatch_args"].get<std::vector<std::string>>();
+  if (wanted("adhpackd")) o.adhpackd = j["adhpackd"].get<std::string>();
+  if (wanted("bin_dir")) o.bin_dir = j["bin_dir"].get<std::string>();
+  if (wanted("job_name")) o.job_name = j["job_name"].get<std::string>();
+  if (wanted("cpus_per_job")) o.cpus_per_job = j["cpus_per_job"].get<int>();
+  if (wanted("poll_interval_s")) o.poll_interval_s = j["poll_interval_s"].get<double>();
+  if (wanted("max_array_size")) o.max_array_size = j["max_array_size"].get<int>();
+  if (wanted("max_submitted")) o.max_submitted = j["max_submitted"].get<int>();
+  if (wanted("time_limit_factor")) o.time_limit_factor = j["time_limit_factor"].get<double>();
+  if (wanted("memory_mb")) o.memory_mb = j["memory_mb"].get<int>();
+}
+
+void validate_executor(const ServeOptions& o) {
+  if (o.executor == "local") return;
+  if (o.executor != "slurm")
+    throw std::invalid_argument("executor '" + o.executor + "' is not one of: local, slurm");
+  const SlurmOptions& s = o.slurm;
+  auto range = [](const char* name, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi))
+      throw std::invalid_argument(std::string("slurm.") + name + " = " + std::to_string(v) + " is outside [" +
+                                  std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  };
+  if (s.spool.empty())
+    throw std::invalid_argument("executor slurm needs slurm.spool (--slurm-spool): a directory every compute node mounts");
+  if (s.job_name.empty() || s.job_name.find_first_of(" \t\n,/'\"") != std::string::npos)
+    throw std::invalid_argument("slurm.job_name must be a non-empty name without spaces, commas, slashes or quotes");
+  range("cpus_per_job", s.cpus_per_job, 1, 256);
+  range("poll_interval_s", s.poll_interval_s, 0.2, 3600);
+  range("max_array_size", s.max_array_size, 1, 100000);
+  range("max_submitted", s.max_submitted, 1, 1000000);
+  range("time_limit_factor", s.time_limit_factor, 1, 100);
+  range("memory_mb", s.memory_mb, 0, 16 << 20);
 }
 
 }  // namespace adh::server

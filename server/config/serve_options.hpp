@@ -1,5 +1,7 @@
 #pragma once
 // Options of `adhpackd serve`, from flags and an optional JSON config file (flags win).
+#include <nlohmann/json_fwd.hpp>
+
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -7,6 +9,22 @@
 #include <vector>
 
 namespace adh::server {
+
+// How the Slurm executor submits jobs (docs/cluster.md). Used only with executor "slurm".
+struct SlurmOptions {
+  std::filesystem::path spool;              // required: a directory the daemon and every compute node mount
+  std::string partition, account, qos;      // empty: the cluster's default
+  std::vector<std::string> sbatch_args;     // further sbatch options, one per element ("--constraint=avx2")
+  std::filesystem::path adhpackd;           // the binary compute nodes run; empty: this daemon's own executable
+  std::filesystem::path bin_dir;            // where sbatch, squeue and scancel are; empty: PATH
+  std::string job_name = "adhpack";         // Slurm job names are <job_name>-<batch>
+  int cpus_per_job = 1;                     // --cpus-per-task, and `adhpackd run --threads`
+  double poll_interval_s = 10;              // one squeue for all jobs this often
+  int max_array_size = 1000;                // jobs per sbatch (one job array); below Slurm's MaxArraySize
+  int max_submitted = 1000;                 // Slurm jobs outstanding at once; the rest wait in the ledger
+  double time_limit_factor = 2.0;           // --time = factor x the estimate's wall time at the cap, + a margin
+  int memory_mb = 0;                        // --mem per job; 0: from the sphere count
+};
 
 struct ServeOptions {
   std::string listen = "127.0.0.1:8080";  // HOST:PORT; port 0 picks a free port
@@ -22,6 +40,8 @@ struct ServeOptions {
   std::vector<std::string> allowed_origins;
   // The dashboard's bundle; empty: the installed copy beside the executable, else the build tree's.
   std::filesystem::path dashboard_dir;
+  std::string executor = "local";          // "local" (worker threads) or "slurm"
+  SlurmOptions slurm;
 };
 
 struct ListenAddress {
@@ -42,8 +62,15 @@ std::string read_token_file(const std::filesystem::path& path);
 const std::vector<std::string>& config_file_keys();
 
 // Applies the keys of a JSON config file ({"listen", "data", "workers", "io_threads",
-// "token_file", "drain_timeout_s", "log_level", "allowed_hosts", "allowed_origins"}) to `opts`, except those named in `given`
-// (set on the command line). Unknown keys are an error.
+// "token_file", "drain_timeout_s", "log_level", "allowed_hosts", "allowed_origins", "executor",
+// "slurm"}) to `opts`, except those named in `given` (set on the command line). Unknown keys are an error.
 void apply_config_file(const std::filesystem::path& path, ServeOptions& opts, const std::string& given);
+
+// Applies the "slurm" object of a config file; every key of SlurmOptions by its name. Keys in
+// `given` (",spool,partition," ...: set by a flag) are skipped. Throws std::runtime_error naming
+// an unknown key or a value out of range.
+void apply_slurm_config(const nlohmann::json& j, SlurmOptions& o, const std::string& given);
+// Throws std::invalid_argument naming the option and its allowed values.
+void validate_executor(const ServeOptions& o);
 
 }  // namespace adh::server

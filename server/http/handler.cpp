@@ -115,6 +115,9 @@ json job_json(AppContext& ctx, const store::JobRow& j, bool with_result) {
                        {"eta_s", opt(p->eta_s)}};
     }
   }
+  if (j.state == "queued" || j.state == "running") {
+    if (auto x = ctx.jobs.placement(j.id)) o["executor"] = *x;  // the Slurm job, its state and reason
+  }
   if (j.has_result) {
     o["links"]["result"] = "/v1/results/" + std::to_string(j.id);
     if (j.scene == "deposition") {
