@@ -21,6 +21,7 @@ TEST_PACKAGES=(
   curl hdf5-tools python3
   chromium                # the dashboard's browser test (tests/server/dashboard), headless
   clang-14 libfuzzer-14-dev libclang-rt-14-dev  # .ci/run: the ASan + UBSan tree and the fuzzers (tests/fuzz)
+  slurm-wlm munge         # the Slurm executor's test runs a single-node cluster (tests/support/slurm_cluster.sh)
 )
 # Optional: the side-by-side LAMMPS benchmark and the HTTP load benchmark.
 BENCH_PACKAGES=(lammps wrk)
