@@ -525,7 +525,10 @@ void SlurmExecutor::reconcile(std::int64_t id, Tracked t, const slurm::QueueEntr
 
 void SlurmExecutor::mark_started(std::int64_t id, Tracked& t) {
   if (!store_.mark_running(id)) {
-    t.ledger_state = "cancelled";  // no longer queued: cancelled meanwhile
+    // No longer queued: cancelled meanwhile, or marked running by a poll whose later write
+    // failed (a full disk) before this executor's own view was updated.
+    const auto row = store_.job(id);
+    t.ledger_state = row && row->state == "running" ? "running" : "cancelled";
     return;
   }
   t.ledger_state = "running";

@@ -64,6 +64,8 @@ fi
 
 host=$(hostname -s)
 cpus=$(nproc)
+# ADH_SLURM_CPUS caps the node's CPUs below the machine's (a test that needs jobs to wait).
+if [ -n "${ADH_SLURM_CPUS:-}" ] && [ "$ADH_SLURM_CPUS" -lt "$cpus" ]; then cpus=$ADH_SLURM_CPUS; fi
 mem_mb=$(( $(awk '/MemTotal/ {print $2}' /proc/meminfo) / 1024 * 9 / 10 ))
 pick_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'; }
 ctld_port=$(pick_port)

@@ -181,7 +181,9 @@ def main():
     spool = os.path.join(work, "spool")
     data = os.path.join(work, "data")
     daemon_log = os.path.join(work, "adhpackd.log")
-    up = subprocess.run(["bash", a.cluster, "start", cluster_dir], capture_output=True, text=True)
+    # Two CPUs at most: two jobs run while the others wait, on any machine.
+    up = subprocess.run(["bash", a.cluster, "start", cluster_dir], capture_output=True, text=True,
+                        env=dict(os.environ, ADH_SLURM_CPUS="2"))
     if up.returncode == SKIP:
         print(f"SKIPPED: {up.stderr.strip()}", flush=True)
         shutil.rmtree(work, ignore_errors=True)
