@@ -2,6 +2,7 @@
 // the packing encoder of GET /v1/results/{id}/packing against the layout it documents.
 #include "server/http/dashboard.hpp"
 #include "server/http/handler.hpp"
+#include "server/jobs/job_manager.hpp"
 #include "server/http/packing.hpp"
 
 #include "common/api/job_spec.hpp"
