@@ -251,6 +251,16 @@ std::size_t SlurmExecutor::queue_depth() const {
   return n;
 }
 
+std::optional<std::size_t> SlurmExecutor::queue_position(std::int64_t id) const {
+  std::lock_guard lk(mu_);
+  // Only jobs not yet handed to Slurm have a place this daemon decides: behind every job Slurm holds.
+  auto w = std::find(waiting_.begin(), waiting_.end(), id);
+  if (w == waiting_.end()) return std::nullopt;
+  std::size_t ahead = static_cast<std::size_t>(w - waiting_.begin());
+  for (const auto& [tid, t] : tracked_) ahead += t.ledger_state == "queued";
+  return ahead;
+}
+
 std::size_t SlurmExecutor::running_count() const {
   std::lock_guard lk(mu_);
   std::size_t n = 0;

@@ -50,6 +50,7 @@ class SlurmExecutor final : public Executor {
   std::optional<nlohmann::json> placement(std::int64_t id) const override;
 
   std::size_t queue_depth() const override;
+  std::optional<std::size_t> queue_position(std::int64_t id) const override;
   std::size_t running_count() const override;
   double live_particle_steps_per_s() const override;
   int workers() const override { return opt_.max_submitted; }
