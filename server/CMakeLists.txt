@@ -36,6 +36,9 @@ add_library(adh_server STATIC
   store/tokens.cpp
   auth/tokens.cpp
   jobs/job_manager.cpp
+  jobs/slurm.cpp
+  jobs/slurm_executor.cpp
+  jobs/spool.cpp
   http/problem.cpp
   http/query.cpp
   http/json_body.cpp

@@ -7,6 +7,7 @@
 #include "server/data_dir_lock.hpp"
 #include "server/http/server.hpp"
 #include "server/jobs/job_manager.hpp"
+#include "server/jobs/slurm_executor.hpp"
 #include "server/store/ledger.hpp"
 
 #include <boost/asio.hpp>
@@ -78,8 +79,17 @@ int run_serve(const ServeOptions& o) {
   const int workers = o.workers > 0 ? o.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 
   store::Store store(o.data / "adhpack.sqlite");
-  jobs::JobManager jobs(store, o.data / "snapshots", workers, limits::kMaxQueuedJobs,
-                        [](const nlohmann::json& spec, const scene::RunControl& ctl) { return scene::run_job(spec, ctl); });
+  std::unique_ptr<jobs::Executor> executor;
+  if (o.executor == "slurm") {
+    executor = std::make_unique<jobs::SlurmExecutor>(
+        store, o.data / "snapshots", o.slurm, limits::kMaxQueuedJobs,
+        [](const nlohmann::json& spec, int threads) { return scene::dry_run(spec, threads); });
+  } else {
+    executor = std::make_unique<jobs::JobManager>(
+        store, o.data / "snapshots", workers, limits::kMaxQueuedJobs,
+        [](const nlohmann::json& spec, const scene::RunControl& ctl) { return scene::run_job(spec, ctl); });
+  }
+  jobs::Executor& jobs = *executor;
   http::SchemaSet schemas;
   const std::string version(api::code_version());
   // A spec the engine would refuse (JKR invalid this soft, an under-resolved explicit Δt) is
@@ -91,7 +101,10 @@ int run_serve(const ServeOptions& o) {
   };
   http::AppContext ctx{store, jobs, schemas, token, normalize,
                        [version](const nlohmann::json& spec) { return api::spec_hash(spec, version); }, version,
-                       [](const nlohmann::json& spec) { return scene::dry_run(spec, 1); },  // workers run 1 thread
+                       // A local worker runs one thread; a Slurm job slurm.cpus_per_job.
+                       [threads = o.executor == "slurm" ? o.slurm.cpus_per_job : 1](const nlohmann::json& spec) {
+                         return scene::dry_run(spec, threads);
+                       },
                        {false}, {0}, {}, host_policy(o)};
   const auto dashboard = dashboard_assets(o);
   if (dashboard) ctx.dashboard = &*dashboard;
@@ -105,13 +118,26 @@ int run_serve(const ServeOptions& o) {
     spdlog::error("cannot listen on {}: {}", o.listen, e.what());
     return 2;
   }
-  jobs.start();
+  try {
+    jobs.start();
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
   server->start();
   const bool named_tokens = store.tokens_configured();
   const bool writes_guarded = token.has_value() || named_tokens;
-  spdlog::info("adhpackd {} listening on {}:{}{} with {} worker(s), data in {}{}{}", version, addr.host, server->port(),
-               tls ? " (https)" : "", workers, o.data.string(), o.read_token_required ? ", reads and writes need a token" : writes_guarded ? ", writes need a token" : "",
-               named_tokens ? " (named tokens: adhpackd token list)" : "");
+  const std::string guard = o.read_token_required ? ", reads and writes need a token"
+                            : writes_guarded     ? ", writes need a token"
+                                                 : "";
+  const std::string named = named_tokens ? " (named tokens: adhpackd token list)" : "";
+  if (o.executor == "slurm")
+    spdlog::info("adhpackd {} listening on {}:{}{}, jobs run as Slurm jobs (spool {}), data in {}{}{}", version,
+                 addr.host, server->port(), tls ? " (https)" : "", o.slurm.spool.string(), o.data.string(), guard,
+                 named);
+  else
+    spdlog::info("adhpackd {} listening on {}:{}{} with {} worker(s), data in {}{}{}", version, addr.host,
+                 server->port(), tls ? " (https)" : "", workers, o.data.string(), guard, named);
   if (o.read_token_required && !writes_guarded)
     spdlog::warn("--read-token-required with no token yet: nothing but /healthz and /readyz answers until "
                  "`adhpackd token --data {} add NAME` makes one",
