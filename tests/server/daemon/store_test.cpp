@@ -161,6 +161,8 @@ TEST(Store, LabelsAreKeptOutsideTheSpecAndFilterJobsAndResults) {
   EXPECT_EQ(res[0].job_id, r[1].id);
   EXPECT_EQ(res[0].label, "glass");
   EXPECT_EQ(s.result(r[0].id)->label, "silica 5 um");
+}
+
 namespace {
 // What a daemon of schema version 1 (before submitters and named tokens) left on disk: its
 // tables as it created them, one succeeded job with its result and one queued job.
