@@ -261,7 +261,8 @@ TEST_F(DaemonTest, LabelsAreStoredReturnedAndFilterJobsAndResults) {
   EXPECT_TRUE(d.get_json("/v1/results?label=nobody")["items"].empty());
   auto csv = d.get("/v1/results?format=csv&label=silica%2C%20batch%207");
   ASSERT_EQ(csv.status, 200);
-  EXPECT_NE(csv.body.find(",\"silica, batch 7\"\r\n"), std::string::npos) << csv.body;
+  // The label (quoted: it holds a comma), then the submitter, the CSV's last column.
+  EXPECT_NE(csv.body.find(",\"silica, batch 7\",anonymous\r\n"), std::string::npos) << csv.body;
   // A label longer than the schema's 200 characters is refused at its pointer.
   json long_label = collision_spec(33);
   long_label["label"] = std::string(201, 'x');
