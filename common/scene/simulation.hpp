@@ -102,7 +102,7 @@ class Simulation {
     setup_.ceiling_m = ceiling_m;
   }
 
-  // Implementation detail of the templated force loop (contact_loop.cpp).
+  // Implementation detail of the templated force loop (defined in simulation.cpp).
   struct Access;
 
  private:
