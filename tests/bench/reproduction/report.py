@@ -96,11 +96,16 @@ def convergence(rows):
             allr = [x for x in rows if x["ad"] == ad and x["phi_in"] == q]
             stats[q] = (mean_se([x["phi"] for x in g]), mean_se([x["z"] for x in g]), len(g), len(allr))
             table.append((ad, q, stats[q]))
-        chosen = None
-        for a, b in zip(rates, rates[1:]):
+        # The rule, read strictly: 3 settled seeds at each rate, and the halving that stops
+        # moving phi by 0.01 and Z by 0.05 must keep not moving them at every lower rate run.
+        pairs = list(zip(rates, rates[1:]))
+        def within(a, b):
             (pa, _), (za, _), na, _ = stats[a]
             (pb, _), (zb, _), nb, _ = stats[b]
-            if na >= 2 and nb >= 2 and abs(pa - pb) < 0.01 and abs(za - zb) < 0.05:
+            return na >= 3 and nb >= 3 and abs(pa - pb) < 0.01 and abs(za - zb) < 0.05
+        chosen = None
+        for k, (a, _) in enumerate(pairs):
+            if all(within(x, y) for x, y in pairs[k:]):
                 chosen = a
                 break
         decisions[ad] = chosen
@@ -424,8 +429,9 @@ def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks):
         for ad, q, ((pm_, pse), (zm, zse), n, nall) in conv_table:
             w(f"| {ad:g} | {q:g} | {n} / {nall} | {pm(pm_, pse)} | {pm(zm, zse)} |\n")
         for ad, c in conv_dec.items():
-            w(f"\nAd = {ad:g}: " + (f"converged at φ_in = {c:g}." if c else "not converged yet with the rates run so far "
-                                     "(or too few settled seeds to say)."))
+            w(f"\nAd = {ad:g}: " + (f"converged at φ_in = {c:g}." if c else "not converged yet: a rate counts as converged "
+                                     "when it and every lower rate run hold 3 settled seeds and each halving moves φ by "
+                                     "< 0.01 and Z by < 0.05."))
         w("\n\nThe default (`inlet_volume_fraction` 0.01) is provisional until both Ad have converged; the "
           "campaign runs at it.\n\n")
         if figs["convergence"]:
