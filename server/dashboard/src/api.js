@@ -1,5 +1,6 @@
-// Talking to the daemon from the page: same origin, so reads need nothing and writes carry the
-// bearer token kept in sessionStorage (this tab only, gone when it closes; never in a URL).
+// Talking to the daemon from the page: same origin; every request carries the bearer token kept
+// in sessionStorage when one is entered (this tab only, gone when it closes; never in a URL), so
+// writes pass and so do reads of a daemon run with --read-token-required.
 const TOKEN_KEY = 'adhpack.token';
 
 export function token() {
@@ -28,29 +29,33 @@ async function problemOf(res) {
   }
 }
 
+function withToken(headers = {}) {
+  const t = token();
+  if (t) headers.Authorization = 'Bearer ' + t;
+  return headers;
+}
+
 export async function getJSON(path) {
-  const res = await fetch(path, { headers: { Accept: 'application/json' } });
+  const res = await fetch(path, { headers: withToken({ Accept: 'application/json' }) });
   if (!res.ok) throw new ApiError(res.status, await problemOf(res));
   return res.json();
 }
 
 export async function getText(path) {
-  const res = await fetch(path);
+  const res = await fetch(path, { headers: withToken() });
   if (!res.ok) throw new ApiError(res.status, await problemOf(res));
   return res.text();
 }
 
 export async function getBinary(path) {
-  const res = await fetch(path);
+  const res = await fetch(path, { headers: withToken() });
   if (!res.ok) throw new ApiError(res.status, await problemOf(res));
   return res.arrayBuffer();
 }
 
 // POST/DELETE with the token; the daemon's own 401 tells the page a token is needed.
 export async function write(method, path, body) {
-  const headers = { Accept: 'application/json' };
-  const t = token();
-  if (t) headers.Authorization = 'Bearer ' + t;
+  const headers = withToken({ Accept: 'application/json' });
   const init = { method, headers };
   if (body !== undefined) {
     headers['Content-Type'] = 'application/json';
