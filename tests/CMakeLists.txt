@@ -5,6 +5,7 @@ include(GoogleTest)
 function(adh_add_gtest name)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
+  adh_no_gcc12_restrict_false_positives(${name})  # the top-level CMakeLists.txt says why
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main Threads::Threads)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR})
   if(NOT T_TIMEOUT)
