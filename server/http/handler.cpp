@@ -1,5 +1,6 @@
 #include "server/http/handler.hpp"
 
+#include "bundle/bundle.hpp"
 #include "common/api/job_spec.hpp"
 #include "common/snapshot/snapshot.hpp"
 #include "server/auth/tokens.hpp"
@@ -32,16 +33,7 @@ namespace lim = adh::server::limits;
 
 bool is_write(const std::string& m) { return m == "POST" || m == "DELETE" || m == "PUT" || m == "PATCH"; }
 
-std::string rfc3339(double unix_s) {
-  const auto secs = static_cast<std::time_t>(std::floor(unix_s));
-  const int ms = static_cast<int>((unix_s - std::floor(unix_s)) * 1000.0);
-  std::tm tm{};
-  gmtime_r(&secs, &tm);
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1,
-                tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, ms);
-  return buf;
-}
+using bundle::rfc3339;  // the API's times and the exchange bundle's are one format
 json opt_time(const std::optional<double>& t) { return t ? json(rfc3339(*t)) : json(nullptr); }
 template <class T>
 json opt(const std::optional<T>& v) {

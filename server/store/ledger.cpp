@@ -384,6 +384,32 @@ bool Store::mark_running(std::int64_t id) {
       .get();
 }
 
+namespace {
+// The INSERT of one results row, and its values bound in kResultIndexColumns' order, then the
+// result and its scalar summary: the one place that knows that order (finishing and importing).
+std::string insert_result_sql(const char* verb) {
+  return std::string(verb) + " INTO results(" + kResultIndexColumns + ", result, summary) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)";
+}
+void run_result_insert(Statement& s, std::int64_t job_id, std::string_view scene, const ResultIndex& ix,
+                       const std::optional<std::string>& snapshot, double finished_at, std::string_view submitter,
+                       const nlohmann::json& result) {
+  s.bind(1, job_id)
+      .bind(2, scene)
+      .bind(3, ix.ad)
+      .bind(4, ix.radius_um)
+      .bind(5, ix.work_of_adhesion_mJ_m2)
+      .bind(6, ix.fidelity)
+      .bind(7, ix.phi)
+      .bind(8, ix.z_mean)
+      .bind(9, snapshot)
+      .bind(10, finished_at)
+      .bind(11, submitter)
+      .bind(12, std::string_view(result.dump()))
+      .bind(13, std::string_view(scalar_summary(result).dump()))
+      .run();
+}
+}  // namespace
+
 void Store::finish_succeeded(std::int64_t id, const nlohmann::json& result, const ResultIndex& ix,
                              const std::optional<std::string>& snapshot) {
   write([&](Connection& c) {
@@ -397,22 +423,8 @@ void Store::finish_succeeded(std::int64_t id, const nlohmann::json& result, cons
       scene = q.get_text(0);
       submitter = q.get_text(1);
     }
-    Statement r(c, std::string("INSERT OR REPLACE INTO results(") + kResultIndexColumns +
-                       ", result, summary) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)");
-    r.bind(1, id)
-        .bind(2, std::string_view(scene))
-        .bind(3, ix.ad)
-        .bind(4, ix.radius_um)
-        .bind(5, ix.work_of_adhesion_mJ_m2)
-        .bind(6, ix.fidelity)
-        .bind(7, ix.phi)
-        .bind(8, ix.z_mean)
-        .bind(9, snapshot)
-        .bind(10, now)
-        .bind(11, std::string_view(submitter))
-        .bind(12, std::string_view(result.dump()))
-        .bind(13, std::string_view(scalar_summary(result).dump()))
-        .run();
+    Statement r(c, insert_result_sql("INSERT OR REPLACE"));
+    run_result_insert(r, id, scene, ix, snapshot, now, submitter, result);
     Statement u(c, "UPDATE jobs SET state = 'succeeded', finished_at = ?, error = NULL WHERE id = ?");
     u.bind(1, now).bind(2, id).run();
     t.commit();
@@ -478,8 +490,7 @@ std::vector<ImportOutcome> Store::import_runs(const std::vector<ImportedRun>& ru
              Statement job(c,
                            "INSERT INTO jobs(state, spec, spec_hash, seed, code_version, scene, created_at, finished_at, "
                            "attempts, label, origin, submitter) VALUES ('succeeded', ?, ?, ?, ?, ?, ?, ?, 1, ?, ?, ?)");
-             Statement res(c, std::string("INSERT INTO results(") + kResultIndexColumns +
-                                  ", result, summary) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)");
+             Statement res(c, insert_result_sql("INSERT"));
              std::vector<ImportOutcome> out;
              for (const auto& run : runs) {
                find.reset();
@@ -516,20 +527,7 @@ std::vector<ImportOutcome> Store::import_runs(const std::vector<ImportedRun>& ru
                  result["snapshot"] = snap ? nlohmann::json("/v1/results/" + std::to_string(id) + "/snapshot") : nlohmann::json();
                const ResultIndex ix = index_of(run.job.spec, result);
                res.reset();
-               res.bind(1, id)
-                   .bind(2, std::string_view(run.job.scene))
-                   .bind(3, ix.ad)
-                   .bind(4, ix.radius_um)
-                   .bind(5, ix.work_of_adhesion_mJ_m2)
-                   .bind(6, ix.fidelity)
-                   .bind(7, ix.phi)
-                   .bind(8, ix.z_mean)
-                   .bind(9, snap)
-                   .bind(10, run.finished_at)
-                   .bind(11, std::string_view(run.job.submitter))
-                   .bind(12, std::string_view(result.dump()))
-                   .bind(13, std::string_view(scalar_summary(result).dump()))
-                   .run();
+               run_result_insert(res, id, run.job.scene, ix, snap, run.finished_at, run.job.submitter, result);
                out.push_back({id, true});
              }
              t.commit();
