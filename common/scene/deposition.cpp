@@ -204,9 +204,9 @@ std::size_t symmetric_difference_size(const std::vector<std::uint64_t>& a, const
 // The stop rule by structure (kStructure* above); fed at every window boundary.
 class StructureWatch {
  public:
-  StructureWatch(std::uint64_t window_steps, double radius_m, double reference_energy_J)
-      : window_steps_(window_steps), radius_m_(radius_m), reference_energy_J_(reference_energy_J) {}
-  std::uint64_t window_steps() const noexcept { return window_steps_; }
+  StructureWatch(double window_s, double radius_m, double reference_energy_J)
+      : window_s_(window_s), radius_m_(radius_m), reference_energy_J_(reference_energy_J) {}
+  double window_s() const noexcept { return window_s_; }
 
   // Returns true when the bed has been quiet for kStructureQuietWindows windows.
   bool observe(const Simulation& sim) {
@@ -234,7 +234,7 @@ class StructureWatch {
   const StructureReading& reading() const noexcept { return reading_; }
 
  private:
-  std::uint64_t window_steps_;
+  double window_s_;
   double radius_m_, reference_energy_J_;
   std::vector<Vec3> reference_;
   std::vector<std::uint64_t> contacts_;
@@ -454,6 +454,8 @@ Simulation make_simulation(const Geometry& geo, const SceneParams& p, const Pref
   SimulationSetup setup;
   setup.model = pre.model;
   setup.time_step_s = pre.time_step.dt_s;
+  setup.max_time_step_s = pre.time_step.adaptive_max_s;
+  setup.resolution_fraction = pre.time_step.resolution_fraction;
   setup.gravity_m_s2 = p.gravity ? Vec3(0, 0, -kGravity_m_s2) : Vec3::Zero();
   setup.box = Box{geo.box_side_m};
   setup.threads = control.threads;
@@ -478,18 +480,19 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   const double mass = sim.particles().mass_kg.front();
   const double reference_energy = static_cast<double>(n) * 0.5 * mass * u0 * u0;
   const double rest_energy = p.fidelity.rest_energy_fraction * reference_energy;
-  const double dt = sim.setup().time_step_s;
-  StructureWatch structure(std::max<std::uint64_t>(kSettleCheckInterval,
-                                                   static_cast<std::uint64_t>(std::ceil(plan.structure_window_s / dt))),
-                           r, reference_energy);
+  // The rule's step: the finest an adaptive step takes, the step of a fixed one.
+  const double dt = pre.time_step.dt_s;
+  const auto window_steps = std::max<std::uint64_t>(kSettleCheckInterval, static_cast<std::uint64_t>(std::ceil(plan.structure_window_s / dt)));
+  StructureWatch structure(static_cast<double>(window_steps) * dt, r, reference_energy);
   ImpactLog impacts(u0, sim.setup().gravity_m_s2);
 
   Heartbeat heartbeat(control);
   auto beat = [&] { return heartbeat.beat(sim.steps(), sim.time_s(), deposited_fraction(sim, n), sim.kinetic_energy_J()); };
-  auto coasted_s = [&] { return static_cast<double>(sim.coasted_steps()) * dt; };
+  auto coasted_s = [&] { return sim.coasted_time_s(); };
   const double total_time_bound_s = kCoastTimeFactor * cap_s;
   double lid = sim.setup().lid_m, inlet_z = geo.inlet_height_m + r;
-  std::uint64_t flights = 0, next_window = 0;
+  std::uint64_t flights = 0;
+  double next_window_s = 0.0;
   std::string settled_by;
   bool cancelled = false;
   auto insert_due = [&] {
@@ -516,8 +519,9 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
         settled_by = "kinetic_energy";
         break;
       }
-      if (all_in && std::all_of(bed.begin(), bed.end(), [](std::uint8_t b) { return b != 0; }) && sim.steps() >= next_window) {
-        next_window = sim.steps() + structure.window_steps();
+      if (all_in && std::all_of(bed.begin(), bed.end(), [](std::uint8_t b) { return b != 0; }) && sim.time_s() >= next_window_s) {
+        // Half a step short of a whole window, so a fixed step meets it at the same step every time.
+        next_window_s = sim.time_s() + structure.window_s() - 0.5 * sim.time_step_s();
         if (structure.observe(sim)) {
           settled_by = "structure";
           break;
@@ -527,10 +531,11 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
       const auto flyers = p.fidelity.coast_flights ? flyers_over_resting_bed(sim, bed, rest_energy, r, clear_height)
                                                    : std::vector<std::uint32_t>{};
       for (bool clear = !flyers.empty(), first = true; clear && !cancelled; first = false) {
-        const auto left = static_cast<std::uint64_t>(std::max(0.0, (total_time_bound_s - sim.time_s()) / dt));
+        const double step_s = sim.time_step_s();
+        const auto left = static_cast<std::uint64_t>(std::max(0.0, (total_time_bound_s - sim.time_s()) / step_s));
         // A coast ends at the next arrival, which is inserted by stepping.
         const double to_arrival = inlet.next_arrival_s() - sim.time_s();
-        const auto until_arrival = std::isfinite(to_arrival) ? static_cast<std::uint64_t>(std::max(0.0, to_arrival / dt)) : left;
+        const auto until_arrival = std::isfinite(to_arrival) ? static_cast<std::uint64_t>(std::max(0.0, to_arrival / step_s)) : left;
         const std::uint64_t chunk = std::min({kCoastChunkSteps, left, until_arrival});
         const std::uint64_t taken = chunk > 0 ? sim.coast(flyers, chunk, clear_height, kCoastClearRadii * r) : 0;
         if (first && taken > 0) ++flights;
@@ -594,6 +599,14 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
                      {"flights", flights},
                      {"steps", sim.coasted_steps()},
                      {"sim_time_s", coasted_s()}};
+  if (sim.adaptive()) {
+    const TimeStepTally& ts = sim.time_step_tally();
+    res["adaptive_time_step"] = {{"finest_s", ts.min_s},
+                                 {"coarsest_s", ts.max_s},
+                                 {"mean_stepped_s", stepped > 0 ? (sim.time_s() - coasted_s()) / stepped : 0.0},
+                                 {"changes", ts.changes},
+                                 {"steps_wanting_finer", ts.steps_at_floor_needing_less}};
+  }
   res["neighbor_builds"] = sim.neighbor_builds();
   res["lid_height_m"] = sim.setup().lid_m;
   res["lid_reflections"] = sim.lid_reflections();
@@ -603,7 +616,7 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   res["settled_by"] = settled_by.empty() ? json(nullptr) : json(settled_by);
   const StructureReading& sr = structure.reading();
   auto number = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
-  res["structure"] = {{"window_s", static_cast<double>(structure.window_steps()) * dt},
+  res["structure"] = {{"window_s", structure.window_s()},
                       {"quiet_windows", sr.quiet_windows},
                       {"quiet_windows_needed", kStructureQuietWindows},
                       {"max_move_radii", number(sr.max_move_radii)},

@@ -40,6 +40,16 @@ SceneParams read_scene_params(const json& spec) {
   p.fidelity.time_step_override_s = fid.value("time_step_s", 0.0);
   p.fidelity.rest_energy_fraction = fid.value("rest_energy_fraction", knobs.rest_energy_fraction);
   p.fidelity.coast_flights = fid.value("coast_flights", true);
+  p.fidelity.adaptive_time_step = fid.value("adaptive_time_step", false);
+  if (p.fidelity.adaptive_time_step && p.scene == "pull_off") {
+    throw api::SpecError("/fidelity/adaptive_time_step",
+                         "adaptive_time_step applies to the deposition and collision scenes; a pull-off is driven at "
+                         "a fixed number of steps (pull_off.pull_steps)");
+  }
+  if (p.fidelity.adaptive_time_step && p.fidelity.time_step_override_s > 0.0) {
+    throw api::SpecError("/fidelity/adaptive_time_step",
+                         "adaptive_time_step cannot be true with an explicit fidelity.time_step_s; set one of them");
+  }
   // The preset's measured error bound holds only for the knobs it sets.
   p.fidelity.knobs_from_preset = !fid.contains("time_step_factor") && !fid.contains("time_step_s") &&
                                  !fid.contains("rest_energy_fraction") && !fid.contains("stiffness_reduction");
@@ -114,6 +124,10 @@ TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& m, 
   for (const Candidate& c : candidates) best = c.dt < best->dt ? &c : best;
   t.dt_s = best->dt;
   t.limited_by = best->name;
+  t.resolution_fraction = 0.2 * std::min(s, 1.0);
+  if (p.fidelity.adaptive_time_step) {
+    t.adaptive_max_s = std::min({candidates[0].dt, candidates[1].dt, candidates[2].dt});
+  }
   // Velocity Verlet on a contact oscillator of period T is stable for Δt < T / π (ω Δt < 2); the
   // Hertz impact is half a period, the neck oscillates with T_eq.
   t.stability_bound_s = std::min(2.0 * t.hertz_s, t.neck_period_s) / kPi;
@@ -179,7 +193,9 @@ json time_step_json(const TimeStep& t) {
           {"neck_period_s", finite_or_null(t.neck_period_s)},
           {"neck_resolution_cap_s", finite_or_null(t.resolution_cap_s)},
           {"stability_bound_s", finite_or_null(t.stability_bound_s)},
-          {"limited_by", t.limited_by}};
+          {"limited_by", t.limited_by},
+          {"adaptive", t.adaptive_max_s > 0.0},
+          {"adaptive_max_time_step_s", t.adaptive_max_s > 0.0 ? json(t.adaptive_max_s) : json(nullptr)}};
 }
 
 json model_json(const contact::ContactModel& m, const SceneParams& p) {

@@ -22,6 +22,9 @@ struct Fidelity {
   // Deposition: hold a bed the stop rule calls at rest while the only spheres not in it are in
   // flight clear above it, alone or stuck together, and advance those alone (Simulation::coast).
   bool coast_flights = true;
+  // Deposition: the time step follows the bed between the rule's step and its uncapped bound,
+  // docs/physics.md (3.3).
+  bool adaptive_time_step = false;
 };
 
 struct SceneParams {
@@ -45,6 +48,10 @@ struct TimeStep {
   double resolution_cap_s = 0;  // δ_C / (5 U0) (adhesion only)
   double stability_bound_s = 0; // Verlet bound of the stiffest contact oscillation
   std::string limited_by;
+  // Adaptive step only (else 0): the coarsest step, s · min(0.2 Δt_R, t_H / 20, T_eq / 20), the
+  // rule without the neck-resolution cap, and the crossing allowed per step, min(s, 1) / 5 of δ_C.
+  double adaptive_max_s = 0;
+  double resolution_fraction = 0.2;
 };
 
 TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& model, double impact_speed_m_s);

@@ -37,6 +37,15 @@ struct TouchingPair {
   std::uint32_t pair;                // index into the neighbour list and the pair history
 };
 
+// The adaptive step's rate 1/Δt for a contact of normal speed v_n under its own normal force F_n:
+// the overlap moves by |v_n| Δt + a Δt² / 2 in a step, held to the allowed crossing c, with the
+// pair's acceleration a = F_n / m* taken twice (the rest of each sphere's contacts act too). A
+// contact at its turning point (v_n = 0) is then still resolved by its acceleration.
+inline double contact_crossing_rate(double v_n, double f_n, double inv_mass, double crossing) {
+  const double v = std::abs(v_n), a = 2.0 * std::abs(f_n) * inv_mass;
+  return (v + std::sqrt(v * v + 2.0 * a * crossing)) / (2.0 * crossing);
+}
+
 std::string describe_overlap(std::uint32_t i, std::int64_t j, double ratio) {
   std::ostringstream msg;
   msg << "overlap of sphere " << i << " with " << (j < 0 ? std::string("the floor") : "sphere " + std::to_string(j))
@@ -68,6 +77,13 @@ template <class... Roles>
   const NeighborPair* const pairs = sim.neighbors_.pairs().data();
   ContactHistory* const pair_history = sim.pair_history_.data();
   const contact::PairCoefficients sphere = sim.setup_.model.sphere;
+  // The adaptive step's probe (docs/physics.md (3.3)): the largest rate at which a contact's
+  // normal speed |v_n| eats its allowed crossing, and at which a pair not yet touching but within
+  // reach of the next step closes its gap plus that crossing. Off (null), it costs a test.
+  const bool probe = share.crossing_rate != nullptr;
+  const double inv_pair_mass = 1.0 / sphere.geometry.mass_kg;  // 1 / m*
+  const double pair_crossing = sim.pair_crossing_m_, near_pair = sim.near_pair_m_;
+  double rate = 0.0;
   // Three passes over the contacts of each block of pairs. The first finds them and solves their
   // normal role (the JKR root is an iteration with a division at every turn), the second carries
   // their springs to the new normal (a division and a root), the third adds their loads. Each
@@ -88,7 +104,14 @@ template <class... Roles>
       const Vec3 d = box.separation(position[i], position[j]);
       const double reach = radius[i] + radius[j];
       const double dist2 = d.squaredNorm();
-      if (!h.bonded && dist2 >= reach * reach) continue;  // the common case: neighbours not touching
+      if (!h.bonded && dist2 >= reach * reach) {  // the common case: neighbours not touching
+        if (probe && dist2 < (reach + near_pair) * (reach + near_pair)) {
+          const double dist = std::sqrt(dist2);
+          const double closing = -(velocity[i] - velocity[j]).dot(d) / dist;
+          if (closing > 0.0) rate = std::max(rate, closing / (dist - reach + pair_crossing));
+        }
+        continue;
+      }
       const double dist = std::sqrt(dist2);
       const double overlap = reach - dist;
       if (!Eval::keeps_contact(sphere, h, overlap)) continue;
@@ -108,6 +131,10 @@ template <class... Roles>
                                lever_i,
                                lever_j};
       Eval::apply(sphere, pair_history[t.pair], kin, t.normal_eval, dt, load);
+      if (probe) {
+        rate = std::max(rate, contact_crossing_rate(kin.velocity_m_s.dot(t.normal), load.force_i.dot(t.normal),
+                                                    inv_pair_mass, pair_crossing));
+      }
       force[i] += load.force_i;
       force[j] -= load.force_i;
       torque[i] += load.torque_i;
@@ -117,23 +144,35 @@ template <class... Roles>
       }
     }
   }
+  if (probe) *share.crossing_rate = rate;
   if (!sim.setup_.floor) return;
+  const double floor_crossing = sim.floor_crossing_m_, near_floor = 0.5 * near_pair;
   const contact::PairCoefficients floor = sim.setup_.model.floor;
+  const double inv_floor_mass = 1.0 / floor.geometry.mass_kg;
   ContactHistory* const floor_history = sim.floor_history_.data();
   const Vec3 up(0.0, 0.0, 1.0);
   for (std::size_t i = share.sphere_begin; i < share.sphere_end; ++i) {
     ContactHistory& h = floor_history[i];
     const double overlap = radius[i] - position[i].z();
-    if (!h.bonded && overlap < 0.0) continue;
+    if (!h.bonded && overlap < 0.0) {
+      if (probe && -overlap < near_floor && velocity[i].z() < 0.0) {
+        rate = std::max(rate, -velocity[i].z() / (floor_crossing - overlap));
+      }
+      continue;
+    }
     const double lever = radius[i] - overlap;  // centre to the floor plane
     PairKinematics kin{up, overlap, velocity[i], lever * spin[i], spin[i], lever, 0.0};
     if (!Eval::evaluate(floor, h, kin, dt, load)) continue;
+    if (probe) {
+      rate = std::max(rate, contact_crossing_rate(velocity[i].z(), load.force_i.z(), inv_floor_mass, floor_crossing));
+    }
     force[i] += load.force_i;
     torque[i] += load.torque_i;
     if (overlap > overlap_bound * radius[i] && share.failure->empty()) {
       *share.failure = describe_overlap(static_cast<std::uint32_t>(i), -1, overlap / radius[i]);
     }
   }
+  if (probe) *share.crossing_rate = rate;
 }
 
 Simulation::ForceLoop Simulation::Access::select(const contact::ModelFlags& f) {
@@ -165,12 +204,15 @@ Simulation::Simulation(SimulationSetup setup, Particles particles)
     throw std::invalid_argument("time step must be positive and finite");
   }
   floor_history_.assign(particles_.size(), ContactHistory{});
+  build_ladder();
   derive_kicks();
   member_force_.assign(team_.size() - 1, std::vector<Vec3>(particles_.size(), Vec3::Zero()));
   member_torque_.assign(team_.size() - 1, std::vector<Vec3>(particles_.size(), Vec3::Zero()));
   member_failure_.assign(team_.size(), std::string());
   member_moved2_.assign(team_.size(), 0.0);
   member_reflections_.assign(team_.size(), 0);
+  member_speed2_.assign(team_.size(), 0.0);
+  member_crossing_rate_.assign(team_.size(), 0.0);
   force_loop_ = Access::select(setup_.model.flags);
   for (Vec3& r : particles_.position_m) setup_.box.wrap(r);
   rebuild_neighbors();
@@ -185,6 +227,42 @@ void Simulation::derive_kicks() {
     kick_velocity_[i] = 0.5 * dt / particles_.mass_kg[i];
     kick_spin_[i] = 0.5 * dt / particles_.inertia_kg_m2[i];
   }
+}
+
+// The rungs time_step_s · 2^(k/4) up to max_time_step_s. A quarter octave keeps the step within
+// 19 % of what the bed allows while it moves rarely; without adhesion there is no δ_C to resolve
+// and the rule's step is already the coarsest, so the step stays fixed.
+void Simulation::build_ladder() {
+  ladder_.clear();
+  const double finest = setup_.time_step_s, coarsest = setup_.max_time_step_s;
+  pair_crossing_m_ = setup_.resolution_fraction * setup_.model.sphere.max_neck_stretch_m(setup_.model.flags.adhesion);
+  floor_crossing_m_ = setup_.resolution_fraction * setup_.model.floor.max_neck_stretch_m(setup_.model.flags.adhesion);
+  if (!(coarsest > finest) || !(pair_crossing_m_ > 0.0) || !(floor_crossing_m_ > 0.0)) return;
+  if (!(setup_.resolution_fraction > 0.0 && setup_.resolution_fraction <= 0.2)) {
+    throw std::invalid_argument("resolution_fraction must be in (0, 0.2]");
+  }
+  for (int k = 0; finest * std::exp2(0.25 * k) <= coarsest * (1.0 + 1e-12); ++k) ladder_.push_back(finest * std::exp2(0.25 * k));
+  if (ladder_.size() < 2) {
+    ladder_.clear();
+    return;
+  }
+  rung_ = 0;
+  tally_ = {finest, finest, 0, 0};
+}
+
+// After a step: the next one is the coarsest rung at which no contact or near pair crosses more
+// than its allowed crossing (rate × Δt ≤ 1), never finer than the rule's step.
+void Simulation::follow_bed(double crossing_rate_per_s) {
+  std::size_t rung = ladder_.size() - 1;
+  while (rung > 0 && crossing_rate_per_s * ladder_[rung] > 1.0) --rung;
+  if (rung == 0 && crossing_rate_per_s * ladder_[0] > 1.0) ++tally_.steps_at_floor_needing_less;
+  if (rung == rung_) return;
+  rung_ = rung;
+  setup_.time_step_s = ladder_[rung];
+  derive_kicks();
+  ++tally_.changes;
+  tally_.min_s = std::min(tally_.min_s, ladder_[rung]);
+  tally_.max_s = std::max(tally_.max_s, ladder_[rung]);
 }
 
 void Simulation::rebuild_neighbors() {
@@ -206,7 +284,7 @@ void Simulation::rebuild_neighbors() {
 // Member 0 accumulates into the particles' own arrays, member t > 0 into its buffers, which
 // are then added in member order: the result is bit-identical for a given thread count, and
 // identical to serial within round-off (the sums are only regrouped).
-void Simulation::compute_forces() {
+void Simulation::compute_forces(bool probe) {
   const std::size_t n = particles_.size();
   const int members = team_.size();
   team_.run([&](int t) {
@@ -223,7 +301,9 @@ void Simulation::compute_forces() {
     const auto [s0, s1] = share_of(n);
     Vec3* force = t == 0 ? particles_.force_N.data() : member_force_[t - 1].data();
     Vec3* torque = t == 0 ? particles_.torque_Nm.data() : member_torque_[t - 1].data();
-    force_loop_(*this, ForceShare{p0, p1, s0, s1, force, torque, &member_failure_[t]});
+    ForceShare share{p0, p1, s0, s1, force, torque, &member_failure_[t]};
+    if (probe) share.crossing_rate = &member_crossing_rate_[t];
+    force_loop_(*this, share);
   });
   if (members > 1) {
     team_.run([&](int t) {
@@ -315,14 +395,18 @@ inline bool state_ok(const SphereView& v, std::size_t i) {
 
 struct KickDriftTally {
   double moved2 = 0.0;            // largest squared drift since the build
+  double speed2 = 0.0;            // largest squared speed of the drift
   std::uint64_t reflections = 0;  // lid reflections
 };
 
-// The first half of a step for spheres [begin, end): half kick and drift.
+// The first half of a step for spheres [begin, end): half kick and drift; with kSpeed (the
+// adaptive step) the largest speed too.
+template <bool kSpeed>
 KickDriftTally kick_and_drift(const SphereView v, std::size_t begin, std::size_t end) {
   KickDriftTally tally;
   for (std::size_t i = begin; i < end; ++i) {
     if (!v.driven[i]) half_kick(v, i);
+    if constexpr (kSpeed) tally.speed2 = std::max(tally.speed2, v.velocity[i].squaredNorm());
     if (drift(v, i)) ++tally.reflections;
     tally.moved2 = std::max(tally.moved2, v.moved[i].squaredNorm());
   }
@@ -358,18 +442,20 @@ void Simulation::step() {
   // a contiguous share of the spheres. The list is rebuilt once some sphere has moved half the
   // skin since the last build.
   team_.run([&](int t) {
-    const KickDriftTally tally = kick_and_drift(view, n * t / members, n * (t + 1) / members);
+    const std::size_t begin = n * t / members, end = n * (t + 1) / members;
+    const KickDriftTally tally = adaptive() ? kick_and_drift<true>(view, begin, end) : kick_and_drift<false>(view, begin, end);
     member_moved2_[t] = tally.moved2;
+    member_speed2_[t] = tally.speed2;
     member_reflections_[t] = tally.reflections;
   });
-  double moved2 = 0.0;
+  double moved2 = 0.0, speed2 = 0.0;
   for (int t = 0; t < members; ++t) {
     moved2 = std::max(moved2, member_moved2_[t]);
+    speed2 = std::max(speed2, member_speed2_[t]);
     lid_reflections_ += member_reflections_[t];
   }
-  const double skin = neighbors_.skin_m();
-  if (moved2 > 0.25 * skin * skin) rebuild_neighbors();
-  compute_forces();
+  if (moved2 > rebuild_threshold2(speed2)) rebuild_neighbors();
+  compute_forces(adaptive());
   time_s_ += setup_.time_step_s;
   ++steps_;
   // The second half kick, and the state check of each sphere while it is at hand.
@@ -383,6 +469,21 @@ void Simulation::step() {
   for (const auto& f : member_failure_) {
     if (failure_.empty() && !f.empty()) failure_ = f;  // the lowest sphere index first, as serially
   }
+  if (adaptive()) follow_bed(*std::max_element(member_crossing_rate_.begin(), member_crossing_rate_.end()));
+}
+
+// The list holds every pair within the skin at its build, so a pair outside it is still apart by
+// skin − 2 × (largest drift since). A fixed step rebuilds once that drift passes half the skin,
+// the classic rule: a step moves a sphere far less than the skin. The adaptive step looks one
+// coarsest step ahead as well: the next step's drift, at up to twice today's largest speed,
+// cannot close an unlisted pair's gap, and the near pairs the probe sees are all in the list.
+double Simulation::rebuild_threshold2(double speed2) {
+  const double skin = neighbors_.skin_m();
+  if (!adaptive()) return 0.25 * skin * skin;
+  const double reach = 2.0 * std::sqrt(speed2) * ladder_.back();
+  near_pair_m_ = 2.0 * reach;  // the closing of a pair over the next step, with a factor 2 for speed-ups
+  const double half = 0.5 * skin - reach;
+  return half > 0.0 ? half * half : 0.0;
 }
 
 namespace {

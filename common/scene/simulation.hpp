@@ -29,6 +29,21 @@ struct SimulationSetup {
   double max_overlap_ratio = 0.25;  // δ / r_p beyond which the run fails (time step too large)
   double skin_ratio = 0.2;        // Verlet skin / r_p
   int threads = 1;                // force-loop threads; results are bit-identical per count
+  // > time_step_s: the time step follows the bed, docs/physics.md (3.3). time_step_s is then the
+  // finest step (the rule's, for the scene's impact speed U0) and this the coarsest (the rule
+  // without its neck-resolution cap); between them the step is the largest of a ladder
+  // time_step_s · 2^(k/4) at which no sphere pair or sphere-floor contact crosses more than
+  // `resolution_fraction` δ_C in one step. 0 (or ≤ time_step_s): a fixed step.
+  double max_time_step_s = 0;
+  double resolution_fraction = 0.2;  // min(s, 1) / 5 of the rule: δ_C / (U0 Δt) ≥ 5 at s = 1
+};
+
+// The adaptive step's record over a run (all zero with a fixed step).
+struct TimeStepTally {
+  double min_s = 0, max_s = 0;        // the finest and coarsest steps taken
+  std::uint64_t changes = 0;          // times the step moved on its ladder
+  std::uint64_t steps_at_floor_needing_less = 0;  // steps where the finest step was still coarser than
+                                                  // the resolution asked (a speed above U0)
 };
 
 // One force-loop member's share of the work and its private output (simulation.cpp).
@@ -38,6 +53,9 @@ struct ForceShare {
   Vec3* torque;
   std::string* failure;
   const std::uint32_t* pair_index = nullptr;  // set: pairs are pair_index[pair_begin..pair_end)
+  // Adaptive step only (else null): the largest rate |v_n| / (allowed crossing) of the share's
+  // contacts and near pairs, whose inverse bounds the next step (simulation.cpp).
+  double* crossing_rate = nullptr;
 };
 
 struct SphereView;  // simulation.cpp
@@ -69,6 +87,10 @@ class Simulation {
   std::uint64_t coast(const std::vector<std::uint32_t>& flyers, std::uint64_t max_steps, double clear_height_m,
                       double clear_distance_m);
   std::uint64_t coasted_steps() const noexcept { return coasted_steps_; }
+  // Simulated time spent coasting (a fixed step: coasted steps × Δt, as it always was reported).
+  double coasted_time_s() const noexcept {
+    return adaptive() ? coasted_time_s_ : static_cast<double>(coasted_steps_) * setup_.time_step_s;
+  }
 
   bool ok() const noexcept { return failure_.empty(); }
   const std::string& failure() const noexcept { return failure_; }
@@ -80,6 +102,10 @@ class Simulation {
   std::uint64_t steps() const noexcept { return steps_; }
   std::uint64_t neighbor_builds() const noexcept { return neighbors_.builds(); }
   std::uint64_t lid_reflections() const noexcept { return lid_reflections_; }
+  // The step the next step() takes (setup().time_step_s, which the adaptive step moves).
+  double time_step_s() const noexcept { return setup_.time_step_s; }
+  bool adaptive() const noexcept { return !ladder_.empty(); }
+  const TimeStepTally& time_step_tally() const noexcept { return tally_; }
 
   double kinetic_energy_J() const;
   std::vector<BondedPair> bonded_pairs() const;
@@ -114,12 +140,16 @@ class Simulation {
                                double clear_distance_m);
   void count_coasted_step() noexcept {
     time_s_ += setup_.time_step_s;
+    coasted_time_s_ += setup_.time_step_s;
     ++steps_;
     ++coasted_steps_;
   }
+  void build_ladder();
+  void follow_bed(double crossing_rate_per_s);
+  double rebuild_threshold2(double speed2);
   void rebuild_neighbors();
   void derive_kicks();
-  void compute_forces();
+  void compute_forces(bool probe = false);
   void check_state();
   void check_sphere(std::size_t i, std::string& failure) const;  // a non-finite or escaped sphere
 
@@ -137,12 +167,22 @@ class Simulation {
   std::vector<std::string> member_failure_;
   std::vector<double> member_moved2_;               // largest squared drift since the build, per member
   std::vector<std::uint64_t> member_reflections_;   // lid reflections of this step, per member
+  std::vector<double> member_speed2_;               // largest squared speed of the drift, per member
+  std::vector<double> member_crossing_rate_;        // adaptive step: ForceShare::crossing_rate, per member
+  // The adaptive step's ladder (empty: fixed step), the rung in use and the allowed crossings
+  // (resolution_fraction δ_C of the sphere pairs and of the floor).
+  std::vector<double> ladder_;
+  std::size_t rung_ = 0;
+  double pair_crossing_m_ = 0, floor_crossing_m_ = 0;
+  double near_pair_m_ = 0;  // a pair within this gap of touching can touch in the next step
+  TimeStepTally tally_;
   using ForceLoop = void (*)(Simulation&, const ForceShare&);
   ForceLoop force_loop_ = nullptr;
   double time_s_ = 0;
   std::uint64_t steps_ = 0;
   std::uint64_t lid_reflections_ = 0;
   std::uint64_t coasted_steps_ = 0;
+  double coasted_time_s_ = 0;
   std::string failure_;
 };
 

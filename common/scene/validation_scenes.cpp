@@ -17,6 +17,8 @@ SimulationSetup base_setup(const Preflight& pre, bool floor) {
   SimulationSetup s;
   s.model = pre.model;
   s.time_step_s = pre.time_step.dt_s;
+  s.max_time_step_s = pre.time_step.adaptive_max_s;
+  s.resolution_fraction = pre.time_step.resolution_fraction;
   s.gravity_m_s2 = pre.params.gravity ? Vec3(0, 0, -9.81) : Vec3::Zero();
   s.floor = floor;
   return s;
@@ -63,11 +65,13 @@ RunOutcome run_collision(const json& spec, const Preflight& pre, const RunContro
   // Contact times are interpolated to the threshold crossings (δ = 0 to make, δ = -δ_C or 0 to
   // break): at the ~20 steps per collision of the default rule, whole steps would be 5 % coarse.
   const double make_at = 0.0, break_at = adhesion ? -coeff.jkr.s.critical_overlap_m : 0.0;
+  double taken = dt;  // the last step's Δt (an adaptive step moves it)
   auto crossing = [&](double previous, double now, double threshold) {
-    return sim.time_s() - dt + dt * (threshold - previous) / (now - previous);
+    return sim.time_s() - taken + taken * (threshold - previous) / (now - previous);
   };
   double previous_overlap = overlap_now();
   while (sim.ok() && sim.time_s() < cap_s) {
+    taken = sim.time_step_s();
     sim.step();
     const bool touching = in_contact(sim, floor);
     const double overlap = overlap_now();

@@ -75,6 +75,11 @@ def deposition(seed, radius_um, ad=None, velocity=None, w_mJ=30.0, mu=None, pres
             "material": material, "model": {"gravity": gravity}, "deposition": d, "fidelity": {"preset": preset}}
 
 
+def adaptive(spec):
+    spec["fidelity"]["adaptive_time_step"] = True
+    return spec
+
+
 def run_sets():
     """Every set of the campaign in the order it is worth running, each a list of specs."""
     sets = {}
@@ -109,6 +114,11 @@ def run_sets():
                            for mu in (0.0, 0.3, 1.0)]
     # The sticking threshold scales with (E r_p / w)^(2/3), not with Ad alone: phi at equal Ad, other E.
     sets["stiffness"] = [deposition(1, 5.0, ad=ad, youngs=e) for e in (1e8, 1e10) for ad in (10.0, 96.0)]
+    # The adaptive time step against the fixed one (issue 18): 1 um, w = 30, Ad 1, 10 and 96, three
+    # seeds each way. The fixed runs at Ad 10 and 96 are the rate study's phi_in = 0.01 (the default)
+    # and the campaign's; Ad 1's are its own set here.
+    sets["adaptive"] = [adaptive(deposition(seed, 1.0, ad=ad)) for ad in (10.0, 96.0, 1.0) for seed in (1, 2, 3)]
+    sets["fixed_beside_adaptive"] = [deposition(seed, 1.0, ad=1.0) for seed in (1, 2, 3)]
     # Box size: L = 40 r_p with 4000 spheres (the same bed height) at two Ad.
     sets["box40"] = [deposition(1, 1.0, ad=ad, box=40, count=4000) for ad in (10.0, 96.0)]
     return sets
@@ -116,11 +126,13 @@ def run_sets():
 
 def stage_of(name, spec):
     """Submission order across sets: first what fixes the protocol and the paper's headline curve
-    (two seeds of the rate study, fig. 1, seed 1 of w = 30 at 1 and 5 um), then the rest."""
+    (the rate study, fig. 1, seed 1 of w = 30 at 1 and 5 um), then the rest."""
     seed, r = spec["seed"], spec["particles"]["radius_um"]
     w = spec["material"]["work_of_adhesion_mJ_m2"]
-    if name == "convergence":
-        return 0 if seed <= 2 else 2
+    if name == "convergence":  # the third seed decides the default rate, and is the adaptive step's baseline
+        return 0
+    if name in ("adaptive", "fixed_beside_adaptive"):
+        return 0
     if name == "fig1":
         return 1
     if name == "campaign":
@@ -225,7 +237,8 @@ def main():
     ap.add_argument("--data-dir", default=os.path.expanduser("~/.local/share/adhpack-campaign"))
     ap.add_argument("--port", type=int, default=18480)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--sets", default="convergence,fig1,campaign,standard_beside_reference,reference,no_adhesion,stiffness,box40")
+    ap.add_argument("--sets", default="convergence,fig1,campaign,standard_beside_reference,reference,no_adhesion,stiffness,box40,"
+                                      "adaptive,fixed_beside_adaptive")
     ap.add_argument("--hours", type=float, default=1e9, help="stop submitting after this many hours")
     ap.add_argument("--list", action="store_true", help="print what is done and what is left, run nothing")
     a = ap.parse_args()

@@ -1,0 +1,166 @@
+// The adaptive time step, docs/physics.md (3.3): coarse where nothing touches or is about to, the
+// rule's resolution of the JKR neck wherever a contact moves, and the collision's measured physics
+// (restitution, the sticking threshold) unchanged with it on.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "physics_helpers.hpp"
+#include "scene/scenes.hpp"
+#include "scene/simulation.hpp"
+
+namespace adh::test {
+namespace {
+
+using nlohmann::json;
+
+json adhesive_model() {
+  json m = kElastic;
+  m["adhesion"] = true;
+  m["damping"] = true;
+  return m;
+}
+
+json adaptive(json spec) {
+  spec["fidelity"]["adaptive_time_step"] = true;
+  return spec;
+}
+
+// Two 5 µm spheres head-on at 1 m/s, started 2 r_p apart (outside the list's skin of 0.2 r_p, so
+// the pair enters the list only on the way), stepped by hand: the first overlap and every change of
+// the overlap while the contact holds stay within the allowed crossing, 1/5 of δ_C (with 5 % for
+// the speed's change within a step), although the flight is stepped far coarser than the rule's
+// step and the impact at U0 needs the rule's own.
+void expect_every_step_resolves_the_neck(bool floor) {
+  json spec = collision_spec(1.0, adhesive_model());
+  if (floor) spec["collision"]["target"] = "floor";
+  const scene::Preflight pre = scene::preflight(api::normalize_job_spec(adaptive(spec)));
+  ASSERT_GT(pre.time_step.adaptive_max_s, 4.0 * pre.time_step.dt_s) << "the scene must leave room to adapt";
+  const double r = pre.params.radius_m, rho = pre.params.material.density_kg_m3;
+  const double delta_c = (floor ? pre.model.floor : pre.model.sphere).jkr.s.critical_overlap_m;
+  const double allowed = 0.2 * delta_c * 1.05;
+  scene::SimulationSetup setup;
+  setup.model = pre.model;
+  setup.time_step_s = pre.time_step.dt_s;
+  setup.max_time_step_s = pre.time_step.adaptive_max_s;
+  setup.floor = floor;
+  Particles p;
+  if (floor) {
+    p.add(Vec3(0, 0, 3.0 * r), Vec3(0, 0, -1.0), r, rho);
+  } else {
+    p.add(Vec3(-2.0 * r, 0, 10 * r), Vec3(0.5, 0, 0), r, rho);
+    p.add(Vec3(2.0 * r, 0, 10 * r), Vec3(-0.5, 0, 0), r, rho);
+  }
+  scene::Simulation sim(setup, std::move(p));
+  ASSERT_TRUE(sim.adaptive());
+  auto overlap = [&] {
+    const auto& x = sim.particles().position_m;
+    return floor ? r - x[0].z() : 2.0 * r - (x[0] - x[1]).norm();
+  };
+  auto touching = [&] { return floor ? sim.bonded_floor_contacts() > 0 : !sim.bonded_pairs().empty(); };
+  double previous = overlap(), first_overlap = -1.0, largest_change = 0.0, coarsest_in_flight = 0.0;
+  bool was_touching = false, rebounded = false;
+  std::uint64_t contact_steps = 0;
+  for (int s = 0; s < 2'000'000 && !rebounded && sim.ok(); ++s) {
+    if (first_overlap < 0.0) coarsest_in_flight = std::max(coarsest_in_flight, sim.time_step_s());
+    sim.step();
+    const double now = overlap();
+    const bool touches = touching();
+    if (touches && !was_touching) first_overlap = now;
+    if (touches && was_touching) {
+      largest_change = std::max(largest_change, std::abs(now - previous));
+      ++contact_steps;
+    }
+    rebounded = was_touching && !touches;
+    was_touching = touches;
+    previous = now;
+  }
+  ASSERT_TRUE(sim.ok()) << sim.failure();
+  ASSERT_TRUE(rebounded) << "1 m/s is far above the sticking speed: the pair must rebound";
+  EXPECT_GT(first_overlap, 0.0);
+  EXPECT_LE(first_overlap, allowed);
+  EXPECT_LE(largest_change, allowed);
+  EXPECT_GT(contact_steps, 20u) << "the impact must be resolved in many steps";
+  EXPECT_GE(coarsest_in_flight, 4.0 * pre.time_step.dt_s) << "the flight should be stepped coarsely";
+  EXPECT_NEAR(sim.time_step_tally().min_s, pre.time_step.dt_s, 1e-9 * pre.time_step.dt_s)
+      << "the impact at U0 needs the rule's own step";
+}
+
+TEST(AdaptiveStep, NoSpherePairCrossesMoreThanAFifthOfDeltaCInOneStep) { expect_every_step_resolves_the_neck(false); }
+TEST(AdaptiveStep, NoFloorContactCrossesMoreThanAFifthOfDeltaCInOneStep) { expect_every_step_resolves_the_neck(true); }
+
+// The restitution of a damped impact and the JKR sticking threshold, the quantities the rule's
+// step exists to resolve, agree with the fixed step: e within 1 % (Tsuji e = 0.5 is met within
+// 5 % by the fixed step, collision_test.cpp), the threshold within 2 % (the fixed step's own
+// error at this resolution is ~1 %).
+TEST(AdaptiveStep, RestitutionAndStickingThresholdMatchTheFixedStep) {
+  json damped = kElastic;
+  damped["damping"] = true;
+  for (double v : {0.3, 1.0, 3.0}) {
+    SCOPED_TRACE(v);
+    const json fixed = run_spec(collision_spec(v, damped));
+    const json moving = run_spec(adaptive(collision_spec(v, damped)));
+    EXPECT_NEAR(moving["restitution"].get<double>() / fixed["restitution"].get<double>(), 1.0, 0.01);
+  }
+  const json model = adhesive_model();
+  auto threshold = [&](bool with_adaptive) {
+    double lo = 0.01, hi = 1.0;  // m/s: sticks at lo, rebounds at hi (5 µm, the default material)
+    for (int k = 0; k < 14; ++k) {
+      const double mid = std::sqrt(lo * hi);
+      json spec = collision_spec(mid, model);
+      if (with_adaptive) spec = adaptive(spec);
+      (run_spec(spec)["stuck"].get<bool>() ? lo : hi) = mid;
+    }
+    return std::sqrt(lo * hi);
+  };
+  const double fixed = threshold(false), moving = threshold(true);
+  EXPECT_NEAR(moving / fixed, 1.0, 0.02) << "fixed " << fixed << " m/s, adaptive " << moving << " m/s";
+}
+
+TEST(AdaptiveStep, RefusedWithAnExplicitStepAndForAPullOff) {
+  json spec = adaptive(collision_spec(1.0, adhesive_model()));
+  spec["fidelity"]["time_step_s"] = 1e-10;
+  try {
+    scene::preflight(api::normalize_job_spec(spec));
+    ADD_FAILURE() << "an explicit step with the adaptive one must be refused";
+  } catch (const api::SpecError& e) {
+    ASSERT_EQ(e.errors().size(), 1u);
+    EXPECT_EQ(e.errors()[0].pointer, "/fidelity/adaptive_time_step");
+    EXPECT_NE(e.errors()[0].message.find("time_step_s"), std::string::npos) << e.errors()[0].message;
+  }
+  const json pull = adaptive({{"scene", "pull_off"}});
+  EXPECT_THROW(scene::preflight(api::normalize_job_spec(pull)), api::SpecError);
+}
+
+// Without adhesion there is no neck to resolve: the rule's step is already the coarsest.
+TEST(AdaptiveStep, WithoutAdhesionTheStepStaysFixed) {
+  const json spec = api::normalize_job_spec(adaptive(collision_spec(1.0, kElastic)));
+  const scene::Preflight pre = scene::preflight(spec);
+  EXPECT_LE(pre.time_step.adaptive_max_s, pre.time_step.dt_s * (1 + 1e-12));
+}
+
+// A small inlet deposition at Ad = 10 (1 µm, 60 spheres, no gravity): with the step following the
+// bed it takes fewer steps and ends in the same state of matter, settled, with the same number
+// of spheres in the bed; its record says how the step moved.
+TEST(AdaptiveStep, SmallDepositionTakesFewerStepsAndSettles) {
+  const json base = {{"scene", "deposition"},
+                     {"seed", 3},
+                     {"particles", {{"count", 60}, {"radius_um", 1}}},
+                     {"model", {{"gravity", false}}},
+                     {"deposition", {{"adhesion_number", 10.0}, {"box_side_radii", 5}, {"insertion", "inlet"}}},
+                     {"fidelity", {{"preset", "draft"}}}};
+  const json fixed = run_spec(base);
+  const json moving = run_spec(adaptive(base));
+  ASSERT_TRUE(moving.contains("adaptive_time_step"));
+  EXPECT_FALSE(fixed.contains("adaptive_time_step"));
+  EXPECT_TRUE(fixed["settled"].get<bool>());
+  EXPECT_TRUE(moving["settled"].get<bool>());
+  const json& a = moving["adaptive_time_step"];
+  EXPECT_GT(a["coarsest_s"].get<double>(), 2.0 * a["finest_s"].get<double>());
+  EXPECT_LT(moving["steps"].get<double>(), 0.75 * fixed["steps"].get<double>())
+      << "fixed " << fixed["steps"] << " steps, adaptive " << moving["steps"];
+  EXPECT_EQ(moving["time_step"]["adaptive"], true);
+}
+
+}  // namespace
+}  // namespace adh::test
