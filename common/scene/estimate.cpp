@@ -62,6 +62,17 @@ CostEstimate inlet_cost(const DepositionPlan& plan, double fall_times, double dt
   return e;
 }
 
+// The steps are counted at the rule's step, which an adaptive step takes only while a contact
+// moves at about U0: the figures are then upper estimates, and max_wall_time_s (what a batch
+// system's time limit is set from) stays a bound.
+CostEstimate with_adaptive_note(CostEstimate e, const TimeStep& t) {
+  if (t.adaptive_max_s > 0.0) {
+    e.basis += "; adaptive step: counted at the finest step, so up to " + three_digits(t.adaptive_max_s / t.dt_s) +
+               "x fewer steps (the coarsest step over the finest)";
+  }
+  return e;
+}
+
 CostEstimate deposition_cost(const json& spec, const Preflight& pre, int threads) {
   const DepositionPlan plan = plan_deposition(spec, pre);
   const double dt = pre.time_step.dt_s;
@@ -69,7 +80,7 @@ CostEstimate deposition_cost(const json& spec, const Preflight& pre, int threads
   const double rate = kDepositionParticleStepsPerS * thread_speedup(threads, n);
   CostEstimate e;
   const double fall_times = settle_fall_times(pre.params.fidelity.stiffness_reduction);
-  if (plan.inlet) return inlet_cost(plan, fall_times, dt, rate);
+  if (plan.inlet) return with_adaptive_note(inlet_cost(plan, fall_times, dt, rate), pre.time_step);
   e.sim_time_s = std::min(fall_times * plan.fall_time_s, plan.sim_time_cap_s);
   e.steps = std::ceil(e.sim_time_s / dt);
   e.particle_steps = e.steps * n;
@@ -77,7 +88,7 @@ CostEstimate deposition_cost(const json& spec, const Preflight& pre, int threads
   e.max_wall_time_s = std::ceil(plan.sim_time_cap_s / dt) * n / rate;
   e.basis = "a deposition settles after about " + three_digits(fall_times) + " fall times at " +
             three_digits(rate) + " particle-steps/s (calibrated on the project's 2-core VM)";
-  return e;
+  return with_adaptive_note(e, pre.time_step);
 }
 
 CostEstimate two_sphere_cost(double steps, double dt, const std::string& basis) {

@@ -37,12 +37,13 @@ struct TouchingPair {
   std::uint32_t pair;                // index into the neighbour list and the pair history
 };
 
-// The adaptive step's rate 1/Δt for a contact of normal speed v_n under its own normal force F_n:
-// the overlap moves by |v_n| Δt + a Δt² / 2 in a step, held to the allowed crossing c, with the
-// pair's acceleration a = F_n / m* taken twice (the rest of each sphere's contacts act too). A
-// contact at its turning point (v_n = 0) is then still resolved by its acceleration.
-inline double contact_crossing_rate(double v_n, double f_n, double inv_mass, double crossing) {
-  const double v = std::abs(v_n), a = 2.0 * std::abs(f_n) * inv_mass;
+// The adaptive step's rate 1/Δt' for a contact of half-step normal speed v_n under its own normal
+// force F_n, in a step of Δt: the next step's drift moves the overlap by
+// Δt' (|v_n| + a (Δt + Δt') / 2) (the two half kicks between them), held to the allowed crossing
+// c, with the pair's acceleration a = F_n / m* taken twice (each sphere's other contacts act too).
+// A contact at its turning point (v_n = 0) is then still resolved by its acceleration.
+inline double contact_crossing_rate(double v_n, double f_n, double inv_mass, double crossing, double dt) {
+  const double a = 2.0 * std::abs(f_n) * inv_mass, v = std::abs(v_n) + 0.5 * a * dt;
   return (v + std::sqrt(v * v + 2.0 * a * crossing)) / (2.0 * crossing);
 }
 
@@ -133,7 +134,7 @@ template <class... Roles>
       Eval::apply(sphere, pair_history[t.pair], kin, t.normal_eval, dt, load);
       if (probe) {
         rate = std::max(rate, contact_crossing_rate(kin.velocity_m_s.dot(t.normal), load.force_i.dot(t.normal),
-                                                    inv_pair_mass, pair_crossing));
+                                                    inv_pair_mass, pair_crossing, dt));
       }
       force[i] += load.force_i;
       force[j] -= load.force_i;
@@ -164,7 +165,7 @@ template <class... Roles>
     PairKinematics kin{up, overlap, velocity[i], lever * spin[i], spin[i], lever, 0.0};
     if (!Eval::evaluate(floor, h, kin, dt, load)) continue;
     if (probe) {
-      rate = std::max(rate, contact_crossing_rate(velocity[i].z(), load.force_i.z(), inv_floor_mass, floor_crossing));
+      rate = std::max(rate, contact_crossing_rate(velocity[i].z(), load.force_i.z(), inv_floor_mass, floor_crossing, dt));
     }
     force[i] += load.force_i;
     torque[i] += load.torque_i;
@@ -229,7 +230,7 @@ void Simulation::derive_kicks() {
   }
 }
 
-// The rungs time_step_s · 2^(k/4) up to max_time_step_s. A quarter octave keeps the step within
+// The rungs time_step_s · 2^(k/4) below max_time_step_s, and that bound. A quarter octave keeps the step within
 // 19 % of what the bed allows while it moves rarely; without adhesion there is no δ_C to resolve
 // and the rule's step is already the coarsest, so the step stays fixed.
 void Simulation::build_ladder() {
@@ -241,7 +242,8 @@ void Simulation::build_ladder() {
   if (!(setup_.resolution_fraction > 0.0 && setup_.resolution_fraction <= 0.2)) {
     throw std::invalid_argument("resolution_fraction must be in (0, 0.2]");
   }
-  for (int k = 0; finest * std::exp2(0.25 * k) <= coarsest * (1.0 + 1e-12); ++k) ladder_.push_back(finest * std::exp2(0.25 * k));
+  for (int k = 0; finest * std::exp2(0.25 * k) < coarsest; ++k) ladder_.push_back(finest * std::exp2(0.25 * k));
+  ladder_.push_back(coarsest);  // the top rung is the bound itself, not the rung below it
   if (ladder_.size() < 2) {
     ladder_.clear();
     return;
