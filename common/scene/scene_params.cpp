@@ -50,9 +50,11 @@ SceneParams read_scene_params(const json& spec) {
     throw api::SpecError("/fidelity/adaptive_time_step",
                          "adaptive_time_step cannot be true with an explicit fidelity.time_step_s; set one of them");
   }
-  // The preset's measured error bound holds only for the knobs it sets.
+  // The preset's measured error bound holds only for the knobs it sets; the bounds were measured
+  // with the fixed step, so an adaptive one voids them until the study is run with it.
   p.fidelity.knobs_from_preset = !fid.contains("time_step_factor") && !fid.contains("time_step_s") &&
-                                 !fid.contains("rest_energy_fraction") && !fid.contains("stiffness_reduction");
+                                 !fid.contains("rest_energy_fraction") && !fid.contains("stiffness_reduction") &&
+                                 !p.fidelity.adaptive_time_step;
   if (fid.contains("stiffness_reduction")) {
     p.fidelity.stiffness_reduction = fid["stiffness_reduction"];
     p.fidelity.stiffness_reduction_source = "spec";

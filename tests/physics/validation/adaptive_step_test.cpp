@@ -160,6 +160,10 @@ TEST(AdaptiveStep, SmallDepositionTakesFewerStepsAndSettles) {
   EXPECT_LT(moving["steps"].get<double>(), 0.75 * fixed["steps"].get<double>())
       << "fixed " << fixed["steps"] << " steps, adaptive " << moving["steps"];
   EXPECT_EQ(moving["time_step"]["adaptive"], true);
+  // The presets' error bounds were measured with the fixed step: none is claimed for this run.
+  EXPECT_TRUE(fixed["uncertainty"]["fidelity"]["applies"].get<bool>());
+  EXPECT_FALSE(moving["uncertainty"]["fidelity"]["applies"].get<bool>());
+  EXPECT_TRUE(moving["phi_fidelity_bound"].is_null());
 }
 
 }  // namespace

@@ -1,0 +1,109 @@
+#!/usr/bin/env python3
+"""The adaptive time step against the fixed one at the paper's scale (issue 18), from the campaign's runs.
+
+Pairs each run of docs/data/reproduction/adaptive.jsonl (fidelity.adaptive_time_step true) with the
+fixed-step run of the same seed, radius, w, Ad and arrival rate (campaign, convergence at
+phi_in = 0.01, fixed_beside_adaptive), and writes the table between the markers of docs/fidelity.md:
+per Ad, phi and Z of both (mean and standard error over seeds), their mean difference against the
+standard error of that difference, and the steps and wall time saved. A point with fewer than three
+pairs, or an unsettled run, is reported as not established.
+
+  python3 tests/bench/reproduction/adaptive_report.py
+"""
+import math
+import os
+import statistics
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from report import DOCS, good, load, mean_se, pm, row  # noqa: E402
+
+BEGIN, END = "<!-- adaptive-step:begin -->", "<!-- adaptive-step:end -->"
+
+
+def with_cost(rec):
+    x = row(rec)
+    r = rec["result"]
+    x["stepped"] = r["steps"] - r.get("coasting", {}).get("steps", 0)
+    x["steps"] = r["steps"]
+    x["adaptive"] = bool(r.get("time_step", {}).get("adaptive"))
+    x["code"] = r.get("provenance", {}).get("code_version")
+    return x
+
+
+def key(x):
+    return (x["seed"], x["r"], x["w"], x["ad"], x["phi_in"], x["n"], x["box"], x["preset"])
+
+
+def pairs_by_ad():
+    fixed = {}
+    for name in ("campaign", "convergence", "fixed_beside_adaptive"):
+        for x in good([with_cost(r) for r in load(name)]):
+            if not x["adaptive"]:
+                fixed.setdefault(key(x), x)
+    out = {}
+    for rec in load("adaptive"):
+        a = with_cost(rec)
+        f = fixed.get(key(a))
+        out.setdefault(a["ad"], []).append((f, a))
+    return out
+
+
+def diff_se(xs, ys):
+    """Mean of ys minus mean of xs and the standard error of that difference (independent seeds)."""
+    mx, sx = mean_se(xs)
+    my, sy = mean_se(ys)
+    if mx is None or my is None or sx is None or sy is None:
+        return None, None
+    return my - mx, math.sqrt(sx * sx + sy * sy)
+
+
+def table():
+    lines = ["| Ad | pairs | φ fixed | φ adaptive | Δφ (± SE of Δ) | Z fixed | Z adaptive | ΔZ (± SE of Δ) | "
+             "stepped steps fixed / adaptive | wall fixed / adaptive | verdict |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    verdicts = []
+    for ad, pairs in sorted(pairs_by_ad().items()):
+        done = [(f, a) for f, a in pairs if f is not None and a["settled"] and a["valid"]]
+        missing = len(pairs) - len(done)
+        fp, ap = [f["phi"] for f, _ in done], [a["phi"] for _, a in done]
+        fz, az = [f["z"] for f, _ in done], [a["z"] for _, a in done]
+        dphi, sphi = diff_se(fp, ap)
+        dz, sz = diff_se(fz, az)
+        steps = statistics.fmean(f["stepped"] / a["stepped"] for f, a in done) if done else None
+        wall = statistics.fmean(f["wall"] / a["wall"] for f, a in done) if done else None
+        if len(done) < 3 or dphi is None:
+            verdict = f"not established ({len(done)} settled pairs{', ' + str(missing) + ' without a fixed twin or unsettled' if missing else ''})"
+        else:
+            same = abs(dphi) <= sphi and abs(dz) <= sz
+            verdict = "unchanged (|Δ| ≤ SE of Δ for φ and Z)" if same else "changed beyond the seed scatter"
+        verdicts.append((ad, verdict))
+        lines.append(f"| {ad:g} | {len(done)} | {pm(*mean_se(fp))} | {pm(*mean_se(ap))} | {pm(dphi, sphi)} | "
+                     f"{pm(*mean_se(fz))} | {pm(*mean_se(az))} | {pm(dz, sz)} | "
+                     f"{'—' if steps is None else format(steps, '.2f') + '×'} | "
+                     f"{'—' if wall is None else format(wall, '.2f') + '×'} | {verdict} |")
+    return "\n".join(lines), verdicts
+
+
+def main():
+    text, verdicts = table()
+    block = (f"{BEGIN}\n{text}\n\nWritten by `python3 tests/bench/reproduction/adaptive_report.py` from "
+             "`docs/data/reproduction/adaptive.jsonl` and the fixed-step runs it pairs with (same seed, r_p, w, Ad, "
+             "arrival rate, N, box and preset). Steps are the stepped ones (coasting excluded); wall times of the "
+             "two sides come from different hours of a shared 2-core machine, so the step ratio is the measure, "
+             f"the wall ratio an indication.\n{END}")
+    path = os.path.join(DOCS, "fidelity.md")
+    doc = open(path).read()
+    if BEGIN in doc:
+        doc = doc[:doc.index(BEGIN)] + block + doc[doc.index(END) + len(END):]
+    else:
+        doc = doc.rstrip("\n") + "\n\n## The adaptive time step at the paper's scale\n\n" + block + "\n"
+    with open(path, "w") as f:
+        f.write(doc)
+    print(text)
+    for ad, v in verdicts:
+        print(f"Ad {ad:g}: {v}")
+
+
+if __name__ == "__main__":
+    main()
