@@ -46,7 +46,7 @@ double thread_speedup(int threads, double particles) {
 // last fall through H and the settling, taken as the column's settle time in falls plus the three
 // windows of the stop rule by structure, with all N stepped. Coasting over a bed at rest between
 // arrivals is not counted, so at low arrival rates this is an upper estimate.
-CostEstimate inlet_cost(const DepositionPlan& plan, double fall_times, double dt, double rate) {
+CostEstimate inlet_cost(const DepositionPlan& plan, double fall_times, double dt, double dt_finest, double rate) {
   CostEstimate e;
   const double n = static_cast<double>(plan.particle_count);
   const double settle_s = fall_times * plan.fall_time_s + plan.structure_quiet_windows * plan.structure_window_s;
@@ -55,37 +55,45 @@ CostEstimate inlet_cost(const DepositionPlan& plan, double fall_times, double dt
   const double filling_steps = std::min(e.steps, std::ceil(plan.insertion_time_s / dt));
   e.particle_steps = filling_steps * 0.5 * n + (e.steps - filling_steps) * n;
   e.wall_time_s = e.particle_steps / rate;
-  e.max_wall_time_s = std::ceil(plan.sim_time_cap_s / dt) * n / rate;
+  e.max_wall_time_s = std::ceil(plan.sim_time_cap_s / dt_finest) * n / rate;
   e.basis = "inlet: " + three_digits(plan.insertion_time_s) + " s of arrivals (N/2 spheres on average), then " +
             three_digits(settle_s) + " s to settle, at " + three_digits(rate) +
             " particle-steps/s (calibrated on the project's 2-core VM; coasting between arrivals not counted)";
   return e;
 }
 
-// The steps are counted at the rule's step, which an adaptive step takes only while a contact
-// moves at about U0: the figures are then upper estimates, and max_wall_time_s (what a batch
-// system's time limit is set from) stays a bound.
+// An adaptive step takes the rule's step only while a contact moves at about U0, a few dozen steps
+// per impact: the mean stepped step of the benchmark beds was 0.994 of the coarsest
+// (docs/performance.md), taken as kAdaptiveMeanStepFraction. The expected steps and wall time are
+// counted at that mean; max_wall_time_s (what a batch system's time limit is set from) stays at
+// the finest step, a bound.
+constexpr double kAdaptiveMeanStepFraction = 0.95;
+
+double expected_step_s(const TimeStep& t) {
+  return t.adaptive_max_s > 0.0 ? kAdaptiveMeanStepFraction * t.adaptive_max_s : t.dt_s;
+}
+
 CostEstimate with_adaptive_note(CostEstimate e, const TimeStep& t) {
   if (t.adaptive_max_s > 0.0) {
-    e.basis += "; adaptive step: counted at the finest step, so up to " + three_digits(t.adaptive_max_s / t.dt_s) +
-               "x fewer steps (the coarsest step over the finest)";
+    e.basis += "; adaptive step: counted at " + three_digits(kAdaptiveMeanStepFraction) + " of its coarsest step, " +
+               three_digits(t.adaptive_max_s / t.dt_s) + "x the finest (the bound counts the finest)";
   }
   return e;
 }
 
 CostEstimate deposition_cost(const json& spec, const Preflight& pre, int threads) {
   const DepositionPlan plan = plan_deposition(spec, pre);
-  const double dt = pre.time_step.dt_s;
+  const double dt = expected_step_s(pre.time_step), dt_finest = pre.time_step.dt_s;
   const double n = static_cast<double>(plan.particle_count);
   const double rate = kDepositionParticleStepsPerS * thread_speedup(threads, n);
   CostEstimate e;
   const double fall_times = settle_fall_times(pre.params.fidelity.stiffness_reduction);
-  if (plan.inlet) return with_adaptive_note(inlet_cost(plan, fall_times, dt, rate), pre.time_step);
+  if (plan.inlet) return with_adaptive_note(inlet_cost(plan, fall_times, dt, dt_finest, rate), pre.time_step);
   e.sim_time_s = std::min(fall_times * plan.fall_time_s, plan.sim_time_cap_s);
   e.steps = std::ceil(e.sim_time_s / dt);
   e.particle_steps = e.steps * n;
   e.wall_time_s = e.particle_steps / rate;
-  e.max_wall_time_s = std::ceil(plan.sim_time_cap_s / dt) * n / rate;
+  e.max_wall_time_s = std::ceil(plan.sim_time_cap_s / dt_finest) * n / rate;
   e.basis = "a deposition settles after about " + three_digits(fall_times) + " fall times at " +
             three_digits(rate) + " particle-steps/s (calibrated on the project's 2-core VM)";
   return with_adaptive_note(e, pre.time_step);

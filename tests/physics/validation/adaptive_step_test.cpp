@@ -160,6 +160,11 @@ TEST(AdaptiveStep, SmallDepositionTakesFewerStepsAndSettles) {
   EXPECT_LT(moving["steps"].get<double>(), 0.75 * fixed["steps"].get<double>())
       << "fixed " << fixed["steps"] << " steps, adaptive " << moving["steps"];
   EXPECT_EQ(moving["time_step"]["adaptive"], true);
+  // The dry run counts an adaptive run's steps at its mean step (0.95 of the coarsest), the bound
+  // at the finest: the expectation within 25 % of the steps taken, the bound above the fixed run's.
+  const json estimate = scene::dry_run(api::normalize_job_spec(adaptive(base)), 1)["estimate"];
+  EXPECT_NEAR(estimate["steps"].get<double>() / moving["steps"].get<double>(), 1.0, 0.25);
+  EXPECT_GT(estimate["max_wall_time_s"].get<double>(), estimate["wall_time_s"].get<double>() * 2.0);
   // The presets' error bounds were measured with the fixed step: none is claimed for this run.
   EXPECT_TRUE(fixed["uncertainty"]["fidelity"]["applies"].get<bool>());
   EXPECT_FALSE(moving["uncertainty"]["fidelity"]["applies"].get<bool>());
