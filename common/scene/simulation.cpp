@@ -230,9 +230,11 @@ void Simulation::derive_kicks() {
   }
 }
 
-// The rungs time_step_s · 2^(k/4) below max_time_step_s, and that bound. A quarter octave keeps the step within
-// 19 % of what the bed allows while it moves rarely; without adhesion there is no δ_C to resolve
-// and the rule's step is already the coarsest, so the step stays fixed.
+// The rungs time_step_s · 2^(k/4) from two octaves below the rule's step (closing speeds above U0:
+// a sphere landing on one that rebounds, two meeting head-on) up to max_time_step_s, and that
+// bound. A quarter octave keeps the step within 19 % of what the bed allows while it moves
+// rarely; without adhesion there is no δ_C to resolve and the rule's step is already the coarsest,
+// so the step stays fixed. A run starts on the rule's own rung.
 void Simulation::build_ladder() {
   ladder_.clear();
   const double finest = setup_.time_step_s, coarsest = setup_.max_time_step_s;
@@ -242,18 +244,15 @@ void Simulation::build_ladder() {
   if (!(setup_.resolution_fraction > 0.0 && setup_.resolution_fraction <= 0.2)) {
     throw std::invalid_argument("resolution_fraction must be in (0, 0.2]");
   }
-  for (int k = 0; finest * std::exp2(0.25 * k) < coarsest; ++k) ladder_.push_back(finest * std::exp2(0.25 * k));
+  for (int k = -kRungsBelowRule; finest * std::exp2(0.25 * k) < coarsest; ++k) ladder_.push_back(finest * std::exp2(0.25 * k));
   ladder_.push_back(coarsest);  // the top rung is the bound itself, not the rung below it
-  if (ladder_.size() < 2) {
-    ladder_.clear();
-    return;
-  }
-  rung_ = 0;
+  rung_ = kRungsBelowRule;
   tally_ = {finest, finest, 0, 0};
 }
 
 // After a step: the next one is the coarsest rung at which no contact or near pair crosses more
-// than its allowed crossing (rate × Δt ≤ 1), never finer than the rule's step.
+// than its allowed crossing (rate × Δt ≤ 1); a step that even the finest rung cannot resolve is
+// counted.
 void Simulation::follow_bed(double crossing_rate_per_s) {
   std::size_t rung = ladder_.size() - 1;
   while (rung > 0 && crossing_rate_per_s * ladder_[rung] > 1.0) --rung;

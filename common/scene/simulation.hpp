@@ -30,10 +30,11 @@ struct SimulationSetup {
   double skin_ratio = 0.2;        // Verlet skin / r_p
   int threads = 1;                // force-loop threads; results are bit-identical per count
   // > time_step_s: the time step follows the bed, docs/physics.md (3.3). time_step_s is then the
-  // finest step (the rule's, for the scene's impact speed U0) and this the coarsest (the rule
-  // without its neck-resolution cap); between them the step is the largest of a ladder
-  // time_step_s · 2^(k/4) at which no sphere pair or sphere-floor contact crosses more than
-  // `resolution_fraction` δ_C in one step. 0 (or ≤ time_step_s): a fixed step.
+  // rule's step for the scene's impact speed U0 and this the coarsest (the rule without its
+  // neck-resolution cap); the step is the largest of a ladder time_step_s · 2^(k/4), from two
+  // octaves below the rule's step up to this bound, at which no sphere pair or sphere-floor
+  // contact crosses more than `resolution_fraction` δ_C in one step. 0 (or ≤ time_step_s): a
+  // fixed step.
   double max_time_step_s = 0;
   double resolution_fraction = 0.2;  // min(s, 1) / 5 of the rule: δ_C / (U0 Δt) ≥ 5 at s = 1
 };
@@ -42,8 +43,8 @@ struct SimulationSetup {
 struct TimeStepTally {
   double min_s = 0, max_s = 0;        // the finest and coarsest steps taken
   std::uint64_t changes = 0;          // times the step moved on its ladder
-  std::uint64_t steps_at_floor_needing_less = 0;  // steps where the finest step was still coarser than
-                                                  // the resolution asked (a speed above U0)
+  std::uint64_t steps_at_floor_needing_less = 0;  // steps where even the finest rung (a quarter of the
+                                                  // rule's step) was coarser than the resolution asked
 };
 
 // One force-loop member's share of the work and its private output (simulation.cpp).
@@ -171,6 +172,7 @@ class Simulation {
   std::vector<double> member_crossing_rate_;        // adaptive step: ForceShare::crossing_rate, per member
   // The adaptive step's ladder (empty: fixed step), the rung in use and the allowed crossings
   // (resolution_fraction δ_C of the sphere pairs and of the floor).
+  static constexpr int kRungsBelowRule = 8;  // two octaves
   std::vector<double> ladder_;
   std::size_t rung_ = 0;
   double pair_crossing_m_ = 0, floor_crossing_m_ = 0;

@@ -30,7 +30,7 @@ json adaptive(json spec) {
 // the pair enters the list only on the way), stepped by hand: the first overlap and every change of
 // the overlap while the contact holds stay within the allowed crossing, 1/5 of δ_C (with 5 % for
 // the speed's change within a step), although the flight is stepped far coarser than the rule's
-// step and the impact at U0 needs the rule's own.
+// step, and the impact at U0 at least the rule's own.
 void expect_every_step_resolves_the_neck(bool floor) {
   json spec = collision_spec(1.0, adhesive_model());
   if (floor) spec["collision"]["target"] = "floor";
@@ -82,8 +82,9 @@ void expect_every_step_resolves_the_neck(bool floor) {
   EXPECT_LE(largest_change, allowed);
   EXPECT_GT(contact_steps, 20u) << "the impact must be resolved in many steps";
   EXPECT_GE(coarsest_in_flight, 4.0 * pre.time_step.dt_s) << "the flight should be stepped coarsely";
-  EXPECT_NEAR(sim.time_step_tally().min_s, pre.time_step.dt_s, 1e-9 * pre.time_step.dt_s)
-      << "the impact at U0 needs the rule's own step";
+  EXPECT_LE(sim.time_step_tally().min_s, pre.time_step.dt_s * (1 + 1e-12)) << "the impact at U0 needs the rule's step";
+  EXPECT_GE(sim.time_step_tally().min_s, 0.25 * pre.time_step.dt_s * (1 - 1e-12)) << "the ladder ends two octaves down";
+  EXPECT_EQ(sim.time_step_tally().steps_at_floor_needing_less, 0u);
 }
 
 TEST(AdaptiveStep, NoSpherePairCrossesMoreThanAFifthOfDeltaCInOneStep) { expect_every_step_resolves_the_neck(false); }
