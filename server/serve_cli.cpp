@@ -81,6 +81,7 @@ void register_serve(CLI::App& app, std::function<void(int)> done) {
     }
     try {
       validate_executor(o);
+      validate_dashboard_dir(o);
     } catch (const std::exception& e) {
       spdlog::error("{}", e.what());
       return done(2);

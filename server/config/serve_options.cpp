@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 
 namespace adh::server {
 
@@ -97,6 +98,7 @@ void apply_config_file(const std::filesystem::path& path, ServeOptions& o, const
     if (wanted("tls_cert")) o.tls_cert = j["tls_cert"].get<std::string>();
     if (wanted("tls_key")) o.tls_key = j["tls_key"].get<std::string>();
     if (wanted("executor")) o.executor = j["executor"].get<std::string>();
+    if (wanted("dashboard_dir")) o.dashboard_dir = j["dashboard_dir"].get<std::string>();
     if (j.contains("slurm")) apply_slurm_config(j["slurm"], o.slurm, given);
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error("config file " + path.string() + ": " + e.what());
@@ -153,6 +155,15 @@ void validate_executor(const ServeOptions& o) {
   range("max_submitted", s.max_submitted, 1, 1000000);
   range("time_limit_factor", s.time_limit_factor, 1, 100);
   range("memory_mb", s.memory_mb, 0, 16 << 20);
+}
+
+void validate_dashboard_dir(const ServeOptions& o) {
+  if (o.dashboard_dir.empty()) return;
+  std::error_code ec;
+  if (!std::filesystem::is_directory(o.dashboard_dir, ec))
+    throw std::invalid_argument("dashboard_dir '" + o.dashboard_dir.string() +
+                                "' is not a directory: it must name the folder of the bundled dashboard "
+                                "(build/dashboard, or <prefix>/share/adhpack/dashboard)");
 }
 
 }  // namespace adh::server

@@ -66,7 +66,7 @@ std::string read_token_file(const std::filesystem::path& path);
 inline constexpr const char* kConfigKeys[] = {"listen",          "data",          "workers",         "io_threads",
                                               "token_file",      "drain_timeout_s", "log_level",     "allowed_hosts",
                                               "allowed_origins", "read_token_required", "tls_cert",  "tls_key",
-                                              "executor"};
+                                              "executor",        "dashboard_dir"};
 
 // Applies the keys of a JSON config file (kConfigKeys) to `opts`, except those named in `given`
 // (",key,key,": set on the command line). Unknown keys are an error.
@@ -82,5 +82,8 @@ void apply_config_file(const std::filesystem::path& path, ServeOptions& opts, co
 void apply_slurm_config(const nlohmann::json& j, SlurmOptions& o, const std::string& given);
 // Throws std::invalid_argument naming the option and its allowed values.
 void validate_executor(const ServeOptions& o);
+// Throws std::invalid_argument naming dashboard_dir when it is set but not a directory (the flag
+// checks its value itself; a config file's value is checked here, by the key's name).
+void validate_dashboard_dir(const ServeOptions& o);
 
 }  // namespace adh::server

@@ -80,6 +80,34 @@ TEST(ServeOptions, ConfigFileListsAllowedHostsAndOrigins) {
   fs::remove_all(dir);
 }
 
+// dashboard_dir is a config key like the others (the flag --dashboard-dir wins over it); a value
+// that is not a directory is refused at start with the key's name.
+TEST(ServeOptions, ConfigFileNamesTheDashboardDir) {
+  const auto dir = fs::temp_directory_path() / ("adh-config-" + std::to_string(std::random_device{}()));
+  fs::create_directories(dir / "bundle");
+  std::ofstream(dir / "c.json") << nlohmann::json{{"dashboard_dir", (dir / "bundle").string()}}.dump();
+  ServeOptions o;
+  apply_config_file(dir / "c.json", o, ",");
+  EXPECT_EQ(o.dashboard_dir, dir / "bundle");
+  EXPECT_NO_THROW(validate_dashboard_dir(o));
+  ServeOptions flagged;
+  flagged.dashboard_dir = "/from/the/flag";
+  apply_config_file(dir / "c.json", flagged, ",dashboard_dir,");
+  EXPECT_EQ(flagged.dashboard_dir, "/from/the/flag") << "a flag wins over the file";
+  std::ofstream(dir / "missing.json") << nlohmann::json{{"dashboard_dir", (dir / "nowhere").string()}}.dump();
+  apply_config_file(dir / "missing.json", o, ",");
+  try {
+    validate_dashboard_dir(o);
+    ADD_FAILURE() << "a dashboard_dir that does not exist was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("dashboard_dir '" + (dir / "nowhere").string() + "' is not a directory"), std::string::npos)
+        << e.what();
+  }
+  std::ofstream(dir / "bad.json") << R"({"dashboard_dir": 7})";
+  EXPECT_THROW(apply_config_file(dir / "bad.json", o, ","), std::runtime_error) << "a number, not a path";
+  fs::remove_all(dir);
+}
+
 // docs/lab-admin.md's table of config keys lists exactly the keys the daemon accepts, each with
 // its flag; the example config of deploy/ uses only those keys.
 TEST(ServeOptions, LabAdminDocumentsEveryConfigKey) {
