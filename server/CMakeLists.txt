@@ -35,6 +35,7 @@ add_library(adh_server STATIC
   store/backup.cpp
   store/tokens.cpp
   auth/tokens.cpp
+  jobs/forecast.cpp
   jobs/job_manager.cpp
   jobs/slurm.cpp
   jobs/slurm_executor.cpp

@@ -12,10 +12,12 @@
 #include "server/http/query.hpp"
 #include "server/http/sweep.hpp"
 #include "server/import.hpp"
+#include "server/jobs/forecast.hpp"
 
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <ctime>
@@ -77,7 +79,83 @@ Response bad_query(std::vector<FieldError> errors) {
                  "one or more query parameters are malformed or out of range", errors);
 }
 
-json job_json(AppContext& ctx, const store::JobRow& j, bool with_result) {
+double now_unix() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// The wall time of a job's dry-run estimate (cached by id); 0 where it cannot be estimated (a
+// daemon without dry_run, a spec the engine now refuses): the forecast then counts it as instant.
+double estimated_wall_s(AppContext& ctx, const store::JobRow& j) {
+  {
+    std::lock_guard lk(ctx.estimate_cache.mu);
+    if (auto it = ctx.estimate_cache.wall_s.find(j.id); it != ctx.estimate_cache.wall_s.end()) return it->second;
+  }
+  double wall = 0;
+  if (ctx.dry_run) {
+    try {
+      const json e = ctx.dry_run(j.spec).value("estimate", json::object());
+      if (e.contains("wall_time_s") && e["wall_time_s"].is_number()) wall = e["wall_time_s"].get<double>();
+    } catch (const std::exception&) {
+    }
+  }
+  std::lock_guard lk(ctx.estimate_cache.mu);
+  if (ctx.estimate_cache.wall_s.size() > 2 * lim::kMaxQueuedJobs) ctx.estimate_cache.wall_s.clear();
+  ctx.estimate_cache.wall_s[j.id] = wall;
+  return wall;
+}
+
+// Expected start and finish of every queued job the executor orders (jobs/forecast.hpp), from the
+// running jobs' remaining time and each queued job's estimate. Empty under Slurm (it decides).
+using QueueForecast = std::map<std::int64_t, std::pair<jobs::Expected, double>>;  // id -> (times, its wall time)
+QueueForecast queue_forecast(AppContext& ctx) {
+  QueueForecast out;
+  const auto order = ctx.jobs.queue_order();
+  if (order.empty()) return out;
+  const double now = now_unix();
+  store::JobFilter running;
+  running.state = "running";
+  running.limit = static_cast<int>(lim::kMaxQueuedJobs);
+  std::vector<double> remaining;
+  for (const auto& j : ctx.store.jobs(running)) {
+    const auto p = ctx.jobs.progress(j.id);
+    const double elapsed = p ? p->progress.wall_time_s : j.started_at ? now - *j.started_at : 0.0;
+    remaining.push_back(jobs::remaining_wall_s(p ? p->eta_s : std::nullopt, estimated_wall_s(ctx, j), elapsed));
+  }
+  std::vector<double> walls;
+  std::vector<std::int64_t> ids;
+  for (auto id : order) {
+    double wall = 0;
+    {
+      std::lock_guard lk(ctx.estimate_cache.mu);
+      auto it = ctx.estimate_cache.wall_s.find(id);
+      if (it != ctx.estimate_cache.wall_s.end()) wall = it->second;
+      else wall = -1;
+    }
+    if (wall < 0) {
+      auto row = ctx.store.job(id);
+      if (!row) continue;  // gone between the two reads
+      wall = estimated_wall_s(ctx, *row);
+    }
+    ids.push_back(id);
+    walls.push_back(wall);
+  }
+  const auto times = jobs::forecast_queue(ctx.jobs.workers(), remaining, walls);
+  for (std::size_t i = 0; i < ids.size(); ++i) out[ids[i]] = {times[i], walls[i]};
+  return out;
+}
+
+json forecast_json(const jobs::Expected& e, double wall_s) {
+  const double now = now_unix();
+  return {{"start_in_s", e.start_in_s},
+          {"finish_in_s", e.finish_in_s},
+          {"start_at", rfc3339(now + e.start_in_s)},
+          {"finish_at", rfc3339(now + e.finish_in_s)},
+          {"wall_time_s", wall_s}};
+}
+
+// `forecast`: the queue's, when the caller made it for many jobs at once; else a queued job
+// makes its own.
+json job_json(AppContext& ctx, const store::JobRow& j, bool with_result, const QueueForecast* forecast = nullptr) {
   const std::string self = "/v1/jobs/" + std::to_string(j.id);
   json o{{"id", j.id},
          {"state", j.state},
@@ -99,6 +177,10 @@ json job_json(AppContext& ctx, const store::JobRow& j, bool with_result) {
          {"links", {{"self", self}, {"events", self + "/events"}}}};
   if (j.state == "queued") {
     if (auto pos = ctx.jobs.queue_position(j.id)) o["queue_position"] = *pos;
+    QueueForecast own;
+    if (!forecast) own = queue_forecast(ctx);
+    const QueueForecast& f = forecast ? *forecast : own;
+    if (auto it = f.find(j.id); it != f.end()) o["forecast"] = forecast_json(it->second.first, it->second.second);
   }
   if (j.state == "running") {
     if (auto p = ctx.jobs.progress(j.id)) {
@@ -369,8 +451,12 @@ Response list_jobs(const Target& t, AppContext& ctx) {
   const int want = f.limit;
   f.limit = want + 1;
   auto rows = ctx.store.jobs(f);
+  QueueForecast forecast;  // made once for the page, only if it holds a queued job
+  if (std::any_of(rows.begin(), rows.end(), [](const store::JobRow& j) { return j.state == "queued"; }))
+    forecast = queue_forecast(ctx);
   json items = json::array();
-  for (int i = 0; i < std::min<int>(want, static_cast<int>(rows.size())); ++i) items.push_back(job_json(ctx, rows[i], false));
+  for (int i = 0; i < std::min<int>(want, static_cast<int>(rows.size())); ++i)
+    items.push_back(job_json(ctx, rows[i], false, &forecast));
   json next = nullptr;
   if (static_cast<int>(rows.size()) > want) next = encode_cursor("jobs", rows[want - 1].id, key);
   return json_response(200, {{"items", items}, {"next_cursor", next}});
@@ -501,6 +587,50 @@ Response get_sweep(std::int64_t id, AppContext& ctx) {
   return json_response(200, {{"id", s->id}, {"request", s->request}, {"created_at", rfc3339(s->created_at)},
                              {"submitter", s->submitter},
                              {"counts", by_state}, {"jobs", jobs}, {"points", sweep_points(s->job_ids, ctx)}});
+}
+
+json sweep_summary_json(const store::SweepSummary& w) {
+  const bool active = w.counts.at("queued") + w.counts.at("running") > 0;
+  const json& req = w.sweep.request;
+  return {{"id", w.sweep.id},
+          {"state", active ? "active" : "finished"},
+          {"label", req.contains("label") && req["label"].is_string() ? req["label"] : json(nullptr)},
+          {"submitter", w.sweep.submitter},
+          {"created_at", rfc3339(w.sweep.created_at)},
+          {"request", req},
+          {"jobs", w.jobs},
+          {"counts", w.counts},
+          {"points", {{"total", w.points}, {"finished", w.points_finished}, {"succeeded", w.points_succeeded}}},
+          {"links", {{"self", "/v1/sweeps/" + std::to_string(w.sweep.id)}}}};
+}
+
+// GET /v1/sweeps: every sweep, active or past, with its jobs counted by state and its points'
+// progress; cursor pages as GET /v1/jobs, oldest or newest first.
+Response list_sweeps(const Target& t, AppContext& ctx) {
+  std::vector<FieldError> errs;
+  json q = ctx.schemas.query_object("sweeps_query", t.params, errs);
+  if (!errs.empty()) return bad_query(errs);
+  store::SweepFilter f;
+  if (q.contains("state")) f.state = q["state"].get<std::string>();
+  if (q.contains("label")) f.label = q["label"].get<std::string>();
+  if (q.contains("submitter")) f.submitter = q["submitter"].get<std::string>();
+  f.newest_first = q.value("order", "oldest_first") == "newest_first";
+  f.limit = q.value("limit", lim::kDefaultPageSize);
+  const std::string key = "state=" + f.state.value_or("") + "&label=" + json(f.label.value_or("")).dump() +
+                          "&by=" + f.submitter.value_or("") + "&order=" + (f.newest_first ? "desc" : "asc");
+  if (q.contains("cursor")) {
+    auto after = decode_cursor(q["cursor"].get<std::string>(), "sweeps", key);
+    if (!after) return bad_query({{"/query/cursor", "not a cursor of this listing (malformed, or other filters)"}});
+    f.after_id = *after;
+  }
+  const int want = f.limit;
+  f.limit = want + 1;
+  auto rows = ctx.store.sweeps(f);
+  json items = json::array();
+  for (int i = 0; i < std::min<int>(want, static_cast<int>(rows.size())); ++i) items.push_back(sweep_summary_json(rows[i]));
+  json next = nullptr;
+  if (static_cast<int>(rows.size()) > want) next = encode_cursor("sweeps", rows[want - 1].sweep.id, key);
+  return json_response(200, {{"items", items}, {"next_cursor", next}});
 }
 
 Response list_results(const Target& t, AppContext& ctx) {
@@ -1010,7 +1140,8 @@ Response route(const Request& req, AppContext& ctx) {
   }
   if (s.size() == 2 && s[1] == "sweeps") {
     if (m == "POST") return submit_sweep(req, t, ctx, who);
-    return method_not_allowed("POST");
+    if (get) return list_sweeps(t, ctx);
+    return method_not_allowed("GET, HEAD, POST");
   }
   if (s.size() == 3 && s[1] == "sweeps") {
     if (!get) return method_not_allowed("GET, HEAD");

@@ -18,6 +18,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <unordered_map>
 
 namespace adh::http {
 
@@ -26,6 +27,13 @@ namespace adh::http {
 struct AnalysisCache {
   std::mutex mu;
   std::map<std::string, std::pair<std::string, Response>> entries;  // route -> (key, answer)
+};
+
+// The dry-run estimate's wall time of each job the queue's forecast has needed, by job id (a
+// job's spec never changes); dropped whole when it outgrows the queue limit twice over.
+struct EstimateCache {
+  std::mutex mu;
+  std::unordered_map<std::int64_t, double> wall_s;
 };
 
 struct AppContext {
@@ -51,6 +59,7 @@ struct AppContext {
   const DashboardAssets* dashboard = nullptr;
   // Reads too need a token (of --token-file or a named one); /healthz and /readyz stay open.
   bool read_token_required = false;
+  EstimateCache estimate_cache;  // last, so the positional initialisers above stay as they are
 };
 
 Response handle(const Request& req, AppContext& ctx);

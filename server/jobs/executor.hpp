@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <vector>
 
 namespace adh::jobs {
 
@@ -50,6 +51,9 @@ class Executor {
   // How many queued jobs start before this one (0: it is next); nullopt if it is not queued here
   // or, under Slurm, once Slurm holds it (Slurm's reason says why it waits).
   virtual std::optional<std::size_t> queue_position(std::int64_t id) const = 0;
+  // The queued jobs in the order this executor will start them, for the queue's forecast
+  // (forecast.hpp); empty where another scheduler decides (Slurm), and then no forecast is made.
+  virtual std::vector<std::int64_t> queue_order() const { return {}; }
   virtual std::size_t running_count() const = 0;
   // Sum over running jobs of particles x steps / wall time so far.
   virtual double live_particle_steps_per_s() const = 0;

@@ -157,6 +157,11 @@ std::optional<std::size_t> JobManager::queue_position(std::int64_t id) const {
   return static_cast<std::size_t>(it - queue_.begin());
 }
 
+std::vector<std::int64_t> JobManager::queue_order() const {
+  std::lock_guard lk(mu_);
+  return {queue_.begin(), queue_.end()};
+}
+
 double JobManager::live_particle_steps_per_s() const {
   std::vector<std::shared_ptr<Running>> now;
   {

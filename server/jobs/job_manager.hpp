@@ -45,6 +45,7 @@ class JobManager final : public Executor {
 
   std::size_t queue_depth() const override;
   std::optional<std::size_t> queue_position(std::int64_t id) const override;
+  std::vector<std::int64_t> queue_order() const override;
   std::size_t running_count() const override;
   double live_particle_steps_per_s() const override;
   int workers() const override { return n_workers_; }

@@ -649,6 +649,60 @@ std::optional<SweepRow> Store::sweep(std::int64_t id) {
   });
 }
 
+std::vector<SweepSummary> Store::sweeps(const SweepFilter& f) {
+  return read([&f](Connection& c) {
+    // One pass over the page's sweeps with their jobs (through sweep_jobs: a job a sweep reused
+    // from before counts for it too), counted by state; the state filter needs the counts, so
+    // it is a HAVING.
+    std::string sql =
+        "SELECT w.id, w.request, w.created_at, w.submitter, COUNT(j.id), "
+        "IFNULL(SUM(j.state = 'queued'), 0), IFNULL(SUM(j.state = 'running'), 0), IFNULL(SUM(j.state = 'succeeded'), 0), "
+        "IFNULL(SUM(j.state = 'failed'), 0), IFNULL(SUM(j.state = 'cancelled'), 0) "
+        "FROM sweeps w LEFT JOIN sweep_jobs sj ON sj.sweep_id = w.id LEFT JOIN jobs j ON j.id = sj.job_id WHERE ";
+    sql += f.newest_first ? (f.after_id > 0 ? "w.id < ?" : "w.id > ?") : "w.id > ?";
+    if (f.label) sql += " AND json_extract(w.request, '$.label') = ?";
+    if (f.submitter) sql += " AND w.submitter = ?";
+    sql += " GROUP BY w.id";
+    if (f.state) sql += *f.state == "active" ? " HAVING SUM(j.state IN ('queued', 'running')) > 0"
+                                             : " HAVING IFNULL(SUM(j.state IN ('queued', 'running')), 0) = 0";
+    sql += f.newest_first ? " ORDER BY w.id DESC LIMIT ?" : " ORDER BY w.id LIMIT ?";
+    Statement s(c, sql);
+    int i = 1;
+    s.bind(i++, f.after_id);
+    if (f.label) s.bind(i++, std::string_view(*f.label));
+    if (f.submitter) s.bind(i++, std::string_view(*f.submitter));
+    s.bind(i++, static_cast<std::int64_t>(f.limit));
+    std::vector<SweepSummary> out;
+    while (s.step()) {
+      SweepSummary w;
+      w.sweep.id = s.get_int(0);
+      w.sweep.request = nlohmann::json::parse(s.get_text(1));
+      w.sweep.created_at = s.get_double(2);
+      w.sweep.submitter = s.get_text(3);
+      w.jobs = s.get_int(4);
+      int col = 5;
+      for (const char* k : {"queued", "running", "succeeded", "failed", "cancelled"}) w.counts[k] = s.get_int(col++);
+      out.push_back(std::move(w));
+    }
+    // A point is a spec without its seed (and label): the replicas of one (Ad, r_p).
+    Statement p(c,
+                "SELECT COUNT(*), IFNULL(SUM(done), 0), IFNULL(SUM(ok), 0) FROM ("
+                "SELECT json_remove(j.spec, '$.seed', '$.label') AS point, "
+                "MIN(j.state IN ('succeeded', 'failed', 'cancelled')) AS done, MIN(j.state = 'succeeded') AS ok "
+                "FROM sweep_jobs sj JOIN jobs j ON j.id = sj.job_id WHERE sj.sweep_id = ? GROUP BY point)");
+    for (auto& w : out) {
+      p.reset();
+      p.bind(1, w.sweep.id);
+      if (p.step()) {
+        w.points = p.get_int(0);
+        w.points_finished = p.get_int(1);
+        w.points_succeeded = p.get_int(2);
+      }
+    }
+    return out;
+  });
+}
+
 std::string Store::results_version() {
   return read([](Connection& c) {
     Statement s(c, "SELECT COUNT(*), IFNULL(MAX(job_id), 0) FROM results");

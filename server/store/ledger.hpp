@@ -124,6 +124,25 @@ struct SweepRow {
   std::string submitter;
 };
 
+// GET /v1/sweeps: a sweep is active while one of its jobs is queued or running, finished after.
+struct SweepFilter {
+  std::optional<std::string> state;      // "active" or "finished"
+  std::optional<std::string> label;      // exact match on the request's label
+  std::optional<std::string> submitter;
+  bool newest_first = false;
+  std::int64_t after_id = 0;             // cursor: ids above it (below it, newest first); 0: from the start
+  int limit = 100;
+};
+// A sweep with its jobs counted by state, and its points (the jobs that differ only in the seed:
+// one (Ad, r_p) of the axes): how many there are, how many have every replica finished, and how
+// many have every replica succeeded.
+struct SweepSummary {
+  SweepRow sweep;  // job_ids left empty
+  std::map<std::string, std::int64_t> counts;
+  std::int64_t jobs = 0;
+  std::int64_t points = 0, points_finished = 0, points_succeeded = 0;
+};
+
 // A named token (server/store/tokens.cpp). Only the SHA-256 of the token is stored.
 struct TokenRow {
   std::string name;
@@ -224,6 +243,7 @@ class Store {
   std::optional<ResultRow> result(std::int64_t job_id);
   std::vector<ResultRow> results(const ResultFilter& f);
   std::optional<SweepRow> sweep(std::int64_t id);
+  std::vector<SweepSummary> sweeps(const SweepFilter& f);
   // Changes whenever a result is stored: "<count>:<max job id>".
   std::string results_version();
   std::string integrity_check();

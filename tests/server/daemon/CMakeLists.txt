@@ -20,6 +20,11 @@ adh_add_gtest(server_daemon_test
 target_compile_definitions(server_daemon_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>" ADH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(server_daemon_test adhpackd)
 
+adh_add_gtest(server_forecast_test
+  SOURCES forecast_test.cpp
+  LIBS adh_server
+  LABELS server)
+
 adh_add_gtest(server_store_test
   SOURCES store_test.cpp
   LIBS adh_server

@@ -287,6 +287,122 @@ TEST_F(DaemonTest, QueuedJobsReportTheirQueuePosition) {
   d.del("/v1/jobs/" + std::to_string(running));
 }
 
+// Each queued job carries a forecast: one worker takes the queue in order, so the first queued job
+// starts when the running job is expected to end (its live ETA, or its estimate less the time it
+// has run) and each next one when the one before it is expected to end; a job's expected run is
+// the wall time of its own dry-run estimate.
+TEST_F(DaemonTest, QueuedJobsCarryTheirExpectedStartAndFinish) {
+  auto& d = start(1);
+  const auto running = submit(long_spec(81));
+  d.wait_state(running, "running");
+  const json first_spec = long_spec(82), second_spec = medium_spec(83);
+  const auto first = submit(first_spec), second = submit(second_spec);
+  auto estimate = [&](const json& spec) {
+    const auto r = d.post("/v1/jobs?dry_run=true", spec);
+    EXPECT_EQ(r.status, 200) << r.body;
+    return json::parse(r.body)["estimate"]["wall_time_s"].get<double>();
+  };
+  const double first_wall = estimate(first_spec), second_wall = estimate(second_spec), running_wall = estimate(long_spec(81));
+  const json before = d.get_json("/v1/jobs/" + std::to_string(running));
+  const json page = d.get_json("/v1/jobs?state=queued");
+  const json live = d.get_json("/v1/jobs/" + std::to_string(running));
+  ASSERT_EQ(page["items"].size(), 2u) << page.dump();
+  const json f1 = page["items"][0]["forecast"], f2 = page["items"][1]["forecast"];
+  ASSERT_EQ(page["items"][0]["id"], first);
+  ASSERT_TRUE(f1.is_object() && f2.is_object()) << page.dump();
+  EXPECT_DOUBLE_EQ(f1["wall_time_s"].get<double>(), first_wall);
+  EXPECT_DOUBLE_EQ(f2["wall_time_s"].get<double>(), second_wall);
+  EXPECT_NEAR(f1["finish_in_s"].get<double>() - f1["start_in_s"].get<double>(), first_wall, 1e-9 * first_wall);
+  EXPECT_DOUBLE_EQ(f2["start_in_s"].get<double>(), f1["finish_in_s"].get<double>()) << "one worker: the second waits for the first";
+  EXPECT_NEAR(f2["finish_in_s"].get<double>() - f2["start_in_s"].get<double>(), second_wall, 1e-9 * f2["finish_in_s"].get<double>());
+  // The first starts when the running job ends: its live ETA when it reports one (read just
+  // before and just after the listing: between the two, within 10 % or 2 s), else at most its
+  // whole estimate.
+  const double start1 = f1["start_in_s"].get<double>();
+  EXPECT_GE(start1, 0.0);
+  auto eta = [](const json& j) {
+    return j["progress"].is_object() && j["progress"]["eta_s"].is_number() ? std::optional<double>(j["progress"]["eta_s"].get<double>())
+                                                                            : std::nullopt;
+  };
+  if (eta(before) && eta(live)) {
+    const double lo = std::min(*eta(before), *eta(live)), hi = std::max(*eta(before), *eta(live));
+    EXPECT_GE(start1, 0.9 * lo - 2.0) << before.dump() << live.dump();
+    EXPECT_LE(start1, 1.1 * hi + 2.0) << before.dump() << live.dump();
+  } else if (!eta(before) && !eta(live)) {
+    EXPECT_LE(start1, running_wall);
+  }  // else the ETA appeared between the reads: either figure may have been used
+  EXPECT_TRUE(f1["start_at"].is_string() && f1["finish_at"].is_string());
+  // A single job's read carries the same forecast.
+  const json one = d.get_json("/v1/jobs/" + std::to_string(second));
+  ASSERT_TRUE(one["forecast"].is_object()) << one.dump();
+  EXPECT_DOUBLE_EQ(one["forecast"]["wall_time_s"].get<double>(), second_wall);
+  EXPECT_FALSE(live.contains("forecast")) << "only queued jobs have one";
+  for (auto id : {second, first, running}) d.del("/v1/jobs/" + std::to_string(id));
+}
+
+// GET /v1/sweeps lists past sweeps beside active ones, with their jobs by state and their points'
+// progress (a point: the replicas of one axis value), filtered and paged like the other listings.
+TEST_F(DaemonTest, SweepsAreListedActiveAndPastWithTheirPoints) {
+  auto& d = start(1);
+  const json past{{"label", "past sweep"}, {"base", collision_spec(91)}, {"axes", {{"radius_um", {2.0, 3.0}}, {"replicas", 2}}}};
+  auto r = d.post("/v1/sweeps", past);
+  ASSERT_EQ(r.status, 202) << r.body;
+  const json a = json::parse(r.body);
+  for (const auto& j : a["jobs"]) ASSERT_EQ(d.wait_job(j["id"].get<std::int64_t>())["state"], "succeeded");
+  const auto running = submit(long_spec(92));  // holds the one worker: the next sweep waits
+  d.wait_state(running, "running");
+  const json waiting{{"label", "waiting sweep"}, {"base", collision_spec(93)}, {"axes", {{"radius_um", {2.0, 3.0, 4.0}}}}};
+  r = d.post("/v1/sweeps", waiting);
+  ASSERT_EQ(r.status, 202) << r.body;
+  const json b = json::parse(r.body);
+
+  const json all = d.get_json("/v1/sweeps");
+  ASSERT_EQ(all["items"].size(), 2u) << all.dump();
+  const json pa = all["items"][0], pb = all["items"][1];
+  EXPECT_EQ(pa["id"], a["id"]);
+  EXPECT_EQ(pa["state"], "finished");
+  EXPECT_EQ(pa["label"], "past sweep");
+  EXPECT_EQ(pa["submitter"], "anonymous");
+  EXPECT_EQ(pa["jobs"], 4);
+  EXPECT_EQ(pa["counts"]["succeeded"], 4);
+  EXPECT_EQ(pa["points"], (json{{"total", 2}, {"finished", 2}, {"succeeded", 2}})) << "2 radii x 2 replicas";
+  EXPECT_EQ(pa["links"]["self"], "/v1/sweeps/" + std::to_string(a["id"].get<int>()));
+  EXPECT_EQ(pb["state"], "active");
+  EXPECT_EQ(pb["counts"]["queued"], 3);
+  EXPECT_EQ(pb["points"], (json{{"total", 3}, {"finished", 0}, {"succeeded", 0}}));
+
+  auto ids_of = [&](const std::string& q) {
+    std::vector<int> out;
+    const json page = d.get_json("/v1/sweeps" + q);  // kept: a range-for over a temporary's member dangles
+    for (const auto& s : page["items"]) out.push_back(s["id"].get<int>());
+    return out;
+  };
+  const int ia = a["id"].get<int>(), ib = b["id"].get<int>();
+  EXPECT_EQ(ids_of("?state=active"), std::vector<int>{ib});
+  EXPECT_EQ(ids_of("?state=finished"), std::vector<int>{ia});
+  EXPECT_EQ(ids_of("?label=waiting%20sweep"), std::vector<int>{ib});
+  EXPECT_EQ(ids_of("?submitter=anonymous"), (std::vector<int>{ia, ib}));
+  EXPECT_TRUE(ids_of("?submitter=nobody").empty());
+  // Pages: oldest first by default, newest first on request; a cursor holds to its filters.
+  const json p1 = d.get_json("/v1/sweeps?limit=1");
+  ASSERT_EQ(p1["items"].size(), 1u);
+  EXPECT_EQ(p1["items"][0]["id"], ia);
+  ASSERT_TRUE(p1["next_cursor"].is_string());
+  const json p2 = d.get_json("/v1/sweeps?limit=1&cursor=" + p1["next_cursor"].get<std::string>());
+  EXPECT_EQ(p2["items"][0]["id"], ib);
+  EXPECT_TRUE(p2["next_cursor"].is_null());
+  const json n1 = d.get_json("/v1/sweeps?order=newest_first&limit=1");
+  EXPECT_EQ(n1["items"][0]["id"], ib);
+  const json n2 = d.get_json("/v1/sweeps?order=newest_first&limit=1&cursor=" + n1["next_cursor"].get<std::string>());
+  EXPECT_EQ(n2["items"][0]["id"], ia);
+  EXPECT_EQ(d.get("/v1/sweeps?limit=1&state=active&cursor=" + p1["next_cursor"].get<std::string>()).status, 400);
+  const auto bad = d.get("/v1/sweeps?state=done");
+  EXPECT_EQ(bad.status, 400);
+  EXPECT_NE(bad.body.find("/query/state"), std::string::npos) << bad.body;
+  for (const auto& j : b["jobs"]) d.del("/v1/jobs/" + std::to_string(j["id"].get<std::int64_t>()));
+  d.del("/v1/jobs/" + std::to_string(running));
+}
+
 namespace {
 // Reads GET /v1/jobs/{id}/events frame by frame, handing each frame's event name and data to
 // `on_frame`, until the daemon closes the stream or `limit` has passed (the stream sends a
