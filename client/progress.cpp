@@ -15,6 +15,27 @@ namespace adh::client {
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
+std::string duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  char buf[32];
+  if (s < 60) std::snprintf(buf, sizeof buf, "%.0fs", s);
+  else if (s < 3600) std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
+  else std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s) / 3600, (static_cast<int>(s) % 3600) / 60);
+  return buf;
+}
+
+std::string expected_text(const json& j) {
+  const std::string state = j.value("state", "");
+  if (state == "running" && j.contains("progress") && j["progress"].is_object() && j["progress"].contains("eta_s") &&
+      j["progress"]["eta_s"].is_number())
+    return "ETA " + duration(j["progress"]["eta_s"].get<double>());
+  if (state == "queued" && j.contains("forecast") && j["forecast"].is_object()) {
+    const json& f = j["forecast"];
+    return "starts in " + duration(f.value("start_in_s", -1.0)) + ", done in " + duration(f.value("finish_in_s", -1.0));
+  }
+  return "";
+}
+
 namespace {
 volatile std::sig_atomic_t g_interrupted = 0;
 extern "C" void on_sigint(int) { g_interrupted = 1; }
@@ -32,15 +53,6 @@ struct SigintGuard {
   }
   ~SigintGuard() { sigaction(SIGINT, &old, nullptr); }
 };
-
-std::string duration(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  char buf[32];
-  if (s < 60) std::snprintf(buf, sizeof buf, "%.0fs", s);
-  else if (s < 3600) std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
-  else std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s) / 3600, (static_cast<int>(s) % 3600) / 60);
-  return buf;
-}
 
 struct Progress {
   bool has = false;
@@ -168,7 +180,9 @@ WaitResult wait_for_jobs(const Context& ctx, const std::vector<std::int64_t>& id
       const double waited = std::chrono::duration<double>(now - start).count();
       if (state == "queued") {  // no progress to show: the queue position as it moves, and a heartbeat
         if (last_state[i] != state || now - last_line[i] >= kQueuedHeartbeat || ahead[i] != ahead_printed[i]) {
-          std::cerr << "job " << ids[i] << ": queued, " << queued_text(ahead[i], waited) << '\n';
+          const std::string expected = expected_text(j);
+          std::cerr << "job " << ids[i] << ": queued, " << queued_text(ahead[i], waited)
+                    << (expected.empty() ? "" : "; " + expected) << '\n';
           last_state[i] = state;
           last_line[i] = now;
           ahead_printed[i] = ahead[i];

@@ -25,6 +25,11 @@ struct WaitResult {
 WaitResult wait_for_jobs(const Context& ctx, const std::vector<std::int64_t>& ids, double timeout_s, bool quiet);
 
 bool is_terminal(const std::string& state);
+// 42s, 3m07s, 2h05m; "?" for a negative or non-finite time.
+std::string duration(double s);
+// When a job is expected to end: "ETA 3m07s" for a running job (its live ETA), "starts in 5m00s,
+// done in 12m30s" for a queued one (the daemon's forecast); empty when the daemon gives neither.
+std::string expected_text(const nlohmann::json& job);
 // Exit code for a finished wait: 0, 3 (some failed/cancelled), 130 (interrupted), 1 (timeout).
 int wait_exit_code(const WaitResult& w);
 // Summary table of jobs (ID STATE SCENE AD PHI Z_MEAN SETTLED ERROR).

@@ -1,6 +1,7 @@
 // adhpack list [--state S] [--sweep ID] [--label TEXT] [--mine | --by NAME]: GET /v1/jobs, following next_cursor up to --limit.
 #include "client/commands/commands.hpp"
 #include "client/output.hpp"
+#include "client/progress.hpp"
 
 namespace adh::client {
 namespace {
@@ -27,13 +28,14 @@ int run_list(const ListOptions& o, Context& ctx) {
     cursor = page.contains("next_cursor") && page["next_cursor"].is_string() ? page["next_cursor"].get<std::string>() : "";
   } while (!cursor.empty() && static_cast<int>(items.size()) < o.limit);
   if (ctx.format() == Format::json) return print_json(items), kExitOk;
-  Table t{{"id", "state", "scene", "sweep", "label", "created", "submitter", "progress", "error"}, {}};
+  Table t{{"id", "state", "scene", "sweep", "label", "created", "submitter", "progress", "expected", "error"}, {}};
   for (const auto& j : items) {
     std::string prog;
     if (j.contains("progress") && j["progress"].is_object())
       prog = fmt_num(100.0 * j["progress"].value("fraction", 0.0), 3) + "%";
     t.rows.push_back({cell_at(j, "/id"), cell_at(j, "/state"), cell_at(j, "/scene"), cell_at(j, "/sweep_id"),
-                      cell_at(j, "/label"), cell_at(j, "/created_at"), cell_at(j, "/submitter"), prog, cell_at(j, "/error")});
+                      cell_at(j, "/label"), cell_at(j, "/created_at"), cell_at(j, "/submitter"), prog,
+                      expected_text(j), cell_at(j, "/error")});
   }
   print_table(t, ctx.format());
   if (!cursor.empty()) note("more jobs than --limit " + std::to_string(o.limit) + "; raise --limit to see them");

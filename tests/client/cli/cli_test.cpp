@@ -424,6 +424,8 @@ TEST_F(CliTest, WaitOnAQueuedJobShowsItsPlaceAndKeepsReporting) {
   const auto moved = w.err.find("job " + std::to_string(ids.back()) + ": queued, next for a worker, waited ");
   ASSERT_NE(moved, std::string::npos) << "the new position once the job ahead left the queue:\n" << w.err;
   EXPECT_GT(moved, w.err.rfind(line)) << w.err;
+  // The daemon's forecast of the queued job (from the estimates of the jobs ahead) is shown too.
+  EXPECT_NE(w.err.find("waited 0s; starts in "), std::string::npos) << w.err;
 }
 
 TEST_F(CliTest, LabelsAreKeptAndFilterListAndResults) {
