@@ -3,6 +3,7 @@
 // and streams when the user leaves it. The plots and the viewer load their libraries on demand.
 import { setToken, token } from './api.js';
 import { notice } from './dom.js';
+import { askPlotData } from './plots_data.js';
 import * as queue from './queue.js';
 import * as results from './results.js';
 import * as submit from './submit.js';
@@ -11,7 +12,10 @@ const pages = {
   queue: queue.render,
   submit: submit.render,
   results: results.render,
-  plots: async (view) => (await import('./plots.js')).render(view),
+  plots: async (view, arg) => {
+    const requests = askPlotData(); // while Plotly loads
+    return (await import('./plots.js')).render(view, arg, requests);
+  },
   run: async (view, id) => (await import('./run.js')).render(view, id),
 };
 

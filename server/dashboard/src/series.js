@@ -8,9 +8,64 @@ import { fmt } from './dom.js';
 // continuum, say) is shown per r_p, then as one series, so a legend stays readable and the plot
 // fast (one SVG trace per series).
 export const MAX_SERIES = 12;
-// Error bars are drawn up to this many points a plot (beyond it they are a grey smear that costs
-// seconds of SVG); each point's hover text always gives its error.
-export const MAX_ERROR_BARS = 2000;
+// Above MAX_MARKERS markers a plot (10 000 runs, each its own (r_p, w, Ad)) Plotly's SVG, one
+// element a marker, takes seconds; the points are then shown in bins (binAd, binCloud): one
+// marker per bin, with its error bar or its count, so a plot of any size stays a few hundred
+// markers. Plotly's WebGL scatter would keep every marker, but its bundle that runs under this
+// page's Content-Security-Policy (no eval) is 5 MB, and in software GL it was slower (docs/dashboard.md).
+export const MAX_MARKERS = 2000;
+export const BINS_PER_DECADE = 10;
+
+// A series' points in bins of log10 Ad (BINS_PER_DECADE a decade): each bin one point at the
+// geometric mean of its Ad, the mean of its points' values, and an error bar of the standard
+// error over its points (their spread, Ad's within the bin included) and the largest error of its
+// points, in quadrature.
+export function binAd(trace, binsPerDecade = BINS_PER_DECADE) {
+  const bins = new Map();
+  trace.x.forEach((ad, i) => {
+    const k = Math.floor(Math.log10(ad) * binsPerDecade);
+    if (!bins.has(k)) bins.set(k, { logs: [], ys: [], errs: [] });
+    const b = bins.get(k);
+    b.logs.push(Math.log10(ad));
+    b.ys.push(trace.y[i]);
+    b.errs.push(trace.error_y.array[i]);
+  });
+  const x = [], y = [], err = [], text = [];
+  for (const [k, b] of [...bins].sort((p, q) => p[0] - q[0])) {
+    const n = b.ys.length, mean = b.ys.reduce((s, v) => s + v, 0) / n;
+    const sem = n > 1 ? Math.sqrt(b.ys.reduce((s, v) => s + (v - mean) ** 2, 0) / (n - 1) / n) : 0;
+    const e = Math.hypot(sem, Math.max(...b.errs));
+    x.push(10 ** (b.logs.reduce((s, v) => s + v, 0) / n));
+    y.push(mean);
+    err.push(e);
+    text.push(n + (n === 1 ? ' point' : ' points') + ', Ad ' + fmt(10 ** (k / binsPerDecade), 3) + '–' + fmt(10 ** ((k + 1) / binsPerDecade), 3) + '<br>± ' + fmt(e, 3));
+  }
+  return { ...trace, x, y, text, error_y: { type: 'data', array: err, visible: true }, mode: 'markers+lines' };
+}
+
+// A cloud of (x, y) points in a cells × cells grid over its range: each occupied cell one marker
+// at the mean of its points, its area growing with their count.
+export function binCloud(xs, ys, ids, cells = 60) {
+  const lo = (v) => Math.min(...v), hi = (v) => Math.max(...v);
+  const x0 = lo(xs), y0 = lo(ys), dx = (hi(xs) - x0) / cells || 1, dy = (hi(ys) - y0) / cells || 1;
+  const grid = new Map();
+  xs.forEach((x, i) => {
+    const k = Math.min(cells - 1, Math.floor((x - x0) / dx)) * cells + Math.min(cells - 1, Math.floor((ys[i] - y0) / dy));
+    if (!grid.has(k)) grid.set(k, { sx: 0, sy: 0, ids: [] });
+    const c = grid.get(k);
+    c.sx += x;
+    c.sy += ys[i];
+    c.ids.push(ids[i]);
+  });
+  const cellsOut = [...grid.values()];
+  return {
+    x: cellsOut.map((c) => c.sx / c.ids.length),
+    y: cellsOut.map((c) => c.sy / c.ids.length),
+    size: cellsOut.map((c) => Math.min(24, 5 + 2 * Math.sqrt(c.ids.length))),
+    text: cellsOut.map((c) => c.ids.length + (c.ids.length === 1 ? ' run: #' : ' runs, e.g. #') + c.ids.slice(0, 5).join(', #')),
+  };
+}
+
 const label = {
   rw: (r) => 'r_p ' + fmt(r.radius_um) + ' µm, w ' + fmt(r.work_of_adhesion_mJ_m2) + ' mJ/m²',
   r: (r) => 'r_p ' + fmt(r.radius_um) + ' µm',

@@ -5,7 +5,8 @@
 //   a deposition submitted from the form reaches `succeeded`; its packing is drawn (pixels that
 //   are not background, as many spheres as the run had, rattlers hidden on demand); the results
 //   table and the φ(Ad) plot hold the new run; the queue shows a running job's progress and a
-//   queued job's position and cancels both.
+//   queued job's position and expected start and finish, lists past sweeps with their points'
+//   progress, and cancels both; the plots of a large ledger are drawn in bins.
 // Usage: node dashboard_test.mjs --adhpackd BIN --dashboard DIR [--chromium BIN] [--screenshots DIR]
 // Exit 0: passed; 1: failed; 77: skipped because Chromium cannot start here (ctest's SKIP_RETURN_CODE).
 import { existsSync, mkdirSync } from 'node:fs';
@@ -271,7 +272,7 @@ try {
   await shot('results');
   noErrors('the results page');
   await go('#/plots', '#plot-phi .main-svg');
-  await page.waitForSelector('#mlp-verdicts', { timeout: STEP_TIMEOUT_MS });
+  await page.waitForSelector('#view[data-ready] #mlp-verdicts', { timeout: STEP_TIMEOUT_MS });
   const traces = await page.$eval('#plot-phi', (el) => el.data.map((t) => ({ x: t.x, y: t.y, text: t.text })));
   const phi = (await api('GET', '/v1/results/' + jobId)).json.phi;
   check(typeof phi === 'number', 'the run measured φ = ' + phi);
@@ -281,6 +282,16 @@ try {
   check(stored.some((s) => s.startsWith('#' + jobId)), 'the phase diagram holds the run');
   await shot('plots', true);
   noErrors('the plots page');
+  // Large ledgers are drawn in bins (above 2000 points a plot); #/plots/bins bins this small one,
+  // so that path runs here too: the run's bin holds it alone, at its own Ad and φ.
+  await go('#/plots/bins', '#view[data-ready] #mlp-verdicts');
+  const binned = await page.$eval('#plot-phi', (el) => el.data.map((t) => ({ x: t.x, y: t.y, text: t.text })));
+  check(binned.some((t) => t.x.some((x, i) => Math.abs(x - 10) < 1e-9 && Math.abs(t.y[i] - phi) < 1e-9 && t.text[i].startsWith('1 point, Ad 10'))),
+    'binned, the φ(Ad) plot has the bin of Ad 10 holding the run alone: ' + JSON.stringify(binned.map((t) => t.text)).slice(0, 120));
+  const cloud = await page.$eval('#plot-phase', (el) => el.data.find((t) => t.name === 'stored runs (binned)').text);
+  check(cloud.length === 1 && cloud[0] === '1 run: #' + jobId, 'the binned phase diagram holds the run: ' + cloud.join(' | '));
+  check((await page.$eval('#bin-note', (el) => el.textContent)).includes('bins a decade of Ad'), 'the page says the plots are binned');
+  noErrors('the plots page, binned');
 
   // ---- the queue: progress of a running job, position of a queued one, cancel ----
   const long = { scene: 'deposition', seed: 11, particles: { count: 2000 }, fidelity: { preset: 'standard' }, deposition: { adhesion_number: 10 } };
@@ -293,6 +304,19 @@ try {
   await page.waitForSelector('tr[data-job="' + a + '"] progress', { timeout: STEP_TIMEOUT_MS });
   const pos = await page.$eval('tr[data-job="' + b + '"] td', (td) => td.textContent);
   check(pos === '1', 'job ' + b + ' waits at queue position 1');
+  // Its expected start and finish: the daemon's forecast (the running job's ETA, then its own
+  // estimate's wall time), shown in the row.
+  await page.waitForFunction((id) => document.querySelector('tr[data-job="' + id + '"]')?.dataset.wallS, { timeout: STEP_TIMEOUT_MS }, b);
+  const queuedRow = await page.$eval('tr[data-job="' + b + '"]', (tr) => ({ ...tr.dataset, start: tr.querySelector('.expected-start').textContent,
+    finish: tr.querySelector('.expected-finish').textContent }));
+  const estimate = (await api('POST', '/v1/jobs?dry_run=true', { ...long, seed: 12 })).json.estimate.wall_time_s;
+  check(Number(queuedRow.wallS) === estimate && Math.abs(Number(queuedRow.finishInS) - Number(queuedRow.startInS) - estimate) <= 1e-6 * estimate,
+    'job ' + b + ' is expected to run its estimate\'s ' + estimate.toFixed(0) + ' s: start "' + queuedRow.start + '", finish "' + queuedRow.finish + '"');
+  check(/^in \d/.test(queuedRow.finish), 'its expected finish reads as a time from now: ' + queuedRow.finish);
+  // Past sweeps are listed too: the sweep builder's sweep, all of its jobs cancelled above.
+  const past = await page.$eval('tr[data-sweep="' + sweepId + '"]', (tr) => ({ state: tr.dataset.state, text: tr.textContent }));
+  check(past.state === 'finished' && past.text.includes('2 of 2 finished, 0 succeeded'),
+    'the queue lists past sweep ' + sweepId + ' with its points\' progress: ' + past.text);
   await page.waitForFunction((id) => Number(document.querySelector('tr[data-job="' + id + '"] progress')?.value) > 0, { timeout: STEP_TIMEOUT_MS }, a);
   const prog = await page.$eval('tr[data-job="' + a + '"]', (tr) => tr.textContent);
   check(/%/.test(prog), 'job ' + a + ' shows live progress: ' + prog.slice(0, 90));

@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import test from 'node:test';
 import { parseCsv } from '../../../server/dashboard/src/csv.js';
 import { decodePacking } from '../../../server/dashboard/src/packing.js';
-import { grouping, MAX_SERIES, seriesOf } from '../../../server/dashboard/src/series.js';
+import { binAd, binCloud, grouping, MAX_SERIES, seriesOf } from '../../../server/dashboard/src/series.js';
 
 const HEADER = 'job_id,scene,ad,radius_um,work_of_adhesion_mJ_m2,fidelity,phi,z_mean,phi_fidelity_bound\r\n';
 
@@ -69,4 +69,35 @@ test('the packing decoder reads the daemon\'s layout and refuses a truncated or 
   const other = buf.slice(0);
   new DataView(other).setUint8(0, 0x58);
   assert.throws(() => decodePacking(other), /not an adhpack packing/);
+});
+
+test('the CSV reader builds only the columns asked for', () => {
+  const t = parseCsv(HEADER + '7,deposition,10,5,30,draft,0.5,4,0.035\r\n', ['job_id', 'phi']);
+  assert.deepEqual(Object.keys(t.items[0]).sort(), ['job_id', 'phi']);
+  assert.equal(t.items[0].phi, '0.5');
+  assert.equal(t.columns.length, 9, 'the header still names every column');
+});
+
+test('binned in log Ad: the mean of a bin\'s points, its standard error and largest error in quadrature', () => {
+  // Ad 1.0 and 1.2 share the bin [1, 10^0.1); Ad 10 is alone in [10, 10^1.1).
+  const t = binAd({ name: 's', x: [1, 1.2, 10], y: [0.5, 0.6, 0.3], error_y: { array: [0.01, 0.02, 0.03] }, text: [] }, 10);
+  assert.equal(t.x.length, 2);
+  assert.ok(Math.abs(t.x[0] - Math.sqrt(1.2)) < 1e-12, 'geometric mean of the bin\'s Ad');
+  assert.ok(Math.abs(t.y[0] - 0.55) < 1e-12);
+  const sem = Math.sqrt(((0.05 ** 2) * 2) / 1 / 2); // sample sd of 0.5, 0.6 over sqrt(2)
+  assert.ok(Math.abs(t.error_y.array[0] - Math.hypot(sem, 0.02)) < 1e-12, String(t.error_y.array[0]));
+  assert.ok(Math.abs(t.x[1] - 10) < 1e-12);
+  assert.equal(t.y[1], 0.3);
+  assert.equal(t.error_y.array[1], 0.03, 'one point: its own error');
+  assert.match(t.text[0], /^2 points, Ad 1–1\.26/);
+});
+
+test('a cloud in a grid: one marker per occupied cell at the mean of its points, named by its runs', () => {
+  const c = binCloud([0, 0.01, 0.02, 2], [0, 0.01, 0.02, 2], [1, 2, 3, 4], 2);
+  assert.equal(c.x.length, 2, 'cells [0, 1) and [1, 2] of each axis: two are occupied');
+  const first = c.text.findIndex((t) => t.startsWith('3 runs'));
+  assert.ok(Math.abs(c.x[first] - 0.01) < 1e-12 && Math.abs(c.y[first] - 0.01) < 1e-12);
+  assert.equal(c.text[first], '3 runs, e.g. #1, #2, #3');
+  assert.equal(c.text[1 - first], '1 run: #4');
+  assert.ok(c.size[first] > c.size[1 - first], 'more runs, a bigger marker');
 });
