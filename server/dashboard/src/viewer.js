@@ -22,6 +22,12 @@ const sphereDetail = (n) => (n < DETAILED_BELOW ? 2 : n < COARSE_FROM ? 1 : 0);
 // mesh stays one choice away. Sprites are sized by the mean radius (one r_p per bed here) and
 // overlap by their centres' depth, not exactly where two spheres cut each other.
 const POINTS_FROM = 50000;
+// A frame slower than SLOW_FRAME_MS (software GL, a weak GPU, a big bed) makes the viewer draw at
+// MOVING_SCALE of its resolution while the view is being dragged or zoomed (a quarter of the
+// pixels to shade), and once more at full resolution when the motion ends. On a GPU that draws a
+// frame in time nothing changes.
+const SLOW_FRAME_MS = 40;
+const MOVING_SCALE = 0.5;
 
 export async function mountViewer(box, url) {
   const status = h('p', { class: 'muted', 'aria-live': 'polite' }, 'loading the packing…');
@@ -62,7 +68,8 @@ export async function mountViewer(box, url) {
   for (let i = 0; i < p.n; i++) zTop = Math.max(zTop, p.position[3 * i + 2] * u);
 
   const renderer = new THREE.WebGLRenderer({ canvas, antialias: p.n < DETAILED_BELOW, preserveDrawingBuffer: true });
-  renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+  const fullRatio = Math.min(window.devicePixelRatio || 1, 2);
+  renderer.setPixelRatio(fullRatio);
   const scene = new THREE.Scene();
   scene.background = new THREE.Color(0x101418);
   const camera = new THREE.PerspectiveCamera(40, 1, 0.05, 100 * Math.max(L, H, 1));
@@ -181,7 +188,10 @@ export async function mountViewer(box, url) {
   }
 
   let pending = false;
+  let moving = false, lastFullFrameMs = 0;
   function draw() {
+    const ratio = moving && lastFullFrameMs > SLOW_FRAME_MS ? fullRatio * MOVING_SCALE : fullRatio;
+    if (renderer.getPixelRatio() !== ratio) renderer.setPixelRatio(ratio);
     pending = false;
     const w = canvas.clientWidth, hgt = canvas.clientHeight;
     if (canvas.width !== Math.round(w * renderer.getPixelRatio()) || canvas.height !== Math.round(hgt * renderer.getPixelRatio())) {
@@ -195,7 +205,10 @@ export async function mountViewer(box, url) {
     // frame's time to a finished image (a one-pixel read waits for the GPU).
     const gl = renderer.getContext();
     gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
-    canvas.dataset.frameMs = (performance.now() - t0).toFixed(1);
+    const frameMs = performance.now() - t0;
+    if (ratio === fullRatio) lastFullFrameMs = frameMs;
+    canvas.dataset.frameMs = frameMs.toFixed(1);
+    canvas.dataset.pixelRatio = String(ratio);
     canvas.dataset.spheres = String(drawn);
     canvas.dataset.drawAs = drawAs.value;
     canvas.dataset.points = String(renderer.info.render.points);
@@ -210,6 +223,8 @@ export async function mountViewer(box, url) {
     }
   };
   controls.addEventListener('change', request);
+  controls.addEventListener('start', () => { moving = true; });
+  controls.addEventListener('end', () => { moving = false; request(); });
   const resize = new ResizeObserver(request);
   resize.observe(canvas);
   for (const el of [colourBy, drawAs, hideRattlers, showSlab]) el.addEventListener('change', () => { fill(); request(); });
