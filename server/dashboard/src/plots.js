@@ -8,7 +8,7 @@ import { explain } from './api.js';
 import { askPlotData } from './plots_data.js';
 import { fmt, h, notice } from './dom.js';
 import { parseCsv } from './csv.js';
-import { binAd, binCloud, BINS_PER_DECADE, grouping, MAX_MARKERS, MAX_SERIES, seriesOf } from './series.js';
+import { binAd, binCloud, BINS_PER_DECADE, grouping, MAX_MARKERS, MAX_SERIES, pointCount, seriesOf } from './series.js';
 
 // Timing marks (performance.mark, read by the benchmark and by Chrome's profiler): the module
 // loaded (Plotly parsed), each answer read, each plot drawn.
@@ -50,10 +50,11 @@ export async function render(view, arg, requests) {
 function drawAd(status, phiPlot, zPlot, data, forceBins) {
   const axisAd = { title: { text: 'Ad' }, type: 'log' };
   const level = grouping(data.items);
-  let phiSeries = seriesOf(data.items, 'phi', 'phi_fidelity_bound', level);
-  let zSeries = seriesOf(data.items, 'z_mean', 'z_fidelity_bound', level);
-  const nPoints = phiSeries.reduce((n, t) => n + t.x.length, 0);
-  if (forceBins || nPoints > MAX_MARKERS) {
+  const nPoints = pointCount(data.items);
+  const binned = forceBins || nPoints > MAX_MARKERS;
+  let phiSeries = seriesOf(data.items, 'phi', 'phi_fidelity_bound', level, { text: !binned });
+  let zSeries = seriesOf(data.items, 'z_mean', 'z_fidelity_bound', level, { text: !binned });
+  if (binned) {
     phiSeries = phiSeries.map((t) => binAd(t));
     zSeries = zSeries.map((t) => binAd(t));
     status.append(h('p', { class: 'muted', id: 'bin-note' }, nPoints + ' (r_p, w, Ad) points: each series is shown as the mean over ' +

@@ -71,35 +71,60 @@ const label = {
   r: (r) => 'r_p ' + fmt(r.radius_um) + ' µm',
   all: () => 'all runs',
 };
+// Labels depend only on the CSV's text of r_p and w: made once per distinct text, not per row.
+function labeller(level) {
+  const cache = new Map();
+  return (r) => {
+    const k = r.radius_um + '|' + r.work_of_adhesion_mJ_m2;
+    let v = cache.get(k);
+    if (v === undefined) cache.set(k, (v = label[level](r)));
+    return v;
+  };
+}
 export function grouping(items) {
   const runs = items.filter((r) => r.scene === 'deposition' && r.ad !== '');
-  for (const level of ['rw', 'r']) if (new Set(runs.map(label[level])).size <= MAX_SERIES) return level;
+  for (const level of ['rw', 'r']) {
+    const names = new Set(), name = labeller(level);
+    // Stops at the first name past MAX_SERIES: a ledger of 10 000 w values needs 13 rows, not all.
+    if (runs.every((r) => names.add(name(r)).size <= MAX_SERIES)) return level;
+  }
   return 'all';
 }
-export function seriesOf(items, field, boundField, level = grouping(items)) {
+// How many (r_p, w, Ad) points the rows make: decides whether the plots are binned before the
+// series are made (binned, they need no hover text per point).
+export function pointCount(items) {
+  const keys = new Set();
+  for (const r of items) if (r.scene === 'deposition' && r.ad !== '') keys.add(r.radius_um + '|' + r.work_of_adhesion_mJ_m2 + '|' + r.ad);
+  return keys.size;
+}
+// `text: false` leaves out each point's hover text (binAd writes its own).
+export function seriesOf(items, field, boundField, level = grouping(items), { text: withText = true } = {}) {
   const series = new Map();
+  const name = labeller(level), rwName = labeller('rw');
   for (const r of items) {
     if (r.scene !== 'deposition' || r[field] === '' || r.ad === '') continue;
-    const name = label[level](r);
-    if (!series.has(name)) series.set(name, new Map());
-    const points = series.get(name);
+    const s = name(r);
+    if (!series.has(s)) series.set(s, new Map());
+    const points = series.get(s);
     const key = r.radius_um + '|' + r.work_of_adhesion_mJ_m2 + '|' + r.ad;
-    if (!points.has(key)) points.set(key, { ad: Number(r.ad), values: [], bound: 0, ids: [], rw: label.rw(r) });
+    if (!points.has(key)) points.set(key, { ad: Number(r.ad), values: [], bound: 0, ids: [], row: r });
     const pt = points.get(key);
     pt.values.push(Number(r[field]));
     pt.ids.push(r.job_id);
     if (r[boundField] !== undefined && r[boundField] !== '') pt.bound = Math.max(pt.bound, Number(r[boundField]));
   }
-  return [...series].sort().map(([name, points]) => {
+  return [...series].sort().map(([seriesName, points]) => {
     const x = [], y = [], err = [], text = [];
-    for (const { ad, values, bound, ids, rw } of [...points.values()].sort((p, q) => p.ad - q.ad)) {
+    for (const { ad, values, bound, ids, row } of [...points.values()].sort((p, q) => p.ad - q.ad)) {
       const n = values.length, mean = values.reduce((s, v) => s + v, 0) / n;
       const sem = n > 1 ? Math.sqrt(values.reduce((s, v) => s + (v - mean) ** 2, 0) / (n - 1) / n) : 0;
-      x.push(ad); y.push(mean); err.push(Math.hypot(sem, bound));
-      text.push('runs ' + ids.slice(0, 8).map((i) => '#' + i).join(', ') + (ids.length > 8 ? ' …' : '') + '<br>± ' + fmt(Math.hypot(sem, bound), 3) +
-        (level === 'rw' ? '' : '<br>' + rw));
+      const e = Math.hypot(sem, bound);
+      x.push(ad); y.push(mean); err.push(e);
+      if (withText)
+        text.push('runs ' + ids.slice(0, 8).map((i) => '#' + i).join(', ') + (ids.length > 8 ? ' …' : '') + '<br>± ' + fmt(e, 3) +
+          (level === 'rw' ? '' : '<br>' + rwName(row)));
     }
-    return { name, x, y, text, error_y: { type: 'data', array: err, visible: true },
+    return { name: seriesName, x, y, text, error_y: { type: 'data', array: err, visible: true },
       mode: level === 'rw' ? 'markers+lines' : 'markers', type: 'scatter' };
   });
 }

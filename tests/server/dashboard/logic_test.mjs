@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import test from 'node:test';
 import { parseCsv } from '../../../server/dashboard/src/csv.js';
 import { decodePacking } from '../../../server/dashboard/src/packing.js';
-import { binAd, binCloud, grouping, MAX_SERIES, seriesOf } from '../../../server/dashboard/src/series.js';
+import { binAd, binCloud, grouping, MAX_SERIES, pointCount, seriesOf } from '../../../server/dashboard/src/series.js';
 
 const HEADER = 'job_id,scene,ad,radius_um,work_of_adhesion_mJ_m2,fidelity,phi,z_mean,phi_fidelity_bound\r\n';
 
@@ -69,6 +69,14 @@ test('the packing decoder reads the daemon\'s layout and refuses a truncated or 
   const other = buf.slice(0);
   new DataView(other).setUint8(0, 0x58);
   assert.throws(() => decodePacking(other), /not an adhpack packing/);
+});
+
+test('points are counted per (r_p, w, Ad), and series can be made without hover text', () => {
+  const rows = parseCsv(HEADER + '1,deposition,10,5,30,draft,0.5,4,\r\n2,deposition,10,5,30,draft,0.6,4,\r\n3,deposition,1,5,30,draft,0.6,4,\r\n4,pull_off,,,,,,,\r\n').items;
+  assert.equal(pointCount(rows), 2, 'two replicas of Ad 10 are one point');
+  const [s] = seriesOf(rows, 'phi', 'phi_fidelity_bound', 'rw', { text: false });
+  assert.deepEqual(s.x, [1, 10]);
+  assert.deepEqual(s.text, []);
 });
 
 test('the CSV reader builds only the columns asked for', () => {
