@@ -13,10 +13,14 @@ import { decodePacking } from './packing.js';
 const RATTLER_Z = 2; // fewer than 2 contacts (docs/physics.md 5)
 const Z_SCALE_MAX = 8; // Z runs 0..8 in these beds; higher values take the top colour
 // Fewer triangles per sphere in big beds (a sphere is then a few pixels wide): icosahedra of
-// 180 triangles below DETAILED_BELOW spheres, 80 below COARSE_FROM, 20 from there on.
+// 180 triangles below DETAILED_BELOW spheres, 80 below COARSE_FROM, 20 below COARSEST_FROM and an
+// octahedron's 8 from there on (at 1e5 a sphere is 3 to 5 pixels wide: 0.8 million triangles in
+// all instead of 2 million, for software GL, which is bound by vertices there).
 const DETAILED_BELOW = 20000;
 const COARSE_FROM = 50000;
-const sphereDetail = (n) => (n < DETAILED_BELOW ? 2 : n < COARSE_FROM ? 1 : 0);
+const COARSEST_FROM = 100000;
+const sphereGeometry = (n) => (n >= COARSEST_FROM ? new THREE.OctahedronGeometry(1, 0)
+  : new THREE.IcosahedronGeometry(1, n < DETAILED_BELOW ? 2 : n < COARSE_FROM ? 1 : 0));
 // From POINTS_FROM spheres on, the default drawing is one shaded point sprite per sphere
 // (THREE.Points: one vertex each instead of 20 triangles), for machines without a fast GPU; the
 // mesh stays one choice away. Sprites are sized by the mean radius (one r_p per bed here) and
@@ -78,7 +82,7 @@ export async function mountViewer(box, url) {
   sun.position.set(1, 0.6, 1.6);
   scene.add(sun);
 
-  const geometry = new THREE.IcosahedronGeometry(1, sphereDetail(p.n));
+  const geometry = sphereGeometry(p.n);
   const material = new THREE.MeshLambertMaterial();
   const mesh = new THREE.InstancedMesh(geometry, material, p.n);
   mesh.instanceMatrix.setUsage(THREE.StaticDrawUsage);
