@@ -1,12 +1,17 @@
 // The dashboard's speed in headless Chromium against a real adhpackd:
-//  1. first paint and a usable results table with 10 000 stored results (seeded by
-//     adh_bench_seed_results), cold cache, median of RUNS loads; the queue page's first paint too;
+//  1. first paint of every page and the time to a usable page with 10 000 stored results (seeded
+//     by adh_bench_seed_results), cold cache, median of RUNS loads; the plots page's first load
+//     (the daemon's analysis cache cold: /v1/phase-diagram and /v1/mlp fit 10 000 runs) and the
+//     median of the next loads, with where its time went (each request's share from Resource
+//     Timing, the rest is the page's own work: reading the CSV and drawing);
 //  2. the packing viewer at 1e5 spheres: load to first frame, and frame time while orbiting.
 //     No deposition of 1e5 spheres can run here, so the page is handed a synthetic packing in the
 //     daemon's own layout (GET /v1/results/{id}/packing) through request interception: the
 //     viewer's code path, buffer size and triangle count are those of a real 1e5-sphere bed.
+// With --before DIR (a bundle of an earlier dashboard, built by server/dashboard/build.mjs) part 1
+// runs for that bundle too, in the same run, against the same seeded ledger: before and after.
 // Prints one line per figure. Usage:
-//   node tests/bench/dashboard/dashboard_bench.mjs BUILD_DIR [RUNS]
+//   node tests/bench/dashboard/dashboard_bench.mjs BUILD_DIR [RUNS] [--before DIR]
 import { mkdtempSync, rmSync } from 'node:fs';
 import { execFileSync } from 'node:child_process';
 import { createRequire } from 'node:module';
@@ -17,51 +22,94 @@ import { launchChromium, startDaemon } from '../../server/dashboard/daemon.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
 const puppeteer = createRequire(join(here, '../../../server/dashboard/package.json'))('puppeteer-core');
+const flag = (name) => { const i = process.argv.indexOf('--' + name); return i > 0 ? process.argv.splice(i, 2)[1] : undefined; };
+const before = flag('before');
 const build = process.argv[2] || 'build';
 const RUNS = Number(process.argv[3] || 5);
 const STORED = 10000, SPHERES = 100000;
+const ORBIT_STEPS = Number(process.env.ORBIT_STEPS || 20); // mouse moves of one drag
 const median = (xs) => { const v = xs.filter(Number.isFinite).sort((a, b) => a - b); return v[Math.floor(v.length / 2)]; };
+const ms = (x) => (Number.isFinite(x) ? x.toFixed(0) + ' ms' : '—');
 
 const data = mkdtempSync(join(tmpdir(), 'adhpack-dashboard-bench-'));
 execFileSync(join(build, 'tests/bench/server/adh_bench_seed_results'), [data, String(STORED)]);
-const daemon = await startDaemon({ adhpackd: join(build, 'server/adhpackd'), dashboardDir: join(build, 'dashboard'), data, workers: 1 });
 const browser = await launchChromium(puppeteer, process.env.CHROMIUM || '/usr/bin/chromium');
-try {
-  // ---- 1. first paint with 10 000 stored results ----
-  for (const [hash, ready] of [['#/results', '#results-table tbody tr[data-job]'], ['#/queue', '#view[data-page=queue] table']]) {
-    const fcp = [], usable = [];
-    for (let i = 0; i < RUNS; i++) {
-      const page = await browser.newPage();
-      await page.setCacheEnabled(false);
-      await page.goto(daemon.base + '/' + hash, { waitUntil: 'domcontentloaded' });
-      await page.waitForSelector(ready, { timeout: 60000 });
-      const t = await page.evaluate(() => ({
-        fcp: performance.getEntriesByName('first-contentful-paint')[0]?.startTime,
-        now: performance.now(),
-        rows: document.querySelector('#results-count')?.textContent,
-      }));
-      fcp.push(t.fcp);
-      usable.push(t.now);
-      if (i === 0 && t.rows) console.log('results table: ' + t.rows);
-      await page.close();
+
+// Every plot drawn: the MLP verdicts shown and every plot laid out; this dashboard also marks the
+// page ready once each plot's Plotly.newPlot has resolved (an earlier one drew the verdicts last).
+const plotsDrawn = (marked) => ['plot-phi', 'plot-z', 'plot-phase'].every((id) => document.getElementById(id)?._fullLayout) &&
+  document.getElementById('mlp-verdicts') && (!marked || document.getElementById('view').dataset.ready === 'true');
+
+async function loadPage(base, hash, ready, arg) {
+  const page = await browser.newPage();
+  await page.setCacheEnabled(false);
+  await page.goto(base + '/' + hash, { waitUntil: 'domcontentloaded' });
+  if (typeof ready === 'string') await page.waitForSelector(ready, { timeout: 300000 });
+  else await page.waitForFunction(ready, { timeout: 300000, polling: 50 }, arg);
+  // Two animation frames: what was drawn is on the screen.
+  const t = await page.evaluate(() => new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(() => res({
+    fcp: performance.getEntriesByName('first-contentful-paint')[0]?.startTime,
+    now: performance.now(),
+    rows: document.querySelector('#results-count')?.textContent,
+    series: document.getElementById('plot-phi')?.data?.length,
+    marks: performance.getEntriesByType('mark').filter((m) => m.name.startsWith('plots:')).map((m) => m.name.slice(6) + ' ' + m.startTime.toFixed(0)).join(', '),
+    types: [...new Set((document.getElementById('plot-phi')?.data || []).map((d) => d.type))].join(','),
+    requests: performance.getEntriesByType('resource').filter((r) => r.name.includes('/v1/'))
+      .map((r) => ({ path: new URL(r.name).pathname + new URL(r.name).search, start: r.startTime, end: r.responseEnd })),
+  })))));
+  await page.close();
+  return t;
+}
+
+async function pages(label, dashboardDir, marked) {
+  const daemon = await startDaemon({ adhpackd: join(build, 'server/adhpackd'), dashboardDir, data, workers: 1 });
+  try {
+    for (const [hash, ready] of parts.includes('pages') ? [['#/results', '#results-table tbody tr[data-job]'],
+      ['#/queue', '#view[data-page=queue] table'], ['#/submit', '#spec-form']] : []) {
+      const fcp = [], usable = [];
+      for (let i = 0; i < RUNS; i++) {
+        const t = await loadPage(daemon.base, hash, ready);
+        fcp.push(t.fcp);
+        usable.push(t.now);
+        if (i === 0 && t.rows) console.log(label + ': results table: ' + t.rows);
+      }
+      console.log(label + ': ' + hash + ' with ' + STORED + ' stored results: first contentful paint ' + ms(median(fcp)) +
+        ', page usable ' + ms(median(usable)) + ' (median of ' + RUNS + ', cold cache)');
     }
-    console.log(hash + ' with ' + STORED + ' stored results: first contentful paint ' + median(fcp).toFixed(0) +
-      ' ms, page usable ' + median(usable).toFixed(0) + ' ms (median of ' + RUNS + ', cold cache)');
+    // The plots page: the first load meets the daemon's analysis cache cold, the next ones warm.
+    if (!parts.includes('plots')) return;
+    const loads = [];
+    for (let i = 0; i < Math.max(2, Math.min(RUNS, 3) + 1); i++) loads.push(await loadPage(daemon.base, '#/plots', plotsDrawn, marked));
+    const share = (t) => t.requests.map((r) => r.path.split('?')[0].replace('/v1/', '') + ' ' + ms(r.end - r.start)).join(', ');
+    const [cold, ...warm] = loads;
+    console.log(label + ': #/plots with ' + STORED + ' stored results, first load (daemon cache cold): first contentful paint ' + ms(cold.fcp) +
+      ', all plots drawn ' + ms(cold.now) + ' (' + cold.series + ' φ series, ' + cold.types + '; requests: ' + share(cold) + ')' +
+      (cold.marks ? '; marks (ms from navigation): ' + cold.marks : ''));
+    const last = (t) => Math.max(...t.requests.map((r) => r.end));
+    console.log(label + ': #/plots warm, median of ' + warm.length + ': first contentful paint ' + ms(median(warm.map((t) => t.fcp))) +
+      ', all plots drawn ' + ms(median(warm.map((t) => t.now))) + ', of which after the last answer arrived (reading and drawing) ' +
+      ms(median(warm.map((t) => t.now - last(t)))) + ' (requests of one: ' + share(warm[0]) + ')' +
+      (warm[0].marks ? '; its marks (ms from navigation): ' + warm[0].marks : ''));
+  } finally {
+    await daemon.stop();
   }
+}
 
-  // The plots page draws every stored run (10 000 markers in each of three plots): one load.
-  {
-    const page = await browser.newPage();
-    await page.setCacheEnabled(false);
-    await page.goto(daemon.base + '/#/plots', { waitUntil: 'domcontentloaded' });
-    await page.waitForSelector('#mlp-verdicts', { timeout: 300000 });
-    const t = await page.evaluate(() => ({ fcp: performance.getEntriesByName('first-contentful-paint')[0]?.startTime, now: performance.now(),
-      series: document.getElementById('plot-phi').data.length }));
-    console.log('#/plots with ' + STORED + ' stored results: first contentful paint ' + t.fcp.toFixed(0) + ' ms, all three plots drawn ' +
-      t.now.toFixed(0) + ' ms (' + t.series + ' series)');
-    await page.close();
-  }
+// PARTS=plots (or pages, viewer; comma-separated) runs only those parts, for quick comparisons.
+const parts = (process.env.PARTS || 'pages,plots,viewer').split(',');
+try {
+  if (before) await pages('before', before, false);
+  await pages(before ? 'after' : 'this build', join(build, 'dashboard'), true);
+  if (before && parts.includes('viewer')) await viewer('before', before);
+  if (parts.includes('viewer')) await viewer(before ? 'after' : 'this build', join(build, 'dashboard'));
+} finally {
+  await browser.close();
+  rmSync(data, { recursive: true, force: true });
+}
 
+async function viewer(label, dashboardDir) {
+  const daemon = await startDaemon({ adhpackd: join(build, 'server/adhpackd'), dashboardDir, data, workers: 1 });
+  try {
   // ---- 2. the viewer at 1e5 spheres ----
   const n = SPHERES, side = 120; // radii: a 120 r_p box, spheres on a jittered cubic lattice of spacing 2.2 r_p
   const buf = new ArrayBuffer(32 + 17 * n), dv = new DataView(buf);
@@ -104,32 +152,38 @@ try {
     return ext ? gl.getParameter(ext.UNMASKED_RENDERER_WEBGL) : 'unknown';
   });
   const first = await page.$eval('#packing-canvas', (c) => ({ ...c.dataset }));
-  console.log('viewer, ' + first.spheres + ' spheres drawn as ' + first.drawAs + ' (' + (buf.byteLength / 1e6).toFixed(1) +
-    ' MB packing): navigation to first frame ' + loaded + ' ms, first frame ' + first.frameMs + ' ms; renderer ' + renderer);
+  const runFcp = await page.evaluate(() => performance.getEntriesByName('first-contentful-paint')[0]?.startTime);
+  console.log(label + ': viewer, ' + first.spheres + ' spheres drawn as ' + first.drawAs + ' (' + (buf.byteLength / 1e6).toFixed(1) +
+    ' MB packing): run page first contentful paint ' + ms(runFcp) + ', navigation to first frame ' + loaded + ' ms, first frame ' + first.frameMs + ' ms; renderer ' + renderer);
   if (process.env.SHOT) await page.screenshot({ path: process.env.SHOT });
   // Orbit: a drag across the canvas; every controls change asks for one frame.
-  const orbit = async (label) => {
+  const orbit = async (as) => {
     const box = await (await page.$('#packing-canvas')).boundingBox();
     const before = Number(await page.$eval('#packing-canvas', (c) => c.dataset.frames));
-    const t1 = Date.now(), times = [];
+    const t1 = Date.now(), times = [], ratios = [];
     await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
     await page.mouse.down();
-    for (let i = 0; i < 20; i++) {
+    for (let i = 0; i < ORBIT_STEPS; i++) {
       await page.mouse.move(box.x + box.width / 2 + 10 * (i + 1), box.y + box.height / 2);
       await page.waitForFunction((f) => Number(document.querySelector('#packing-canvas').dataset.frames) > f, { timeout: 120000 }, before + i);
-      times.push(Number(await page.$eval('#packing-canvas', (c) => c.dataset.frameMs)));
+      const f = await page.$eval('#packing-canvas', (c) => ({ ms: c.dataset.frameMs, ratio: c.dataset.pixelRatio }));
+      times.push(Number(f.ms));
+      if (f.ratio) ratios.push(f.ratio);
     }
+    const framesBeforeUp = Number(await page.$eval('#packing-canvas', (c) => c.dataset.frames));
     await page.mouse.up();
+    // The frame after the motion ends (a full-resolution one where the drag was drawn at less).
+    await page.waitForFunction((f) => Number(document.querySelector('#packing-canvas').dataset.frames) > f, { timeout: 120000 }, framesBeforeUp)
+      .catch(() => {});
     const d = await page.$eval('#packing-canvas', (c) => ({ ...c.dataset }));
-    console.log('viewer orbit, ' + d.spheres + ' spheres as ' + label + ' (' + (d.drawAs === 'points' ? d.points + ' points' : d.triangles + ' triangles') +
-      '): median frame ' + median(times).toFixed(0) + ' ms, ' + (20000 / (Date.now() - t1)).toFixed(1) + ' frames/s over a 20-step drag');
+    console.log(label + ': viewer orbit, ' + d.spheres + ' spheres as ' + as + ' (' + (d.drawAs === 'points' ? d.points + ' points' : d.triangles + ' triangles') +
+      '; pixel ratio while dragging ' + (ratios.length ? [...new Set(ratios)].join('/') : '1') + ', after ' + (d.pixelRatio || '1') + '): median frame ' + median(times).toFixed(0) + ' ms, ' + (1000 * ORBIT_STEPS / (Date.now() - t1)).toFixed(1) + ' frames/s over a ' + ORBIT_STEPS + '-step drag');
   };
   await orbit(first.drawAs);
   await page.select('#draw-as', first.drawAs === 'points' ? 'mesh' : 'points');
-  await page.waitForFunction((f) => Number(document.querySelector('#packing-canvas').dataset.frames) > f, { timeout: 600000 }, Number(first.frames) + 20);
+  await page.waitForFunction((f) => Number(document.querySelector('#packing-canvas').dataset.frames) > f, { timeout: 600000 }, Number(first.frames) + ORBIT_STEPS);
   await orbit(first.drawAs === 'points' ? 'mesh' : 'points');
-} finally {
-  await browser.close();
-  await daemon.stop();
-  rmSync(data, { recursive: true, force: true });
+  } finally {
+    await daemon.stop();
+  }
 }
