@@ -15,7 +15,8 @@ const Z_SCALE_MAX = 8; // Z runs 0..8 in these beds; higher values take the top 
 // Fewer triangles per sphere in big beds (a sphere is then a few pixels wide): icosahedra of
 // 180 triangles below DETAILED_BELOW spheres, 80 below COARSE_FROM, 20 below COARSEST_FROM and an
 // octahedron's 8 from there on (at 1e5 a sphere is 3 to 5 pixels wide: 0.8 million triangles in
-// all instead of 2 million, for software GL, which is bound by vertices there).
+// all instead of 2 million). In software GL this did not measurably shorten a mesh frame
+// (docs/dashboard.md, Speed), so points stay the default from POINTS_FROM spheres.
 const DETAILED_BELOW = 20000;
 const COARSE_FROM = 50000;
 const COARSEST_FROM = 100000;
