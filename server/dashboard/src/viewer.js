@@ -13,15 +13,26 @@ import { decodePacking } from './packing.js';
 const RATTLER_Z = 2; // fewer than 2 contacts (docs/physics.md 5)
 const Z_SCALE_MAX = 8; // Z runs 0..8 in these beds; higher values take the top colour
 // Fewer triangles per sphere in big beds (a sphere is then a few pixels wide): icosahedra of
-// 180 triangles below DETAILED_BELOW spheres, 80 below COARSE_FROM, 20 from there on.
+// 180 triangles below DETAILED_BELOW spheres, 80 below COARSE_FROM, 20 below COARSEST_FROM and an
+// octahedron's 8 from there on (at 1e5 a sphere is 3 to 5 pixels wide: 0.8 million triangles in
+// all instead of 2 million). In software GL this did not measurably shorten a mesh frame
+// (docs/dashboard.md, Speed), so points stay the default from POINTS_FROM spheres.
 const DETAILED_BELOW = 20000;
 const COARSE_FROM = 50000;
-const sphereDetail = (n) => (n < DETAILED_BELOW ? 2 : n < COARSE_FROM ? 1 : 0);
+const COARSEST_FROM = 100000;
+const sphereGeometry = (n) => (n >= COARSEST_FROM ? new THREE.OctahedronGeometry(1, 0)
+  : new THREE.IcosahedronGeometry(1, n < DETAILED_BELOW ? 2 : n < COARSE_FROM ? 1 : 0));
 // From POINTS_FROM spheres on, the default drawing is one shaded point sprite per sphere
 // (THREE.Points: one vertex each instead of 20 triangles), for machines without a fast GPU; the
 // mesh stays one choice away. Sprites are sized by the mean radius (one r_p per bed here) and
 // overlap by their centres' depth, not exactly where two spheres cut each other.
 const POINTS_FROM = 50000;
+// A frame slower than SLOW_FRAME_MS (software GL, a weak GPU, a big bed) makes the viewer draw at
+// MOVING_SCALE of its resolution while the view is being dragged or zoomed (a quarter of the
+// pixels to shade), and once more at full resolution when the motion ends. On a GPU that draws a
+// frame in time nothing changes.
+const SLOW_FRAME_MS = 40;
+const MOVING_SCALE = 0.5;
 
 export async function mountViewer(box, url) {
   const status = h('p', { class: 'muted', 'aria-live': 'polite' }, 'loading the packing…');
@@ -62,7 +73,8 @@ export async function mountViewer(box, url) {
   for (let i = 0; i < p.n; i++) zTop = Math.max(zTop, p.position[3 * i + 2] * u);
 
   const renderer = new THREE.WebGLRenderer({ canvas, antialias: p.n < DETAILED_BELOW, preserveDrawingBuffer: true });
-  renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+  const fullRatio = Math.min(window.devicePixelRatio || 1, 2);
+  renderer.setPixelRatio(fullRatio);
   const scene = new THREE.Scene();
   scene.background = new THREE.Color(0x101418);
   const camera = new THREE.PerspectiveCamera(40, 1, 0.05, 100 * Math.max(L, H, 1));
@@ -71,7 +83,7 @@ export async function mountViewer(box, url) {
   sun.position.set(1, 0.6, 1.6);
   scene.add(sun);
 
-  const geometry = new THREE.IcosahedronGeometry(1, sphereDetail(p.n));
+  const geometry = sphereGeometry(p.n);
   const material = new THREE.MeshLambertMaterial();
   const mesh = new THREE.InstancedMesh(geometry, material, p.n);
   mesh.instanceMatrix.setUsage(THREE.StaticDrawUsage);
@@ -181,7 +193,10 @@ export async function mountViewer(box, url) {
   }
 
   let pending = false;
+  let moving = false, lastFullFrameMs = 0;
   function draw() {
+    const ratio = moving && lastFullFrameMs > SLOW_FRAME_MS ? fullRatio * MOVING_SCALE : fullRatio;
+    if (renderer.getPixelRatio() !== ratio) renderer.setPixelRatio(ratio);
     pending = false;
     const w = canvas.clientWidth, hgt = canvas.clientHeight;
     if (canvas.width !== Math.round(w * renderer.getPixelRatio()) || canvas.height !== Math.round(hgt * renderer.getPixelRatio())) {
@@ -195,7 +210,10 @@ export async function mountViewer(box, url) {
     // frame's time to a finished image (a one-pixel read waits for the GPU).
     const gl = renderer.getContext();
     gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
-    canvas.dataset.frameMs = (performance.now() - t0).toFixed(1);
+    const frameMs = performance.now() - t0;
+    if (ratio === fullRatio) lastFullFrameMs = frameMs;
+    canvas.dataset.frameMs = frameMs.toFixed(1);
+    canvas.dataset.pixelRatio = String(ratio);
     canvas.dataset.spheres = String(drawn);
     canvas.dataset.drawAs = drawAs.value;
     canvas.dataset.points = String(renderer.info.render.points);
@@ -210,6 +228,8 @@ export async function mountViewer(box, url) {
     }
   };
   controls.addEventListener('change', request);
+  controls.addEventListener('start', () => { moving = true; });
+  controls.addEventListener('end', () => { moving = false; request(); });
   const resize = new ResizeObserver(request);
   resize.observe(canvas);
   for (const el of [colourBy, drawAs, hideRattlers, showSlab]) el.addEventListener('change', () => { fill(); request(); });
