@@ -46,6 +46,8 @@ add_library(adh_server STATIC
   http/sweep.cpp
   http/schemas.cpp
   http/handler.cpp
+  http/response_cache.cpp
+  http/result_json.cpp
   http/server.cpp
   http/dashboard.cpp
   http/packing.cpp

@@ -52,6 +52,13 @@ void register_serve(CLI::App& app, std::function<void(int)> done) {
                 "reads need a token too (named or --token-file); /healthz and /readyz stay open");
   cmd->add_option("--tls-cert", opts->tls_cert, "PEM certificate (chain) to serve https with; needs --tls-key");
   cmd->add_option("--tls-key", opts->tls_key, "PEM private key of --tls-cert");
+  cmd->add_option("--max-connections", opts->max_connections, "open connections admitted; more are closed at accept")
+      ->check(CLI::Range(kMaxConnectionsRange[0], kMaxConnectionsRange[1]))->capture_default_str();
+  cmd->add_option("--max-connections-per-client", opts->max_connections_per_client,
+                  "open connections admitted from one remote address (at most --max-connections)")
+      ->check(CLI::Range(kMaxConnectionsRange[0], kMaxConnectionsRange[1]))->capture_default_str();
+  cmd->add_flag("--no-response-cache{false}", opts->response_cache,
+                "compute every read anew instead of answering repeated ones from the response cache (for measuring)");
   cmd->callback([cmd, opts, config, done = std::move(done)] {
     ServeOptions o = *opts;
     if (!config->empty()) {
@@ -80,6 +87,7 @@ void register_serve(CLI::App& app, std::function<void(int)> done) {
       }
     }
     try {
+      validate_connection_limits(o);
       validate_executor(o);
     } catch (const std::exception& e) {
       spdlog::error("{}", e.what());

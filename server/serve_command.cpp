@@ -9,6 +9,7 @@
 #include "server/jobs/job_manager.hpp"
 #include "server/jobs/slurm_executor.hpp"
 #include "server/store/ledger.hpp"
+#include "server/thread_name.hpp"
 
 #include <boost/asio.hpp>
 #include <spdlog/spdlog.h>
@@ -109,11 +110,13 @@ int run_serve(const ServeOptions& o) {
   const auto dashboard = dashboard_assets(o);
   if (dashboard) ctx.dashboard = &*dashboard;
   ctx.read_token_required = o.read_token_required;
+  ctx.response_cache.set_enabled(o.response_cache);
 
   boost::asio::io_context ioc(o.io_threads);
   std::unique_ptr<http::Server> server;
   try {
-    server = std::make_unique<http::Server>(ioc, ctx, addr.host, addr.port, tls);
+    server = std::make_unique<http::Server>(ioc, ctx, addr.host, addr.port, tls,
+                                            http::ConnectionLimits{o.max_connections, o.max_connections_per_client});
   } catch (const std::exception& e) {
     spdlog::error("cannot listen on {}: {}", o.listen, e.what());
     return 2;
@@ -163,7 +166,12 @@ int run_serve(const ServeOptions& o) {
   });
 
   std::vector<std::thread> io;
-  for (int i = 1; i < o.io_threads; ++i) io.emplace_back([&ioc] { ioc.run(); });
+  // The main thread is I/O thread 0 and keeps the executable's name.
+  for (int i = 1; i < o.io_threads; ++i)
+    io.emplace_back([&ioc, i] {
+      name_this_thread("adh-io-" + std::to_string(i));
+      ioc.run();
+    });
   ioc.run();
   for (auto& t : io) t.join();
 

@@ -38,6 +38,10 @@ inline constexpr std::chrono::milliseconds kAcceptBackoff{100};  // pause after 
 inline constexpr std::chrono::seconds kAcceptLogInterval{10};    // at most one log line per reason this often
 inline constexpr int kMaxEventStreams = 128;                    // concurrent SSE streams -> 503
 inline constexpr int kHandlerThreads = 4;                       // run request handlers (SQLite, EOS) off the I/O threads
+// The response cache of the read routes (http/response_cache.hpp): at most this many answers
+// and bytes (a 100-row listing page of depositions is about 80 kB).
+inline constexpr std::size_t kMaxCachedResponses = 1024;
+inline constexpr std::size_t kMaxCachedResponseBytes = 64u << 20;
 
 // Jobs
 inline constexpr std::size_t kMaxQueuedJobs = 10000;            // waiting jobs; a submit beyond -> 503

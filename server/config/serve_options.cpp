@@ -97,6 +97,8 @@ void apply_config_file(const std::filesystem::path& path, ServeOptions& o, const
     if (wanted("tls_cert")) o.tls_cert = j["tls_cert"].get<std::string>();
     if (wanted("tls_key")) o.tls_key = j["tls_key"].get<std::string>();
     if (wanted("executor")) o.executor = j["executor"].get<std::string>();
+    if (wanted("max_connections")) o.max_connections = j["max_connections"].get<int>();
+    if (wanted("max_connections_per_client")) o.max_connections_per_client = j["max_connections_per_client"].get<int>();
     if (j.contains("slurm")) apply_slurm_config(j["slurm"], o.slurm, given);
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error("config file " + path.string() + ": " + e.what());
@@ -131,6 +133,17 @@ void apply_slurm_config(const nlohmann::json& j, SlurmOptions& o, const std::str
   if (wanted("max_submitted")) o.max_submitted = j["max_submitted"].get<int>();
   if (wanted("time_limit_factor")) o.time_limit_factor = j["time_limit_factor"].get<double>();
   if (wanted("memory_mb")) o.memory_mb = j["memory_mb"].get<int>();
+}
+
+void validate_connection_limits(const ServeOptions& o) {
+  const int lo = kMaxConnectionsRange[0], hi = kMaxConnectionsRange[1];
+  if (o.max_connections < lo || o.max_connections > hi)
+    throw std::invalid_argument("max_connections (--max-connections) = " + std::to_string(o.max_connections) +
+                                " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  if (o.max_connections_per_client < lo || o.max_connections_per_client > o.max_connections)
+    throw std::invalid_argument("max_connections_per_client (--max-connections-per-client) = " +
+                                std::to_string(o.max_connections_per_client) + " is outside [" + std::to_string(lo) +
+                                ", max_connections = " + std::to_string(o.max_connections) + "]");
 }
 
 void validate_executor(const ServeOptions& o) {

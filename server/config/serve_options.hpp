@@ -1,5 +1,7 @@
 #pragma once
 // Options of `adhpackd serve`, from flags and an optional JSON config file (flags win).
+#include "server/config/limits.hpp"
+
 #include <nlohmann/json_fwd.hpp>
 
 #include <cstdint>
@@ -45,7 +47,17 @@ struct ServeOptions {
   std::filesystem::path tls_key;      // PEM private key of tls_cert
   std::string executor = "local";          // "local" (worker threads) or "slurm"
   SlurmOptions slurm;
+  // Open connections admitted, in total and per remote address (limits.hpp has the defaults and
+  // why there is a per-client share; a load balancer or a benchmark on one address needs more).
+  int max_connections = limits::kMaxConnections;
+  int max_connections_per_client = limits::kMaxConnectionsPerClient;
+  bool response_cache = true;  // false: every read is computed (--no-response-cache, for measuring)
 };
+
+// The ranges of max_connections and max_connections_per_client.
+inline constexpr int kMaxConnectionsRange[] = {1, 65536};
+// Throws std::invalid_argument naming the key (and its flag) and the allowed range.
+void validate_connection_limits(const ServeOptions& o);
 
 struct ListenAddress {
   std::string host;
@@ -66,7 +78,7 @@ std::string read_token_file(const std::filesystem::path& path);
 inline constexpr const char* kConfigKeys[] = {"listen",          "data",          "workers",         "io_threads",
                                               "token_file",      "drain_timeout_s", "log_level",     "allowed_hosts",
                                               "allowed_origins", "read_token_required", "tls_cert",  "tls_key",
-                                              "executor"};
+                                              "executor",        "max_connections", "max_connections_per_client"};
 
 // Applies the keys of a JSON config file (kConfigKeys) to `opts`, except those named in `given`
 // (",key,key,": set on the command line). Unknown keys are an error.

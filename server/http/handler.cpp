@@ -10,6 +10,7 @@
 #include "server/http/packing.hpp"
 #include "server/http/problem.hpp"
 #include "server/http/query.hpp"
+#include "server/http/result_json.hpp"
 #include "server/http/sweep.hpp"
 #include "server/import.hpp"
 
@@ -124,24 +125,6 @@ json job_json(AppContext& ctx, const store::JobRow& j, bool with_result) {
       if (auto r = ctx.store.result(j.id)) o["result"] = store::scalar_summary(r->result);
     }
   }
-  return o;
-}
-
-json result_json(const store::ResultRow& r, bool full) {
-  json o{{"job_id", r.job_id},
-         {"scene", r.scene},
-         {"ad", opt(r.index.ad)},
-         {"radius_um", opt(r.index.radius_um)},
-         {"work_of_adhesion_mJ_m2", opt(r.index.work_of_adhesion_mJ_m2)},
-         {"fidelity", opt(r.index.fidelity)},
-         {"phi", opt(r.index.phi)},
-         {"z_mean", opt(r.index.z_mean)},
-         {"finished_at", rfc3339(r.finished_at)},
-         {"label", opt(r.label)},
-         {"submitter", r.submitter},
-         {"has_snapshot", r.snapshot.has_value()}};
-  if (r.snapshot) o["links"] = {{"snapshot", "/v1/results/" + std::to_string(r.job_id) + "/snapshot"}};
-  o["result"] = full ? r.result : r.summary;
   return o;
 }
 
@@ -503,6 +486,9 @@ Response get_sweep(std::int64_t id, AppContext& ctx) {
                              {"counts", by_state}, {"jobs", jobs}, {"points", sweep_points(s->job_ids, ctx)}});
 }
 
+// Result cursors count in stored order (stored_seq); "results" named the job-id order before.
+constexpr const char* kResultListing = "results-stored";
+
 Response list_results(const Target& t, AppContext& ctx) {
   std::vector<FieldError> errs;
   json q = ctx.schemas.query_object("results_query", t.params, errs);
@@ -534,16 +520,21 @@ Response list_results(const Target& t, AppContext& ctx) {
       << (f.w_min ? *f.w_min : -1) << (f.w_max ? *f.w_max : -1) << f.fidelity.value_or("") << "|"
       << f.scene.value_or("") << "|" << json(f.label.value_or("")).dump() << "|" << f.submitter.value_or("");
   if (q.contains("cursor")) {
-    auto after = decode_cursor(q["cursor"].get<std::string>(), "results", key.str());
+    const auto cursor = q["cursor"].get<std::string>();
+    auto after = decode_cursor(cursor, kResultListing, key.str());
+    if (!after && decode_cursor(cursor, "results", key.str()))
+      return bad_query({{"/query/cursor", "a cursor of the job-id order, from before results were paged in stored "
+                                          "order; list again without it"}});
     if (!after) return bad_query({{"/query/cursor", "not a cursor of this listing (malformed, or other filters)"}});
-    f.after_id = *after;
+    f.after_seq = *after;
   }
   const int want = f.limit;
   f.limit = want + 1;
+  f.parse_summary = csv;  // a JSON page splices the stored text
   auto rows = ctx.store.results(f);
   const int n = std::min<int>(want, static_cast<int>(rows.size()));
   std::optional<std::string> next;
-  if (static_cast<int>(rows.size()) > want) next = encode_cursor("results", rows[want - 1].job_id, key.str());
+  if (static_cast<int>(rows.size()) > want) next = encode_cursor(kResultListing, rows[want - 1].stored_seq, key.str());
   if (csv) {
     Response r;
     r.content_type = "text/csv; charset=utf-8";
@@ -553,9 +544,9 @@ Response list_results(const Target& t, AppContext& ctx) {
     if (next) r.headers.emplace_back("X-Next-Cursor", *next);
     return r;
   }
-  json items = json::array();
-  for (int i = 0; i < n; ++i) items.push_back(result_json(rows[i], false));
-  return json_response(200, {{"items", items}, {"next_cursor", next ? json(*next) : json(nullptr)}});
+  Response r;
+  r.body = result_page(rows, static_cast<std::size_t>(n), next);
+  return r;
 }
 
 // POST /v1/import: a results bundle in its wire form ({"manifest", "files": {path: base64}}, as
@@ -687,6 +678,7 @@ StoredPoints stored_points(AppContext& ctx) {
   store::ResultFilter f;
   f.scene = "deposition";
   f.limit = lim::kMaxCsvRows;
+  f.parse_summary = false;
   for (const auto& r : ctx.store.results(f)) {
     if (!r.index.z_mean || !r.index.phi) continue;
     const double z = *r.index.z_mean, phi = *r.index.phi, ad = r.index.ad.value_or(0.0);
@@ -867,21 +859,19 @@ Response get_mlp(const Target& t, AppContext& ctx) {
                              {"verdicts", m.verdicts}});
 }
 
-// Answers from the analysis cache while no result was added and the query is the same.
-Response cached(AppContext& ctx, const std::string& route, const Target& t,
-                Response (*compute)(const Target&, AppContext&)) {
-  std::string key = ctx.store.results_version();
-  for (const auto& [k, v] : t.params) key += "&" + k + "=" + v;
-  {
-    std::lock_guard lk(ctx.analysis_cache.mu);
-    auto it = ctx.analysis_cache.entries.find(route);
-    if (it != ctx.analysis_cache.entries.end() && it->second.first == key) return it->second.second;
-  }
-  Response r = compute(t, ctx);  // outside the lock: a slow fit does not block other routes
-  if (r.status == 200) {
-    std::lock_guard lk(ctx.analysis_cache.mu);
-    ctx.analysis_cache.entries[route] = {key, r};
-  }
+// The read routes' answers from the response cache while nothing they read has changed: the
+// key is the request as sent (target, and the Authorization header: the caller was checked
+// before, and no token's answer is another's). A route that reads results keeps an answer only
+// if no write to results began or ended while it was computed (an odd or moved generation);
+// one that reads nothing stored (the EOS curve) keeps it at generation 0, for good.
+Response cached(const Request& req, AppContext& ctx, bool reads_results, const std::function<Response()>& compute) {
+  const std::uint64_t g = reads_results ? ctx.store.results_generation() : 0;
+  if (g % 2 == 1) return compute();  // a result is being stored: its page is not the one to keep
+  const std::string key = req.target + '\n' + req.header("authorization");
+  if (auto hit = ctx.response_cache.find(key, g)) return std::move(*hit);
+  Response r = compute();  // outside the cache's lock: a slow fit does not hold up other routes
+  if (r.status == 200 && r.file_path.empty() && !r.sse_job && (!reads_results || ctx.store.results_generation() == g))
+    ctx.response_cache.put(key, g, r);
   return r;
 }
 
@@ -898,6 +888,16 @@ Response metrics(AppContext& ctx) {
          "# TYPE adhpack_particle_steps_per_second gauge\n";
   out += "adhpack_particle_steps_per_second " + std::to_string(ctx.jobs.live_particle_steps_per_s()) + "\n";
   ctx.jobs.metrics().render(out);
+  const auto c = ctx.response_cache.stats();
+  out += "# HELP adhpack_response_cache_hits_total Read requests answered from the response cache.\n"
+         "# TYPE adhpack_response_cache_hits_total counter\n";
+  out += "adhpack_response_cache_hits_total " + std::to_string(c.hits) + "\n";
+  out += "# HELP adhpack_response_cache_misses_total Read requests the response cache had no current answer for.\n"
+         "# TYPE adhpack_response_cache_misses_total counter\n";
+  out += "adhpack_response_cache_misses_total " + std::to_string(c.misses) + "\n";
+  out += "# HELP adhpack_response_cache_bytes Bytes of answers the response cache holds.\n"
+         "# TYPE adhpack_response_cache_bytes gauge\n";
+  out += "adhpack_response_cache_bytes " + std::to_string(c.bytes) + "\n";
   Response r;
   r.content_type = "text/plain; version=0.0.4; charset=utf-8";
   r.body = std::move(out);
@@ -1024,7 +1024,7 @@ Response route(const Request& req, AppContext& ctx) {
   }
   if (s.size() == 2 && s[1] == "results") {
     if (!get) return method_not_allowed("GET, HEAD");
-    return list_results(t, ctx);
+    return cached(req, ctx, true, [&] { return list_results(t, ctx); });
   }
   if (s.size() >= 3 && s[1] == "results") {
     if (!get) return method_not_allowed("GET, HEAD");
@@ -1048,8 +1048,8 @@ Response route(const Request& req, AppContext& ctx) {
   }
   if (s.size() == 2 && (s[1] == "eos" || s[1] == "mlp" || s[1] == "phase-diagram")) {
     if (!get) return method_not_allowed("GET, HEAD");
-    if (s[1] == "eos") return get_eos(t, ctx);
-    return cached(ctx, s[1], t, s[1] == "mlp" ? get_mlp : get_phase_diagram);
+    if (s[1] == "eos") return cached(req, ctx, false, [&] { return get_eos(t, ctx); });
+    return cached(req, ctx, true, [&] { return s[1] == "mlp" ? get_mlp(t, ctx) : get_phase_diagram(t, ctx); });
   }
   return not_found("no route " + t.path);
 }

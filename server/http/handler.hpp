@@ -6,6 +6,7 @@
 #include "server/http/dashboard.hpp"
 #include "server/http/message.hpp"
 #include "server/http/request_policy.hpp"
+#include "server/http/response_cache.hpp"
 #include "server/http/schemas.hpp"
 #include "server/jobs/executor.hpp"
 #include "server/store/ledger.hpp"
@@ -20,13 +21,6 @@
 #include <string>
 
 namespace adh::http {
-
-// The MLP check and the phase diagram read every stored result and fit the EOS (seconds for
-// 10 000 runs): their answers are kept until a result is added or the query changes.
-struct AnalysisCache {
-  std::mutex mu;
-  std::map<std::string, std::pair<std::string, Response>> entries;  // route -> (key, answer)
-};
 
 struct AppContext {
   store::Store& store;
@@ -44,7 +38,9 @@ struct AppContext {
   std::function<nlohmann::json(const nlohmann::json&)> dry_run;
   std::atomic<bool> draining{false};
   std::atomic<int> event_streams{0};
-  AnalysisCache analysis_cache;
+  // Answers of the read routes: result listings, the EOS curve, and the MLP check and phase
+  // diagram, which read every stored result and fit the EOS (seconds for 10 000 runs).
+  ResponseCache response_cache;
   // Host names and origins the daemon answers to (DNS rebinding, CSRF); the default is loopback.
   HostPolicy hosts;
   // The dashboard's files served at / (null: started without them; / then says so).

@@ -3,6 +3,7 @@
 #include "api/ascii.hpp"
 #include "server/config/limits.hpp"
 #include "server/http/problem.hpp"
+#include "server/thread_name.hpp"
 
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
@@ -20,7 +21,9 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <thread>
 #include <type_traits>
+#include <vector>
 
 namespace adh::http {
 namespace beast = boost::beast;
@@ -35,12 +38,13 @@ namespace {
 // nothing (slowloris) can hold kMaxConnectionsPerClient of them, not all kMaxConnections.
 class ConnectionTable {
  public:
+  explicit ConnectionTable(ConnectionLimits limits) : limits_(limits) {}
   enum class Admit { ok, per_client, total };
   Admit admit(const net::ip::address& a) {
     std::lock_guard lk(mu_);
-    if (total_ >= lim::kMaxConnections) return Admit::total;
+    if (total_ >= limits_.total) return Admit::total;
     auto it = per_client_.find(a);
-    if (it != per_client_.end() && it->second >= lim::kMaxConnectionsPerClient) return Admit::per_client;
+    if (it != per_client_.end() && it->second >= limits_.per_client) return Admit::per_client;
     ++per_client_[a];
     ++total_;
     return Admit::ok;
@@ -50,8 +54,10 @@ class ConnectionTable {
     if (auto it = per_client_.find(a); it != per_client_.end() && --it->second == 0) per_client_.erase(it);
     --total_;
   }
+  const ConnectionLimits& limits() const { return limits_; }
 
  private:
+  const ConnectionLimits limits_;
   std::mutex mu_;
   std::map<net::ip::address, int> per_client_;
   int total_ = 0;
@@ -89,7 +95,7 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
 
  public:
   template <class... TlsContext>
-  Session(tcp::socket&& s, AppContext& ctx, net::thread_pool& pool, std::unique_ptr<ConnectionSlot> slot,
+  Session(tcp::socket&& s, AppContext& ctx, net::io_context& pool, std::unique_ptr<ConnectionSlot> slot,
           TlsContext&... tls)
       : stream_(std::move(s), tls...), ctx_(ctx), pool_(pool), slot_(std::move(slot)) {}
   ~Session() {
@@ -348,7 +354,7 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   bool tls_closing_ = false;
   beast::flat_buffer buffer_;
   AppContext& ctx_;
-  net::thread_pool& pool_;
+  net::io_context& pool_;  // the handler threads' (Server::Impl)
   std::unique_ptr<ConnectionSlot> slot_;
   std::optional<bhttp::request_parser<bhttp::string_body>> parser_;
   bool keep_alive_ = false;
@@ -400,11 +406,21 @@ std::unique_ptr<net::ssl::context> tls_context(const TlsFiles& files) {
 void check_tls_files(const TlsFiles& files) { (void)tls_context(files); }
 
 struct Server::Impl {
-  Impl(net::io_context& io, AppContext& c, const std::optional<TlsFiles>& tls_files)
-      : ioc(io), ctx(c), acceptor(net::make_strand(io)), backoff(acceptor.get_executor()), pool(lim::kHandlerThreads) {
+  Impl(net::io_context& io, AppContext& c, const std::optional<TlsFiles>& tls_files, ConnectionLimits limits)
+      : ioc(io), ctx(c), acceptor(net::make_strand(io)), backoff(acceptor.get_executor()),
+        connections(std::make_shared<ConnectionTable>(limits)) {
     if (tls_files) tls = tls_context(*tls_files);
+    for (int i = 0; i < lim::kHandlerThreads; ++i)
+      handlers.emplace_back([this, i] {
+        server::name_this_thread("adh-http-" + std::to_string(i));
+        pool.run();
+      });
   }
-  ~Impl() { pool.join(); }
+  // As a thread pool's join: the handlers queued still run, then the threads end.
+  ~Impl() {
+    pool_work.reset();
+    for (auto& t : handlers) t.join();
+  }
 
   void do_accept() {
     acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
@@ -446,12 +462,13 @@ struct Server::Impl {
       case ConnectionTable::Admit::per_client:
         ctx.jobs.metrics().count_refused_per_client();
         if (refuse_log.due())
-          spdlog::warn("connection from {} refused: it holds {} connections already", peer.address().to_string(),
-                       lim::kMaxConnectionsPerClient);
+          spdlog::warn("connection from {} refused: it holds {} connections already (--max-connections-per-client)",
+                       peer.address().to_string(), connections->limits().per_client);
         break;
       case ConnectionTable::Admit::total:
         ctx.jobs.metrics().count_refused_total();
-        if (refuse_log.due()) spdlog::warn("connection refused: {} connections open", lim::kMaxConnections);
+        if (refuse_log.due())
+          spdlog::warn("connection refused: {} connections open (--max-connections)", connections->limits().total);
         break;
     }
     socket.close(ec);
@@ -461,15 +478,18 @@ struct Server::Impl {
   AppContext& ctx;
   tcp::acceptor acceptor;
   net::steady_timer backoff;  // between failed accepts
-  net::thread_pool pool;      // request handlers
+  // Request handlers: kHandlerThreads threads (named, so a profile tells them from I/O) run this.
+  net::io_context pool{lim::kHandlerThreads};
+  std::optional<net::executor_work_guard<net::io_context::executor_type>> pool_work{pool.get_executor()};
+  std::vector<std::thread> handlers;
   std::unique_ptr<net::ssl::context> tls;  // https only, when set
-  std::shared_ptr<ConnectionTable> connections = std::make_shared<ConnectionTable>();
+  std::shared_ptr<ConnectionTable> connections;
   LogThrottle accept_log, refuse_log;
 };
 
 Server::Server(net::io_context& ioc, AppContext& ctx, const std::string& host, std::uint16_t port,
-               const std::optional<TlsFiles>& tls)
-    : impl_(std::make_unique<Impl>(ioc, ctx, tls)) {
+               const std::optional<TlsFiles>& tls, ConnectionLimits limits)
+    : impl_(std::make_unique<Impl>(ioc, ctx, tls, limits)) {
   const tcp::endpoint ep(net::ip::make_address(host), port);
   auto& a = impl_->acceptor;
   a.open(ep.protocol());

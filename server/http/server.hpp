@@ -2,6 +2,7 @@
 // The Beast listener and sessions (after Boost.Beast's advanced server): HTTP/1.1 keep-alive,
 // per-request read timeout, body and header limits, file bodies for snapshots, SSE for progress;
 // plain HTTP, or https through Beast's OpenSSL stream when given a certificate and key.
+#include "server/config/limits.hpp"
 #include "server/http/handler.hpp"
 
 #include <cstdint>
@@ -24,12 +25,19 @@ struct TlsFiles {
 // that cannot be read or parsed, or saying that the key does not belong to the certificate.
 void check_tls_files(const TlsFiles& files);
 
+// Open connections the listener admits, in total and per remote address (more are closed at
+// accept): --max-connections and --max-connections-per-client.
+struct ConnectionLimits {
+  int total = server::limits::kMaxConnections;
+  int per_client = server::limits::kMaxConnectionsPerClient;
+};
+
 class Server {
  public:
   // Binds host:port (port 0 picks a free one); throws std::system_error if it cannot. With
   // `tls`, every connection is https (TLS 1.2 or newer) and plain HTTP is not answered.
   Server(boost::asio::io_context& ioc, AppContext& ctx, const std::string& host, std::uint16_t port,
-         const std::optional<TlsFiles>& tls = std::nullopt);
+         const std::optional<TlsFiles>& tls = std::nullopt, ConnectionLimits limits = {});
   ~Server();
   void start();
   void stop_accepting();

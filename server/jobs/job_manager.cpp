@@ -1,6 +1,7 @@
 #include "server/jobs/job_manager.hpp"
 
 #include "server/config/limits.hpp"
+#include "server/thread_name.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -68,7 +69,11 @@ void JobManager::start() {
     for (auto id : store_.queued_ids()) queue_.push_back(id);
     spdlog::info("{} job(s) queued at start-up, {} worker(s)", queue_.size(), n_workers_);
   }
-  for (int i = 0; i < n_workers_; ++i) threads_.emplace_back([this, i] { worker_loop(i); });
+  for (int i = 0; i < n_workers_; ++i)
+    threads_.emplace_back([this, i] {
+      server::name_this_thread("adh-worker-" + std::to_string(i));
+      worker_loop(i);
+    });
   started_ = true;
 }
 

@@ -1,6 +1,7 @@
 #include "server/jobs/slurm_executor.hpp"
 
 #include "server/config/limits.hpp"
+#include "server/thread_name.hpp"
 #include "server/jobs/spool.hpp"
 
 #include <spdlog/spdlog.h>
@@ -158,7 +159,10 @@ void SlurmExecutor::start() {
   spdlog::info("slurm: {} job(s) resumed from Slurm and the spool, {} waiting to be submitted; spool {}, poll every {} s",
                resumed, fresh, opt_.spool.string(), opt_.poll_interval_s);
   submit_wanted_ = !waiting_.empty();
-  tracker_ = std::thread([this] { tracker_loop(); });
+  tracker_ = std::thread([this] {
+    server::name_this_thread("adh-slurm");
+    tracker_loop();
+  });
   started_ = true;
 }
 

@@ -1,5 +1,7 @@
 #include "server/store/ledger.hpp"
 
+#include "server/thread_name.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -92,6 +94,22 @@ CREATE TABLE admin_log(
   subject TEXT NOT NULL
 );
 )SQL",
+    // 4: the order results were stored in, which result listings page by (a cursor by job id
+    // skipped a job that finished after one with a higher id). Rows already stored keep their
+    // job-id order (which the listing showed them in); each new row takes the next number from
+    // the trigger, whoever inserts it (one writer at a time, so MAX + 1 is unique; the index
+    // makes it a lookup and a row without a number impossible to miss).
+    R"SQL(
+ALTER TABLE results ADD COLUMN stored_seq INTEGER;
+UPDATE results SET stored_seq = job_id;
+CREATE UNIQUE INDEX results_by_seq ON results(stored_seq);
+DROP INDEX results_by_submitter;
+CREATE INDEX results_by_submitter ON results(submitter, stored_seq);
+CREATE TRIGGER results_stored_seq AFTER INSERT ON results WHEN NEW.stored_seq IS NULL
+BEGIN
+  UPDATE results SET stored_seq = (SELECT IFNULL(MAX(stored_seq), 0) + 1 FROM results) WHERE job_id = NEW.job_id;
+END;
+)SQL",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion);
 
@@ -149,10 +167,13 @@ constexpr const char* kResultIndexColumns =
     "job_id, scene, ad, radius_um, work_of_adhesion_mJ_m2, fidelity, phi, z_mean, snapshot, finished_at, submitter";
 // The job's label beside a result row (column 12 of a results query).
 constexpr const char* kResultLabelColumn = "(SELECT label FROM jobs WHERE jobs.id = results.job_id)";
+// What follows the document column in a results query: the label (12) and the stored order (13).
+const std::string kResultTailColumns = std::string(", ") + kResultLabelColumn + ", stored_seq";
 
 // Columns 0-10 as kResultIndexColumns, then the document at column 11 (the full result, or
-// the scalar summary that listings use so they never parse the large arrays), the label at 12.
-ResultRow read_result(const Statement& s, bool full) {
+// the scalar summary that listings use so they never parse the large arrays), the label at 12,
+// stored_seq at 13. A summary is parsed only if asked: a JSON listing splices its text.
+ResultRow read_result(const Statement& s, bool full, bool parse_summary = true) {
   ResultRow r;
   r.job_id = s.get_int(0);
   r.scene = s.get_text(1);
@@ -165,8 +186,14 @@ ResultRow read_result(const Statement& s, bool full) {
   r.snapshot = s.get_opt_text(8);
   r.finished_at = s.get_double(9);
   r.submitter = s.get_text(10);
-  (full ? r.result : r.summary) = nlohmann::json::parse(s.get_text(11));
+  if (full) {
+    r.result = nlohmann::json::parse(s.get_text(11));
+  } else {
+    r.summary_text = s.get_text(11);
+    if (parse_summary) r.summary = nlohmann::json::parse(r.summary_text);
+  }
   r.label = s.get_opt_text(12);
+  r.stored_seq = s.get_int(13);
   return r;
 }
 
@@ -243,7 +270,10 @@ Store::Store(const std::filesystem::path& db_path) : path_(db_path) {
   writer_->exec("PRAGMA synchronous=FULL");  // a committed job state survives power loss
   writer_->exec("PRAGMA foreign_keys=ON");
   migrate(*writer_);
-  writer_thread_ = std::thread([this] { writer_loop(); });
+  writer_thread_ = std::thread([this] {
+    server::name_this_thread("adh-ledger");
+    writer_loop();
+  });
 }
 
 Store::~Store() {
@@ -387,6 +417,7 @@ bool Store::mark_running(std::int64_t id) {
 namespace {
 // The INSERT of one results row, and its values bound in kResultIndexColumns' order, then the
 // result and its scalar summary: the one place that knows that order (finishing and importing).
+// stored_seq is given by the trigger of migration 4.
 std::string insert_result_sql(const char* verb) {
   return std::string(verb) + " INTO results(" + kResultIndexColumns + ", result, summary) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)";
 }
@@ -413,6 +444,7 @@ void run_result_insert(Statement& s, std::int64_t job_id, std::string_view scene
 void Store::finish_succeeded(std::int64_t id, const nlohmann::json& result, const ResultIndex& ix,
                              const std::optional<std::string>& snapshot) {
   write([&](Connection& c) {
+    const ResultsChange change(results_generation_);  // ends after the commit (or the rollback)
     Transaction t(c);
     const double now = now_unix();
     std::string scene, submitter;
@@ -480,8 +512,9 @@ Store::Recovery Store::recover_interrupted(int max_attempts) {
 
 std::vector<ImportOutcome> Store::import_runs(const std::vector<ImportedRun>& runs,
                                              const std::filesystem::path& snapshot_dir) {
-  return write([&runs, &snapshot_dir](Connection& c) {
+  return write([this, &runs, &snapshot_dir](Connection& c) {
            std::vector<std::filesystem::path> written;
+           const ResultsChange change(results_generation_);  // ends after the commit (or the rollback)
            try {
              Transaction t(c);
              Statement find(c,
@@ -593,7 +626,7 @@ std::map<std::string, std::int64_t> Store::count_by_state() {
 
 std::optional<ResultRow> Store::result(std::int64_t job_id) {
   return read([job_id](Connection& c) -> std::optional<ResultRow> {
-    Statement s(c, std::string("SELECT ") + kResultIndexColumns + ", result, " + kResultLabelColumn +
+    Statement s(c, std::string("SELECT ") + kResultIndexColumns + ", result" + kResultTailColumns +
                        " FROM results WHERE job_id = ?");
     s.bind(1, job_id);
     if (!s.step()) return std::nullopt;
@@ -603,8 +636,8 @@ std::optional<ResultRow> Store::result(std::int64_t job_id) {
 
 std::vector<ResultRow> Store::results(const ResultFilter& f) {
   return read([&f](Connection& c) {
-    std::string sql = std::string("SELECT ") + kResultIndexColumns + ", summary, " + kResultLabelColumn +
-                      " FROM results WHERE job_id > ?";
+    std::string sql = std::string("SELECT ") + kResultIndexColumns + ", summary" + kResultTailColumns +
+                      " FROM results WHERE stored_seq > ?";
     if (f.ad_min) sql += " AND ad >= ?";
     if (f.ad_max) sql += " AND ad <= ?";
     // Radii are stored from floating-point input: match within 1e-9 relative.
@@ -615,10 +648,10 @@ std::vector<ResultRow> Store::results(const ResultFilter& f) {
     if (f.scene) sql += " AND scene = ?";
     if (f.label) sql += std::string(" AND ") + kResultLabelColumn + " = ?";
     if (f.submitter) sql += " AND submitter = ?";
-    sql += " ORDER BY job_id LIMIT ?";
+    sql += " ORDER BY stored_seq LIMIT ?";
     Statement s(c, sql);
     int i = 1;
-    s.bind(i++, f.after_id);
+    s.bind(i++, f.after_seq);
     for (const auto* v : {&f.ad_min, &f.ad_max, &f.radius_um, &f.w_min, &f.w_max})
       if (*v) s.bind(i++, **v);
     if (f.fidelity) s.bind(i++, std::string_view(*f.fidelity));
@@ -627,7 +660,7 @@ std::vector<ResultRow> Store::results(const ResultFilter& f) {
     if (f.submitter) s.bind(i++, std::string_view(*f.submitter));
     s.bind(i++, static_cast<std::int64_t>(f.limit));
     std::vector<ResultRow> out;
-    while (s.step()) out.push_back(read_result(s, false));
+    while (s.step()) out.push_back(read_result(s, false, f.parse_summary));
     return out;
   });
 }
@@ -646,14 +679,6 @@ std::optional<SweepRow> Store::sweep(std::int64_t id) {
     j.bind(1, id);
     while (j.step()) w.job_ids.push_back(j.get_int(0));
     return w;
-  });
-}
-
-std::string Store::results_version() {
-  return read([](Connection& c) {
-    Statement s(c, "SELECT COUNT(*), IFNULL(MAX(job_id), 0) FROM results");
-    s.step();
-    return std::to_string(s.get_int(0)) + ":" + std::to_string(s.get_int(1));
   });
 }
 

@@ -23,7 +23,7 @@
 
 namespace adh::store {
 
-inline constexpr int kSchemaVersion = 3;  // PRAGMA user_version after all migrations
+inline constexpr int kSchemaVersion = 4;  // PRAGMA user_version after all migrations
 
 // Who submitted a job or sweep: a named token's name, or one of these fixed names.
 inline constexpr const char* kSharedTokenSubmitter = "shared-token";  // the --token-file token
@@ -76,10 +76,14 @@ nlohmann::json scalar_summary(const nlohmann::json& result);
 
 struct ResultRow {
   std::int64_t job_id = 0;
+  std::int64_t stored_seq = 0;  // the order it was stored in: results listings page by it
   std::string scene;
   ResultIndex index;
   nlohmann::json result;   // the full document: filled by Store::result(id) only
-  nlohmann::json summary;  // its scalar fields: filled by Store::results(filter) only
+  nlohmann::json summary;  // its scalar fields: filled by Store::results(filter) when parse_summary
+  // The summary as stored: nlohmann's dump of scalar_summary (run_result_insert writes no other
+  // form), so a listing splices it into the page as is. Filled by Store::results(filter) only.
+  std::string summary_text;
   std::optional<std::string> snapshot;  // file name under snapshots/
   double finished_at = 0;
   std::optional<std::string> label;  // its job's label
@@ -99,8 +103,11 @@ struct ResultFilter {
   std::optional<double> ad_min, ad_max, radius_um, w_min, w_max;
   std::optional<std::string> fidelity, scene, submitter;
   std::optional<std::string> label;  // exact match on the job's label
-  std::int64_t after_id = 0;
+  // Cursor: rows stored after this stored_seq. Paging by stored order, not job id: with two
+  // workers a job can finish before one with a lower id, and a cursor by id passed it by.
+  std::int64_t after_seq = 0;
   int limit = 100;
+  bool parse_summary = true;  // false: summary_text only (a listing that splices it)
 };
 
 // A finished run from elsewhere (an export bundle, `adhpackd run --out`), stored as a succeeded job.
@@ -224,8 +231,11 @@ class Store {
   std::optional<ResultRow> result(std::int64_t job_id);
   std::vector<ResultRow> results(const ResultFilter& f);
   std::optional<SweepRow> sweep(std::int64_t id);
-  // Changes whenever a result is stored: "<count>:<max job id>".
-  std::string results_version();
+  // Changes whenever a write that may change what result reads return (a result stored or
+  // imported) begins and again when it has ended: odd while such a write is under way, even
+  // otherwise. A reader that took an even value before its query and finds the same one after
+  // it has read a state that is still current (what the handler's response cache keys on).
+  std::uint64_t results_generation() const { return results_generation_.load(std::memory_order_acquire); }
   std::string integrity_check();
 
   // ---- named tokens (server/store/tokens.cpp) ----
@@ -254,6 +264,18 @@ class Store {
   void writer_loop();
   void note_write_ok();
   void note_write_error(const DbError& e);
+  // Held by a write closure across a change to results (odd generation while it lives).
+  class ResultsChange {
+   public:
+    explicit ResultsChange(std::atomic<std::uint64_t>& g) : g_(g) { g_.fetch_add(1, std::memory_order_acq_rel); }
+    ~ResultsChange() { g_.fetch_add(1, std::memory_order_acq_rel); }
+    ResultsChange(const ResultsChange&) = delete;
+    ResultsChange& operator=(const ResultsChange&) = delete;
+
+   private:
+    std::atomic<std::uint64_t>& g_;
+  };
+  std::atomic<std::uint64_t> results_generation_{0};
 
   std::atomic<bool> writable_{true};
   mutable std::mutex health_mu_;

@@ -211,6 +211,38 @@ TEST_F(AuthTest, ReadTokenRequiredClosesReadsButNotTheProbes) {
   EXPECT_EQ(get_as("wrong", "/v1/results").status, 401);
 }
 
+// The response cache of the read routes is keyed by the Authorization header, and the caller is
+// checked before it is consulted: one token's cached page is never another's, nor anyone's
+// without a token, nor a revoked token's. The cache's counters (/metrics) show which request
+// was a hit.
+TEST_F(AuthTest, CachedPagesAreKeptPerTokenAndNeverServedPastTheTokenCheck) {
+  auto& d = start({"--read-token-required"});
+  const std::string alice = add_token("alice"), bob = add_token("bob");
+  const auto id = json::parse(post_as(alice, "/v1/jobs", collision_spec(7)).body).at("id").get<std::int64_t>();
+  for (int i = 0; i < 2400 && json::parse(get_as(alice, "/v1/jobs/" + std::to_string(id)).body).value("state", "") != "succeeded"; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));  // wait_job reads without a token
+  auto counter = [&](const std::string& name) {
+    const std::string text = get_as(bob, "/metrics").body, key = "adhpack_response_cache_" + name + "_total ";
+    const auto at = text.find("\n" + key);
+    return at == std::string::npos ? -1.0 : std::stod(text.substr(at + 1 + key.size()));
+  };
+  const std::string page = "/v1/results?limit=10";
+  const auto first = get_as(alice, page);
+  ASSERT_EQ(first.status, 200) << first.body;
+  const double hits0 = counter("hits"), misses0 = counter("misses");
+  ASSERT_GE(hits0, 0);
+  EXPECT_EQ(get_as(alice, page).body, first.body);
+  EXPECT_EQ(counter("hits"), hits0 + 1);  // alice's second request: her cached page
+  EXPECT_EQ(get_as(bob, page).status, 200);
+  EXPECT_EQ(counter("hits"), hits0 + 1);  // bob's first: computed for him, not alice's
+  EXPECT_EQ(counter("misses"), misses0 + 1);
+  EXPECT_EQ(d.get(page).status, 401);  // no token
+  EXPECT_EQ(get_as("wrong", page).status, 401);
+  ASSERT_EQ(adhpackd("token --data " + d.data().string() + " revoke alice", dir_ / "token.log").code, 0);
+  EXPECT_EQ(get_as(alice, page).status, 401);  // her page is still cached; she is not served it
+  EXPECT_EQ(counter("hits"), hits0 + 1);
+}
+
 TEST_F(AuthTest, ReadTokenRequiredFromTheConfigFile) {
   const auto cfg = dir_ / "adhpackd.json";
   std::ofstream(cfg) << json{{"read_token_required", true}}.dump();

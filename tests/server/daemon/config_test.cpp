@@ -102,3 +102,37 @@ TEST(ServeOptions, LabAdminDocumentsEveryConfigKey) {
   const auto j = nlohmann::json::parse(example);
   for (const auto& [k, v] : j.items()) EXPECT_TRUE(accepted.count(k)) << k;
 }
+
+// max_connections and max_connections_per_client come from the file where no flag set them, and
+// a value outside its range is refused naming the key, its flag and the range.
+TEST(ServeOptions, ConnectionLimitsAreConfigKeysCheckedAgainstTheirRanges) {
+  const auto dir = fs::temp_directory_path() / ("adh-config-" + std::to_string(std::random_device{}()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "c.json") << R"({"max_connections": 2000, "max_connections_per_client": 300})";
+  ServeOptions o;
+  EXPECT_EQ(o.max_connections, 512);
+  EXPECT_EQ(o.max_connections_per_client, 32);
+  apply_config_file(dir / "c.json", o, ",");
+  EXPECT_EQ(o.max_connections, 2000);
+  EXPECT_EQ(o.max_connections_per_client, 300);
+  EXPECT_NO_THROW(validate_connection_limits(o));
+  auto refusal = [](ServeOptions x) {
+    try {
+      validate_connection_limits(x);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  ServeOptions none = o;
+  none.max_connections = 0;
+  EXPECT_NE(refusal(none).find("max_connections (--max-connections) = 0 is outside [1, 65536]"), std::string::npos)
+      << refusal(none);
+  ServeOptions wide = o;
+  wide.max_connections_per_client = 2001;  // more than the total
+  EXPECT_NE(refusal(wide).find("max_connections_per_client (--max-connections-per-client) = 2001 is outside [1, "
+                               "max_connections = 2000]"),
+            std::string::npos)
+      << refusal(wide);
+  fs::remove_all(dir);
+}

@@ -102,6 +102,37 @@ TEST_F(DaemonTest, JobFollowedToSucceededWithResultAndCsvRow) {
   EXPECT_FALSE(std::getline(lines, extra) && !extra.empty());
 }
 
+// The read routes answer from a cache (the same page is not built twice), and it never serves a
+// page older than what the daemon has said: while four jobs run on two workers the results page
+// is read over and over, and as soon as a job reads as succeeded the next page holds it.
+TEST_F(DaemonTest, AResultIsOnTheFirstPageAsSoonAsItsJobReadsAsSucceeded) {
+  auto& d = start(2);
+  std::set<std::int64_t> pending;
+  for (int seed = 81; seed <= 84; ++seed) pending.insert(submit(collision_spec(seed)));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  int pages = 0;
+  while (!pending.empty() && std::chrono::steady_clock::now() < deadline) {
+    for (auto it = pending.begin(); it != pending.end();) {
+      const auto state = d.get_json("/v1/jobs/" + std::to_string(*it)).at("state").get<std::string>();
+      std::set<std::int64_t> listed;
+      const json page = d.get_json("/v1/results?limit=100");
+      for (const auto& item : page.at("items")) listed.insert(item.at("job_id").get<std::int64_t>());
+      ++pages;
+      if (state == "succeeded") {
+        EXPECT_TRUE(listed.count(*it)) << "job " << *it << " succeeded but the next page lacks it";
+        it = pending.erase(it);
+      } else {
+        ASSERT_TRUE(state == "queued" || state == "running") << state;
+        ++it;
+      }
+    }
+  }
+  EXPECT_TRUE(pending.empty());
+  const auto metrics = d.get("/metrics").body;
+  EXPECT_NE(metrics.find("adhpack_response_cache_hits_total "), std::string::npos) << metrics;
+  EXPECT_EQ(metrics.find("adhpack_response_cache_hits_total 0\n"), std::string::npos) << pages << " pages, no hit";
+}
+
 // A small deposition (100 spheres, draft, capped simulated time so it ends in seconds): its
 // result, CSV row, H5MD snapshot and measured-vs-theory P(c).
 TEST_F(DaemonTest, SmallDepositionResultSnapshotAndVoronoi) {

@@ -2,7 +2,9 @@
 #include "server/http/handler.hpp"
 #include "server/jobs/job_manager.hpp"
 #include "server/config/limits.hpp"
+#include "server/http/problem.hpp"
 #include "server/http/query.hpp"
+#include "server/http/result_json.hpp"
 
 #include "common/api/job_spec.hpp"
 #include "common/scene/runner.hpp"
@@ -641,4 +643,136 @@ TEST(Utf8, AcceptsRfc3629AndNothingElse) {
   for (const char* bad : {"\x80", "\xC0\x80", "\xC1\xBF", "\xE0\x80\x80", "\xED\xA0\x80", "\xF4\x90\x80\x80",
                           "\xF5\x80\x80\x80", "\xFF", "\xE2\x82", "\xC3", "a\xC3", "\xC3\x28"})
     EXPECT_FALSE(is_valid_utf8(bad)) << bad;
+}
+
+namespace {
+adh::store::NewJob stored_job(const std::string& hash, const std::string& scene) {
+  adh::store::NewJob nj;
+  nj.spec = json{{"scene", scene}};
+  nj.spec_hash = hash;
+  nj.seed = 1;
+  nj.code_version = "v";
+  nj.scene = scene;
+  return nj;
+}
+
+// Rows of every shape a listing shows: labels with quotes, backslashes, control characters and
+// non-ASCII text; no label; several submitters; null index fields; a snapshot link; summaries
+// with integers, doubles of every magnitude, booleans, nulls and unicode strings.
+void store_varied_results(adh::store::Store& store) {
+  struct Row {
+    std::optional<std::string> label;
+    std::string submitter;
+    json result;
+    std::optional<std::string> snapshot;
+  };
+  const std::vector<Row> rows = {
+      {"silica \"5 µm\" \\ tab\there", "alice",
+       json{{"phi", 0.1234567890123}, {"z_mean", 4.5}, {"ad", 12.0}, {"steps", 1000000}, {"settled", true},
+            {"note", "Ωφ — 測試 🙂"}, {"time_step_s", 1.25e-9}, {"gravity_effect", nullptr}, {"big", 6.02e23},
+            {"neg", -0.0}, {"curve", json::array({1, 2})}},
+       "1.h5"},
+      {std::nullopt, "bob", json{{"restitution", 0.5}, {"scene", "collision"}}, std::nullopt},
+      {"日本語ラベル", "anonymous", json::object(), std::nullopt},
+      {"ctl\x01\x1f", "shared-token", json{{"phi", 1e-300}, {"x", 123456789012345678LL}}, std::nullopt},
+  };
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    adh::store::NewJob nj = stored_job("splice-" + std::to_string(i), "deposition");
+    nj.label = rows[i].label;
+    nj.submitter = rows[i].submitter;
+    const auto id = store.submit({nj}, false).second.front().id;
+    ASSERT_TRUE(store.mark_running(id));
+    adh::store::ResultIndex ix = adh::store::index_of(nj.spec, rows[i].result);
+    if (i == 0) ix.radius_um = 5.0, ix.fidelity = "draft", ix.work_of_adhesion_mJ_m2 = 30.0;
+    store.finish_succeeded(id, rows[i].result, ix, rows[i].snapshot);
+  }
+}
+}  // namespace
+
+// A listing page is written from each row's stored summary text, never parsed: the bytes are
+// those of the tree the handler built before (result_json dumped by safe_dump), for every row
+// shape and with or without a next cursor; and GET /v1/results answers exactly them.
+TEST(Handler, ListingPagesSpliceStoredSummariesByteForByte) {
+  Harness h;
+  store_varied_results(*h.store);
+  adh::store::ResultFilter f;
+  f.limit = 100;
+  const auto rows = h.store->results(f);  // summary parsed too: the old way needs the tree
+  ASSERT_EQ(rows.size(), 4u);
+  auto tree_page = [&](std::size_t n, const std::optional<std::string>& next) {
+    json items = json::array();
+    for (std::size_t i = 0; i < n; ++i) items.push_back(adh::http::result_json(rows[i], false));
+    return adh::http::safe_dump({{"items", items}, {"next_cursor", next ? json(*next) : json(nullptr)}});
+  };
+  for (std::size_t n = 0; n <= rows.size(); ++n) {
+    EXPECT_EQ(adh::http::result_page(rows, n, std::nullopt), tree_page(n, std::nullopt)) << n;
+    EXPECT_EQ(adh::http::result_page(rows, n, std::string("abc")), tree_page(n, std::string("abc"))) << n;
+  }
+  const auto r = h.call("GET", "/v1/results?limit=3");
+  ASSERT_EQ(r.status, 200) << r.body;
+  const auto next = json::parse(r.body).at("next_cursor").get<std::string>();
+  EXPECT_EQ(r.body, tree_page(3, next));
+  EXPECT_NE(r.body.find("測試"), std::string::npos);
+  EXPECT_NE(r.body.find(R"("label":null)"), std::string::npos);
+}
+
+// The pages of GET /v1/results come from the response cache until a result is stored or
+// imported: each time, the next request's first page holds the new result.
+TEST(Handler, CachedResultPagesNeverOutliveAStoredOrImportedResult) {
+  Harness h;
+  store_varied_results(*h.store);
+  auto first_page_ids = [&] {
+    const auto r = h.call("GET", "/v1/results?limit=1000");
+    EXPECT_EQ(r.status, 200) << r.body;
+    std::vector<std::int64_t> ids;
+    const json page = json::parse(r.body);
+    for (const auto& it : page.at("items")) ids.push_back(it.at("job_id").get<std::int64_t>());
+    return ids;
+  };
+  const auto before = first_page_ids();
+  const auto hits0 = h.ctx->response_cache.stats().hits;
+  EXPECT_EQ(first_page_ids(), before);
+  EXPECT_EQ(h.ctx->response_cache.stats().hits, hits0 + 1);  // served from the cache
+
+  // A result stored (as a worker stores one).
+  const adh::store::NewJob nj = stored_job("fresh", "collision");
+  const auto id = h.store->submit({nj}, false).second.front().id;
+  ASSERT_TRUE(h.store->mark_running(id));
+  h.store->finish_succeeded(id, json{{"restitution", 0.4}}, {}, std::nullopt);
+  auto ids = first_page_ids();
+  EXPECT_EQ(ids.size(), before.size() + 1);
+  EXPECT_EQ(ids.back(), id);
+
+  // A result imported (POST /v1/import and `adhpackd import` store it this way).
+  adh::store::ImportedRun run;
+  run.job = stored_job("imported", "collision");
+  run.result = json{{"restitution", 0.6}};
+  run.origin = json{{"host", "elsewhere"}};
+  const auto imported = h.store->import_runs({run}, h.dir / "snapshots").front().id;
+  ids = first_page_ids();
+  EXPECT_EQ(ids.size(), before.size() + 2);
+  EXPECT_EQ(ids.back(), imported);
+}
+
+// Old cursors of GET /v1/results (by job id, before results were paged in stored order) are a
+// 400 naming the cursor and saying why, not a page that starts somewhere else.
+TEST(Handler, AResultCursorOfTheJobIdOrderIsRefusedNamingTheField) {
+  Harness h;
+  store_varied_results(*h.store);
+  // As the daemon of schema 3 wrote it: listing "results", after job id 2, no filters.
+  const std::string old = adh::http::encode_cursor("results", 2, "nullnullnull-1-1||\"\"|");
+  const auto r = h.call("GET", "/v1/results?cursor=" + old);
+  EXPECT_EQ(r.status, 400) << r.body;
+  EXPECT_TRUE(has_pointer(r, "/query/cursor"));
+  EXPECT_NE(r.body.find("stored order"), std::string::npos) << r.body;
+  // Today's cursors page through every row once.
+  std::vector<std::int64_t> ids;
+  std::string target = "/v1/results?limit=1";
+  for (int i = 0; i < 10; ++i) {
+    const auto page = json::parse(h.call("GET", target).body);
+    for (const auto& it : page.at("items")) ids.push_back(it.at("job_id").get<std::int64_t>());
+    if (page.at("next_cursor").is_null()) break;
+    target = "/v1/results?limit=1&cursor=" + page.at("next_cursor").get<std::string>();
+  }
+  EXPECT_EQ(ids, (std::vector<std::int64_t>{1, 2, 3, 4}));
 }

@@ -261,3 +261,123 @@ TEST(Store, TokensAreAddedOnceRevokedThenReissuedAndEveryChangeIsLogged) {
   EXPECT_EQ(log[2].actor, "admin2");
   EXPECT_EQ(log[2].subject, "alice");
 }
+
+// Two workers: job b (the higher id) finishes first and a client pages the results while job a
+// still runs. A cursor by job id ("after b") passes a by for good once a is stored; the
+// cursor by stored order ("after the row stored last") finds it.
+TEST(Store, PagingInStoredOrderSkipsNoResultThatFinishesOutOfIdOrder) {
+  TempDb t;
+  adh::store::Store s(t.db());
+  auto [sweep, r] = s.submit({job("a"), job("b")}, false);
+  const auto a = r[0].id, b = r[1].id;
+  ASSERT_LT(a, b);
+  ASSERT_TRUE(s.mark_running(a));
+  ASSERT_TRUE(s.mark_running(b));
+  s.finish_succeeded(b, json{{"phi", 0.2}}, {}, std::nullopt);
+  adh::store::ResultFilter first;
+  first.limit = 10;
+  const auto page1 = s.results(first);
+  ASSERT_EQ(page1.size(), 1u);
+  EXPECT_EQ(page1[0].job_id, b);
+  s.finish_succeeded(a, json{{"phi", 0.3}}, {}, std::nullopt);
+
+  // The old semantics (before schema 4): rows after the last job id seen, in job-id order.
+  std::vector<std::int64_t> by_id;
+  {
+    adh::store::Connection c(t.db().string(), adh::store::Connection::Mode::read_only);
+    adh::store::Statement q(c, "SELECT job_id FROM results WHERE job_id > ? ORDER BY job_id");
+    q.bind(1, page1.back().job_id);
+    while (q.step()) by_id.push_back(q.get_int(0));
+  }
+  EXPECT_TRUE(by_id.empty()) << "job a was skipped: that is the bug stored order fixes";
+
+  adh::store::ResultFilter next;
+  next.after_seq = page1.back().stored_seq;
+  const auto page2 = s.results(next);
+  ASSERT_EQ(page2.size(), 1u);
+  EXPECT_EQ(page2[0].job_id, a);
+  EXPECT_GT(page2[0].stored_seq, page1[0].stored_seq);
+  next.after_seq = page2.back().stored_seq;
+  EXPECT_TRUE(s.results(next).empty());
+}
+
+// A ledger of schema version 3 (as this code's migrations build it) opened by this daemon: every
+// job, result, sweep, token and log row is kept, each stored result keeps its job-id place
+// (stored_seq = job id) and its summary text byte for byte, and new results come after them.
+TEST(Store, AVersionThreeDatabaseMigratesToStoredOrderKeepingEveryRow) {
+  TempDb t;
+  const std::string summary3 = R"({"phi":0.25,"snapshot":"/v1/results/3/snapshot","z_mean":3.5})";
+  {
+    adh::store::Connection c(t.db().string(), adh::store::Connection::Mode::read_write);
+    adh::store::migrate(c, 3);
+    c.exec(R"SQL(
+INSERT INTO sweeps(id, request, created_at, submitter) VALUES (1, '{"axes":{}}', 1, 'bob');
+INSERT INTO jobs(id, state, spec, spec_hash, seed, code_version, scene, sweep_id, created_at, finished_at, label, submitter)
+  VALUES (1, 'succeeded', '{"scene":"collision"}', 'h1', 1, 'v3', 'collision', 1, 10, 20, 'glass', 'bob'),
+         (2, 'failed',    '{"scene":"collision"}', 'h2', 2, 'v3', 'collision', NULL, 11, 21, NULL, 'alice'),
+         (3, 'succeeded', '{"scene":"deposition"}', 'h3', 3, 'v3', 'deposition', NULL, 12, 22, 'Ω 5 µm', 'alice'),
+         (4, 'queued',    '{"scene":"collision"}', 'h4', 4, 'v3', 'collision', NULL, 13, NULL, NULL, 'anonymous');
+INSERT INTO sweep_jobs(sweep_id, position, job_id) VALUES (1, 0, 1);
+INSERT INTO results(job_id, scene, phi, z_mean, result, summary, snapshot, finished_at, submitter)
+  VALUES (3, 'deposition', 0.25, 3.5, '{"phi":0.25,"z_mean":3.5,"contacts":[1,2]}',
+          '{"phi":0.25,"snapshot":"/v1/results/3/snapshot","z_mean":3.5}', '3.h5', 22, 'alice'),
+         (1, 'collision', NULL, NULL, '{"restitution":0.5}', '{"restitution":0.5}', NULL, 20, 'bob');
+INSERT INTO tokens(name, sha256, created_at, created_by) VALUES ('alice', 'ab', 5, 'root');
+INSERT INTO admin_log(at, actor, action, subject) VALUES (5, 'root', 'token add', 'alice');
+)SQL");
+  }
+  ASSERT_EQ(user_version(t.db()), 3);
+  adh::store::Store s(t.db());
+  EXPECT_EQ(user_version(t.db()), 4);
+  for (std::int64_t id : {1, 2, 3, 4}) EXPECT_TRUE(s.job(id)) << id;
+  EXPECT_EQ(s.job(3)->label, "Ω 5 µm");
+  EXPECT_EQ(s.job(2)->state, "failed");
+  EXPECT_EQ(s.queued_ids(), std::vector<std::int64_t>{4});
+  EXPECT_EQ(s.sweep(1)->job_ids, std::vector<std::int64_t>{1});
+  EXPECT_TRUE(s.tokens_configured());
+  EXPECT_EQ(s.admin_log(10).size(), 1u);
+  adh::store::ResultFilter all;
+  auto listed = s.results(all);
+  ASSERT_EQ(listed.size(), 2u);
+  EXPECT_EQ(listed[0].job_id, 1);  // job-id order, as the listing showed them before
+  EXPECT_EQ(listed[0].stored_seq, 1);
+  EXPECT_EQ(listed[1].job_id, 3);
+  EXPECT_EQ(listed[1].stored_seq, 3);
+  EXPECT_EQ(listed[1].summary_text, summary3);
+  EXPECT_EQ(listed[1].label, "Ω 5 µm");
+  EXPECT_EQ(listed[1].submitter, "alice");
+  EXPECT_EQ(s.result(3)->result.at("contacts"), json::array({1, 2}));
+  // A result stored now comes after both, whatever its job id.
+  auto [sweep, r] = s.submit({job("new")}, false);
+  ASSERT_TRUE(s.mark_running(r[0].id));
+  s.finish_succeeded(r[0].id, json{{"phi", 0.4}}, {}, std::nullopt);
+  all.after_seq = listed.back().stored_seq;
+  auto after = s.results(all);
+  ASSERT_EQ(after.size(), 1u);
+  EXPECT_EQ(after[0].job_id, r[0].id);
+  EXPECT_EQ(after[0].stored_seq, 4);
+  EXPECT_EQ(s.integrity_check(), "ok");
+}
+
+// Every change to results moves the generation the response cache keys on, and it is even
+// (no change under way) once the write has returned.
+TEST(Store, StoringOrImportingAResultMovesTheResultsGeneration) {
+  TempDb t;
+  adh::store::Store s(t.db());
+  const auto g0 = s.results_generation();
+  EXPECT_EQ(g0 % 2, 0u);
+  auto [sweep, r] = s.submit({job("a")}, false);
+  ASSERT_TRUE(s.mark_running(r[0].id));
+  EXPECT_EQ(s.results_generation(), g0);  // no result changed
+  s.finish_succeeded(r[0].id, json{{"phi", 0.2}}, {}, std::nullopt);
+  const auto g1 = s.results_generation();
+  EXPECT_GT(g1, g0);
+  EXPECT_EQ(g1 % 2, 0u);
+  adh::store::ImportedRun run;
+  run.job = job("imported");
+  run.result = json{{"phi", 0.3}};
+  run.origin = json{{"host", "elsewhere"}};
+  s.import_runs({run}, t.dir);
+  EXPECT_GT(s.results_generation(), g1);
+  EXPECT_EQ(s.results_generation() % 2, 0u);
+}
