@@ -1,5 +1,8 @@
 // Fills a data directory's ledger with N succeeded deposition jobs and their results, in one
-// transaction, for the GET /v1/results load benchmark. Usage: adh_bench_seed_results DATA_DIR N
+// transaction, for the read-path benchmarks (tests/bench/readpath, tests/bench/server). Each job
+// has a label (one per 1000 jobs) and one of three submitters, as a lab's ledger does. The SQL
+// names only columns of schema 3, so the seeder of an older build fills its own ledger the same
+// way. Usage: adh_bench_seed_results DATA_DIR N
 #include "server/store/ledger.hpp"
 
 #include <nlohmann/json.hpp>
@@ -22,14 +25,16 @@ int main(int argc, char** argv) {
     adh::store::Transaction t(c);
     adh::store::Statement job(c,
                               "INSERT INTO jobs(state, spec, spec_hash, seed, code_version, scene, attempts, created_at, "
-                              "started_at, finished_at) VALUES ('succeeded', ?, ?, ?, 'bench', 'deposition', 1, ?, ?, ?)");
+                              "started_at, finished_at, label, submitter) "
+                              "VALUES ('succeeded', ?, ?, ?, 'bench', 'deposition', 1, ?, ?, ?, ?, ?)");
     adh::store::Statement res(c,
                               "INSERT INTO results(job_id, scene, ad, radius_um, work_of_adhesion_mJ_m2, fidelity, phi, "
-                              "z_mean, result, summary, finished_at) VALUES (?, 'deposition', ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+                              "z_mean, result, summary, finished_at, submitter) VALUES (?, 'deposition', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     std::mt19937_64 rng(42);
     std::uniform_real_distribution<double> u(0, 1);
     const double radii[] = {1, 5, 10, 50};
     const char* presets[] = {"draft", "standard", "reference"};
+    const char* submitters[] = {"alice", "bob", "carol"};
     const double now = adh::store::now_unix();
     for (long i = 0; i < n; ++i) {
       const double ad = std::pow(10.0, -2 + 4 * u(rng)), r = radii[i % 4], w = 5 + 25 * u(rng);
@@ -49,12 +54,15 @@ int main(int argc, char** argv) {
                             {"particle_steps_per_s", 1.6e7}};
       job.reset();
       job.bind(1, std::string_view(spec.dump())).bind(2, std::string_view("bench-" + std::to_string(i)))
-          .bind(3, static_cast<std::int64_t>(i + 1)).bind(4, now).bind(5, now).bind(6, now).run();
+          .bind(3, static_cast<std::int64_t>(i + 1)).bind(4, now).bind(5, now).bind(6, now)
+          .bind(7, std::string_view("bench batch " + std::to_string(i / 1000)))
+          .bind(8, std::string_view(submitters[i % 3])).run();
       const auto id = c.last_insert_rowid();
       res.reset();
       res.bind(1, id).bind(2, ad).bind(3, r).bind(4, w).bind(5, std::string_view(presets[i % 3])).bind(6, phi)
           .bind(7, z).bind(8, std::string_view(result.dump()))
-          .bind(9, std::string_view(adh::store::scalar_summary(result).dump())).bind(10, now).run();
+          .bind(9, std::string_view(adh::store::scalar_summary(result).dump())).bind(10, now)
+          .bind(11, std::string_view(submitters[i % 3])).run();
     }
     t.commit();
   }).get();
