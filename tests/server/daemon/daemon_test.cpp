@@ -107,6 +107,12 @@ TEST_F(DaemonTest, JobFollowedToSucceededWithResultAndCsvRow) {
 // is read over and over, and as soon as a job reads as succeeded the next page holds it.
 TEST_F(DaemonTest, AResultIsOnTheFirstPageAsSoonAsItsJobReadsAsSucceeded) {
   auto& d = start(2);
+  // The empty page, computed once and then answered from the cache: the page the first result
+  // must replace.
+  const auto empty = d.get("/v1/results?limit=100");
+  EXPECT_EQ(d.get("/v1/results?limit=100").body, empty.body);
+  const auto primed = d.get("/metrics").body;
+  EXPECT_NE(primed.find("adhpack_response_cache_hits_total 1\n"), std::string::npos) << primed;
   std::set<std::int64_t> pending;
   for (int seed = 81; seed <= 84; ++seed) pending.insert(submit(collision_spec(seed)));
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
@@ -127,10 +133,7 @@ TEST_F(DaemonTest, AResultIsOnTheFirstPageAsSoonAsItsJobReadsAsSucceeded) {
       }
     }
   }
-  EXPECT_TRUE(pending.empty());
-  const auto metrics = d.get("/metrics").body;
-  EXPECT_NE(metrics.find("adhpack_response_cache_hits_total "), std::string::npos) << metrics;
-  EXPECT_EQ(metrics.find("adhpack_response_cache_hits_total 0\n"), std::string::npos) << pages << " pages, no hit";
+  EXPECT_TRUE(pending.empty()) << pages << " pages read";
 }
 
 // A small deposition (100 spheres, draft, capped simulated time so it ends in seconds): its
