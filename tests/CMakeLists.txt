@@ -27,6 +27,9 @@ function(adh_add_module_subdirectories)
   endforeach()
 endfunction()
 
+# What the daemon and client tests share: tests/support/CMakeLists.txt.
+add_subdirectory(support)
+
 # Each test folder may hold sub-folders (one per module) with their own CMakeLists.txt.
 foreach(dir unit physics server client deploy)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)

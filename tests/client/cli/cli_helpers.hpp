@@ -1,13 +1,15 @@
 #pragma once
-// Test helpers for the client: start the real daemon (the approach of tests/server/daemon/,
-// copied so the client tests do not depend on the server tests' files), run the built
-// `adhpack` binary capturing stdout, stderr and the exit code, a tiny XML reader for the
-// SVG plots, and fake servers that misbehave.
+// Test helpers for the client: the real daemon with a token file, started and awaited through
+// `adhpack health` (tests/support runs the binaries), a tiny XML reader for the SVG plots, and
+// fake servers that misbehave.
 #include <utility>  // Boost 1.74 asio/awaitable.hpp uses std::exchange without it
 
 #include <boost/asio.hpp>
+#include <nlohmann/json.hpp>
 
-#include "tests/support/daemon_process.hpp"
+#include "tests/support/process.hpp"
+#include "tests/support/scratch.hpp"
+#include "tests/support/specs.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -29,74 +31,28 @@
 namespace adh::cli_test {
 namespace fs = std::filesystem;
 using adh::test::free_port;
+using adh::test::remove_unless_kept;
+using adh::test::run;
+using adh::test::RunResult;
+using adh::test::slurp;
 using adh::test::spawn_logged;
+using adh::test::temp_dir;
 using adh::test::wait_until_ready;
 namespace net = boost::asio;
 
-inline fs::path temp_dir(const std::string& tag) {
-  std::random_device rd;
-  auto p = fs::temp_directory_path() / ("adhpack-cli-test-" + tag + "-" + std::to_string(getpid()) + "-" + std::to_string(rd()));
-  fs::create_directories(p);
-  return p;
+// `adhpack ARGS...` with XDG_CONFIG_HOME under `dir` unless `env` names one, so no user's config
+// file is read.
+inline RunResult adhpack_in(const fs::path& dir, const std::vector<std::string>& args,
+                            std::map<std::string, std::string> env = {}) {
+  if (!env.count("XDG_CONFIG_HOME")) env["XDG_CONFIG_HOME"] = (dir / "xdg").string();
+  return run(ADHPACK_PATH, args, env);
 }
 
-struct RunResult {
-  int code = -1;
-  std::string out, err;
-};
-
-// Runs `exe args...` with the environment cleaned of ADHPACK_* (plus `env`), stdin from /dev/null.
-inline RunResult run(const std::string& exe, const std::vector<std::string>& args,
-                     const std::map<std::string, std::string>& env = {}, int timeout_s = 120) {
-  int out[2], err[2];
-  if (pipe(out) != 0 || pipe(err) != 0) throw std::runtime_error("pipe failed");
-  pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    dup2(out[1], 1);
-    dup2(err[1], 2);
-    close(out[0]), close(err[0]), close(out[1]), close(err[1]);
-    int devnull = open("/dev/null", O_RDONLY);
-    dup2(devnull, 0);
-    unsetenv("ADHPACK_URL");
-    unsetenv("ADHPACK_TOKEN");
-    unsetenv("ADHPACK_CA_FILE");
-    for (const auto& [k, v] : env) setenv(k.c_str(), v.c_str(), 1);
-    std::vector<std::string> a{exe};
-    a.insert(a.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& s : a) argv.push_back(s.data());
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  close(out[1]), close(err[1]);
-  RunResult r;
-  pollfd fds[2] = {{out[0], POLLIN, 0}, {err[0], POLLIN, 0}};
-  int open_fds = 2;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s);
-  while (open_fds > 0 && std::chrono::steady_clock::now() < deadline) {
-    if (poll(fds, 2, 200) <= 0) continue;
-    for (int i = 0; i < 2; ++i) {
-      if (fds[i].fd < 0 || !(fds[i].revents & (POLLIN | POLLHUP))) continue;
-      char buf[4096];
-      const ssize_t n = read(fds[i].fd, buf, sizeof buf);
-      if (n <= 0) {
-        close(fds[i].fd);
-        fds[i].fd = -1;
-        --open_fds;
-      } else {
-        (i == 0 ? r.out : r.err).append(buf, static_cast<std::size_t>(n));
-      }
-    }
-  }
-  for (auto& f : fds)
-    if (f.fd >= 0) close(f.fd);
-  if (open_fds > 0) kill(pid, SIGKILL);
-  int st = 0;
-  waitpid(pid, &st, 0);
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  return r;
+// Writes `j` (indented) to dir/name and returns the file's path.
+inline std::string write_json(const fs::path& dir, const std::string& name, const nlohmann::json& j) {
+  const auto p = dir / name;
+  std::ofstream(p) << j.dump(2);
+  return p.string();
 }
 
 class Daemon {
@@ -118,13 +74,7 @@ class Daemon {
     wait_until_ready(pid_, log, [this] { return run(ADHPACK_PATH, {"--url", url(), "--timeout", "2", "health"}).code == 0; },
                      std::chrono::milliseconds(100));
   }
-  void stop() {
-    if (pid_ <= 0) return;
-    kill(pid_, SIGTERM);
-    int st = 0;
-    waitpid(pid_, &st, 0);
-    pid_ = -1;
-  }
+  void stop() { adh::test::stop_process(pid_, SIGTERM); }
   std::string url() const { return "http://127.0.0.1:" + std::to_string(port_); }
   const fs::path& data() const { return data_; }
 

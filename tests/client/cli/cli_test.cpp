@@ -63,18 +63,10 @@ class CliTest : public ::testing::Test {
   RunResult cli(std::vector<std::string> args, std::map<std::string, std::string> env = {}, bool token = true) {
     args.insert(args.begin(), {"--url", daemon_->url()});
     if (token && !env.count("ADHPACK_TOKEN")) env["ADHPACK_TOKEN"] = kToken;
-    if (!env.count("XDG_CONFIG_HOME")) env["XDG_CONFIG_HOME"] = (*dir_ / "xdg").string();
-    return run(ADHPACK_PATH, args, env);
+    return adhpack_in(*dir_, args, env);
   }
-  static std::string write(const std::string& name, const json& j) {
-    const auto p = *dir_ / name;
-    std::ofstream(p) << j.dump(2);
-    return p.string();
-  }
-  static std::string read(const fs::path& p) {
-    std::ifstream f(p);
-    return {std::istreambuf_iterator<char>(f), {}};
-  }
+  static std::string write(const std::string& name, const json& j) { return write_json(*dir_, name, j); }
+  static std::string read(const fs::path& p) { return slurp(p); }
   std::int64_t submit(const json& spec, const std::string& name) {
     auto r = cli({"--json", "submit", write(name, spec)});
     EXPECT_EQ(r.code, 0) << r.err;

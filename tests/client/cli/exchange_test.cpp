@@ -10,47 +10,25 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <openssl/evp.h>
+#include "bundle/bundle.hpp"
 
-#include <iomanip>
 #include <sstream>
 
 namespace adh::cli_test {
 namespace {
 using nlohmann::json;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), {}};
-}
 void spit(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary | std::ios::trunc) << s; }
-std::string sha256(const std::string& s) {
-  unsigned char d[EVP_MAX_MD_SIZE];
-  unsigned int n = 0;
-  EVP_Digest(s.data(), s.size(), d, &n, EVP_sha256(), nullptr);
-  std::ostringstream h;
-  for (unsigned i = 0; i < n; ++i) h << std::hex << std::setw(2) << std::setfill('0') << int(d[i]);
-  return h.str();
-}
 // Rewrites a file of a bundle and its manifest entry, as someone editing it by hand would.
 void edit_with_checksum(const fs::path& bundle, const std::string& path, const std::string& text) {
   spit(bundle / path, text);
   json m = json::parse(slurp(bundle / "manifest.json"));
   for (auto& f : m["files"])
-    if (f["path"] == path) f["sha256"] = sha256(text), f["bytes"] = text.size();
+    if (f["path"] == path) f["sha256"] = adh::bundle::sha256_hex(text), f["bytes"] = text.size();
   spit(bundle / "manifest.json", m.dump(2));
 }
 
 json collision(int seed) { return {{"scene", "collision"}, {"seed", seed}, {"collision", {{"velocity_m_s", 0.5 + 0.1 * seed}}}}; }
-json small_deposition() {
-  return {{"scene", "deposition"},
-          {"seed", 3},
-          {"particles", {{"count", 20}}},
-          {"fidelity", {{"preset", "draft"}}},
-          {"deposition",
-           {{"adhesion_number", 10}, {"box_side_radii", 5}, {"insertion", "column"}, {"initial_volume_fraction", 0.2},
-            {"max_sim_time_s", 2e-4}}}};
-}
 
 class ExchangeTest : public ::testing::Test {
  protected:
@@ -64,8 +42,7 @@ class ExchangeTest : public ::testing::Test {
   void TearDown() override {
     a_.reset();
     b_.reset();
-    std::error_code ec;
-    if (!HasFailure()) fs::remove_all(dir_, ec);
+    remove_unless_kept(dir_, HasFailure());
   }
   RunResult cli(const Daemon& d, const std::string& token, std::vector<std::string> args) {
     args.insert(args.begin(), {"--url", d.url()});
@@ -92,7 +69,7 @@ class ExchangeTest : public ::testing::Test {
 
 TEST_F(ExchangeTest, ExportFromOneDaemonImportIntoAnotherOnceAndRefuseWhatIsBroken) {
   const auto c1 = submit_wait(collision(1), "lab A"), c2 = submit_wait(collision(2), "lab A");
-  const auto dep = submit_wait(small_deposition(), "lab A bed");
+  const auto dep = submit_wait(adh::test::small_deposition(3), "lab A bed");
   const auto bundle = dir_ / "bundle";
   auto e = on_a({"--json", "export", bundle.string(), "--snapshots"});
   ASSERT_EQ(e.code, 0) << e.err;

@@ -92,9 +92,7 @@ TEST(Quickstart, TakesAFreePortBesideABusyOneAndEndsWithHintsThatWork) {
   wait_until_ready(pid, log, [&] { return run(results[2].str(), {"--url", results[1].str(), "health"}).code == 0; },
                    std::chrono::milliseconds(100));
   const auto listed = run(results[2].str(), {"--json", "results", "--scene", "deposition"}, {{"ADHPACK_URL", results[1].str()}});
-  kill(pid, SIGTERM);
-  int st = 0;
-  waitpid(pid, &st, 0);
+  adh::test::stop_process(pid, SIGTERM);
   ASSERT_EQ(listed.code, 0) << listed.err;
   const json items = json::parse(listed.out);
   ASSERT_EQ(items.size(), 3u) << listed.out;

@@ -59,12 +59,7 @@ class TlsTest : public ::testing::Test {
                      std::chrono::milliseconds(100));
   }
   static void TearDownTestSuite() {
-    if (pid_ > 0) {
-      kill(pid_, SIGTERM);
-      int st = 0;
-      waitpid(pid_, &st, 0);
-      pid_ = -1;
-    }
+    adh::test::stop_process(pid_, SIGTERM);
     if (dir_) {
       std::error_code ec;
       fs::remove_all(*dir_, ec);
@@ -79,14 +74,9 @@ class TlsTest : public ::testing::Test {
   static std::string ca() { return (*dir_ / "ca.pem").string(); }
   // adhpack with an empty config directory, so no user's config file is read.
   static RunResult cli(std::vector<std::string> args, std::map<std::string, std::string> env = {}) {
-    if (!env.count("XDG_CONFIG_HOME")) env["XDG_CONFIG_HOME"] = (*dir_ / "xdg").string();
-    return run(ADHPACK_PATH, args, env);
+    return adhpack_in(*dir_, args, std::move(env));
   }
-  static std::string write(const std::string& name, const json& j) {
-    const auto p = *dir_ / name;
-    std::ofstream(p) << j.dump(2);
-    return p.string();
-  }
+  static std::string write(const std::string& name, const json& j) { return write_json(*dir_, name, j); }
   static std::string add_token(const std::string& name) {
     auto r = run(ADHPACKD_PATH, {"token", "--data", (*dir_ / "data").string(), "add", name});
     EXPECT_EQ(r.code, 0) << r.err;

@@ -1,5 +1,4 @@
 # Server tests: the handler without sockets, and the real daemon on a loopback port.
-find_package(SQLite3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 
 adh_add_gtest(server_handler_test
@@ -9,12 +8,12 @@ adh_add_gtest(server_handler_test
 
 adh_add_gtest(server_dashboard_test
   SOURCES dashboard_test.cpp
-  LIBS adh_server
+  LIBS adh_server adh_test_support
   LABELS server)
 
 adh_add_gtest(server_daemon_test
   SOURCES daemon_test.cpp
-  LIBS adh_eos adh_snapshot nlohmann_json::nlohmann_json Boost::headers SQLite::SQLite3
+  LIBS adh_eos adh_snapshot adh_test_support nlohmann_json::nlohmann_json Boost::headers
   LABELS server
   TIMEOUT 400)
 target_compile_definitions(server_daemon_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>" ADH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -22,7 +21,7 @@ add_dependencies(server_daemon_test adhpackd)
 
 adh_add_gtest(server_store_test
   SOURCES store_test.cpp
-  LIBS adh_server
+  LIBS adh_server adh_test_support
   LABELS server)
 
 adh_add_gtest(server_config_test
@@ -33,7 +32,7 @@ target_compile_definitions(server_config_test PRIVATE ADH_SOURCE_DIR="${CMAKE_SO
 
 adh_add_gtest(server_admin_test
   SOURCES admin_test.cpp
-  LIBS nlohmann_json::nlohmann_json Boost::headers SQLite::SQLite3
+  LIBS adh_test_support nlohmann_json::nlohmann_json Boost::headers
   LABELS server
   TIMEOUT 300)
 target_compile_definitions(server_admin_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
@@ -41,7 +40,7 @@ add_dependencies(server_admin_test adhpackd)
 # Named tokens, submitters and --read-token-required against the real daemon and `adhpackd token`.
 adh_add_gtest(server_auth_test
   SOURCES auth_test.cpp
-  LIBS adh_server Boost::headers
+  LIBS adh_server adh_test_support Boost::headers
   LABELS server
   TIMEOUT 200)
 target_compile_definitions(server_auth_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")

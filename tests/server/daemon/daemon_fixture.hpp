@@ -2,7 +2,9 @@
 // Starts the real `adhpackd serve` on a free loopback port with a temporary data directory,
 // waits for /readyz, and stops it (SIGTERM, or SIGKILL for crash tests).
 #include "tests/server/daemon/http_client.hpp"
-#include "tests/support/daemon_process.hpp"
+#include "tests/support/process.hpp"
+#include "tests/support/scratch.hpp"
+#include "tests/support/specs.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -10,10 +12,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <initializer_list>
+#include <memory>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -45,14 +49,7 @@ class Daemon {
   }
 
   // Returns the exit status (or -1 if it was not running).
-  int stop(int sig = SIGTERM) {
-    if (pid_ <= 0) return -1;
-    kill(pid_, sig);
-    int st = 0;
-    waitpid(pid_, &st, 0);
-    pid_ = -1;
-    return st;
-  }
+  int stop(int sig = SIGTERM) { return stop_process(pid_, sig); }
   bool running() const { return pid_ > 0; }
   pid_t pid() const { return pid_; }
 
@@ -97,32 +94,30 @@ class Daemon {
   pid_t pid_ = -1;
 };
 
-inline std::filesystem::path temp_dir(const std::string& tag) {
-  std::random_device rd;
-  auto p = std::filesystem::temp_directory_path() /
-           ("adhpackd-test-" + tag + "-" + std::to_string(getpid()) + "-" + std::to_string(rd()));
-  std::filesystem::create_directories(p);
-  return p;
-}
-
-// A two-sphere collision finishes in milliseconds.
-inline nlohmann::json collision_spec(int seed = 1) {
-  return {{"scene", "collision"}, {"seed", seed}, {"collision", {{"velocity_m_s", 0.5}}}};
-}
-// A job that outlives any test (a 1000-sphere deposition at full stiffness: hours): tests cancel
-// or interrupt it. It reports progress every 500 steps (a fraction of a second).
-inline nlohmann::json long_spec(int seed = 1) {
-  return {{"scene", "deposition"},
-          {"seed", seed},
-          {"particles", {{"count", 1000}}},
-          {"deposition", {{"adhesion_number", 10}}},
-          {"fidelity", {{"preset", "reference"}}}};
-}
-
-// A job of about a second (a pull-off of 1e7 steps): long enough to be caught running, short enough
-// to finish after a restart.
-inline nlohmann::json medium_spec(int seed = 1) {
-  return {{"scene", "pull_off"}, {"seed", seed}, {"pull_off", {{"pull_steps", 10000000}}}};
-}
+// A test with a scratch directory (dir_) and the daemons it starts: TearDown stops the daemons,
+// then removes the directory, or keeps it and says where when the test failed.
+class DaemonFixture : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = temp_dir(::testing::UnitTest::GetInstance()->current_test_info()->test_suite_name()); }
+  void TearDown() override {
+    daemons_.clear();
+    remove_unless_kept(dir_, HasFailure());
+  }
+  Daemon& start_on(const std::filesystem::path& data, int workers = 2, std::vector<std::string> extra = {}) {
+    daemons_.push_back(std::make_unique<Daemon>(data, std::move(extra)));
+    daemons_.back()->start(workers);
+    return *daemons_.back();
+  }
+  // POSTs a job spec and returns the job's id; the status must be one of `expect` (202 queued,
+  // 200 an identical spec that already ran).
+  static std::int64_t submit_to(const Daemon& d, const nlohmann::json& spec, std::initializer_list<int> expect = {202},
+                                const std::string& query = "") {
+    auto r = d.post("/v1/jobs" + query, spec);
+    EXPECT_NE(std::find(expect.begin(), expect.end(), r.status), expect.end()) << r.status << " " << r.body;
+    return nlohmann::json::parse(r.body).at("id").get<std::int64_t>();
+  }
+  std::filesystem::path dir_;
+  std::vector<std::unique_ptr<Daemon>> daemons_;
+};
 
 }  // namespace adh::test

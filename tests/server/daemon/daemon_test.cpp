@@ -3,12 +3,12 @@
 
 #include "server/config/limits.hpp"
 #include "tests/support/fidelity_study.hpp"
+#include "tests/support/sqlite_query.hpp"
 
 #include "eos/eos.hpp"
 #include "snapshot/snapshot.hpp"
 
 #include <gtest/gtest.h>
-#include <sqlite3.h>
 #include <sys/mount.h>
 #include <sys/resource.h>
 #include <arpa/inet.h>
@@ -29,49 +29,13 @@ using namespace adh::test;
 
 namespace {
 
-class DaemonTest : public ::testing::Test {
+class DaemonTest : public DaemonFixture {
  protected:
-  void SetUp() override { dir_ = temp_dir("daemon"); }
-  void TearDown() override {
-    daemon_.reset();
-    if (!HasFailure()) {
-      std::error_code ec;
-      std::filesystem::remove_all(dir_, ec);
-    } else {
-      std::cerr << "data directory kept: " << dir_ << "\n";
-    }
-  }
-  Daemon& start(int workers = 2, std::vector<std::string> extra = {}) {
-    daemon_ = std::make_unique<Daemon>(dir_, std::move(extra));
-    daemon_->start(workers);
-    return *daemon_;
-  }
+  Daemon& start(int workers = 2, std::vector<std::string> extra = {}) { return start_on(dir_, workers, std::move(extra)); }
   std::int64_t submit(const json& spec, int expect = 202, const std::string& query = "") {
-    auto r = daemon_->post("/v1/jobs" + query, spec);
-    EXPECT_EQ(r.status, expect) << r.body;
-    return json::parse(r.body).at("id").get<std::int64_t>();
+    return submit_to(*daemons_.back(), spec, {expect}, query);
   }
-  std::filesystem::path dir_;
-  std::unique_ptr<Daemon> daemon_;
 };
-
-std::string sql_one(const std::filesystem::path& db, const std::string& sql) {
-  sqlite3* h = nullptr;
-  if (sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) return "open failed";
-  sqlite3_stmt* st = nullptr;
-  std::string out;
-  if (sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr) == SQLITE_OK) {
-    while (sqlite3_step(st) == SQLITE_ROW) {
-      const auto* t = sqlite3_column_text(st, 0);
-      out += (out.empty() ? "" : "\n") + std::string(t ? reinterpret_cast<const char*>(t) : "NULL");
-    }
-  } else {
-    out = sqlite3_errmsg(h);
-  }
-  sqlite3_finalize(st);
-  sqlite3_close(h);
-  return out;
-}
 
 }  // namespace
 
@@ -821,9 +785,7 @@ class SmallTmpfs {
 TEST_F(DaemonTest, FullDiskStrandsNoJobAndSaysSo) {
   SmallTmpfs disk(dir_ / "disk", 16u << 20);
   if (!disk.ok()) GTEST_SKIP() << "cannot mount a tmpfs here (needs root/CAP_SYS_ADMIN)";
-  daemon_ = std::make_unique<Daemon>(dir_ / "disk");
-  auto& d = *daemon_;
-  d.start(1);
+  auto& d = start_on(dir_ / "disk", 1);
   const auto running = submit(long_spec(71));
   d.wait_state(running, "running");
   const auto queued = submit(collision_spec(72));  // the one worker is busy: it waits

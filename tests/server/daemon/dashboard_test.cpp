@@ -12,22 +12,18 @@
 
 #include <cmath>
 #include <cstring>
+#include "tests/support/scratch.hpp"
+
 #include <filesystem>
 #include <fstream>
-#include <random>
 
 using nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Dir {
-  fs::path path = fs::temp_directory_path() / ("adh-dashboard-" + std::to_string(std::random_device{}()));
-  Dir() { fs::create_directories(path); }
-  ~Dir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
+struct Dir : adh::test::TempDir {
+  Dir() : TempDir("dashboard") {}
   void write(const std::string& name, const std::string& text) const { std::ofstream(path / name, std::ios::binary) << text; }
 };
 

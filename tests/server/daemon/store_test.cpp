@@ -1,22 +1,18 @@
 // The ledger on its own: migrations by user_version, start-up recovery, dedup inside submit.
 #include "server/store/ledger.hpp"
+#include "tests/support/scratch.hpp"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <random>
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
 struct TempDb {
-  fs::path dir = fs::temp_directory_path() / ("adh-store-" + std::to_string(std::random_device{}()));
-  TempDb() { fs::create_directories(dir); }
-  ~TempDb() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
+  adh::test::TempDir scratch{"store"};
+  const fs::path& dir = scratch.path;
   fs::path db() const { return dir / "adhpack.sqlite"; }
 };
 adh::store::NewJob job(const std::string& hash) { return {json{{"scene", "collision"}}, hash, 1, "v", "collision"}; }

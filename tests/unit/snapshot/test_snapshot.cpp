@@ -9,6 +9,7 @@
 #include <string>
 
 #include "snapshot/snapshot.hpp"
+#include "tests/support/scratch.hpp"
 
 namespace adh::snapshot {
 namespace {
@@ -31,12 +32,7 @@ Snapshot few_spheres() {
   return s;
 }
 
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("adh_snapshot_" + std::to_string(::getpid()) + "_" +
-                                               ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  TempDir() { fs::create_directories(path); }
-  ~TempDir() { fs::remove_all(path); }
-};
+using adh::test::TempDir;
 
 // ---- raw HDF5 readers, deliberately independent of the library's own reader ----------------
 
