@@ -139,6 +139,31 @@ HttpClient Context::http() const {
 
 std::string Context::whoami() const { return get("/v1/whoami").at("name").get<std::string>(); }
 
+Context::Pages Context::get_pages(const std::string& path, const Query& filters, int limit) const {
+  Pages p;
+  std::string cursor;
+  do {
+    Query q = filters;
+    q.add("limit", std::optional<long long>(std::min(1000, limit - static_cast<int>(p.items.size())))).add("cursor", cursor);
+    nlohmann::json page = get(path + q.str());
+    for (auto& j : page.at("items")) p.items.push_back(std::move(j));
+    cursor = page.contains("next_cursor") && page["next_cursor"].is_string() ? page["next_cursor"].get<std::string>() : "";
+  } while (!cursor.empty() && static_cast<int>(p.items.size()) < limit);
+  p.more = !cursor.empty();
+  return p;
+}
+
+HttpResponse Context::download(const std::string& target) const {
+  HttpResponse r;
+  try {
+    r = http().request_with_timeout("GET", target, kDownloadTimeout, std::size_t{4} << 30);
+  } catch (const TransportError& e) {
+    throw CliError(kExitError, e.what());
+  }
+  if (r.status != 200) throw_http_error(r, "GET " + target);
+  return r;
+}
+
 HttpResponse Context::raw(const std::string& method, const std::string& target, const std::string& body) const {
   try {
     HttpResponse r = http().request(method, target, body);

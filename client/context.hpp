@@ -47,6 +47,15 @@ struct GlobalOptions {
   double connect_timeout_s = 5;
 };
 
+// Query strings: only the parameters that were given.
+struct Query {
+  std::string s;
+  Query& add(const std::string& k, const std::string& v);
+  Query& add(const std::string& k, std::optional<double> v);
+  Query& add(const std::string& k, std::optional<long long> v);
+  std::string str() const { return s.empty() ? "" : "?" + s; }
+};
+
 struct Context {
   GlobalOptions g;
   std::string url;         // resolved
@@ -68,6 +77,15 @@ struct Context {
   nlohmann::json post(const std::string& target, const nlohmann::json& body) const;
   nlohmann::json del(const std::string& target, int* status = nullptr) const;
   HttpResponse raw(const std::string& method, const std::string& target, const std::string& body = "") const;
+  // GET of a listing, page by page (following next_cursor, at most 1000 a page) until `limit`
+  // items: `filters` plus limit and cursor. `more`: the server had more than `limit`.
+  struct Pages {
+    nlohmann::json items = nlohmann::json::array();
+    bool more = false;
+  };
+  Pages get_pages(const std::string& path, const Query& filters, int limit) const;
+  // GET of a large body (a snapshot, up to 4 GiB, kDownloadTimeout): 200 → the reply; anything else → CliError.
+  HttpResponse download(const std::string& target) const;
 };
 
 // Turns a non-2xx reply into a CliError (title, detail and the bad fields of problem+json).
@@ -76,15 +94,6 @@ nlohmann::json parse_reply(const HttpResponse& r, const std::string& what);
 
 // Reads a JSON document from a file ("-" for stdin); errors name the file and the byte.
 nlohmann::json read_json_file(const std::string& path);
-
-// Query strings: only the parameters that were given.
-struct Query {
-  std::string s;
-  Query& add(const std::string& k, const std::string& v);
-  Query& add(const std::string& k, std::optional<double> v);
-  Query& add(const std::string& k, std::optional<long long> v);
-  std::string str() const { return s.empty() ? "" : "?" + s; }
-};
 
 bool stderr_is_tty();
 

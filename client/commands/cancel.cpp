@@ -34,11 +34,9 @@ int run_cancel(const CancelOptions& o, Context& ctx) {
 }  // namespace
 
 void setup_cancel(CLI::App& app, Context& ctx) {
-  auto opt = std::make_shared<CancelOptions>();
-  auto* sub = app.add_subcommand("cancel", "Cancel queued or running jobs (needs the token)");
+  auto [sub, opt] = add_command<CancelOptions>(app, ctx, "cancel", "Cancel queued or running jobs (needs the token)", run_cancel);
   sub->add_option("ID", opt->ids, "job ids")->required()->check(id_check());
   sub->footer(example("  adhpack cancel 12\n  adhpack --token \"$(cat ~/.adhpack-token)\" cancel 12 13"));
-  on_run(sub, ctx, opt, run_cancel);
 }
 
 }  // namespace adh::client

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include <memory>
+#include <utility>
 
 namespace adh::client {
 
@@ -65,10 +66,46 @@ inline void add_submitter_flags(CLI::App* sub, SubmitterFilter& f, const std::st
 // The submitter to filter on: empty for everyone, this token's name for --mine.
 inline std::string submitter_of(const SubmitterFilter& f, const Context& ctx) { return f.mine ? ctx.whoami() : f.by; }
 
-// Registers `run` as what happens after parsing when this subcommand is chosen.
+// What results and export select stored results by (GET /v1/results).
+struct ResultFilterFlags {
+  std::optional<double> ad_min, ad_max, radius_um;
+  std::string fidelity, scene, label;
+  Query& add_to(Query& q) const {
+    q.add("ad_min", ad_min).add("ad_max", ad_max).add("radius_um", radius_um);
+    return q.add("fidelity", fidelity).add("scene", scene).add("label", label);
+  }
+};
+inline void add_result_filter_flags(CLI::App* sub, ResultFilterFlags& f) {
+  sub->add_option("--ad-min", f.ad_min, "adhesion number Ad >= X")->check(CLI::NonNegativeNumber);
+  sub->add_option("--ad-max", f.ad_max, "adhesion number Ad <= Y")->check(CLI::NonNegativeNumber);
+  sub->add_option("--radius-um", f.radius_um, "sphere radius in um (exact)")->check(CLI::PositiveNumber);
+  sub->add_option("--fidelity", f.fidelity, "fidelity preset")->check(CLI::IsMember({"draft", "standard", "reference"}));
+  sub->add_option("--scene", f.scene, "scene")->check(CLI::IsMember({"collision", "pull_off", "deposition"}));
+  sub->add_option("--label", f.label, "only results of jobs with exactly this label");
+}
+
+// The parameters of the EOS theory (docs/eos.md) that eos, mlp and phase-diagram pass on to the
+// server; those not given are left to the server's defaults.
+struct TheoryFlags {
+  std::optional<double> c3, b_mlp, phi_mlp;
+  Query& add_to(Query& q) const { return q.add("c3", c3).add("b_mlp", b_mlp).add("phi_mlp", phi_mlp); }
+};
+// --c3 and --b-mlp, and --phi-mlp where the command takes it.
+inline void add_theory_flags(CLI::App* sub, TheoryFlags& t, bool with_phi_mlp) {
+  sub->add_option("--c3", t.c3, "decay rate c3 of the gap b(Z) (adhesive branch)");
+  sub->add_option("--b-mlp", t.b_mlp, "gap b at Z = 2 (adhesive branch)");
+  if (with_phi_mlp) sub->add_option("--phi-mlp", t.phi_mlp, "phi of the MLP point (default 1/8)");
+}
+
+// Registers subcommand `name` with a fresh Options for its flags and `run(options, ctx)` as what
+// happens once it is chosen; returns the subcommand and the options, for the flags.
 template <class Options, class Run>
-void on_run(CLI::App* sub, Context& ctx, std::shared_ptr<Options> opt, Run run) {
+std::pair<CLI::App*, std::shared_ptr<Options>> add_command(CLI::App& app, Context& ctx, const std::string& name,
+                                                           const std::string& about, Run run) {
+  auto opt = std::make_shared<Options>();
+  auto* sub = app.add_subcommand(name, about);
   sub->callback([&ctx, opt, run] { ctx.run = [&ctx, opt, run] { return run(*opt, ctx); }; });
+  return {sub, opt};
 }
 
 }  // namespace adh::client

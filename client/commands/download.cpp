@@ -17,13 +17,7 @@ int run_download(const DownloadOptions& o, Context& ctx) {
   namespace fs = std::filesystem;
   if (fs::exists(o.out) && !o.force) throw CliError(kExitError, o.out + " exists; pass --force to overwrite it");
   const std::string target = "/v1/results/" + std::to_string(o.id) + "/snapshot";
-  HttpResponse r;
-  try {
-    r = ctx.http().request_with_timeout("GET", target, kDownloadTimeout, std::size_t{4} << 30);
-  } catch (const TransportError& e) {
-    throw CliError(kExitError, e.what());
-  }
-  if (r.status != 200) throw_http_error(r, "GET " + target);
+  const HttpResponse r = ctx.download(target);
   static const std::string kHdf5Magic("\x89HDF\r\n\x1a\n", 8);
   if (r.body.compare(0, kHdf5Magic.size(), kHdf5Magic) != 0)
     note("warning: the snapshot does not start with the HDF5 signature (content type '" + r.content_type() + "')");
@@ -43,13 +37,11 @@ int run_download(const DownloadOptions& o, Context& ctx) {
 }  // namespace
 
 void setup_download(CLI::App& app, Context& ctx) {
-  auto opt = std::make_shared<DownloadOptions>();
-  auto* sub = app.add_subcommand("download", "Download the H5MD snapshot of a deposition run");
+  auto [sub, opt] = add_command<DownloadOptions>(app, ctx, "download", "Download the H5MD snapshot of a deposition run", run_download);
   sub->add_option("ID", opt->id, "job id")->required()->check(id_check());
   sub->add_option("-o,--output", opt->out, "file to write (FILE.h5)")->required();
   sub->add_flag("--force,-f", opt->force, "overwrite FILE if it exists");
   sub->footer(example("  adhpack download 12 -o run12.h5 && h5ls -r run12.h5"));
-  on_run(sub, ctx, opt, run_download);
 }
 
 }  // namespace adh::client

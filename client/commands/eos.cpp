@@ -11,7 +11,8 @@ using nlohmann::json;
 struct EosOptions {
   std::string branch = "adhesive";
   std::optional<long long> points;
-  std::optional<double> z_min, z_max, c3, b_mlp;
+  std::optional<double> z_min, z_max;
+  TheoryFlags theory;  // no --phi-mlp: the curve does not depend on it
   bool no_stored = false;
 };
 
@@ -30,13 +31,13 @@ std::optional<double> phi_at(const json& pts, double z) {
 int run_eos(const EosOptions& o, Context& ctx) {
   Query q;
   q.add("branch", o.branch).add("points", o.points).add("z_min", o.z_min).add("z_max", o.z_max);
-  q.add("c3", o.c3).add("b_mlp", o.b_mlp);
+  o.theory.add_to(q);
   json e = ctx.get("/v1/eos" + q.str());
   const json& pts = e.at("points");
   json stored = json::array();
   if (!o.no_stored) {
     Query pq;
-    if (o.branch == "adhesive") pq.add("c3", o.c3).add("b_mlp", o.b_mlp);
+    if (o.branch == "adhesive") o.theory.add_to(pq);
     json pd = ctx.get("/v1/phase-diagram" + pq.str());
     for (const auto& s : pd.value("stored", json::array())) {
       json row = s;
@@ -77,17 +78,14 @@ int run_eos(const EosOptions& o, Context& ctx) {
 }  // namespace
 
 void setup_eos(CLI::App& app, Context& ctx) {
-  auto opt = std::make_shared<EosOptions>();
-  auto* sub = app.add_subcommand("eos", "The equation of state phi(Z), with the stored runs beside it");
+  auto [sub, opt] = add_command<EosOptions>(app, ctx, "eos", "The equation of state phi(Z), with the stored runs beside it", run_eos);
   sub->add_option("--branch", opt->branch, "adhesive or frictional")->check(CLI::IsMember({"adhesive", "frictional"}))->capture_default_str();
   sub->add_option("--points", opt->points, "points on the curve")->check(CLI::Range(2, 2001));
   sub->add_option("--z-min", opt->z_min, "smallest Z");
   sub->add_option("--z-max", opt->z_max, "largest Z");
-  sub->add_option("--c3", opt->c3, "decay rate of the gap b(Z) (adhesive)");
-  sub->add_option("--b-mlp", opt->b_mlp, "gap at Z = 2 (adhesive)");
+  add_theory_flags(sub, opt->theory, false);
   sub->add_flag("--no-stored", opt->no_stored, "only the curve");
   sub->footer(example("  adhpack eos --points 9\n  adhpack eos --branch frictional --csv"));
-  on_run(sub, ctx, opt, run_eos);
 }
 
 }  // namespace adh::client

@@ -12,24 +12,16 @@ using nlohmann::json;
 
 struct ExportOptions {
   std::string dest;
-  std::optional<double> ad_min, ad_max, radius_um;
-  std::string fidelity, scene, label;
+  ResultFilterFlags filter;
   bool snapshots = false;
   int limit = static_cast<int>(bundle::kMaxRecords);
 };
 
 std::vector<std::int64_t> selected_ids(const ExportOptions& o, Context& ctx) {
+  Query q;
   std::vector<std::int64_t> ids;
-  std::string cursor;
-  do {
-    Query q;
-    q.add("ad_min", o.ad_min).add("ad_max", o.ad_max).add("radius_um", o.radius_um);
-    q.add("fidelity", o.fidelity).add("scene", o.scene).add("label", o.label);
-    q.add("limit", std::optional<long long>(std::min(1000, o.limit - static_cast<int>(ids.size())))).add("cursor", cursor);
-    const json page = ctx.get("/v1/results" + q.str());
-    for (const auto& r : page.at("items")) ids.push_back(r.at("job_id").get<std::int64_t>());
-    cursor = page.contains("next_cursor") && page["next_cursor"].is_string() ? page["next_cursor"].get<std::string>() : "";
-  } while (!cursor.empty() && static_cast<int>(ids.size()) < o.limit);
+  for (const auto& r : ctx.get_pages("/v1/results", o.filter.add_to(q), o.limit).items)
+    ids.push_back(r.at("job_id").get<std::int64_t>());
   return ids;
 }
 
@@ -65,14 +57,7 @@ int run_export(const ExportOptions& o, Context& ctx) {
         if (record[k].is_null() && job["origin"].contains(k)) record[k] = job["origin"][k];
     }
     if (o.snapshots && res.value("has_snapshot", false)) {
-      const std::string target = "/v1/results/" + sid + "/snapshot";
-      HttpResponse r;
-      try {
-        r = ctx.http().request_with_timeout("GET", target, kDownloadTimeout, std::size_t{4} << 30);
-      } catch (const TransportError& e) {
-        throw CliError(kExitError, e.what());
-      }
-      if (r.status != 200) throw_http_error(r, "GET " + target);
+      HttpResponse r = ctx.download("/v1/results/" + sid + "/snapshot");
       const std::string path = std::string(bundle::kSnapshotDir) + "/" + sid + ".h5";
       record["snapshot"] = path;
       snapshots[path] = std::move(r.body);
@@ -94,22 +79,15 @@ int run_export(const ExportOptions& o, Context& ctx) {
 }  // namespace
 
 void setup_export(CLI::App& app, Context& ctx) {
-  auto opt = std::make_shared<ExportOptions>();
-  auto* sub = app.add_subcommand("export", "Write stored results (with spec, hash, code version, provenance) as a bundle");
+  auto [sub, opt] = add_command<ExportOptions>(app, ctx, "export", "Write stored results (with spec, hash, code version, provenance) as a bundle", run_export);
   sub->add_option("DEST", opt->dest, "a new directory for the bundle")->required();
-  sub->add_option("--ad-min", opt->ad_min, "adhesion number Ad >= X")->check(CLI::NonNegativeNumber);
-  sub->add_option("--ad-max", opt->ad_max, "adhesion number Ad <= Y")->check(CLI::NonNegativeNumber);
-  sub->add_option("--radius-um", opt->radius_um, "sphere radius in um (exact)")->check(CLI::PositiveNumber);
-  sub->add_option("--fidelity", opt->fidelity, "fidelity preset")->check(CLI::IsMember({"draft", "standard", "reference"}));
-  sub->add_option("--scene", opt->scene, "scene")->check(CLI::IsMember({"collision", "pull_off", "deposition"}));
-  sub->add_option("--label", opt->label, "only results of jobs with exactly this label");
+  add_result_filter_flags(sub, opt->filter);
   sub->add_flag("--snapshots", opt->snapshots, "include the H5MD snapshots of depositions");
   sub->add_option("--limit", opt->limit, "at most this many results")
       ->check(CLI::Range(1, static_cast<int>(bundle::kMaxRecords)))
       ->capture_default_str();
   sub->footer(example("  adhpack export silica-5um --label 'silica 5 um' --snapshots\n"
                       "  adhpack --url http://other-lab:8080 export their-runs --scene deposition"));
-  on_run(sub, ctx, opt, run_export);
 }
 
 }  // namespace adh::client

@@ -29,10 +29,8 @@ int run_health(const HealthOptions&, Context& ctx) {
 }  // namespace
 
 void setup_health(CLI::App& app, Context& ctx) {
-  auto opt = std::make_shared<HealthOptions>();
-  auto* sub = app.add_subcommand("health", "Is the daemon up and ready? (its version and workers)");
+  auto [sub, opt] = add_command<HealthOptions>(app, ctx, "health", "Is the daemon up and ready? (its version and workers)", run_health);
   sub->footer(example("  adhpack health\n  ADHPACK_URL=http://node7:8080 adhpack health --json"));
-  on_run(sub, ctx, opt, run_health);
 }
 
 }  // namespace adh::client

@@ -34,12 +34,10 @@ int run_import(const ImportOptions& o, Context& ctx) {
 }  // namespace
 
 void setup_import(CLI::App& app, Context& ctx) {
-  auto opt = std::make_shared<ImportOptions>();
-  auto* sub = app.add_subcommand("import", "Merge a results bundle (adhpack export, adhpackd run --out) into the server");
+  auto [sub, opt] = add_command<ImportOptions>(app, ctx, "import", "Merge a results bundle (adhpack export, adhpackd run --out) into the server", run_import);
   sub->add_option("BUNDLE", opt->bundle, "a bundle directory")->required();
   sub->footer(example("  adhpackd run spec.json --out laptop-run && adhpack import laptop-run\n"
                       "  adhpack --url http://other-lab:8080 export theirs && adhpack import theirs"));
-  on_run(sub, ctx, opt, run_import);
 }
 
 }  // namespace adh::client

@@ -16,16 +16,9 @@ struct ListOptions {
 
 int run_list(const ListOptions& o, Context& ctx) {
   const std::string submitter = submitter_of(o.who, ctx);
-  json items = json::array();
-  std::string cursor;
-  do {
-    Query q;
-    q.add("submitter", submitter).add("state", o.state).add("sweep_id", o.sweep_id).add("label", o.label).add("limit", std::optional<long long>(std::min(1000, o.limit - static_cast<int>(items.size()))));
-    q.add("cursor", cursor);
-    json page = ctx.get("/v1/jobs" + q.str());
-    for (auto& j : page.at("items")) items.push_back(std::move(j));
-    cursor = page.contains("next_cursor") && page["next_cursor"].is_string() ? page["next_cursor"].get<std::string>() : "";
-  } while (!cursor.empty() && static_cast<int>(items.size()) < o.limit);
+  Query q;
+  q.add("submitter", submitter).add("state", o.state).add("sweep_id", o.sweep_id).add("label", o.label);
+  const auto [items, more] = ctx.get_pages("/v1/jobs", q, o.limit);
   if (ctx.format() == Format::json) return print_json(items), kExitOk;
   Table t{{"id", "state", "scene", "sweep", "label", "created", "submitter", "progress", "error"}, {}};
   for (const auto& j : items) {
@@ -36,14 +29,13 @@ int run_list(const ListOptions& o, Context& ctx) {
                       cell_at(j, "/label"), cell_at(j, "/created_at"), cell_at(j, "/submitter"), prog, cell_at(j, "/error")});
   }
   print_table(t, ctx.format());
-  if (!cursor.empty()) note("more jobs than --limit " + std::to_string(o.limit) + "; raise --limit to see them");
+  if (more) note("more jobs than --limit " + std::to_string(o.limit) + "; raise --limit to see them");
   return kExitOk;
 }
 }  // namespace
 
 void setup_list(CLI::App& app, Context& ctx) {
-  auto opt = std::make_shared<ListOptions>();
-  auto* sub = app.add_subcommand("list", "List jobs, oldest first (the server lists them in id order)");
+  auto [sub, opt] = add_command<ListOptions>(app, ctx, "list", "List jobs, oldest first (the server lists them in id order)", run_list);
   sub->add_option("--state", opt->state, "only jobs in this state")
       ->check(CLI::IsMember({"queued", "running", "succeeded", "failed", "cancelled"}));
   sub->add_option("--sweep", opt->sweep_id, "only jobs of this sweep")->check(id_check());
@@ -51,7 +43,6 @@ void setup_list(CLI::App& app, Context& ctx) {
   add_submitter_flags(sub, opt->who, "jobs");
   sub->add_option("--limit", opt->limit, "at most this many jobs")->check(CLI::Range(1, 1000000))->capture_default_str();
   sub->footer(example("  adhpack list --state running\n  adhpack list --sweep 3 --csv\n  adhpack list --label 'silica 5 um'"));
-  on_run(sub, ctx, opt, run_list);
 }
 
 }  // namespace adh::client

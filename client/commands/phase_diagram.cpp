@@ -9,13 +9,13 @@ namespace {
 using nlohmann::json;
 
 struct PhaseOptions {
-  std::optional<double> c3, b_mlp, phi_mlp;
+  TheoryFlags theory;
   std::optional<long long> points;
 };
 
 int run_phase(const PhaseOptions& o, Context& ctx) {
   Query q;
-  q.add("c3", o.c3).add("b_mlp", o.b_mlp).add("phi_mlp", o.phi_mlp).add("points", o.points);
+  o.theory.add_to(q).add("points", o.points);
   json d = ctx.get("/v1/phase-diagram" + q.str());
   if (ctx.format() == Format::json) return print_json(d), kExitOk;
   Table t{{"series", "z", "phi", "b", "job_id", "ad"}, {}};
@@ -39,14 +39,10 @@ int run_phase(const PhaseOptions& o, Context& ctx) {
 }  // namespace
 
 void setup_phase_diagram(CLI::App& app, Context& ctx) {
-  auto opt = std::make_shared<PhaseOptions>();
-  auto* sub = app.add_subcommand("phase-diagram", "The phi-Z phase diagram: branches, RLP/RCP/MLP and stored runs");
-  sub->add_option("--c3", opt->c3, "decay rate of the gap b(Z)");
-  sub->add_option("--b-mlp", opt->b_mlp, "gap at Z = 2");
-  sub->add_option("--phi-mlp", opt->phi_mlp, "phi of the MLP point");
+  auto [sub, opt] = add_command<PhaseOptions>(app, ctx, "phase-diagram", "The phi-Z phase diagram: branches, RLP/RCP/MLP and stored runs", run_phase);
+  add_theory_flags(sub, opt->theory, true);
   sub->add_option("--points", opt->points, "points on the adhesive branch")->check(CLI::Range(2, 2001));
   sub->footer(example("  adhpack phase-diagram\n  adhpack phase-diagram --csv > phase.csv"));
-  on_run(sub, ctx, opt, run_phase);
 }
 
 }  // namespace adh::client

@@ -17,7 +17,8 @@ using nlohmann::json;
 
 struct PlotOptions {
   std::string kind, out;
-  std::optional<double> c3, b_mlp, radius_um;
+  TheoryFlags theory;  // no --phi-mlp: neither plotted curve depends on it
+  std::optional<double> radius_um;
   std::string fidelity;
 };
 
@@ -104,7 +105,7 @@ std::string plot_ad(const PlotOptions& o, const Context& ctx, std::size_t& n) {
 
 std::string plot_eos(const PlotOptions& o, const Context& ctx, std::size_t& n) {
   Query q;
-  q.add("c3", o.c3).add("b_mlp", o.b_mlp);
+  o.theory.add_to(q);
   const json adh = ctx.get("/v1/eos" + (Query(q).add("points", std::optional<long long>(201))).str());
   const json fric = ctx.get("/v1/eos?branch=frictional&points=101");
   const json pd = ctx.get("/v1/phase-diagram" + q.str());
@@ -123,7 +124,7 @@ std::string plot_eos(const PlotOptions& o, const Context& ctx, std::size_t& n) {
 
 std::string plot_phase(const PlotOptions& o, const Context& ctx, std::size_t& n) {
   Query q;
-  q.add("c3", o.c3).add("b_mlp", o.b_mlp);
+  o.theory.add_to(q);
   const json d = ctx.get("/v1/phase-diagram" + q.str());
   svg::Panel p{"phase diagram", "packing fraction \xcf\x86", "mean coordination number Z", false, {}};
   const char* colors[] = {"#1f77b4", "#7f7f7f", "#9467bd"};
@@ -167,16 +168,13 @@ int run_plot(const PlotOptions& o, Context& ctx) {
 }  // namespace
 
 void setup_plot(CLI::App& app, Context& ctx) {
-  auto opt = std::make_shared<PlotOptions>();
-  auto* sub = app.add_subcommand("plot", "Write an SVG plot: eos (EOS + stored runs + MLP), ad (phi(Ad), Z(Ad)), phase");
+  auto [sub, opt] = add_command<PlotOptions>(app, ctx, "plot", "Write an SVG plot: eos (EOS + stored runs + MLP), ad (phi(Ad), Z(Ad)), phase", run_plot);
   sub->add_option("KIND", opt->kind, "eos, ad or phase")->required()->check(CLI::IsMember({"eos", "ad", "phase"}));
   sub->add_option("-o,--output", opt->out, "SVG file to write")->required();
-  sub->add_option("--c3", opt->c3, "c3 of the theory curve (eos, phase)");
-  sub->add_option("--b-mlp", opt->b_mlp, "gap at Z = 2 (eos, phase)");
+  add_theory_flags(sub, opt->theory, false);  // used by the eos and phase plots
   sub->add_option("--radius-um", opt->radius_um, "only runs of this radius (ad)")->check(CLI::PositiveNumber);
   sub->add_option("--fidelity", opt->fidelity, "only runs of this fidelity (ad)")->check(CLI::IsMember({"draft", "standard", "reference"}));
   sub->footer(example("  adhpack plot ad -o phi_z_vs_ad.svg\n  adhpack plot eos -o eos.svg\n  adhpack plot phase -o phase.svg"));
-  on_run(sub, ctx, opt, run_plot);
 }
 
 }  // namespace adh::client

@@ -9,18 +9,16 @@ namespace {
 using nlohmann::json;
 
 struct ResultsOptions {
-  std::optional<double> ad_min, ad_max, radius_um, w, w_min, w_max;
-  std::string fidelity, scene, label;
+  ResultFilterFlags filter;
+  std::optional<double> w, w_min, w_max;
   SubmitterFilter who;
   int limit = 1000;
 };
 
 Query filters(const ResultsOptions& o, const std::string& submitter) {
   Query q;
-  q.add("submitter", submitter);
-  q.add("ad_min", o.ad_min).add("ad_max", o.ad_max).add("radius_um", o.radius_um);
+  o.filter.add_to(q.add("submitter", submitter));
   q.add("work_of_adhesion_mJ_m2", o.w).add("work_of_adhesion_min", o.w_min).add("work_of_adhesion_max", o.w_max);
-  q.add("fidelity", o.fidelity).add("scene", o.scene).add("label", o.label);
   return q;
 }
 
@@ -41,15 +39,7 @@ int run_results(const ResultsOptions& o, Context& ctx) {
     if (!r.header("x-next-cursor").empty()) note("more results than --limit " + std::to_string(o.limit));
     return kExitOk;
   }
-  json items = json::array();
-  std::string cursor;
-  do {
-    Query q = filters(o, submitter);
-    q.add("limit", std::optional<long long>(std::min(1000, o.limit - static_cast<int>(items.size())))).add("cursor", cursor);
-    json page = ctx.get("/v1/results" + q.str());
-    for (auto& j : page.at("items")) items.push_back(std::move(j));
-    cursor = page.contains("next_cursor") && page["next_cursor"].is_string() ? page["next_cursor"].get<std::string>() : "";
-  } while (!cursor.empty() && static_cast<int>(items.size()) < o.limit);
+  const auto [items, more] = ctx.get_pages("/v1/results", filters(o, submitter), o.limit);
   if (ctx.format() == Format::json) return print_json(items), kExitOk;
   // A deposition whose bed has no measurement slab has no φ or Z; the note says why, in place of
   // blank columns (docs/physics.md (5.1)).
@@ -68,29 +58,22 @@ int run_results(const ResultsOptions& o, Context& ctx) {
                       cell_at(r, "/label"), cell_at(r, "/submitter"), why});
   }
   print_table(t, ctx.format());
-  if (!cursor.empty()) note("more results than --limit " + std::to_string(o.limit) + "; raise --limit to see them");
+  if (more) note("more results than --limit " + std::to_string(o.limit) + "; raise --limit to see them");
   return kExitOk;
 }
 }  // namespace
 
 void setup_results(CLI::App& app, Context& ctx) {
-  auto opt = std::make_shared<ResultsOptions>();
-  auto* sub = app.add_subcommand("results", "Stored results: packing fraction phi and coordination Z per run");
-  sub->add_option("--ad-min", opt->ad_min, "adhesion number Ad >= X")->check(CLI::NonNegativeNumber);
-  sub->add_option("--ad-max", opt->ad_max, "adhesion number Ad <= Y")->check(CLI::NonNegativeNumber);
-  sub->add_option("--radius-um", opt->radius_um, "sphere radius in um (exact)")->check(CLI::PositiveNumber);
+  auto [sub, opt] = add_command<ResultsOptions>(app, ctx, "results", "Stored results: packing fraction phi and coordination Z per run", run_results);
+  add_result_filter_flags(sub, opt->filter);
   sub->add_option("--w", opt->w, "work of adhesion in mJ/m^2 (exact)")->check(CLI::NonNegativeNumber);
   sub->add_option("--w-min", opt->w_min, "work of adhesion >= (mJ/m^2)")->check(CLI::NonNegativeNumber);
   sub->add_option("--w-max", opt->w_max, "work of adhesion <= (mJ/m^2)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--fidelity", opt->fidelity, "fidelity preset")->check(CLI::IsMember({"draft", "standard", "reference"}));
-  sub->add_option("--scene", opt->scene, "scene")->check(CLI::IsMember({"collision", "pull_off", "deposition"}));
-  sub->add_option("--label", opt->label, "only results of jobs with exactly this label");
   add_submitter_flags(sub, opt->who, "results of jobs");
   sub->add_option("--limit", opt->limit, "at most this many results")->check(CLI::Range(1, 100000))->capture_default_str();
   sub->footer(example("  adhpack results --scene deposition --ad-min 1 --ad-max 100\n"
                       "  adhpack results --radius-um 5 --csv > phi_z.csv\n"
                       "  adhpack results --mine\n  adhpack results --by alice"));
-  on_run(sub, ctx, opt, run_results);
 }
 
 }  // namespace adh::client

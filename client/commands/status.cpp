@@ -34,12 +34,10 @@ int run_status(const StatusOptions& o, Context& ctx) {
 }  // namespace
 
 void setup_status(CLI::App& app, Context& ctx) {
-  auto opt = std::make_shared<StatusOptions>();
-  auto* sub = app.add_subcommand("status", "Show one job (state, progress, result summary)");
+  auto [sub, opt] = add_command<StatusOptions>(app, ctx, "status", "Show one job (state, progress, result summary)", run_status);
   sub->add_option("ID", opt->id, "job id (sweep id with --sweep)")->required()->check(id_check());
   sub->add_flag("--sweep", opt->sweep, "ID is a sweep: show its jobs' counts by state");
   sub->footer(example("  adhpack status 12\n  adhpack status 3 --sweep --json"));
-  on_run(sub, ctx, opt, run_status);
 }
 
 }  // namespace adh::client

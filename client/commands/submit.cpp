@@ -90,8 +90,7 @@ int run_submit(const SubmitOptions& o, Context& ctx) {
 }  // namespace
 
 void setup_submit(CLI::App& app, Context& ctx) {
-  auto opt = std::make_shared<SubmitOptions>();
-  auto* sub = app.add_subcommand("submit", "Submit one job spec (JSON, see schemas/v1/job_spec.schema.json)");
+  auto [sub, opt] = add_command<SubmitOptions>(app, ctx, "submit", "Submit one job spec (JSON, see schemas/v1/job_spec.schema.json)", run_submit);
   sub->add_option("SPEC", opt->spec, "job spec file, or - for stdin")->required();
   add_submit_flags(sub, opt->flags, "wait for the job, then print its result", "run again even if an identical spec already ran");
   sub->add_option("--label", opt->label, "free text for the lab, stored with the job (replaces the spec's label)");
@@ -101,7 +100,6 @@ void setup_submit(CLI::App& app, Context& ctx) {
       "  adhpack submit collision.json --wait\n"
       "  adhpack submit examples/demo-sweep.json --dry-run\n"
       "  adhpack submit examples/deposition-draft.json --json | jq .id"));
-  on_run(sub, ctx, opt, run_submit);
 }
 
 }  // namespace adh::client

@@ -78,14 +78,12 @@ int run_sweep(const SweepOptions& o, Context& ctx) {
 }  // namespace
 
 void setup_sweep(CLI::App& app, Context& ctx) {
-  auto opt = std::make_shared<SweepOptions>();
-  auto* sub = app.add_subcommand("sweep", "Submit a sweep: a base spec over Ad values, radii and replicas");
+  auto [sub, opt] = add_command<SweepOptions>(app, ctx, "sweep", "Submit a sweep: a base spec over Ad values, radii and replicas", run_sweep);
   sub->add_option("SWEEP", opt->file, "sweep request file (schemas/v1/sweep_request.schema.json), or -")->required();
   add_submit_flags(sub, opt->flags, "wait for every job, then print phi and Z per job", "run again the jobs whose identical spec already ran");
   sub->footer(example(
       "  adhpack sweep examples/demo-sweep.json --wait\n"
       "  # demo-sweep.json: {\"base\": {\"scene\": \"deposition\", ...}, \"axes\": {\"adhesion_number\": [0.5, 5, 50]}}"));
-  on_run(sub, ctx, opt, run_sweep);
 }
 
 }  // namespace adh::client

@@ -19,14 +19,12 @@ int run_wait(const WaitOptions& o, Context& ctx) {
 }  // namespace
 
 void setup_wait(CLI::App& app, Context& ctx) {
-  auto opt = std::make_shared<WaitOptions>();
-  auto* sub = app.add_subcommand("wait", "Wait for jobs to finish (exit 3 if one failed or was cancelled)");
+  auto [sub, opt] = add_command<WaitOptions>(app, ctx, "wait", "Wait for jobs to finish (exit 3 if one failed or was cancelled)", run_wait);
   sub->add_option("ID", opt->ids, "job ids")->required()->check(id_check());
   sub->add_option("--wait-timeout", opt->timeout_s, "give up after this many seconds (0: never; exit 1)");
   sub->add_flag("--quiet,-q", opt->quiet, "no progress output");
   sub->footer(example("  adhpack wait 12 13 14\n  adhpack wait 12 2> progress.log   # plain progress lines\n"
                       "Ctrl-C stops waiting (exit 130); the jobs keep running."));
-  on_run(sub, ctx, opt, run_wait);
 }
 
 }  // namespace adh::client
