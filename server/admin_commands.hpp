@@ -5,6 +5,7 @@
 // summary on stdout, messages on stderr, and exit 0, 2 for a refusal (bad input, directory in
 // use, a corrupt or foreign file) or 1 for any other failure.
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace CLI {
@@ -26,6 +27,11 @@ struct DataDirOption {
   std::filesystem::path resolve() const;
 };
 void add_data_dir_options(CLI::App* cmd, DataDirOption& o);
+
+// Registers `adhpackd NAME` with --data/--config into `dir` and `run` as its exit code; an
+// exception `run` lets out is a refusal: "adhpackd NAME: what" on stderr, kAdminExitRefused.
+CLI::App* add_admin_command(CLI::App& app, int& exit_code, const std::string& name, const std::string& about,
+                            DataDirOption& dir, std::function<int()> run);
 
 inline constexpr int kAdminExitOk = 0;
 inline constexpr int kAdminExitFailed = 1;

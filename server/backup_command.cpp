@@ -29,6 +29,21 @@ void add_data_dir_options(CLI::App* cmd, DataDirOption& o) {
       ->check(CLI::ExistingFile);
 }
 
+CLI::App* add_admin_command(CLI::App& app, int& exit_code, const std::string& name, const std::string& about,
+                            DataDirOption& dir, std::function<int()> run) {
+  auto* cmd = app.add_subcommand(name, about);
+  add_data_dir_options(cmd, dir);
+  cmd->callback([name, run = std::move(run), &exit_code] {
+    try {
+      exit_code = run();
+    } catch (const std::exception& e) {
+      std::cerr << "adhpackd " << name << ": " << e.what() << "\n";
+      exit_code = kAdminExitRefused;
+    }
+  });
+  return cmd;
+}
+
 namespace {
 struct BackupOptions {
   DataDirOption dir;
@@ -36,32 +51,26 @@ struct BackupOptions {
 };
 
 int run_backup(const BackupOptions& o) {
-  try {
-    const auto data = o.dir.resolve();
-    const auto s = store::backup_data_dir(data, o.dest);
-    std::cout << s.to_json().dump(2) << std::endl;
-    std::cerr << "adhpackd backup: " << s.results << " result(s), " << s.jobs << " job(s) and " << s.snapshots
-              << " snapshot(s) of " << data.string() << " in " << o.dest.string() << " (integrity_check: " << s.integrity
-              << ")\n";
-    if (s.snapshots_missing > 0)
-      std::cerr << "adhpackd backup: warning: " << s.snapshots_missing
-                << " snapshot(s) named by results were already missing from the data directory\n";
-    return s.integrity == "ok" ? kAdminExitOk : kAdminExitFailed;
-  } catch (const std::exception& e) {
-    std::cerr << "adhpackd backup: " << e.what() << "\n";
-    return kAdminExitRefused;
-  }
+  const auto data = o.dir.resolve();
+  const auto s = store::backup_data_dir(data, o.dest);
+  std::cout << s.to_json().dump(2) << std::endl;
+  std::cerr << "adhpackd backup: " << s.results << " result(s), " << s.jobs << " job(s) and " << s.snapshots
+            << " snapshot(s) of " << data.string() << " in " << o.dest.string() << " (integrity_check: " << s.integrity
+            << ")\n";
+  if (s.snapshots_missing > 0)
+    std::cerr << "adhpackd backup: warning: " << s.snapshots_missing
+              << " snapshot(s) named by results were already missing from the data directory\n";
+  return s.integrity == "ok" ? kAdminExitOk : kAdminExitFailed;
 }
 }  // namespace
 
 void add_backup_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<BackupOptions>();
-  auto* cmd = app.add_subcommand("backup", "Copy the ledger and its snapshots to DEST while the daemon serves");
+  auto* cmd = add_admin_command(app, exit_code, "backup", "Copy the ledger and its snapshots to DEST while the daemon serves",
+                                opt->dir, [opt] { return run_backup(*opt); });
   cmd->add_option("dest", opt->dest, "a new (or empty) directory for the backup")->required();
-  add_data_dir_options(cmd, opt->dir);
   cmd->footer("Example:\n  adhpackd backup --config /etc/adhpack/adhpackd.json /srv/backup/adhpack-$(date +%F)\n"
               "Restore with `adhpackd restore BACKUP --data NEW_DIR` (the daemon stopped, or on another directory).");
-  cmd->callback([opt, &exit_code] { exit_code = run_backup(*opt); });
 }
 
 }  // namespace adh::server

@@ -51,12 +51,11 @@ int run_import(const ImportOptions& o) {
 
 void add_import_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<ImportOptions>();
-  auto* cmd = app.add_subcommand("import", "Merge a results bundle into a data directory (the daemon stopped)");
+  auto* cmd = add_admin_command(app, exit_code, "import", "Merge a results bundle into a data directory (the daemon stopped)",
+                                opt->dir, [opt] { return run_import(*opt); });
   cmd->add_option("bundle", opt->bundle, "a bundle directory (adhpack export, adhpackd run --out)")->required();
-  add_data_dir_options(cmd, opt->dir);
   cmd->footer("Example:\n  adhpackd import laptop-runs --data /var/lib/adhpack\n"
               "With the daemon serving that directory, use `adhpack import BUNDLE` instead.");
-  cmd->callback([opt, &exit_code] { exit_code = run_import(*opt); });
 }
 
 }  // namespace adh::server

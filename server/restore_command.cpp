@@ -20,38 +20,32 @@ struct RestoreOptions {
 };
 
 int run_restore(const RestoreOptions& o) {
-  try {
-    if (o.check_only) {
-      const auto s = store::check_backup(o.backup);
-      std::cout << s.to_json().dump(2) << std::endl;
-      return s.snapshots_missing == 0 ? kAdminExitOk : kAdminExitFailed;
-    }
-    const auto data = o.dir.resolve();
-    std::filesystem::create_directories(data);
-    DataDirLock lock(data);
-    const auto s = store::restore_data_dir(o.backup, data);
+  if (o.check_only) {
+    const auto s = store::check_backup(o.backup);
     std::cout << s.to_json().dump(2) << std::endl;
-    std::cerr << "adhpackd restore: " << s.results << " result(s), " << s.jobs << " job(s) and " << s.snapshots
-              << " snapshot(s) in " << data.string() << " (schema version " << s.schema_version
-              << ", integrity_check: " << s.integrity << "); start the daemon on it\n";
-    return kAdminExitOk;
-  } catch (const std::exception& e) {
-    std::cerr << "adhpackd restore: " << e.what() << "\n";
-    return kAdminExitRefused;
+    return s.snapshots_missing == 0 ? kAdminExitOk : kAdminExitFailed;
   }
+  const auto data = o.dir.resolve();
+  std::filesystem::create_directories(data);
+  DataDirLock lock(data);
+  const auto s = store::restore_data_dir(o.backup, data);
+  std::cout << s.to_json().dump(2) << std::endl;
+  std::cerr << "adhpackd restore: " << s.results << " result(s), " << s.jobs << " job(s) and " << s.snapshots
+            << " snapshot(s) in " << data.string() << " (schema version " << s.schema_version
+            << ", integrity_check: " << s.integrity << "); start the daemon on it\n";
+  return kAdminExitOk;
 }
 }  // namespace
 
 void add_restore_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<RestoreOptions>();
-  auto* cmd = app.add_subcommand("restore", "Restore a backup into a data directory that holds no ledger");
+  auto* cmd = add_admin_command(app, exit_code, "restore", "Restore a backup into a data directory that holds no ledger",
+                                opt->dir, [opt] { return run_restore(*opt); });
   cmd->add_option("backup", opt->backup, "a directory written by `adhpackd backup`")->required()->check(CLI::ExistingDirectory);
-  add_data_dir_options(cmd, opt->dir);
   cmd->add_flag("--check", opt->check_only, "only check the backup (integrity, schema version, snapshots); write nothing");
   cmd->footer("Example:\n  systemctl stop adhpackd && mv /var/lib/adhpack /var/lib/adhpack.old\n"
               "  adhpackd restore /srv/backup/adhpack-2026-12-15 --data /var/lib/adhpack && chown -R adhpack: /var/lib/adhpack\n"
               "  systemctl start adhpackd");
-  cmd->callback([opt, &exit_code] { exit_code = run_restore(*opt); });
 }
 
 }  // namespace adh::server
