@@ -4,7 +4,8 @@
 # adh_scene links adh_api (nlohmann JSON, the schema through valijson, OpenSSL for the spec hash)
 # publicly, and adh_analysis (voro++) and adh_snapshot (the only module that includes HDF5)
 # privately. adh_eos stands alone (standard library only); so does adh_bundle (the results-exchange
-# format: JSON + OpenSSL's SHA-256), for the client and the daemon. No module here links the server.
+# format: JSON + OpenSSL's SHA-256, through the header-only api/sha256.hpp that the spec hash and
+# the server's token hashes use too), for the client and the daemon. No module here links the server.
 set(ADH_SKIP_MODULES "" CACHE STRING "Modules to leave out (developer builds of a partial tree)")
 foreach(module core contact eos api analysis snapshot scene bundle)
   if(NOT module IN_LIST ADH_SKIP_MODULES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)

@@ -1,14 +1,11 @@
 #include "api/job_spec.hpp"
 
 #include "api/schema.hpp"
-
-#include <openssl/evp.h>
+#include "api/sha256.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <cmath>
-#include <iomanip>
-#include <sstream>
 
 namespace adh::api {
 
@@ -130,13 +127,7 @@ std::string canonical_dump(const json& value) {
 }
 
 std::string spec_hash(const json& canonical_spec, std::string_view version) {
-  const std::string text = canonical_dump(canonical_spec) + "\n" + std::string(version);
-  unsigned char digest[EVP_MAX_MD_SIZE];
-  unsigned int length = 0;
-  EVP_Digest(text.data(), text.size(), digest, &length, EVP_sha256(), nullptr);
-  std::ostringstream hex;
-  for (unsigned int k = 0; k < length; ++k) hex << std::hex << std::setw(2) << std::setfill('0') << int(digest[k]);
-  return hex.str();
+  return sha256_hex(canonical_dump(canonical_spec) + "\n" + std::string(version));
 }
 
 std::string_view code_version() { return ADH_CODE_VERSION; }

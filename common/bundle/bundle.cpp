@@ -1,5 +1,7 @@
 #include "bundle/bundle.hpp"
 
+#include "api/sha256.hpp"
+
 #include <openssl/evp.h>
 #include <unistd.h>
 
@@ -7,7 +9,6 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
-#include <iomanip>
 #include <set>
 #include <sstream>
 
@@ -115,14 +116,7 @@ Bundle verify(json manifest, std::map<std::string, std::string> files) {
 }
 }  // namespace
 
-std::string sha256_hex(std::string_view bytes) {
-  unsigned char digest[EVP_MAX_MD_SIZE];
-  unsigned int length = 0;
-  EVP_Digest(bytes.data(), bytes.size(), digest, &length, EVP_sha256(), nullptr);
-  std::ostringstream hex;
-  for (unsigned int k = 0; k < length; ++k) hex << std::hex << std::setw(2) << std::setfill('0') << int(digest[k]);
-  return hex.str();
-}
+std::string sha256_hex(std::string_view bytes) { return api::sha256_hex(bytes); }
 
 std::string base64_encode(std::string_view bytes) {
   std::string out(4 * ((bytes.size() + 2) / 3), '\0');

@@ -1,5 +1,7 @@
 #include "server/auth/tokens.hpp"
 
+#include "api/sha256.hpp"
+
 #include <openssl/crypto.h>
 #include <openssl/evp.h>
 #include <openssl/rand.h>
@@ -27,13 +29,7 @@ std::string new_token() {
   return kTokenPrefix + hex(bytes, sizeof bytes);
 }
 
-std::string sha256_hex(const std::string& text) {
-  unsigned char digest[EVP_MAX_MD_SIZE];
-  unsigned int length = 0;
-  if (EVP_Digest(text.data(), text.size(), digest, &length, EVP_sha256(), nullptr) != 1)
-    throw std::runtime_error("SHA-256 failed");
-  return hex(digest, length);
-}
+std::string sha256_hex(const std::string& text) { return api::sha256_hex(text); }
 
 bool constant_time_equal(const std::string& a, const std::string& b) {
   // Both sides are hashes of equal length where it matters; a length difference is no secret.
