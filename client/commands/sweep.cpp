@@ -1,4 +1,5 @@
 // adhpack sweep SWEEP.json [--wait]: POST /v1/sweeps (base spec × Ad values × radii × replicas).
+#include "api/sweep_points.hpp"
 #include "client/commands/commands.hpp"
 #include "client/output.hpp"
 #include "client/progress.hpp"
@@ -20,14 +21,7 @@ struct SweepOptions {
 // Points in numeric order of (Ad, radius, w); a missing value sorts first.
 json sorted_points(json points) {
   if (!points.is_array()) return json::array();
-  auto num = [](const json& p, const char* k) {
-    return p.contains(k) && p[k].is_number() ? p[k].get<double>() : -std::numeric_limits<double>::infinity();
-  };
-  std::stable_sort(points.begin(), points.end(), [&](const json& a, const json& b) {
-    for (const char* k : {"ad", "radius_um", "work_of_adhesion_mJ_m2"})
-      if (num(a, k) != num(b, k)) return num(a, k) < num(b, k);
-    return false;
-  });
+  api::sort_sweep_points(points);
   return points;
 }
 

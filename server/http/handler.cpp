@@ -1,5 +1,6 @@
 #include "server/http/handler.hpp"
 
+#include "api/sweep_points.hpp"
 #include "bundle/bundle.hpp"
 #include "common/api/job_spec.hpp"
 #include "common/snapshot/snapshot.hpp"
@@ -474,16 +475,8 @@ json sweep_points(const std::vector<std::int64_t>& job_ids, AppContext& ctx) {
     item["z_mean"] = mean_and_error(p.z, p.z_bound, p.bound_missing);
     out.push_back(item);
   }
-  // The map above orders its keys as text (1, 20, 5, 50); points go out in numeric order of
-  // (Ad, radius, w), a missing value first.
-  auto num = [](const json& p, const char* k) {
-    return p.contains(k) && p[k].is_number() ? p[k].get<double>() : -std::numeric_limits<double>::infinity();
-  };
-  std::stable_sort(out.begin(), out.end(), [&](const json& a, const json& b) {
-    for (const char* k : {"ad", "radius_um", "work_of_adhesion_mJ_m2"})
-      if (num(a, k) != num(b, k)) return num(a, k) < num(b, k);
-    return false;
-  });
+  // The map above orders its keys as text (1, 20, 5, 50); points go out in numeric order.
+  api::sort_sweep_points(out);
   return out;
 }
 

@@ -373,14 +373,22 @@ std::pair<std::optional<std::int64_t>, std::vector<SubmitResult>> Store::submit(
       .get();
 }
 
+namespace {
+// One job's state change, guarded by the state its WHERE names (`sql` binds the time, then the
+// id): a writer task that says whether the job was in that state.
+auto guarded_state_change(const char* sql, std::int64_t id) {
+  return [sql, id](Connection& c) {
+    Statement s(c, sql);
+    s.bind(1, now_unix()).bind(2, id).run();
+    return c.changes() == 1;
+  };
+}
+}  // namespace
+
 bool Store::mark_running(std::int64_t id) {
-  return write([id](Connection& c) {
-           Statement s(c,
-                       "UPDATE jobs SET state = 'running', attempts = attempts + 1, started_at = ?, "
-                       "finished_at = NULL WHERE id = ? AND state = 'queued'");
-           s.bind(1, now_unix()).bind(2, id).run();
-           return c.changes() == 1;
-         })
+  return write(guarded_state_change("UPDATE jobs SET state = 'running', attempts = attempts + 1, started_at = ?, "
+                                    "finished_at = NULL WHERE id = ? AND state = 'queued'",
+                                    id))
       .get();
 }
 
@@ -439,13 +447,9 @@ void Store::finish_failed(std::int64_t id, const std::string& state, const std::
 }
 
 bool Store::cancel_queued(std::int64_t id) {
-  return write([id](Connection& c) {
-           Statement u(c,
-                       "UPDATE jobs SET state = 'cancelled', finished_at = ?, error = 'cancelled by request' "
-                       "WHERE id = ? AND state = 'queued'");
-           u.bind(1, now_unix()).bind(2, id).run();
-           return c.changes() == 1;
-         })
+  return write(guarded_state_change("UPDATE jobs SET state = 'cancelled', finished_at = ?, error = 'cancelled by request' "
+                                    "WHERE id = ? AND state = 'queued'",
+                                    id))
       .get();
 }
 
