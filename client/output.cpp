@@ -131,4 +131,8 @@ void print_json(const json& j) { std::cout << j.dump(2) << '\n'; }
 
 void note(const std::string& msg) { std::cerr << msg << '\n'; }
 
+void note_if_cut(bool more, const std::string& what, int limit) {
+  if (more) note("more " + what + " than --limit " + std::to_string(limit) + "; raise --limit to see them");
+}
+
 }  // namespace adh::client

@@ -29,5 +29,7 @@ void print_json(const nlohmann::json& j);
 
 // Messages for people, on stderr.
 void note(const std::string& msg);
+// After a listing that --limit cut short (`more`): says so, naming what was listed.
+void note_if_cut(bool more, const std::string& what, int limit);
 
 }  // namespace adh::client

@@ -6,7 +6,9 @@
 // use, a corrupt or foreign file) or 1 for any other failure.
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
+#include <utility>
 
 namespace CLI {
 class App;
@@ -32,6 +34,15 @@ void add_data_dir_options(CLI::App* cmd, DataDirOption& o);
 // exception `run` lets out is a refusal: "adhpackd NAME: what" on stderr, kAdminExitRefused.
 CLI::App* add_admin_command(CLI::App& app, int& exit_code, const std::string& name, const std::string& about,
                             DataDirOption& dir, std::function<int()> run);
+// The same with a fresh Options (holding the DataDirOption `dir`) given to `run`; returns the
+// command and the options, for the command's own arguments.
+template <class Options>
+std::pair<CLI::App*, std::shared_ptr<Options>> add_admin_command(CLI::App& app, int& exit_code, const std::string& name,
+                                                                 const std::string& about, int (*run)(const Options&)) {
+  auto opt = std::make_shared<Options>();
+  auto* cmd = add_admin_command(app, exit_code, name, about, opt->dir, [opt, run] { return run(*opt); });
+  return {cmd, opt};
+}
 
 inline constexpr int kAdminExitOk = 0;
 inline constexpr int kAdminExitFailed = 1;

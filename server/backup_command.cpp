@@ -65,9 +65,7 @@ int run_backup(const BackupOptions& o) {
 }  // namespace
 
 void add_backup_command(CLI::App& app, int& exit_code) {
-  auto opt = std::make_shared<BackupOptions>();
-  auto* cmd = add_admin_command(app, exit_code, "backup", "Copy the ledger and its snapshots to DEST while the daemon serves",
-                                opt->dir, [opt] { return run_backup(*opt); });
+  auto [cmd, opt] = add_admin_command<BackupOptions>(app, exit_code, "backup", "Copy the ledger and its snapshots to DEST while the daemon serves", run_backup);
   cmd->add_option("dest", opt->dest, "a new (or empty) directory for the backup")->required();
   cmd->footer("Example:\n  adhpackd backup --config /etc/adhpack/adhpackd.json /srv/backup/adhpack-$(date +%F)\n"
               "Restore with `adhpackd restore BACKUP --data NEW_DIR` (the daemon stopped, or on another directory).");

@@ -50,9 +50,7 @@ int run_import(const ImportOptions& o) {
 }  // namespace
 
 void add_import_command(CLI::App& app, int& exit_code) {
-  auto opt = std::make_shared<ImportOptions>();
-  auto* cmd = add_admin_command(app, exit_code, "import", "Merge a results bundle into a data directory (the daemon stopped)",
-                                opt->dir, [opt] { return run_import(*opt); });
+  auto [cmd, opt] = add_admin_command<ImportOptions>(app, exit_code, "import", "Merge a results bundle into a data directory (the daemon stopped)", run_import);
   cmd->add_option("bundle", opt->bundle, "a bundle directory (adhpack export, adhpackd run --out)")->required();
   cmd->footer("Example:\n  adhpackd import laptop-runs --data /var/lib/adhpack\n"
               "With the daemon serving that directory, use `adhpack import BUNDLE` instead.");

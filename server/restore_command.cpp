@@ -38,9 +38,7 @@ int run_restore(const RestoreOptions& o) {
 }  // namespace
 
 void add_restore_command(CLI::App& app, int& exit_code) {
-  auto opt = std::make_shared<RestoreOptions>();
-  auto* cmd = add_admin_command(app, exit_code, "restore", "Restore a backup into a data directory that holds no ledger",
-                                opt->dir, [opt] { return run_restore(*opt); });
+  auto [cmd, opt] = add_admin_command<RestoreOptions>(app, exit_code, "restore", "Restore a backup into a data directory that holds no ledger", run_restore);
   cmd->add_option("backup", opt->backup, "a directory written by `adhpackd backup`")->required()->check(CLI::ExistingDirectory);
   cmd->add_flag("--check", opt->check_only, "only check the backup (integrity, schema version, snapshots); write nothing");
   cmd->footer("Example:\n  systemctl stop adhpackd && mv /var/lib/adhpack /var/lib/adhpack.old\n"

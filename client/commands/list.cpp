@@ -29,7 +29,7 @@ int run_list(const ListOptions& o, Context& ctx) {
                       cell_at(j, "/label"), cell_at(j, "/created_at"), cell_at(j, "/submitter"), prog, cell_at(j, "/error")});
   }
   print_table(t, ctx.format());
-  if (more) note("more jobs than --limit " + std::to_string(o.limit) + "; raise --limit to see them");
+  note_if_cut(more, "jobs", o.limit);
   return kExitOk;
 }
 }  // namespace

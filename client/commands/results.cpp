@@ -58,7 +58,7 @@ int run_results(const ResultsOptions& o, Context& ctx) {
                       cell_at(r, "/label"), cell_at(r, "/submitter"), why});
   }
   print_table(t, ctx.format());
-  if (more) note("more results than --limit " + std::to_string(o.limit) + "; raise --limit to see them");
+  note_if_cut(more, "results", o.limit);
   return kExitOk;
 }
 }  // namespace

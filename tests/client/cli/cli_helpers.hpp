@@ -28,6 +28,10 @@
 #include <thread>
 #include <vector>
 
+#if !defined(ADHPACK_PATH) || !defined(ADHPACKD_PATH)
+#error "ADHPACK_PATH and ADHPACKD_PATH must name the adhpack and adhpackd binaries"
+#endif
+
 namespace adh::cli_test {
 namespace fs = std::filesystem;
 using adh::test::free_port;

@@ -16,10 +16,6 @@
 #include <set>
 #include <sstream>
 
-#ifndef ADHPACK_PATH
-#error "ADHPACK_PATH must name the adhpack binary"
-#endif
-
 namespace adh::cli_test {
 namespace {
 using nlohmann::json;

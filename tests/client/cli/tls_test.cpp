@@ -12,10 +12,6 @@
 #include <cstdlib>
 #include <fstream>
 
-#ifndef ADHPACK_PATH
-#error "ADHPACK_PATH must name the adhpack binary"
-#endif
-
 namespace adh::cli_test {
 namespace {
 using nlohmann::json;
