@@ -31,6 +31,8 @@ import sys
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+sys.path.insert(0, os.path.join(ROOT, "tests", "support"))
+import daemon_http  # noqa: E402  (tests/support: one HTTP request to the daemon)
 DATA = os.path.join(ROOT, "docs", "data", "reproduction")
 G = 9.81
 RHO = 2500.0  # default density, kg/m^3
@@ -166,13 +168,8 @@ class Daemon:
         sys.exit("adhpackd did not become ready")
 
     def request(self, method, path, body=None):
-        c = http.client.HTTPConnection("127.0.0.1", self.port, timeout=30)
-        headers = {"Content-Type": "application/json"} if body is not None else {}
-        c.request(method, path, body=json.dumps(body) if body is not None else None, headers=headers)
-        r = c.getresponse()
-        data = r.read()
-        c.close()
-        return r.status, (json.loads(data) if data else None)
+        status, data = daemon_http.request(self.port, method, path, body)
+        return status, (json.loads(data) if data else None)
 
     def download(self, path, to):
         c = http.client.HTTPConnection("127.0.0.1", self.port, timeout=60)

@@ -18,7 +18,6 @@ Exit status: 0 passed, 1 failed, 77 skipped (Slurm cannot start here; the reason
 import argparse
 import datetime
 import glob
-import http.client
 import json
 import os
 import shutil
@@ -29,6 +28,9 @@ import sys
 import tempfile
 import threading
 import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
+import daemon_http  # noqa: E402  (tests/support: one HTTP request to the daemon)
 
 POLL_S = 1.0          # the daemon's squeue interval in this test
 SPHERES = 40          # small depositions: ~5-15 s each on a 2-core machine
@@ -97,13 +99,7 @@ class Daemon:
                 self.kill9()
 
     def request(self, method, target, body=None):
-        conn = http.client.HTTPConnection("127.0.0.1", self.port, timeout=30)
-        headers = {"Content-Type": "application/json"} if body is not None else {}
-        conn.request(method, target, body=json.dumps(body) if body is not None else None, headers=headers)
-        r = conn.getresponse()
-        data = r.read()
-        conn.close()
-        return r.status, data
+        return daemon_http.request(self.port, method, target, body)
 
     def json(self, method, target, body=None):
         status, data = self.request(method, target, body)
