@@ -1,4 +1,5 @@
 // adhpack sweep SWEEP.json [--wait]: POST /v1/sweeps (base spec × Ad values × radii × replicas).
+#include "api/sweep_points.hpp"
 #include "client/commands/commands.hpp"
 #include "client/output.hpp"
 #include "client/progress.hpp"
@@ -20,14 +21,7 @@ struct SweepOptions {
 // Points in numeric order of (Ad, radius, w); a missing value sorts first.
 json sorted_points(json points) {
   if (!points.is_array()) return json::array();
-  auto num = [](const json& p, const char* k) {
-    return p.contains(k) && p[k].is_number() ? p[k].get<double>() : -std::numeric_limits<double>::infinity();
-  };
-  std::stable_sort(points.begin(), points.end(), [&](const json& a, const json& b) {
-    for (const char* k : {"ad", "radius_um", "work_of_adhesion_mJ_m2"})
-      if (num(a, k) != num(b, k)) return num(a, k) < num(b, k);
-    return false;
-  });
+  api::sort_sweep_points(points);
   return points;
 }
 
@@ -78,14 +72,12 @@ int run_sweep(const SweepOptions& o, Context& ctx) {
 }  // namespace
 
 void setup_sweep(CLI::App& app, Context& ctx) {
-  auto opt = std::make_shared<SweepOptions>();
-  auto* sub = app.add_subcommand("sweep", "Submit a sweep: a base spec over Ad values, radii and replicas");
+  auto [sub, opt] = add_command<SweepOptions>(app, ctx, "sweep", "Submit a sweep: a base spec over Ad values, radii and replicas", run_sweep);
   sub->add_option("SWEEP", opt->file, "sweep request file (schemas/v1/sweep_request.schema.json), or -")->required();
   add_submit_flags(sub, opt->flags, "wait for every job, then print phi and Z per job", "run again the jobs whose identical spec already ran");
   sub->footer(example(
       "  adhpack sweep examples/demo-sweep.json --wait\n"
       "  # demo-sweep.json: {\"base\": {\"scene\": \"deposition\", ...}, \"axes\": {\"adhesion_number\": [0.5, 5, 50]}}"));
-  on_run(sub, ctx, opt, run_sweep);
 }
 
 }  // namespace adh::client
