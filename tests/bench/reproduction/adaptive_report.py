@@ -58,8 +58,12 @@ def diff_se(xs, ys):
     return my - mx, math.sqrt(sx * sx + sy * sy)
 
 
+def ratio(d, se):
+    return "" if d is None or not se else f" ({d / se:+.1f})"
+
+
 def table():
-    lines = ["| Ad | pairs | φ fixed | φ adaptive | Δφ (± SE of Δ) | Z fixed | Z adaptive | ΔZ (± SE of Δ) | "
+    lines = ["| Ad | pairs | φ fixed | φ adaptive | Δφ ± SE of Δ (Δ/SE) | Z fixed | Z adaptive | ΔZ ± SE of Δ (Δ/SE) | "
              "stepped steps fixed / adaptive | wall fixed / adaptive | verdict |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     verdicts = []
@@ -76,10 +80,11 @@ def table():
             verdict = f"not established ({len(done)} settled pairs{', ' + str(missing) + ' without a fixed twin or unsettled' if missing else ''})"
         else:
             same = abs(dphi) <= sphi and abs(dz) <= sz
-            verdict = "unchanged (|Δ| ≤ SE of Δ for φ and Z)" if same else "changed beyond the seed scatter"
+            verdict = ("unchanged (|Δ| ≤ SE of Δ for φ and Z)" if same else
+                       "not shown unchanged: |Δ| > SE of Δ (more seeds decide whether it is a shift)")
         verdicts.append((ad, verdict))
-        lines.append(f"| {ad:g} | {len(done)} | {pm(*mean_se(fp))} | {pm(*mean_se(ap))} | {pm(dphi, sphi)} | "
-                     f"{pm(*mean_se(fz))} | {pm(*mean_se(az))} | {pm(dz, sz)} | "
+        lines.append(f"| {ad:g} | {len(done)} | {pm(*mean_se(fp))} | {pm(*mean_se(ap))} | {pm(dphi, sphi, '.4f')}{ratio(dphi, sphi)} | "
+                     f"{pm(*mean_se(fz))} | {pm(*mean_se(az))} | {pm(dz, sz)}{ratio(dz, sz)} | "
                      f"{'—' if steps is None else format(steps, '.2f') + '×'} | "
                      f"{'—' if wall is None else format(wall, '.2f') + '×'} | {verdict} |")
     return "\n".join(lines), verdicts
