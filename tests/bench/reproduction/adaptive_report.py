@@ -79,9 +79,13 @@ def table():
         if len(done) < 3 or dphi is None:
             verdict = f"not established ({len(done)} settled pairs{', ' + str(missing) + ' without a fixed twin or unsettled' if missing else ''})"
         else:
-            same = abs(dphi) <= sphi and abs(dz) <= sz
-            verdict = ("unchanged (|Δ| ≤ SE of Δ for φ and Z)" if same else
-                       "not shown unchanged: |Δ| > SE of Δ (more seeds decide whether it is a shift)")
+            worst = max(abs(dphi) / sphi if sphi else math.inf, abs(dz) / sz if sz else math.inf)
+            if worst <= 1.0:
+                verdict = "unchanged (|Δ| ≤ SE of Δ for φ and Z)"
+            elif worst <= 2.0:
+                verdict = "not shown unchanged: SE < |Δ| ≤ 2 SE (more seeds decide whether it is a shift)"
+            else:
+                verdict = "shifted: |Δ| > 2 SE of Δ"
         verdicts.append((ad, verdict))
         lines.append(f"| {ad:g} | {len(done)} | {pm(*mean_se(fp))} | {pm(*mean_se(ap))} | {pm(dphi, sphi, '.4f')}{ratio(dphi, sphi)} | "
                      f"{pm(*mean_se(fz))} | {pm(*mean_se(az))} | {pm(dz, sz)}{ratio(dz, sz)} | "
