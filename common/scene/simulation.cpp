@@ -455,7 +455,11 @@ void Simulation::step() {
     speed2 = std::max(speed2, member_speed2_[t]);
     lid_reflections_ += member_reflections_[t];
   }
-  if (moved2 > rebuild_threshold2(speed2)) rebuild_neighbors();
+  // How far a sphere may drift in the next step (adaptive step only: a fixed step's is far below
+  // the skin), and so how close a pair must be to touch in it.
+  const double lookahead = adaptive() ? 2.0 * std::sqrt(speed2) * ladder_.back() : 0.0;
+  near_pair_m_ = 2.0 * lookahead;  // the closing of a pair over the next step, with a factor 2 for speed-ups
+  if (moved2 > rebuild_threshold2(lookahead)) rebuild_neighbors();
   compute_forces(adaptive());
   time_s_ += setup_.time_step_s;
   ++steps_;
@@ -475,15 +479,11 @@ void Simulation::step() {
 
 // The list holds every pair within the skin at its build, so a pair outside it is still apart by
 // skin − 2 × (largest drift since). A fixed step rebuilds once that drift passes half the skin,
-// the classic rule: a step moves a sphere far less than the skin. The adaptive step looks one
-// coarsest step ahead as well: the next step's drift, at up to twice today's largest speed,
-// cannot close an unlisted pair's gap, and the near pairs the probe sees are all in the list.
-double Simulation::rebuild_threshold2(double speed2) {
-  const double skin = neighbors_.skin_m();
-  if (!adaptive()) return 0.25 * skin * skin;
-  const double reach = 2.0 * std::sqrt(speed2) * ladder_.back();
-  near_pair_m_ = 2.0 * reach;  // the closing of a pair over the next step, with a factor 2 for speed-ups
-  const double half = 0.5 * skin - reach;
+// the classic rule (lookahead 0: a step moves a sphere far less than the skin). The adaptive step
+// looks one coarsest step ahead as well: the next step's drift, at up to twice today's largest
+// speed, cannot close an unlisted pair's gap, and the near pairs the probe sees are all in the list.
+double Simulation::rebuild_threshold2(double lookahead_m) const {
+  const double half = 0.5 * neighbors_.skin_m() - lookahead_m;
   return half > 0.0 ? half * half : 0.0;
 }
 

@@ -147,7 +147,7 @@ class Simulation {
   }
   void build_ladder();
   void follow_bed(double crossing_rate_per_s);
-  double rebuild_threshold2(double speed2);
+  double rebuild_threshold2(double lookahead_m) const;
   void rebuild_neighbors();
   void derive_kicks();
   void compute_forces(bool probe = false);
