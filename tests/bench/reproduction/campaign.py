@@ -82,6 +82,11 @@ def adaptive(spec):
     return spec
 
 
+def half_step(spec):
+    spec["fidelity"]["time_step_factor"] = 0.5
+    return spec
+
+
 def run_sets():
     """Every set of the campaign in the order it is worth running, each a list of specs."""
     sets = {}
@@ -119,8 +124,14 @@ def run_sets():
     # The adaptive time step against the fixed one (issue 18): 1 um, w = 30, Ad 1, 10 and 96, three
     # seeds each way. The fixed runs at Ad 10 and 96 are the rate study's phi_in = 0.01 (the default)
     # and the campaign's; Ad 1's are its own set here.
-    sets["adaptive"] = [adaptive(deposition(seed, 1.0, ad=ad)) for ad in (10.0, 96.0, 1.0) for seed in (1, 2, 3)]
-    sets["fixed_beside_adaptive"] = [deposition(seed, 1.0, ad=1.0) for seed in (1, 2, 3)]
+    # Seeds 4-6 at Ad 96 and 1, where three pairs left the difference open (+1.1 SE; +3.2 SE in Z).
+    sets["adaptive"] = [adaptive(deposition(seed, 1.0, ad=ad)) for ad in (10.0, 96.0, 1.0) for seed in (1, 2, 3)] + \
+                       [adaptive(deposition(seed, 1.0, ad=ad)) for ad in (96.0, 1.0) for seed in (4, 5, 6)]
+    sets["fixed_beside_adaptive"] = [deposition(seed, 1.0, ad=1.0) for seed in (1, 2, 3)] + \
+                                    [deposition(seed, 1.0, ad=ad) for ad in (96.0, 1.0) for seed in (4, 5, 6)]
+    # Which side of the Ad 1 shift is off: the fixed rule at half its step (time_step_factor 0.5) on the
+    # same seeds; the side it agrees with is the converged one.
+    sets["fixed_half_step"] = [half_step(deposition(seed, 1.0, ad=1.0)) for seed in (1, 2, 3)]
     # Box size: L = 40 r_p with 4000 spheres (the same bed height) at two Ad.
     sets["box40"] = [deposition(1, 1.0, ad=ad, box=40, count=4000) for ad in (10.0, 96.0)]
     return sets
@@ -132,6 +143,8 @@ def stage_of(name, spec):
     seed, r = spec["seed"], spec["particles"]["radius_um"]
     w = spec["material"]["work_of_adhesion_mJ_m2"]
     if name == "convergence":  # the third seed decides the default rate, and is the adaptive step's baseline
+        return 0
+    if name == "fixed_half_step":  # decides whether the adaptive step becomes the default
         return 0
     if name in ("adaptive", "fixed_beside_adaptive"):
         return 0
@@ -235,7 +248,7 @@ def main():
     ap.add_argument("--port", type=int, default=18480)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--sets", default="convergence,fig1,campaign,standard_beside_reference,reference,no_adhesion,stiffness,box40,"
-                                      "adaptive,fixed_beside_adaptive")
+                                      "adaptive,fixed_beside_adaptive,fixed_half_step")
     ap.add_argument("--hours", type=float, default=1e9, help="stop submitting after this many hours")
     ap.add_argument("--list", action="store_true", help="print what is done and what is left, run nothing")
     a = ap.parse_args()
