@@ -94,8 +94,39 @@ def table():
     return "\n".join(lines), verdicts
 
 
+def half_step_table():
+    """Per Ad with fixed_half_step runs: the fixed rule at s = 1, at s = 0.5 and the adaptive step on the
+    same seeds; each set against the half step, which is the nearer to converged of the two fixed ones."""
+    half = {key(x): x for x in good([with_cost(r) for r in load("fixed_half_step")])}
+    if not half:
+        return "", []
+    lines = ["| Ad | seeds | Z fixed (s = 1) | Z fixed (s = 0.5) | Z adaptive | Z fixed − half (Δ/SE) | Z adaptive − half (Δ/SE) | "
+             "φ fixed − half | φ adaptive − half |", "|---|---|---|---|---|---|---|---|---|"]
+    verdicts = []
+    for ad, pairs in sorted(pairs_by_ad().items()):
+        rows = [(f, a, half.get(key(a))) for f, a in pairs if f is not None and a["settled"] and a["valid"]]
+        rows = [t for t in rows if t[2] is not None]
+        if not rows:
+            continue
+        fz, az, hz = ([t[i]["z"] for t in rows] for i in range(3))
+        fp, ap, hp = ([t[i]["phi"] for t in rows] for i in range(3))
+        dfz, sfz = diff_se(hz, fz)
+        daz, saz = diff_se(hz, az)
+        dfp, sfp = diff_se(hp, fp)
+        dap, sap = diff_se(hp, ap)
+        lines.append(f"| {ad:g} | {len(rows)} | {pm(*mean_se(fz))} | {pm(*mean_se(hz))} | {pm(*mean_se(az))} | "
+                     f"{pm(dfz, sfz)}{ratio(dfz, sfz)} | {pm(daz, saz)}{ratio(daz, saz)} | "
+                     f"{pm(dfp, sfp, '.4f')}{ratio(dfp, sfp)} | {pm(dap, sap, '.4f')}{ratio(dap, sap)} |")
+        verdicts.append((ad, dfz, sfz, daz, saz))
+    return "\n".join(lines), verdicts
+
+
 def main():
     text, verdicts = table()
+    half_text, half_verdicts = half_step_table()
+    if half_text:
+        text += ("\n\nThe fixed rule at half its step (`time_step_factor` 0.5, `docs/data/reproduction/fixed_half_step.jsonl`) "
+                 "on the same seeds, as the nearer-to-converged reference for both:\n\n" + half_text)
     block = (f"{BEGIN}\n{text}\n\nWritten by `python3 tests/bench/reproduction/adaptive_report.py` from "
              "`docs/data/reproduction/adaptive.jsonl` and the fixed-step runs it pairs with (same seed, r_p, w, Ad, "
              "arrival rate, N, box and preset). Steps are the stepped ones (coasting excluded); wall times of the "
@@ -112,6 +143,8 @@ def main():
     print(text)
     for ad, v in verdicts:
         print(f"Ad {ad:g}: {v}")
+    for ad, dfz, sfz, daz, saz in half_verdicts:
+        print(f"Ad {ad:g}: Z against the half step: fixed {dfz:+.3f} +- {sfz or 0:.3f}, adaptive {daz:+.3f} +- {saz or 0:.3f}")
 
 
 if __name__ == "__main__":
