@@ -82,6 +82,11 @@ def adaptive(spec):
     return spec
 
 
+def fixed_step(spec):
+    spec["fidelity"]["adaptive_time_step"] = False
+    return spec
+
+
 def half_step(spec):
     spec["fidelity"]["time_step_factor"] = 0.5
     return spec
@@ -112,10 +117,14 @@ def run_sets():
                              s["particles"]["radius_um"] > 5))
     sets["campaign"] = camp
     # The reference preset beside the standard one: the fidelity bias at this scale.
-    sets["reference"] = [deposition(seed, r, ad=ad, preset="reference") for seed in (1, 2) for r in (1.0, 5.0)
-                         for ad in (3.0, 50.0)]
-    sets["standard_beside_reference"] = [deposition(seed, r, ad=ad) for seed in (1, 2) for r in (1.0, 5.0)
-                                         for ad in (3.0, 50.0)]
+    # 1 um first: its reference runs take 14 M steps, the 5 um ones 42 M.
+    points = [(seed, r, ad) for r in (1.0, 5.0) for seed in (1, 2) for ad in (3.0, 50.0)]
+    sets["reference"] = [deposition(seed, r, ad=ad, preset="reference") for seed, r, ad in points]
+    # The fixed step named: the set measures the reduced, fixed-step `standard` of before 2026-12-17.
+    sets["standard_beside_reference"] = [fixed_step(deposition(seed, r, ad=ad)) for seed, r, ad in points]
+    # Full stiffness with the adaptive step (the reference preset's knobs but the step): whether the
+    # step alone keeps the reference's phi and Z at this scale, at a fraction of its steps.
+    sets["full_stiffness_adaptive"] = [adaptive(deposition(seed, r, ad=ad, preset="reference")) for seed, r, ad in points]
     # Without adhesion: frictionless and frictional beds (U0 = 0.5 m/s, 5 um, gravity as the rule says).
     sets["no_adhesion"] = [deposition(seed, 5.0, velocity=0.5, w_mJ=0.0, mu=mu) for seed in (1, 2)
                            for mu in (0.0, 0.3, 1.0)]
@@ -145,6 +154,8 @@ def stage_of(name, spec):
     if name == "convergence":  # the third seed decides the default rate, and is the adaptive step's baseline
         return 0
     if name == "fixed_half_step":  # decides whether the adaptive step becomes the default
+        return 0
+    if name in ("reference", "full_stiffness_adaptive", "standard_beside_reference"):  # the presets' trade
         return 0
     if name in ("adaptive", "fixed_beside_adaptive"):
         return 0
@@ -248,7 +259,7 @@ def main():
     ap.add_argument("--port", type=int, default=18480)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--sets", default="convergence,fig1,campaign,standard_beside_reference,reference,no_adhesion,stiffness,box40,"
-                                      "adaptive,fixed_beside_adaptive,fixed_half_step")
+                                      "adaptive,fixed_beside_adaptive,fixed_half_step,full_stiffness_adaptive")
     ap.add_argument("--hours", type=float, default=1e9, help="stop submitting after this many hours")
     ap.add_argument("--list", action="store_true", help="print what is done and what is left, run nothing")
     a = ap.parse_args()
