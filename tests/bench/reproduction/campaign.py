@@ -125,6 +125,8 @@ def run_sets():
     # Full stiffness with the adaptive step (the reference preset's knobs but the step): whether the
     # step alone keeps the reference's phi and Z at this scale, at a fraction of its steps.
     sets["full_stiffness_adaptive"] = [adaptive(deposition(seed, r, ad=ad, preset="reference")) for seed, r, ad in points]
+    # The reduced stiffness of `standard` with the adaptive step, at the same points.
+    sets["adaptive_beside_reference"] = [adaptive(deposition(seed, r, ad=ad)) for seed, r, ad in points]
     # Without adhesion: frictionless and frictional beds (U0 = 0.5 m/s, 5 um, gravity as the rule says).
     sets["no_adhesion"] = [deposition(seed, 5.0, velocity=0.5, w_mJ=0.0, mu=mu) for seed in (1, 2)
                            for mu in (0.0, 0.3, 1.0)]
@@ -155,7 +157,8 @@ def stage_of(name, spec):
         return 0
     if name == "fixed_half_step":  # decides whether the adaptive step becomes the default
         return 0
-    if name in ("reference", "full_stiffness_adaptive", "standard_beside_reference"):  # the presets' trade
+    if name in ("reference", "full_stiffness_adaptive", "standard_beside_reference",
+                "adaptive_beside_reference"):  # the presets' trade
         return 0
     if name in ("adaptive", "fixed_beside_adaptive"):
         return 0
@@ -259,9 +262,10 @@ def main():
     ap.add_argument("--port", type=int, default=18480)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--sets", default="convergence,fig1,campaign,standard_beside_reference,reference,no_adhesion,stiffness,box40,"
-                                      "adaptive,fixed_beside_adaptive,fixed_half_step,full_stiffness_adaptive")
+                                      "adaptive,fixed_beside_adaptive,fixed_half_step,full_stiffness_adaptive,adaptive_beside_reference")
     ap.add_argument("--hours", type=float, default=1e9, help="stop submitting after this many hours")
     ap.add_argument("--list", action="store_true", help="print what is done and what is left, run nothing")
+    ap.add_argument("--radii", help="only the runs of these sphere radii in um, comma-separated (e.g. 1,5)")
     a = ap.parse_args()
 
     sets = run_sets()
@@ -271,7 +275,8 @@ def main():
         if n not in sets:
             sys.exit(f"unknown set '{n}'; sets: {', '.join(sets)}")
         done = done_keys(n)
-        left = [s for s in sets[n] if key_of(s) not in done]
+        left = [s for s in sets[n] if key_of(s) not in done and
+                (not a.radii or s["particles"]["radius_um"] in {float(x) for x in a.radii.split(",")})]
         print(f"{n}: {len(sets[n]) - len(left)} of {len(sets[n])} done, {len(left)} left", flush=True)
         todo.extend((n, s) for s in left)
     if a.list or not todo:
