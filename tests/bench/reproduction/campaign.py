@@ -277,7 +277,8 @@ def main():
         done = done_keys(n)
         left = [s for s in sets[n] if key_of(s) not in done and
                 (not a.radii or s["particles"]["radius_um"] in {float(x) for x in a.radii.split(",")})]
-        print(f"{n}: {len(sets[n]) - len(left)} of {len(sets[n])} done, {len(left)} left", flush=True)
+        finished = sum(1 for s in sets[n] if key_of(s) in done)
+        print(f"{n}: {finished} of {len(sets[n])} done, {len(left)} to run now", flush=True)
         todo.extend((n, s) for s in left)
     if a.list or not todo:
         return
