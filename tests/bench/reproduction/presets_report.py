@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""The presets' trade at the paper's scale (issue 18): each variant against the reference preset on the
+same beds, from the campaign's runs.
+
+Variants (docs/data/reproduction/<set>.jsonl): `reference` (full stiffness, fixed step, the converged
+answer), `full_stiffness_adaptive` (the same knobs with the adaptive step), `standard_beside_reference`
+(the reduced stiffness of `standard`, fixed step) and `adaptive_beside_reference` (that reduction with
+the adaptive step), at N = 1000, L = 20 r_p, the inlet protocol. Per point (r_p, Ad) and variant: phi and
+Z (mean and standard error over seeds), the difference of means from the reference with its standard
+error, and the speed-up in stepped steps and in wall time (geometric means over seeds with a reference
+run). Writes the table between the markers of docs/fidelity.md.
+
+  python3 tests/bench/reproduction/presets_report.py
+"""
+import math
+import os
+import statistics
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from adaptive_report import diff_se, ratio, with_cost  # noqa: E402
+from report import DOCS, good, load, mean_se, pm  # noqa: E402
+
+BEGIN, END = "<!-- presets-paper-scale:begin -->", "<!-- presets-paper-scale:end -->"
+REFERENCE = "reference"
+VARIANTS = [("reference", "reference: λ = 1, fixed step"),
+            ("full_stiffness_adaptive", "λ = 1, adaptive step"),
+            ("standard_beside_reference", "reduced λ (`standard`'s), fixed step"),
+            ("adaptive_beside_reference", "reduced λ (`standard`'s), adaptive step")]
+
+
+def runs_by_point(name):
+    out = {}
+    for x in good([with_cost(r) for r in load(name)]):
+        out.setdefault((x["r"], x["ad"]), {})[x["seed"]] = x
+    return out
+
+
+def geo_mean(xs):
+    return math.exp(statistics.fmean(math.log(x) for x in xs)) if xs else None
+
+
+def table():
+    data = {name: runs_by_point(name) for name, _ in VARIANTS}
+    ref = data[REFERENCE]
+    lines = ["| r_p µm, Ad | variant | seeds | φ | Z | Δφ vs reference (Δ/SE) | ΔZ vs reference (Δ/SE) | "
+             "speed-up in steps | in wall time |", "|---|---|---|---|---|---|---|---|---|"]
+    points = sorted(set().union(*(d.keys() for d in data.values())))
+    for point in points:
+        for name, label in VARIANTS:
+            runs = data[name].get(point, {})
+            if not runs:
+                continue
+            phis, zs = [x["phi"] for x in runs.values()], [x["z"] for x in runs.values()]
+            rref = ref.get(point, {})
+            dphi, sphi = diff_se([x["phi"] for x in rref.values()], phis) if name != REFERENCE else (None, None)
+            dz, sz = diff_se([x["z"] for x in rref.values()], zs) if name != REFERENCE else (None, None)
+            paired = [(rref[s], x) for s, x in runs.items() if s in rref]
+            steps = geo_mean([f["stepped"] / x["stepped"] for f, x in paired]) if name != REFERENCE else None
+            wall = geo_mean([f["wall"] / x["wall"] for f, x in paired]) if name != REFERENCE else None
+            lines.append(f"| {point[0]:g}, {point[1]:g} | {label} | {len(runs)} | {pm(*mean_se(phis))} | {pm(*mean_se(zs))} | "
+                         f"{'—' if dphi is None else pm(dphi, sphi, '.4f') + ratio(dphi, sphi)} | "
+                         f"{'—' if dz is None else pm(dz, sz) + ratio(dz, sz)} | "
+                         f"{'—' if steps is None else format(steps, '.2f') + '×'} | "
+                         f"{'—' if wall is None else format(wall, '.2f') + '×'} |")
+    return "\n".join(lines)
+
+
+def main():
+    text = table()
+    block = (f"{BEGIN}\n{text}\n\nWritten by `python3 tests/bench/reproduction/presets_report.py` from "
+             "`docs/data/reproduction/{reference,full_stiffness_adaptive,standard_beside_reference,"
+             "adaptive_beside_reference}.jsonl` (settled runs with a valid analysis; a difference needs two "
+             "seeds on each side for its SE). Wall times of the two sides come from different hours of a shared "
+             f"2-core machine: the step ratio is the measure.\n{END}")
+    path = os.path.join(DOCS, "fidelity.md")
+    doc = open(path).read()
+    if BEGIN in doc:
+        doc = doc[:doc.index(BEGIN)] + block + doc[doc.index(END) + len(END):]
+    else:
+        doc = doc.rstrip("\n") + "\n\n## The presets at the paper's scale\n\n" + block + "\n"
+    with open(path, "w") as f:
+        f.write(doc)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
