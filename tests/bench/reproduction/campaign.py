@@ -326,6 +326,8 @@ def main():
                         r = res["result"]
                         print(f"{n} job {jid}: phi {r.get('phi')} Z {r.get('z_mean')} settled {r.get('settled')} "
                               f"by {r.get('settled_by')} wall {r.get('wall_time_s', 0) / 60:.1f} min", flush=True)
+                    elif job["state"] == "cancelled":  # withdrawn by hand (a budget choice): rerun later
+                        print(f"{n} job {jid}: cancelled; it stays to do", flush=True)
                     else:
                         append(n + ".failed", record)
                         print(f"{n} job {jid}: {job['state']}: {job.get('error')}", flush=True)
