@@ -112,8 +112,7 @@ class ImpactLog {
 
   void update(const Simulation& sim, const std::vector<std::uint8_t>& touching) {
     const Particles& p = sim.particles();
-    state_.resize(p.size());
-    impact_speed_.resize(p.size(), -1.0);
+    resize(p.size());
     for (std::size_t i = 0; i < p.size(); ++i) {
       if (impact_speed_[i] >= 0.0) continue;
       FreeState& f = state_[i];
@@ -122,6 +121,17 @@ class ImpactLog {
       const bool touched = touching[i] || (f.seen && !still_free(f, v, energy));
       if (touched) impact_speed_[i] = f.seen ? f.speed : v.norm();
       else f = {true, v.norm(), v.x(), v.y(), energy};
+    }
+  }
+  // Spheres just inserted (never overlapping) are free: their state is their first, so a contact
+  // before the next check (a sphere rising through the inlet, a check interval of coarse adaptive
+  // steps) is caught by the free-flight invariants and not read as a faster impact.
+  void inserted(const Simulation& sim, std::size_t first) {
+    const Particles& p = sim.particles();
+    resize(p.size());
+    for (std::size_t i = first; i < p.size(); ++i) {
+      const Vec3& v = p.velocity_m_s[i];
+      state_[i] = {true, v.norm(), v.x(), v.y(), 0.5 * v.squaredNorm() - g_.dot(p.position_m[i])};
     }
   }
   // Mean first-impact speed and how many spheres it averages; NaN before any impact.
@@ -135,6 +145,10 @@ class ImpactLog {
   }
 
  private:
+  void resize(std::size_t n) {
+    state_.resize(n);
+    impact_speed_.resize(n, -1.0);
+  }
   struct FreeState {
     bool seen = false;
     double speed = 0, vx = 0, vy = 0, energy = 0;  // energy per mass: ½ v² − g·x
@@ -497,8 +511,10 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   bool cancelled = false;
   auto insert_due = [&] {
     if (inlet.remaining() == 0 || sim.time_s() < inlet.next_arrival_s()) return;
+    const std::size_t first = sim.particles().size();
     sim.add_spheres(inlet.take_due(sim.time_s(), inlet_z, sim.particles().position_m, sim.setup().box), Vec3(0, 0, -u0), r,
                     p.material.density_kg_m3);
+    impacts.inserted(sim, first);
   };
   while (sim.ok() && sim.time_s() - coasted_s() < cap_s && sim.time_s() < total_time_bound_s) {
     insert_due();
