@@ -9,9 +9,9 @@ namespace adh::scene {
 
 // [project] choices justified by the trade table of docs/fidelity.md.
 PresetKnobs preset_knobs(const std::string& preset) {
-  if (preset == "draft") return {1e-3, 1.0, 1e-6};
-  if (preset == "standard") return {1e-2, 1.0, 1e-7};
-  if (preset == "reference") return {1.0, 1.0, 1e-8};
+  if (preset == "draft") return {1e-3, 1.0, 1e-6, false};
+  if (preset == "standard") return {1e-2, 1.0, 1e-7, false};
+  if (preset == "reference") return {1.0, 1.0, 1e-8, false};
   throw std::invalid_argument("unknown fidelity preset '" + preset + "'");
 }
 

@@ -10,6 +10,7 @@ struct PresetKnobs {
   double stiffness_reduction;   // nominal λ = E_r / E, raised per spec by the validity guard
   double time_step_factor;      // s of docs/physics.md (3)
   double rest_energy_fraction;  // stop rule of docs/physics.md (4)
+  bool adaptive_time_step;      // docs/physics.md (3.3), where the scene allows it
 };
 
 // Measured against the full-stiffness, half-step reference on the same seeds (docs/fidelity.md):

@@ -40,7 +40,10 @@ SceneParams read_scene_params(const json& spec) {
   p.fidelity.time_step_override_s = fid.value("time_step_s", 0.0);
   p.fidelity.rest_energy_fraction = fid.value("rest_energy_fraction", knobs.rest_energy_fraction);
   p.fidelity.coast_flights = fid.value("coast_flights", true);
-  p.fidelity.adaptive_time_step = fid.value("adaptive_time_step", false);
+  // The preset's choice holds where the scene can follow it: a pull-off is driven at a fixed number of
+  // steps, and an explicit time step is a fixed one. Asked for by hand, either is an error instead.
+  const bool preset_adaptive = knobs.adaptive_time_step && p.scene != "pull_off" && p.fidelity.time_step_override_s == 0.0;
+  p.fidelity.adaptive_time_step = fid.value("adaptive_time_step", preset_adaptive);
   if (p.fidelity.adaptive_time_step && p.scene == "pull_off") {
     throw api::SpecError("/fidelity/adaptive_time_step",
                          "adaptive_time_step applies to the deposition and collision scenes; a pull-off is driven at "
@@ -50,11 +53,15 @@ SceneParams read_scene_params(const json& spec) {
     throw api::SpecError("/fidelity/adaptive_time_step",
                          "adaptive_time_step cannot be true with an explicit fidelity.time_step_s; set one of them");
   }
-  // The preset's measured error bound holds only for the knobs it sets; the bounds were measured
-  // with the fixed step, so an adaptive one voids them until the study is run with it.
-  p.fidelity.knobs_from_preset = !fid.contains("time_step_factor") && !fid.contains("time_step_s") &&
-                                 !fid.contains("rest_energy_fraction") && !fid.contains("stiffness_reduction") &&
-                                 !p.fidelity.adaptive_time_step;
+  // The preset's measured error bound holds only for the knobs it sets: a knob set by hand to another
+  // value voids it (a hand-set reduction always does: the preset's own is raised per spec by the guard).
+  const auto differs = [&](const char* knob, double preset_value) {
+    return fid.contains(knob) && fid[knob].get<double>() != preset_value;
+  };
+  p.fidelity.knobs_from_preset = !differs("time_step_factor", knobs.time_step_factor) && !fid.contains("time_step_s") &&
+                                 !differs("rest_energy_fraction", knobs.rest_energy_fraction) &&
+                                 !fid.contains("stiffness_reduction") &&
+                                 p.fidelity.adaptive_time_step == preset_adaptive;
   if (fid.contains("stiffness_reduction")) {
     p.fidelity.stiffness_reduction = fid["stiffness_reduction"];
     p.fidelity.stiffness_reduction_source = "spec";

@@ -103,8 +103,14 @@ TEST(Deposition, ReboundFlightsOverABedAtRestAreCoastedAndSteppingResumes) {
     EXPECT_GE(flights, 1u) << r.dump();
     EXPECT_GT(coasted, 0u);
     EXPECT_LT(coasted, steps);
-    EXPECT_NEAR(c["sim_time_s"].get<double>(), static_cast<double>(coasted) * r["time_step_s"].get<double>(),
-                1e-9 * r["sim_time_s"].get<double>());
+    // A coast takes the step of the moment it starts: the rule's, or a rung of the adaptive ladder.
+    const double coasted_s = c["sim_time_s"].get<double>(), k = static_cast<double>(coasted);
+    if (r.contains("adaptive_time_step")) {
+      EXPECT_GE(coasted_s, k * r["adaptive_time_step"]["finest_s"].get<double>() * (1 - 1e-9));
+      EXPECT_LE(coasted_s, k * r["adaptive_time_step"]["coarsest_s"].get<double>() * (1 + 1e-9));
+    } else {
+      EXPECT_NEAR(coasted_s, k * r["time_step_s"].get<double>(), 1e-9 * r["sim_time_s"].get<double>());
+    }
     EXPECT_GT(r["lid_reflections"].get<std::uint64_t>(), 0u);  // the flights went up to the lid
     if (!r["settled"].get<bool>()) {  // then it stepped its whole cap: no coast was left hanging
       EXPECT_NE(r["settled_reason"].get<std::string>().find("simulated-time cap reached"), std::string::npos);

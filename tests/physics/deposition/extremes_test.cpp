@@ -14,6 +14,7 @@
 #include "tests/support/fidelity_study.hpp"
 #include "scene/fidelity.hpp"
 #include "scene/runner.hpp"
+#include "scene/scenes.hpp"
 
 namespace adh::test {
 namespace {
@@ -146,7 +147,8 @@ TEST(DepositionExtremes, AnExplicitReductionThatBreaksJkrIsRefusedNamingTheKnob)
 namespace adh::test {
 namespace {
 
-// The preset's measured bound travels with the result (docs/fidelity.md); a knob set by hand voids it.
+// The preset's measured bound travels with the result (docs/fidelity.md); a knob set by hand to
+// another value than the preset's voids it (a reduction set by hand always does).
 TEST(DepositionUncertainty, PresetBoundAppliesOnlyToThePresetsOwnKnobs) {
   json spec = tiny_bed();
   spec["deposition"]["max_sim_time_s"] = 1e-7;  // a few hundred steps: only the result's shape matters
@@ -157,6 +159,20 @@ TEST(DepositionUncertainty, PresetBoundAppliesOnlyToThePresetsOwnKnobs) {
   EXPECT_DOUBLE_EQ(preset["uncertainty"]["fidelity"]["z_mean"].get<double>(), draft.z_mean);
   EXPECT_TRUE(preset["uncertainty"]["statistical"]["phi"].is_null());  // one run, no replicas
   EXPECT_EQ(preset["model"]["fidelity"]["particle_count"], 20);        // every knob recorded
+  // A knob written out at the preset's own value is still the preset's; another value is not.
+  const scene::PresetKnobs knobs = scene::preset_knobs("draft");
+  json same = spec;
+  same["fidelity"]["time_step_factor"] = knobs.time_step_factor;
+  same["fidelity"]["rest_energy_fraction"] = knobs.rest_energy_fraction;
+  same["fidelity"]["adaptive_time_step"] = knobs.adaptive_time_step;
+  EXPECT_TRUE(scene::preflight(api::normalize_job_spec(same)).params.fidelity.knobs_from_preset);
+  for (const auto& [knob, other] : {std::pair<const char*, json>{"time_step_factor", 0.5 * knobs.time_step_factor},
+                                    {"rest_energy_fraction", 10.0 * knobs.rest_energy_fraction},
+                                    {"adaptive_time_step", !knobs.adaptive_time_step}}) {
+    json changed = same;
+    changed["fidelity"][knob] = other;
+    EXPECT_FALSE(scene::preflight(api::normalize_job_spec(changed)).params.fidelity.knobs_from_preset) << knob;
+  }
   spec["fidelity"]["stiffness_reduction"] = 0.1;
   const json by_hand = run_spec(spec);
   EXPECT_FALSE(by_hand["uncertainty"]["fidelity"]["applies"].get<bool>());
@@ -176,7 +192,8 @@ TEST(DepositionUncertainty, PresetBoundsAreTheStudysLargestDifferencesRoundedUp)
     SCOPED_TRACE(preset);
     ASSERT_TRUE(study.count(preset));
     const StudyBound& s = study.at(preset);
-    EXPECT_EQ(s.pairs, 12);
+    EXPECT_EQ(s.pairs + s.unsettled, 12);  // every bed of the study
+    EXPECT_LE(s.unsettled, 1);
     const scene::ErrorBound b = scene::preset_error_bound(preset);
     EXPECT_NEAR(b.phi, s.phi, 1e-12);
     EXPECT_NEAR(b.z_mean, s.z_mean, 1e-12);

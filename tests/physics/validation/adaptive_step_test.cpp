@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "physics_helpers.hpp"
+#include "scene/fidelity.hpp"
 #include "scene/scenes.hpp"
 #include "scene/simulation.hpp"
 
@@ -150,7 +151,9 @@ TEST(AdaptiveStep, SmallDepositionTakesFewerStepsAndSettles) {
                      {"model", {{"gravity", false}}},
                      {"deposition", {{"adhesion_number", 10.0}, {"box_side_radii", 5}, {"insertion", "inlet"}}},
                      {"fidelity", {{"preset", "draft"}}}};
-  const json fixed = run_spec(base);
+  json fixed_spec = base;
+  fixed_spec["fidelity"]["adaptive_time_step"] = false;
+  const json fixed = run_spec(fixed_spec);
   const json moving = run_spec(adaptive(base));
   ASSERT_TRUE(moving.contains("adaptive_time_step"));
   EXPECT_FALSE(fixed.contains("adaptive_time_step"));
@@ -166,10 +169,32 @@ TEST(AdaptiveStep, SmallDepositionTakesFewerStepsAndSettles) {
   const json estimate = scene::dry_run(api::normalize_job_spec(adaptive(base)), 1)["estimate"];
   EXPECT_NEAR(estimate["steps"].get<double>() / moving["steps"].get<double>(), 1.0, 0.25);
   EXPECT_GT(estimate["max_wall_time_s"].get<double>(), estimate["wall_time_s"].get<double>() * 2.0);
-  // The presets' error bounds were measured with the fixed step: none is claimed for this run.
-  EXPECT_TRUE(fixed["uncertainty"]["fidelity"]["applies"].get<bool>());
-  EXPECT_FALSE(moving["uncertainty"]["fidelity"]["applies"].get<bool>());
-  EXPECT_TRUE(moving["phi_fidelity_bound"].is_null());
+  // The preset's bound (docs/fidelity.md) holds for the step the preset itself takes, whether it was
+  // left to the preset or asked for by name; the other step voids it.
+  const bool draft_adaptive = scene::preset_knobs("draft").adaptive_time_step;
+  EXPECT_EQ(moving["uncertainty"]["fidelity"]["applies"].get<bool>(), draft_adaptive);
+  EXPECT_EQ(moving["phi_fidelity_bound"].is_null(), !draft_adaptive);
+  EXPECT_EQ(fixed["uncertainty"]["fidelity"]["applies"].get<bool>(), !draft_adaptive);
+  EXPECT_EQ(fixed["phi_fidelity_bound"].is_null(), draft_adaptive);
+}
+
+// Which step a spec gets: the preset's (its table, common/scene/fidelity.cpp), where the scene allows
+// it: a pull-off and an explicit time step are fixed under any preset (asking for the adaptive step
+// with either is refused: the test above); a value given by hand wins.
+TEST(AdaptiveStep, ThePresetChoosesTheStepWhereTheSceneAllowsIt) {
+  auto adaptive_of = [](json spec) { return scene::preflight(api::normalize_job_spec(spec)).params.fidelity.adaptive_time_step; };
+  json collision = collision_spec(1.0, kElastic);
+  for (const char* preset : {"draft", "standard", "reference"}) {
+    collision["fidelity"] = {{"preset", preset}};
+    EXPECT_EQ(adaptive_of(collision), scene::preset_knobs(preset).adaptive_time_step) << preset;
+    for (bool asked : {false, true}) {
+      collision["fidelity"]["adaptive_time_step"] = asked;
+      EXPECT_EQ(adaptive_of(collision), asked) << preset;
+    }
+    collision["fidelity"] = {{"preset", preset}, {"time_step_s", 1e-10}};
+    EXPECT_FALSE(adaptive_of(collision)) << preset;
+    EXPECT_FALSE(adaptive_of({{"scene", "pull_off"}, {"fidelity", {{"preset", preset}}}})) << preset;
+  }
 }
 
 }  // namespace
