@@ -1,7 +1,7 @@
 #pragma once
 // The fidelity study's own runs (docs/data/fidelity/study.jsonl) and the preset error bounds they
-// give: a preset's largest |Δφ| and |ΔZ| against the full-stiffness, half-step reference on the same
-// beds, rounded up to 0.005 and 0.05 (docs/fidelity.md). Tests hold the code's preset table, the
+// give: a preset's largest |Δφ| and |ΔZ| of its settled runs against the full-stiffness, half-step
+// reference on the same beds, rounded up to 0.005 and 0.05 (docs/fidelity.md). Tests hold the code's preset table, the
 // table of docs/fidelity.md and the bound a result carries against these, never against literals.
 #include <nlohmann/json.hpp>
 
@@ -17,7 +17,8 @@ namespace adh::test {
 
 struct StudyBound {
   double phi = 0, z_mean = 0;
-  int pairs = 0;  // runs of the preset with a reference run on the same bed
+  int pairs = 0;      // settled runs of the preset with a reference run on the same bed
+  int unsettled = 0;  // runs on such beds that ended unsettled (their result says so; not bounded)
 };
 
 inline constexpr double kPhiBoundStep = 0.005, kZBoundStep = 0.05;
@@ -41,8 +42,12 @@ inline std::map<std::string, StudyBound> study_bounds(const std::string& source_
   for (const auto& r : runs) {
     const std::string variant = r["variant"];
     if (variant.rfind("preset ", 0) != 0 || !reference.count(bed(r))) continue;
-    const nlohmann::json& ref = reference[bed(r)];
     StudyBound& b = bounds[variant.substr(7)];
+    if (!r["settled"].get<bool>()) {  // an unsettled result says so; the bound is for settled ones
+      ++b.unsettled;
+      continue;
+    }
+    const nlohmann::json& ref = reference[bed(r)];
     b.phi = std::max(b.phi, std::abs(r["phi"].get<double>() - ref["phi"].get<double>()));
     b.z_mean = std::max(b.z_mean, std::abs(r["z_mean"].get<double>() - ref["z_mean"].get<double>()));
     ++b.pairs;

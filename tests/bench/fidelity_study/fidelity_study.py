@@ -35,6 +35,11 @@ VARIANTS = {
     "preset reference": {"preset": "reference"},
     "preset standard": {"preset": "standard"},
     "preset draft": {"preset": "draft"},
+    # The presets with the adaptive step (docs/physics.md (3.3)); for `reference`, what the step alone
+    # changes at full stiffness.
+    "adaptive standard": {"preset": "standard", "adaptive_time_step": True},
+    "adaptive draft": {"preset": "draft", "adaptive_time_step": True},
+    "adaptive reference": {"preset": "reference", "adaptive_time_step": True},
     "λ=1e-1": {"stiffness_reduction": 1e-1, "rest_energy_fraction": REST_STRICT},
     "λ=1e-2": {"stiffness_reduction": 1e-2, "rest_energy_fraction": REST_STRICT},
     "λ=1e-3": {"stiffness_reduction": 1e-3, "rest_energy_fraction": REST_STRICT},
@@ -115,6 +120,8 @@ def load(paths):
     for path in paths:
         with open(path) as f:
             rows += [json.loads(line) for line in f]
+    for r in rows:  # runs from before the inlet became the default insertion: theirs was the column
+        r["spec"]["deposition"].setdefault("insertion", "column")
     return rows
 
 
@@ -135,8 +142,11 @@ def table(rows):
             if not sel:
                 continue
             ok = [r for r in sel if r["rc"] == 0 and key(r) in ref]
-            sphi = [r["phi"] - ref[key(r)]["phi"] for r in ok]
-            sz = [r["z_mean"] - ref[key(r)]["z_mean"] for r in ok]
+            # The error of what a result reports as settled: an unsettled run says so itself (and is
+            # counted below); its cost is real and stays in the speed-ups.
+            at_rest = [r for r in ok if r["settled"]]
+            sphi = [r["phi"] - ref[key(r)]["phi"] for r in at_rest]
+            sz = [r["z_mean"] - ref[key(r)]["z_mean"] for r in at_rest]
             dphi, dz = [abs(x) for x in sphi], [abs(x) for x in sz]
             speed = [ref[key(r)]["wall_time_s"] / r["wall_time_s"] for r in ok]
             step_speed = [ref[key(r)]["steps"] / r["steps"] for r in ok]
