@@ -12,6 +12,12 @@
 
 namespace adh::contact {
 
+// Each hook, the kernel's and the load roles' `apply`, is always inlined into its caller, so one
+// contact compiles to one body, as the five-bool kernel's single function did. Left to its
+// heuristics GCC kept `Sliding::apply` out of line wherever the kernel is called outside the
+// flattened force loop (the per-contact benchmarks): the ContactState then went through the stack,
+// and the sliding spring was stored before the call and loaded again inside it, on the chain from
+// one step's spring to the next (14-21 % slower, docs/performance.md).
 template <class Normal, class Damping, class... Loads>
 struct ContactEvaluator {
   // Whether any load role takes the sliding law's stiffness and limit (ContactState).
@@ -20,8 +26,8 @@ struct ContactEvaluator {
 
   // Applies the hysteresis rule (2.3) to h, then returns true and fills `load` if the contact
   // exists after this step.
-  static bool evaluate(const PairCoefficients& c, ContactHistory& h, const PairKinematics& k, double dt,
-                       PairLoad& load) {
+  [[gnu::always_inline]] static bool evaluate(const PairCoefficients& c, ContactHistory& h, const PairKinematics& k,
+                                              double dt, PairLoad& load) {
     if (!keeps_contact(c, h, k.overlap_m)) return false;
     const NormalEval ne = normal(c, h, k.overlap_m);
     carry_springs(h, k.normal);
@@ -30,7 +36,7 @@ struct ContactEvaluator {
   }
 
   // The hysteresis rule (2.3) on h: true if the contact exists at overlap δ after this step.
-  static bool keeps_contact(const PairCoefficients& c, ContactHistory& h, double delta) {
+  [[gnu::always_inline]] static bool keeps_contact(const PairCoefficients& c, ContactHistory& h, double delta) {
     if (!h.bonded) {
       if (!Normal::makes_contact(c, delta)) return false;
       h.reset();
@@ -43,13 +49,13 @@ struct ContactEvaluator {
   }
 
   // The normal role at overlap δ of a contact that exists.
-  static NormalEval normal(const PairCoefficients& c, ContactHistory& h, double delta) {
+  [[gnu::always_inline]] static NormalEval normal(const PairCoefficients& c, ContactHistory& h, double delta) {
     return Normal::evaluate(c, h, delta);
   }
 
   // Turns the load roles' stored vector springs into the plane normal to n, keeping their
   // lengths (2.8); two of them (sliding and rolling) share one division and one root.
-  static void carry_springs(ContactHistory& h, const Vec3& n) {
+  [[gnu::always_inline]] static void carry_springs(ContactHistory& h, const Vec3& n) {
     if constexpr (kVectorSprings > 0) {
       std::array<Vec3*, kVectorSprings> springs{};
       std::size_t count = 0;
@@ -65,8 +71,8 @@ struct ContactEvaluator {
   // The load of a contact that exists, from its normal role's result `ne` at k.overlap_m, with
   // its springs already carried to n: the normal force with its damping, then each load role's
   // share in the list's order.
-  static void apply(const PairCoefficients& c, ContactHistory& h, const PairKinematics& k, const NormalEval& ne,
-                    double dt, PairLoad& load) {
+  [[gnu::always_inline]] static void apply(const PairCoefficients& c, ContactHistory& h, const PairKinematics& k,
+                                           const NormalEval& ne, double dt, PairLoad& load) {
     const Vec3& n = k.normal;
     const double a = ne.contact_radius_m;
     const double vn = k.velocity_m_s.dot(n);

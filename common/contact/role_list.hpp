@@ -6,7 +6,8 @@
 // roles in this order (the order their loads are added).
 //
 // Adding a role: its formula and policy in one header (see sliding.hpp: kName, chosen,
-// kNeedsSlidingLimit, kVectorSpring, vector_spring, apply), its coefficients derived in
+// kNeedsSlidingLimit, kVectorSpring, vector_spring, apply, the last [[gnu::always_inline]] as the
+// kernel's hooks are: contact_kernel.hpp says why), its coefficients derived in
 // compose (model.cpp), and one line here. A new choice within a slot (DMT beside JKR and Hertz)
 // is one more type in that slot's Choices.
 #include "contact/damping.hpp"

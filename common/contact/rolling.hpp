@@ -45,7 +45,7 @@ struct Rolling {
   static bool chosen(const ModelFlags& f) { return f.rolling; }
   static Vec3* vector_spring(ContactHistory& h) { return &h.rolling_m; }
   template <class Pair>
-  static void apply(const Pair& c, const ContactState& s, PairLoad& load) {
+  [[gnu::always_inline]] static void apply(const Pair& c, const ContactState& s, PairLoad& load) {
     const Vec3& n = s.k.normal;
     const Vec3 v_roll = c.rolling.radius_m * s.k.spin_rel_rad_s.cross(n);
     const Vec3 mr = c.rolling.moment_at_stiffness(s.h.rolling_m, v_roll,

@@ -35,7 +35,7 @@ struct Sliding {
   static bool chosen(const ModelFlags& f) { return f.sliding; }
   static Vec3* vector_spring(ContactHistory& h) { return &h.sliding_m; }
   template <class Pair>
-  static void apply(const Pair& c, const ContactState& s, PairLoad& load) {
+  [[gnu::always_inline]] static void apply(const Pair& c, const ContactState& s, PairLoad& load) {
     const Vec3& n = s.k.normal;
     const Vec3 slip = s.k.velocity_m_s - s.normal_speed_m_s * n - s.k.spin_lever_m_s.cross(n);
     const Vec3 fs = c.sliding.force(s.h.sliding_m, slip, s.tangential_stiffness_N_m, s.eta, s.sliding_limit_N, s.dt_s);

@@ -34,7 +34,7 @@ struct Twisting {
   static bool chosen(const ModelFlags& f) { return f.twisting; }
   static Vec3* vector_spring(ContactHistory&) { return nullptr; }
   template <class Pair>
-  static void apply(const Pair& c, const ContactState& s, PairLoad& load) {
+  [[gnu::always_inline]] static void apply(const Pair& c, const ContactState& s, PairLoad& load) {
     const Vec3& n = s.k.normal;
     const double twist_rate = s.k.spin_rel_rad_s.dot(n);
     const double mt = c.twisting.moment(s.h.twist_rad, twist_rate, s.tangential_stiffness_N_m, s.eta,

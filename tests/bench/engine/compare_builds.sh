@@ -13,11 +13,12 @@
 # side-by-side window run, WINDOW_FACTOR [1.5] its window (side_by_side.py --window-factor),
 # SKIP_SBS [0] 1 skips the side-by-side part, SKIP_BENCH [0] 1 skips adh_bench_engine (the
 # bit-identity of three small specs always runs, last).
-# Exits 1 if any result differs beyond the fields that name the code version or time the run.
+# Exits 1 if any result differs beyond the fields that name the code version or time the run (a
+# field only the new build writes is listed as added, not counted).
 set -euo pipefail
 
 if [[ $# -lt 2 ]]; then
-  sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'
   exit 2
 fi
 HERE=$(cd "$(dirname "$0")" && pwd)
@@ -69,7 +70,11 @@ def flat(j, pre=""):
     else:
         yield pre[:-1], json.dumps(j)
 fa, fb = dict(flat(a)), dict(flat(b))
-diff = sorted(k for k in set(fa) | set(fb) if fa.get(k) != fb.get(k) and k not in volatile)
+# A field only the new build writes (a feature added since the old one) is listed, not a difference.
+added = sorted(k for k in set(fb) - set(fa) if k not in volatile)
+diff = sorted(k for k in set(fa) | set(fb) if fa.get(k) != fb.get(k) and k not in volatile and k not in added)
+for k in added:
+    print(f"  added in the new build: {k} = {fb[k]}")
 for k in diff:
     print(f"  differs: {k}: old {fa.get(k)} new {fb.get(k)}")
 sys.exit(1 if diff else 0)
