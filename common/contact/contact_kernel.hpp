@@ -3,8 +3,8 @@
 // (role_list.hpp), instantiated per combination of roles, so a role that is off (Off<Role>)
 // costs nothing (HOOMD's evaluator pattern). Stateless apart from the history it is handed.
 // Laws: docs/physics.md (2.2)-(2.8).
-#include <array>
 #include <cstddef>
+#include <tuple>
 
 #include "contact/history.hpp"
 #include "contact/model.hpp"
@@ -54,18 +54,25 @@ struct ContactEvaluator {
   }
 
   // Turns the load roles' stored vector springs into the plane normal to n, keeping their
-  // lengths (2.8); two of them (sliding and rolling) share one division and one root.
+  // lengths (2.8); two of them (sliding and rolling) share one division and one root. The springs
+  // are gathered as references, not through an array of pointers: with the pointers GCC kept the
+  // spring's last component in memory from one contact evaluation to the next.
   [[gnu::always_inline]] static void carry_springs(ContactHistory& h, const Vec3& n) {
     if constexpr (kVectorSprings > 0) {
-      std::array<Vec3*, kVectorSprings> springs{};
-      std::size_t count = 0;
-      ((Loads::kVectorSpring ? void(springs[count++] = Loads::vector_spring(h)) : void()), ...);
-      if constexpr (kVectorSprings == 2) {
-        project_keep_length(*springs[0], *springs[1], n);
-      } else {
-        for (Vec3* xi : springs) project_keep_length(*xi, n);
-      }
+      std::apply([&n](auto&... xi) { project_springs(n, xi...); }, std::tuple_cat(spring_of<Loads>(h)...));
     }
+  }
+
+  // A load role's vector spring as a one-element tuple of a reference, none for a role without one.
+  template <class Load>
+  [[gnu::always_inline]] static auto spring_of(ContactHistory& h) {
+    if constexpr (Load::kVectorSpring) return std::tuple<Vec3&>(*Load::vector_spring(h));
+    else return std::tuple<>();
+  }
+  template <class... Springs>
+  [[gnu::always_inline]] static void project_springs(const Vec3& n, Springs&... xi) {
+    if constexpr (sizeof...(Springs) == 2) project_keep_length(xi..., n);
+    else (project_keep_length(xi, n), ...);
   }
 
   // The load of a contact that exists, from its normal role's result `ne` at k.overlap_m, with
