@@ -26,6 +26,9 @@ void register_serve(CLI::App& app, std::function<void(int)> done) {
   cmd->add_option("--data", opts->data, "data directory (adhpack.sqlite, snapshots/)")->capture_default_str();
   cmd->add_option("--workers", opts->workers, "worker threads that run jobs (0: one per core)")
       ->check(CLI::Range(0, limits::kMaxWorkers));
+  cmd->add_option("--worker-nice", opts->worker_nice,
+                  "added to the worker threads' niceness, so simulations yield the CPU to requests (0: same priority)")
+      ->check(CLI::Range(0, limits::kMaxWorkerNice))->capture_default_str();
   cmd->add_option("--io-threads", opts->io_threads, "HTTP I/O threads")->check(CLI::Range(1, 64))->capture_default_str();
   cmd->add_option("--token-file", opts->token_file, "file holding the bearer token write endpoints require")
       ->check(CLI::ExistingFile);
@@ -89,6 +92,7 @@ void register_serve(CLI::App& app, std::function<void(int)> done) {
     try {
       validate_connection_limits(o);
       validate_executor(o);
+      validate_worker_nice(o);
       validate_dashboard_dir(o);
     } catch (const std::exception& e) {
       spdlog::error("{}", e.what());

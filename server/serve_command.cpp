@@ -88,7 +88,8 @@ int run_serve(const ServeOptions& o) {
   } else {
     executor = std::make_unique<jobs::JobManager>(
         store, o.data / "snapshots", workers, limits::kMaxQueuedJobs,
-        [](const nlohmann::json& spec, const scene::RunControl& ctl) { return scene::run_job(spec, ctl); });
+        [](const nlohmann::json& spec, const scene::RunControl& ctl) { return scene::run_job(spec, ctl); },
+        o.worker_nice);
   }
   jobs::Executor& jobs = *executor;
   http::SchemaSet schemas;

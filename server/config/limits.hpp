@@ -47,6 +47,11 @@ inline constexpr std::size_t kMaxCachedResponseBytes = 64u << 20;
 inline constexpr std::size_t kMaxQueuedJobs = 10000;            // waiting jobs; a submit beyond -> 503
 inline constexpr std::size_t kMaxSweepJobs = 1000;              // jobs one sweep may expand to -> 422
 inline constexpr int kMaxWorkers = 256;
+// Added to the simulation worker threads' niceness (worker_nice, --worker-nice; 0 to 19): a
+// request's thread then takes a core from a simulation at once instead of sharing it, and a
+// simulation alone on a core runs as fast as before (docs/performance.md, the read path).
+inline constexpr int kDefaultWorkerNice = 10;
+inline constexpr int kMaxWorkerNice = 19;                       // Linux's lowest priority
 inline constexpr int kMaxAttempts = 3;                          // a job that was running at this many crashes fails
 // While the ledger cannot be written (disk full), workers hold their jobs and retry this often.
 inline constexpr std::chrono::milliseconds kStoreRetryInterval{1000};

@@ -88,6 +88,7 @@ void apply_config_file(const std::filesystem::path& path, ServeOptions& o, const
     if (wanted("listen")) o.listen = j["listen"].get<std::string>();
     if (wanted("data")) o.data = j["data"].get<std::string>();
     if (wanted("workers")) o.workers = j["workers"].get<int>();
+    if (wanted("worker_nice")) o.worker_nice = j["worker_nice"].get<int>();
     if (wanted("io_threads")) o.io_threads = j["io_threads"].get<int>();
     if (wanted("token_file")) o.token_file = j["token_file"].get<std::string>();
     if (wanted("drain_timeout_s")) o.drain_timeout_s = j["drain_timeout_s"].get<int>();
@@ -146,6 +147,12 @@ void validate_connection_limits(const ServeOptions& o) {
     throw std::invalid_argument("max_connections_per_client (--max-connections-per-client) = " +
                                 std::to_string(o.max_connections_per_client) + " is outside [" + std::to_string(lo) +
                                 ", max_connections = " + std::to_string(o.max_connections) + "]");
+}
+
+void validate_worker_nice(const ServeOptions& o) {
+  if (o.worker_nice < 0 || o.worker_nice > limits::kMaxWorkerNice)
+    throw std::invalid_argument("worker_nice (--worker-nice) = " + std::to_string(o.worker_nice) + " is outside [0, " +
+                                std::to_string(limits::kMaxWorkerNice) + "]");
 }
 
 void validate_executor(const ServeOptions& o) {

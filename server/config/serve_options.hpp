@@ -32,6 +32,7 @@ struct ServeOptions {
   std::string listen = "127.0.0.1:8080";  // HOST:PORT; port 0 picks a free port
   std::filesystem::path data = "./adhpack-data";  // holds adhpack.sqlite and snapshots/
   int workers = 0;                         // 0: one per hardware thread
+  int worker_nice = limits::kDefaultWorkerNice;  // added to the worker threads' niceness (0 to 19)
   int io_threads = 2;                      // HTTP threads; they never run simulations
   std::filesystem::path token_file;        // empty: write endpoints are open
   int drain_timeout_s = 20;                // on SIGTERM, wait this long for running jobs
@@ -79,7 +80,7 @@ inline constexpr const char* kConfigKeys[] = {"listen",          "data",        
                                               "token_file",      "drain_timeout_s", "log_level",     "allowed_hosts",
                                               "allowed_origins", "read_token_required", "tls_cert",  "tls_key",
                                               "executor",        "dashboard_dir", "max_connections",
-                                              "max_connections_per_client"};
+                                              "max_connections_per_client", "worker_nice"};
 
 // Applies the keys of a JSON config file (kConfigKeys) to `opts`, except those named in `given`
 // (",key,key,": set on the command line). Unknown keys are an error.
@@ -93,6 +94,8 @@ void apply_config_file(const std::filesystem::path& path, ServeOptions& opts, co
 // `given` (",spool,partition," ...: set by a flag) are skipped. Throws std::runtime_error naming
 // an unknown key or a value out of range.
 void apply_slurm_config(const nlohmann::json& j, SlurmOptions& o, const std::string& given);
+// Throws std::invalid_argument naming worker_nice (--worker-nice) and its range, 0 to 19.
+void validate_worker_nice(const ServeOptions& o);
 // Throws std::invalid_argument naming the option and its allowed values.
 void validate_executor(const ServeOptions& o);
 // Throws std::invalid_argument naming dashboard_dir when it is set but not a directory (the flag

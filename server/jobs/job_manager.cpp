@@ -2,11 +2,14 @@
 
 #include "server/config/limits.hpp"
 #include "server/thread_name.hpp"
+#include "server/thread_priority.hpp"
 
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 namespace adh::jobs {
@@ -48,12 +51,13 @@ void Metrics::render(std::string& out) const {
 }
 
 JobManager::JobManager(store::Store& store, std::filesystem::path snapshot_dir, int workers,
-                       std::size_t max_queue, Runner runner)
+                       std::size_t max_queue, Runner runner, int worker_nice)
     : store_(store),
       snapshot_dir_(std::move(snapshot_dir)),
       n_workers_(std::max(1, workers)),
       max_queue_(max_queue),
-      runner_(std::move(runner)) {}
+      runner_(std::move(runner)),
+      worker_nice_(worker_nice) {}
 
 JobManager::~JobManager() { shutdown(std::chrono::milliseconds(0)); }
 
@@ -72,6 +76,9 @@ void JobManager::start() {
   for (int i = 0; i < n_workers_; ++i)
     threads_.emplace_back([this, i] {
       server::name_this_thread("adh-worker-" + std::to_string(i));
+      if (server::lower_this_thread_priority(worker_nice_) == -100)
+        spdlog::warn("worker {}: could not add {} to its niceness ({}); it runs at the daemon's priority", i,
+                     worker_nice_, std::strerror(errno));
       worker_loop(i);
     });
   started_ = true;

@@ -27,8 +27,10 @@ using Runner = std::function<scene::RunOutcome(const nlohmann::json&, const scen
 
 class JobManager final : public Executor {
  public:
+  // `worker_nice`: added to each worker thread's niceness (0: the daemon's own priority), so
+  // simulations yield a core to the HTTP threads whenever both want one.
   JobManager(store::Store& store, std::filesystem::path snapshot_dir, int workers, std::size_t max_queue,
-             Runner runner);
+             Runner runner, int worker_nice = 0);
   ~JobManager() override;
   JobManager(const JobManager&) = delete;
   JobManager& operator=(const JobManager&) = delete;
@@ -75,6 +77,7 @@ class JobManager final : public Executor {
   int n_workers_;
   std::size_t max_queue_;
   Runner runner_;
+  int worker_nice_;
 
   mutable std::mutex mu_;
   std::condition_variable cv_;       // queue or stopping changed

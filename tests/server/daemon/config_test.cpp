@@ -164,3 +164,29 @@ TEST(ServeOptions, ConnectionLimitsAreConfigKeysCheckedAgainstTheirRanges) {
       << refusal(wide);
   fs::remove_all(dir);
 }
+
+// worker_nice comes from the file where no flag set it (default kDefaultWorkerNice), and a value
+// outside 0 to 19 is refused naming the key, its flag and the range.
+TEST(ServeOptions, WorkerNiceIsAConfigKeyCheckedAgainstItsRange) {
+  const auto dir = fs::temp_directory_path() / ("adh-config-" + std::to_string(std::random_device{}()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "c.json") << R"({"worker_nice": 19})";
+  ServeOptions o;
+  EXPECT_EQ(o.worker_nice, adh::server::limits::kDefaultWorkerNice);
+  apply_config_file(dir / "c.json", o, ",");
+  EXPECT_EQ(o.worker_nice, 19);
+  EXPECT_NO_THROW(validate_worker_nice(o));
+  for (int bad : {-1, 20}) {
+    ServeOptions x = o;
+    x.worker_nice = bad;
+    std::string what = "accepted";
+    try {
+      validate_worker_nice(x);
+    } catch (const std::invalid_argument& e) {
+      what = e.what();
+    }
+    EXPECT_NE(what.find("worker_nice (--worker-nice) = " + std::to_string(bad) + " is outside [0, 19]"), std::string::npos)
+        << what;
+  }
+  fs::remove_all(dir);
+}

@@ -100,6 +100,63 @@ TEST_F(DaemonTest, AResultIsOnTheFirstPageAsSoonAsItsJobReadsAsSucceeded) {
   EXPECT_TRUE(pending.empty()) << pages << " pages read";
 }
 
+// Each thread of a process, by name, with its niceness (/proc/PID/task/TID/stat: the name in
+// parentheses, then the fields from the third on; the niceness is the 19th).
+static std::vector<std::pair<std::string, int>> thread_niceness(pid_t pid) {
+  std::vector<std::pair<std::string, int>> out;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task")) {
+    std::ifstream in(task.path() / "stat");
+    std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto open = stat.find('('), close = stat.rfind(')');
+    if (open == std::string::npos || close == std::string::npos) continue;  // the thread ended meanwhile
+    std::istringstream rest(stat.substr(close + 2));
+    std::string field;
+    for (int i = 3; i < 19 && rest >> field; ++i) {
+    }
+    int nice = 0;
+    if (rest >> nice) out.emplace_back(stat.substr(open + 1, close - open - 1), nice);
+  }
+  return out;
+}
+
+// The simulation workers run --worker-nice above the daemon's niceness (default
+// kDefaultWorkerNice), so a request's thread takes a core from them at once; the I/O and handler
+// threads keep the daemon's own. --worker-nice 0 leaves the workers there too.
+TEST_F(DaemonTest, WorkerThreadsRunNicedBelowTheHttpThreads) {
+  for (const int wanted : {adh::server::limits::kDefaultWorkerNice, 0, 19}) {
+    SCOPED_TRACE("--worker-nice " + std::to_string(wanted));
+    auto& d = wanted == adh::server::limits::kDefaultWorkerNice
+                  ? start_on(dir_ / "default", 2)
+                  : start_on(dir_ / std::to_string(wanted), 2, {"--worker-nice", std::to_string(wanted)});
+    errno = 0;
+    const int base = getpriority(PRIO_PROCESS, static_cast<id_t>(d.pid()));
+    ASSERT_EQ(errno, 0);
+    const int expected = std::min(19, base + wanted);
+    // The workers set their own niceness as they start, which may be just after /readyz answers.
+    std::vector<std::pair<std::string, int>> threads;
+    for (int tries = 0; tries < 200; ++tries) {
+      threads = thread_niceness(d.pid());
+      int niced = 0;
+      for (const auto& [name, nice] : threads) niced += name.rfind("adh-worker-", 0) == 0 && nice == expected;
+      if (niced == 2) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    int workers = 0, http = 0;
+    for (const auto& [name, nice] : threads) {
+      if (name.rfind("adh-worker-", 0) == 0) {
+        ++workers;
+        EXPECT_EQ(nice, expected) << name;
+      } else if (name.rfind("adh-io-", 0) == 0 || name.rfind("adh-http-", 0) == 0) {
+        ++http;
+        EXPECT_EQ(nice, base) << name;
+      }
+    }
+    EXPECT_EQ(workers, 2);
+    EXPECT_EQ(http, adh::server::limits::kHandlerThreads + 1);  // two I/O threads, the first of them main's
+    d.stop();
+  }
+}
+
 // A small deposition (100 spheres, draft, capped simulated time so it ends in seconds): its
 // result, CSV row, H5MD snapshot and measured-vs-theory P(c).
 TEST_F(DaemonTest, SmallDepositionResultSnapshotAndVoronoi) {
