@@ -982,19 +982,22 @@ Response get_mlp(const Target& t, AppContext& ctx) {
                              {"verdicts", m.verdicts}});
 }
 
-// The read routes' answers from the response cache while nothing they read has changed: the
-// key is the request as sent (target, and the Authorization header: the caller was checked
-// before, and no token's answer is another's). A route that reads results keeps an answer only
-// if no write to results began or ended while it was computed (an odd or moved generation);
-// one that reads nothing stored (the EOS curve) keeps it at generation 0, for good.
+// The response cache's key: the request as sent (target, and the Authorization header: the
+// caller was checked before, and no token's answer is another's).
+std::string cache_key(const Request& req) { return req.target + '\n' + req.header("authorization"); }
+
+// The read routes' answers from the response cache while nothing they read has changed. A route
+// that reads results keeps an answer only if no write to results began or ended while it was
+// computed (an odd or moved generation); one that reads nothing stored (the EOS curve) keeps it
+// at generation 0, for good.
 Response cached(const Request& req, AppContext& ctx, bool reads_results, const std::function<Response()>& compute) {
   const std::uint64_t g = reads_results ? ctx.store.results_generation() : 0;
   if (g % 2 == 1) return compute();  // a result is being stored: its page is not the one to keep
-  const std::string key = req.target + '\n' + req.header("authorization");
+  const std::string key = cache_key(req);
   if (auto hit = ctx.response_cache.find(key, g)) return std::move(*hit);
   Response r = compute();  // outside the cache's lock: a slow fit does not hold up other routes
   if (r.status == 200 && r.file_path.empty() && !r.sse_job && (!reads_results || ctx.store.results_generation() == g))
-    ctx.response_cache.put(key, g, r);
+    ctx.response_cache.put(key, g, r, reads_results);
   return r;
 }
 
@@ -1197,6 +1200,17 @@ Response handle(const Request& req, AppContext& ctx) {
   }
   ctx.jobs.metrics().count_request(r.status);
   return r;
+}
+
+std::shared_ptr<const Response> cached_answer(const Request& req, AppContext& ctx) {
+  if (req.method != "GET" && req.method != "HEAD") return nullptr;
+  // A token is checked against the ledger (a revoked one stops at once), which may wait on
+  // SQLite; under --read-token-required every read carries one. Those go to the handler pool.
+  if (ctx.read_token_required || req.headers.count("authorization")) return nullptr;
+  if (browser_guard(req, ctx)) return nullptr;  // the handler answers the refusal
+  auto hit = ctx.response_cache.find_shared(cache_key(req), ctx.store.results_generation());
+  if (hit) ctx.jobs.metrics().count_request(hit->status);
+  return hit;
 }
 
 std::optional<JobEvent> job_event(AppContext& ctx, std::int64_t id) {

@@ -1,8 +1,9 @@
 #pragma once
 // The request handler: a pure function of (request, application context) to a response, so every
 // route is testable without sockets. The Beast session calls it on the handler pool (server.cpp),
-// off the I/O threads, since a route may block on SQLite; nothing in it runs a simulation (jobs go
-// to the executor: worker threads or Slurm).
+// off the I/O threads, since a route may block on SQLite, unless cached_answer() answers the
+// request from the response cache at once; nothing in it runs a simulation (jobs go to the
+// executor: worker threads or Slurm).
 #include "server/http/dashboard.hpp"
 #include "server/http/message.hpp"
 #include "server/http/request_policy.hpp"
@@ -16,6 +17,7 @@
 #include <atomic>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -59,6 +61,12 @@ struct AppContext {
 };
 
 Response handle(const Request& req, AppContext& ctx);
+
+// The answer handle() would give from the response cache, where it can be given at once on the
+// I/O thread (no SQLite, nothing that blocks): a GET or HEAD without a token, from an allowed
+// Host, that the cache holds a current answer for. Shared, not copied; null otherwise (then
+// handle() on the handler pool answers it). Counted in the metrics as handle() counts.
+std::shared_ptr<const Response> cached_answer(const Request& req, AppContext& ctx);
 
 // One Server-Sent Events frame for a job: its current JSON state. `terminal` is set once the job
 // reached succeeded/failed/cancelled (the stream then ends). Empty if the job does not exist.

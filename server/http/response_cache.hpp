@@ -8,11 +8,15 @@
 // results generation it was computed at; it is served only while that generation is current
 // (store::Store::results_generation). Least recently used entries go first once the cache holds
 // kMaxCachedResponses answers or kMaxCachedResponseBytes of them.
+//
+// Each answer is kept once, immutable, and shared by every request it answers (find_shared):
+// the I/O thread sends the cached bytes themselves, so a hit copies no 80 kB page.
 #include "server/http/message.hpp"
 
 #include <cstddef>
 #include <cstdint>
 #include <list>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -27,9 +31,15 @@ class ResponseCache {
 
   // The answer kept under `key` at `generation`; an entry of another generation is dropped.
   std::optional<Response> find(const std::string& key, std::uint64_t generation);
+  // The answer kept under `key` if it is still current, shared, not copied: current if its route
+  // reads no stored result (put with reads_results false) or if it was computed at
+  // `results_generation`. Null otherwise (a stale entry is dropped); not counted as a miss, since
+  // the caller then computes the answer through find/put, which counts it.
+  std::shared_ptr<const Response> find_shared(const std::string& key, std::uint64_t results_generation);
   // Keeps `r` under `key` (replacing what was there). An answer larger than an eighth of the
-  // byte bound is not kept: one CSV export must not flush every page.
-  void put(const std::string& key, std::uint64_t generation, const Response& r);
+  // byte bound is not kept: one CSV export must not flush every page. `reads_results`: whether
+  // the answer depends on the stored results (a listing) or not (the EOS curve, generation 0).
+  void put(const std::string& key, std::uint64_t generation, const Response& r, bool reads_results = true);
 
   struct Stats {
     std::uint64_t hits = 0, misses = 0;
@@ -45,10 +55,15 @@ class ResponseCache {
   struct Entry {
     std::string key;
     std::uint64_t generation = 0;
-    Response response;
+    bool reads_results = true;
+    std::shared_ptr<const Response> response;
     std::size_t bytes = 0;
   };
   void erase(std::list<Entry>::iterator it);
+  // The entry under `key` if `current` says it may be served (a hit, counted), else null (a
+  // miss, counted if `count_miss`; a stale entry is dropped). Called with mu_ held.
+  template <class Current>
+  const Entry* lookup(const std::string& key, Current current, bool count_miss);
 
   const std::size_t max_entries_, max_bytes_;
   mutable std::mutex mu_;

@@ -193,6 +193,10 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
       return send_problem(problem(414, "uri-too-long", "URI too long",
                                   "request targets are limited to " + std::to_string(lim::kMaxTargetBytes) + " bytes"));
     }
+    // A read the response cache answers costs a lookup: answered here, on the I/O thread, with
+    // the cached bytes themselves. Two thread hops (to the handler pool and back) were each a
+    // wait for a core on a loaded machine.
+    if (auto hit = cached_answer(req, ctx_)) return send_shared(std::move(hit));
     // The handler may block on SQLite or spend seconds in the EOS fit: run it on the handler
     // pool so the I/O threads keep serving other connections, then answer on this strand.
     net::post(pool_, [self = shared_from_this(), req = std::move(req)]() mutable {
@@ -231,6 +235,19 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     m->content_length(n);
     lowest().expires_after(lim::kWriteTimeout);
     bhttp::async_write(stream_, *m, [self = shared_from_this(), m](beast::error_code ec, std::size_t) {
+      self->after_write(ec, m->need_eof());
+    });
+  }
+
+  // A cached answer, shared by every request it answers: Beast writes straight from the cache's
+  // bytes (a span body), which `r` keeps alive until the write completes.
+  void send_shared(std::shared_ptr<const Response> r) {
+    auto m = std::make_shared<bhttp::response<bhttp::span_body<const char>>>(static_cast<bhttp::status>(r->status), 11);
+    common_headers(*m, *r);
+    if (!head_) m->body() = {r->body.data(), r->body.size()};
+    m->content_length(r->body.size());
+    lowest().expires_after(lim::kWriteTimeout);
+    bhttp::async_write(stream_, *m, [self = shared_from_this(), m, r](beast::error_code ec, std::size_t) {
       self->after_write(ec, m->need_eof());
     });
   }
@@ -451,6 +468,9 @@ struct Server::Impl {
     if (ec) return;  // already gone
     switch (connections->admit(peer.address())) {
       case ConnectionTable::Admit::ok: {
+        // Each answer goes out as soon as it is written: with Nagle's algorithm the tail of a
+        // page larger than one segment waits for the client's (delayed) ACK of the first.
+        socket.set_option(tcp::no_delay(true), ec);
         auto slot = std::make_unique<ConnectionSlot>(connections, peer.address());
         if (tls)
           std::make_shared<Session<beast::ssl_stream<beast::tcp_stream>>>(std::move(socket), ctx, pool, std::move(slot), *tls)

@@ -100,6 +100,41 @@ TEST_F(DaemonTest, AResultIsOnTheFirstPageAsSoonAsItsJobReadsAsSucceeded) {
   EXPECT_TRUE(pending.empty()) << pages << " pages read";
 }
 
+// A cached answer (sent by the I/O thread from the cache's own bytes) is byte for byte the
+// computed one, headers included, and a HEAD of it says the same length with no body; a daemon
+// without the cache answers the same bytes. A token the daemon does not know is refused even for
+// a page the cache holds.
+TEST_F(DaemonTest, CachedAnswersAreByteIdenticalToComputedOnes) {
+  auto& d = start(1);
+  const auto id = submit(collision_spec(7));
+  ASSERT_EQ(d.wait_job(id)["state"], "succeeded");
+  for (const std::string target : {"/v1/results?limit=100", "/v1/eos"}) {
+    SCOPED_TRACE(target);
+    const auto computed = d.get(target);
+    ASSERT_EQ(computed.status, 200) << computed.body;
+    for (int i = 0; i < 3; ++i) {
+      const auto hit = d.get(target);
+      EXPECT_EQ(hit.status, 200);
+      EXPECT_EQ(hit.headers, computed.headers);
+      EXPECT_EQ(hit.body, computed.body);
+    }
+    const auto head = http_request(d.port(), "HEAD", target);
+    EXPECT_EQ(head.status, 200);
+    EXPECT_EQ(head.header("content-length"), std::to_string(computed.body.size()));
+    EXPECT_TRUE(head.body.empty());
+    EXPECT_EQ(http_request(d.port(), "GET", target, "", {{"Authorization", "Bearer not-a-token"}}).status, 401);
+  }
+  const auto metrics = d.get("/metrics").body;
+  EXPECT_NE(metrics.find("adhpack_response_cache_hits_total 8\n"), std::string::npos) << metrics;
+  EXPECT_NE(metrics.find("adhpack_response_cache_misses_total 2\n"), std::string::npos) << metrics;
+
+  const auto page = d.get("/v1/results?limit=100"), eos = d.get("/v1/eos");
+  d.stop();
+  auto& uncached = start_on(dir_, 1, {"--no-response-cache"});
+  EXPECT_EQ(uncached.get("/v1/results?limit=100").body, page.body);
+  EXPECT_EQ(uncached.get("/v1/eos").body, eos.body);
+}
+
 // Each thread of a process, by name, with its niceness (/proc/PID/task/TID/stat: the name in
 // parentheses, then the fields from the third on; the niceness is the 19th).
 static std::vector<std::pair<std::string, int>> thread_niceness(pid_t pid) {

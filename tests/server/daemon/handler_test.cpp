@@ -754,6 +754,67 @@ TEST(Handler, CachedResultPagesNeverOutliveAStoredOrImportedResult) {
   EXPECT_EQ(ids.back(), imported);
 }
 
+// The I/O thread's answer from the cache (cached_answer) is the handler's own, shared: the same
+// bytes and headers handle() gave, the same object for every hit (no copy), gone once a result
+// is stored (the EOS curve, which reads no result, stays). Anything the handler must check
+// first (a token, the Host, a write) is left to it: no cached answer then.
+TEST(Handler, CachedAnswersAreTheHandlersOwnSharedAndNeverStale) {
+  Harness h;
+  store_varied_results(*h.store);
+  auto req = [](const std::string& target, std::map<std::string, std::string> headers = {},
+                const std::string& method = "GET") { return adh::http::Request{method, target, std::move(headers), ""}; };
+  const auto page = req("/v1/results?limit=100"), eos = req("/v1/eos");
+  EXPECT_EQ(adh::http::cached_answer(page, *h.ctx), nullptr);  // nothing computed yet
+  const auto misses0 = h.ctx->response_cache.stats().misses;
+  const auto computed = h.call("GET", "/v1/results?limit=100");
+  ASSERT_EQ(computed.status, 200) << computed.body;
+  EXPECT_EQ(h.ctx->response_cache.stats().misses, misses0 + 1);  // the probe above counted none
+  const auto hit = adh::http::cached_answer(page, *h.ctx);
+  ASSERT_NE(hit, nullptr);
+  EXPECT_EQ(hit->body, computed.body);
+  EXPECT_EQ(hit->content_type, computed.content_type);
+  EXPECT_EQ(hit->headers, computed.headers);
+  EXPECT_EQ(hit->status, 200);
+  EXPECT_EQ(adh::http::cached_answer(page, *h.ctx), hit);  // one object, shared
+  EXPECT_EQ(adh::http::cached_answer(req("/v1/results?limit=100", {}, "HEAD"), *h.ctx), hit);
+  EXPECT_EQ(h.call("GET", "/v1/results?limit=100").body, hit->body);  // the pool's hit: the same bytes
+
+  ASSERT_EQ(h.call("GET", "/v1/eos").status, 200);
+  const auto eos_hit = adh::http::cached_answer(eos, *h.ctx);
+  ASSERT_NE(eos_hit, nullptr);
+
+  // Left to the handler: a token (checked against the ledger), a Host it refuses, a write.
+  EXPECT_EQ(adh::http::cached_answer(req("/v1/results?limit=100", {{"authorization", "Bearer nope"}}), *h.ctx), nullptr);
+  EXPECT_EQ(h.call("GET", "/v1/results?limit=100", "", {{"authorization", "Bearer nope"}}).status, 401);
+  EXPECT_EQ(adh::http::cached_answer(req("/v1/results?limit=100", {{"host", "evil.example"}}), *h.ctx), nullptr);
+  EXPECT_EQ(adh::http::cached_answer(req("/v1/results?limit=100", {}, "POST"), *h.ctx), nullptr);
+
+  // A result stored: the page is stale (never served again), the EOS curve is not.
+  const adh::store::NewJob nj = stored_job("fresh", "collision");
+  const auto id = h.store->submit({nj}, false).second.front().id;
+  ASSERT_TRUE(h.store->mark_running(id));
+  h.store->finish_succeeded(id, json{{"restitution", 0.4}}, {}, std::nullopt);
+  EXPECT_EQ(adh::http::cached_answer(page, *h.ctx), nullptr);
+  EXPECT_EQ(adh::http::cached_answer(eos, *h.ctx), eos_hit);
+  const auto fresh = h.call("GET", "/v1/results?limit=100");
+  EXPECT_NE(fresh.body, computed.body);
+  const auto fresh_hit = adh::http::cached_answer(page, *h.ctx);
+  ASSERT_NE(fresh_hit, nullptr);
+  EXPECT_EQ(fresh_hit->body, fresh.body);
+}
+
+// --read-token-required: every read carries a token, which only the handler checks.
+TEST(Handler, NoCachedAnswerWhereReadsNeedAToken) {
+  Harness h;
+  store_varied_results(*h.store);
+  ASSERT_EQ(h.call("GET", "/v1/eos").status, 200);
+  const adh::http::Request eos{"GET", "/v1/eos", {}, ""};
+  ASSERT_NE(adh::http::cached_answer(eos, *h.ctx), nullptr);
+  h.ctx->read_token_required = true;
+  EXPECT_EQ(adh::http::cached_answer(eos, *h.ctx), nullptr);
+  EXPECT_EQ(h.call("GET", "/v1/eos").status, 401);
+}
+
 // Old cursors of GET /v1/results (by job id, before results were paged in stored order) are a
 // 400 naming the cursor and saying why, not a page that starts somewhere else.
 TEST(Handler, AResultCursorOfTheJobIdOrderIsRefusedNamingTheField) {
