@@ -10,12 +10,13 @@
 #   --connections "A B" connection counts (default "16 64 256")
 #   --baseline DIR     also measure another build (e.g. main's), on a ledger its own seeder fills
 #   --no-cache-too     also measure BUILD_DIR with --no-response-cache (the cache's share)
+#   --also "FLAGS"     also measure BUILD_DIR with these serve flags (repeatable; e.g. "--worker-nice 0")
 # Every daemon listens on a random loopback port in 20000-60000 and is stopped (by its PID) at
 # the end, with its data directory removed.
 set -euo pipefail
-build=${1:?usage: read_path.sh BUILD_DIR [--results N] [--duration S] [--connections "A B"] [--baseline DIR] [--no-cache-too]}
+build=${1:?usage: read_path.sh BUILD_DIR [--results N] [--duration S] [--connections "A B"] [--baseline DIR] [--no-cache-too] [--also FLAGS]}
 shift
-n=100000 duration=10 conns="16 64 256" baseline="" nocache=0
+n=100000 duration=10 conns="16 64 256" baseline="" nocache=0 also=()
 while [ $# -gt 0 ]; do
   case $1 in
     --results) n=$2; shift 2 ;;
@@ -23,6 +24,7 @@ while [ $# -gt 0 ]; do
     --connections) conns=$2; shift 2 ;;
     --baseline) baseline=$2; shift 2 ;;
     --no-cache-too) nocache=1; shift ;;
+    --also) also+=("$2"); shift 2 ;;
     *) echo "unknown option $1"; exit 2 ;;
   esac
 done
@@ -112,6 +114,12 @@ if [ "$nocache" = 1 ]; then
   measure "build=new cache=off"
   stop_daemon
 fi
+for flags in "${also[@]}"; do
+  # shellcheck disable=SC2086  # FLAGS is a list of words
+  start_daemon "$build" "$work/new" "${limits[@]}" $flags
+  measure "build=new cache=on flags=${flags// /_}"
+  stop_daemon
+done
 start_daemon "$build" "$work/new" "${limits[@]}"
 measure "build=new cache=on"
 curl -sf "http://127.0.0.1:$port/metrics" | grep response_cache || true
