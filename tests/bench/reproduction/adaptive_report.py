@@ -63,15 +63,18 @@ def ratio(d, se):
 
 
 def table():
-    lines = ["| Ad | pairs | φ fixed | φ adaptive | Δφ ± SE of Δ (Δ/SE) | Z fixed | Z adaptive | ΔZ ± SE of Δ (Δ/SE) | "
+    lines = ["| Ad | seeds (pairs) | φ fixed | φ adaptive | Δφ ± SE of Δ (Δ/SE) | Z fixed | Z adaptive | ΔZ ± SE of Δ (Δ/SE) | "
              "stepped steps fixed / adaptive | wall fixed / adaptive | verdict |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     verdicts = []
     for ad, pairs in sorted(pairs_by_ad().items()):
         done = [(f, a) for f, a in pairs if f is not None and a["settled"] and a["valid"]]
         missing = len(pairs) - len(done)
-        fp, ap = [f["phi"] for f, _ in done], [a["phi"] for _, a in done]
-        fz, az = [f["z"] for f, _ in done], [a["z"] for _, a in done]
+        # Seeds are independent samples: the means use every settled run of each side, paired or not
+        # (the SE of the difference treats them as independent); the cost ratios use the pairs.
+        alone = [a for f, a in pairs if f is None and a["settled"] and a["valid"]]
+        fp, ap = [f["phi"] for f, _ in done], [a["phi"] for _, a in done] + [a["phi"] for a in alone]
+        fz, az = [f["z"] for f, _ in done], [a["z"] for _, a in done] + [a["z"] for a in alone]
         dphi, sphi = diff_se(fp, ap)
         dz, sz = diff_se(fz, az)
         steps = statistics.fmean(f["stepped"] / a["stepped"] for f, a in done) if done else None
@@ -87,7 +90,7 @@ def table():
             else:
                 verdict = "shifted: |Δ| > 2 SE of Δ"
         verdicts.append((ad, verdict))
-        lines.append(f"| {ad:g} | {len(done)} | {pm(*mean_se(fp))} | {pm(*mean_se(ap))} | {pm(dphi, sphi, '.4f')}{ratio(dphi, sphi)} | "
+        lines.append(f"| {ad:g} | {len(done)}{' (+' + str(len(alone)) + ' adaptive)' if alone else ''} | {pm(*mean_se(fp))} | {pm(*mean_se(ap))} | {pm(dphi, sphi, '.4f')}{ratio(dphi, sphi)} | "
                      f"{pm(*mean_se(fz))} | {pm(*mean_se(az))} | {pm(dz, sz)}{ratio(dz, sz)} | "
                      f"{'—' if steps is None else format(steps, '.2f') + '×'} | "
                      f"{'—' if wall is None else format(wall, '.2f') + '×'} | {verdict} |")
