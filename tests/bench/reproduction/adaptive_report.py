@@ -124,25 +124,31 @@ def half_step_table():
     return "\n".join(lines), verdicts
 
 
+def write_block(path, begin, end, body, heading):
+    """Puts `body` between the markers `begin` and `end` of the document at `path`, replacing what was
+    there, or appends it with the markers under a new `heading` where they are not yet."""
+    block = f"{begin}\n{body}\n{end}"
+    doc = open(path).read()
+    if begin in doc:
+        doc = doc[:doc.index(begin)] + block + doc[doc.index(end) + len(end):]
+    else:
+        doc = doc.rstrip("\n") + f"\n\n## {heading}\n\n" + block + "\n"
+    with open(path, "w") as f:
+        f.write(doc)
+
+
 def main():
     text, verdicts = table()
     half_text, half_verdicts = half_step_table()
     if half_text:
         text += ("\n\nThe fixed rule at half its step (`time_step_factor` 0.5, `docs/data/reproduction/fixed_half_step.jsonl`) "
                  "on the same seeds, as the nearer-to-converged reference for both:\n\n" + half_text)
-    block = (f"{BEGIN}\n{text}\n\nWritten by `python3 tests/bench/reproduction/adaptive_report.py` from "
+    body = (f"{text}\n\nWritten by `python3 tests/bench/reproduction/adaptive_report.py` from "
              "`docs/data/reproduction/adaptive.jsonl` and the fixed-step runs it pairs with (same seed, r_p, w, Ad, "
              "arrival rate, N, box and preset). Steps are the stepped ones (coasting excluded); wall times of the "
              "two sides come from different hours of a shared 2-core machine, so the step ratio is the measure, "
-             f"the wall ratio an indication.\n{END}")
-    path = os.path.join(DOCS, "fidelity.md")
-    doc = open(path).read()
-    if BEGIN in doc:
-        doc = doc[:doc.index(BEGIN)] + block + doc[doc.index(END) + len(END):]
-    else:
-        doc = doc.rstrip("\n") + "\n\n## The adaptive time step at the paper's scale\n\n" + block + "\n"
-    with open(path, "w") as f:
-        f.write(doc)
+             "the wall ratio an indication.")
+    write_block(os.path.join(DOCS, "fidelity.md"), BEGIN, END, body, "The adaptive time step at the paper's scale")
     print(text)
     for ad, v in verdicts:
         print(f"Ad {ad:g}: {v}")

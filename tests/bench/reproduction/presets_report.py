@@ -18,7 +18,7 @@ import statistics
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from adaptive_report import diff_se, ratio, with_cost  # noqa: E402
+from adaptive_report import diff_se, ratio, with_cost, write_block  # noqa: E402
 from report import DOCS, good, load, mean_se, pm  # noqa: E402
 
 BEGIN, END = "<!-- presets-paper-scale:begin -->", "<!-- presets-paper-scale:end -->"
@@ -68,19 +68,12 @@ def table():
 
 def main():
     text = table()
-    block = (f"{BEGIN}\n{text}\n\nWritten by `python3 tests/bench/reproduction/presets_report.py` from "
+    body = (f"{text}\n\nWritten by `python3 tests/bench/reproduction/presets_report.py` from "
              "`docs/data/reproduction/{reference,full_stiffness_adaptive,standard_beside_reference,"
              "adaptive_beside_reference}.jsonl` (settled runs with a valid analysis; a difference needs two "
              "seeds on each side for its SE). Wall times of the two sides come from different hours of a shared "
-             f"2-core machine: the step ratio is the measure.\n{END}")
-    path = os.path.join(DOCS, "fidelity.md")
-    doc = open(path).read()
-    if BEGIN in doc:
-        doc = doc[:doc.index(BEGIN)] + block + doc[doc.index(END) + len(END):]
-    else:
-        doc = doc.rstrip("\n") + "\n\n## The presets at the paper's scale\n\n" + block + "\n"
-    with open(path, "w") as f:
-        f.write(doc)
+             "2-core machine: the step ratio is the measure.")
+    write_block(os.path.join(DOCS, "fidelity.md"), BEGIN, END, body, "The presets at the paper's scale")
     print(text)
 
 
