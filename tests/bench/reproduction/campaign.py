@@ -12,7 +12,7 @@ finishes, with its full spec and result. A rerun skips what is there, so the cam
 sessions; a run that failed goes to <set>.failed.jsonl and is tried again on the next rerun.
 
   python3 tests/bench/reproduction/campaign.py --adhpackd build/server/adhpackd --workers 2 \
-      [--sets convergence,campaign] [--hours 2.5] [--list]
+      [--sets convergence,campaign] [--radii 1,5] [--hours 2.5] [--list] [--estimate [--fidelity JSON]]
 
 docs/reproduction.md is written from those files by tests/bench/reproduction/report.py.
 
@@ -269,6 +269,10 @@ def main():
     ap.add_argument("--hours", type=float, default=1e9, help="stop submitting after this many hours")
     ap.add_argument("--list", action="store_true", help="print what is done and what is left, run nothing")
     ap.add_argument("--radii", help="only the runs of these sphere radii in um, comma-separated (e.g. 1,5)")
+    ap.add_argument("--estimate", action="store_true",
+                    help="print the steps `adhpackd run --estimate` expects for the runs left, per set, run nothing")
+    ap.add_argument("--fidelity", help="with --estimate: a JSON object merged into every spec's fidelity "
+                                       "(e.g. '{\"adaptive_time_step\": true}'), to price another choice")
     a = ap.parse_args()
 
     sets = run_sets()
@@ -283,6 +287,8 @@ def main():
         finished = sum(1 for s in sets[n] if key_of(s) in done)
         print(f"{n}: {finished} of {len(sets[n])} done, {len(left)} to run now", flush=True)
         todo.extend((n, s) for s in left)
+    if a.estimate:
+        return print_estimate(a.adhpackd, todo, json.loads(a.fidelity) if a.fidelity else {})
     if a.list or not todo:
         return
 
@@ -333,6 +339,21 @@ def main():
                         print(f"{n} job {jid}: {job['state']}: {job.get('error')}", flush=True)
     finally:
         daemon.stop()
+
+
+def print_estimate(adhpackd, todo, fidelity, steps_per_s=2e4):
+    """Expected steps of the runs left, per set and in all; core-hours at `steps_per_s` (a 1000-sphere
+    bed steps at about 2e4 steps/s on one quiet core here)."""
+    totals = {}
+    for name, spec in todo:
+        spec = json.loads(json.dumps(spec))
+        spec["fidelity"].update(fidelity)
+        proc = subprocess.run([adhpackd, "run", "--estimate", "-"], input=json.dumps(spec), capture_output=True, text=True)
+        if proc.returncode != 0:
+            sys.exit(f"--estimate refused a spec of {name}: {proc.stderr.strip()}")
+        totals[name] = totals.get(name, 0.0) + json.loads(proc.stdout)["estimate"]["steps"]
+    for name, steps in list(totals.items()) + [("all", sum(totals.values()))]:
+        print(f"{name}: {steps / 1e6:.0f} M steps, {steps / steps_per_s / 3600:.1f} core-hours at {steps_per_s:.0e} steps/s")
 
 
 def raw_of(canonical, specs):
