@@ -621,7 +621,8 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
                                  {"coarsest_s", ts.max_s},
                                  {"mean_stepped_s", stepped > 0 ? (sim.time_s() - coasted_s()) / stepped : 0.0},
                                  {"changes", ts.changes},
-                                 {"steps_wanting_finer", ts.steps_at_floor_needing_less}};
+                                 {"steps_wanting_finer", ts.steps_at_floor_needing_less},
+                                 {"crossing_fraction", sim.setup().resolution_fraction}};
   }
   res["neighbor_builds"] = sim.neighbor_builds();
   res["lid_height_m"] = sim.setup().lid_m;

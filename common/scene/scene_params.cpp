@@ -49,6 +49,12 @@ SceneParams read_scene_params(const json& spec) {
                          "adaptive_time_step applies to the deposition and collision scenes; a pull-off is driven at "
                          "a fixed number of steps (pull_off.pull_steps)");
   }
+  p.fidelity.adaptive_crossing_fraction = fid.value("adaptive_crossing_fraction", 0.0);
+  if (p.fidelity.adaptive_crossing_fraction > 0.0 && !p.fidelity.adaptive_time_step) {
+    throw api::SpecError("/fidelity/adaptive_crossing_fraction",
+                         "adaptive_crossing_fraction applies with adaptive_time_step only (the fixed step's crossing is "
+                         "set by time_step_factor)");
+  }
   if (p.fidelity.adaptive_time_step && p.fidelity.time_step_override_s > 0.0) {
     throw api::SpecError("/fidelity/adaptive_time_step",
                          "adaptive_time_step cannot be true with an explicit fidelity.time_step_s; set one of them");
@@ -60,7 +66,7 @@ SceneParams read_scene_params(const json& spec) {
   };
   p.fidelity.knobs_from_preset = !differs("time_step_factor", knobs.time_step_factor) && !fid.contains("time_step_s") &&
                                  !differs("rest_energy_fraction", knobs.rest_energy_fraction) &&
-                                 !fid.contains("stiffness_reduction") &&
+                                 !fid.contains("stiffness_reduction") && !fid.contains("adaptive_crossing_fraction") &&
                                  p.fidelity.adaptive_time_step == preset_adaptive;
   if (fid.contains("stiffness_reduction")) {
     p.fidelity.stiffness_reduction = fid["stiffness_reduction"];
@@ -133,7 +139,8 @@ TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& m, 
   for (const Candidate& c : candidates) best = c.dt < best->dt ? &c : best;
   t.dt_s = best->dt;
   t.limited_by = best->name;
-  t.resolution_fraction = 0.2 * std::min(s, 1.0);
+  t.resolution_fraction = p.fidelity.adaptive_crossing_fraction > 0.0 ? p.fidelity.adaptive_crossing_fraction
+                                                                     : 0.2 * std::min(s, 1.0);
   if (p.fidelity.adaptive_time_step) {
     t.adaptive_max_s = std::min({candidates[0].dt, candidates[1].dt, candidates[2].dt});
   }

@@ -25,6 +25,7 @@ struct Fidelity {
   // Deposition: the time step follows the bed between the rule's step and its uncapped bound,
   // docs/physics.md (3.3).
   bool adaptive_time_step = false;
+  double adaptive_crossing_fraction = 0;  // f of docs/physics.md (3.3) set by hand; 0: min(s, 1) / 5
 };
 
 struct SceneParams {

@@ -32,18 +32,22 @@ json adaptive(json spec) {
 // the overlap while the contact holds stay within the allowed crossing, 1/5 of δ_C (with 5 % for
 // the speed's change within a step), although the flight is stepped far coarser than the rule's
 // step, and the impact at U0 at least the rule's own.
-void expect_every_step_resolves_the_neck(bool floor) {
+void expect_every_step_resolves_the_neck(bool floor, double crossing_fraction = 0.0) {
   json spec = collision_spec(1.0, adhesive_model());
   if (floor) spec["collision"]["target"] = "floor";
-  const scene::Preflight pre = scene::preflight(api::normalize_job_spec(adaptive(spec)));
+  spec = adaptive(spec);
+  if (crossing_fraction > 0.0) spec["fidelity"]["adaptive_crossing_fraction"] = crossing_fraction;
+  const scene::Preflight pre = scene::preflight(api::normalize_job_spec(spec));
+  EXPECT_DOUBLE_EQ(pre.time_step.resolution_fraction, crossing_fraction > 0.0 ? crossing_fraction : 0.2);
   ASSERT_GT(pre.time_step.adaptive_max_s, 4.0 * pre.time_step.dt_s) << "the scene must leave room to adapt";
   const double r = pre.params.radius_m, rho = pre.params.material.density_kg_m3;
   const double delta_c = (floor ? pre.model.floor : pre.model.sphere).jkr.s.critical_overlap_m;
-  const double allowed = 0.2 * delta_c * 1.05;
+  const double allowed = pre.time_step.resolution_fraction * delta_c * 1.05;
   scene::SimulationSetup setup;
   setup.model = pre.model;
   setup.time_step_s = pre.time_step.dt_s;
   setup.max_time_step_s = pre.time_step.adaptive_max_s;
+  setup.resolution_fraction = pre.time_step.resolution_fraction;
   setup.floor = floor;
   Particles p;
   if (floor) {
@@ -90,6 +94,25 @@ void expect_every_step_resolves_the_neck(bool floor) {
 
 TEST(AdaptiveStep, NoSpherePairCrossesMoreThanAFifthOfDeltaCInOneStep) { expect_every_step_resolves_the_neck(false); }
 TEST(AdaptiveStep, NoFloorContactCrossesMoreThanAFifthOfDeltaCInOneStep) { expect_every_step_resolves_the_neck(true); }
+// fidelity.adaptive_crossing_fraction sets that fraction: at 1/10 no step moves a contact more.
+TEST(AdaptiveStep, TheCrossingFractionSetByHandHoldsEveryStep) {
+  expect_every_step_resolves_the_neck(false, 0.1);
+  expect_every_step_resolves_the_neck(true, 0.1);
+}
+
+// The crossing fraction belongs to the adaptive step: without it, it is refused, naming the field.
+TEST(AdaptiveStep, ACrossingFractionWithoutTheAdaptiveStepIsRefused) {
+  json spec = collision_spec(1.0, adhesive_model());
+  spec["fidelity"]["adaptive_time_step"] = false;
+  spec["fidelity"]["adaptive_crossing_fraction"] = 0.1;
+  try {
+    scene::preflight(api::normalize_job_spec(spec));
+    ADD_FAILURE() << "a crossing fraction without the adaptive step must be refused";
+  } catch (const api::SpecError& e) {
+    ASSERT_EQ(e.errors().size(), 1u);
+    EXPECT_EQ(e.errors()[0].pointer, "/fidelity/adaptive_crossing_fraction");
+  }
+}
 
 // The restitution of a damped impact and the JKR sticking threshold, the quantities the rule's
 // step exists to resolve, agree with the fixed step: e within 1 % (Tsuji e = 0.5 is met within
