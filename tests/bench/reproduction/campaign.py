@@ -87,6 +87,11 @@ def fixed_step(spec):
     return spec
 
 
+def crossing(spec, fraction):
+    spec["fidelity"]["adaptive_crossing_fraction"] = fraction
+    return spec
+
+
 def half_step(spec):
     spec["fidelity"]["time_step_factor"] = 0.5
     return spec
@@ -146,6 +151,10 @@ def run_sets():
     # The half-step runs side with the fixed one (seeds 1, 2): the adaptive step at half its factor
     # (crossing delta_C/10, coarsest step halved) shows whether its Z converges toward them.
     sets["adaptive_half_step"] = [half_step(adaptive(deposition(seed, 1.0, ad=1.0))) for seed in (1, 2, 3)]
+    # Either limit halved removes the Ad 1 shift; the crossing costs least elsewhere (scratch builds):
+    # the adaptive step with a contact moving at most delta_C / 10 per step, at Ad 1, 10 and 96.
+    sets["adaptive_tenth"] = [crossing(adaptive(deposition(seed, 1.0, ad=ad)), 0.1) for ad in (1.0, 10.0, 96.0)
+                              for seed in (1, 2, 3)]
     # Box size: L = 40 r_p with 4000 spheres (the same bed height) at two Ad.
     sets["box40"] = [deposition(1, 1.0, ad=ad, box=40, count=4000) for ad in (10.0, 96.0)]
     return sets
@@ -158,7 +167,7 @@ def stage_of(name, spec):
     w = spec["material"]["work_of_adhesion_mJ_m2"]
     if name == "convergence":  # the third seed decides the default rate, and is the adaptive step's baseline
         return 0
-    if name in ("fixed_half_step", "adaptive_half_step"):  # whether the adaptive step becomes the default
+    if name in ("fixed_half_step", "adaptive_half_step", "adaptive_tenth"):  # whether the adaptive step becomes the default
         return 0
     if name in ("reference", "full_stiffness_adaptive", "standard_beside_reference",
                 "adaptive_beside_reference"):  # the presets' trade
@@ -265,7 +274,7 @@ def main():
     ap.add_argument("--port", type=int, default=18480)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--sets", default="convergence,fig1,campaign,standard_beside_reference,reference,no_adhesion,stiffness,box40,"
-                                      "adaptive,fixed_beside_adaptive,fixed_half_step,adaptive_half_step,full_stiffness_adaptive,adaptive_beside_reference")
+                                      "adaptive,fixed_beside_adaptive,fixed_half_step,adaptive_half_step,adaptive_tenth,full_stiffness_adaptive,adaptive_beside_reference")
     ap.add_argument("--hours", type=float, default=1e9, help="stop submitting after this many hours")
     ap.add_argument("--list", action="store_true", help="print what is done and what is left, run nothing")
     ap.add_argument("--radii", help="only the runs of these sphere radii in um, comma-separated (e.g. 1,5)")
