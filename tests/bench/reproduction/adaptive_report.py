@@ -35,14 +35,14 @@ def key(x):
     return (x["seed"], x["r"], x["w"], x["ad"], x["phi_in"], x["n"], x["box"], x["preset"])
 
 
-def pairs_by_ad():
+def pairs_by_ad(name="adaptive"):
     fixed = {}
-    for name in ("campaign", "convergence", "fixed_beside_adaptive"):
-        for x in good([with_cost(r) for r in load(name)]):
+    for fixed_set in ("campaign", "convergence", "fixed_beside_adaptive"):
+        for x in good([with_cost(r) for r in load(fixed_set)]):
             if not x["adaptive"]:
                 fixed.setdefault(key(x), x)
     out = {}
-    for rec in load("adaptive"):
+    for rec in load(name):
         a = with_cost(rec)
         f = fixed.get(key(a))
         out.setdefault(a["ad"], []).append((f, a))
@@ -62,12 +62,12 @@ def ratio(d, se):
     return "" if d is None or not se else f" ({d / se:+.1f})"
 
 
-def table():
+def table(name="adaptive"):
     lines = ["| Ad | seeds (pairs) | φ fixed | φ adaptive | Δφ ± SE of Δ (Δ/SE) | Z fixed | Z adaptive | ΔZ ± SE of Δ (Δ/SE) | "
              "stepped steps fixed / adaptive | wall fixed / adaptive | verdict |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     verdicts = []
-    for ad, pairs in sorted(pairs_by_ad().items()):
+    for ad, pairs in sorted(pairs_by_ad(name).items()):
         done = [(f, a) for f, a in pairs if f is not None and a["settled"] and a["valid"]]
         missing = len(pairs) - len(done)
         # Seeds are independent samples: the means use every settled run of each side, paired or not
@@ -139,6 +139,11 @@ def write_block(path, begin, end, body, heading):
 
 def main():
     text, verdicts = table()
+    tenth_text, tenth_verdicts = table("adaptive_tenth")
+    if tenth_verdicts:
+        text += ("\n\nThe adaptive step with a crossing of δ_C/10 (`fidelity.adaptive_crossing_fraction` 0.1, "
+                 "`docs/data/reproduction/adaptive_tenth.jsonl`) against the same fixed runs:\n\n" + tenth_text)
+        verdicts += [(f"{ad:g} (δ_C/10)", v) for ad, v in tenth_verdicts]
     half_text, half_verdicts = half_step_table()
     if half_text:
         text += ("\n\nThe fixed rule at half its step (`time_step_factor` 0.5, `docs/data/reproduction/fixed_half_step.jsonl`) "
@@ -151,7 +156,7 @@ def main():
     write_block(os.path.join(DOCS, "fidelity.md"), BEGIN, END, body, "The adaptive time step at the paper's scale")
     print(text)
     for ad, v in verdicts:
-        print(f"Ad {ad:g}: {v}")
+        print(f"Ad {ad if isinstance(ad, str) else format(ad, 'g')}: {v}")
     for ad, dfz, sfz, daz, saz in half_verdicts:
         print(f"Ad {ad:g}: Z against the half step: fixed {dfz:+.3f} +- {sfz or 0:.3f}, adaptive {daz:+.3f} +- {saz or 0:.3f}")
 
