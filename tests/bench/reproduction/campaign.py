@@ -154,7 +154,7 @@ def run_sets():
     # Either limit halved removes the Ad 1 shift; the crossing costs least elsewhere (scratch builds):
     # the adaptive step with a contact moving at most delta_C / 10 per step, at Ad 1, 10 and 96.
     sets["adaptive_tenth"] = [crossing(adaptive(deposition(seed, 1.0, ad=ad)), 0.1) for ad in (1.0, 10.0, 96.0)
-                              for seed in (1, 2, 3)]
+                              for seed in (1, 2, 3, 4, 5, 6)]
     # Box size: L = 40 r_p with 4000 spheres (the same bed height) at two Ad.
     sets["box40"] = [deposition(1, 1.0, ad=ad, box=40, count=4000) for ad in (10.0, 96.0)]
     return sets
