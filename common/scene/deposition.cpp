@@ -117,10 +117,10 @@ class ImpactLog {
       if (impact_speed_[i] >= 0.0) continue;
       FreeState& f = state_[i];
       const Vec3& v = p.velocity_m_s[i];
-      const double energy = 0.5 * v.squaredNorm() - g_.dot(p.position_m[i]);
+      const double energy = energy_of(p, i);
       const bool touched = touching[i] || (f.seen && !still_free(f, v, energy));
       if (touched) impact_speed_[i] = f.seen ? f.speed : v.norm();
-      else f = {true, v.norm(), v.x(), v.y(), energy};
+      else f = free_state(v, energy);
     }
   }
   // Spheres just inserted (never overlapping) are free: their state is their first, so a contact
@@ -129,10 +129,7 @@ class ImpactLog {
   void inserted(const Simulation& sim, std::size_t first) {
     const Particles& p = sim.particles();
     resize(p.size());
-    for (std::size_t i = first; i < p.size(); ++i) {
-      const Vec3& v = p.velocity_m_s[i];
-      state_[i] = {true, v.norm(), v.x(), v.y(), 0.5 * v.squaredNorm() - g_.dot(p.position_m[i])};
-    }
+    for (std::size_t i = first; i < p.size(); ++i) state_[i] = free_state(p.velocity_m_s[i], energy_of(p, i));
   }
   // Mean first-impact speed and how many spheres it averages; NaN before any impact.
   std::pair<double, std::size_t> mean() const {
@@ -153,6 +150,10 @@ class ImpactLog {
     bool seen = false;
     double speed = 0, vx = 0, vy = 0, energy = 0;  // energy per mass: ½ v² − g·x
   };
+  static FreeState free_state(const Vec3& v, double energy) { return {true, v.norm(), v.x(), v.y(), energy}; }
+  double energy_of(const Particles& p, std::size_t i) const {
+    return 0.5 * p.velocity_m_s[i].squaredNorm() - g_.dot(p.position_m[i]);
+  }
   bool still_free(const FreeState& f, const Vec3& v, double energy) const {
     const double tol_v = kFreeFlightTolerance * u0_, tol_e = kFreeFlightTolerance * 0.5 * u0_ * u0_;
     return std::abs(v.x() - f.vx) <= tol_v && std::abs(v.y() - f.vy) <= tol_v && std::abs(energy - f.energy) <= tol_e;

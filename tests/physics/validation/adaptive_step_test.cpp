@@ -27,6 +27,18 @@ json adaptive(json spec) {
   return spec;
 }
 
+// The single error a refused spec gets before it runs (an empty one, and a test failure, if it runs).
+api::FieldError refusal_of(const json& spec) {
+  try {
+    scene::preflight(api::normalize_job_spec(spec));
+  } catch (const api::SpecError& e) {
+    EXPECT_EQ(e.errors().size(), 1u);
+    return e.errors().front();
+  }
+  ADD_FAILURE() << "not refused: " << spec.dump();
+  return {};
+}
+
 // Two 5 µm spheres head-on at 1 m/s, started 2 r_p apart (outside the list's skin of 0.2 r_p, so
 // the pair enters the list only on the way), stepped by hand: the first overlap and every change of
 // the overlap while the contact holds stay within the allowed crossing, 1/5 of δ_C (with 5 % for
@@ -105,13 +117,7 @@ TEST(AdaptiveStep, ACrossingFractionWithoutTheAdaptiveStepIsRefused) {
   json spec = collision_spec(1.0, adhesive_model());
   spec["fidelity"]["adaptive_time_step"] = false;
   spec["fidelity"]["adaptive_crossing_fraction"] = 0.1;
-  try {
-    scene::preflight(api::normalize_job_spec(spec));
-    ADD_FAILURE() << "a crossing fraction without the adaptive step must be refused";
-  } catch (const api::SpecError& e) {
-    ASSERT_EQ(e.errors().size(), 1u);
-    EXPECT_EQ(e.errors()[0].pointer, "/fidelity/adaptive_crossing_fraction");
-  }
+  EXPECT_EQ(refusal_of(spec).pointer, "/fidelity/adaptive_crossing_fraction");
 }
 
 // The restitution of a damped impact and the JKR sticking threshold, the quantities the rule's
@@ -145,16 +151,10 @@ TEST(AdaptiveStep, RestitutionAndStickingThresholdMatchTheFixedStep) {
 TEST(AdaptiveStep, RefusedWithAnExplicitStepAndForAPullOff) {
   json spec = adaptive(collision_spec(1.0, adhesive_model()));
   spec["fidelity"]["time_step_s"] = 1e-10;
-  try {
-    scene::preflight(api::normalize_job_spec(spec));
-    ADD_FAILURE() << "an explicit step with the adaptive one must be refused";
-  } catch (const api::SpecError& e) {
-    ASSERT_EQ(e.errors().size(), 1u);
-    EXPECT_EQ(e.errors()[0].pointer, "/fidelity/adaptive_time_step");
-    EXPECT_NE(e.errors()[0].message.find("time_step_s"), std::string::npos) << e.errors()[0].message;
-  }
-  const json pull = adaptive({{"scene", "pull_off"}});
-  EXPECT_THROW(scene::preflight(api::normalize_job_spec(pull)), api::SpecError);
+  const auto error = refusal_of(spec);
+  EXPECT_EQ(error.pointer, "/fidelity/adaptive_time_step");
+  EXPECT_NE(error.message.find("time_step_s"), std::string::npos) << error.message;
+  EXPECT_EQ(refusal_of(adaptive({{"scene", "pull_off"}})).pointer, "/fidelity/adaptive_time_step");
 }
 
 // Without adhesion there is no neck to resolve: the rule's step is already the coarsest.
