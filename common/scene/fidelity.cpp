@@ -9,19 +9,21 @@ namespace adh::scene {
 
 // [project] choices justified by the trade table of docs/fidelity.md.
 PresetKnobs preset_knobs(const std::string& preset) {
-  if (preset == "draft") return {1e-3, 1.0, 1e-6, false};
-  if (preset == "standard") return {1e-2, 1.0, 1e-7, false};
+// `standard` is full stiffness with the adaptive step: at the paper's scale it keeps the reference's
+// φ and Z where every reduction shifted Z by -0.2 to -0.4; `draft` buys its speed with the reduction.
+  if (preset == "draft") return {1e-2, 1.0, 1e-6, true};
+  if (preset == "standard") return {1.0, 1.0, 1e-7, true};
   if (preset == "reference") return {1.0, 1.0, 1e-8, false};
   throw std::invalid_argument("unknown fidelity preset '" + preset + "'");
 }
 
 // The largest |Δφ| and |ΔZ| of each preset in docs/fidelity.md's table (12 runs each: r_p = 1 µm at
 // Ad 0.3, 3, 30 and 5 µm at Ad 3, 3 seeds), rounded up. They contain the chaotic decorrelation of
-// one seed (|Δφ| ≈ the seed scatter even at converged Δt) and, under reduction, a systematic shift
-// of Z by -0.2 to -0.5.
+// one seed (|Δφ| ≈ the seed scatter even at converged Δt) and, under `draft`'s reduction, a systematic
+// shift of Z by -0.2 to -0.4.
 ErrorBound preset_error_bound(const std::string& preset) {
   if (preset == "draft") return {0.035, 0.55};
-  if (preset == "standard") return {0.035, 0.45};
+  if (preset == "standard") return {0.025, 0.3};
   if (preset == "reference") return {0.025, 0.2};
   throw std::invalid_argument("unknown fidelity preset '" + preset + "'");
 }

@@ -139,8 +139,9 @@ TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& m, 
   for (const Candidate& c : candidates) best = c.dt < best->dt ? &c : best;
   t.dt_s = best->dt;
   t.limited_by = best->name;
+  const double default_crossing = p.fidelity.adaptive_time_step ? kAdaptiveCrossingFraction : 0.2;
   t.resolution_fraction = p.fidelity.adaptive_crossing_fraction > 0.0 ? p.fidelity.adaptive_crossing_fraction
-                                                                     : 0.2 * std::min(s, 1.0);
+                                                                     : default_crossing * std::min(s, 1.0);
   if (p.fidelity.adaptive_time_step) {
     t.adaptive_max_s = std::min({candidates[0].dt, candidates[1].dt, candidates[2].dt});
   }

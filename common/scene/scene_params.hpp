@@ -25,7 +25,7 @@ struct Fidelity {
   // Deposition: the time step follows the bed between the rule's step and its uncapped bound,
   // docs/physics.md (3.3).
   bool adaptive_time_step = false;
-  double adaptive_crossing_fraction = 0;  // f of docs/physics.md (3.3) set by hand; 0: min(s, 1) / 5
+  double adaptive_crossing_fraction = 0;  // f of docs/physics.md (3.3) set by hand; 0: min(s, 1) · kAdaptiveCrossingFraction
 };
 
 struct SceneParams {
@@ -50,10 +50,16 @@ struct TimeStep {
   double stability_bound_s = 0; // Verlet bound of the stiffest contact oscillation
   std::string limited_by;
   // Adaptive step only (else 0): the coarsest step, s · min(0.2 Δt_R, t_H / 20, T_eq / 20), the
-  // rule without the neck-resolution cap, and the crossing allowed per step, min(s, 1) / 5 of δ_C.
+  // rule without the neck-resolution cap. The crossing allowed per step as a fraction of δ_C:
+  // min(s, 1) / 5 with the fixed step, min(s, 1) · kAdaptiveCrossingFraction with the adaptive one.
   double adaptive_max_s = 0;
   double resolution_fraction = 0.2;
 };
+
+// The adaptive step's default crossing per step, δ_C / 10 [project]: at δ_C / 5 (the fixed rule's own
+// resolution at U0) it held every contact at the fixed rule's worst and shifted Z by +0.06 at Ad 1
+// (docs/fidelity.md, "the adaptive step"); at δ_C / 10 Z is unchanged at Ad 1, 10 and 96.
+constexpr double kAdaptiveCrossingFraction = 0.1;
 
 TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& model, double impact_speed_m_s);
 

@@ -230,8 +230,9 @@ void Simulation::derive_kicks() {
   }
 }
 
-// The rungs time_step_s · 2^(k/4) from two octaves below the rule's step (closing speeds above U0:
-// a sphere landing on one that rebounds, two meeting head-on) up to max_time_step_s, and that
+// The rungs time_step_s · 2^(k/4) from two octaves below the step that holds a contact closing at U0
+// (closing speeds above U0: a sphere landing on one that rebounds, two meeting head-on) up to
+// max_time_step_s, and that
 // bound. A quarter octave keeps the step within 19 % of what the bed allows while it moves
 // rarely; without adhesion there is no δ_C to resolve and the rule's step is already the coarsest,
 // so the step stays fixed. A run starts on the rule's own rung.
@@ -244,9 +245,11 @@ void Simulation::build_ladder() {
   if (!(setup_.resolution_fraction > 0.0 && setup_.resolution_fraction <= 0.2)) {
     throw std::invalid_argument("resolution_fraction must be in (0, 0.2]");
   }
-  for (int k = -kRungsBelowRule; finest * std::exp2(0.25 * k) < coarsest; ++k) ladder_.push_back(finest * std::exp2(0.25 * k));
+  // The rule's step crosses δ_C / 5 at U0; a finer crossing f needs 0.2 / f of it, log2(0.2 / f) octaves.
+  rungs_below_rule_ = kRungsBelowU0Step + static_cast<int>(std::ceil(4.0 * std::log2(0.2 / setup_.resolution_fraction) - 1e-9));
+  for (int k = -rungs_below_rule_; finest * std::exp2(0.25 * k) < coarsest; ++k) ladder_.push_back(finest * std::exp2(0.25 * k));
   ladder_.push_back(coarsest);  // the top rung is the bound itself, not the rung below it
-  rung_ = kRungsBelowRule;
+  rung_ = rungs_below_rule_;
   tally_ = {finest, finest, 0, 0};
 }
 

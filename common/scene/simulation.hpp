@@ -44,7 +44,7 @@ struct TimeStepTally {
   double min_s = 0, max_s = 0;        // the finest and coarsest steps taken
   std::uint64_t changes = 0;          // times the step moved on its ladder
   std::uint64_t steps_at_floor_needing_less = 0;  // steps where even the finest rung (a quarter of the
-                                                  // rule's step) was coarser than the resolution asked
+                                                  // step holding U0) was coarser than the resolution asked
 };
 
 // One force-loop member's share of the work and its private output (simulation.cpp).
@@ -172,7 +172,10 @@ class Simulation {
   std::vector<double> member_crossing_rate_;        // adaptive step: ForceShare::crossing_rate, per member
   // The adaptive step's ladder (empty: fixed step), the rung in use and the allowed crossings
   // (resolution_fraction δ_C of the sphere pairs and of the floor).
-  static constexpr int kRungsBelowRule = 8;  // two octaves
+  // Two octaves below the step that holds a contact closing at U0 to the allowed crossing (the
+  // rule's own step at δ_C / 5, half of it at δ_C / 10, ...).
+  static constexpr int kRungsBelowU0Step = 8;
+  int rungs_below_rule_ = kRungsBelowU0Step;
   std::vector<double> ladder_;
   std::size_t rung_ = 0;
   double pair_crossing_m_ = 0, floor_crossing_m_ = 0;

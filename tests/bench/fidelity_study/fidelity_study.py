@@ -33,13 +33,16 @@ REST_STRICT = 1e-8
 VARIANTS = {
     "reference (λ=1, s=0.5)": {"stiffness_reduction": 1.0, "time_step_factor": 0.5, "rest_energy_fraction": REST_STRICT},
     "preset reference": {"preset": "reference"},
+    # Since 2026-12-18: full stiffness with the adaptive step (docs/physics.md (3.3), crossing δ_C/10).
     "preset standard": {"preset": "standard"},
+    # Since 2026-12-18: the reduction (nominal λ = 1e-2, raised by the guards) with the adaptive step.
     "preset draft": {"preset": "draft"},
-    # The presets with the adaptive step (docs/physics.md (3.3)); for `reference`, what the step alone
-    # changes at full stiffness.
-    "adaptive standard": {"preset": "standard", "adaptive_time_step": True},
-    "adaptive draft": {"preset": "draft", "adaptive_time_step": True},
-    "adaptive reference": {"preset": "reference", "adaptive_time_step": True},
+    # `standard` until 2026-12-18 (the reduction with the fixed step), and what the adaptive step at its
+    # first crossing, δ_C/5, did with the reduction and at full stiffness.
+    "λ=1e-2 guarded, fixed step": {"preset": "draft", "adaptive_time_step": False, "rest_energy_fraction": 1e-7},
+    "λ=1e-2 guarded, adaptive δ_C/5": {"preset": "draft", "adaptive_crossing_fraction": 0.2, "rest_energy_fraction": 1e-7},
+    "reference's knobs, adaptive δ_C/5": {"preset": "reference", "adaptive_time_step": True,
+                                          "adaptive_crossing_fraction": 0.2},
     "λ=1e-1": {"stiffness_reduction": 1e-1, "rest_energy_fraction": REST_STRICT},
     "λ=1e-2": {"stiffness_reduction": 1e-2, "rest_energy_fraction": REST_STRICT},
     "λ=1e-3": {"stiffness_reduction": 1e-3, "rest_energy_fraction": REST_STRICT},
@@ -116,10 +119,11 @@ def run_study(opt):
 # ---- report ----
 
 def load(paths):
+    """The rows of the variants defined now; a retired variant's rows stay in the file, unreported."""
     rows = []
     for path in paths:
         with open(path) as f:
-            rows += [json.loads(line) for line in f]
+            rows += [r for r in map(json.loads, f) if r["variant"] in VARIANTS]
     for r in rows:  # runs from before the inlet became the default insertion: theirs was the column
         r["spec"]["deposition"].setdefault("insertion", "column")
     return rows

@@ -28,16 +28,18 @@ def with_cost(rec):
     x["steps"] = r["steps"]
     x["adaptive"] = bool(r.get("time_step", {}).get("adaptive"))
     x["code"] = r.get("provenance", {}).get("code_version")
+    fid = rec["spec"]["fidelity"]  # the knobs but the step's: a fixed and an adaptive run of one family pair
+    x["family"] = (fid["preset"], fid.get("rest_energy_fraction"), fid.get("stiffness_reduction"))
     return x
 
 
 def key(x):
-    return (x["seed"], x["r"], x["w"], x["ad"], x["phi_in"], x["n"], x["box"], x["preset"])
+    return (x["seed"], x["r"], x["w"], x["ad"], x["phi_in"], x["n"], x["box"], x["family"])
 
 
 def pairs_by_ad(name="adaptive"):
     fixed = {}
-    for fixed_set in ("campaign", "convergence", "fixed_beside_adaptive"):
+    for fixed_set in ("campaign_until_2026_12_18", "convergence", "fixed_beside_adaptive"):
         for x in good([with_cost(r) for r in load(fixed_set)]):
             if not x["adaptive"]:
                 fixed.setdefault(key(x), x)

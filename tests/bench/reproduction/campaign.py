@@ -82,11 +82,6 @@ def adaptive(spec):
     return spec
 
 
-def fixed_step(spec):
-    spec["fidelity"]["adaptive_time_step"] = False
-    return spec
-
-
 def crossing(spec, fraction):
     spec["fidelity"]["adaptive_crossing_fraction"] = fraction
     return spec
@@ -94,6 +89,19 @@ def crossing(spec, fraction):
 
 def half_step(spec):
     spec["fidelity"]["time_step_factor"] = 0.5
+    return spec
+
+
+def reduced(spec, adaptive_crossing=None):
+    """`standard` as it was until 2026-12-18, its knobs written out: the reduction at nominal lambda = 1e-2
+    (raised by the validity guards) and the rest threshold 1e-7, with the fixed step or, given a crossing,
+    the adaptive one. Since then `standard` is full stiffness with the adaptive step and `draft` this
+    reduction with it (rest threshold 1e-6); the sets run before name these knobs, so their records
+    keep their meaning and no rerun mixes the two."""
+    spec["fidelity"].update({"preset": "draft", "rest_energy_fraction": 1e-7,
+                             "adaptive_time_step": adaptive_crossing is not None})
+    if adaptive_crossing is not None:
+        spec["fidelity"]["adaptive_crossing_fraction"] = adaptive_crossing
     return spec
 
 
@@ -105,11 +113,11 @@ def run_sets():
     for seed in (1, 2, 3):
         for phi_in in (0.02, 0.01, 0.005, 0.0025):
             for ad in (10.0, 96.0):
-                conv.append(deposition(seed, 1.0, ad=ad, phi_in=phi_in))
+                conv.append(reduced(deposition(seed, 1.0, ad=ad, phi_in=phi_in)))
     sets["convergence"] = conv
     # The paper's fig. 1: U0 = 0.5, 2, 6 m/s at 1 um, and 1, 5, 10 um at 1 m/s (w = 30 mJ/m^2).
-    sets["fig1"] = [deposition(1, 1.0, velocity=v) for v in (0.5, 2.0, 6.0)] + \
-                   [deposition(1, r, velocity=1.0) for r in (1.0, 5.0, 10.0)]
+    sets["fig1"] = [reduced(deposition(1, 1.0, velocity=v)) for v in (0.5, 2.0, 6.0)] + \
+                   [reduced(deposition(1, r, velocity=1.0)) for r in (1.0, 5.0, 10.0)]
     # The sweep: w = 30 first at every radius, then 15 and 5; two seeds at Ad >= 1, one below.
     camp = []
     for w in (30.0, 15.0, 5.0):
@@ -121,17 +129,19 @@ def run_sets():
     camp.sort(key=lambda s: (s["seed"], s["material"]["work_of_adhesion_mJ_m2"] != 30.0,
                              s["particles"]["radius_um"] > 5))
     sets["campaign"] = camp
+    # The campaign runs at `standard` (full stiffness, adaptive step) since 2026-12-18; its four runs
+    # at the reduction of before are in campaign_until_2026_12_18.jsonl.
     # The reference preset beside the standard one: the fidelity bias at this scale.
     # 1 um first: its reference runs take 14 M steps, the 5 um ones 42 M.
     points = [(seed, r, ad) for r in (1.0, 5.0) for seed in (1, 2) for ad in (3.0, 50.0)]
     sets["reference"] = [deposition(seed, r, ad=ad, preset="reference") for seed, r, ad in points]
-    # The fixed step named: the set measures the reduced, fixed-step `standard` of before 2026-12-17.
-    sets["standard_beside_reference"] = [fixed_step(deposition(seed, r, ad=ad)) for seed, r, ad in points]
-    # Full stiffness with the adaptive step (the reference preset's knobs but the step): whether the
-    # step alone keeps the reference's phi and Z at this scale, at a fraction of its steps.
-    sets["full_stiffness_adaptive"] = [adaptive(deposition(seed, r, ad=ad, preset="reference")) for seed, r, ad in points]
-    # The reduced stiffness of `standard` with the adaptive step, at the same points.
-    sets["adaptive_beside_reference"] = [adaptive(deposition(seed, r, ad=ad)) for seed, r, ad in points]
+    # `standard` and `draft` beside it: the presets' trade at this scale (issue 18).
+    sets["standard_beside_reference"] = [deposition(seed, r, ad=ad) for seed, r, ad in points]
+    sets["draft_beside_reference"] = [deposition(seed, r, ad=ad, preset="draft") for seed, r, ad in points]
+    # Full stiffness with the adaptive step at its first crossing, delta_C / 5 (the reference preset's
+    # knobs but the step).
+    sets["full_stiffness_adaptive"] = [crossing(adaptive(deposition(seed, r, ad=ad, preset="reference")), 0.2)
+                                       for seed, r, ad in points]
     # Without adhesion: frictionless and frictional beds (U0 = 0.5 m/s, 5 um, gravity as the rule says).
     sets["no_adhesion"] = [deposition(seed, 5.0, velocity=0.5, w_mJ=0.0, mu=mu) for seed in (1, 2)
                            for mu in (0.0, 0.3, 1.0)]
@@ -141,19 +151,20 @@ def run_sets():
     # seeds each way. The fixed runs at Ad 10 and 96 are the rate study's phi_in = 0.01 (the default)
     # and the campaign's; Ad 1's are its own set here.
     # Seeds 4-6 at Ad 96 and 1, where three pairs left the difference open (+1.1 SE; +3.2 SE in Z).
-    sets["adaptive"] = [adaptive(deposition(seed, 1.0, ad=ad)) for ad in (10.0, 96.0, 1.0) for seed in (1, 2, 3)] + \
-                       [adaptive(deposition(seed, 1.0, ad=ad)) for ad in (96.0, 1.0) for seed in (4, 5, 6)]
-    sets["fixed_beside_adaptive"] = [deposition(seed, 1.0, ad=1.0) for seed in (1, 2, 3)] + \
-                                    [deposition(seed, 1.0, ad=ad) for ad in (96.0, 1.0) for seed in (4, 5, 6)]
+    sets["adaptive"] = [reduced(deposition(seed, 1.0, ad=ad), 0.2) for ad in (10.0, 96.0, 1.0) for seed in (1, 2, 3)] + \
+                       [reduced(deposition(seed, 1.0, ad=ad), 0.2) for ad in (96.0, 1.0) for seed in (4, 5, 6)]
+    # Seeds 4-6 at Ad 10 (and the last two at Ad 1): the fixed side of the adaptive_tenth comparison.
+    sets["fixed_beside_adaptive"] = [reduced(deposition(seed, 1.0, ad=1.0)) for seed in (1, 2, 3)] + \
+                                    [reduced(deposition(seed, 1.0, ad=ad)) for ad in (96.0, 1.0, 10.0) for seed in (4, 5, 6)]
     # Which side of the Ad 1 shift is off: the fixed rule at half its step (time_step_factor 0.5) on the
     # same seeds; the side it agrees with is the converged one.
-    sets["fixed_half_step"] = [half_step(deposition(seed, 1.0, ad=1.0)) for seed in (1, 2, 3)]
+    sets["fixed_half_step"] = [half_step(reduced(deposition(seed, 1.0, ad=1.0))) for seed in (1, 2, 3)]
     # The half-step runs side with the fixed one (seeds 1, 2): the adaptive step at half its factor
     # (crossing delta_C/10, coarsest step halved) shows whether its Z converges toward them.
-    sets["adaptive_half_step"] = [half_step(adaptive(deposition(seed, 1.0, ad=1.0))) for seed in (1, 2, 3)]
+    sets["adaptive_half_step"] = [half_step(reduced(deposition(seed, 1.0, ad=1.0), 0.1)) for seed in (1, 2, 3)]
     # Either limit halved removes the Ad 1 shift; the crossing costs least elsewhere (scratch builds):
     # the adaptive step with a contact moving at most delta_C / 10 per step, at Ad 1, 10 and 96.
-    sets["adaptive_tenth"] = [crossing(adaptive(deposition(seed, 1.0, ad=ad)), 0.1) for ad in (1.0, 10.0, 96.0)
+    sets["adaptive_tenth"] = [reduced(deposition(seed, 1.0, ad=ad), 0.1) for ad in (1.0, 10.0, 96.0)
                               for seed in (1, 2, 3, 4, 5, 6)]
     # Box size: L = 40 r_p with 4000 spheres (the same bed height) at two Ad.
     sets["box40"] = [deposition(1, 1.0, ad=ad, box=40, count=4000) for ad in (10.0, 96.0)]
@@ -170,7 +181,7 @@ def stage_of(name, spec):
     if name in ("fixed_half_step", "adaptive_half_step", "adaptive_tenth"):  # whether the adaptive step becomes the default
         return 0
     if name in ("reference", "full_stiffness_adaptive", "standard_beside_reference",
-                "adaptive_beside_reference"):  # the presets' trade
+                "draft_beside_reference"):  # the presets' trade
         return 0
     if name in ("adaptive", "fixed_beside_adaptive"):
         return 0
@@ -274,7 +285,7 @@ def main():
     ap.add_argument("--port", type=int, default=18480)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--sets", default="convergence,fig1,campaign,standard_beside_reference,reference,no_adhesion,stiffness,box40,"
-                                      "adaptive,fixed_beside_adaptive,fixed_half_step,adaptive_half_step,adaptive_tenth,full_stiffness_adaptive,adaptive_beside_reference")
+                                      "adaptive,fixed_beside_adaptive,fixed_half_step,adaptive_half_step,adaptive_tenth,full_stiffness_adaptive,draft_beside_reference")
     ap.add_argument("--hours", type=float, default=1e9, help="stop submitting after this many hours")
     ap.add_argument("--list", action="store_true", help="print what is done and what is left, run nothing")
     ap.add_argument("--radii", help="only the runs of these sphere radii in um, comma-separated (e.g. 1,5)")

@@ -3,9 +3,10 @@
 same beds, from the campaign's runs.
 
 Variants (docs/data/reproduction/<set>.jsonl): `reference` (full stiffness, fixed step, the converged
-answer), `full_stiffness_adaptive` (the same knobs with the adaptive step), `standard_beside_reference`
-(the reduced stiffness of `standard`, fixed step) and `adaptive_beside_reference` (that reduction with
-the adaptive step), at N = 1000, L = 20 r_p, the inlet protocol. Per point (r_p, Ad) and variant: phi and
+answer), `standard_beside_reference` (`standard`: full stiffness, adaptive step at delta_C / 10),
+`draft_beside_reference` (`draft`: the reduction with that step) and `full_stiffness_adaptive` (the
+reference's knobs with the adaptive step at its first crossing, delta_C / 5), at N = 1000, L = 20 r_p, the
+inlet protocol. Per point (r_p, Ad) and variant: phi and
 Z (mean and standard error over seeds), the difference of means from the reference with its standard
 error, and the speed-up in stepped steps and in wall time (geometric means over seeds with a reference
 run). Writes the table between the markers of docs/fidelity.md.
@@ -23,10 +24,10 @@ from report import DOCS, good, load, mean_se, pm  # noqa: E402
 
 BEGIN, END = "<!-- presets-paper-scale:begin -->", "<!-- presets-paper-scale:end -->"
 REFERENCE = "reference"
-VARIANTS = [("reference", "reference: λ = 1, fixed step"),
-            ("full_stiffness_adaptive", "λ = 1, adaptive step"),
-            ("standard_beside_reference", "reduced λ (`standard`'s), fixed step"),
-            ("adaptive_beside_reference", "reduced λ (`standard`'s), adaptive step")]
+VARIANTS = [("reference", "`reference`: λ = 1, fixed step"),
+            ("standard_beside_reference", "`standard`: λ = 1, adaptive δ_C/10"),
+            ("draft_beside_reference", "`draft`: reduced λ, adaptive δ_C/10"),
+            ("full_stiffness_adaptive", "λ = 1, adaptive δ_C/5")]
 
 
 def runs_by_point(name):
@@ -69,8 +70,7 @@ def table():
 def main():
     text = table()
     body = (f"{text}\n\nWritten by `python3 tests/bench/reproduction/presets_report.py` from "
-             "`docs/data/reproduction/{reference,full_stiffness_adaptive,standard_beside_reference,"
-             "adaptive_beside_reference}.jsonl` (settled runs with a valid analysis; a difference needs two "
+             "`docs/data/reproduction/{" + ",".join(name for name, _ in VARIANTS) + "}.jsonl` (settled runs with a valid analysis; a difference needs two "
              "seeds on each side for its SE). Wall times of the two sides come from different hours of a shared "
              "2-core machine: the step ratio is the measure.")
     write_block(os.path.join(DOCS, "fidelity.md"), BEGIN, END, body, "The presets at the paper's scale")

@@ -46,6 +46,21 @@ def load(name):
     return out
 
 
+def fidelity_label(fid):
+    """A run's fidelity as a reader should see it: the preset's name where only the preset is set; the
+    knobs of `standard` until 2026-12-18 (campaign.reduced) by that name; else the preset and the knobs
+    set by hand."""
+    extra = {k: v for k, v in fid.items() if k != "preset"}
+    if not extra:
+        return fid["preset"]
+    if fid["preset"] == "draft" and extra.get("rest_energy_fraction") == 1e-7:
+        step = (f"adaptive δ_C/{1 / extra['adaptive_crossing_fraction']:.0f}" if extra.get("adaptive_time_step")
+                else "fixed step")
+        half = ", s 0.5" if extra.get("time_step_factor") == 0.5 else ""
+        return f"standard of before 2026-12-18 (reduced λ), {step}{half}"
+    return fid["preset"] + " + " + ", ".join(f"{k} {v}" for k, v in sorted(extra.items()))
+
+
 def row(rec):
     """The figures of one run a table and a verdict need."""
     s, r = rec["spec"], rec["result"]
@@ -56,7 +71,7 @@ def row(rec):
             "ad": r.get("ad"), "ad_eff": r.get("ad_effective"), "u0": r.get("velocity_m_s"),
             "phi_in": d.get("inlet_volume_fraction", 0.01), "gravity": s["model"]["gravity"],
             "g_eff": r.get("gravity_effect"), "phi": r.get("phi"), "phi_v": r.get("phi_voronoi"), "z": r.get("z_mean"),
-            "settled": bool(r.get("settled")), "by": r.get("settled_by"), "preset": s["fidelity"]["preset"],
+            "settled": bool(r.get("settled")), "by": r.get("settled_by"), "preset": fidelity_label(s["fidelity"]),
             "wall": r.get("wall_time_s"), "valid": bool(r.get("analysis_valid")), "cdf": r.get("voronoi_cdf"),
             "snapshot": r.get("snapshot")}
 
@@ -368,9 +383,8 @@ def main():
             pairs.append((x["phi"] - y["phi"], x["z"] - y["z"]))
     bias = {"phi": statistics.fmean(p[0] for p in pairs) if pairs else None,
             "z": statistics.fmean(p[1] for p in pairs) if len(pairs) >= 2 else None, "n": len(pairs)}
-    camp = sets["campaign"] + sets["convergence"]  # the rate study's default-rate runs are campaign points too
-    camp = [x for x in camp if x["phi_in"] == 0.01]
-    camp = list({x["job"]: x for x in camp}.values())  # one job can be a point of both sets
+    # The campaign at one fidelity: the rate study's runs (the reduction of before 2026-12-18) are not its points.
+    camp = [x for x in sets["campaign"] if x["phi_in"] == 0.01 and x["preset"] == "standard"]
     g = good(camp)
     points_eos = [x for x in g if x["ad"] and x["ad"] > 1 and x["preset"] == "standard" and (x["g_eff"] or 0) < 0.03]
     cdf_runs = sorted([x for x in points_eos if x["cdf"]], key=lambda x: x["ad"])
@@ -414,9 +428,11 @@ def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks):
         w("- Gravity is on where its predicted effect on the impact speed is below 3 % (g H / U0² < 0.03) "
           "and off elsewhere (the paper's limit Fr → ∞); every run reports the measured effect "
           "(`gravity_effect`) and Ad_effective beside the nominal Ad.\n")
-        w("- Fidelity: the `standard` preset throughout (λ raised by the validity guard where needed); "
-          "`reference` runs beside it at r_p 1 and 5 µm, Ad 3 and 50 measure the bias. Presets are never "
-          "mixed in one curve.\n")
+        w("- Fidelity: the campaign (figs. 2 and 3, the verdicts) at the `standard` preset, full stiffness with "
+          "the adaptive time step (its preset since 2026-12-18); `reference` runs beside it at r_p 1 and 5 µm, "
+          "Ad 3 and 50 measure the bias. The rate study and fig. 1 were run before, at the reduced stiffness "
+          "(nominal λ 1e-2, raised by the validity guard) with the fixed step, the `standard` of then; their "
+          "specs name those knobs. Fidelities are never mixed in one curve.\n")
         w("- A run counts only when settled (by the energy rule or the structure rule, `settled_by`); an "
           "unsettled run is drawn open and never enters a verdict.\n\n")
         w("## Progress of the campaign\n\n| set | runs in | settled |\n|---|---|---|\n")

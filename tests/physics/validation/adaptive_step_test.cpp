@@ -41,7 +41,7 @@ api::FieldError refusal_of(const json& spec) {
 
 // Two 5 µm spheres head-on at 1 m/s, started 2 r_p apart (outside the list's skin of 0.2 r_p, so
 // the pair enters the list only on the way), stepped by hand: the first overlap and every change of
-// the overlap while the contact holds stay within the allowed crossing, 1/5 of δ_C (with 5 % for
+// the overlap while the contact holds stay within the allowed crossing, 1/10 of δ_C by default (with 5 % for
 // the speed's change within a step), although the flight is stepped far coarser than the rule's
 // step, and the impact at U0 at least the rule's own.
 void expect_every_step_resolves_the_neck(bool floor, double crossing_fraction = 0.0) {
@@ -50,7 +50,7 @@ void expect_every_step_resolves_the_neck(bool floor, double crossing_fraction = 
   spec = adaptive(spec);
   if (crossing_fraction > 0.0) spec["fidelity"]["adaptive_crossing_fraction"] = crossing_fraction;
   const scene::Preflight pre = scene::preflight(api::normalize_job_spec(spec));
-  EXPECT_DOUBLE_EQ(pre.time_step.resolution_fraction, crossing_fraction > 0.0 ? crossing_fraction : 0.2);
+  EXPECT_DOUBLE_EQ(pre.time_step.resolution_fraction, crossing_fraction > 0.0 ? crossing_fraction : 0.1);
   ASSERT_GT(pre.time_step.adaptive_max_s, 4.0 * pre.time_step.dt_s) << "the scene must leave room to adapt";
   const double r = pre.params.radius_m, rho = pre.params.material.density_kg_m3;
   const double delta_c = (floor ? pre.model.floor : pre.model.sphere).jkr.s.critical_overlap_m;
@@ -100,16 +100,21 @@ void expect_every_step_resolves_the_neck(bool floor, double crossing_fraction = 
   EXPECT_GT(contact_steps, 20u) << "the impact must be resolved in many steps";
   EXPECT_GE(coarsest_in_flight, 4.0 * pre.time_step.dt_s) << "the flight should be stepped coarsely";
   EXPECT_LE(sim.time_step_tally().min_s, pre.time_step.dt_s * (1 + 1e-12)) << "the impact at U0 needs the rule's step";
-  EXPECT_GE(sim.time_step_tally().min_s, 0.25 * pre.time_step.dt_s * (1 - 1e-12)) << "the ladder ends two octaves down";
+  const double u0_step = pre.time_step.dt_s * pre.time_step.resolution_fraction / 0.2;  // crosses the fraction at U0
+  EXPECT_GE(sim.time_step_tally().min_s, 0.25 * u0_step * (1 - 1e-9)) << "the ladder ends two octaves below it";
   EXPECT_EQ(sim.time_step_tally().steps_at_floor_needing_less, 0u);
 }
 
-TEST(AdaptiveStep, NoSpherePairCrossesMoreThanAFifthOfDeltaCInOneStep) { expect_every_step_resolves_the_neck(false); }
-TEST(AdaptiveStep, NoFloorContactCrossesMoreThanAFifthOfDeltaCInOneStep) { expect_every_step_resolves_the_neck(true); }
-// fidelity.adaptive_crossing_fraction sets that fraction: at 1/10 no step moves a contact more.
+TEST(AdaptiveStep, NoSpherePairCrossesMoreThanATenthOfDeltaCInOneStep) { expect_every_step_resolves_the_neck(false); }
+TEST(AdaptiveStep, NoFloorContactCrossesMoreThanATenthOfDeltaCInOneStep) { expect_every_step_resolves_the_neck(true); }
+// fidelity.adaptive_crossing_fraction sets that fraction: at 1/5 (the first default) and 1/20 no
+// step moves a contact more.
 TEST(AdaptiveStep, TheCrossingFractionSetByHandHoldsEveryStep) {
-  expect_every_step_resolves_the_neck(false, 0.1);
-  expect_every_step_resolves_the_neck(true, 0.1);
+  for (double fraction : {0.2, 0.05}) {
+    SCOPED_TRACE(fraction);
+    expect_every_step_resolves_the_neck(false, fraction);
+    expect_every_step_resolves_the_neck(true, fraction);
+  }
 }
 
 // The crossing fraction belongs to the adaptive step: without it, it is refused, naming the field.
