@@ -668,6 +668,7 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   res["uncertainty"] = uncertainty_json(p.fidelity);
   res["phi_fidelity_bound"] = res["uncertainty"]["fidelity"]["phi"];  // scalar copies for listings and CSV
   res["z_fidelity_bound"] = res["uncertainty"]["fidelity"]["z_mean"];
+  res["preset_revision"] = kPresetRevision;
   if (!control.snapshot_path.empty()) {
     write_snapshot(control.snapshot_path, sim, geo, contacts, spec, res);
     res["snapshot"] = control.snapshot_path;

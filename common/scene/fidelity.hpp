@@ -20,6 +20,12 @@ struct ErrorBound {
   double z_mean;
 };
 
+// The date the preset table (knobs and bounds) last changed. Every deposition result carries it
+// (`preset_revision`), so that two runs of one preset name but different definitions are never
+// fitted together (GET /v1/mlp); results stored before revisions were recorded have none and are
+// of the presets before this date.
+inline constexpr const char* kPresetRevision = "2026-12-18";
+
 // Throws std::invalid_argument for a name that is not a preset (the schema keeps them out).
 PresetKnobs preset_knobs(const std::string& preset);
 ErrorBound preset_error_bound(const std::string& preset);

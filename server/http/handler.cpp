@@ -14,6 +14,7 @@
 #include "server/http/result_json.hpp"
 #include "server/http/sweep.hpp"
 #include "server/import.hpp"
+#include "scene/fidelity.hpp"
 #include "server/jobs/forecast.hpp"
 
 #include <spdlog/spdlog.h>
@@ -837,6 +838,16 @@ std::optional<std::string> mlp_exclusion(const store::ResultRow& r, double ad_mi
   if (!(z >= eos::kZMin && z <= eos::kZMax && phi > 0 && phi < 1)) return "Z outside the branch's domain [2, 6]";
   return std::nullopt;
 }
+// The fidelity a run was made at: its preset's name, qualified by the preset table's revision where
+// that is not today's, so that runs of two definitions of one name are never fitted together.
+std::string fidelity_group(const store::ResultRow& r) {
+  const std::string name = r.index.fidelity.value_or("");
+  const json& s = r.summary;
+  const std::string revision = s.contains("preset_revision") && s["preset_revision"].is_string()
+                                   ? s["preset_revision"].get<std::string>() : "";
+  if (revision == scene::kPresetRevision) return name;
+  return name + (revision.empty() ? ", presets before " + std::string(scene::kPresetRevision) : ", presets of " + revision);
+}
 MlpSelection mlp_selection(AppContext& ctx, double ad_min, std::optional<std::string> fidelity) {
   constexpr std::size_t kExamples = 10;
   store::ResultFilter f;
@@ -854,7 +865,7 @@ MlpSelection mlp_selection(AppContext& ctx, double ad_min, std::optional<std::st
       exclude(*why, r.job_id);
       continue;
     }
-    ++per_fidelity[r.index.fidelity.value_or("")];
+    ++per_fidelity[fidelity_group(r)];
     eligible.push_back(std::move(r));
   }
   // One fidelity: the one asked for, else the one with the most eligible runs.
@@ -865,8 +876,8 @@ MlpSelection mlp_selection(AppContext& ctx, double ad_min, std::optional<std::st
       if (count > most) most = count, sel.fidelity = name;
   }
   for (const auto& r : eligible) {
-    if (r.index.fidelity.value_or("") != sel.fidelity) {
-      exclude("another fidelity preset (" + r.index.fidelity.value_or("none") + ")", r.job_id);
+    if (const std::string group = fidelity_group(r); group != sel.fidelity) {
+      exclude("another fidelity preset (" + (group.empty() ? std::string("none") : group) + ")", r.job_id);
       continue;
     }
     sel.points.in_domain.push_back({*r.index.z_mean, *r.index.phi, r.index.ad.value_or(0.0)});
@@ -963,8 +974,8 @@ Response get_mlp(const Target& t, AppContext& ctx) {
                               {{"fidelity", sel.fidelity},
                                {"used", sp.ids},
                                {"rule", "settled depositions with Ad > ad_min, of one fidelity preset with its own knobs "
-                                        "(the one given, else the one with the most runs), measured gravity effect "
-                                        "below 3 %, Z in [2, 6]"},
+                                        "and of today's preset table (the one given, else the one with the most runs), "
+                                        "measured gravity effect below 3 %, Z in [2, 6]"},
                                {"excluded", sel.excluded},
                                {"excluded_examples", sel.excluded_examples}}},
                              {"fit", fit},

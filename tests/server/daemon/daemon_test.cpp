@@ -6,6 +6,7 @@
 #include "tests/support/sqlite_query.hpp"
 
 #include "eos/eos.hpp"
+#include "scene/fidelity.hpp"
 #include "snapshot/snapshot.hpp"
 
 #include <gtest/gtest.h>
@@ -218,6 +219,7 @@ TEST_F(DaemonTest, SmallDepositionResultSnapshotAndVoronoi) {
   EXPECT_TRUE(res["result"].contains("voronoi_cdf"));
   // The preset's measured fidelity bound travels with the result; one run has no statistical error.
   EXPECT_EQ(res["result"]["uncertainty"]["fidelity"]["preset"], "draft");
+  EXPECT_EQ(res["result"]["preset_revision"], adh::scene::kPresetRevision);  // which definition of "draft"
   const StudyBound draft = study_bounds(ADH_SOURCE_DIR).at("draft");  // docs/data/fidelity/study.jsonl
   EXPECT_NEAR(res["result"]["uncertainty"]["fidelity"]["phi"].get<double>(), draft.phi, 1e-12);
   EXPECT_NEAR(res["result"]["uncertainty"]["fidelity"]["z_mean"].get<double>(), draft.z_mean, 1e-12);

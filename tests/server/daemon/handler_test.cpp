@@ -7,6 +7,7 @@
 #include "server/http/result_json.hpp"
 
 #include "common/api/job_spec.hpp"
+#include "common/scene/fidelity.hpp"
 #include "common/scene/runner.hpp"
 
 #include <gtest/gtest.h>
@@ -365,7 +366,8 @@ TEST(Handler, SweepPointsCarryMeanStatisticalErrorAndFidelityBound) {
 // The MLP check fits only settled adhesive-regime runs of one preset whose measured gravity effect
 // is below 3 %, and names the others with their reason: seeds 1-5 are eligible (on the theory's
 // curve, Z from 2.4 to 3.2), seed 6 did not settle, seed 7 fell with a 10 % gravity effect, seed 8
-// ran at the draft preset, and the Ad = 0.5 point is below the adhesive regime.
+// ran at the draft preset, the Ad = 0.5 point is below the adhesive regime, and seed 9 is a
+// `standard` run stored before results recorded their preset table's revision (another definition).
 TEST(Handler, MlpCheckUsesOnlySettledAdhesiveRunsOfOnePresetAndSaysWhy) {
   Harness h(std::nullopt, 100, [](const json& spec, const adh::scene::RunControl&) {
     adh::scene::RunOutcome o;
@@ -375,6 +377,7 @@ TEST(Handler, MlpCheckUsesOnlySettledAdhesiveRunsOfOnePresetAndSaysWhy) {
     o.result = {{"scene", "deposition"}, {"z_mean", z}, {"phi", adh::eos::adhesive_point(z).phi},
                 {"ad", spec["deposition"]["adhesion_number"]}, {"settled", seed != 6},
                 {"gravity_effect", seed == 7 ? 0.10 : 0.002}, {"phi_fidelity_bound", 0.02}};
+    if (seed != 9) o.result["preset_revision"] = adh::scene::kPresetRevision;  // 9: stored before revisions
     return o;
   });
   h.jobs->start();
@@ -389,7 +392,8 @@ TEST(Handler, MlpCheckUsesOnlySettledAdhesiveRunsOfOnePresetAndSaysWhy) {
   sweep(20.0, 1, 7, "standard");  // seeds 1-7
   sweep(20.0, 8, 1, "draft");
   sweep(0.5, 1, 1, "standard");
-  ASSERT_EQ(ids.size(), 9u);
+  sweep(20.0, 9, 1, "standard");  // a `standard` of the presets before today's table
+  ASSERT_EQ(ids.size(), 10u);
   for (auto id : ids) {
     for (int k = 0; k < 500 && h.store->job(id)->state != "succeeded"; ++k)
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -404,7 +408,8 @@ TEST(Handler, MlpCheckUsesOnlySettledAdhesiveRunsOfOnePresetAndSaysWhy) {
   EXPECT_EQ(ex["gravity effect above 3 %"], 1);
   EXPECT_EQ(ex["another fidelity preset (draft)"], 1);
   EXPECT_EQ(ex["Ad at or below ad_min (not the adhesive regime)"], 1);
-  EXPECT_EQ(m["n_excluded"], 4);
+  EXPECT_EQ(ex[std::string("another fidelity preset (standard, presets before ") + adh::scene::kPresetRevision + ")"], 1);
+  EXPECT_EQ(m["n_excluded"], 5);
   // Points on the b(2) = 1.47 curve extrapolate to φ(2) = 0.1249, inside 1/8's tolerance.
   ASSERT_TRUE(m["extrapolation"].is_object()) << m.dump();
   EXPECT_NEAR(m["extrapolation"]["b_mlp"].get<double>(), 1.47, 1e-3);
