@@ -6,6 +6,7 @@
 #include "client/output.hpp"
 #include "client/svg.hpp"
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -40,6 +41,34 @@ svg::Series make(std::string name, std::string label, std::vector<std::pair<doub
   return s;
 }
 
+// A run's fidelity: its preset and the revision of the preset table it ran with (results stored
+// before revisions were recorded have none), since one name has had more than one definition.
+struct Fidelity {
+  std::string preset, revision;
+  auto operator<=>(const Fidelity&) const = default;
+  std::string label(bool with_revision) const {
+    const std::string name = preset.empty() ? std::string("fidelity unknown") : preset;
+    if (!with_revision) return name;
+    return name + (revision.empty() ? " (presets before revisions were recorded)" : " (presets of " + revision + ")");
+  }
+  std::string id() const {  // letters, digits and '-'
+    std::string out = preset.empty() ? std::string("unknown") : preset;
+    out += "-" + (revision.empty() ? std::string("norev") : revision);
+    for (auto& ch : out)
+      if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '-';
+    return out;
+  }
+};
+
+Fidelity fidelity_of(const json& item) {
+  Fidelity f;
+  if (item.contains("fidelity") && item["fidelity"].is_string()) f.preset = item["fidelity"].get<std::string>();
+  const json* res = item.contains("result") && item["result"].is_object() ? &item["result"] : nullptr;
+  if (res && res->contains("preset_revision") && (*res)["preset_revision"].is_string())
+    f.revision = (*res)["preset_revision"].get<std::string>();
+  return f;
+}
+
 std::string plot_ad(const PlotOptions& o, const Context& ctx, std::size_t& n) {
   json items = json::array();
   std::string cursor;
@@ -51,19 +80,21 @@ std::string plot_ad(const PlotOptions& o, const Context& ctx, std::size_t& n) {
     for (auto& j : page.at("items")) items.push_back(std::move(j));
     cursor = page["next_cursor"].is_string() ? page["next_cursor"].get<std::string>() : "";
   } while (!cursor.empty());
-  // One series per radius (runs of different radii are different experiments), each point the
-  // mean over the runs of equal Ad; the title counts the runs drawn (those with Ad and φ or Z).
+  // One series per radius and fidelity (runs of different radii are different experiments, runs of
+  // two presets, or of two definitions of one preset name, are never averaged into one point), each
+  // point the mean over the runs of equal Ad; the title counts the runs drawn (with Ad and φ or Z).
   struct Slot {
     std::vector<double> phi, z;
   };
-  std::map<double, std::map<double, Slot>> by_radius;  // radius (NaN sorts apart: -1) -> Ad -> runs
+  using Curve = std::pair<double, Fidelity>;  // radius (unknown: -1), fidelity
+  std::map<Curve, std::map<double, Slot>> by_curve;  // -> Ad -> runs
   std::size_t drawn = 0;
   double ad_lo = 0, ad_hi = 0;
   for (const auto& r : items) {
     if (!r["ad"].is_number() || !(r["phi"].is_number() || r["z_mean"].is_number())) continue;
     const double ad = r["ad"].get<double>();
     const double radius = r["radius_um"].is_number() ? r["radius_um"].get<double>() : -1.0;
-    Slot& slot = by_radius[radius][ad];
+    Slot& slot = by_curve[{radius, fidelity_of(r)}][ad];
     if (r["phi"].is_number()) slot.phi.push_back(r["phi"].get<double>());
     if (r["z_mean"].is_number()) slot.z.push_back(r["z_mean"].get<double>());
     ad_lo = drawn == 0 ? ad : std::min(ad_lo, ad);
@@ -80,8 +111,16 @@ std::string plot_ad(const PlotOptions& o, const Context& ctx, std::size_t& n) {
   svg::Panel b{"coordination number", a.x_label, "mean coordination Z", log_x, {}};
   const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
   std::size_t k = 0;
-  std::set<double> ads;
-  for (const auto& [radius, by_ad] : by_radius) {
+  std::set<double> ads, radii;
+  std::set<Fidelity> fidelities;
+  std::map<std::string, std::set<std::string>> revisions;  // preset name -> revisions drawn
+  for (const auto& [curve, _] : by_curve) {
+    radii.insert(curve.first);
+    fidelities.insert(curve.second);
+    revisions[curve.second.preset].insert(curve.second.revision);
+  }
+  for (const auto& [curve, by_ad] : by_curve) {
+    const auto& [radius, fidelity] = curve;
     std::vector<std::pair<double, double>> phi, z;
     for (const auto& [ad, v] : by_ad) {
       ads.insert(ad);
@@ -92,15 +131,21 @@ std::string plot_ad(const PlotOptions& o, const Context& ctx, std::size_t& n) {
     std::string rid = radius < 0 ? std::string("unknown") : fmt_num(radius, 6);
     for (auto& ch : rid)
       if (ch == '.') ch = 'p';
-    const std::string rlabel = radius < 0 ? std::string("radius unknown") : "r_p = " + fmt_num(radius, 6) + " \xc2\xb5m";
+    std::string rlabel = radius < 0 ? std::string("radius unknown") : "r_p = " + fmt_num(radius, 6) + " \xc2\xb5m";
+    std::string sid = "r" + rid;
+    if (fidelities.size() > 1) {  // name the fidelity once there is more than one to tell apart
+      rlabel += ", " + fidelity.label(revisions[fidelity.preset].size() > 1);
+      sid += "-" + fidelity.id();
+    }
     const std::string color = colors[k++ % (sizeof colors / sizeof *colors)];
-    a.series.push_back(make("phi-r" + rid, "\xcf\x86(Ad), " + rlabel, phi, true, true, color));
-    b.series.push_back(make("z-r" + rid, "Z(Ad), " + rlabel, z, true, true, color));
+    a.series.push_back(make("phi-" + sid, "\xcf\x86(Ad), " + rlabel, phi, true, true, color));
+    b.series.push_back(make("z-" + sid, "Z(Ad), " + rlabel, z, true, true, color));
   }
   n = ads.size();
-  return svg::render("adhpack: \xcf\x86(Ad) and Z(Ad) of " + std::to_string(drawn) + " stored deposition run" + (drawn == 1 ? "" : "s") +
-                         (by_radius.size() > 1 ? ", " + std::to_string(by_radius.size()) + " radii" : ""),
-                     {a, b});
+  std::string title = "adhpack: \xcf\x86(Ad) and Z(Ad) of " + std::to_string(drawn) + " stored deposition run" + (drawn == 1 ? "" : "s");
+  if (radii.size() > 1) title += ", " + std::to_string(radii.size()) + " radii";
+  if (fidelities.size() > 1) title += ", " + std::to_string(fidelities.size()) + " fidelities";
+  return svg::render(title, {a, b});
 }
 
 std::string plot_eos(const PlotOptions& o, const Context& ctx, std::size_t& n) {

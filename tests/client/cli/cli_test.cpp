@@ -6,6 +6,8 @@
 // long dry run, a bed without φ, config and token-file warnings, a server that is not adhpackd.
 #include "tests/client/cli/cli_helpers.hpp"
 
+#include "common/scene/fidelity.hpp"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -388,12 +390,39 @@ TEST_F(CliTest, AdPlotTitleCountsTheRunsDrawnWithOneSeriesPerRadius) {
   EXPECT_NE(title.find("2 radii"), std::string::npos) << title;
 }
 
+// Runs of two presets at one radius are two curves, never averaged into one point: each series names
+// its fidelity, and the title counts them.
+TEST_F(CliTest, AdPlotDrawsOneSeriesPerRadiusAndFidelity) {
+  for (const char* preset : {"draft", "standard"}) {  // 100 spheres in a 5 r_p box: a bed tall enough to measure
+    json spec = {{"scene", "deposition"}, {"seed", 1}, {"particles", {{"count", 100}, {"radius_um", 1}}},
+                 {"deposition", {{"adhesion_number", 3.0}, {"box_side_radii", 5}, {"insertion", "column"}, {"initial_volume_fraction", 0.1}}},
+                 {"model", {{"gravity", false}}}, {"fidelity", {{"preset", preset}}}};
+    auto r = cli({"submit", write(std::string(preset) + "-ad3.json", spec), "--wait"});
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  const auto path = *dir_ / "ad-fidelities.svg";
+  ASSERT_EQ(cli({"plot", "ad", "-o", path.string()}).code, 0);
+  XmlElement doc = XmlReader(read(path)).parse();
+  const auto s = series_of(doc);
+  for (const char* preset : {"draft", "standard"}) {
+    const std::string id = std::string("series-phi-r1-") + preset + "-" + adh::scene::kPresetRevision;  // the preset and its table's revision
+    ASSERT_TRUE(s.count(id)) << read(path);
+    EXPECT_EQ(s.at(id), 1u) << "one run, one marker";
+  }
+  EXPECT_FALSE(s.count("series-phi-r1")) << "no series mixes the two";
+  std::string title;
+  doc.visit([&](const XmlElement& e) {
+    if (e.name == "text" && e.text.find("stored deposition run") != std::string::npos) title = e.text;
+  });
+  EXPECT_NE(title.find("2 fidelities"), std::string::npos) << title;
+}
+
 TEST_F(CliTest, WaitOnAQueuedJobShowsItsPlaceAndKeepsReporting) {
   // Both workers busy and one job queued ahead: the waited job is second in the queue.
   std::vector<std::int64_t> ids;
-  for (int seed : {101, 102, 103, 104}) {  // depositions of minutes each, cancelled at the end
+  for (int seed : {101, 102, 103, 104}) {  // depositions of many minutes each (the fixed-step reference), cancelled at the end
     json spec = {{"scene", "deposition"}, {"seed", seed}, {"particles", {{"count", 1000}}},
-                 {"deposition", {{"adhesion_number", 10.0}}}, {"fidelity", {{"preset", "draft"}}}};
+                 {"deposition", {{"adhesion_number", 10.0}}}, {"fidelity", {{"preset", "reference"}}}};
     ids.push_back(submit(spec, "queued-" + std::to_string(seed) + ".json"));
   }
   // 13 s into the wait the job ahead is cancelled: the waited job moves up and the wait says so.
