@@ -33,7 +33,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import daemon_http  # noqa: E402  (tests/support: one HTTP request to the daemon)
 
 POLL_S = 1.0          # the daemon's squeue interval in this test
-SPHERES = 40          # small depositions: ~5-15 s each on a 2-core machine
+SPHERES = 40          # small depositions: ~5-15 s each on a 2-core machine (fixed step, see deposition())
 DEADLINE_S = 200      # the whole sweep, retries and the restart included
 SKIP = 77
 
@@ -161,8 +161,11 @@ class SpoolWatch(threading.Thread):
 
 
 def deposition(seed):
+    # draft's reduction with the fixed step: long enough that a job is caught running and a Slurm job
+    # pending behind two running ones (draft's adaptive step ends these in about a second).
     return {"scene": "deposition", "seed": seed, "particles": {"count": SPHERES, "radius_um": 5},
-            "deposition": {"adhesion_number": 5.0, "box_side_radii": 5}, "fidelity": {"preset": "draft"}}
+            "deposition": {"adhesion_number": 5.0, "box_side_radii": 5},
+            "fidelity": {"preset": "draft", "adaptive_time_step": False}}
 
 
 def main():
