@@ -45,8 +45,7 @@ def main():
         res = {}
         for mode in ("fixed", "adaptive"):
             spec = json.loads(json.dumps(base))
-            if mode == "adaptive":
-                spec["fidelity"]["adaptive_time_step"] = True
+            spec["fidelity"]["adaptive_time_step"] = mode == "adaptive"  # both named: presets differ in it
             r = run(a.adhpackd, spec)
             stepped = r["steps"] - r["coasting"]["steps"]
             res[mode] = (stepped, r["wall_time_s"], r["phi"], r["z_mean"])
