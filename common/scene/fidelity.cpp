@@ -7,10 +7,10 @@
 namespace adh::scene {
 
 
-// [project] choices justified by the trade table of docs/fidelity.md.
+// [project] choices justified by the trade table of docs/fidelity.md: `standard` is full stiffness
+// with the adaptive step, which kept the reference's φ and Z over the fidelity study where every
+// reduction shifted Z by -0.2 to -0.4; `draft` buys its speed with the reduction.
 PresetKnobs preset_knobs(const std::string& preset) {
-// `standard` is full stiffness with the adaptive step: at the paper's scale it keeps the reference's
-// φ and Z where every reduction shifted Z by -0.2 to -0.4; `draft` buys its speed with the reduction.
   if (preset == "draft") return {1e-2, 1.0, 1e-6, true};
   if (preset == "standard") return {1.0, 1.0, 1e-7, true};
   if (preset == "reference") return {1.0, 1.0, 1e-8, false};

@@ -232,9 +232,8 @@ void Simulation::derive_kicks() {
 
 // The rungs time_step_s · 2^(k/4) from two octaves below the step that holds a contact closing at U0
 // (closing speeds above U0: a sphere landing on one that rebounds, two meeting head-on) up to
-// max_time_step_s, and that
-// bound. A quarter octave keeps the step within 19 % of what the bed allows while it moves
-// rarely; without adhesion there is no δ_C to resolve and the rule's step is already the coarsest,
+// max_time_step_s, and that bound. A quarter octave keeps the step within 19 % of what the bed
+// allows while it moves rarely; without adhesion there is no δ_C to resolve and the rule's step is already the coarsest,
 // so the step stays fixed. A run starts on the rule's own rung.
 void Simulation::build_ladder() {
   ladder_.clear();

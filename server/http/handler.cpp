@@ -14,8 +14,8 @@
 #include "server/http/result_json.hpp"
 #include "server/http/sweep.hpp"
 #include "server/import.hpp"
-#include "scene/fidelity.hpp"
 #include "server/jobs/forecast.hpp"
+#include "scene/fidelity.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -845,7 +845,7 @@ std::string fidelity_group(const store::ResultRow& r) {
   const json& s = r.summary;
   const std::string revision = s.contains("preset_revision") && s["preset_revision"].is_string()
                                    ? s["preset_revision"].get<std::string>() : "";
-  if (revision == scene::kPresetRevision) return name;
+  if (name.empty() || revision == scene::kPresetRevision) return name;
   return name + (revision.empty() ? ", presets before " + std::string(scene::kPresetRevision) : ", presets of " + revision);
 }
 MlpSelection mlp_selection(AppContext& ctx, double ad_min, std::optional<std::string> fidelity) {

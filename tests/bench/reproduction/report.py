@@ -290,15 +290,19 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias):
     adh = [x for x in g if x["ad"] and x["ad"] > 1]
     if adh:
         low = min(adh, key=lambda x: x["z"])
-        z_corr = low["z"] + (bias["z"] if bias.get("z") is not None else 0.0)
-        ev = f"lowest settled Z {low['z']:.3f} (Ad {low['ad']:.3g}, r_p {low['r']:g} µm, `{low['preset']}`)"
+        # The campaign runs at `standard`, full stiffness: the verdict is on its Z; the measured
+        # reference - standard difference (the adaptive step and the looser rest threshold) is stated.
+        ev = f"lowest settled Z {low['z']:.3f} (Ad {low['ad']:.3g}, r_p {low['r']:g} µm, `{low['preset']}`, full stiffness)"
+        verdict = "met" if abs(low["z"] - 2.25) <= 0.3 else "not met"
         if bias.get("z") is not None:
-            ev += f"; corrected by the measured reference − standard bias {bias['z']:+.3f}: {z_corr:.3f}"
+            z_ref = low["z"] + bias["z"]
+            ev += (f"; the `reference` preset differs from `standard` by {bias['z']:+.3f} in Z on {bias['n']} paired runs "
+                   f"(r_p 1-5 µm, Ad 3 and 50): {z_ref:.3f} with it added, "
+                   f"{'also' if (abs(z_ref - 2.25) <= 0.3) == (verdict == 'met') else 'but then'} "
+                   f"{'within' if abs(z_ref - 2.25) <= 0.3 else 'outside'} the target")
         else:
-            ev += "; the reference − standard bias at this scale is not measured yet, so uncorrected"
-        verdict = "met" if abs(z_corr - 2.25) <= 0.3 else "not met"
-        if bias.get("z") is None:
-            verdict = "provisional (bias not measured): " + verdict
+            ev += "; the reference − standard difference at this scale is not measured yet"
+            verdict = "provisional (reference difference not measured): " + verdict
         add("lowest Z = 2.25 ± 0.3", verdict, ev)
     else:
         add("lowest Z = 2.25 ± 0.3", "not established", "no settled run with Ad > 1 yet")
