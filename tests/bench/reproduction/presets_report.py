@@ -37,6 +37,24 @@ def runs_by_point(name):
     return out
 
 
+# The presets among the variants: their runs are held-out seeds for the bounds the 100-sphere study set.
+PRESETS = ("standard_beside_reference", "draft_beside_reference")
+
+
+def per_seed_against_bound(paired):
+    """The largest |Δφ| and |ΔZ| of one seed against the reference's same seed, beside the bound the
+    preset's results carry (a per-bed bound, so per seed is the comparison), and whether it holds."""
+    if not paired:
+        return "—"
+    dphi = max(abs(x["phi"] - f["phi"]) for f, x in paired)
+    dz = max(abs(x["z"] - f["z"]) for f, x in paired)
+    bphi, bz = paired[0][1]["phi_bound"], paired[0][1]["z_bound"]
+    if bphi is None or bz is None:
+        return f"{dphi:.4f} / {dz:.3f} (no bound)"
+    holds = "holds" if dphi <= bphi and dz <= bz else "**exceeded**"
+    return f"{dphi:.4f} / {dz:.3f} ({bphi:g} / {bz:g}: {holds})"
+
+
 def geo_mean(xs):
     return math.exp(statistics.fmean(math.log(x) for x in xs)) if xs else None
 
@@ -45,7 +63,8 @@ def table():
     data = {name: runs_by_point(name) for name, _ in VARIANTS}
     ref = data[REFERENCE]
     lines = ["| r_p µm, Ad | variant | seeds | φ | Z | Δφ vs reference (Δ/SE) | ΔZ vs reference (Δ/SE) | "
-             "speed-up in steps | in wall time |", "|---|---|---|---|---|---|---|---|---|"]
+             "largest per-seed \\|Δφ\\| / \\|ΔZ\\| (preset's bound) | speed-up in steps | in wall time |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     points = sorted(set().union(*(d.keys() for d in data.values())))
     for point in points:
         for name, label in VARIANTS:
@@ -59,9 +78,10 @@ def table():
             paired = [(rref[s], x) for s, x in runs.items() if s in rref]
             steps = geo_mean([f["stepped"] / x["stepped"] for f, x in paired]) if name != REFERENCE else None
             wall = geo_mean([f["wall"] / x["wall"] for f, x in paired]) if name != REFERENCE else None
+            held_out = per_seed_against_bound(paired) if name in PRESETS else "—"
             lines.append(f"| {point[0]:g}, {point[1]:g} | {label} | {len(runs)} | {pm(*mean_se(phis))} | {pm(*mean_se(zs))} | "
                          f"{'—' if dphi is None else pm(dphi, sphi, '.4f') + ratio(dphi, sphi)} | "
-                         f"{'—' if dz is None else pm(dz, sz) + ratio(dz, sz)} | "
+                         f"{'—' if dz is None else pm(dz, sz) + ratio(dz, sz)} | {held_out} | "
                          f"{'—' if steps is None else format(steps, '.2f') + '×'} | "
                          f"{'—' if wall is None else format(wall, '.2f') + '×'} |")
     return "\n".join(lines)

@@ -73,7 +73,7 @@ def row(rec):
             "g_eff": r.get("gravity_effect"), "phi": r.get("phi"), "phi_v": r.get("phi_voronoi"), "z": r.get("z_mean"),
             "settled": bool(r.get("settled")), "by": r.get("settled_by"), "preset": fidelity_label(s["fidelity"]),
             "wall": r.get("wall_time_s"), "valid": bool(r.get("analysis_valid")), "cdf": r.get("voronoi_cdf"),
-            "snapshot": r.get("snapshot")}
+            "snapshot": r.get("snapshot"), "phi_bound": r.get("phi_fidelity_bound"), "z_bound": r.get("z_fidelity_bound")}
 
 
 def good(rows):
