@@ -81,6 +81,22 @@ CostEstimate with_adaptive_note(CostEstimate e, const TimeStep& t) {
   return e;
 }
 
+// Below Ad 1 the adaptive step's estimate is not calibrated: spheres that land far above the sticking
+// speed rebound to the lid, the bed settles over many flights, and the step stays fine while they
+// fly (the first paper-scale runs at Ad 0.01 and 0.03, 1 µm, 1000 spheres: 8-10× the simulated time
+// and 30-50× the steps of this estimate; docs/fidelity.md). Said in the basis until the campaign's
+// low-Ad runs calibrate it; max_wall_time_s bounds it.
+CostEstimate with_low_ad_caveat(CostEstimate e, const DepositionPlan& plan, const Preflight& pre) {
+  const auto& m = pre.params.material;
+  const double u0 = plan.velocity_m_s;
+  const double ad = m.work_of_adhesion_J_m2 / (2.0 * m.density_kg_m3 * u0 * u0 * pre.params.radius_m);
+  if (pre.time_step.adaptive_max_s > 0.0 && ad < 1.0) {
+    e.basis += "; below Ad 1 with the adaptive step this is not calibrated and runs have taken 30-50x these "
+               "steps (rebounds to the lid); max_wall_time_s bounds it";
+  }
+  return e;
+}
+
 CostEstimate deposition_cost(const json& spec, const Preflight& pre, int threads) {
   const DepositionPlan plan = plan_deposition(spec, pre);
   const double dt = expected_step_s(pre.time_step), dt_finest = pre.time_step.dt_s;
@@ -88,7 +104,7 @@ CostEstimate deposition_cost(const json& spec, const Preflight& pre, int threads
   const double rate = kDepositionParticleStepsPerS * thread_speedup(threads, n);
   CostEstimate e;
   const double fall_times = settle_fall_times(pre.params.fidelity.stiffness_reduction);
-  if (plan.inlet) return with_adaptive_note(inlet_cost(plan, fall_times, dt, dt_finest, rate), pre.time_step);
+  if (plan.inlet) return with_low_ad_caveat(with_adaptive_note(inlet_cost(plan, fall_times, dt, dt_finest, rate), pre.time_step), plan, pre);
   e.sim_time_s = std::min(fall_times * plan.fall_time_s, plan.sim_time_cap_s);
   e.steps = std::ceil(e.sim_time_s / dt);
   e.particle_steps = e.steps * n;
@@ -96,7 +112,7 @@ CostEstimate deposition_cost(const json& spec, const Preflight& pre, int threads
   e.max_wall_time_s = std::ceil(plan.sim_time_cap_s / dt_finest) * n / rate;
   e.basis = "a deposition settles after about " + three_digits(fall_times) + " fall times at " +
             three_digits(rate) + " particle-steps/s (calibrated on the project's 2-core VM)";
-  return with_adaptive_note(e, pre.time_step);
+  return with_low_ad_caveat(with_adaptive_note(e, pre.time_step), plan, pre);
 }
 
 CostEstimate two_sphere_cost(double steps, double dt, const std::string& basis) {

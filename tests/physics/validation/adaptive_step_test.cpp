@@ -225,5 +225,21 @@ TEST(AdaptiveStep, ThePresetChoosesTheStepWhereTheSceneAllowsIt) {
   }
 }
 
+// Below Ad 1 the adaptive step's estimate is not calibrated (the first paper-scale runs there took
+// 30-50× its steps): the dry run says so in its basis, and only there; the bound stays at the cap.
+TEST(AdaptiveStep, TheEstimateSaysWhereItIsNotCalibrated) {
+  auto basis_at = [](double ad, bool adaptive_step) {
+    json spec = {{"scene", "deposition"},
+                 {"particles", {{"count", 1000}, {"radius_um", 1}}},
+                 {"deposition", {{"adhesion_number", ad}}},
+                 {"fidelity", {{"preset", "standard"}, {"adaptive_time_step", adaptive_step}}}};
+    return scene::dry_run(api::normalize_job_spec(spec), 1)["estimate"]["basis"].get<std::string>();
+  };
+  const std::string caveat = "below Ad 1 with the adaptive step this is not calibrated";
+  EXPECT_NE(basis_at(0.03, true).find(caveat), std::string::npos) << basis_at(0.03, true);
+  EXPECT_EQ(basis_at(3.0, true).find(caveat), std::string::npos) << basis_at(3.0, true);
+  EXPECT_EQ(basis_at(0.03, false).find(caveat), std::string::npos) << "the fixed step's estimate is another model";
+}
+
 }  // namespace
 }  // namespace adh::test
