@@ -66,7 +66,8 @@ async function details(body, job) {
     if (r[k] !== undefined && r[k] !== null) dl.append(h('dt', {}, label), h('dd', {}, typeof r[k] === 'number' ? fmt(r[k], 5) : String(r[k])));
   const u = r.uncertainty;
   const uncertainty = u ? h('dl', { class: 'kv', id: 'run-uncertainty' },
-    h('dt', {}, 'fidelity preset'), h('dd', {}, u.fidelity?.preset ?? '—'),
+    h('dt', {}, 'fidelity preset'), h('dd', {}, (u.fidelity?.preset ?? '—') +
+      (r.preset_revision ? ' (presets of ' + r.preset_revision + ')' : ' (presets before revisions were recorded)')),
     h('dt', {}, 'φ bound'), h('dd', {}, u.fidelity?.phi ?? 'none'),
     h('dt', {}, 'Z bound'), h('dd', {}, u.fidelity?.z_mean ?? 'none'),
     h('dt', {}, 'basis'), h('dd', {}, u.fidelity?.basis ?? ''),
