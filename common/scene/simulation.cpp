@@ -152,7 +152,13 @@ template <class... Roles>
   const double inv_floor_mass = 1.0 / floor.geometry.mass_kg;
   ContactHistory* const floor_history = sim.floor_history_.data();
   const Vec3 up(0.0, 0.0, 1.0);
-  for (std::size_t i = share.sphere_begin; i < share.sphere_end; ++i) {
+  // The share's spheres among those near the floor (the rest cannot touch it before the next
+  // rebuild, nor come within the probe's reach: near_floor_).
+  const auto& near = sim.near_floor_;
+  const auto first = std::lower_bound(near.begin(), near.end(), share.sphere_begin);
+  const auto last = std::lower_bound(first, near.end(), share.sphere_end);
+  for (auto it = first; it != last; ++it) {
+    const std::size_t i = *it;
     ContactHistory& h = floor_history[i];
     const double overlap = radius[i] - position[i].z();
     if (!h.bonded && overlap < 0.0) {
@@ -282,6 +288,23 @@ void Simulation::rebuild_neighbors() {
   for (std::size_t k = 0; k < pairs.size() && o < old_pairs.size(); ++k) {
     while (o < old_pairs.size() && old_pairs[o] < pairs[k]) ++o;
     if (o < old_pairs.size() && old_pairs[o] == pairs[k]) pair_history_[k] = old_history[o];
+  }
+  find_near_floor(neighbors_.skin_m());
+}
+
+// The spheres bonded to the floor or less than reach_m above it. Until the next rebuild no sphere
+// drifts more than half the skin less the adaptive step's lookahead L (rebuild_threshold2), so
+// with a reach of one skin a sphere left out stays at least L above the floor: it can neither
+// touch it nor come within the probe's reach (L), and the floor loop skips it. step() widens the
+// list to every sphere in the rare step whose L exceeds the skin.
+void Simulation::find_near_floor(double reach_m) {
+  near_floor_.clear();
+  if (!setup_.floor) return;
+  const double reach = reach_m;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    if (floor_history_[i].bonded || particles_.position_m[i].z() - particles_.radius_m[i] < reach) {
+      near_floor_.push_back(static_cast<std::uint32_t>(i));
+    }
   }
 }
 
@@ -463,6 +486,7 @@ void Simulation::step() {
   const double lookahead = adaptive() ? 2.0 * std::sqrt(speed2) * ladder_.back() : 0.0;
   near_pair_m_ = 2.0 * lookahead;  // the closing of a pair over the next step, with a factor 2 for speed-ups
   if (moved2 > rebuild_threshold2(lookahead)) rebuild_neighbors();
+  if (lookahead >= neighbors_.skin_m() && near_floor_.size() < n) find_near_floor(std::numeric_limits<double>::infinity());
   compute_forces(adaptive());
   time_s_ += setup_.time_step_s;
   ++steps_;

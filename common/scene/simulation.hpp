@@ -149,6 +149,7 @@ class Simulation {
   void follow_bed(double crossing_rate_per_s);
   double rebuild_threshold2(double lookahead_m) const;
   void rebuild_neighbors();
+  void find_near_floor(double reach_m);
   void derive_kicks();
   void compute_forces(bool probe = false);
   void check_state();
@@ -159,6 +160,10 @@ class Simulation {
   NeighborList neighbors_;
   std::vector<contact::ContactHistory> pair_history_;  // aligned with neighbors_.pairs()
   std::vector<contact::ContactHistory> floor_history_; // one per particle
+  // The spheres that can touch the floor before the list is next rebuilt, in index order: those
+  // bonded to it or within a skin of it at the build (find_near_floor). The floor loop walks these instead of every sphere and its 80-byte history, which
+  // at 1e5 spheres streamed 8 MB a step for the few that touch (docs/performance.md).
+  std::vector<std::uint32_t> near_floor_;
   // Velocity-Verlet factors 0.5 Δt/m and 0.5 Δt/I, derived once (the same doubles step() computed
   // per step before), and each sphere's displacement since the list was built.
   std::vector<double> kick_velocity_, kick_spin_;
