@@ -24,25 +24,29 @@ struct ContactEvaluator {
   static constexpr bool kNeedsSlidingLimit = (Loads::kNeedsSlidingLimit || ... || false);
   static constexpr std::size_t kVectorSprings = (std::size_t(Loads::kVectorSpring) + ... + 0);
 
-  // Applies the hysteresis rule (2.3) to h, then returns true and fills `load` if the contact
+  // Applies the hysteresis rule (2.3) to the contact, then returns true and fills `load` if it
   // exists after this step.
-  [[gnu::always_inline]] static bool evaluate(const PairCoefficients& c, ContactHistory& h, const PairKinematics& k,
+  [[gnu::always_inline]] static bool evaluate(const PairCoefficients& c, ContactRecord& r, const PairKinematics& k,
                                               double dt, PairLoad& load) {
-    if (!keeps_contact(c, h, k.overlap_m)) return false;
+    ContactHistory& h = r.history;
+    if (!keeps_contact(c, r.bonded, h, k.overlap_m)) return false;
     const NormalEval ne = normal(c, h, k.overlap_m);
     carry_springs(h, k.normal);
     apply(c, h, k, ne, dt, load);
     return true;
   }
 
-  // The hysteresis rule (2.3) on h: true if the contact exists at overlap δ after this step.
-  [[gnu::always_inline]] static bool keeps_contact(const PairCoefficients& c, ContactHistory& h, double delta) {
-    if (!h.bonded) {
+  // The hysteresis rule (2.3) on a contact's flag and history: true if it exists at overlap δ
+  // after this step. A contact made or broken starts from a fresh history.
+  [[gnu::always_inline]] static bool keeps_contact(const PairCoefficients& c, bool& bonded, ContactHistory& h,
+                                                   double delta) {
+    if (!bonded) {
       if (!Normal::makes_contact(c, delta)) return false;
       h.reset();
-      h.bonded = true;
+      bonded = true;
     } else if (Normal::breaks_contact(c, delta)) {
       h.reset();
+      bonded = false;
       return false;
     }
     return true;

@@ -5,8 +5,12 @@
 
 namespace adh::contact {
 
+// What a contact carries from step to step: its springs and the JKR warm start. Whether it exists
+// (the hysteresis rule's state, (2.3)) is kept apart, so that the engine can hold the flags of its
+// neighbour pairs in a compact array of their own: the pair loop reads a flag for every pair and
+// the history only of pairs in contact, and the history is 72 bytes instead of 80 (a bool beside
+// these doubles takes 8); at 1e5 spheres there are 300 000 of them (docs/performance.md).
 struct ContactHistory {
-  bool bonded = false;
   Vec3 sliding_m = Vec3::Zero();  // ξ_s
   Vec3 rolling_m = Vec3::Zero();  // ξ_R
   double twist_rad = 0.0;         // θ_t
@@ -14,6 +18,13 @@ struct ContactHistory {
   double jkr_root_trend = 0.0;    // its change over the last step (the start is extrapolated)
 
   void reset() { *this = ContactHistory{}; }
+};
+
+// One contact's flag and history together, where there are few (the floor's, one per sphere; a
+// single contact evaluated alone).
+struct ContactRecord {
+  bool bonded = false;
+  ContactHistory history;
 };
 
 // Rotates a tangential spring into the plane normal to the current n keeping its length,

@@ -12,6 +12,7 @@
 namespace adh::scene {
 
 using contact::ContactHistory;
+using contact::ContactRecord;
 using contact::PairKinematics;
 using contact::PairLoad;
 
@@ -77,6 +78,7 @@ template <class... Roles>
   const Box& box = sim.setup_.box;
   const NeighborPair* const pairs = sim.neighbors_.pairs().data();
   ContactHistory* const pair_history = sim.pair_history_.data();
+  Simulation::BondFlag* const pair_bonded = sim.pair_bonded_.data();
   const contact::PairCoefficients sphere = sim.setup_.model.sphere;
   // The adaptive step's probe (docs/physics.md (3.3)): the largest rate at which a contact's
   // normal speed |v_n| eats its allowed crossing, and at which a pair not yet touching but within
@@ -101,11 +103,11 @@ template <class... Roles>
     for (std::size_t m = k0; m < k1; ++m) {
       const std::size_t k = share.pair_index ? share.pair_index[m] : m;
       const std::uint32_t i = pairs[k].i, j = pairs[k].j;
-      ContactHistory& h = pair_history[k];
+      bool& bonded = pair_bonded[k].bonded;
       const Vec3 d = box.separation(position[i], position[j]);
       const double reach = radius[i] + radius[j];
       const double dist2 = d.squaredNorm();
-      if (!h.bonded && dist2 >= reach * reach) {  // the common case: neighbours not touching
+      if (!bonded && dist2 >= reach * reach) {  // the common case: neighbours not touching
         if (probe && dist2 < (reach + near_pair) * (reach + near_pair)) {
           const double dist = std::sqrt(dist2);
           const double closing = -(velocity[i] - velocity[j]).dot(d) / dist;
@@ -115,7 +117,8 @@ template <class... Roles>
       }
       const double dist = std::sqrt(dist2);
       const double overlap = reach - dist;
-      if (!Eval::keeps_contact(sphere, h, overlap)) continue;
+      ContactHistory& h = pair_history[k];
+      if (!Eval::keeps_contact(sphere, bonded, h, overlap)) continue;
       touching[count++] = {d * (1.0 / dist), overlap, Eval::normal(sphere, h, overlap), static_cast<std::uint32_t>(k)};
     }
     for (std::size_t c = 0; c < count; ++c) Eval::carry_springs(pair_history[touching[c].pair], touching[c].normal);
@@ -150,7 +153,7 @@ template <class... Roles>
   const double floor_crossing = sim.floor_crossing_m_, near_floor = 0.5 * near_pair;
   const contact::PairCoefficients floor = sim.setup_.model.floor;
   const double inv_floor_mass = 1.0 / floor.geometry.mass_kg;
-  ContactHistory* const floor_history = sim.floor_history_.data();
+  ContactRecord* const floor_history = sim.floor_history_.data();
   const Vec3 up(0.0, 0.0, 1.0);
   // The share's spheres among those near the floor (the rest cannot touch it before the next
   // rebuild, nor come within the probe's reach: near_floor_).
@@ -159,7 +162,7 @@ template <class... Roles>
   const auto last = std::lower_bound(first, near.end(), share.sphere_end);
   for (auto it = first; it != last; ++it) {
     const std::size_t i = *it;
-    ContactHistory& h = floor_history[i];
+    ContactRecord& h = floor_history[i];
     const double overlap = radius[i] - position[i].z();
     if (!h.bonded && overlap < 0.0) {
       if (probe && -overlap < near_floor && velocity[i].z() < 0.0) {
@@ -210,7 +213,7 @@ Simulation::Simulation(SimulationSetup setup, Particles particles)
   if (!(setup_.time_step_s > 0.0) || !std::isfinite(setup_.time_step_s)) {
     throw std::invalid_argument("time step must be positive and finite");
   }
-  floor_history_.assign(particles_.size(), ContactHistory{});
+  floor_history_.assign(particles_.size(), ContactRecord{});
   build_ladder();
   derive_kicks();
   member_force_.assign(team_.size() - 1, std::vector<Vec3>(particles_.size(), Vec3::Zero()));
@@ -280,14 +283,20 @@ void Simulation::rebuild_neighbors() {
   // Carry each bonded contact's history over to the new list by a merge of the two sorted lists.
   const std::vector<NeighborPair> old_pairs = neighbors_.pairs();
   std::vector<ContactHistory> old_history;
+  std::vector<BondFlag> old_bonded;
   old_history.swap(pair_history_);
+  old_bonded.swap(pair_bonded_);
   neighbors_.build(particles_.position_m, setup_.box);
   const auto& pairs = neighbors_.pairs();
   pair_history_.assign(pairs.size(), ContactHistory{});
+  pair_bonded_.assign(pairs.size(), BondFlag{});
   std::size_t o = 0;
   for (std::size_t k = 0; k < pairs.size() && o < old_pairs.size(); ++k) {
     while (o < old_pairs.size() && old_pairs[o] < pairs[k]) ++o;
-    if (o < old_pairs.size() && old_pairs[o] == pairs[k]) pair_history_[k] = old_history[o];
+    if (o < old_pairs.size() && old_pairs[o] == pairs[k]) {
+      pair_history_[k] = old_history[o];
+      pair_bonded_[k] = old_bonded[o];
+    }
   }
   find_near_floor(neighbors_.skin_m());
 }
@@ -358,7 +367,7 @@ void Simulation::add_spheres(const std::vector<Vec3>& positions_m, const Vec3& v
     particles_.force_N.back() = particles_.mass_kg.back() * setup_.gravity_m_s2;
   }
   const std::size_t n = particles_.size();
-  floor_history_.resize(n, ContactHistory{});
+  floor_history_.resize(n, ContactRecord{});
   derive_kicks();
   for (auto& f : member_force_) f.assign(n, Vec3::Zero());
   for (auto& t : member_torque_) t.assign(n, Vec3::Zero());
@@ -553,7 +562,7 @@ std::uint64_t Simulation::coast(const std::vector<std::uint32_t>& flyers, std::u
   std::vector<std::uint8_t> joined(count * count, 0);
   const auto& pairs = neighbors_.pairs();
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (!pair_history_[k].bonded) continue;
+    if (!pair_bonded_[k].bonded) continue;
     const std::int64_t a = slot[pairs[k].i], b = slot[pairs[k].j];
     if (a < 0 && b < 0) continue;
     if (a < 0 || b < 0) {
@@ -620,7 +629,7 @@ std::uint64_t Simulation::coast_clusters(const std::vector<std::uint32_t>& flyer
     return true;
   };
   auto intact = [&] {
-    return std::all_of(internal.begin(), internal.end(), [&](std::uint32_t k) { return pair_history_[k].bonded; });
+    return std::all_of(internal.begin(), internal.end(), [&](std::uint32_t k) { return pair_bonded_[k].bonded; });
   };
   std::uint64_t taken = 0;
   if (!apart()) return 0;
@@ -679,7 +688,7 @@ std::vector<BondedPair> Simulation::bonded_pairs() const {
   std::vector<BondedPair> out;
   const auto& pairs = neighbors_.pairs();
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (pair_history_[k].bonded) out.push_back({pairs[k].i, pairs[k].j});
+    if (pair_bonded_[k].bonded) out.push_back({pairs[k].i, pairs[k].j});
   }
   return out;
 }

@@ -111,7 +111,7 @@ class Simulation {
   double kinetic_energy_J() const;
   std::vector<BondedPair> bonded_pairs() const;
   std::size_t bonded_floor_contacts() const;
-  const std::vector<contact::ContactHistory>& floor_history() const noexcept { return floor_history_; }
+  const std::vector<contact::ContactRecord>& floor_history() const noexcept { return floor_history_; }
 
   // Recomputes forces for the current state without moving anything (after editing particles).
   void refresh_forces();
@@ -158,8 +158,14 @@ class Simulation {
   SimulationSetup setup_;
   Particles particles_;
   NeighborList neighbors_;
-  std::vector<contact::ContactHistory> pair_history_;  // aligned with neighbors_.pairs()
-  std::vector<contact::ContactHistory> floor_history_; // one per particle
+  // Aligned with neighbors_.pairs(): whether each pair is in contact, and its history (read only
+  // for pairs in contact; contact/history.hpp says why the two are apart).
+  struct BondFlag {
+    bool bonded = false;
+  };
+  std::vector<BondFlag> pair_bonded_;
+  std::vector<contact::ContactHistory> pair_history_;
+  std::vector<contact::ContactRecord> floor_history_; // one per particle
   // The spheres that can touch the floor before the list is next rebuilt, in index order: those
   // bonded to it or within a skin of it at the build (find_near_floor). The floor loop walks these instead of every sphere and its 80-byte history, which
   // at 1e5 spheres streamed 8 MB a step for the few that touch (docs/performance.md).

@@ -19,7 +19,7 @@ contact::ContactModel default_model() { return contact::compose(contact::Materia
 template <class... Roles>
 void BM_ContactEvaluation(benchmark::State& state) {
   const contact::ContactModel model = default_model();
-  contact::ContactHistory h;
+  contact::ContactRecord h;
   contact::PairLoad load;
   const double delta0 = model.sphere.jkr.s.critical_overlap_m;
   contact::PairKinematics k{Vec3(1, 0, 0), delta0, Vec3(-1e-3, 2e-4, 1e-4), Vec3(1e-6, 2e-6, 0), Vec3(0.3, 0.2, 0.1),

@@ -93,7 +93,7 @@ TEST(Engine, ForceLoopPassesGiveTheOnePassEvaluatorsLoads) {
 
   using Eval = contact::ContactEvaluator<contact::roles::Jkr, contact::roles::Damping, contact::roles::Sliding,
                                         contact::roles::Twisting, contact::roles::Rolling>;
-  std::map<std::pair<std::size_t, std::size_t>, contact::ContactHistory> history;
+  std::map<std::pair<std::size_t, std::size_t>, contact::ContactRecord> history;
   int made = 0, broken = 0;
   double worst_force = 0, worst_torque = 0, force_scale = 0, torque_scale = 0;
   // One reference evaluation at the current positions, compared with the engine's last forces.
@@ -104,7 +104,7 @@ TEST(Engine, ForceLoopPassesGiveTheOnePassEvaluatorsLoads) {
         const Vec3 d = p.position_m[i] - p.position_m[j];
         const double dist = d.norm(), overlap = 2 * r - dist;
         if (overlap < -r) continue;
-        contact::ContactHistory& h = history[{i, j}];
+        contact::ContactRecord& h = history[{i, j}];
         const bool was_bonded = h.bonded;
         const double lever = r - 0.5 * overlap;
         const contact::PairKinematics kin{d / dist, overlap, p.velocity_m_s[i] - p.velocity_m_s[j],

@@ -81,7 +81,7 @@ TEST(ContactKernel, ARoleNamedInTheKernelIsAppliedAfterTheNormalForceAndGetsTheS
   const ContactModel m = compose(mat, ModelFlags{}, 5e-6);
   const PairKinematics k{Vec3(0, 0, 1), 0.5 * m.sphere.jkr.s.critical_overlap_m, Vec3::Zero(), Vec3::Zero(),
                          Vec3::Zero(), 5e-6, 5e-6};
-  ContactHistory h_plain, h_pushed;
+  ContactRecord h_plain, h_pushed;
   PairLoad plain, pushed;
   ASSERT_TRUE((ContactEvaluator<roles::Jkr, Off<roles::Damping>>::evaluate(m.sphere, h_plain, k, 1e-9, plain)));
   ASSERT_TRUE((ContactEvaluator<roles::Jkr, Off<roles::Damping>, ConstantPush>::evaluate(m.sphere, h_pushed, k, 1e-9,
@@ -102,7 +102,7 @@ TEST(ContactKernel, AnAbsentRoleAddsNothingAndLeavesItsHistoryUntouched) {
   using NoTwist = ContactEvaluator<roles::Jkr, roles::Damping, roles::Sliding, Off<roles::Twisting>, roles::Rolling>;
   const PairKinematics k{Vec3(0, 0, 1), 0.3 * m.sphere.jkr.s.critical_overlap_m, Vec3(1e-3, -2e-3, -1e-2),
                          Vec3(1e-6, 2e-6, 0), Vec3(2e2, -1e2, 3e2), 5e-6, 5e-6};
-  ContactHistory h1, h2;
+  ContactRecord h1, h2;
   PairLoad all, no_twist;
   for (int step = 0; step < 50; ++step) {
     ASSERT_TRUE(All::evaluate(m.sphere, h1, k, 1e-9, all));
@@ -111,8 +111,8 @@ TEST(ContactKernel, AnAbsentRoleAddsNothingAndLeavesItsHistoryUntouched) {
   EXPECT_EQ(all.force_i, no_twist.force_i) << "twisting adds torque along n only";
   EXPECT_NE(all.torque_i.z(), no_twist.torque_i.z()) << "the spin about n is resisted only with twisting on";
   EXPECT_EQ(all.torque_i.x(), no_twist.torque_i.x());
-  EXPECT_NE(h1.twist_rad, 0.0);
-  EXPECT_EQ(h2.twist_rad, 0.0) << "an absent role leaves its history untouched";
+  EXPECT_NE(h1.history.twist_rad, 0.0);
+  EXPECT_EQ(h2.history.twist_rad, 0.0) << "an absent role leaves its history untouched";
 }
 
 }  // namespace
