@@ -149,6 +149,66 @@ TEST(Engine, ForceLoopPassesGiveTheOnePassEvaluatorsLoads) {
   EXPECT_LT(worst_torque, 1e-12 * torque_scale);
 }
 
+TEST(Engine, FloorLoopOverSpheresNearTheFloorGivesEverySpheresFloorLoad) {
+  // The floor loop visits only the spheres that were bonded to the floor or within a skin of it
+  // when the list was built. Driven spheres (x advances by Δt v each step), far apart from each
+  // other: half start in contact and pull away, half start 0.4 to 1.4 skins above the floor and
+  // fall at 2.5 to 5 m/s, so most reach it only after a later build of the list; a reference
+  // evaluates every sphere's floor contact each step with its own record.
+  DrivenPair pair(contact::ModelFlags{});
+  scene::SimulationSetup setup;
+  setup.model = pair.model;
+  setup.time_step_s = 1e-10;
+  const double r = DrivenPair::kRadius, delta_c = pair.model.floor.jkr.s.critical_overlap_m;
+  const int steps = 3000;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Particles p;
+  for (int i = 0; i < 40; ++i) {
+    const bool rising = i % 2 == 1;
+    const double speed = 2.5 + 2.5 * u(rng), travel = speed * steps * setup.time_step_s;  // up to 1.5 skins
+    // A falling sphere ends at most 0.6 of its travel deep (0.18 r, below the overlap bound).
+    const double gap = rising ? -0.5 * delta_c : travel * (0.4 + 0.55 * u(rng));
+    p.add(Vec3(3.0 * r * i, 0, r + gap), Vec3(0, 0, rising ? speed : -speed), r, 2500);
+    p.spin_rad_s.back() = Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5) * 4e3;
+    p.driven.back() = 1;
+  }
+  scene::Simulation sim(setup, p);
+  using Eval = contact::ContactEvaluator<contact::roles::Jkr, contact::roles::Damping, contact::roles::Sliding,
+                                        contact::roles::Twisting, contact::roles::Rolling>;
+  std::vector<contact::ContactRecord> floor(p.size());
+  int made = 0, broken = 0;
+  double worst = 0, scale = 0;
+  auto compare = [&] {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double overlap = r - p.position_m[i].z(), lever = r - overlap;
+      const bool was_bonded = floor[i].bonded;
+      const contact::PairKinematics kin{Vec3(0, 0, 1), overlap, p.velocity_m_s[i], lever * p.spin_rad_s[i],
+                                        p.spin_rad_s[i], lever, 0.0};
+      contact::PairLoad load;
+      const bool touching = Eval::evaluate(pair.model.floor, floor[i], kin, setup.time_step_s, load);
+      made += touching && !was_bonded;
+      broken += was_bonded && !touching;
+      const Vec3 expected = touching ? load.force_i : Vec3::Zero();
+      worst = std::max(worst, (sim.particles().force_N[i] - expected).norm());
+      scale = std::max(scale, expected.norm());
+    }
+  };
+  compare();
+  for (int step = 0; step < steps; ++step) {
+    sim.step();
+    ASSERT_TRUE(sim.ok()) << sim.failure();
+    for (std::size_t i = 0; i < p.size(); ++i) p.position_m[i] += setup.time_step_s * p.velocity_m_s[i];
+    compare();
+  }
+  EXPECT_EQ(made, 40) << "every sphere touched the floor: the rising ones at the start, the falling ones later";
+  ASSERT_GT(broken, 0);
+  ASSERT_GT(sim.neighbor_builds(), 2u) << "the spheres crossed the skin between builds";
+  ASSERT_GT(scale, 0.0);
+  // The same arithmetic on both sides: equal to round-off.
+  EXPECT_LT(worst, 1e-12 * scale);
+}
+
 TEST(Engine, ContactHistorySurvivesNeighbourListRebuilds) {
   DrivenPair pair(only(true, false, false));
   scene::Simulation sim = pair.make();
