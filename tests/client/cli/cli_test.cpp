@@ -142,7 +142,10 @@ TEST_F(CliTest, InvalidSpecShowsTheBadField) {
 }
 
 TEST_F(CliTest, WaitPrintsPlainProgressLinesWhenStderrIsNotATerminal) {
-  const auto id = submit(deposition(3.0), "dep3.json");
+  json spec = deposition(3.0);  // a few seconds, not under one (draft steps adaptively): the wait must see it run
+  spec["fidelity"]["adaptive_time_step"] = false;
+  spec["deposition"]["max_sim_time_s"] = 1.5e-3;
+  const auto id = submit(spec, "dep3.json");
   auto r = cli({"wait", std::to_string(id)});
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string p = "job " + std::to_string(id) + ": ";
