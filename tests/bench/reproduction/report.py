@@ -294,10 +294,12 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias):
         # reference - standard difference (the adaptive step and the looser rest threshold) is stated.
         ev = f"lowest settled Z {low['z']:.3f} (Ad {low['ad']:.3g}, r_p {low['r']:g} µm, `{low['preset']}`, full stiffness)"
         verdict = "met" if abs(low["z"] - 2.25) <= 0.3 else "not met"
+        if not any(x["ad"] >= 90 for x in adh):  # Z falls with Ad: the lowest is at the high end
+            verdict = "provisional (no settled run at Ad ≈ 96 yet): " + verdict
         if bias.get("z") is not None:
             z_ref = low["z"] + bias["z"]
             ev += (f"; the `reference` preset differs from `standard` by {bias['z']:+.3f} in Z on {bias['n']} paired runs "
-                   f"(r_p 1-5 µm, Ad 3 and 50): {z_ref:.3f} with it added, "
+                   f"({bias['where']}): {z_ref:.3f} with it added, "
                    f"{'also' if (abs(z_ref - 2.25) <= 0.3) == (verdict == 'met') else 'but then'} "
                    f"{'within' if abs(z_ref - 2.25) <= 0.3 else 'outside'} the target")
         else:
@@ -357,16 +359,29 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias):
             "; ".join(ev) or "the L = 20 runs at the same points are not all in yet")
     else:
         add("L = 40 r_p against 20 r_p within the seed scatter", "not established", "no settled L = 40 run yet")
-    reg = []
-    for lo_, hi_, name, test in ((0, 0.011, "RCP (φ ≥ 0.62)", lambda p: p >= 0.62), (0.011, 1.0, "RLP (0.53 ≤ φ < 0.62)", lambda p: 0.53 <= p < 0.62)):
-        xs = [x for x in g if x["ad"] and lo_ < x["ad"] <= hi_]
+    # Inside each regime only: Ad = 0.01 and 1 are where the regimes meet, shown but not judged.
+    reg, untested = [], []
+    edges = [x for x in g if x["ad"] and any(abs(math.log(x["ad"] / e)) < 0.05 for e in (0.01, 1.0))]
+    for lo_, hi_, name, test in ((0, 0.0095, "RCP (φ ≥ 0.62)", lambda p: p >= 0.62),
+                                 (0.0105, 0.95, "RLP (0.53 ≤ φ < 0.62)", lambda p: 0.53 <= p < 0.62)):
+        xs = sorted((x for x in g if x["ad"] and lo_ < x["ad"] < hi_), key=lambda x: x["ad"])
         if xs:
-            reg.append((name, all(test(x["phi"]) for x in xs), ", ".join(f"{x['ad']:.3g}: {x['phi']:.3f}" for x in xs[:8])))
+            reg.append((name, all(test(x["phi"]) for x in xs), ", ".join(f"Ad {x['ad']:.3g}: {x['phi']:.3f}" for x in xs[:8])))
+        else:
+            untested.append(name)
+    edge_text = ("; at the edges (not judged): " + ", ".join(f"Ad {x['ad']:.3g}: {x['phi']:.3f}" for x in sorted(edges, key=lambda x: x["ad"])[:6])
+                 if edges else "")
+    untested_text = ("; " + " and ".join(untested) + ": no settled run inside it (the campaign's lowest Ad is 0.01, "
+                     "the RCP regime's edge)" if untested else "")
     if reg:
-        add("regimes of the companion study (RCP Ad < 0.01, RLP 0.01–1)", "met" if all(r[1] for r in reg) else "not met",
-            "; ".join(f"{n}: {e}" for n, _, e in reg))
+        verdict = "met" if all(r[1] for r in reg) else "not met"
+        if untested:
+            verdict += " (" + ", ".join(n.split(" ")[0] for n, _, _ in reg) + " only; " + \
+                       ", ".join(n.split(" ")[0] for n in untested) + " not tested)"
+        add("regimes of the companion study (RCP Ad < 0.01, RLP 0.01–1)", verdict,
+            "; ".join(f"{n}: {e}" for n, _, e in reg) + untested_text + edge_text)
     else:
-        add("regimes of the companion study", "not established", "no settled run below Ad = 1 yet")
+        add("regimes of the companion study", "not established", "no settled run inside a regime yet" + edge_text)
     return out
 
 
@@ -384,9 +399,11 @@ def main():
     for x in good(sets["reference"]):
         y = std.get((x["r"], x["ad"], x["seed"]))
         if y:
-            pairs.append((x["phi"] - y["phi"], x["z"] - y["z"]))
+            pairs.append((x["phi"] - y["phi"], x["z"] - y["z"], x["r"], x["ad"]))
     bias = {"phi": statistics.fmean(p[0] for p in pairs) if pairs else None,
-            "z": statistics.fmean(p[1] for p in pairs) if len(pairs) >= 2 else None, "n": len(pairs)}
+            "z": statistics.fmean(p[1] for p in pairs) if len(pairs) >= 2 else None, "n": len(pairs),
+            "where": "r_p " + ", ".join(f"{r:g}" for r in sorted({p[2] for p in pairs})) + " µm at Ad " +
+                     ", ".join(f"{a:g}" for a in sorted({p[3] for p in pairs}))}
     # The campaign at one fidelity: the rate study's runs (the reduction of before 2026-12-18) are not its points.
     camp = [x for x in sets["campaign"] if x["phi_in"] == 0.01 and x["preset"] == "standard"]
     g = good(camp)
