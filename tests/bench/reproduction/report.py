@@ -318,7 +318,9 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias):
     at1 = [x for x in g if x["ad"] == 1.0]
     if at1:
         m, se = mean_se([x["z"] for x in at1])
-        add("Z ≈ 4 at Ad ≈ 1 (within 0.5)", "met" if abs(m - 4) <= 0.5 else "not met", f"{len(at1)} runs: Z = {pm(m, se)}")
+        verdict = "met" if abs(m - 4) <= 0.5 else "not met"
+        add("Z ≈ 4 at Ad ≈ 1 (within 0.5)", verdict if len(at1) >= 2 else "provisional (one run): " + verdict,
+            f"{len(at1)} run{'s' if len(at1) != 1 else ''}: Z = {pm(m, se)}")
     else:
         add("Z ≈ 4 at Ad ≈ 1", "not established", "no settled run at Ad = 1 yet")
     spreads = []
