@@ -81,18 +81,19 @@ CostEstimate with_adaptive_note(CostEstimate e, const TimeStep& t) {
   return e;
 }
 
-// Below Ad 1 the adaptive step's estimate is not calibrated: spheres that land far above the sticking
-// speed rebound to the lid, the bed settles over many flights, and the step stays fine while they
-// fly (the first paper-scale runs at Ad 0.01 and 0.03, 1 µm, 1000 spheres: 8-10× the simulated time
-// and 30-50× the steps of this estimate; docs/fidelity.md). Said in the basis until the campaign's
-// low-Ad runs calibrate it; max_wall_time_s bounds it.
+// Below Ad ≈ 2 the adaptive step's estimate is not calibrated: spheres that land above the sticking
+// speed rebound, up to the lid, the bed settles over many flights, and the step stays fine while they
+// fly (the first paper-scale curve, 1 µm, 1000 spheres: 3× this estimate's steps at Ad 1, 30-50× at
+// Ad 0.01-0.03; docs/fidelity.md). Said in the basis until the campaign's low-Ad runs across radii
+// calibrate a model; max_wall_time_s bounds it.
+constexpr double kAdaptiveEstimateCalibratedFromAd = 2.0;
 CostEstimate with_low_ad_caveat(CostEstimate e, const DepositionPlan& plan, const Preflight& pre) {
   const auto& m = pre.params.material;
   const double u0 = plan.velocity_m_s;
   const double ad = m.work_of_adhesion_J_m2 / (2.0 * m.density_kg_m3 * u0 * u0 * pre.params.radius_m);
-  if (pre.time_step.adaptive_max_s > 0.0 && ad < 1.0) {
-    e.basis += "; below Ad 1 with the adaptive step this is not calibrated and runs have taken 30-50x these "
-               "steps (rebounds to the lid); max_wall_time_s bounds it";
+  if (pre.time_step.adaptive_max_s > 0.0 && ad < kAdaptiveEstimateCalibratedFromAd) {
+    e.basis += "; below Ad 2 with the adaptive step this is not calibrated and runs have taken 3x (Ad 1) to 50x "
+               "(Ad 0.01) these steps (rebounds); max_wall_time_s bounds it";
   }
   return e;
 }

@@ -225,8 +225,8 @@ TEST(AdaptiveStep, ThePresetChoosesTheStepWhereTheSceneAllowsIt) {
   }
 }
 
-// Below Ad 1 the adaptive step's estimate is not calibrated (the first paper-scale runs there took
-// 30-50× its steps): the dry run says so in its basis, and only there; the bound stays at the cap.
+// Below Ad 2 the adaptive step's estimate is not calibrated (the first paper-scale runs there took
+// 3-50× its steps): the dry run says so in its basis, and only there.
 TEST(AdaptiveStep, TheEstimateSaysWhereItIsNotCalibrated) {
   auto basis_at = [](double ad, bool adaptive_step) {
     json spec = {{"scene", "deposition"},
@@ -235,7 +235,7 @@ TEST(AdaptiveStep, TheEstimateSaysWhereItIsNotCalibrated) {
                  {"fidelity", {{"preset", "standard"}, {"adaptive_time_step", adaptive_step}}}};
     return scene::dry_run(api::normalize_job_spec(spec), 1)["estimate"]["basis"].get<std::string>();
   };
-  const std::string caveat = "below Ad 1 with the adaptive step this is not calibrated";
+  const std::string caveat = "below Ad 2 with the adaptive step this is not calibrated";
   EXPECT_NE(basis_at(0.03, true).find(caveat), std::string::npos) << basis_at(0.03, true);
   EXPECT_EQ(basis_at(3.0, true).find(caveat), std::string::npos) << basis_at(3.0, true);
   EXPECT_EQ(basis_at(0.03, false).find(caveat), std::string::npos) << "the fixed step's estimate is another model";
