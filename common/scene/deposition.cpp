@@ -401,6 +401,10 @@ double deposition_velocity(const json& spec, const SceneParams& p) {
   return std::sqrt(p.material.work_of_adhesion_J_m2 / (2.0 * p.material.density_kg_m3 * ad * p.radius_m));
 }
 
+double adhesion_number(const SceneParams& p, double speed_m_s) {
+  return p.material.work_of_adhesion_J_m2 / (2.0 * p.material.density_kg_m3 * speed_m_s * speed_m_s * p.radius_m);
+}
+
 double deposition_impact_speed(const json& spec, const SceneParams& p) {
   const double u0 = deposition_velocity(spec, p);
   const Geometry geo = geometry_of(spec, p, u0);
@@ -568,10 +572,10 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   RunOutcome out;
   json& res = out.result;
   const double wall = heartbeat.wall_time_s();
-  const double w = p.material.work_of_adhesion_J_m2, rho = p.material.density_kg_m3;
+  const double w = p.material.work_of_adhesion_J_m2;
   // The requested Ad itself when given (recomputing it from U0 would not round-trip exactly).
   const json& dep = spec["deposition"];
-  res["ad"] = dep.contains("adhesion_number") ? dep["adhesion_number"].get<double>() : w / (2.0 * rho * u0 * u0 * r);
+  res["ad"] = dep.contains("adhesion_number") ? dep["adhesion_number"].get<double>() : adhesion_number(p, u0);
   res["velocity_m_s"] = u0;
   res["insertion"] = geo.inlet ? "inlet" : "column";
   res["gravity"] = p.gravity;
@@ -583,7 +587,7 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   res["impacts_measured"] = impact_count;
   res["gravity_effect"] = std::isfinite(gravity_effect) ? json(gravity_effect) : json(nullptr);
   res["gravity_effect_predicted"] = plan.gravity_effect_predicted;
-  res["ad_effective"] = std::isfinite(impact_mean) && w > 0.0 ? json(w / (2.0 * rho * impact_mean * impact_mean * r)) : json(nullptr);
+  res["ad_effective"] = std::isfinite(impact_mean) && w > 0.0 ? json(adhesion_number(p, impact_mean)) : json(nullptr);
   if (std::isfinite(gravity_effect) && gravity_effect > kGravityEffectLimit) {
     res["scene_warnings"].push_back("gravity: the mean impact speed was " + three_digits(100.0 * gravity_effect) +
                                     " % above U0 (measured over " + std::to_string(impact_count) +

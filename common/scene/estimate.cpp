@@ -88,10 +88,7 @@ CostEstimate with_adaptive_note(CostEstimate e, const TimeStep& t) {
 // calibrate a model; max_wall_time_s bounds it.
 constexpr double kAdaptiveEstimateCalibratedFromAd = 2.0;
 CostEstimate with_low_ad_caveat(CostEstimate e, const DepositionPlan& plan, const Preflight& pre) {
-  const auto& m = pre.params.material;
-  const double u0 = plan.velocity_m_s;
-  const double ad = m.work_of_adhesion_J_m2 / (2.0 * m.density_kg_m3 * u0 * u0 * pre.params.radius_m);
-  if (pre.time_step.adaptive_max_s > 0.0 && ad < kAdaptiveEstimateCalibratedFromAd) {
+  if (pre.time_step.adaptive_max_s > 0.0 && adhesion_number(pre.params, plan.velocity_m_s) < kAdaptiveEstimateCalibratedFromAd) {
     e.basis += "; below Ad 2 with the adaptive step this is not calibrated and runs have taken 3x (Ad 1) to 50x "
                "(Ad 0.01) these steps (rebounds); max_wall_time_s bounds it";
   }

@@ -45,6 +45,8 @@ namespace adh::scene {
 // U0 of a deposition (given, or solved from Ad = w / (2 ρ U0² r_p)) and the largest speed a
 // sphere reaches on landing, gravity included; deposition.cpp.
 double deposition_velocity(const nlohmann::json& spec, const SceneParams& p);
+// Ad = w / (2 ρ U² r_p) at speed U, docs/physics.md (1), with the material as given (not reduced).
+double adhesion_number(const SceneParams& p, double speed_m_s);
 double deposition_impact_speed(const nlohmann::json& spec, const SceneParams& p);
 
 // What a deposition will be, known before it runs: its arrivals, the fall before an impact, the
