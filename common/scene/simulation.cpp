@@ -308,9 +308,8 @@ void Simulation::rebuild_neighbors() {
 void Simulation::find_near_floor(double reach_m) {
   near_floor_.clear();
   if (!setup_.floor) return;
-  const double reach = reach_m;
   for (std::size_t i = 0; i < particles_.size(); ++i) {
-    if (floor_history_[i].bonded || particles_.position_m[i].z() - particles_.radius_m[i] < reach) {
+    if (floor_history_[i].bonded || particles_.position_m[i].z() - particles_.radius_m[i] < reach_m) {
       near_floor_.push_back(static_cast<std::uint32_t>(i));
     }
   }

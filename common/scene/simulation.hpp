@@ -167,8 +167,9 @@ class Simulation {
   std::vector<contact::ContactHistory> pair_history_;
   std::vector<contact::ContactRecord> floor_history_; // one per particle
   // The spheres that can touch the floor before the list is next rebuilt, in index order: those
-  // bonded to it or within a skin of it at the build (find_near_floor). The floor loop walks these instead of every sphere and its 80-byte history, which
-  // at 1e5 spheres streamed 8 MB a step for the few that touch (docs/performance.md).
+  // bonded to it or within a skin of it at the build (find_near_floor). The floor loop walks these
+  // instead of every sphere and its 80-byte history, which at 1e5 spheres streamed 8 MB a step for
+  // the few that touch (docs/performance.md).
   std::vector<std::uint32_t> near_floor_;
   // Velocity-Verlet factors 0.5 Δt/m and 0.5 Δt/I, derived once (the same doubles step() computed
   // per step before), and each sphere's displacement since the list was built.
