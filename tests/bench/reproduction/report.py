@@ -294,8 +294,9 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias):
         # reference - standard difference (the adaptive step and the looser rest threshold) is stated.
         ev = f"lowest settled Z {low['z']:.3f} (Ad {low['ad']:.3g}, r_p {low['r']:g} µm, `{low['preset']}`, full stiffness)"
         verdict = "met" if abs(low["z"] - 2.25) <= 0.3 else "not met"
-        if not any(x["ad"] >= 90 for x in adh):  # Z falls with Ad: the lowest is at the high end
-            verdict = "provisional (no settled run at Ad ≈ 96 yet): " + verdict
+        high = [x for x in adh if x["ad"] >= 90]  # Z falls with Ad: the lowest is at the high end
+        if len(high) < 2:
+            verdict = ("provisional (no settled run at Ad ≈ 96 yet): " if not high else "provisional (one run at Ad ≈ 96): ") + verdict
         if bias.get("z") is not None:
             z_ref = low["z"] + bias["z"]
             ev += (f"; the `reference` preset differs from `standard` by {bias['z']:+.3f} in Z on {bias['n']} paired runs "
