@@ -332,11 +332,15 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias):
                 groups.setdefault((x["r"], x["w"]), []).append(x["phi"])
         if len(groups) >= 2:
             means = {k: statistics.fmean(v) for k, v in groups.items()}
-            spreads.append((ad, max(means.values()) - min(means.values()), len(groups)))
+            spreads.append((ad, max(means.values()) - min(means.values()), len(groups),
+                            min(len(v) for v in groups.values())))
     if spreads:
-        worst = max(s for _, s, _ in spreads)
-        add("Ad > 1: different r_p and w at equal Ad on one curve within 0.03", "met" if worst <= 0.03 else "not met",
-            "; ".join(f"Ad {a:g}: spread {s:.3f} over {n} (r_p, w)" for a, s, n in spreads))
+        worst = max(s for _, s, _, _ in spreads)
+        verdict = "met" if worst <= 0.03 else "not met"
+        if any(k < 2 for *_, k in spreads):  # a single run's φ carries its seed scatter (~0.01)
+            verdict = "provisional (one seed in a group): " + verdict
+        add("Ad > 1: different r_p and w at equal Ad on one curve within 0.03", verdict,
+            "; ".join(f"Ad {a:g}: spread {s:.3f} over {n} (r_p, w)" for a, s, n, _ in spreads))
     else:
         add("Ad > 1: one curve across r_p and w", "not established", "no Ad yet with two (r_p, w) settled")
     fl = good([x for x in refs if x["w"] == 0 and x["mu"] == 0])
