@@ -89,8 +89,9 @@ CostEstimate with_adaptive_note(CostEstimate e, const TimeStep& t) {
 constexpr double kAdaptiveEstimateCalibratedFromAd = 2.0;
 CostEstimate with_low_ad_caveat(CostEstimate e, const DepositionPlan& plan, const Preflight& pre) {
   if (pre.time_step.adaptive_max_s > 0.0 && adhesion_number(pre.params, plan.velocity_m_s) < kAdaptiveEstimateCalibratedFromAd) {
-    e.basis += "; below Ad 2 with the adaptive step this is not calibrated and runs have taken 3x (Ad 1) to 50x "
-               "(Ad 0.01) these steps (rebounds); max_wall_time_s bounds it";
+    e.basis += "; below Ad " + three_digits(kAdaptiveEstimateCalibratedFromAd) +
+               " with the adaptive step this is not calibrated and runs have taken 3x (Ad 1) to 50x (Ad 0.01) these "
+               "steps (rebounds); max_wall_time_s bounds it";
   }
   return e;
 }
@@ -100,16 +101,19 @@ CostEstimate deposition_cost(const json& spec, const Preflight& pre, int threads
   const double dt = expected_step_s(pre.time_step), dt_finest = pre.time_step.dt_s;
   const double n = static_cast<double>(plan.particle_count);
   const double rate = kDepositionParticleStepsPerS * thread_speedup(threads, n);
-  CostEstimate e;
   const double fall_times = settle_fall_times(pre.params.fidelity.stiffness_reduction);
-  if (plan.inlet) return with_low_ad_caveat(with_adaptive_note(inlet_cost(plan, fall_times, dt, dt_finest, rate), pre.time_step), plan, pre);
-  e.sim_time_s = std::min(fall_times * plan.fall_time_s, plan.sim_time_cap_s);
-  e.steps = std::ceil(e.sim_time_s / dt);
-  e.particle_steps = e.steps * n;
-  e.wall_time_s = e.particle_steps / rate;
-  e.max_wall_time_s = std::ceil(plan.sim_time_cap_s / dt_finest) * n / rate;
-  e.basis = "a deposition settles after about " + three_digits(fall_times) + " fall times at " +
-            three_digits(rate) + " particle-steps/s (calibrated on the project's 2-core VM)";
+  CostEstimate e;
+  if (plan.inlet) {
+    e = inlet_cost(plan, fall_times, dt, dt_finest, rate);
+  } else {
+    e.sim_time_s = std::min(fall_times * plan.fall_time_s, plan.sim_time_cap_s);
+    e.steps = std::ceil(e.sim_time_s / dt);
+    e.particle_steps = e.steps * n;
+    e.wall_time_s = e.particle_steps / rate;
+    e.max_wall_time_s = std::ceil(plan.sim_time_cap_s / dt_finest) * n / rate;
+    e.basis = "a deposition settles after about " + three_digits(fall_times) + " fall times at " +
+              three_digits(rate) + " particle-steps/s (calibrated on the project's 2-core VM)";
+  }
   return with_low_ad_caveat(with_adaptive_note(e, pre.time_step), plan, pre);
 }
 
