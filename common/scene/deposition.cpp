@@ -14,6 +14,7 @@
 #include "scene/insertion.hpp"
 #include "scene/scenes.hpp"
 #include "scene/simulation.hpp"
+#include "scene/stop_rule.hpp"
 #include "snapshot/snapshot.hpp"
 
 namespace adh::scene {
@@ -38,7 +39,8 @@ constexpr double kCoastTimeFactor = 20.0;
 // The stop rule by structure [project]: a tenuous high-Ad network can sway for milliseconds above
 // the energy threshold while nothing in it changes (1000 spheres at Ad = 96: spheres swinging by up
 // to 0.85 r_p in 20 r_p / U0 with not one contact made or broken, at 8e-5 of N ½ m U0²). Once
-// every sphere is in and in the bed, the bed is compared across windows of kStructureWindowRadii
+// every sphere is in and in the bed (or all but kMaxFlyers in flight above its top:
+// structure_watchable), the bed is compared across windows of kStructureWindowRadii
 // r_p / U0 of simulated time; it is at rest when, over kStructureQuietWindows windows in a row, at
 // most kStructureMaxContactChange contacts per sphere were made or broken (sphere and floor
 // contacts; ΔZ ≤ 2 × that), the bed's volume fraction moved by at most kStructureMaxPhiChange and
@@ -513,6 +515,7 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   std::uint64_t flights = 0;
   double next_window_s = 0.0;
   std::string settled_by;
+  std::size_t flyers_at_stop = 0;  // spheres in flight above the bed when the structure rule last looked
   bool cancelled = false;
   auto insert_due = [&] {
     if (inlet.remaining() == 0 || sim.time_s() < inlet.next_arrival_s()) return;
@@ -540,12 +543,17 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
         settled_by = "kinetic_energy";
         break;
       }
-      if (all_in && std::all_of(bed.begin(), bed.end(), [](std::uint8_t b) { return b != 0; }) && sim.time_s() >= next_window_s) {
-        // Half a step short of a whole window, so a fixed step meets it at the same step every time.
-        next_window_s = sim.time_s() + structure.window_s() - 0.5 * sim.time_step_s();
-        if (structure.observe(sim)) {
-          settled_by = "structure";
-          break;
+      if (all_in && sim.time_s() >= next_window_s) {
+        const StructureWatchable watch = structure_watchable(bed, sim.particles().position_m,
+                                                             analysis::bed_top_m(sim.particles().position_m, 0.95), kMaxFlyers);
+        if (watch.watchable) {
+          // Half a step short of a whole window, so a fixed step meets it at the same step every time.
+          next_window_s = sim.time_s() + structure.window_s() - 0.5 * sim.time_step_s();
+          flyers_at_stop = watch.flyers;
+          if (structure.observe(sim)) {
+            settled_by = "structure";
+            break;
+          }
         }
       }
       double clear_height = 0.0;
@@ -647,7 +655,9 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
                       {"contact_change_per_sphere", number(sr.contact_change_per_sphere)},
                       {"contact_change_per_sphere_bound", kStructureMaxContactChange},
                       {"kinetic_energy_fraction", number(sr.energy_fraction)},
-                      {"kinetic_energy_fraction_bound", kStructureEnergyFraction}};
+                      {"kinetic_energy_fraction_bound", kStructureEnergyFraction},
+                      {"flyers_above_bed", flyers_at_stop},
+                      {"flyers_above_bed_max", kMaxFlyers}};
   if (!sim.ok()) {
     out.status = RunStatus::failed;
     out.error = sim.failure();
