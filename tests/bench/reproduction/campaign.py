@@ -138,6 +138,20 @@ def run_sets():
     # `standard` and `draft` beside it: the presets' trade at this scale (issue 18).
     sets["standard_beside_reference"] = [deposition(seed, r, ad=ad) for seed, r, ad in points]
     sets["draft_beside_reference"] = [deposition(seed, r, ad=ad, preset="draft") for seed, r, ad in points]
+    # Candidates for the presets' next revision (issue 18), 1 um first: at Ad 50 `standard`'s step sits at
+    # its coarsest, 0.2 of the Rayleigh time, for the whole insertion, so only a coarser ceiling buys
+    # speed there. time_step_factor 2 doubles the Rayleigh, Hertz and neck-period limits (0.4 t_R, t_H/10,
+    # T_eq/10, all under the Verlet bound) but not the neck resolution nor the adaptive crossing.
+    def knobs(spec, **fidelity):
+        spec["fidelity"].update(fidelity)
+        return spec
+    sets["standard_s2_beside_reference"] = [knobs(deposition(seed, r, ad=ad), time_step_factor=2.0)
+                                            for seed, r, ad in points]
+    # A milder reduction than draft's guarded 1e-2 (0.043 at 1 um), with that ceiling: whether Z's shift
+    # at Ad 3 shrinks while Ad 50 keeps 10x.
+    sets["lambda01_s2_beside_reference"] = [knobs(deposition(seed, r, ad=ad), stiffness_reduction=0.1,
+                                                  time_step_factor=2.0, rest_energy_fraction=1e-6)
+                                            for seed, r, ad in points]
     # Full stiffness with the adaptive step at its first crossing, delta_C / 5 (the reference preset's
     # knobs but the step).
     sets["full_stiffness_adaptive"] = [crossing(adaptive(deposition(seed, r, ad=ad, preset="reference")), 0.2)
@@ -181,7 +195,7 @@ def stage_of(name, spec):
     if name in ("fixed_half_step", "adaptive_half_step", "adaptive_tenth"):  # whether the adaptive step becomes the default
         return 0
     if name in ("reference", "full_stiffness_adaptive", "standard_beside_reference",
-                "draft_beside_reference"):  # the presets' trade
+                "draft_beside_reference", "standard_s2_beside_reference", "lambda01_s2_beside_reference"):  # the presets' trade
         return 0
     if name in ("adaptive", "fixed_beside_adaptive"):
         return 0

@@ -27,7 +27,9 @@ REFERENCE = "reference"
 VARIANTS = [("reference", "`reference`: λ = 1, fixed step"),
             ("standard_beside_reference", "`standard`: λ = 1, adaptive δ_C/10"),
             ("draft_beside_reference", "`draft`: reduced λ, adaptive δ_C/10"),
-            ("full_stiffness_adaptive", "λ = 1, adaptive δ_C/5")]
+            ("full_stiffness_adaptive", "λ = 1, adaptive δ_C/5"),
+            ("standard_s2_beside_reference", "λ = 1, adaptive δ_C/10, s = 2"),
+            ("lambda01_s2_beside_reference", "λ = 0.1, adaptive δ_C/10, s = 2, rest 1e-6")]
 
 
 def runs_by_point(name):
