@@ -349,6 +349,16 @@ json packing_json(const analysis::PackingResult& a) {
           {"analysis_reason", a.reason}};
 }
 
+// The knobs a run used, in one line: what the MLP check groups hand-set runs by (a preset's name alone
+// would put them beside runs of another definition) and what a listing shows.
+std::string knobs_label(const Fidelity& f, bool adaptive, double crossing_fraction) {
+  std::string step = f.time_step_override_s > 0.0 ? "fixed step " + three_digits(f.time_step_override_s) + " s"
+                     : adaptive                   ? "adaptive step, crossing " + three_digits(crossing_fraction) + " delta_C"
+                                                  : "fixed step";
+  return "lambda " + three_digits(f.stiffness_reduction) + ", s " + three_digits(f.time_step_factor) + ", rest " +
+         three_digits(f.rest_energy_fraction) + ", " + step;
+}
+
 // One run has no statistical error of its own; the fidelity bound is the preset's measured one,
 // and none is claimed once a knob is set by hand (docs/fidelity.md).
 json uncertainty_json(const Fidelity& f) {
@@ -683,6 +693,8 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   res["phi_fidelity_bound"] = res["uncertainty"]["fidelity"]["phi"];  // scalar copies for listings and CSV
   res["z_fidelity_bound"] = res["uncertainty"]["fidelity"]["z_mean"];
   res["preset_revision"] = kPresetRevision;
+  res["fidelity_knobs_from_preset"] = p.fidelity.knobs_from_preset;
+  res["fidelity_knobs"] = knobs_label(p.fidelity, sim.adaptive(), sim.setup().resolution_fraction);
   if (!control.snapshot_path.empty()) {
     write_snapshot(control.snapshot_path, sim, geo, contacts, spec, res);
     res["snapshot"] = control.snapshot_path;

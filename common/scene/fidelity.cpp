@@ -9,10 +9,13 @@ namespace adh::scene {
 
 // [project] choices justified by the trade table of docs/fidelity.md: `standard` is full stiffness
 // with the adaptive step, which kept the reference's φ and Z over the fidelity study where every
-// reduction shifted Z by -0.2 to -0.4; `draft` buys its speed with the reduction.
+// reduction shifted Z by -0.2 to -0.4, at s = 2 since 2026-12-18b: the adaptive step's coarsest
+// step (0.4 Δt_R, t_H/10, T_eq/10, each under the Verlet bound) is where it spends an insertion at
+// high Ad, and at the paper's scale s = 2 kept the reference's φ and Z (Ad 3 and 50, two seeds:
+// |Δφ| ≤ 0.003, |ΔZ| ≤ 0.04 in the means) at 12.7× and 4.7× fewer steps; `draft` buys its speed with the reduction.
 PresetKnobs preset_knobs(const std::string& preset) {
   if (preset == "draft") return {1e-2, 1.0, 1e-6, true};
-  if (preset == "standard") return {1.0, 1.0, 1e-7, true};
+  if (preset == "standard") return {1.0, 2.0, 1e-7, true};
   if (preset == "reference") return {1.0, 1.0, 1e-8, false};
   throw std::invalid_argument("unknown fidelity preset '" + preset + "'");
 }
@@ -23,7 +26,7 @@ PresetKnobs preset_knobs(const std::string& preset) {
 // shift of Z by -0.2 to -0.4.
 ErrorBound preset_error_bound(const std::string& preset) {
   if (preset == "draft") return {0.035, 0.55};
-  if (preset == "standard") return {0.025, 0.3};
+  if (preset == "standard") return {0.02, 0.25};
   if (preset == "reference") return {0.025, 0.2};
   throw std::invalid_argument("unknown fidelity preset '" + preset + "'");
 }

@@ -24,7 +24,7 @@ struct ErrorBound {
 // (`preset_revision`), so that two runs of one preset name but different definitions are never
 // fitted together (GET /v1/mlp); results stored before revisions were recorded have none and are
 // of the presets before this date.
-inline constexpr const char* kPresetRevision = "2026-12-18";
+inline constexpr const char* kPresetRevision = "2026-12-18b";
 
 // Throws std::invalid_argument for a name that is not a preset (the schema keeps them out).
 PresetKnobs preset_knobs(const std::string& preset);

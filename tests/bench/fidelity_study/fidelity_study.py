@@ -33,8 +33,11 @@ REST_STRICT = 1e-8
 VARIANTS = {
     "reference (λ=1, s=0.5)": {"stiffness_reduction": 1.0, "time_step_factor": 0.5, "rest_energy_fraction": REST_STRICT},
     "preset reference": {"preset": "reference"},
-    # Since 2026-12-18: full stiffness with the adaptive step (docs/physics.md (3.3), crossing δ_C/10).
+    # Since 2026-12-18b: full stiffness with the adaptive step (docs/physics.md (3.3), crossing δ_C/10) at
+    # s = 2; its rows were run as "standard, s=2" (those knobs by hand) before the table changed.
     "preset standard": {"preset": "standard"},
+    # `standard` of 2026-12-18 (its rows were "preset standard" then): the same at s = 1.
+    "standard of 2026-12-18 (λ=1, s=1, adaptive)": {"preset": "standard", "time_step_factor": 1.0},
     # Since 2026-12-18: the reduction (nominal λ = 1e-2, raised by the guards) with the adaptive step.
     "preset draft": {"preset": "draft"},
     # `standard` until 2026-12-18 (the reduction with the fixed step), and what the adaptive step at its
@@ -47,10 +50,15 @@ VARIANTS = {
     "λ=1e-2": {"stiffness_reduction": 1e-2, "rest_energy_fraction": REST_STRICT},
     "λ=1e-3": {"stiffness_reduction": 1e-3, "rest_energy_fraction": REST_STRICT},
     "λ=1e-1, s=0.5": {"stiffness_reduction": 1e-1, "time_step_factor": 0.5, "rest_energy_fraction": REST_STRICT},
+    # With the adaptive step, s scales its coarsest step (the Rayleigh, Hertz and neck-period limits),
+    # which a fixed step at the neck resolution never reached: a milder reduction than draft's with it.
+    "λ=1e-1, s=2, adaptive, rest 1e-6": {"preset": "standard", "stiffness_reduction": 1e-1, "time_step_factor": 2.0,
+                                          "rest_energy_fraction": 1e-6},
 }
 REFERENCE = "reference (λ=1, s=0.5)"
-# s > 1 is not in the sweep: in every scene of this study the neck resolution δ_C / (5 U0) sets Δt, and s
-# never loosens that (`adhpackd run --estimate` gives the same Δt at s = 1 and 2), so the runs are identical.
+# s > 1 with the fixed step is not in the sweep: in every scene of this study the neck resolution
+# δ_C / (5 U0) sets a fixed Δt, and s never loosens that (`adhpackd run --estimate` gives the same Δt at
+# s = 1 and 2), so the runs would be identical. With the adaptive step s moves its coarsest step.
 
 
 def radius_of(row):

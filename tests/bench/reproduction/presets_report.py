@@ -3,7 +3,9 @@
 same beds, from the campaign's runs.
 
 Variants (docs/data/reproduction/<set>.jsonl): `reference` (full stiffness, fixed step, the converged
-answer), `standard_beside_reference` (`standard`: full stiffness, adaptive step at delta_C / 10),
+answer), `standard_beside_reference` (`standard`: full stiffness, adaptive step at delta_C / 10, split by
+the preset table's revision: s = 1 until 2026-12-18b, s = 2 since; `standard_s2_beside_reference` the
+same s = 2 with its knobs by hand),
 `draft_beside_reference` (`draft`: the reduction with that step) and `full_stiffness_adaptive` (the
 reference's knobs with the adaptive step at its first crossing, delta_C / 5), at N = 1000, L = 20 r_p, the
 inlet protocol. Per point (r_p, Ad) and variant: phi and
@@ -20,21 +22,26 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from adaptive_report import diff_se, ratio, with_cost, write_block  # noqa: E402
-from report import DOCS, good, load, mean_se, pm  # noqa: E402
+from report import DOCS, good, load, mean_se, pm, used_time_step_factor  # noqa: E402
 
 BEGIN, END = "<!-- presets-paper-scale:begin -->", "<!-- presets-paper-scale:end -->"
 REFERENCE = "reference"
-VARIANTS = [("reference", "`reference`: λ = 1, fixed step"),
-            ("standard_beside_reference", "`standard`: λ = 1, adaptive δ_C/10"),
-            ("draft_beside_reference", "`draft`: reduced λ, adaptive δ_C/10"),
-            ("full_stiffness_adaptive", "λ = 1, adaptive δ_C/5"),
-            ("standard_s2_beside_reference", "λ = 1, adaptive δ_C/10, s = 2"),
-            ("lambda01_s2_beside_reference", "λ = 0.1, adaptive δ_C/10, s = 2, rest 1e-6")]
+# (set, the time-step factor its runs used or None for any, label). `standard_beside_reference` holds
+# `standard` of two tables: s = 1 until 2026-12-18b (the 1 um runs), s = 2 since; before it became the
+# preset, s = 2 was run with its knobs by hand (`standard_s2_beside_reference`).
+VARIANTS = [("reference", None, "`reference`: λ = 1, fixed step"),
+            ("standard_beside_reference", 1.0, "`standard` of 2026-12-18: λ = 1, adaptive δ_C/10, s = 1"),
+            ("standard_beside_reference", 2.0, "`standard`: λ = 1, adaptive δ_C/10, s = 2"),
+            ("standard_s2_beside_reference", None, "`standard`'s knobs by hand before 2026-12-18b: λ = 1, adaptive δ_C/10, s = 2"),
+            ("draft_beside_reference", None, "`draft`: reduced λ, adaptive δ_C/10"),
+            ("full_stiffness_adaptive", None, "λ = 1, adaptive δ_C/5"),
+            ("lambda01_s2_beside_reference", None, "λ = 0.1, adaptive δ_C/10, s = 2, rest 1e-6")]
 
 
-def runs_by_point(name):
+def runs_by_point(name, factor=None):
     out = {}
-    for x in good([with_cost(r) for r in load(name)]):
+    recs = [r for r in load(name) if factor is None or used_time_step_factor(r.get("result")) == factor]
+    for x in good([with_cost(r) for r in recs]):
         out.setdefault((x["r"], x["ad"]), {})[x["seed"]] = x
     return out
 
@@ -62,15 +69,15 @@ def geo_mean(xs):
 
 
 def table():
-    data = {name: runs_by_point(name) for name, _ in VARIANTS}
-    ref = data[REFERENCE]
+    data = {(name, rev): runs_by_point(name, rev) for name, rev, _ in VARIANTS}
+    ref = data[(REFERENCE, None)]
     lines = ["| r_p µm, Ad | variant | seeds | φ | Z | Δφ vs reference (Δ/SE) | ΔZ vs reference (Δ/SE) | "
              "largest per-seed \\|Δφ\\| / \\|ΔZ\\| (preset's bound) | speed-up in steps | in wall time |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     points = sorted(set().union(*(d.keys() for d in data.values())))
     for point in points:
-        for name, label in VARIANTS:
-            runs = data[name].get(point, {})
+        for name, rev, label in VARIANTS:
+            runs = data[(name, rev)].get(point, {})
             if not runs:
                 continue
             phis, zs = [x["phi"] for x in runs.values()], [x["z"] for x in runs.values()]
@@ -92,7 +99,7 @@ def table():
 def main():
     text = table()
     body = (f"{text}\n\nWritten by `python3 tests/bench/reproduction/presets_report.py` from "
-             "`docs/data/reproduction/{" + ",".join(name for name, _ in VARIANTS) + "}.jsonl` (settled runs with a valid analysis; a difference needs two "
+             "`docs/data/reproduction/{" + ",".join(dict.fromkeys(name for name, _, _ in VARIANTS)) + "}.jsonl` (settled runs with a valid analysis; a difference needs two "
              "seeds on each side for its SE). Wall times of the two sides come from different hours of a shared "
              "2-core machine: the step ratio is the measure.")
     write_block(os.path.join(DOCS, "fidelity.md"), BEGIN, END, body, "The presets at the paper's scale")

@@ -61,6 +61,26 @@ def fidelity_label(fid):
     return fid["preset"] + " + " + ", ".join(f"{k} {v}" for k, v in sorted(extra.items()))
 
 
+# The campaign's fidelities: `standard` as its table stood on 2026-12-18 (s = 1; every 1 um run) and as it
+# stands since 2026-12-18b (s = 2). At 1 um, Ad 3 and 50, both against `reference` on the same seeds:
+# docs/fidelity.md, "The presets at the paper's scale".
+STANDARD_2026_12_18 = "standard of 2026-12-18 (s 1)"
+CAMPAIGN_FIDELITIES = ("standard", STANDARD_2026_12_18)
+
+
+def run_fidelity(spec_fidelity, result):
+    """fidelity_label, with `standard` named alone told apart by the knobs the run used (its result's
+    model.fidelity): s = 1 is the table of 2026-12-18 (those runs' binaries predate `preset_revision`)."""
+    label = fidelity_label(spec_fidelity)
+    if label == "standard" and used_time_step_factor(result) == 1.0:
+        return STANDARD_2026_12_18
+    return label
+
+
+def used_time_step_factor(result):
+    return (((result or {}).get("model") or {}).get("fidelity") or {}).get("time_step_factor")
+
+
 def row(rec):
     """The figures of one run a table and a verdict need."""
     s, r = rec["spec"], rec["result"]
@@ -71,7 +91,7 @@ def row(rec):
             "ad": r.get("ad"), "ad_eff": r.get("ad_effective"), "u0": r.get("velocity_m_s"),
             "phi_in": d.get("inlet_volume_fraction", 0.01), "gravity": s["model"]["gravity"],
             "g_eff": r.get("gravity_effect"), "phi": r.get("phi"), "phi_v": r.get("phi_voronoi"), "z": r.get("z_mean"),
-            "settled": bool(r.get("settled")), "by": r.get("settled_by"), "preset": fidelity_label(s["fidelity"]),
+            "settled": bool(r.get("settled")), "by": r.get("settled_by"), "preset": run_fidelity(s["fidelity"], r),
             "wall": r.get("wall_time_s"), "valid": bool(r.get("analysis_valid")), "cdf": r.get("voronoi_cdf"),
             "snapshot": r.get("snapshot"), "phi_bound": r.get("phi_fidelity_bound"), "z_bound": r.get("z_fidelity_bound")}
 
@@ -412,9 +432,9 @@ def main():
             "where": "r_p " + ", ".join(f"{r:g}" for r in sorted({p[2] for p in pairs})) + " µm at Ad " +
                      ", ".join(f"{a:g}" for a in sorted({p[3] for p in pairs}))}
     # The campaign at one fidelity: the rate study's runs (the reduction of before 2026-12-18) are not its points.
-    camp = [x for x in sets["campaign"] if x["phi_in"] == 0.01 and x["preset"] == "standard"]
+    camp = [x for x in sets["campaign"] if x["phi_in"] == 0.01 and x["preset"] in CAMPAIGN_FIDELITIES]
     g = good(camp)
-    points_eos = [x for x in g if x["ad"] and x["ad"] > 1 and x["preset"] == "standard" and (x["g_eff"] or 0) < 0.03]
+    points_eos = [x for x in g if x["ad"] and x["ad"] > 1 and x["preset"] in CAMPAIGN_FIDELITIES and (x["g_eff"] or 0) < 0.03]
     cdf_runs = sorted([x for x in points_eos if x["cdf"]], key=lambda x: x["ad"])
     cdf_runs = [cdf_runs[i] for i in sorted({0, len(cdf_runs) // 2, len(cdf_runs) - 1})] if len(cdf_runs) >= 3 else cdf_runs
     eos = eos_report(a.build, points_eos, cdf_runs)
@@ -457,10 +477,14 @@ def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks):
           "and off elsewhere (the paper's limit Fr → ∞); every run reports the measured effect "
           "(`gravity_effect`) and Ad_effective beside the nominal Ad.\n")
         w("- Fidelity: the campaign (figs. 2 and 3, the verdicts) at the `standard` preset, full stiffness with "
-          "the adaptive time step (its preset since 2026-12-18); `reference` runs beside it at r_p 1 and 5 µm, "
+          "the adaptive time step (its preset since 2026-12-18): every 1 µm run at the table of 2026-12-18 "
+          "(time-step factor s = 1), the other radii at that of 2026-12-18b (s = 2, which moves only the "
+          "adaptive step's coarsest rung). At 1 µm, Ad 3 and 50, two seeds, both lie within 0.005 in φ and "
+          "0.04 in Z of `reference` on the same seeds (docs/fidelity.md), so the two are drawn as one "
+          "curve, and said so here; `reference` runs beside them at r_p 1 and 5 µm, "
           "Ad 3 and 50 measure the bias. The rate study and fig. 1 were run before, at the reduced stiffness "
           "(nominal λ 1e-2, raised by the validity guard) with the fixed step, the `standard` of then; their "
-          "specs name those knobs. Fidelities are never mixed in one curve.\n")
+          "specs name those knobs. No other fidelities are mixed in one curve.\n")
         w("- A run counts only when settled (by the energy rule or the structure rule, `settled_by`); an "
           "unsettled run is drawn open and never enters a verdict.\n\n")
         w("## Progress of the campaign\n\n| set | runs in | settled |\n|---|---|---|\n")

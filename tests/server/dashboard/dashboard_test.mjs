@@ -187,7 +187,7 @@ try {
   check(true, 'job ' + jobId + ' reached succeeded on its run page');
   await page.waitForSelector('#run-uncertainty');
   const presetShown = await page.$eval('#run-uncertainty', (dl) => dl.textContent);
-  check(/draft \(presets of \d{4}-\d{2}-\d{2}\)/.test(presetShown), 'the run page names the preset and its table\'s revision: ' + presetShown.slice(0, 60));
+  check(/draft \(presets of \d{4}-\d{2}-\d{2}[a-z]?\)/.test(presetShown), 'the run page names the preset and its table\'s revision: ' + presetShown.slice(0, 60));
 
   // ---- the viewer draws the packing ----
   await page.waitForFunction(() => Number(document.querySelector('#packing-canvas')?.dataset.frames) > 0, { timeout: STEP_TIMEOUT_MS });
