@@ -56,6 +56,11 @@ constexpr double kStructureEnergyFraction = 1e-3;
 // limit at the original contact radius, a 100-sphere draft bed at Ad = 50 (1 µm, λ = 0.043) met
 // the energy rule after 1.6 ms of settling, 13 000 contact times; 5000 had been enough before.
 constexpr double kCapContactTimes = 20000.0;
+// Without adhesion only gravity holds a bed together, and it comes to rest on gravity's time
+// √(r_p/g) [project]: a frictionless 1000-sphere bed (5 µm, U0 0.5 m/s, e 0.5) crept for 55 ms,
+// 78 √(r_p/g), after its last arrival before the energy rule held (its φ rose from 0.643 to 0.695
+// meanwhile), where the contact-time allowance gave 3.7 ms. Such a bed's cap allows this many.
+constexpr double kCapGravityTimes = 150.0;
 // A run whose mean impact speed exceeds U0 by more than this carries a warning: the paper keeps
 // the gravity effect below 3 % (Fr = U0 / √(g H) ≫ 1).
 constexpr double kGravityEffectLimit = 0.03;
@@ -450,9 +455,11 @@ DepositionPlan plan_deposition(const json& spec, const Preflight& pre) {
   const TimeStep& t = pre.time_step;
   const double contact_time = std::max(t.hertz_s, std::isfinite(t.neck_period_s) ? t.neck_period_s : 0.0);
   const json& d = spec["deposition"];
-  // Default cap: the arrivals, three falls, kCapContactTimes of ringing and, for the stop rule by
-  // structure, ten of its windows.
-  const double settle_s = kCapContactTimes * contact_time + 10.0 * plan.structure_window_s;
+  // Default cap: the arrivals, three falls, kCapContactTimes of ringing, for the stop rule by
+  // structure ten of its windows and, for a bed without adhesion under gravity, kCapGravityTimes.
+  const bool held_by_gravity_alone = g > 0.0 && !pre.model.flags.adhesion;
+  const double settle_s = kCapContactTimes * contact_time + 10.0 * plan.structure_window_s +
+                          (held_by_gravity_alone ? kCapGravityTimes * std::sqrt(pre.params.radius_m / g) : 0.0);
   plan.sim_time_cap_s = d.contains("max_sim_time_s") ? d["max_sim_time_s"].get<double>()
                                                       : plan.insertion_time_s + 3.0 * h / u0 + settle_s;
   return plan;

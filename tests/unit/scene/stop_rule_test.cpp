@@ -1,9 +1,12 @@
 // When the stop rule by structure may watch a bed (docs/physics.md (4.5)): every sphere in the bed,
-// or at most a few flyers, all above the bed's top.
+// or at most a few flyers, all above the bed's top; and the simulated-time cap a bed gets.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
+#include "api/job_spec.hpp"
+#include "scene/scenes.hpp"
 #include "scene/stop_rule.hpp"
 
 namespace adh::scene {
@@ -45,6 +48,26 @@ TEST(StopRule, ASphereOutsideTheBedBelowItsTopKeepsTheRuleWaiting) {
   b.add(false, kTop_m + 5e-6);
   b.add(false, kTop_m - 1e-9);  // inside the bed's height, not joined to it: the network is not one yet
   EXPECT_FALSE(b.watch(16).watchable);
+}
+
+// Without adhesion only gravity gathers a bed: its default cap holds 150 √(r_p/g) beside the contact
+// times (5 µm: 107 ms), where an adhesive bed's, or one without gravity, has none of it.
+TEST(DepositionCap, ABedHeldByGravityAloneGetsGravitysSettlingTime) {
+  auto cap_s = [](double w_mJ, bool gravity) {
+    const nlohmann::json spec = api::normalize_job_spec(
+        {{"scene", "deposition"}, {"particles", {{"count", 1000}, {"radius_um", 5.0}}},
+         {"material", {{"work_of_adhesion_mJ_m2", w_mJ}}}, {"model", {{"gravity", gravity}}},
+         {"deposition", {{"velocity_m_s", 0.5}}}});
+    const Preflight pre = preflight(spec);
+    const DepositionPlan plan = plan_deposition(spec, pre);
+    return plan.sim_time_cap_s - plan.insertion_time_s;
+  };
+  const double gravity_time_s = std::sqrt(5e-6 / 9.81);
+  const double without_adhesion = cap_s(0.0, true), adhesive = cap_s(30.0, true), weightless = cap_s(0.0, false);
+  EXPECT_GE(without_adhesion, 150.0 * gravity_time_s);
+  EXPECT_LT(adhesive, 150.0 * gravity_time_s);
+  EXPECT_LT(weightless, 150.0 * gravity_time_s);
+  EXPECT_NEAR(without_adhesion - weightless, 150.0 * gravity_time_s, 0.01 * gravity_time_s);  // gravity's fall is short here
 }
 
 }  // namespace
