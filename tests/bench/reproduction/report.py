@@ -81,6 +81,24 @@ def used_time_step_factor(result):
     return (((result or {}).get("model") or {}).get("fidelity") or {}).get("time_step_factor")
 
 
+def frictionless_probe():
+    """What the run of the frictionless bed past its old cap found (docs/data/reproduction/probes/), as
+    evidence beside a verdict the campaign cannot give yet."""
+    path = os.path.join(DATA, "probes", "frictionless_5um_cap80ms.json")
+    if not os.path.exists(path):
+        return ""
+    with open(path) as f:
+        p = json.load(f)
+    r = p["result"]
+    near = [line for line in p["z_with_gap_tolerance"] if line.startswith("gap <= 0.0001")]
+    return (f". A probe outside the campaign (seed 1, the same spec with a 80 ms cap, `probes/frictionless_5um_cap80ms.json`) "
+            f"came to rest by the energy rule at {r['sim_time_s'] * 1e3:.0f} ms, {(r['sim_time_s'] - r['inlet']['insertion_time_s']) * 1e3:.0f} ms "
+            f"after the last arrival: φ {r['phi']:.3f}, Z {r['z_mean']:.2f} ({near[0].split(': ')[1] if near else '?'} counting "
+            "gaps up to 1e-4 r_p, `gap_z.py`). It had φ 0.643 at the old 14 ms cap and crept on under gravity, above random "
+            "close packing: a guess, to be tested, is ordering from the flat floor in a bed 15 r_p deep (the slab is its middle "
+            "5 r_p). Not met by this one run, and not yet a campaign result")
+
+
 def row(rec):
     """The figures of one run a table and a verdict need."""
     s, r = rec["spec"], rec["result"]
@@ -370,7 +388,8 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias):
         add("frictionless: φ ≤ 0.645, Z = 6 ± 0.3", "met" if m <= 0.645 and abs(zm - 6) <= 0.3 else "not met",
             f"{len(fl)} runs: φ = {pm(m, se)}, Z = {pm(zm, zse)}")
     else:
-        add("frictionless: φ ≤ 0.645, Z = 6 ± 0.3", "not established", "no settled frictionless run yet")
+        add("frictionless: φ ≤ 0.645, Z = 6 ± 0.3", "not established",
+            "no settled frictionless campaign run yet" + frictionless_probe())
     b40 = good(box40)
     if b40:
         ev = []
@@ -509,8 +528,9 @@ def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks):
             w(f"| {t} | {v} | {e} |\n")
         w("\n")
         if bias["n"]:
-            w(f"Fidelity bias at this scale (reference − standard, {bias['n']} pairs): Δφ = {fmt(bias['phi'], '+.3f')}, "
-              f"ΔZ = {fmt(bias['z'], '+.3f')}.\n\n")
+            w(f"Fidelity bias at this scale (reference − standard, {bias['n']} pairs, {bias['where']}; `standard` as the "
+              f"campaign has it at each radius, s = 1 at 1 µm): Δφ = {fmt(bias['phi'], '+.3f')}, "
+              f"ΔZ = {fmt(bias['z'], '+.3f')}. Each preset against `reference`, point by point: docs/fidelity.md.\n\n")
         else:
             w("Fidelity bias at this scale: not measured yet (the `reference` runs are queued after the campaign's "
               "first seed).\n\n")
