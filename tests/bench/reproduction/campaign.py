@@ -12,7 +12,7 @@ finishes, with its full spec and result. A rerun skips what is there, so the cam
 sessions; a run that failed goes to <set>.failed.jsonl and is tried again on the next rerun.
 
   python3 tests/bench/reproduction/campaign.py --adhpackd build/server/adhpackd --workers 2 \
-      [--sets convergence,campaign] [--radii 1,5] [--hours 2.5] [--list] [--estimate [--fidelity JSON]]
+      [--sets convergence,campaign] [--radii 1,5] [--min-ad 1] [--w 30] [--hours 2.5] [--list] [--estimate [--fidelity JSON]]
 
 docs/reproduction.md is written from those files by tests/bench/reproduction/report.py.
 
@@ -292,6 +292,16 @@ def append(name, record):
         os.fsync(f.fileno())
 
 
+def selected(spec, a):
+    """Whether a spec passes the --radii, --min-ad and --w filters."""
+    if a.radii and spec["particles"]["radius_um"] not in {float(x) for x in a.radii.split(",")}:
+        return False
+    ad = spec["deposition"].get("adhesion_number")
+    if a.min_ad is not None and ad is not None and ad < a.min_ad:
+        return False
+    return not a.w or spec["material"]["work_of_adhesion_mJ_m2"] in {float(x) for x in a.w.split(",")}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--adhpackd", default=os.path.join(ROOT, "build/server/adhpackd"))
@@ -303,6 +313,9 @@ def main():
     ap.add_argument("--hours", type=float, default=1e9, help="stop submitting after this many hours")
     ap.add_argument("--list", action="store_true", help="print what is done and what is left, run nothing")
     ap.add_argument("--radii", help="only the runs of these sphere radii in um, comma-separated (e.g. 1,5)")
+    ap.add_argument("--min-ad", type=float, help="only the runs at this nominal Ad or above (runs without an Ad, "
+                                                 "given by their speed, are kept)")
+    ap.add_argument("--w", help="only the runs of these works of adhesion in mJ/m^2, comma-separated")
     ap.add_argument("--estimate", action="store_true",
                     help="print the steps `adhpackd run --estimate` expects for the runs left, per set, run nothing")
     ap.add_argument("--fidelity", help="with --estimate: a JSON object merged into every spec's fidelity "
@@ -316,8 +329,7 @@ def main():
         if n not in sets:
             sys.exit(f"unknown set '{n}'; sets: {', '.join(sets)}")
         done = done_keys(n)
-        left = [s for s in sets[n] if key_of(s) not in done and
-                (not a.radii or s["particles"]["radius_um"] in {float(x) for x in a.radii.split(",")})]
+        left = [s for s in sets[n] if key_of(s) not in done and selected(s, a)]
         finished = sum(1 for s in sets[n] if key_of(s) in done)
         print(f"{n}: {finished} of {len(sets[n])} done, {len(left)} to run now", flush=True)
         todo.extend((n, s) for s in left)
