@@ -95,8 +95,11 @@ def frictionless_probe():
             f"came to rest by the energy rule at {r['sim_time_s'] * 1e3:.0f} ms, {(r['sim_time_s'] - r['inlet']['insertion_time_s']) * 1e3:.0f} ms "
             f"after the last arrival: φ {r['phi']:.3f}, Z {r['z_mean']:.2f} ({near[0].split(': ')[1] if near else '?'} counting "
             "gaps up to 1e-4 r_p, `gap_z.py`). It had φ 0.643 at the old 14 ms cap and crept on under gravity, above random "
-            "close packing: a guess, to be tested, is ordering from the flat floor in a bed 15 r_p deep (the slab is its middle "
-            "5 r_p). Not met by this one run, and not yet a campaign result")
+            "close packing, into a crystal (`order.py`): layers one (111) spacing apart from the floor up, 141 of the slab's "
+            "316 spheres with 12 neighbours within 1.1 d and a median local q6 of 0.54 (FCC 0.575; an adhesive bed of the "
+            "campaign, Ad 0.03: none with 12, q6 0.43). Not met by this run: monodisperse frictionless spheres on a flat floor "
+            "order when given the time to; a guess, untested, is that the paper's bed was arrested before that (its floor "
+            "and its run length are in its SI, which we do not have). Not yet a campaign result")
 
 
 def row(rec):
