@@ -102,13 +102,29 @@ def frictionless_probe():
             "and its run length are in its SI, which we do not have). Not yet a campaign result")
 
 
+def sticking_ratio(spec, result):
+    """U0 / v_c: the impact speed over the single-impact sticking threshold of two spheres without
+    damping, v_c = sqrt(2 * 0.9355 F_C delta_C / m*) (docs/physics-notes.md; the collision test), from
+    the run's own model (pull-off force F_C, critical overlap delta_C) and m* = m / 2. With F_C ~ w r,
+    delta_C ~ w^(2/3) r^(1/3) E^(-2/3) and m ~ rho r^3, (U0 / v_c)^2 goes as (E r / w)^(2/3) / Ad: Ad
+    alone cannot collapse radii or stiffnesses if sticking is what sets phi."""
+    model = (result or {}).get("model") or {}
+    f_c, delta_c, u0 = model.get("pull_off_force_N"), model.get("critical_overlap_m"), (result or {}).get("velocity_m_s")
+    if not f_c or not delta_c or not u0:
+        return None
+    r = spec["particles"]["radius_um"] * 1e-6
+    rho = spec["particles"].get("density_kg_m3", 2500.0)
+    m_eff = rho * 4.0 / 3.0 * math.pi * r ** 3 / 2.0
+    return u0 / math.sqrt(2.0 * 0.9355 * f_c * delta_c / m_eff)
+
+
 def row(rec):
     """The figures of one run a table and a verdict need."""
     s, r = rec["spec"], rec["result"]
     d = s["deposition"]
     return {"job": rec["job_id"], "seed": s["seed"], "r": s["particles"]["radius_um"], "n": s["particles"]["count"],
             "w": s["material"]["work_of_adhesion_mJ_m2"], "mu": s["material"].get("friction_coefficient", 0.3),
-            "E": s["material"].get("youngs_modulus_Pa", 1e10), "box": d["box_side_radii"],
+            "E": s["material"].get("youngs_modulus_Pa", 1e10), "box": d["box_side_radii"], "u_vc": sticking_ratio(s, r),
             "ad": r.get("ad"), "ad_eff": r.get("ad_effective"), "u0": r.get("velocity_m_s"),
             "phi_in": d.get("inlet_volume_fraction", 0.01), "gravity": s["model"]["gravity"],
             "g_eff": r.get("gravity_effect"), "phi": r.get("phi"), "phi_v": r.get("phi_voronoi"), "z": r.get("z_mean"),
@@ -311,7 +327,47 @@ def fig1_svg(build, recs, path):
 
 
 # ---------------------------------------------------------------- verdicts
-def verdicts(camp, conv_rows, refs, box40, stiff, bias):
+def interpolate_log(points, x):
+    """Linear interpolation of y in log x over (x, y) points sorted by x; None outside their range."""
+    for (x0, y0), (x1, y1) in zip(points, points[1:]):
+        if x0 <= x <= x1 and x1 > x0:
+            t = (math.log(x) - math.log(x0)) / (math.log(x1) - math.log(x0))
+            return y0 + t * (y1 - y0)
+    return None
+
+
+def collapse_check(runs):
+    """Do runs of other radii (and w) fall on the 1 um, w = 30 curve at equal Ad, or at equal U0/v_c?
+    Each such run with Ad > 1 against that curve interpolated (in log) at its Ad and at its U0/v_c."""
+    target = "Ad > 1: other r_p and w against the 1 µm, w = 30 curve, at equal Ad and at equal U0/v_c"
+    base = [x for x in runs if x["r"] == 1.0 and x["w"] == 30.0 and x["ad"] and x["u_vc"]]  # every Ad: the curve's range
+    others = [x for x in runs if (x["r"], x["w"]) != (1.0, 30.0) and x["ad"] and x["ad"] > 1 and x["u_vc"]]
+    by_ad, by_u = {}, {}
+    for x in base:
+        by_ad.setdefault(x["ad"], []).append(x["phi"])
+        by_u.setdefault(round(x["u_vc"], 6), []).append(x["phi"])
+    curve_ad = sorted((a, statistics.fmean(v)) for a, v in by_ad.items())
+    curve_u = sorted((u, statistics.fmean(v)) for u, v in by_u.items())
+    rows = []
+    for x in sorted(others, key=lambda x: (x["r"], x["w"], x["ad"])):
+        at_ad, at_u = interpolate_log(curve_ad, x["ad"]), interpolate_log(curve_u, x["u_vc"])
+        if at_ad is not None and at_u is not None:
+            rows.append((x, x["phi"] - at_ad, x["phi"] - at_u))
+    if not rows:
+        return target, "not established", "no run of another r_p or w inside the 1 µm curve's range yet"
+    mean_ad = statistics.fmean(abs(d) for _, d, _ in rows)
+    mean_u = statistics.fmean(abs(d) for _, _, d in rows)
+    better = "U0/v_c" if mean_u < mean_ad else "Ad"
+    verdict = (f"measured ({len(rows)} runs): mean |Δφ| {mean_ad:.3f} at equal Ad, {mean_u:.3f} at equal U0/v_c; "
+               f"{better} collapses them better")
+    ev = "; ".join(f"{x['r']:g} µm, w {x['w']:g}, Ad {x['ad']:g} (U0/v_c {x['u_vc']:.3g}): φ {x['phi']:.3f}, "
+                   f"Δ at equal Ad {da:+.3f}, at equal U0/v_c {du:+.3f}" for x, da, du in rows)
+    return target, verdict, (ev + ". The 1 µm curve: its settled runs at w = 30 and every Ad, interpolated in log Ad or "
+                             "log U0/v_c ((U0/v_c)^2 goes as (E r_p / w)^(2/3) / Ad: a 5 µm bed at Ad 3 lands as a 1 µm "
+                             "one near Ad 1)")
+
+
+def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=()):
     out = []
 
     def add(target, verdict, evidence):
@@ -384,6 +440,25 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias):
             "; ".join(f"Ad {a:g}: spread {s:.3f} over {n} (r_p, w)" for a, s, n, _ in spreads))
     else:
         add("Ad > 1: one curve across r_p and w", "not established", "no Ad yet with two (r_p, w) settled")
+    st = good(stiff)
+    if st:
+        ev, moved = [], []
+        for x in sorted(st, key=lambda x: (x["ad"], x["E"])):
+            base = [y for y in g if y["ad"] == x["ad"] and y["r"] == x["r"] and y["w"] == x["w"] and y["E"] == 1e10]
+            if x["E"] == 1e10 or not base:
+                ev.append(f"E {x['E']:.0e}, Ad {x['ad']:g}: φ {x['phi']:.3f}, U0/v_c {x['u_vc']:.3g}")
+                continue
+            m, _ = mean_se([y["phi"] for y in base])
+            moved.append(abs(x["phi"] - m))
+            ev.append(f"E {x['E']:.0e}, Ad {x['ad']:g}: φ {x['phi']:.3f} against {m:.3f} at E 1e10 (Δφ {x['phi'] - m:+.3f}); "
+                      f"U0/v_c {x['u_vc']:.3g} against {statistics.fmean(y['u_vc'] for y in base):.3g}")
+        verdict = ("not established" if not moved else
+                   "Ad collapses E within 0.03" if max(moved) <= 0.03 else "Ad does not collapse E: φ moves with U0/v_c")
+        add("the sticking threshold, (E r_p / w)^(2/3), against Ad alone (5 µm, E 1e8 and 1e10)", verdict, "; ".join(ev))
+    else:
+        add("the sticking threshold, (E r_p / w)^(2/3), against Ad alone (5 µm, E 1e8 and 1e10)", "not established",
+            "no settled run of the stiffness set yet")
+    add(*collapse_check(g + [x for x in good(extra) if x["preset"] in CAMPAIGN_FIDELITIES]))
     fl = good([x for x in refs if x["w"] == 0 and x["mu"] == 0])
     if fl:
         m, se = mean_se([x["phi"] for x in fl])
@@ -464,7 +539,8 @@ def main():
             "fig2": fig2_svg(camp + sets["no_adhesion"], os.path.join(DOCS, "reproduction_fig2.svg")),
             "fig3": fig3_svg(points_eos, eos, cdf_runs, os.path.join(DOCS, "reproduction_fig3.svg")),
             "fig1": fig1_svg(a.build, raw_fig1, os.path.join(DOCS, "reproduction_fig1.svg"))}
-    checks = verdicts(camp, sets["convergence"], sets["no_adhesion"], sets["box40"], sets["stiffness"], bias)
+    checks = verdicts(camp, sets["convergence"], sets["no_adhesion"], sets["box40"], sets["stiffness"], bias,
+                      extra=sets["standard_beside_reference"])
     write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks)
 
 
@@ -551,11 +627,14 @@ def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks):
         if figs["fig1"]:
             w("Fig. 1: packings coloured by contact number (U0 = 0.5, 2, 6 m/s at 1 µm; 1, 5, 10 µm at 1 m/s; "
               "w = 30 mJ/m²), drawn from their H5MD snapshots.\n\n![fig. 1](reproduction_fig1.svg)\n\n")
-        w("## Runs\n\n| set | job | r_p (µm) | w | Ad | Ad_eff | gravity | φ_in | preset | seed | φ | Z | settled | wall (min) |\n")
-        w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
+        w("## Runs\n\nU0/v_c: the impact speed over the two-sphere sticking threshold of the run's own contact "
+          "(report.py, `sticking_ratio`).\n\n"
+          "| set | job | r_p (µm) | w | E (Pa) | Ad | Ad_eff | U0/v_c | gravity | φ_in | preset | seed | φ | Z | settled | wall (min) |\n")
+        w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
         for n, v in sets.items():
             for x in sorted(v, key=lambda x: (x["w"], x["r"], x["ad"] or 0, x["seed"])):
-                w(f"| {n} | {x['job']} | {x['r']:g} | {x['w']:g} | {fmt(x['ad'], '.3g')} | {fmt(x['ad_eff'], '.3g')} | "
+                w(f"| {n} | {x['job']} | {x['r']:g} | {x['w']:g} | {x['E']:.0e} | {fmt(x['ad'], '.3g')} | {fmt(x['ad_eff'], '.3g')} | "
+                  f"{fmt(x['u_vc'], '.3g')} | "
                   f"{'on' if x['gravity'] else 'off'} | {x['phi_in']:g} | {x['preset']} | {x['seed']} | {fmt(x['phi'])} | "
                   f"{fmt(x['z'], '.2f')} | {(x['by'] or 'no') if x['settled'] else 'no'} | {fmt((x['wall'] or 0) / 60, '.1f')} |\n")
     print(f"wrote {path}")
