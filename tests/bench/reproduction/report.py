@@ -244,6 +244,33 @@ def fig2_svg(rows, path):
     return True
 
 
+def sticking_svg(rows, path):
+    """φ against U0/v_c (log), the same markers as fig. 2: runs of every radius, w and E on one axis
+    that counts how far above its own sticking threshold a sphere lands."""
+    pts = [x for x in rows if x["phi"] is not None and x["valid"] and x["u_vc"] and x["w"] > 0]
+    if not pts:
+        return False
+    ax = svg.Axes(80, 30, 560, 380, (1, 1000), (0.0, 0.7), xlog=True)
+    ax.frame("U0 / v_c (impact speed over the two-sphere sticking threshold)", "φ", [1, 10, 100, 1000],
+             [0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7])
+    ax.hline(0.64, "RCP 0.64")
+    for x in pts:
+        ax.point(x["u_vc"], x["phi"], RADIUS_MARKER.get(x["r"], "circle"), W_COLOUR.get(x["w"], "black"), filled=x["settled"])
+    legend = []
+    for k, (r, shape) in enumerate(RADIUS_MARKER.items()):
+        legend.append(svg.marker(shape, 100, 480 + 16 * k, 4.5, "white", "black"))
+        legend.append(f'<text x="112" y="{484 + 16 * k}" font-size="12">r_p = {r:g} µm</text>')
+    for k, (w, colour) in enumerate(W_COLOUR.items()):
+        if w == 0.0:
+            continue
+        legend.append(svg.marker("circle", 260, 480 + 16 * k, 4.5, colour, colour))
+        legend.append(f'<text x="272" y="{484 + 16 * k}" font-size="12">w = {w:g} mJ/m²</text>')
+    legend.append('<text x="420" y="484" font-size="12">open marker: run not settled</text>')
+    with open(path, "w") as f:
+        f.write(svg.document(680, 560, ax.out + legend))
+    return True
+
+
 # ---------------------------------------------------------------- fig. 3: EOS and P(c)
 def eos_report(build, points, cdf_runs):
     tool = os.path.join(build, "tests", "bench", "reproduction", "adh_eos_report")
@@ -339,9 +366,9 @@ def interpolate_log(points, x):
 def collapse_check(runs):
     """Do runs of other radii (and w) fall on the 1 um, w = 30 curve at equal Ad, or at equal U0/v_c?
     Each such run with Ad > 1 against that curve interpolated (in log) at its Ad and at its U0/v_c."""
-    target = "Ad > 1: other r_p and w against the 1 µm, w = 30 curve, at equal Ad and at equal U0/v_c"
-    base = [x for x in runs if x["r"] == 1.0 and x["w"] == 30.0 and x["ad"] and x["u_vc"]]  # every Ad: the curve's range
-    others = [x for x in runs if (x["r"], x["w"]) != (1.0, 30.0) and x["ad"] and x["ad"] > 1 and x["u_vc"]]
+    target = "Ad > 1: other r_p, w and E against the 1 µm, w = 30 curve, at equal Ad and at equal U0/v_c"
+    base = [x for x in runs if (x["r"], x["w"], x["E"]) == (1.0, 30.0, 1e10) and x["ad"] and x["u_vc"]]  # every Ad
+    others = [x for x in runs if (x["r"], x["w"], x["E"]) != (1.0, 30.0, 1e10) and x["ad"] and x["ad"] > 1 and x["u_vc"]]
     by_ad, by_u = {}, {}
     for x in base:
         by_ad.setdefault(x["ad"], []).append(x["phi"])
@@ -355,12 +382,17 @@ def collapse_check(runs):
             rows.append((x, x["phi"] - at_ad, x["phi"] - at_u))
     if not rows:
         return target, "not established", "no run of another r_p or w inside the 1 µm curve's range yet"
-    mean_ad = statistics.fmean(abs(d) for _, d, _ in rows)
-    mean_u = statistics.fmean(abs(d) for _, _, d in rows)
-    better = "U0/v_c" if mean_u < mean_ad else "Ad"
-    verdict = (f"measured ({len(rows)} runs): mean |Δφ| {mean_ad:.3f} at equal Ad, {mean_u:.3f} at equal U0/v_c; "
-               f"{better} collapses them better")
-    ev = "; ".join(f"{x['r']:g} µm, w {x['w']:g}, Ad {x['ad']:g} (U0/v_c {x['u_vc']:.3g}): φ {x['phi']:.3f}, "
+    parts = []
+    for name, sel in (("E 1e10 (other r_p, w)", [t for t in rows if t[0]["E"] == 1e10]),
+                      ("other E", [t for t in rows if t[0]["E"] != 1e10])):
+        if sel:
+            mean_ad = statistics.fmean(abs(d) for _, d, _ in sel)
+            mean_u = statistics.fmean(abs(d) for _, _, d in sel)
+            parts.append(f"{name}, {len(sel)} run{'s' if len(sel) > 1 else ''}: mean |Δφ| {mean_ad:.3f} at equal Ad, "
+                         f"{mean_u:.3f} at equal U0/v_c ({'U0/v_c' if mean_u < mean_ad else 'Ad'} collapses them better)")
+    verdict = "measured: " + "; ".join(parts)
+    ev = "; ".join(f"{x['r']:g} µm, w {x['w']:g}{'' if x['E'] == 1e10 else ', E ' + format(x['E'], '.0e')}, "
+                   f"Ad {x['ad']:g} (U0/v_c {x['u_vc']:.3g}): φ {x['phi']:.3f}, "
                    f"Δ at equal Ad {da:+.3f}, at equal U0/v_c {du:+.3f}" for x, da, du in rows)
     return target, verdict, (ev + ". The 1 µm curve: its settled runs at w = 30 and every Ad, interpolated in log Ad or "
                              "log U0/v_c ((U0/v_c)^2 goes as (E r_p / w)^(2/3) / Ad: a 5 µm bed at Ad 3 lands as a 1 µm "
@@ -537,10 +569,13 @@ def main():
     eos = eos_report(a.build, points_eos, cdf_runs)
     figs = {"convergence": convergence_svg(conv_table, os.path.join(DOCS, "reproduction_convergence.svg")),
             "fig2": fig2_svg(camp + sets["no_adhesion"], os.path.join(DOCS, "reproduction_fig2.svg")),
+            "sticking": sticking_svg(camp + [x for x in sets["standard_beside_reference"] + sets["stiffness"]
+                                             if x["preset"] in CAMPAIGN_FIDELITIES],
+                                     os.path.join(DOCS, "reproduction_sticking.svg")),
             "fig3": fig3_svg(points_eos, eos, cdf_runs, os.path.join(DOCS, "reproduction_fig3.svg")),
             "fig1": fig1_svg(a.build, raw_fig1, os.path.join(DOCS, "reproduction_fig1.svg"))}
     checks = verdicts(camp, sets["convergence"], sets["no_adhesion"], sets["box40"], sets["stiffness"], bias,
-                      extra=sets["standard_beside_reference"])
+                      extra=sets["standard_beside_reference"] + sets["stiffness"])
     write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks)
 
 
@@ -617,6 +652,10 @@ def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks):
         if figs["fig2"]:
             w("Fig. 2: φ against Ad (markers per r_p, colours per w; open: not settled), Z(Ad) inset.\n\n"
               "![fig. 2](reproduction_fig2.svg)\n\n")
+        if figs["sticking"]:
+            w("Not in the paper: φ against U0/v_c, the impact speed over the two-sphere sticking threshold of each "
+              "run's own contact (the collapse test of the verdicts; campaign runs, the `standard` runs beside "
+              "`reference` and the stiffness set).\n\n![φ against U0/v_c](reproduction_sticking.svg)\n\n")
         if figs["fig3"]:
             w("Fig. 3: (Z, φ) of the settled adhesive runs (Ad > 1, `standard`, gravity effect < 3 %) on the "
               "adhesive branch of the equation of state (docs/eos.md) with the fitted c3 and its 95 % band, "
