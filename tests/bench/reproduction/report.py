@@ -211,6 +211,20 @@ def convergence_svg(table, path):
 
 
 # ---------------------------------------------------------------- fig. 2: phi(Ad), Z(Ad) inset
+def marker_legend():
+    """The legend of the markers (shape per r_p) and colours (per w) fig. 2 and the U0/v_c figure share."""
+    legend = []
+    for k, (r, shape) in enumerate(RADIUS_MARKER.items()):
+        legend.append(svg.marker(shape, 100, 480 + 16 * k, 4.5, "white", "black"))
+        legend.append(f'<text x="112" y="{484 + 16 * k}" font-size="12">r_p = {r:g} µm</text>')
+    for k, (w, colour) in enumerate(W_COLOUR.items()):
+        if w == 0.0:
+            continue
+        legend.append(svg.marker("circle", 260, 480 + 16 * k, 4.5, colour, colour))
+        legend.append(f'<text x="272" y="{484 + 16 * k}" font-size="12">w = {w:g} mJ/m²</text>')
+    return legend
+
+
 def fig2_svg(rows, path):
     pts = [x for x in rows if x["phi"] is not None and x["valid"] and x["ad"]]
     if not pts:
@@ -227,15 +241,7 @@ def fig2_svg(rows, path):
     inset.frame("Ad", "Z", [0.01, 1, 100], [2, 4, 6], font=10)
     for x in pts:
         inset.point(x["ad"], x["z"], RADIUS_MARKER.get(x["r"], "circle"), W_COLOUR.get(x["w"], "black"), filled=x["settled"], size=3)
-    legend = []
-    for k, (r, shape) in enumerate(RADIUS_MARKER.items()):
-        legend.append(svg.marker(shape, 100, 480 + 16 * k, 4.5, "white", "black"))
-        legend.append(f'<text x="112" y="{484 + 16 * k}" font-size="12">r_p = {r:g} µm</text>')
-    for k, (w, colour) in enumerate(W_COLOUR.items()):
-        if w == 0.0:
-            continue
-        legend.append(svg.marker("circle", 260, 480 + 16 * k, 4.5, colour, colour))
-        legend.append(f'<text x="272" y="{484 + 16 * k}" font-size="12">w = {w:g} mJ/m²</text>')
+    legend = marker_legend()
     legend.append(svg.marker("down", 420, 480, 6, "white", "black"))
     legend.append('<text x="432" y="484" font-size="12">paper: φ = 0.154 ± 0.03 at Ad = 96</text>')
     legend.append('<text x="420" y="502" font-size="12">open marker: run not settled</text>')
@@ -256,15 +262,7 @@ def sticking_svg(rows, path):
     ax.hline(0.64, "RCP 0.64")
     for x in pts:
         ax.point(x["u_vc"], x["phi"], RADIUS_MARKER.get(x["r"], "circle"), W_COLOUR.get(x["w"], "black"), filled=x["settled"])
-    legend = []
-    for k, (r, shape) in enumerate(RADIUS_MARKER.items()):
-        legend.append(svg.marker(shape, 100, 480 + 16 * k, 4.5, "white", "black"))
-        legend.append(f'<text x="112" y="{484 + 16 * k}" font-size="12">r_p = {r:g} µm</text>')
-    for k, (w, colour) in enumerate(W_COLOUR.items()):
-        if w == 0.0:
-            continue
-        legend.append(svg.marker("circle", 260, 480 + 16 * k, 4.5, colour, colour))
-        legend.append(f'<text x="272" y="{484 + 16 * k}" font-size="12">w = {w:g} mJ/m²</text>')
+    legend = marker_legend()
     legend.append('<text x="420" y="484" font-size="12">open marker: run not settled</text>')
     with open(path, "w") as f:
         f.write(svg.document(680, 560, ax.out + legend))
