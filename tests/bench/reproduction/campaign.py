@@ -152,6 +152,13 @@ def run_sets():
     sets["lambda01_s2_beside_reference"] = [knobs(deposition(seed, r, ad=ad), stiffness_reduction=0.1,
                                                   time_step_factor=2.0, rest_energy_fraction=1e-6)
                                             for seed, r, ad in points]
+    # A draft that reduces only as far as speed needs: the largest lambda whose adaptive coarsest rung
+    # (s = 2) is 12x the reference preset's fixed step; at 1 um that is full stiffness at Ad 3 (20x
+    # already) and lambda 0.17 at Ad 50 (4.9x at full stiffness, the rung scaling as lambda^(-1/2)).
+    draft_lambda = {3.0: 1.0, 50.0: 0.17}
+    sets["draft_candidate_beside_reference"] = [
+        knobs(deposition(seed, r, ad=ad, preset="draft"), stiffness_reduction=draft_lambda[ad], time_step_factor=2.0)
+        for seed, r, ad in points if r == 1.0]
     # Full stiffness with the adaptive step at its first crossing, delta_C / 5 (the reference preset's
     # knobs but the step).
     sets["full_stiffness_adaptive"] = [crossing(adaptive(deposition(seed, r, ad=ad, preset="reference")), 0.2)
@@ -196,7 +203,8 @@ def stage_of(name, spec):
     if name in ("fixed_half_step", "adaptive_half_step", "adaptive_tenth"):  # whether the adaptive step becomes the default
         return 0
     if name in ("reference", "full_stiffness_adaptive", "standard_beside_reference",
-                "draft_beside_reference", "standard_s2_beside_reference", "lambda01_s2_beside_reference"):  # the presets' trade
+                "draft_beside_reference", "standard_s2_beside_reference", "lambda01_s2_beside_reference",
+                "draft_candidate_beside_reference"):  # the presets' trade
         return 0
     if name in ("adaptive", "fixed_beside_adaptive"):
         return 0

@@ -35,7 +35,8 @@ VARIANTS = [("reference", None, "`reference`: λ = 1, fixed step"),
             ("standard_s2_beside_reference", None, "`standard`'s knobs by hand before 2026-12-18b: λ = 1, adaptive δ_C/10, s = 2"),
             ("draft_beside_reference", None, "`draft`: reduced λ, adaptive δ_C/10"),
             ("full_stiffness_adaptive", None, "λ = 1, adaptive δ_C/5"),
-            ("lambda01_s2_beside_reference", None, "λ = 0.1, adaptive δ_C/10, s = 2, rest 1e-6")]
+            ("lambda01_s2_beside_reference", None, "λ = 0.1, adaptive δ_C/10, s = 2, rest 1e-6"),
+            ("draft_candidate_beside_reference", None, "λ as speed needs (1 at Ad 3, 0.17 at Ad 50), adaptive δ_C/10, s = 2, rest 1e-6")]
 
 
 def runs_by_point(name, factor=None):
