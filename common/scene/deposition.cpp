@@ -354,8 +354,8 @@ json packing_json(const analysis::PackingResult& a) {
           {"analysis_reason", a.reason}};
 }
 
-// The knobs a run used, in one line: what the MLP check groups hand-set runs by (a preset's name alone
-// would put them beside runs of another definition) and what a listing shows.
+// The knobs a run used, in one line, for listings and records: beside a preset's name, which alone
+// does not say what a knob set by hand, or another revision of the table, changed.
 std::string knobs_label(const Fidelity& f, bool adaptive, double crossing_fraction) {
   std::string step = f.time_step_override_s > 0.0 ? "fixed step " + three_digits(f.time_step_override_s) + " s"
                      : adaptive                   ? "adaptive step, crossing " + three_digits(crossing_fraction) + " delta_C"
