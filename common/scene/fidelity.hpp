@@ -7,10 +7,14 @@
 namespace adh::scene {
 
 struct PresetKnobs {
-  double stiffness_reduction;   // nominal λ = E_r / E, raised per spec by the validity guard
+  double stiffness_reduction;   // nominal λ = E_r / E, raised per spec by the speed rule and the validity guard
   double time_step_factor;      // s of docs/physics.md (3)
   double rest_energy_fraction;  // stop rule of docs/physics.md (4)
   bool adaptive_time_step;      // docs/physics.md (3.3), where the scene allows it
+  // > 0: the speed rule. λ per spec is the largest in [nominal, 1] at which the adaptive step's
+  // coarsest rung is this many times the `reference` preset's step of the same spec, so a scene
+  // that is fast enough at full stiffness is not reduced (speed_reduction).
+  double rung_over_reference = 0;
 };
 
 // Measured against the full-stiffness, half-step reference on the same seeds (docs/fidelity.md):
@@ -24,7 +28,7 @@ struct ErrorBound {
 // (`preset_revision`), so that two runs of one preset name but different definitions are never
 // fitted together (GET /v1/mlp); results stored before revisions were recorded have none and are
 // of the presets before this date.
-inline constexpr const char* kPresetRevision = "2026-12-18b";
+inline constexpr const char* kPresetRevision = "2026-12-18c";
 
 // Throws std::invalid_argument for a name that is not a preset (the schema keeps them out).
 PresetKnobs preset_knobs(const std::string& preset);

@@ -97,9 +97,40 @@ ContactScale contact_scale(const contact::ContactModel& m, double impact_speed_m
   return c;
 }
 
+double speed_reduction(const SceneParams& p, double impact_speed_m_s, double rung_over_reference) {
+  SceneParams ref = p;  // the `reference` preset's step of this spec: full stiffness, its fixed rule
+  const PresetKnobs reference = preset_knobs("reference");
+  ref.fidelity.stiffness_reduction = 1.0;
+  ref.fidelity.time_step_factor = reference.time_step_factor;
+  ref.fidelity.adaptive_time_step = false;
+  const double wanted_s = rung_over_reference * choose_time_step(ref, compose_model(ref), impact_speed_m_s).dt_s;
+  const auto rung_s = [&](double lambda) {
+    SceneParams q = p;
+    q.fidelity.stiffness_reduction = lambda;
+    q.fidelity.adaptive_time_step = true;
+    return choose_time_step(q, compose_model(q), impact_speed_m_s).adaptive_max_s;
+  };
+  const double floor = p.fidelity.stiffness_reduction;
+  if (rung_s(1.0) >= wanted_s) return 1.0;
+  if (rung_s(floor) <= wanted_s) return floor;
+  double enough = floor, too_stiff = 1.0;  // the rung coarsens as λ falls
+  for (int k = 0; k < 40; ++k) {
+    const double mid = std::sqrt(enough * too_stiff);
+    (rung_s(mid) >= wanted_s ? enough : too_stiff) = mid;
+  }
+  return enough;
+}
+
 void resolve_preset_reduction(SceneParams& p, double impact_speed_m_s) {
   if (p.fidelity.stiffness_reduction_source != "preset") return;
   const contact::ContactModel full = contact::compose(p.material, p.roles, p.radius_m);
+  const double rung_over_reference = preset_knobs(p.fidelity.preset).rung_over_reference;
+  // The rule is the preset's own, tuned to its step and factor: with a knob set by hand the nominal λ applies.
+  if (rung_over_reference > 0.0 && p.scene == "deposition" && p.fidelity.knobs_from_preset) {
+    const double by_speed = speed_reduction(p, impact_speed_m_s, rung_over_reference);
+    if (by_speed > p.fidelity.stiffness_reduction) p.fidelity.stiffness_reduction_source = "speed rule";
+    p.fidelity.stiffness_reduction = by_speed;
+  }
   const double nominal = p.fidelity.stiffness_reduction;
   p.fidelity.stiffness_reduction = guarded_reduction(nominal, contact_scale(full, impact_speed_m_s));
   if (p.fidelity.stiffness_reduction > nominal) p.fidelity.stiffness_reduction_source = "validity guard";

@@ -14,7 +14,7 @@ namespace adh::scene {
 struct Fidelity {
   std::string preset;               // draft | standard | reference
   double stiffness_reduction = 1;   // λ actually used
-  std::string stiffness_reduction_source;  // "preset", "spec" or "validity guard"
+  std::string stiffness_reduction_source;  // "preset", "speed rule", "spec" or "validity guard"
   double time_step_factor = 1;      // s
   double time_step_override_s = 0;  // > 0: explicit Δt
   double rest_energy_fraction = 1e-8;  // stop rule of docs/physics.md (4), a knob of (7)
@@ -81,9 +81,14 @@ Validity check_validity(const contact::ContactModel& model, const SceneParams& p
 // a0 / R and δ_max / R of a model at an impact speed (the largest of pair and floor).
 ContactScale contact_scale(const contact::ContactModel& model, double impact_speed_m_s);
 
-// A preset's nominal λ raised per spec so that the validity guards hold (fidelity.hpp); a λ given
-// in the spec is left as it is, to be checked by check_validity.
+// A preset's nominal λ raised per spec: for a deposition under a preset with a speed rule (`draft`),
+// all its knobs its own, to the largest λ at which the adaptive step's coarsest rung is rung_over_reference times the
+// `reference` preset's step (speed_reduction; source "speed rule"), then so that the validity guards
+// hold (fidelity.hpp; source "validity guard"). A λ given in the spec is left as it is, to be checked
+// by check_validity.
 void resolve_preset_reduction(SceneParams& p, double impact_speed_m_s);
+// The speed rule's λ in [p.fidelity.stiffness_reduction, 1] (the rung coarsens as λ falls; bisected in log λ).
+double speed_reduction(const SceneParams& p, double impact_speed_m_s, double rung_over_reference);
 
 contact::ContactModel compose_model(const SceneParams& p);
 

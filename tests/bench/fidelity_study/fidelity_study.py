@@ -38,12 +38,19 @@ VARIANTS = {
     "preset standard": {"preset": "standard"},
     # `standard` of 2026-12-18 (its rows were "preset standard" then): the same at s = 1.
     "standard of 2026-12-18 (λ=1, s=1, adaptive)": {"preset": "standard", "time_step_factor": 1.0},
-    # Since 2026-12-18: the reduction (nominal λ = 1e-2, raised by the guards) with the adaptive step.
+    # Since 2026-12-18c: λ by the speed rule (the largest whose adaptive coarsest rung at s = 2 is 12×
+    # the reference's step, never below 1e-2, raised by the guards), the adaptive step, rest 1e-6.
     "preset draft": {"preset": "draft"},
+    # `draft` from 2026-12-18 to 2026-12-18c (its rows were "preset draft" then): the reduction at nominal
+    # 1e-2 with the adaptive step at s = 1.
+    # With a knob set by hand draft's λ is its nominal 1e-2, guarded, as it was.
+    "draft of 2026-12-18 (λ=1e-2 guarded, s=1, adaptive, rest 1e-6)": {"preset": "draft", "time_step_factor": 1.0},
     # `standard` until 2026-12-18 (the reduction with the fixed step), and what the adaptive step at its
     # first crossing, δ_C/5, did with the reduction and at full stiffness.
-    "λ=1e-2 guarded, fixed step": {"preset": "draft", "adaptive_time_step": False, "rest_energy_fraction": 1e-7},
-    "λ=1e-2 guarded, adaptive δ_C/5": {"preset": "draft", "adaptive_crossing_fraction": 0.2, "rest_energy_fraction": 1e-7},
+    "λ=1e-2 guarded, fixed step": {"preset": "draft", "adaptive_time_step": False, "rest_energy_fraction": 1e-7,
+                                   "time_step_factor": 1.0},
+    "λ=1e-2 guarded, adaptive δ_C/5": {"preset": "draft", "adaptive_crossing_fraction": 0.2, "rest_energy_fraction": 1e-7,
+                                       "time_step_factor": 1.0},
     "reference's knobs, adaptive δ_C/5": {"preset": "reference", "adaptive_time_step": True,
                                           "adaptive_crossing_fraction": 0.2},
     "λ=1e-1": {"stiffness_reduction": 1e-1, "rest_energy_fraction": REST_STRICT},

@@ -96,12 +96,21 @@ def reduced(spec, adaptive_crossing=None):
     """`standard` as it was until 2026-12-18, its knobs written out: the reduction at nominal lambda = 1e-2
     (raised by the validity guards) and the rest threshold 1e-7, with the fixed step or, given a crossing,
     the adaptive one. Since then `standard` is full stiffness with the adaptive step and `draft` this
-    reduction with it (rest threshold 1e-6); the sets run before name these knobs, so their records
-    keep their meaning and no rerun mixes the two."""
-    spec["fidelity"].update({"preset": "draft", "rest_energy_fraction": 1e-7,
+    reduction with it (rest threshold 1e-6), and since 2026-12-18c `draft` reduces only as far as its
+    speed needs, at s = 2; with knobs set by hand (these) its lambda is the nominal 1e-2, guarded, and s
+    is written out. The sets run before name these knobs, so their records keep their meaning and no
+    rerun mixes the two (records made before s was written out carry the spec they were run with as
+    spec_before_2026_12_18c)."""
+    spec["fidelity"].update({"preset": "draft", "rest_energy_fraction": 1e-7, "time_step_factor": 1.0,
                              "adaptive_time_step": adaptive_crossing is not None})
     if adaptive_crossing is not None:
         spec["fidelity"]["adaptive_crossing_fraction"] = adaptive_crossing
+    return spec
+
+
+def knobs(spec, **fidelity):
+    """The spec with these fidelity knobs written out."""
+    spec["fidelity"].update(fidelity)
     return spec
 
 
@@ -138,13 +147,13 @@ def run_sets():
     # `standard` and `draft` beside it: the presets' trade at this scale (issue 18).
     sets["standard_beside_reference"] = [deposition(seed, r, ad=ad) for seed, r, ad in points]
     sets["draft_beside_reference"] = [deposition(seed, r, ad=ad, preset="draft") for seed, r, ad in points]
+    # `draft` from 2026-12-18 to 2026-12-18c: its nominal reduction (guarded) at s = 1.
+    sets["draft_2026_12_18_beside_reference"] = [knobs(deposition(seed, r, ad=ad, preset="draft"), time_step_factor=1.0)
+                                                 for seed, r, ad in points]
     # Candidates for the presets' next revision (issue 18), 1 um first: at Ad 50 `standard`'s step sits at
     # its coarsest, 0.2 of the Rayleigh time, for the whole insertion, so only a coarser ceiling buys
     # speed there. time_step_factor 2 doubles the Rayleigh, Hertz and neck-period limits (0.4 t_R, t_H/10,
     # T_eq/10, all under the Verlet bound) but not the neck resolution nor the adaptive crossing.
-    def knobs(spec, **fidelity):
-        spec["fidelity"].update(fidelity)
-        return spec
     sets["standard_s2_beside_reference"] = [knobs(deposition(seed, r, ad=ad), time_step_factor=2.0)
                                             for seed, r, ad in points]
     # A milder reduction than draft's guarded 1e-2 (0.043 at 1 um), with that ceiling: whether Z's shift
@@ -204,7 +213,7 @@ def stage_of(name, spec):
         return 0
     if name in ("reference", "full_stiffness_adaptive", "standard_beside_reference",
                 "draft_beside_reference", "standard_s2_beside_reference", "lambda01_s2_beside_reference",
-                "draft_candidate_beside_reference"):  # the presets' trade
+                "draft_candidate_beside_reference", "draft_2026_12_18_beside_reference"):  # the presets' trade
         return 0
     if name in ("adaptive", "fixed_beside_adaptive"):
         return 0

@@ -33,10 +33,11 @@ VARIANTS = [("reference", None, "`reference`: λ = 1, fixed step"),
             ("standard_beside_reference", 1.0, "`standard` of 2026-12-18: λ = 1, adaptive δ_C/10, s = 1"),
             ("standard_beside_reference", 2.0, "`standard`: λ = 1, adaptive δ_C/10, s = 2"),
             ("standard_s2_beside_reference", None, "`standard`'s knobs by hand before 2026-12-18b: λ = 1, adaptive δ_C/10, s = 2"),
-            ("draft_beside_reference", None, "`draft`: reduced λ, adaptive δ_C/10"),
+            ("draft_beside_reference", None, "`draft`: λ by the speed rule, adaptive δ_C/10, s = 2"),
+            ("draft_candidate_beside_reference", None, "`draft`'s rule by hand before 2026-12-18c (λ 1 at Ad 3, 0.17 at Ad 50)"),
+            ("draft_2026_12_18_beside_reference", None, "`draft` of 2026-12-18: λ 1e-2 guarded, adaptive δ_C/10, s = 1"),
             ("full_stiffness_adaptive", None, "λ = 1, adaptive δ_C/5"),
-            ("lambda01_s2_beside_reference", None, "λ = 0.1, adaptive δ_C/10, s = 2, rest 1e-6"),
-            ("draft_candidate_beside_reference", None, "λ as speed needs (1 at Ad 3, 0.17 at Ad 50), adaptive δ_C/10, s = 2, rest 1e-6")]
+            ("lambda01_s2_beside_reference", None, "λ = 0.1, adaptive δ_C/10, s = 2, rest 1e-6")]
 
 
 def runs_by_point(name, factor=None):
