@@ -114,7 +114,7 @@ double speed_reduction(const SceneParams& p, double impact_speed_m_s, double run
   if (rung_s(1.0) >= wanted_s) return 1.0;
   if (rung_s(floor) <= wanted_s) return floor;
   double enough = floor, too_stiff = 1.0;  // the rung coarsens as λ falls
-  for (int k = 0; k < 40; ++k) {
+  for (int k = 0; k < 30; ++k) {  // log λ to 4.6 / 2^30 of its range
     const double mid = std::sqrt(enough * too_stiff);
     (rung_s(mid) >= wanted_s ? enough : too_stiff) = mid;
   }
