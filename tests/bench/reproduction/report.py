@@ -483,7 +483,8 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=()):
             ev.append(f"E {x['E']:.0e}, Ad {x['ad']:g}: φ {x['phi']:.3f} against {m:.3f} at E 1e10 (Δφ {x['phi'] - m:+.3f}); "
                       f"U0/v_c {x['u_vc']:.3g} against {statistics.fmean(y['u_vc'] for y in base):.3g}")
         verdict = ("not established" if not moved else
-                   "Ad collapses E within 0.03" if max(moved) <= 0.03 else "Ad does not collapse E: φ moves with U0/v_c")
+                   "Ad collapses E within 0.03" if max(moved) <= 0.03 else
+                   "Ad does not collapse E (whether U0/v_c does: the next row)")
         add("the sticking threshold, (E r_p / w)^(2/3), against Ad alone (5 µm, E 1e8 and 1e10)", verdict, "; ".join(ev))
     else:
         add("the sticking threshold, (E r_p / w)^(2/3), against Ad alone (5 µm, E 1e8 and 1e10)", "not established",
