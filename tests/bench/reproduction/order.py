@@ -3,7 +3,8 @@
 shows as alternating full and empty layers), and, for the spheres of the measurement slab, the number
 of neighbours within 1.1 diameters (12 in a close-packed crystal, 7-9 in a random packing) and the
 local bond-orientational order q6 over the neighbours within 1.2 diameters (Steinhardt et al. 1983:
-0.575 for FCC, 0.485 for HCP, about 0.35-0.45 for random packings). Stdlib only, O(N^2).
+0.575 for FCC, 0.485 for HCP, about 0.35-0.45 for random packings); then q6 by height over every
+sphere. Stdlib only, O(N^2).
 
   python3 tests/bench/reproduction/order.py SNAPSHOT.h5
 """
@@ -44,8 +45,8 @@ def ylm6(ct, phi):
         norm = math.sqrt(13 / (4 * math.pi) * math.factorial(6 - m) / math.factorial(6 + m))
         out.append((norm * P6[m] * math.cos(m * phi), norm * P6[m] * math.sin(m * phi)))
     return out
-counts, q6s = [], []
-for i in sel:
+counts, q6s, q6_at = [], [], []
+for i in sel + [i for i in range(n) if i not in set(sel)]:
     nb = []
     for j in range(n):
         if j == i: continue
@@ -54,15 +55,26 @@ for i in sel:
         dz = P[j][2] - P[i][2]
         r = math.sqrt(dx * dx + dy * dy + dz * dz)
         if r < 1.2 * d: nb.append((dx / r, dy / r, dz / r, r))
-    counts.append(sum(1 for x in nb if x[3] < 1.1 * d))
+    in_slab = len(q6_at) < len(sel)
+    if in_slab:
+        counts.append(sum(1 for x in nb if x[3] < 1.1 * d))
     acc = [[0.0, 0.0] for _ in range(7)]
     for ux, uy, uz, r in nb:
         for m, (re_, im) in enumerate(ylm6(uz, math.atan2(uy, ux))):
             acc[m][0] += re_; acc[m][1] += im
     k = len(nb)
     s = acc[0][0] ** 2 + acc[0][1] ** 2 + 2 * sum(acc[m][0] ** 2 + acc[m][1] ** 2 for m in range(1, 7))
-    q6s.append(math.sqrt(4 * math.pi / 13 * s) / k if k else 0)
+    q6 = math.sqrt(4 * math.pi / 13 * s) / k if k else 0
+    if in_slab:
+        q6s.append(q6)
+    q6_at.append((P[i][2] / R, q6))
 from collections import Counter
 print("slab spheres", len(sel), "neighbours within 1.1 d:", sorted(Counter(counts).items()))
 q6s.sort()
 print(f"local q6 (neighbours within 1.2 d): median {q6s[len(q6s)//2]:.3f}, fraction > 0.45: {sum(q > 0.45 for q in q6s)/len(q6s):.2f}")
+# Order against height, every sphere: floor-templated order decays away from the floor.
+bands = {}
+for z, q in q6_at:
+    bands.setdefault(int(z // 3) * 3, []).append(q)
+print("median q6 by height (r_p, 3 r_p bands; the top band is the bed's surface):",
+      " ".join(f"{b}-{b + 3}: {sorted(v)[len(v) // 2]:.2f} ({len(v)})" for b, v in sorted(bands.items())))

@@ -97,9 +97,11 @@ def frictionless_probe():
             "gaps up to 1e-4 r_p, `gap_z.py`). It had φ 0.643 at the old 14 ms cap and crept on under gravity, above random "
             "close packing, into a crystal (`order.py`): layers one (111) spacing apart from the floor up, 141 of the slab's "
             "316 spheres with 12 neighbours within 1.1 d and a median local q6 of 0.54 (FCC 0.575; an adhesive bed of the "
-            "campaign, Ad 0.03: none with 12, q6 0.43). Not met by this run: monodisperse frictionless spheres on a flat floor "
-            "order when given the time to; a guess, untested, is that the paper's bed was arrested before that (its floor "
-            "and its run length are in its SI, which we do not have). Not yet a campaign result")
+            "campaign, Ad 0.03: none with 12, q6 0.43), and the order is the same at every height (median q6 0.49-0.56 in "
+            "3 r_p bands from the floor to the top), so it is not the floor's template alone. Not met by this run: "
+            "monodisperse frictionless spheres crept into a crystal when given the time to. Guesses, untested: the periodic "
+            "box of 10 diameters is commensurate with it, and the paper's bed was arrested before it ordered (its floor and "
+            "run length are in its SI, which we do not have). Not yet a campaign result")
 
 
 def sticking_ratio(spec, result):
