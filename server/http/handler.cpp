@@ -20,6 +20,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -839,14 +840,23 @@ std::optional<std::string> mlp_exclusion(const store::ResultRow& r, double ad_mi
   return std::nullopt;
 }
 // The fidelity a run was made at: its preset's name, qualified by the preset table's revision where
-// that is not today's, so that runs of two definitions of one name are never fitted together.
+// that is not today's, so that runs of two definitions of one name are never fitted together. A run
+// stored before results recorded revisions is told apart by the φ bound it carries, which every
+// table before then gave each preset differently (`standard`: 0.035 until 2026-12-18, 0.025 on it).
 std::string fidelity_group(const store::ResultRow& r) {
   const std::string name = r.index.fidelity.value_or("");
   const json& s = r.summary;
   const std::string revision = s.contains("preset_revision") && s["preset_revision"].is_string()
                                    ? s["preset_revision"].get<std::string>() : "";
   if (name.empty() || revision == scene::kPresetRevision) return name;
-  return name + (revision.empty() ? ", presets before " + std::string(scene::kPresetRevision) : ", presets of " + revision);
+  if (!revision.empty()) return name + ", presets of " + revision;
+  std::string bound;
+  if (s.contains("phi_fidelity_bound") && s["phi_fidelity_bound"].is_number()) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, " (phi bound %.3g)", s["phi_fidelity_bound"].get<double>());
+    bound = buf;
+  }
+  return name + ", presets before revisions were recorded" + bound;
 }
 MlpSelection mlp_selection(AppContext& ctx, double ad_min, std::optional<std::string> fidelity) {
   constexpr std::size_t kExamples = 10;

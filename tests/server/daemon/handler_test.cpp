@@ -408,7 +408,8 @@ TEST(Handler, MlpCheckUsesOnlySettledAdhesiveRunsOfOnePresetAndSaysWhy) {
   EXPECT_EQ(ex["gravity effect above 3 %"], 1);
   EXPECT_EQ(ex["another fidelity preset (draft)"], 1);
   EXPECT_EQ(ex["Ad at or below ad_min (not the adhesive regime)"], 1);
-  EXPECT_EQ(ex[std::string("another fidelity preset (standard, presets before ") + adh::scene::kPresetRevision + ")"], 1);
+  // Stored before revisions: named by the φ bound it carries (0.02 here), which told the tables apart.
+  EXPECT_EQ(ex["another fidelity preset (standard, presets before revisions were recorded (phi bound 0.02))"], 1) << ex.dump();
   EXPECT_EQ(m["n_excluded"], 5);
   // Points on the b(2) = 1.47 curve extrapolate to φ(2) = 0.1249, inside 1/8's tolerance.
   ASSERT_TRUE(m["extrapolation"].is_object()) << m.dump();
