@@ -612,8 +612,8 @@ def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks):
           "(`gravity_effect`) and Ad_effective beside the nominal Ad.\n")
         w("- Fidelity: the campaign (figs. 2 and 3, the verdicts) at the `standard` preset, full stiffness with "
           "the adaptive time step (its preset since 2026-12-18): every 1 µm run at the table of 2026-12-18 "
-          "(time-step factor s = 1), the other radii at that of 2026-12-18b (s = 2, which moves only the "
-          "adaptive step's coarsest rung). At 1 µm, Ad 3 and 50, two seeds, both lie within 0.005 in φ and "
+          "(time-step factor s = 1), the other radii at that of 2026-12-18b or c (s = 2, which moves only the "
+          "adaptive step's coarsest rung; c changed `draft` only). At 1 µm, Ad 3 and 50, two seeds, both lie within 0.005 in φ and "
           "0.04 in Z of `reference` on the same seeds (docs/fidelity.md), so the two are drawn as one "
           "curve, and said so here; `reference` runs beside them at r_p 1 and 5 µm, "
           "Ad 3 and 50 measure the bias. The rate study and fig. 1 were run before, at the reduced stiffness "
