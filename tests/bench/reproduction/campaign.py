@@ -149,18 +149,19 @@ def run_sets():
     sets["draft_beside_reference"] = [deposition(seed, r, ad=ad, preset="draft") for seed, r, ad in points]
     # `draft` from 2026-12-18 to 2026-12-18c: its nominal reduction (guarded) at s = 1.
     sets["draft_2026_12_18_beside_reference"] = [knobs(deposition(seed, r, ad=ad, preset="draft"), time_step_factor=1.0)
-                                                 for seed, r, ad in points]
+                                                 for seed, r, ad in points if r == 1.0]
     # Candidates for the presets' next revision (issue 18), 1 um first: at Ad 50 `standard`'s step sits at
     # its coarsest, 0.2 of the Rayleigh time, for the whole insertion, so only a coarser ceiling buys
     # speed there. time_step_factor 2 doubles the Rayleigh, Hertz and neck-period limits (0.4 t_R, t_H/10,
     # T_eq/10, all under the Verlet bound) but not the neck resolution nor the adaptive crossing.
+    # (1 um only: they decided the revisions; the presets themselves run at 5 um.)
     sets["standard_s2_beside_reference"] = [knobs(deposition(seed, r, ad=ad), time_step_factor=2.0)
-                                            for seed, r, ad in points]
+                                            for seed, r, ad in points if r == 1.0]
     # A milder reduction than draft's guarded 1e-2 (0.043 at 1 um), with that ceiling: whether Z's shift
     # at Ad 3 shrinks while Ad 50 keeps 10x.
     sets["lambda01_s2_beside_reference"] = [knobs(deposition(seed, r, ad=ad), stiffness_reduction=0.1,
                                                   time_step_factor=2.0, rest_energy_fraction=1e-6)
-                                            for seed, r, ad in points]
+                                            for seed, r, ad in points if r == 1.0]
     # A draft that reduces only as far as speed needs: the largest lambda whose adaptive coarsest rung
     # (s = 2) is 12x the reference preset's fixed step; at 1 um that is full stiffness at Ad 3 (20x
     # already) and lambda 0.17 at Ad 50 (4.9x at full stiffness, the rung scaling as lambda^(-1/2)).
