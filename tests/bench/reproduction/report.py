@@ -81,6 +81,23 @@ def used_time_step_factor(result):
     return (((result or {}).get("model") or {}).get("fidelity") or {}).get("time_step_factor")
 
 
+def frictionless_measured():
+    """Z of the frictionless campaign run with gap tolerances and its order, from its snapshot
+    (docs/data/reproduction/probes/frictionless_campaign_seed1_measured.json), where measured."""
+    path = os.path.join(DATA, "probes", "frictionless_campaign_seed1_measured.json")
+    if not os.path.exists(path):
+        return ""
+    with open(path) as f:
+        p = json.load(f)
+    near = [line.split(": ")[1] for line in p["z_with_gap_tolerance"] if line.startswith("gap <= 0.0001")]
+    q6 = [line for line in p["order"] if line.startswith("local q6")]
+    return (f". Seed 1 counted from its snapshot (`probes/frictionless_campaign_seed1_measured.json`): "
+            f"{near[0] if near else '?'} with gaps up to 1e-4 r_p (`gap_z.py`): the contacts its weight holds carry "
+            "tens of pico-newtons (median overlap 5e-7 r_p), and a bed still creeping opens some of them, so Z by overlaps "
+            "undercounts an isostatic bed; it is amorphous (median local q6 "
+            + (q6[0].split("median ")[1].split(",")[0] if q6 else "?") + ", `order.py`)")
+
+
 def frictionless_probe():
     """What the run of the frictionless bed past its old cap found (docs/data/reproduction/probes/), as
     evidence beside a verdict the campaign cannot give yet."""
@@ -91,7 +108,8 @@ def frictionless_probe():
         p = json.load(f)
     r = p["result"]
     near = [line for line in p["z_with_gap_tolerance"] if line.startswith("gap <= 0.0001")]
-    return (f". A probe outside the campaign (seed 1, the same spec with a 80 ms cap, `probes/frictionless_5um_cap80ms.json`) "
+    return (f". A probe outside the campaign (seed 1 at the `standard` of 2026-12-18, s = 1, with an 80 ms cap, "
+            "`probes/frictionless_5um_cap80ms.json`) "
             f"came to rest by the energy rule at {r['sim_time_s'] * 1e3:.0f} ms, {(r['sim_time_s'] - r['inlet']['insertion_time_s']) * 1e3:.0f} ms "
             f"after the last arrival: φ {r['phi']:.3f}, Z {r['z_mean']:.2f} ({near[0].split(': ')[1] if near else '?'} counting "
             "gaps up to 1e-4 r_p, `gap_z.py`). It had φ 0.643 at the old 14 ms cap and crept on under gravity, above random "
@@ -101,7 +119,7 @@ def frictionless_probe():
             "3 r_p bands from the floor to the top), so it is not the floor's template alone. Not met by this run: "
             "monodisperse frictionless spheres crept into a crystal when given the time to. Guesses, untested: the periodic "
             "box of 10 diameters is commensurate with it, and the paper's bed was arrested before it ordered (its floor and "
-            "run length are in its SI, which we do not have). Not yet a campaign result")
+            "run length are in its SI, which we do not have). The probe is evidence beside the verdict, not a campaign result")
 
 
 def sticking_ratio(spec, result):
@@ -131,7 +149,7 @@ def row(rec):
             "phi_in": d.get("inlet_volume_fraction", 0.01), "gravity": s["model"]["gravity"],
             "g_eff": r.get("gravity_effect"), "phi": r.get("phi"), "phi_v": r.get("phi_voronoi"), "z": r.get("z_mean"),
             "settled": bool(r.get("settled")), "by": r.get("settled_by"), "preset": run_fidelity(s["fidelity"], r),
-            "wall": r.get("wall_time_s"), "valid": bool(r.get("analysis_valid")), "cdf": r.get("voronoi_cdf"),
+            "wall": r.get("wall_time_s"), "sim_ms": (r.get("sim_time_s") or 0) * 1e3, "valid": bool(r.get("analysis_valid")), "cdf": r.get("voronoi_cdf"),
             "snapshot": r.get("snapshot"), "phi_bound": r.get("phi_fidelity_bound"), "z_bound": r.get("z_fidelity_bound")}
 
 
@@ -497,7 +515,10 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=()):
         m, se = mean_se([x["phi"] for x in fl])
         zm, zse = mean_se([x["z"] for x in fl])
         add("frictionless: φ ≤ 0.645, Z = 6 ± 0.3", "met" if m <= 0.645 and abs(zm - 6) <= 0.3 else "not met",
-            f"{len(fl)} runs: φ = {pm(m, se)}, Z = {pm(zm, zse)}")
+            f"{len(fl)} run{'s' if len(fl) > 1 else ''}: φ = {pm(m, se)}, Z = {pm(zm, zse)}, ended by "
+            + ", ".join(f"{x['by']} at {x['sim_ms']:.1f} ms" for x in fl)
+            + ". The energy rule ends such a bed at a quiet moment of a slow creep under gravity" + frictionless_measured()
+            + frictionless_probe())
     else:
         add("frictionless: φ ≤ 0.645, Z = 6 ± 0.3", "not established",
             "no settled frictionless campaign run yet" + frictionless_probe())
