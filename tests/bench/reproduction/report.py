@@ -430,8 +430,13 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=()):
         verdict = "met" if abs(m - 0.154) <= 0.03 else "not met"
         if len(near96) < 2:
             verdict = "provisional (one run): " + verdict
+        groups = {}
+        for x in near96:
+            groups.setdefault((x["r"], x["w"]), []).append(x["phi"])
+        each = "; ".join(f"{r:g} µm, w {w:g}: {pm(*mean_se(v))} ({len(v)})" for (r, w), v in sorted(groups.items()))
         add("φ(Ad ≈ 96) = 0.154 ± 0.03", verdict,
-            f"{len(near96)} settled runs at Ad = 96 (r_p {sorted({x['r'] for x in near96})} µm): φ = {pm(m, se)}")
+            f"{len(near96)} settled runs at Ad = 96: φ = {pm(m, se)} over all; by r_p and w: {each} (the radii do not "
+            "collapse at equal Ad, below)")
     else:
         add("φ(Ad ≈ 96) = 0.154 ± 0.03", "not established", "no settled campaign run at Ad = 96 yet")
     adh = [x for x in g if x["ad"] and x["ad"] > 1]
@@ -573,9 +578,9 @@ def main():
     conv_table, conv_dec = convergence(sets["convergence"])
     # Fidelity bias at this scale: reference minus standard on the same points and seeds.
     pairs = []
-    std = {(x["r"], x["ad"], x["seed"]): x for x in good(sets["standard_beside_reference"] + sets["campaign"])}
+    std = {(x["r"], x["w"], x["ad"], x["seed"]): x for x in good(sets["standard_beside_reference"] + sets["campaign"])}
     for x in good(sets["reference"]):
-        y = std.get((x["r"], x["ad"], x["seed"]))
+        y = std.get((x["r"], x["w"], x["ad"], x["seed"]))
         if y:
             pairs.append((x["phi"] - y["phi"], x["z"] - y["z"], x["r"], x["ad"]))
     bias = {"phi": statistics.fmean(p[0] for p in pairs) if pairs else None,
