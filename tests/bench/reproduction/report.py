@@ -13,9 +13,11 @@ as missed, a target without enough settled runs as not established.
   python3 tests/bench/reproduction/report.py [--build build]
 """
 import argparse
+import ast
 import json
 import math
 import os
+import re
 import statistics
 import subprocess
 import sys
@@ -90,17 +92,30 @@ def frictionless_measured():
     with open(path) as f:
         p = json.load(f)
     near = [line.split(": ")[1] for line in p["z_with_gap_tolerance"] if line.startswith("gap <= 0.0001")]
-    q6 = [line for line in p["order"] if line.startswith("local q6")]
+    _, _, q6, _, _ = order_figures(p["order"])
+    overlaps = next(line for line in p["z_with_gap_tolerance"] if line.startswith("overlaps"))
+    median_overlap = f"{-float(overlaps.split('median ')[1].split()[0]):.0e}".replace("e-0", "e-")
     return (f". Seed 1 counted from its snapshot (`probes/frictionless_campaign_seed1_measured.json`): "
             f"{near[0] if near else '?'} with gaps up to 1e-4 r_p (`gap_z.py`): the contacts its weight holds carry "
-            "tens of pico-newtons (median overlap 5e-7 r_p), and a bed still creeping opens some of them, so Z by overlaps "
-            "undercounts an isostatic bed; it is amorphous (median local q6 "
-            + (q6[0].split("median ")[1].split(",")[0] if q6 else "?") + ", `order.py`)")
+            f"tens of pico-newtons (median overlap {median_overlap} r_p), and a bed still creeping opens some of them, "
+            f"so Z by overlaps undercounts an isostatic bed; it is amorphous (median local q6 {q6:.3f}, `order.py`)")
+
+
+def order_figures(lines):
+    """From order.py's printed lines: slab spheres, those with 12 neighbours within 1.1 d, the slab's
+    median local q6 and the lowest and highest median q6 of the height bands."""
+    count = next(line for line in lines if line.startswith("slab spheres"))
+    slab_n = int(count.split()[2])
+    twelve = dict(ast.literal_eval(count.split(": ", 1)[1])).get(12, 0)
+    median = float(re.search(r"median ([0-9.]+)", next(line for line in lines if line.startswith("local q6"))).group(1))
+    bands = [float(x) for x in re.findall(r"\d+-\d+: ([0-9.]+) \(", next(line for line in lines if line.startswith("median q6 by")))]
+    return slab_n, twelve, median, min(bands), max(bands)
 
 
 def frictionless_probe():
     """What the run of the frictionless bed past its old cap found (docs/data/reproduction/probes/), as
-    evidence beside a verdict the campaign cannot give yet."""
+    evidence beside the verdict. Its figures are read from the probe's file and, for its φ at the old cap,
+    from the seed's unsettled campaign record of before that cap."""
     path = os.path.join(DATA, "probes", "frictionless_5um_cap80ms.json")
     if not os.path.exists(path):
         return ""
@@ -108,18 +123,25 @@ def frictionless_probe():
         p = json.load(f)
     r = p["result"]
     near = [line for line in p["z_with_gap_tolerance"] if line.startswith("gap <= 0.0001")]
+    slab_n, twelve, q6, band_lo, band_hi = order_figures(p["order"])
+    _, twelve_adh, q6_adh, _, _ = order_figures(p["order_of_an_adhesive_bed_for_comparison"]["lines"])
+    old = [x for x in load("no_adhesion_unsettled_before_2026_12_18_gravity_cap")
+           if x["spec"]["seed"] == p["spec"]["seed"] and x["spec"]["material"].get("friction_coefficient") == 0.0]
+    at_cap = (f"It had φ {old[0]['result']['phi']:.3f} at the old {old[0]['result']['sim_time_cap_s'] * 1e3:.0f} ms cap and "
+              if old else "It ")
     return (f". A probe outside the campaign (seed 1 at the `standard` of 2026-12-18, s = 1, with an 80 ms cap, "
             "`probes/frictionless_5um_cap80ms.json`) "
             f"came to rest by the energy rule at {r['sim_time_s'] * 1e3:.0f} ms, {(r['sim_time_s'] - r['inlet']['insertion_time_s']) * 1e3:.0f} ms "
             f"after the last arrival: φ {r['phi']:.3f}, Z {r['z_mean']:.2f} ({near[0].split(': ')[1] if near else '?'} counting "
-            "gaps up to 1e-4 r_p, `gap_z.py`). It had φ 0.643 at the old 14 ms cap and crept on under gravity, above random "
-            "close packing, into a crystal (`order.py`): layers one (111) spacing apart from the floor up, 141 of the slab's "
-            "316 spheres with 12 neighbours within 1.1 d and a median local q6 of 0.54 (FCC 0.575; an adhesive bed of the "
-            "campaign, Ad 0.03: none with 12, q6 0.43), and the order is the same at every height (median q6 0.49-0.56 in "
-            "3 r_p bands from the floor to the top), so it is not the floor's template alone. Not met by this run: "
-            "monodisperse frictionless spheres crept into a crystal when given the time to. Guesses, untested: the periodic "
-            "box of 10 diameters is commensurate with it, and the paper's bed was arrested before it ordered (its floor and "
-            "run length are in its SI, which we do not have). The probe is evidence beside the verdict, not a campaign result")
+            f"gaps up to 1e-4 r_p, `gap_z.py`). {at_cap}crept on under gravity, above random close packing, into a crystal "
+            f"(`order.py`): layers one (111) spacing apart from the floor up, {twelve} of the slab's {slab_n} spheres with 12 "
+            f"neighbours within 1.1 d and a median local q6 of {q6:.2f} (FCC 0.575; an adhesive bed of the campaign, Ad 0.03: "
+            f"{twelve_adh or 'none'} with 12, q6 {q6_adh:.2f}), and the order is the same at every height (median q6 "
+            f"{band_lo:.2f}-{band_hi:.2f} in 3 r_p bands from the floor to the top), so it is not the floor's template alone. "
+            "Not met by this run: monodisperse frictionless spheres crept into a crystal when given the time to. Guesses, "
+            "untested: the periodic box of 10 diameters is commensurate with it, and the paper's bed was arrested before it "
+            "ordered (its floor and run length are in its SI, which we do not have). The probe is evidence beside the "
+            "verdict, not a campaign result")
 
 
 def sticking_ratio(spec, result):

@@ -67,7 +67,9 @@ TEST(DepositionCap, ABedHeldByGravityAloneGetsGravitysSettlingTime) {
   EXPECT_GE(without_adhesion, 150.0 * gravity_time_s);
   EXPECT_LT(adhesive, 150.0 * gravity_time_s);
   EXPECT_LT(weightless, 150.0 * gravity_time_s);
-  EXPECT_NEAR(without_adhesion - weightless, 150.0 * gravity_time_s, 0.01 * gravity_time_s);  // gravity's fall is short here
+  // The rest of the cap (three falls through H at U0, the contact times, the windows) is the same with
+  // and without gravity, so the difference is the allowance alone.
+  EXPECT_NEAR(without_adhesion - weightless, 150.0 * gravity_time_s, 0.01 * gravity_time_s);
 }
 
 }  // namespace
