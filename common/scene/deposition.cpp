@@ -504,6 +504,24 @@ Simulation make_simulation(const Geometry& geo, const SceneParams& p, const Pref
 
 }  // namespace
 
+struct RestEnergy {
+  double threshold_J;
+  const char* basis;  // which bound set it, for the result
+};
+
+// The energy rule's threshold (docs/physics.md (4.5)): the preset's fraction of the arrivals'
+// energy, or, for a bed without adhesion under gravity, the energy below which its spheres move by
+// less than a fraction of the overlap their weight makes, where that is lower (Z is counted from
+// overlaps, and those of a bed still ringing open and close).
+RestEnergy rest_energy_of(const SimulationSetup& s, std::size_t count, double sphere_mass_kg, double fraction_bound_J) {
+  const double g = s.gravity_m_s2.norm();
+  if (s.model.flags.adhesion || g == 0.0) return {fraction_bound_J, "rest_energy_fraction"};
+  const double weight_bound_J = static_cast<double>(count) *
+      weight_rest_energy_J(s.model.sphere.hertz, s.model.sphere.geometry.mass_kg, sphere_mass_kg, g);
+  if (weight_bound_J < fraction_bound_J) return {weight_bound_J, "weight_overlap"};
+  return {fraction_bound_J, "rest_energy_fraction"};
+}
+
 RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunControl& control) {
   const SceneParams& p = pre.params;
   const double r = p.radius_m;
@@ -517,7 +535,8 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   const double cap_s = plan.sim_time_cap_s;
   const double mass = sim.particles().mass_kg.front();
   const double reference_energy = static_cast<double>(n) * 0.5 * mass * u0 * u0;
-  const double rest_energy = p.fidelity.rest_energy_fraction * reference_energy;
+  const RestEnergy rest = rest_energy_of(sim.setup(), n, mass, p.fidelity.rest_energy_fraction * reference_energy);
+  const double rest_energy = rest.threshold_J;
   // The rule's step: the finest an adaptive step takes, the step of a fixed one.
   const double dt = pre.time_step.dt_s;
   const auto window_steps = std::max<std::uint64_t>(kSettleCheckInterval, static_cast<std::uint64_t>(std::ceil(plan.structure_window_s / dt)));
@@ -659,6 +678,7 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   res["lid_reflections"] = sim.lid_reflections();
   res["kinetic_energy_J"] = sim.kinetic_energy_J();
   res["rest_energy_threshold_J"] = rest_energy;
+  res["rest_energy_basis"] = rest.basis;
   res["settled"] = !settled_by.empty();
   res["settled_by"] = settled_by.empty() ? json(nullptr) : json(settled_by);
   const StructureReading& sr = structure.reading();

@@ -1,11 +1,15 @@
 // When the stop rule by structure may watch a bed (docs/physics.md (4.5)): every sphere in the bed,
-// or at most a few flyers, all above the bed's top; and the simulated-time cap a bed gets.
+// or at most a few flyers, all above the bed's top; the simulated-time cap a bed gets; and the energy
+// rule's bound for a bed held by its weight.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
 #include "api/job_spec.hpp"
+#include "contact/model.hpp"
+#include "core/units.hpp"
+#include "scene/runner.hpp"
 #include "scene/scenes.hpp"
 #include "scene/stop_rule.hpp"
 
@@ -70,6 +74,57 @@ TEST(DepositionCap, ABedHeldByGravityAloneGetsGravitysSettlingTime) {
   // The rest of the cap (three falls through H at U0, the contact times, the windows) is the same with
   // and without gravity, so the difference is the allowance alone.
   EXPECT_NEAR(without_adhesion - weightless, 150.0 * gravity_time_s, 0.01 * gravity_time_s);
+}
+
+// The bound is ½ m v² for the speed at which a sphere on a contact loaded by its weight swings by
+// 0.3 of the weight's overlap. Checked against Hertz's law directly, by bisection on F(δ) = m g and a
+// finite-difference stiffness (5 µm spheres of the default material: δ_w ≈ 2e-7 r_p), to 1e-6.
+TEST(WeightRest, TheBoundIsASwingOfAFractionOfTheWeightsOverlap) {
+  const contact::Material mat;
+  const double r = 5e-6, m = mat.density_kg_m3 * sphere_volume(r), g = 9.81;
+  const contact::ContactModel model = contact::compose(mat, contact::ModelFlags{false, true, true, false, false}, r, {});
+  const contact::HertzNormal& hertz = model.sphere.hertz;
+  const double m_pair = model.sphere.geometry.mass_kg;
+  auto force = [&](double delta) { return hertz.evaluate(delta).force_N; };
+  double lo = 0.0, hi = 1e-3 * r;
+  for (int it = 0; it < 200; ++it) (force(0.5 * (lo + hi)) < m * g ? lo : hi) = 0.5 * (lo + hi);
+  const double overlap = 0.5 * (lo + hi);
+  const double k = (force(overlap * (1 + 1e-6)) - force(overlap * (1 - 1e-6))) / (2e-6 * overlap);
+  const double swing = 0.3 * overlap;
+  const double expected_J = 0.5 * m * std::pow(swing * std::sqrt(k / m_pair), 2);
+  EXPECT_NEAR(weight_rest_energy_J(hertz, m_pair, m, g) / expected_J, 1.0, 1e-6);
+  EXPECT_NEAR(overlap / r, 2.1e-7, 0.2e-7);
+  // Half the swing is a quarter of the energy; a heavier world presses deeper and rings faster.
+  EXPECT_NEAR(weight_rest_energy_J(hertz, m_pair, m, g, 0.15) / expected_J, 0.25, 1e-9);
+  EXPECT_GT(weight_rest_energy_J(hertz, m_pair, m, 10.0 * g), weight_rest_energy_J(hertz, m_pair, m, g));
+}
+
+// The rule a deposition applies, as its result reports it: the weight's bound for a bed without
+// adhesion under gravity (lower than the preset's fraction there), the fraction for an adhesive bed
+// and for one without gravity (no weight, no bound). Capped runs of 20 spheres: the threshold is
+// fixed before the first step.
+TEST(WeightRest, ADepositionAppliesTheWeightsBoundOnlyToABedHeldByItsWeight) {
+  auto result = [](double w_mJ, bool gravity) {
+    const nlohmann::json spec = api::normalize_job_spec(
+        {{"scene", "deposition"}, {"particles", {{"count", 20}, {"radius_um", 5.0}}},
+         {"material", {{"work_of_adhesion_mJ_m2", w_mJ}}}, {"model", {{"gravity", gravity}}},
+         {"deposition", {{"velocity_m_s", 0.5}, {"box_side_radii", 5}, {"max_sim_time_s", 1e-6}}}});
+    const RunOutcome out = run_job(spec, RunControl{});
+    EXPECT_EQ(out.status, RunStatus::succeeded) << out.error;
+    return out.result;
+  };
+  const double r = 5e-6, m = contact::Material{}.density_kg_m3 * sphere_volume(r);
+  const double fraction_bound_J = 1e-7 * 20 * 0.5 * m * 0.5 * 0.5;  // `standard`'s 1e-7 of the arrivals' energy
+  const nlohmann::json held = result(0.0, true), adhesive = result(30.0, true), weightless = result(0.0, false);
+  const contact::ContactModel hertz = contact::compose(contact::Material{.work_of_adhesion_J_m2 = 0.0}, {}, r, {});
+  EXPECT_EQ(held["rest_energy_basis"], "weight_overlap");
+  EXPECT_NEAR(held["rest_energy_threshold_J"].get<double>() /
+                  (20 * weight_rest_energy_J(hertz.sphere.hertz, hertz.sphere.geometry.mass_kg, m, 9.81)), 1.0, 1e-3);
+  EXPECT_LT(held["rest_energy_threshold_J"].get<double>(), 1e-3 * fraction_bound_J);
+  EXPECT_EQ(adhesive["rest_energy_basis"], "rest_energy_fraction");
+  EXPECT_NEAR(adhesive["rest_energy_threshold_J"].get<double>() / fraction_bound_J, 1.0, 1e-9);
+  EXPECT_EQ(weightless["rest_energy_basis"], "rest_energy_fraction");
+  EXPECT_NEAR(weightless["rest_energy_threshold_J"].get<double>() / fraction_bound_J, 1.0, 1e-9);
 }
 
 }  // namespace
