@@ -83,22 +83,73 @@ def used_time_step_factor(result):
     return (((result or {}).get("model") or {}).get("fidelity") or {}).get("time_step_factor")
 
 
-def frictionless_measured():
-    """Z of the frictionless campaign run with gap tolerances and its order, from its snapshot
-    (docs/data/reproduction/probes/frictionless_campaign_seed1_measured.json), where measured."""
-    path = os.path.join(DATA, "probes", "frictionless_campaign_seed1_measured.json")
+# The runs without adhesion stopped by the preset's energy fraction alone, before the weight's bound
+# of docs/physics.md (4.5) (2026-12-22); the same specs and seeds as `no_adhesion`.
+NO_ADHESION_BEFORE_WEIGHT_REST = "no_adhesion_before_2026_12_22_weight_rest"
+FRICTIONLESS = "frictionless: φ ≤ 0.645, Z = 6 ± 0.3"
+
+
+def frictionless_verdict(fl, before):
+    """The frictionless reference: the settled runs under the weight's bound, then what the same seeds
+    counted when the energy rule stopped them by the preset's fraction alone, and why (the probes)."""
+    history = ""
+    if before:
+        zb, zbse = mean_se([x["z"] for x in before])
+        history = (f". Before the weight's bound (`{NO_ADHESION_BEFORE_WEIGHT_REST}.jsonl`, the preset's 1e-7 of the "
+                   f"arrivals' energy alone) the same seeds counted Z = {pm(zb, zbse)}: those beds still rang by more than "
+                   "their contacts' overlaps" + frictionless_measured() + frictionless_rest_probe())
+    if not fl:
+        return FRICTIONLESS, "not established", "no settled frictionless run under the weight's bound yet" + history + frictionless_probe()
+    m, se = mean_se([x["phi"] for x in fl])
+    zm, zse = mean_se([x["z"] for x in fl])
+    held = sum(1 for x in fl if x["rest_basis"] == "weight_overlap")
+    evidence = (f"{len(fl)} run{'s' if len(fl) > 1 else ''}: φ = {pm(m, se)}, Z = {pm(zm, zse)}, ended by "
+                + ", ".join(f"{x['by']} at {x['sim_ms']:.1f} ms" for x in fl)
+                + f"; {held} of them with the energy rule held to the weight's bound (docs/physics.md (4.5))"
+                + history + frictionless_probe())
+    return FRICTIONLESS, "met" if m <= 0.645 and abs(zm - 6) <= 0.3 else "not met", evidence
+
+
+def gap_z(probe):
+    """Z by gap tolerance (r_p, as gap_z.py prints it) from a probe's lines: {"0": Z, "1e-06": Z, ...}."""
+    return {line.split(" r_p")[0].split("<= ")[1]: float(line.split("Z = ")[1]) for line in probe["z_with_gap_tolerance"]
+            if line.startswith("gap <=")}
+
+
+def probe(name):
+    path = os.path.join(DATA, "probes", name)
     if not os.path.exists(path):
-        return ""
+        return None
     with open(path) as f:
-        p = json.load(f)
-    near = [line.split(": ")[1] for line in p["z_with_gap_tolerance"] if line.startswith("gap <= 0.0001")]
-    _, _, q6, _, _ = order_figures(p["order"])
+        return json.load(f)
+
+
+def frictionless_measured():
+    """Z of seed 1's frictionless bed stopped by the preset's fraction, with gap tolerances, from its snapshot
+    (docs/data/reproduction/probes/frictionless_campaign_seed1_measured.json), where measured."""
+    p = probe("frictionless_campaign_seed1_measured.json")
+    if not p:
+        return ""
+    z = gap_z(p)
     overlaps = next(line for line in p["z_with_gap_tolerance"] if line.startswith("overlaps"))
     median_overlap = f"{-float(overlaps.split('median ')[1].split()[0]):.0e}".replace("e-0", "e-")
-    return (f". Seed 1 counted from its snapshot (`probes/frictionless_campaign_seed1_measured.json`): "
-            f"{near[0] if near else '?'} with gaps up to 1e-4 r_p (`gap_z.py`): the contacts its weight holds carry "
-            f"tens of pico-newtons (median overlap {median_overlap} r_p), and a bed still creeping opens some of them, "
-            f"so Z by overlaps undercounts an isostatic bed; it is amorphous (median local q6 {q6:.3f}, `order.py`)")
+    return (f". Seed 1 counted from its snapshot (`probes/frictionless_campaign_seed1_measured.json`, `gap_z.py`): "
+            f"Z {z['0']:.2f} by overlaps, {z['1e-06']:.2f}, {z['1e-05']:.2f} and {z['0.0001']:.2f} with gaps up to 1e-6, "
+            f"1e-5 and 1e-4 r_p: about 0.2 more per decade with no plateau, as contacts open and close in a bed that "
+            f"still swings by more than its median overlap ({median_overlap} r_p)")
+
+
+def frictionless_rest_probe():
+    """The frictionless bed of seed 1 held to 1e-10 of the arrivals' energy (probes/), where run."""
+    p, before = probe("frictionless_5um_rest1e-10.json"), probe("frictionless_campaign_seed1_measured.json")
+    if not p:
+        return ""
+    r, z = p["result"], gap_z(p)
+    _, _, q6, _, _ = order_figures(p["order"])
+    was = f" (against {gap_z(before)['1e-05'] - gap_z(before)['0']:.2f} before)" if before else ""
+    return (f". Held to 1e-10 (`probes/frictionless_5um_rest1e-10.json`), seed 1 came to rest at {r['sim_time_s'] * 1e3:.1f} ms "
+            f"with φ {r['phi']:.3f}, Z {r['z_mean']:.2f} and {r['n_rattlers']} rattlers; gaps up to 1e-5 r_p add "
+            f"{z['1e-05'] - z['0']:.2f}{was}, and it is amorphous (median local q6 {q6:.3f}, `order.py`)")
 
 
 def order_figures(lines):
@@ -129,19 +180,18 @@ def frictionless_probe():
            if x["spec"]["seed"] == p["spec"]["seed"] and x["spec"]["material"].get("friction_coefficient") == 0.0]
     at_cap = (f"It had φ {old[0]['result']['phi']:.3f} at the old {old[0]['result']['sim_time_cap_s'] * 1e3:.0f} ms cap and "
               if old else "It ")
-    return (f". A probe outside the campaign (seed 1 at the `standard` of 2026-12-18, s = 1, with an 80 ms cap, "
-            "`probes/frictionless_5um_cap80ms.json`) "
-            f"came to rest by the energy rule at {r['sim_time_s'] * 1e3:.0f} ms, {(r['sim_time_s'] - r['inlet']['insertion_time_s']) * 1e3:.0f} ms "
-            f"after the last arrival: φ {r['phi']:.3f}, Z {r['z_mean']:.2f} ({near[0].split(': ')[1] if near else '?'} counting "
-            f"gaps up to 1e-4 r_p, `gap_z.py`). {at_cap}crept on under gravity, above random close packing, into a crystal "
+    return (f". What longer creep does: seed 1 at the `standard` of 2026-12-18 (s = 1) with an 80 ms cap and the "
+            "preset's fraction alone (`probes/frictionless_5um_cap80ms.json`) "
+            f"came to rest at {r['sim_time_s'] * 1e3:.0f} ms, {(r['sim_time_s'] - r['inlet']['insertion_time_s']) * 1e3:.0f} ms "
+            f"after the last arrival, at φ {r['phi']:.3f}, Z {r['z_mean']:.2f} ({near[0].split(': ')[1] if near else '?'} counting "
+            f"gaps up to 1e-4 r_p). {at_cap}crept on under gravity into a crystal "
             f"(`order.py`): layers one (111) spacing apart from the floor up, {twelve} of the slab's {slab_n} spheres with 12 "
             f"neighbours within 1.1 d and a median local q6 of {q6:.2f} (FCC 0.575; an adhesive bed of the campaign, Ad 0.03: "
-            f"{twelve_adh or 'none'} with 12, q6 {q6_adh:.2f}), and the order is the same at every height (median q6 "
-            f"{band_lo:.2f}-{band_hi:.2f} in 3 r_p bands from the floor to the top), so it is not the floor's template alone. "
-            "Not met by this run: monodisperse frictionless spheres crept into a crystal when given the time to. Guesses, "
-            "untested: the periodic box of 10 diameters is commensurate with it, and the paper's bed was arrested before it "
-            "ordered (its floor and run length are in its SI, which we do not have). The probe is evidence beside the "
-            "verdict, not a campaign result")
+            f"{twelve_adh or 'none'} with 12, q6 {q6_adh:.2f}), the same at every height (median q6 "
+            f"{band_lo:.2f}-{band_hi:.2f} in 3 r_p bands). So the amorphous bed the stop rule takes is not the last state of "
+            "monodisperse frictionless spheres under gravity on a flat floor given tens of milliseconds more; whether the "
+            "paper's beds were stopped as early is in its SI, which we do not have (a guess, untested). The probe is "
+            "evidence beside the verdict, not a campaign result")
 
 
 def sticking_ratio(spec, result):
@@ -172,7 +222,8 @@ def row(rec):
             "g_eff": r.get("gravity_effect"), "phi": r.get("phi"), "phi_v": r.get("phi_voronoi"), "z": r.get("z_mean"),
             "settled": bool(r.get("settled")), "by": r.get("settled_by"), "preset": run_fidelity(s["fidelity"], r),
             "wall": r.get("wall_time_s"), "sim_ms": (r.get("sim_time_s") or 0) * 1e3, "valid": bool(r.get("analysis_valid")), "cdf": r.get("voronoi_cdf"),
-            "snapshot": r.get("snapshot"), "phi_bound": r.get("phi_fidelity_bound"), "z_bound": r.get("z_fidelity_bound")}
+            "snapshot": r.get("snapshot"), "phi_bound": r.get("phi_fidelity_bound"), "z_bound": r.get("z_fidelity_bound"),
+            "rest_basis": r.get("rest_energy_basis", "rest_energy_fraction")}
 
 
 def good(rows):
@@ -439,7 +490,7 @@ def collapse_check(runs):
                              "one near Ad 1)")
 
 
-def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=()):
+def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()):
     out = []
 
     def add(target, verdict, evidence):
@@ -537,18 +588,8 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=()):
         add("the sticking threshold, (E r_p / w)^(2/3), against Ad alone (5 µm, E 1e8 and 1e10)", "not established",
             "no settled run of the stiffness set yet")
     add(*collapse_check(g + [x for x in good(extra) if x["preset"] in CAMPAIGN_FIDELITIES]))
-    fl = good([x for x in refs if x["w"] == 0 and x["mu"] == 0])
-    if fl:
-        m, se = mean_se([x["phi"] for x in fl])
-        zm, zse = mean_se([x["z"] for x in fl])
-        add("frictionless: φ ≤ 0.645, Z = 6 ± 0.3", "met" if m <= 0.645 and abs(zm - 6) <= 0.3 else "not met",
-            f"{len(fl)} run{'s' if len(fl) > 1 else ''}: φ = {pm(m, se)}, Z = {pm(zm, zse)}, ended by "
-            + ", ".join(f"{x['by']} at {x['sim_ms']:.1f} ms" for x in fl)
-            + ". The energy rule ends such a bed at a quiet moment of a slow creep under gravity" + frictionless_measured()
-            + frictionless_probe())
-    else:
-        add("frictionless: φ ≤ 0.645, Z = 6 ± 0.3", "not established",
-            "no settled frictionless campaign run yet" + frictionless_probe())
+    add(*frictionless_verdict(good([x for x in refs if x["w"] == 0 and x["mu"] == 0]),
+                              good([x for x in refs_before if x["w"] == 0 and x["mu"] == 0])))
     b40 = good(box40)
     if b40:
         ev = []
@@ -624,7 +665,8 @@ def main():
             "fig3": fig3_svg(points_eos, eos, cdf_runs, os.path.join(DOCS, "reproduction_fig3.svg")),
             "fig1": fig1_svg(a.build, raw_fig1, os.path.join(DOCS, "reproduction_fig1.svg"))}
     checks = verdicts(camp, sets["convergence"], sets["no_adhesion"], sets["box40"], sets["stiffness"], bias,
-                      extra=sets["standard_beside_reference"] + sets["stiffness"])
+                      extra=sets["standard_beside_reference"] + sets["stiffness"],
+                      refs_before=[row(r) for r in load(NO_ADHESION_BEFORE_WEIGHT_REST)])
     write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks)
 
 
