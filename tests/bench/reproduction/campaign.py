@@ -123,6 +123,9 @@ def run_sets():
         for phi_in in (0.02, 0.01, 0.005, 0.0025):
             for ad in (10.0, 96.0):
                 conv.append(reduced(deposition(seed, 1.0, ad=ad, phi_in=phi_in)))
+    # At Ad 10 the three seeds left 0.005 below both its neighbours in Z (-0.07, then +0.07): seeds 4-6 at
+    # the default and the halving below it tell one rate's scatter from a trend.
+    conv += [reduced(deposition(seed, 1.0, ad=10.0, phi_in=phi_in)) for seed in (4, 5, 6) for phi_in in (0.01, 0.005)]
     sets["convergence"] = conv
     # The paper's fig. 1: U0 = 0.5, 2, 6 m/s at 1 um, and 1, 5, 10 um at 1 m/s (w = 30 mJ/m^2).
     sets["fig1"] = [reduced(deposition(1, 1.0, velocity=v)) for v in (0.5, 2.0, 6.0)] + \

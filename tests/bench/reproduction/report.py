@@ -277,6 +277,33 @@ def convergence(rows):
     return table, decisions
 
 
+def convergence_text(ad, chosen, table):
+    """What the rate study says at one Ad: converged by the rule, still short of seeds, or complete and not
+    converged, then with each halving's move and the default rate against the lowest rate run (± the
+    standard error of the difference), so a reader can tell a trend from one rate's scatter."""
+    if chosen:
+        return f"converged at φ_in = {chosen:g}."
+    rows = sorted(((q, st) for a, q, st in table if a == ad), reverse=True)
+    short = [q for q, (_, _, n, _) in rows if n < 3]
+    if short:
+        return (f"not converged yet: {len(short)} of {len(rows)} rates hold fewer than 3 settled seeds (a rate counts as "
+                "converged when it and every lower rate run hold 3 and each halving moves φ by < 0.01 and Z by < 0.05).")
+    def diff(a, b):
+        (pa, pa_se), (za, za_se), _, _ = a
+        (pb, pb_se), (zb, zb_se), _, _ = b
+        return (f"Δφ {pm(pb - pa, math.hypot(pa_se or 0, pb_se or 0))}, "
+                f"ΔZ {pm(zb - za, math.hypot(za_se or 0, zb_se or 0))}")
+    moves = "; ".join(f"{a:g} → {b:g}: {diff(sa, sb)}" for (a, sa), (b, sb) in zip(rows, rows[1:]))
+    default = dict(rows).get(0.01)
+    lowest_q, lowest = rows[-1]
+    against = (f" The default 0.01 against the lowest rate, {lowest_q:g}: {diff(default, lowest)}."
+               if default and lowest_q != 0.01 else "")
+    return (f"not converged by the rule (each halving, 3 seeds a rate: {moves}).{against} A move that reverses at the "
+            "next halving points at one rate's seed scatter rather than a trend in the rate (a guess until more seeds); telling them apart to the rule's "
+            "0.05 in Z takes more seeds than three (the standard error of a difference of two three-seed means is "
+            "0.01-0.04 here).")
+
+
 def convergence_svg(table, path):
     if not table:
         return False
@@ -721,11 +748,9 @@ def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks):
         for ad, q, ((pm_, pse), (zm, zse), n, nall) in conv_table:
             w(f"| {ad:g} | {q:g} | {n} / {nall} | {pm(pm_, pse)} | {pm(zm, zse)} |\n")
         for ad, c in conv_dec.items():
-            w(f"\nAd = {ad:g}: " + (f"converged at φ_in = {c:g}." if c else "not converged yet: a rate counts as converged "
-                                     "when it and every lower rate run hold 3 settled seeds and each halving moves φ by "
-                                     "< 0.01 and Z by < 0.05."))
-        w("\n\nThe default (`inlet_volume_fraction` 0.01) is provisional until both Ad have converged; the "
-          "campaign runs at it.\n\n")
+            w(f"\nAd = {ad:g}: " + convergence_text(ad, c, conv_table))
+        w("\n\nThe default (`inlet_volume_fraction` 0.01) is provisional until both Ad have converged by the rule; "
+          "the campaign runs at it.\n\n")
         if figs["convergence"]:
             w("![φ and Z against the arrival rate](reproduction_convergence.svg)\n\n")
         w("## Verdicts\n\n| the paper | verdict | evidence |\n|---|---|---|\n")
