@@ -6,6 +6,7 @@
 namespace adh {
 
 inline constexpr double kPi = std::numbers::pi;
+inline constexpr double kGravity_m_s2 = 9.81;  // g, docs/physics.md (4.4)
 
 // 6^(1/3) appears throughout the JKR law, docs/physics.md (2.1)-(2.2).
 inline const double kCbrt6 = std::cbrt(6.0);

@@ -23,7 +23,6 @@ using nlohmann::json;
 
 namespace {
 
-constexpr double kGravity_m_s2 = 9.81;
 constexpr std::uint64_t kSettleCheckInterval = 200;
 // Coasting (Simulation::coast): at most this many spheres in flight (their pairs are checked), a
 // flyer's centre at least kCoastEntryRadii radii above the bed's top centre to start and stepping
@@ -457,9 +456,9 @@ DepositionPlan plan_deposition(const json& spec, const Preflight& pre) {
   const json& d = spec["deposition"];
   // Default cap: the arrivals, three falls, kCapContactTimes of ringing, for the stop rule by
   // structure ten of its windows and, for a bed without adhesion under gravity, kCapGravityTimes.
-  const bool held_by_gravity_alone = g > 0.0 && !pre.model.flags.adhesion;
+  plan.held_by_gravity_alone = g > 0.0 && !pre.model.flags.adhesion;
   const double settle_s = kCapContactTimes * contact_time + 10.0 * plan.structure_window_s +
-                          (held_by_gravity_alone ? kCapGravityTimes * std::sqrt(pre.params.radius_m / g) : 0.0);
+                          (plan.held_by_gravity_alone ? kCapGravityTimes * std::sqrt(pre.params.radius_m / g) : 0.0);
   plan.sim_time_cap_s = d.contains("max_sim_time_s") ? d["max_sim_time_s"].get<double>()
                                                       : plan.insertion_time_s + 3.0 * h / u0 + settle_s;
   return plan;

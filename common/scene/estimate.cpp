@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/units.hpp"
 #include "scene/scenes.hpp"
 
 namespace adh::scene {
@@ -42,14 +43,26 @@ double thread_speedup(int threads, double particles) {
   return 1.0 + efficiency * (threads - 1);
 }
 
+// A bed without adhesion under gravity is gathered by its weight alone after its last arrival, on
+// the time scale √(r_p/g), until the energy rule's weight bound holds (docs/physics.md (4.5)). The
+// six paper-scale runs without adhesion (5 µm, U0 0.5 m/s, μ 0, 0.3 and 1, two seeds each) took 28 to
+// 59 of these after their last arrival, median 39 (docs/fidelity.md "Cost estimate").
+constexpr double kGravityGatherTimes = 40.0;
+
+// What an inlet run takes after its last arrival: a bed held by its weight alone, kGravityGatherTimes
+// √(r_p/g); any other, the column's settle time in falls through H plus the three windows of the
+// stop rule by structure.
+double settle_after_arrivals_s(const DepositionPlan& plan, const Preflight& pre, double fall_times) {
+  if (plan.held_by_gravity_alone) return kGravityGatherTimes * std::sqrt(pre.params.radius_m / kGravity_m_s2);
+  return fall_times * plan.fall_time_s + plan.structure_quiet_windows * plan.structure_window_s;
+}
+
 // An inlet run: the arrivals with the box filling up (N/2 spheres stepped on average), then the
-// last fall through H and the settling, taken as the column's settle time in falls plus the three
-// windows of the stop rule by structure, with all N stepped. Coasting over a bed at rest between
+// last fall through H and the settling, with all N stepped. Coasting over a bed at rest between
 // arrivals is not counted, so at low arrival rates this is an upper estimate.
-CostEstimate inlet_cost(const DepositionPlan& plan, double fall_times, double dt, double dt_finest, double rate) {
+CostEstimate inlet_cost(const DepositionPlan& plan, double settle_s, double dt, double dt_finest, double rate) {
   CostEstimate e;
   const double n = static_cast<double>(plan.particle_count);
-  const double settle_s = fall_times * plan.fall_time_s + plan.structure_quiet_windows * plan.structure_window_s;
   e.sim_time_s = std::min(plan.insertion_time_s + settle_s, plan.sim_time_cap_s);
   e.steps = std::ceil(e.sim_time_s / dt);
   const double filling_steps = std::min(e.steps, std::ceil(plan.insertion_time_s / dt));
@@ -57,7 +70,8 @@ CostEstimate inlet_cost(const DepositionPlan& plan, double fall_times, double dt
   e.wall_time_s = e.particle_steps / rate;
   e.max_wall_time_s = std::ceil(plan.sim_time_cap_s / dt_finest) * n / rate;
   e.basis = "inlet: " + three_digits(plan.insertion_time_s) + " s of arrivals (N/2 spheres on average), then " +
-            three_digits(settle_s) + " s to settle, at " + three_digits(rate) +
+            three_digits(settle_s) + (plan.held_by_gravity_alone ? " s for its weight to gather the bed" : " s to settle") +
+            ", at " + three_digits(rate) +
             " particle-steps/s (calibrated on the project's 2-core VM; coasting between arrivals not counted)";
   return e;
 }
@@ -88,7 +102,8 @@ CostEstimate with_adaptive_note(CostEstimate e, const TimeStep& t) {
 // calibrate a model; max_wall_time_s bounds it.
 constexpr double kAdaptiveEstimateCalibratedFromAd = 2.0;
 CostEstimate with_low_ad_caveat(CostEstimate e, const DepositionPlan& plan, const Preflight& pre) {
-  if (pre.time_step.adaptive_max_s > 0.0 && adhesion_number(pre.params, plan.velocity_m_s) < kAdaptiveEstimateCalibratedFromAd) {
+  if (pre.time_step.adaptive_max_s > 0.0 && !plan.held_by_gravity_alone &&
+      adhesion_number(pre.params, plan.velocity_m_s) < kAdaptiveEstimateCalibratedFromAd) {
     e.basis += "; below Ad " + three_digits(kAdaptiveEstimateCalibratedFromAd) +
                " with the adaptive step this is not calibrated and runs have taken 3x (Ad 1) to 50x (Ad 0.01) these "
                "steps (rebounds); max_wall_time_s bounds it";
@@ -104,7 +119,7 @@ CostEstimate deposition_cost(const json& spec, const Preflight& pre, int threads
   const double fall_times = settle_fall_times(pre.params.fidelity.stiffness_reduction);
   CostEstimate e;
   if (plan.inlet) {
-    e = inlet_cost(plan, fall_times, dt, dt_finest, rate);
+    e = inlet_cost(plan, settle_after_arrivals_s(plan, pre, fall_times), dt, dt_finest, rate);
   } else {
     e.sim_time_s = std::min(fall_times * plan.fall_time_s, plan.sim_time_cap_s);
     e.steps = std::ceil(e.sim_time_s / dt);

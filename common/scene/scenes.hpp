@@ -65,6 +65,7 @@ struct DepositionPlan {
   int structure_quiet_windows = 0;   // quiet windows that rule needs
   double gravity_effect_predicted = 0;  // √(1 + 2 g H / U0²) − 1 (a landing in a valley falls further), 0 without gravity
   double froude = 0;         // U0 / √(g H); infinite without gravity
+  bool held_by_gravity_alone = false;  // no adhesion, gravity on: only the weight gathers the bed
   double sim_time_cap_s = 0; // given, or the arrivals + 3 falls + 20000 contact times + 10 windows
 };
 DepositionPlan plan_deposition(const nlohmann::json& spec, const Preflight& pre);

@@ -19,7 +19,7 @@ SimulationSetup base_setup(const Preflight& pre, bool floor) {
   s.time_step_s = pre.time_step.dt_s;
   s.max_time_step_s = pre.time_step.adaptive_max_s;
   s.resolution_fraction = pre.time_step.resolution_fraction;
-  s.gravity_m_s2 = pre.params.gravity ? Vec3(0, 0, -9.81) : Vec3::Zero();
+  s.gravity_m_s2 = pre.params.gravity ? Vec3(0, 0, -kGravity_m_s2) : Vec3::Zero();
   s.floor = floor;
   return s;
 }

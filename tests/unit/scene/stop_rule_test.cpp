@@ -76,6 +76,28 @@ TEST(DepositionCap, ABedHeldByGravityAloneGetsGravitysSettlingTime) {
   EXPECT_NEAR(without_adhesion - weightless, 150.0 * gravity_time_s, 0.01 * gravity_time_s);
 }
 
+// The dry run's estimate for a bed held by its weight alone: after its last arrival, the time its weight
+// takes to gather it (40 √(r_p/g), the median of the measured runs, docs/fidelity.md "Cost estimate"), in
+// place of the settle time in falls through H that adhesive beds take and of the low-Ad caveat,
+// which is about rebounds.
+TEST(DepositionCap, TheEstimateGivesABedHeldByItsWeightGravitysGatheringTime) {
+  auto spec = [](double w_mJ) {
+    return api::normalize_job_spec({{"scene", "deposition"}, {"particles", {{"count", 1000}, {"radius_um", 5.0}}},
+                                    {"material", {{"work_of_adhesion_mJ_m2", w_mJ}}}, {"model", {{"gravity", true}}},
+                                    {"deposition", {{"velocity_m_s", 0.5}}}});
+  };
+  const nlohmann::json held = dry_run(spec(0.0), 1), adhesive = dry_run(spec(30.0), 1);
+  const double gather_s = 40.0 * std::sqrt(5e-6 / 9.81);
+  const double arrivals_s = plan_deposition(spec(0.0), preflight(spec(0.0))).insertion_time_s;
+  ASSERT_EQ(arrivals_s, plan_deposition(spec(30.0), preflight(spec(30.0))).insertion_time_s);
+  EXPECT_NEAR(held["estimate"]["sim_time_s"].get<double>(), arrivals_s + gather_s, 1e-9 * gather_s);
+  const std::string basis = held["estimate"]["basis"].get<std::string>();
+  EXPECT_NE(basis.find("for its weight to gather the bed"), std::string::npos) << basis;
+  EXPECT_EQ(basis.find("not calibrated"), std::string::npos) << basis;
+  EXPECT_NE(adhesive["estimate"]["basis"].get<std::string>().find("s to settle"), std::string::npos);
+  EXPECT_LT(adhesive["estimate"]["sim_time_s"].get<double>() - arrivals_s, 0.5 * gather_s);
+}
+
 // The bound is ½ m v² for the speed at which a sphere on a contact loaded by its weight swings by
 // 0.3 of the weight's overlap. Checked against Hertz's law directly, by bisection on F(δ) = m g and a
 // finite-difference stiffness (5 µm spheres of the default material: δ_w ≈ 2e-7 r_p), to 1e-6.
