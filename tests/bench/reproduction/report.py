@@ -188,10 +188,22 @@ def frictionless_probe():
             f"(`order.py`): layers one (111) spacing apart from the floor up, {twelve} of the slab's {slab_n} spheres with 12 "
             f"neighbours within 1.1 d and a median local q6 of {q6:.2f} (FCC 0.575; an adhesive bed of the campaign, Ad 0.03: "
             f"{twelve_adh or 'none'} with 12, q6 {q6_adh:.2f}), the same at every height (median q6 "
-            f"{band_lo:.2f}-{band_hi:.2f} in 3 r_p bands). So the amorphous bed the stop rule takes is not the last state of "
-            "monodisperse frictionless spheres under gravity on a flat floor given tens of milliseconds more; whether the "
-            "paper's beds were stopped as early is in its SI, which we do not have (a guess, untested). The probe is "
-            "evidence beside the verdict, not a campaign result")
+            f"{band_lo:.2f}-{band_hi:.2f} in 3 r_p bands). That bed stopped by the preset's fraction alone, at "
+            f"{r['kinetic_energy_J']:.1e} J{weight_bound_text(r['kinetic_energy_J'])}: it ordered while it still moved by "
+            "more than its weight's overlaps. The runs under the weight's bound came to rest amorphous (whether such a bed, "
+            "stepped on, stays as it is was not run). Whether every seed comes to rest before it orders (the probe is one "
+            "trajectory, at s = 1 where the campaign's runs have s = 2), and how the paper stopped its beds (its SI, which "
+            "we do not have), is not known. The probe is evidence beside the verdict, not a campaign result")
+
+
+def weight_bound_text(kinetic_energy_J):
+    """The probe's final kinetic energy against the weight's bound the campaign's frictionless runs rested under."""
+    bounds = [x["result"]["rest_energy_threshold_J"] for x in load("no_adhesion")
+              if x["result"].get("rest_energy_basis") == "weight_overlap"
+              and x["spec"]["material"].get("friction_coefficient") == 0.0]
+    if not bounds:
+        return ""
+    return f", {kinetic_energy_J / max(bounds):.0f} times the weight's bound ({max(bounds):.1e} J)"
 
 
 def sticking_ratio(spec, result):
@@ -214,7 +226,7 @@ def row(rec):
     """The figures of one run a table and a verdict need."""
     s, r = rec["spec"], rec["result"]
     d = s["deposition"]
-    return {"job": rec["job_id"], "seed": s["seed"], "r": s["particles"]["radius_um"], "n": s["particles"]["count"],
+    return {"job": rec["job_id"], "key": rec.get("key"), "seed": s["seed"], "r": s["particles"]["radius_um"], "n": s["particles"]["count"],
             "w": s["material"]["work_of_adhesion_mJ_m2"], "mu": s["material"].get("friction_coefficient", 0.3),
             "E": s["material"].get("youngs_modulus_Pa", 1e10), "box": d["box_side_radii"], "u_vc": sticking_ratio(s, r),
             "ad": r.get("ad"), "ad_eff": r.get("ad_effective"), "u0": r.get("velocity_m_s"),
@@ -224,6 +236,18 @@ def row(rec):
             "wall": r.get("wall_time_s"), "sim_ms": (r.get("sim_time_s") or 0) * 1e3, "valid": bool(r.get("analysis_valid")), "cdf": r.get("voronoi_cdf"),
             "snapshot": r.get("snapshot"), "phi_bound": r.get("phi_fidelity_bound"), "z_bound": r.get("z_fidelity_bound"),
             "rest_basis": r.get("rest_energy_basis", "rest_energy_fraction")}
+
+
+def unique(rows):
+    """Each run once: a set beside the campaign (e.g. `standard_beside_reference`) may hold the very runs the
+    campaign holds (the same spec, so the same key), and a run counted twice would weigh twice."""
+    seen, out = set(), []
+    for x in rows:
+        k = x.get("key") or id(x)
+        if k not in seen:
+            seen.add(k)
+            out.append(x)
+    return out
 
 
 def good(rows):
@@ -277,31 +301,50 @@ def convergence(rows):
     return table, decisions
 
 
+def rate_diff(a, b):
+    """b − a in φ and Z, ± the standard error of the difference, for two rates' (φ, Z, n, runs) statistics."""
+    (pa, pa_se), (za, za_se), _, _ = a
+    (pb, pb_se), (zb, zb_se), _, _ = b
+    return (f"Δφ {pm(pb - pa, math.hypot(pa_se or 0, pb_se or 0))}, "
+            f"ΔZ {pm(zb - za, math.hypot(za_se or 0, zb_se or 0))}")
+
+
+def halving_moves(rows):
+    return "; ".join(f"{a:g} → {b:g}: {rate_diff(sa, sb)}" for (a, sa), (b, sb) in zip(rows, rows[1:]))
+
+
 def convergence_text(ad, chosen, table):
     """What the rate study says at one Ad: converged by the rule, still short of seeds, or complete and not
     converged, then with each halving's move and the default rate against the lowest rate run (± the
     standard error of the difference), so a reader can tell a trend from one rate's scatter."""
-    if chosen:
-        return f"converged at φ_in = {chosen:g}."
     rows = sorted(((q, st) for a, q, st in table if a == ad), reverse=True)
+    if chosen:
+        return (f"converged at φ_in = {chosen:g} (each halving: {halving_moves(rows)}; the rule's bounds are 0.01 in φ "
+                "and 0.05 in Z on the means, ± the standard error of each difference).")
     short = [q for q, (_, _, n, _) in rows if n < 3]
     if short:
         return (f"not converged yet: {len(short)} of {len(rows)} rates hold fewer than 3 settled seeds (a rate counts as "
                 "converged when it and every lower rate run hold 3 and each halving moves φ by < 0.01 and Z by < 0.05).")
-    def diff(a, b):
-        (pa, pa_se), (za, za_se), _, _ = a
-        (pb, pb_se), (zb, zb_se), _, _ = b
-        return (f"Δφ {pm(pb - pa, math.hypot(pa_se or 0, pb_se or 0))}, "
-                f"ΔZ {pm(zb - za, math.hypot(za_se or 0, zb_se or 0))}")
-    moves = "; ".join(f"{a:g} → {b:g}: {diff(sa, sb)}" for (a, sa), (b, sb) in zip(rows, rows[1:]))
+    moves = halving_moves(rows)
     default = dict(rows).get(0.01)
     lowest_q, lowest = rows[-1]
-    against = (f" The default 0.01 against the lowest rate, {lowest_q:g}: {diff(default, lowest)}."
+    against = (f" The default 0.01 against the lowest rate, {lowest_q:g}: {rate_diff(default, lowest)}."
                if default and lowest_q != 0.01 else "")
-    return (f"not converged by the rule (each halving, 3 seeds a rate: {moves}).{against} A move that reverses at the "
+    return (f"not converged by the rule (each halving, at least 3 seeds a rate: {moves}).{against} A move that reverses at the "
             "next halving points at one rate's seed scatter rather than a trend in the rate (a guess until more seeds); telling them apart to the rule's "
             "0.05 in Z takes more seeds than three (the standard error of a difference of two three-seed means is "
             "0.01-0.04 here).")
+
+
+def default_rate_text(decisions, default=0.01):
+    """Whether the default arrival rate stands on the study: converged by the rule at every Ad studied, at the
+    default or a higher rate (so the default, a halving further, is inside the converged range)."""
+    if decisions and all(c is not None and c >= default for c in decisions.values()):
+        where = ", ".join(f"Ad {ad:g} from φ_in = {c:g}" for ad, c in decisions.items())
+        return (f"The default (`inlet_volume_fraction` {default:g}) is converged by the rule at both Ad ({where}): "
+                "the campaign runs at it.")
+    return (f"The default (`inlet_volume_fraction` {default:g}) is provisional until both Ad have converged by the "
+            "rule at it or above; the campaign runs at it.")
 
 
 def convergence_svg(table, path):
@@ -614,7 +657,7 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
     else:
         add("the sticking threshold, (E r_p / w)^(2/3), against Ad alone (5 µm, E 1e8 and 1e10)", "not established",
             "no settled run of the stiffness set yet")
-    add(*collapse_check(g + [x for x in good(extra) if x["preset"] in CAMPAIGN_FIDELITIES]))
+    add(*collapse_check(unique(g + [x for x in good(extra) if x["preset"] in CAMPAIGN_FIDELITIES])))
     add(*frictionless_verdict(good([x for x in refs if x["w"] == 0 and x["mu"] == 0]),
                               good([x for x in refs_before if x["w"] == 0 and x["mu"] == 0])))
     b40 = good(box40)
@@ -686,8 +729,8 @@ def main():
     eos = eos_report(a.build, points_eos, cdf_runs)
     figs = {"convergence": convergence_svg(conv_table, os.path.join(DOCS, "reproduction_convergence.svg")),
             "fig2": fig2_svg(camp + sets["no_adhesion"], os.path.join(DOCS, "reproduction_fig2.svg")),
-            "sticking": sticking_svg(camp + [x for x in sets["standard_beside_reference"] + sets["stiffness"]
-                                             if x["preset"] in CAMPAIGN_FIDELITIES],
+            "sticking": sticking_svg(unique(camp + [x for x in sets["standard_beside_reference"] + sets["stiffness"]
+                                                    if x["preset"] in CAMPAIGN_FIDELITIES]),
                                      os.path.join(DOCS, "reproduction_sticking.svg")),
             "fig3": fig3_svg(points_eos, eos, cdf_runs, os.path.join(DOCS, "reproduction_fig3.svg")),
             "fig1": fig1_svg(a.build, raw_fig1, os.path.join(DOCS, "reproduction_fig1.svg"))}
@@ -744,13 +787,13 @@ def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks):
         w("\n## Arrival rate: the convergence study\n\n")
         w("φ_in = rate · V0 / (U0 L²), the solid fraction of the incoming stream. At Ad = 10 and 96 (r_p = 1 µm, "
           "w = 30 mJ/m²) the rate is halved from φ_in = 0.02 until φ moves by less than 0.01 and Z by less "
-          "than 0.05 (3 seeds each).\n\n| Ad | φ_in | settled / runs | φ | Z |\n|---|---|---|---|---|\n")
+          "than 0.05 (at least 3 seeds a rate; at Ad 10, where three left the halving from 0.01 to 0.005 open, six "
+          "at those two rates).\n\n| Ad | φ_in | settled / runs | φ | Z |\n|---|---|---|---|---|\n")
         for ad, q, ((pm_, pse), (zm, zse), n, nall) in conv_table:
             w(f"| {ad:g} | {q:g} | {n} / {nall} | {pm(pm_, pse)} | {pm(zm, zse)} |\n")
         for ad, c in conv_dec.items():
             w(f"\nAd = {ad:g}: " + convergence_text(ad, c, conv_table))
-        w("\n\nThe default (`inlet_volume_fraction` 0.01) is provisional until both Ad have converged by the rule; "
-          "the campaign runs at it.\n\n")
+        w("\n\n" + default_rate_text(conv_dec) + "\n\n")
         if figs["convergence"]:
             w("![φ and Z against the arrival rate](reproduction_convergence.svg)\n\n")
         w("## Verdicts\n\n| the paper | verdict | evidence |\n|---|---|---|\n")
