@@ -524,6 +524,40 @@ def interpolate_log(points, x):
     return None
 
 
+def similarity_check(runs):
+    """A check of the engine, not a claim of the paper's: with ρ, E and the other material constants fixed, a
+    run's dimensionless groups are Ad, E r_p / w and ρ U0² / E = w / (2 Ad r_p E), so two runs of equal Ad
+    and equal r_p / w (5 µm at w 15 and 10 µm at w 30) are one experiment in other units, up to gravity
+    (below 3 % of the impact speed in both, or off). Their φ and Z must agree within the seed scatter."""
+    target = "check: equal Ad and r_p / w (one experiment in other units) agree within the seed scatter"
+    groups = {}
+    for x in runs:
+        if x["ad"] and x["w"]:
+            groups.setdefault((x["ad"], round(x["r"] / x["w"], 6), x["E"]), {}).setdefault((x["r"], x["w"]), []).append(x)
+    rows = []
+    for (ad, _, _), by in sorted(groups.items()):
+        if len(by) < 2:
+            continue
+        stats = {k: (mean_se([x["phi"] for x in v]), mean_se([x["z"] for x in v]), len(v)) for k, v in sorted(by.items())}
+        (a, sa), (b, sb) = list(stats.items())[:2]
+        rows.append((ad, a, sa, b, sb))
+    if not rows:
+        return target, "not established", "no Ad yet with two (r_p, w) of equal r_p / w settled"
+    ev, worst_phi, worst_z = [], 0.0, 0.0
+    for ad, a, ((pa, _), (za, _), na), b, ((pb, _), (zb, _), nb) in rows:
+        worst_phi, worst_z = max(worst_phi, abs(pa - pb)), max(worst_z, abs(za - zb))
+        ev.append(f"Ad {ad:g}: {a[0]:g} µm w {a[1]:g} φ {pa:.3f}, Z {za:.2f} ({na}) against {b[0]:g} µm w {b[1]:g} "
+                  f"φ {pb:.3f}, Z {zb:.2f} ({nb})")
+    scatter = [statistics.stdev([x["phi"] for x in v]) for by in groups.values() if len(by) >= 2
+               for v in by.values() if len(v) >= 2]
+    sd = statistics.fmean(scatter) if scatter else None
+    bound = 3.0 * sd if sd else 0.03
+    verdict = ("consistent" if worst_phi <= bound else "inconsistent") + \
+              f": largest |Δφ| {worst_phi:.3f}, |ΔZ| {worst_z:.2f} over {len(rows)} Ad" + \
+              (f" (seed sd of φ {sd:.3f}; bound 3 sd)" if sd else " (bound 0.03: no group with two seeds)")
+    return target, verdict, "; ".join(ev)
+
+
 def collapse_check(runs):
     """Do runs of other radii (and w) fall on the 1 um, w = 30 curve at equal Ad, or at equal U0/v_c?
     Each such run with Ad > 1 against that curve interpolated (in log) at its Ad and at its U0/v_c."""
@@ -658,6 +692,7 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
         add("the sticking threshold, (E r_p / w)^(2/3), against Ad alone (5 µm, E 1e8 and 1e10)", "not established",
             "no settled run of the stiffness set yet")
     add(*collapse_check(unique(g + [x for x in good(extra) if x["preset"] in CAMPAIGN_FIDELITIES])))
+    add(*similarity_check(g))
     add(*frictionless_verdict(good([x for x in refs if x["w"] == 0 and x["mu"] == 0]),
                               good([x for x in refs_before if x["w"] == 0 and x["mu"] == 0])))
     b40 = good(box40)
