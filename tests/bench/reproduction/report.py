@@ -538,16 +538,17 @@ def similarity_check(runs):
     for (ad, _, _), by in sorted(groups.items()):
         if len(by) < 2:
             continue
-        stats = {k: (mean_se([x["phi"] for x in v]), mean_se([x["z"] for x in v]), len(v)) for k, v in sorted(by.items())}
-        (a, sa), (b, sb) = list(stats.items())[:2]
-        rows.append((ad, a, sa, b, sb))
+        # Every (r_p, w) of the group: its mean φ and Z and its seed count.
+        rows.append((ad, [(k, mean_se([x["phi"] for x in v])[0], mean_se([x["z"] for x in v])[0], len(v))
+                          for k, v in sorted(by.items())]))
     if not rows:
         return target, "not established", "no Ad yet with two (r_p, w) of equal r_p / w settled"
     ev, worst_phi, worst_z = [], 0.0, 0.0
-    for ad, a, ((pa, _), (za, _), na), b, ((pb, _), (zb, _), nb) in rows:
-        worst_phi, worst_z = max(worst_phi, abs(pa - pb)), max(worst_z, abs(za - zb))
-        ev.append(f"Ad {ad:g}: {a[0]:g} µm w {a[1]:g} φ {pa:.3f}, Z {za:.2f} ({na}) against {b[0]:g} µm w {b[1]:g} "
-                  f"φ {pb:.3f}, Z {zb:.2f} ({nb})")
+    for ad, members in rows:
+        phis, zs = [m[1] for m in members], [m[2] for m in members]
+        worst_phi, worst_z = max(worst_phi, max(phis) - min(phis)), max(worst_z, max(zs) - min(zs))
+        ev.append(f"Ad {ad:g}: " + " against ".join(f"{k[0]:g} µm w {k[1]:g} φ {p:.3f}, Z {z:.2f} ({n})"
+                                                    for k, p, z, n in members))
     scatter = [statistics.stdev([x["phi"] for x in v]) for by in groups.values() if len(by) >= 2
                for v in by.values() if len(v) >= 2]
     sd = statistics.fmean(scatter) if scatter else None
