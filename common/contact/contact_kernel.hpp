@@ -53,7 +53,8 @@ struct ContactEvaluator {
   }
 
   // The normal role at overlap δ of a contact that exists.
-  [[gnu::always_inline]] static NormalEval normal(const PairCoefficients& c, ContactHistory& h, double delta) {
+  template <class H, class S>
+  [[gnu::always_inline]] static NormalEvalOf<S> normal(const PairCoefficients& c, H& h, S delta) {
     return Normal::evaluate(c, h, delta);
   }
 
@@ -61,20 +62,21 @@ struct ContactEvaluator {
   // lengths (2.8); two of them (sliding and rolling) share one division and one root. The springs
   // are gathered as references, not through an array of pointers: with the pointers GCC kept the
   // spring's last component in memory from one contact evaluation to the next.
-  [[gnu::always_inline]] static void carry_springs(ContactHistory& h, const Vec3& n) {
+  template <class H, class V>
+  [[gnu::always_inline]] static void carry_springs(H& h, const V& n) {
     if constexpr (kVectorSprings > 0) {
       std::apply([&n](auto&... xi) { project_springs(n, xi...); }, std::tuple_cat(spring_of<Loads>(h)...));
     }
   }
 
   // A load role's vector spring as a one-element tuple of a reference, none for a role without one.
-  template <class Load>
-  [[gnu::always_inline]] static auto spring_of(ContactHistory& h) {
-    if constexpr (Load::kVectorSpring) return std::tuple<Vec3&>(*Load::vector_spring(h));
+  template <class Load, class H>
+  [[gnu::always_inline]] static auto spring_of(H& h) {
+    if constexpr (Load::kVectorSpring) return std::tie(*Load::vector_spring(h));
     else return std::tuple<>();
   }
-  template <class... Springs>
-  [[gnu::always_inline]] static void project_springs(const Vec3& n, Springs&... xi) {
+  template <class V, class... Springs>
+  [[gnu::always_inline]] static void project_springs(const V& n, Springs&... xi) {
     if constexpr (sizeof...(Springs) == 2) project_keep_length(xi..., n);
     else (project_keep_length(xi, n), ...);
   }
@@ -82,20 +84,23 @@ struct ContactEvaluator {
   // The load of a contact that exists, from its normal role's result `ne` at k.overlap_m, with
   // its springs already carried to n: the normal force with its damping, then each load role's
   // share in the list's order.
-  [[gnu::always_inline]] static void apply(const PairCoefficients& c, ContactHistory& h, const PairKinematics& k,
-                                           const NormalEval& ne, double dt, PairLoad& load) {
-    const Vec3& n = k.normal;
-    const double a = ne.contact_radius_m;
-    const double vn = k.velocity_m_s.dot(n);
-    const double eta = Damping::eta(c, ne);  // η_N = η_T, (2.4)-(2.5)
+  // One contact (Vec3, ContactHistory) or four (LaneVec3, LaneSprings): the same source.
+  template <class V, class H>
+  [[gnu::always_inline]] static void apply(const PairCoefficients& c, H& h, const PairKinematicsOf<V>& k,
+                                           const NormalEvalOf<ScalarOf<V>>& ne, double dt, PairLoadOf<V>& load) {
+    using S = ScalarOf<V>;
+    const V& n = k.normal;
+    const S a = ne.contact_radius_m;
+    const S vn = k.velocity_m_s.dot(n);
+    const S eta = Damping::eta(c, ne);  // η_N = η_T, (2.4)-(2.5)
 
-    load = PairLoad{};
+    load = PairLoadOf<V>{};
     load.normal_elastic_N = ne.force_N;
     load.contact_radius_m = a;
     load.force_i = (ne.force_N - eta * vn) * n;
 
     if constexpr (sizeof...(Loads) > 0) {
-      ContactState state{k, h, ne, vn, eta, dt};
+      ContactStateOf<V, H> state{k, h, ne, vn, eta, dt};
       if constexpr (kNeedsSlidingLimit) {
         state.tangential_stiffness_N_m = c.sliding.stiffness(a);
         state.sliding_limit_N = c.sliding.limit(ne.force_N, c.limit_pull_off_N);

@@ -33,7 +33,10 @@ struct NormalDamping {
   }
 
   // η_N for a contact of radius a, from √a; shared with the tangential roles (η_T = η_N).
-  double coefficient_from_sqrt_radius(double sqrt_contact_radius) const { return eta_per_sqrt_radius * sqrt_contact_radius; }
+  template <class S>
+  S coefficient_from_sqrt_radius(S sqrt_contact_radius) const {
+    return eta_per_sqrt_radius * sqrt_contact_radius;
+  }
 };
 
 namespace roles {
@@ -41,8 +44,8 @@ namespace roles {
 struct Damping {
   static constexpr const char* kName = "damping";
   static bool chosen(const ModelFlags& f) { return f.damping; }
-  template <class Pair>
-  static double eta(const Pair& c, const NormalEval& ne) {
+  template <class Pair, class S>
+  static S eta(const Pair& c, const NormalEvalOf<S>& ne) {
     return c.damping.coefficient_from_sqrt_radius(ne.sqrt_contact_radius);
   }
 };

@@ -1,6 +1,7 @@
 #pragma once
 // Per-contact history, docs/physics.md (2.8): displacements, not forces, so that the stiffnesses can
 // follow a(δ) from step to step.
+#include "core/lanes.hpp"
 #include "core/vec.hpp"
 
 namespace adh::contact {
@@ -28,34 +29,42 @@ struct ContactRecord {
 };
 
 // Rotates a tangential spring into the plane normal to the current n keeping its length,
-// so a contact that turns as a whole carries its stored displacement with it (2.8).
-inline void project_keep_length(Vec3& xi, const Vec3& n) {
-  const double len2 = xi.squaredNorm();
-  if (len2 == 0.0) return;
-  xi -= xi.dot(n) * n;
-  const double proj2 = xi.squaredNorm();
-  if (proj2 > 0.0) xi *= std::sqrt(len2 / proj2);
+// so a contact that turns as a whole carries its stored displacement with it (2.8). One spring
+// (Vec3) or four (LaneVec3, core/lanes.hpp): a spring at rest or along n is left as it is.
+template <class V>
+[[gnu::always_inline]] inline void project_keep_length(V& xi, const V& n) {
+  using S = ScalarOf<V>;
+  using std::sqrt;
+  const S len2 = xi.squaredNorm();
+  xi -= V(xi.dot(n) * n);
+  const S proj2 = xi.squaredNorm();
+  const auto turned = proj2 > 0.0;
+  if (any(turned)) xi *= select(turned, S(sqrt(len2 / proj2)), S(1.0));
 }
 
 // Both tangential springs of a contact rotated at once, the same result as two calls of
-// project_keep_length to round-off: the two length ratios share one division and their square
-// roots one two-lane instruction (roots and divisions are what a contact's time goes to).
-inline void project_keep_length(Vec3& a, Vec3& b, const Vec3& n) {
-  const double len2_a = a.squaredNorm(), len2_b = b.squaredNorm();
-  a -= a.dot(n) * n;
-  b -= b.dot(n) * n;
-  const double proj2_a = a.squaredNorm(), proj2_b = b.squaredNorm();
-  const double product = proj2_a * proj2_b;
+// project_keep_length to round-off: the two length ratios share one division (roots and
+// divisions are what a contact's time goes to).
+template <class V>
+[[gnu::always_inline]] inline void project_keep_length(V& a, V& b, const V& n) {
+  using S = ScalarOf<V>;
+  using std::sqrt;
+  const S len2_a = a.squaredNorm(), len2_b = b.squaredNorm();
+  a -= V(a.dot(n) * n);
+  b -= V(b.dot(n) * n);
+  const S proj2_a = a.squaredNorm(), proj2_b = b.squaredNorm();
+  const S product = proj2_a * proj2_b;
+  const S inv = 1.0 / product;
+  S scale_a = sqrt(len2_a * proj2_b * inv), scale_b = sqrt(len2_b * proj2_a * inv);
   // A spring at rest or along n, or lengths whose product would leave the normal range: one by one.
-  if (!(product > 1e-280 && product < 1e280)) {
-    if (proj2_a > 0.0) a *= std::sqrt(len2_a / proj2_a);
-    if (proj2_b > 0.0) b *= std::sqrt(len2_b / proj2_b);
-    return;
+  const auto apart = !(product > 1e-280 && product < 1e280);
+  if (any(apart)) {
+    const auto turned_a = proj2_a > 0.0, turned_b = proj2_b > 0.0;
+    scale_a = select(apart, select(turned_a, S(sqrt(len2_a / proj2_a)), S(1.0)), scale_a);
+    scale_b = select(apart, select(turned_b, S(sqrt(len2_b / proj2_b)), S(1.0)), scale_b);
   }
-  const double inv = 1.0 / product;
-  const Eigen::Array2d scale = (Eigen::Array2d(len2_a * proj2_b, len2_b * proj2_a) * inv).sqrt();
-  a *= scale[0];
-  b *= scale[1];
+  a *= scale_a;
+  b *= scale_b;
 }
 
 }  // namespace adh::contact

@@ -17,10 +17,13 @@ struct HertzNormal {
   }
   bool makes_contact(double overlap_m) const { return overlap_m > 0.0; }
   bool breaks_contact(double overlap_m) const { return overlap_m <= 0.0; }
-  NormalEval evaluate(double overlap_m) const {
-    const double root = std::sqrt(std::max(overlap_m, 0.0));
-    const double a = std::sqrt(radius_m) * root;
-    return {stiffness_N_m32 * overlap_m * root, a, std::sqrt(a)};
+  template <class S>
+  NormalEvalOf<S> evaluate(S overlap_m) const {
+    using std::max;
+    using std::sqrt;
+    const S root = sqrt(max(overlap_m, S(0.0)));
+    const S a = std::sqrt(radius_m) * root;
+    return {stiffness_N_m32 * overlap_m * root, a, sqrt(a)};
   }
 };
 
@@ -37,8 +40,8 @@ struct Hertz {
   static bool breaks_contact(const Pair& c, double overlap_m) {
     return c.hertz.breaks_contact(overlap_m);
   }
-  template <class Pair>
-  static NormalEval evaluate(const Pair& c, ContactHistory&, double overlap_m) {
+  template <class Pair, class H, class S>
+  static NormalEvalOf<S> evaluate(const Pair& c, H&, S overlap_m) {
     return c.hertz.evaluate(overlap_m);
   }
 };

@@ -29,6 +29,13 @@ double jkr_contact_ratio_newton(double overlap_ratio);
 inline double jkr_force_ratio(double A) { return 4.0 * A * A * A - 4.0 * A * std::sqrt(A); }
 inline double jkr_overlap_ratio(double A) { return kCbrt6 * (2.0 * A * A - 4.0 / 3.0 * std::sqrt(A)); }
 
+// The warm iteration's bounds: it runs only above kJkrHalleyFloor (above separation's
+// s = 6^(-1/3) = 0.5503), and stops once a Halley step is below kJkrLastStep of s (a Newton
+// step, taken where Halley's would be unsafe, below kJkrLastNewtonStep).
+inline constexpr double kJkrHalleyFloor = 0.6;
+inline constexpr double kJkrLastStep = 4e-6;
+inline constexpr double kJkrLastNewtonStep = 3e-8;
+
 // s = √A warm-started from the previous step's root: overlaps change little per step, so Halley's
 // iteration on f(s) = 2s⁴ - (4/3)s - q (f' = 8s³ - 4/3, f'' = 24s²; cubic convergence, one
 // division an iteration like Newton's) reaches round-off in one iteration for a bed at rest and
@@ -44,13 +51,10 @@ inline double jkr_overlap_ratio(double A) { return kCbrt6 * (2.0 * A * A - 4.0 /
 // three contacts in four took two iterations from the hint alone and take one from the
 // extrapolated start. The trend is updated too, and zero where the closed form was used.
 inline double jkr_sqrt_contact_ratio_warm(double overlap_ratio, double& s_hint, double& s_trend) {
-  constexpr double kHalleyFloor = 0.6;  // above separation's s = 6^(-1/3) = 0.5503
-  constexpr double kLastStep = 4e-6;
-  constexpr double kLastNewtonStep = 3e-8;
-  if (s_hint > kHalleyFloor) {
+  if (s_hint > kJkrHalleyFloor) {
     const double q = std::max(overlap_ratio, -1.0) * kInvCbrt6;
     const double start = s_hint + s_trend;
-    double s = start > kHalleyFloor ? start : s_hint;
+    double s = start > kJkrHalleyFloor ? start : s_hint;
     for (int it = 0; it < 4; ++it) {
       const double s2 = s * s;
       const double f = 2.0 * s2 * s2 - 4.0 / 3.0 * s - q;
@@ -61,9 +65,9 @@ inline double jkr_sqrt_contact_ratio_warm(double overlap_ratio, double& s_hint, 
       const bool use_halley = halley > 0.5 * fp2;
       const double step = use_halley ? f * fp / halley : f / fp;
       s -= step;
-      if (!(s > kHalleyFloor)) break;  // left the range where the iteration is safe (or NaN)
+      if (!(s > kJkrHalleyFloor)) break;  // left the range where the iteration is safe (or NaN)
       // After a Newton step the error is below 11 h², so it has to be smaller to stop.
-      if (std::abs(step) <= (use_halley ? kLastStep : kLastNewtonStep) * s) {
+      if (std::abs(step) <= (use_halley ? kJkrLastStep : kJkrLastNewtonStep) * s) {
         s_trend = s - s_hint;
         s_hint = s;
         return s;
@@ -72,6 +76,41 @@ inline double jkr_sqrt_contact_ratio_warm(double overlap_ratio, double& s_hint, 
   }
   s_trend = 0.0;
   s_hint = std::sqrt(jkr_contact_ratio(overlap_ratio));
+  return s_hint;
+}
+
+// Four contacts' roots at once: each lane takes the turns the one-contact iteration above takes
+// and stops where it would (one division a turn for all four); a lane that leaves the safe range
+// or does not settle in four turns takes the closed form, as there.
+inline Lanes jkr_sqrt_contact_ratio_warm(const Lanes& overlap_ratio, Lanes& s_hint, Lanes& s_trend) {
+  const Lanes q = std::experimental::max(overlap_ratio, Lanes(-1.0)) * kInvCbrt6;
+  const Lanes start = s_hint + s_trend;
+  Lanes s = select(start > kJkrHalleyFloor, start, s_hint);
+  LaneMask running = s_hint > kJkrHalleyFloor, settled(false);
+  for (int it = 0; it < 4 && any(running); ++it) {
+    const Lanes s2 = s * s;
+    const Lanes f = 2.0 * s2 * s2 - 4.0 / 3.0 * s - q;
+    const Lanes fp = 8.0 * s2 * s - 4.0 / 3.0;
+    const Lanes fp2 = fp * fp, halley = fp2 - 12.0 * s2 * f;
+    const LaneMask use_halley = halley > 0.5 * fp2;
+    // f f' / halley or f / f': one division (f times 1 is f).
+    const Lanes step = f * select(use_halley, fp, Lanes(1.0)) / select(use_halley, halley, fp);
+    std::experimental::where(running, s) = s - step;
+    const LaneMask in_range = s > kJkrHalleyFloor;
+    const Lanes last = select(use_halley, Lanes(kJkrLastStep), Lanes(kJkrLastNewtonStep));
+    const LaneMask now = running && in_range && std::experimental::abs(step) <= last * s;
+    settled = settled || now;
+    running = running && in_range && !now;
+  }
+  std::experimental::where(settled, s_trend) = s - s_hint;
+  std::experimental::where(settled, s_hint) = s;
+  if (!std::experimental::all_of(settled)) {
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      if (settled[l]) continue;
+      s_trend[l] = 0.0;
+      s_hint[l] = std::sqrt(jkr_contact_ratio(overlap_ratio[l]));
+    }
+  }
   return s_hint;
 }
 
@@ -96,12 +135,15 @@ struct JkrNormal {
     return from_root(std::sqrt(jkr_contact_ratio(overlap_m / s.critical_overlap_m)));
   }
   // The engine's path: from the contact's last root and its trend (ContactHistory::jkr_root).
-  NormalEval evaluate(double overlap_m, double& root_hint, double& root_trend) const {
+  // One contact (double) or four (Lanes).
+  template <class S>
+  NormalEvalOf<S> evaluate(S overlap_m, S& root_hint, S& root_trend) const {
     return from_root(jkr_sqrt_contact_ratio_warm(overlap_m * s.inv_critical_overlap, root_hint, root_trend));
   }
   // docs/physics.md (2.2) from s = √A: F/F_C = 4A³ - 4A s, a = A a0, √a = s √a0, with no root taken.
-  NormalEval from_root(double root) const {
-    const double A = root * root;
+  template <class S>
+  NormalEvalOf<S> from_root(S root) const {
+    const S A = root * root;
     return {s.pull_off_force_N * (4.0 * A * A * A - 4.0 * A * root), A * s.zero_load_radius_m,
             root * s.sqrt_zero_load_radius};
   }
@@ -120,8 +162,8 @@ struct Jkr {
   static bool breaks_contact(const Pair& c, double overlap_m) {
     return c.jkr.breaks_contact(overlap_m);
   }
-  template <class Pair>
-  static NormalEval evaluate(const Pair& c, ContactHistory& h, double overlap_m) {
+  template <class Pair, class H, class S>
+  static NormalEvalOf<S> evaluate(const Pair& c, H& h, S overlap_m) {
     return c.jkr.evaluate(overlap_m, h.jkr_root, h.jkr_root_trend);
   }
 };

@@ -19,7 +19,10 @@ struct RollingRole {
   double stiffness_per_a32 = 0;     // 4 F_C / a0^(3/2): k_R = this · (√a)³, derived once by compose
 
   void derive() { stiffness_per_a32 = 4.0 * limit_pull_off_N / (zero_load_radius_m * std::sqrt(zero_load_radius_m)); }
-  double stiffness_from_sqrt_radius(double sqrt_a) const { return stiffness_per_a32 * sqrt_a * sqrt_a * sqrt_a; }
+  template <class S>
+  S stiffness_from_sqrt_radius(S sqrt_a) const {
+    return stiffness_per_a32 * sqrt_a * sqrt_a * sqrt_a;
+  }
 
   double stiffness(double a_m) const {
     const double A = a_m / zero_load_radius_m;
@@ -30,7 +33,8 @@ struct RollingRole {
   Vec3 moment(Vec3& xi, const Vec3& rolling_velocity_m_s, double a_m, double eta_N, double dt) const {
     return moment_at_stiffness(xi, rolling_velocity_m_s, stiffness(a_m), eta_N, dt);
   }
-  Vec3 moment_at_stiffness(Vec3& xi, const Vec3& rolling_velocity_m_s, double k, double eta_N, double dt) const {
+  template <class V, class S>
+  V moment_at_stiffness(V& xi, const V& rolling_velocity_m_s, S k, S eta_N, double dt) const {
     return spring_dashpot_slider(xi, rolling_velocity_m_s, k, damping_factor * eta_N * radius_m,
                                  k * critical_angle_rad * radius_m, dt);
   }
@@ -43,14 +47,19 @@ struct Rolling {
   static constexpr bool kNeedsSlidingLimit = false;
   static constexpr bool kVectorSpring = true;
   static bool chosen(const ModelFlags& f) { return f.rolling; }
-  static Vec3* vector_spring(ContactHistory& h) { return &h.rolling_m; }
-  template <class Pair>
-  [[gnu::always_inline]] static void apply(const Pair& c, const ContactState& s, PairLoad& load) {
-    const Vec3& n = s.k.normal;
-    const Vec3 v_roll = c.rolling.radius_m * s.k.spin_rel_rad_s.cross(n);
-    const Vec3 mr = c.rolling.moment_at_stiffness(s.h.rolling_m, v_roll,
-                                                  c.rolling.stiffness_from_sqrt_radius(s.ne.sqrt_contact_radius), s.eta, s.dt_s);
-    const Vec3 torque = n.cross(mr);
+  template <class H>
+  static auto* vector_spring(H& h) {
+    return &h.rolling_m;
+  }
+  template <class Pair, class State, class Load>
+  [[gnu::always_inline]] static void apply(const Pair& c, const State& s, Load& load) {
+    using V = typename State::Vector;
+    using S = typename State::Scalar;
+    const V& n = s.k.normal;
+    const V v_roll = S(c.rolling.radius_m) * s.k.spin_rel_rad_s.cross(n);
+    const V mr = c.rolling.moment_at_stiffness(s.h.rolling_m, v_roll,
+                                               c.rolling.stiffness_from_sqrt_radius(s.ne.sqrt_contact_radius), s.eta, s.dt_s);
+    const V torque = n.cross(mr);
     load.torque_i += torque;
     load.torque_j -= torque;
   }

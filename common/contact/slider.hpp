@@ -5,27 +5,42 @@
 // Sliding and rolling use the vector form, twisting the scalar one.
 #include <cmath>
 
+#include "core/lanes.hpp"
 #include "core/vec.hpp"
 
 namespace adh::contact {
 
-inline Vec3 spring_dashpot_slider(Vec3& xi, const Vec3& rate, double k, double eta, double limit, double dt) {
+// Written once for one contact (V = Vec3, S = double) and for four (LaneVec3, Lanes): a branch
+// is taken where any lane needs it and its result selected lane by lane (core/lanes.hpp).
+template <class V, class S>
+[[gnu::always_inline]] inline V spring_dashpot_slider(V& xi, const V& rate, S k, S eta, S limit, double dt) {
+  using std::sqrt;
   xi += rate * dt;
-  Vec3 load = -k * xi - eta * rate;
-  const double mag2 = load.squaredNorm();
-  if (mag2 > limit * limit) {
-    load *= limit / std::sqrt(mag2);
-    xi = k > 0.0 ? Vec3((load + eta * rate) * (-1.0 / k)) : Vec3::Zero();
+  V load = -k * xi - eta * rate;
+  const S mag2 = load.squaredNorm();
+  const auto slips = mag2 > limit * limit;
+  if (any(slips)) {
+    const V capped = load * (limit / sqrt(mag2));
+    const V held = select(k > 0.0, V((capped + eta * rate) * (-1.0 / k)), V::Zero());
+    load = select(slips, capped, load);
+    xi = select(slips, held, xi);
   }
   return load;
 }
 
-inline double spring_dashpot_slider(double& xi, double rate, double k, double eta, double limit, double dt) {
+// The scalar form, for a spring about n (twisting).
+template <class S>
+[[gnu::always_inline]] inline S spring_dashpot_slider_about_n(S& xi, S rate, S k, S eta, S limit, double dt) {
+  using std::abs;
+  using std::copysign;
   xi += rate * dt;
-  double load = -k * xi - eta * rate;
-  if (std::abs(load) > limit) {
-    load = std::copysign(limit, load);
-    xi = k > 0.0 ? -(load + eta * rate) / k : 0.0;
+  S load = -k * xi - eta * rate;
+  const auto slips = abs(load) > limit;
+  if (any(slips)) {
+    const S capped = copysign(limit, load);
+    const S held = select(k > 0.0, S(-(capped + eta * rate) / k), S(0.0));
+    load = select(slips, capped, load);
+    xi = select(slips, held, xi);
   }
   return load;
 }

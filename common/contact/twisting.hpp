@@ -16,12 +16,12 @@ struct TwistingRole {
   double limit_radius_scale = 1.0;
 
   // Integrates θ_t by Ω_t dt and returns the twisting moment on i along n.
-  double moment(double& theta, double twist_rate_rad_s, double k_T, double eta_T, double a_m,
-                double sliding_limit_N, double dt) const {
-    const double kq = 0.5 * k_T * a_m * a_m;
-    const double eq = 0.5 * eta_T * a_m * a_m;
-    const double limit = 3.0 * 3.14159265358979323846 * limit_radius_scale * a_m * sliding_limit_N / 16.0;
-    return spring_dashpot_slider(theta, twist_rate_rad_s, kq, eq, limit, dt);
+  template <class S>
+  S moment(S& theta, S twist_rate_rad_s, S k_T, S eta_T, S a_m, S sliding_limit_N, double dt) const {
+    const S kq = 0.5 * k_T * a_m * a_m;
+    const S eq = 0.5 * eta_T * a_m * a_m;
+    const S limit = 3.0 * 3.14159265358979323846 * limit_radius_scale * a_m * sliding_limit_N / 16.0;
+    return spring_dashpot_slider_about_n(theta, twist_rate_rad_s, kq, eq, limit, dt);
   }
 };
 
@@ -32,12 +32,17 @@ struct Twisting {
   static constexpr bool kNeedsSlidingLimit = true;
   static constexpr bool kVectorSpring = false;
   static bool chosen(const ModelFlags& f) { return f.twisting; }
-  static Vec3* vector_spring(ContactHistory&) { return nullptr; }
-  template <class Pair>
-  [[gnu::always_inline]] static void apply(const Pair& c, const ContactState& s, PairLoad& load) {
-    const Vec3& n = s.k.normal;
-    const double twist_rate = s.k.spin_rel_rad_s.dot(n);
-    const double mt = c.twisting.moment(s.h.twist_rad, twist_rate, s.tangential_stiffness_N_m, s.eta,
+  template <class H>
+  static void* vector_spring(H&) {
+    return nullptr;
+  }
+  template <class Pair, class State, class Load>
+  [[gnu::always_inline]] static void apply(const Pair& c, const State& s, Load& load) {
+    using V = typename State::Vector;
+    using S = typename State::Scalar;
+    const V& n = s.k.normal;
+    const S twist_rate = s.k.spin_rel_rad_s.dot(n);
+    const S mt = c.twisting.moment(s.h.twist_rad, twist_rate, s.tangential_stiffness_N_m, s.eta,
                                         s.ne.contact_radius_m, s.sliding_limit_N, s.dt_s);
     load.torque_i += mt * n;
     load.torque_j -= mt * n;

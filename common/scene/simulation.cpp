@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "contact/contact_kernel.hpp"
+#include "core/lanes.hpp"
 
 namespace adh::scene {
 
@@ -27,15 +28,44 @@ struct Simulation::Access {
 };
 
 namespace {
-// Pairs the force loop takes through its passes at a time.
-constexpr std::size_t kForceBlockPairs = 256;
+// Contacts the force loop takes through its passes at a time: their staging (TouchingBlock,
+// 18 KB) stays in the first-level cache between the passes.
+constexpr std::size_t kBlockContacts = 64;
 
-// A pair in contact after the force loop's first pass, with its normal role solved.
-struct TouchingPair {
-  Vec3 normal;                       // n, from j to i
-  double overlap_m;                  // δ
-  contact::NormalEval normal_eval;   // F_ne, a, √a at δ
-  std::uint32_t pair;                // index into the neighbour list and the pair history
+// The pairs in contact of one block, found by the force loop's first pass, laid out field by field (one array per component) so that its second pass loads four
+// contacts' values with one instruction. kLanes slots past the block take the padding.
+struct TouchingBlock {
+  static constexpr std::size_t kSlots = kBlockContacts + kLanes;
+  std::array<std::uint32_t, kSlots> pair;  // index into the neighbour list and the pair history
+  // In: n (from j to i), δ, v_i - v_j, Ω_i, Ω_j, r_i, r_j, and the history. Out: the history,
+  // the loads on i (force, torque) and j (torque), and v_n and F·n for the adaptive step's probe.
+  std::array<double, kSlots> nx, ny, nz, overlap, vx, vy, vz, wix, wiy, wiz, wjx, wjy, wjz, ri, rj, sx, sy, sz, rx,
+      ry, rz, twist, root, trend, fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz, vn, fn;
+
+  void put(std::size_t c, const Vec3& v, std::array<double, kSlots>& x, std::array<double, kSlots>& y,
+           std::array<double, kSlots>& z) {
+    x[c] = v.x(), y[c] = v.y(), z[c] = v.z();
+  }
+  static LaneVec3 lanes(std::size_t c, const std::array<double, kSlots>& x, const std::array<double, kSlots>& y,
+                        const std::array<double, kSlots>& z) {
+    return {load_lanes(&x[c]), load_lanes(&y[c]), load_lanes(&z[c])};
+  }
+  static void store(const LaneVec3& v, std::size_t c, std::array<double, kSlots>& x, std::array<double, kSlots>& y,
+                    std::array<double, kSlots>& z) {
+    store_lanes(v.x, &x[c]), store_lanes(v.y, &y[c]), store_lanes(v.z, &z[c]);
+  }
+  static Vec3 at(std::size_t c, const std::array<double, kSlots>& x, const std::array<double, kSlots>& y,
+                 const std::array<double, kSlots>& z) {
+    return Vec3(x[c], y[c], z[c]);
+  }
+  // The slots from `count` up to the next multiple of kLanes repeat the last contact, so the
+  // second pass computes on real values there (and its results are dropped).
+  void pad(std::size_t count) {
+    for (auto* f : {&nx, &ny, &nz, &overlap, &vx, &vy, &vz, &wix, &wiy, &wiz, &wjx, &wjy, &wjz, &ri, &rj, &sx, &sy,
+                    &sz, &rx, &ry, &rz, &twist, &root, &trend}) {
+      for (std::size_t c = count; c % kLanes != 0; ++c) (*f)[c] = (*f)[count - 1];
+    }
+  }
 };
 
 // The adaptive step's rate 1/Δt' for a contact of half-step normal speed v_n under its own normal
@@ -87,20 +117,19 @@ template <class... Roles>
   const double inv_pair_mass = 1.0 / sphere.geometry.mass_kg;  // 1 / m*
   const double pair_crossing = sim.pair_crossing_m_, near_pair = sim.near_pair_m_;
   double rate = 0.0;
-  // Three passes over the contacts of each block of pairs. The first finds them and solves their
-  // normal role (the JKR root is an iteration with a division at every turn), the second carries
-  // their springs to the new normal (a division and a root), the third adds their loads. Each
-  // contact's load waits on those results, and one contact's whole evaluation fills the
-  // processor's window: in one pass they were computed one contact after the other, in short
-  // passes of their own those of successive contacts overlap. Blocks of kForceBlockPairs keep the
-  // touching pairs and their histories in cache between the passes (over a whole share of 1e5
-  // spheres they would go to memory and back three times) and need no scratch on the heap.
-  std::array<TouchingPair, kForceBlockPairs> touching;
-  PairLoad load;
-  for (std::size_t k0 = share.pair_begin; k0 < share.pair_end; k0 += kForceBlockPairs) {
-    const std::size_t k1 = std::min(share.pair_end, k0 + kForceBlockPairs);
+  // Three passes over each block of pairs. The first finds the contacts, one pair at a time. The
+  // second solves their normal role (the JKR root is an iteration with a division at every
+  // turn), carries their springs to the new normal and computes their loads, four contacts at a
+  // time (core/lanes.hpp): a contact's load is a long chain of dependent arithmetic with
+  // divisions and roots in it, and four independent chains fill the processor's vector units.
+  // The third adds the loads to the spheres and stores the springs, one contact at a time, in the
+  // order of the pairs (so that sums come out as they would one contact after the other). Blocks
+  // of kBlockContacts keep a block's contacts in cache between the passes (over a whole share of
+  // 1e5 spheres they would go to memory and back three times) and need no scratch on the heap.
+  TouchingBlock t;
+  for (std::size_t m = share.pair_begin; m < share.pair_end;) {
     std::size_t count = 0;
-    for (std::size_t m = k0; m < k1; ++m) {
+    for (; m < share.pair_end && count < kBlockContacts; ++m) {
       const std::size_t k = share.pair_index ? share.pair_index[m] : m;
       const std::uint32_t i = pairs[k].i, j = pairs[k].j;
       bool& bonded = pair_bonded[k].bonded;
@@ -119,37 +148,76 @@ template <class... Roles>
       const double overlap = reach - dist;
       ContactHistory& h = pair_history[k];
       if (!Eval::keeps_contact(sphere, bonded, h, overlap)) continue;
-      touching[count++] = {d * (1.0 / dist), overlap, Eval::normal(sphere, h, overlap), static_cast<std::uint32_t>(k)};
+      const std::size_t c = count++;
+      t.pair[c] = static_cast<std::uint32_t>(k);
+      t.put(c, d * (1.0 / dist), t.nx, t.ny, t.nz);
+      t.overlap[c] = overlap;
+      t.put(c, velocity[i] - velocity[j], t.vx, t.vy, t.vz);
+      t.put(c, spin[i], t.wix, t.wiy, t.wiz);
+      t.put(c, spin[j], t.wjx, t.wjy, t.wjz);
+      t.ri[c] = radius[i], t.rj[c] = radius[j];
+      t.put(c, h.sliding_m, t.sx, t.sy, t.sz);
+      t.put(c, h.rolling_m, t.rx, t.ry, t.rz);
+      t.twist[c] = h.twist_rad, t.root[c] = h.jkr_root, t.trend[c] = h.jkr_root_trend;
     }
-    for (std::size_t c = 0; c < count; ++c) Eval::carry_springs(pair_history[touching[c].pair], touching[c].normal);
-    for (std::size_t c = 0; c < count; ++c) {
-      const TouchingPair& t = touching[c];
-      const std::uint32_t i = pairs[t.pair].i, j = pairs[t.pair].j;
+    if (count == 0) continue;
+    t.pad(count);
+    for (std::size_t c = 0; c < count; c += kLanes) {
+      const LaneVec3 n = t.lanes(c, t.nx, t.ny, t.nz);
+      const Lanes overlap = load_lanes(&t.overlap[c]);
       // Levers to the contact plane (r - δ/2): a pair turning as a rigid body then has no slip.
-      const double lever_i = radius[i] - 0.5 * t.overlap_m, lever_j = radius[j] - 0.5 * t.overlap_m;
-      const PairKinematics kin{t.normal,
-                               t.overlap_m,
-                               velocity[i] - velocity[j],
-                               lever_i * spin[i] + lever_j * spin[j],
-                               spin[i] - spin[j],
-                               lever_i,
-                               lever_j};
-      Eval::apply(sphere, pair_history[t.pair], kin, t.normal_eval, dt, load);
-      if (probe) {
-        rate = std::max(rate, contact_crossing_rate(kin.velocity_m_s.dot(t.normal), load.force_i.dot(t.normal),
-                                                    inv_pair_mass, pair_crossing, dt));
+      const Lanes lever_i = load_lanes(&t.ri[c]) - 0.5 * overlap, lever_j = load_lanes(&t.rj[c]) - 0.5 * overlap;
+      const LaneVec3 spin_i = t.lanes(c, t.wix, t.wiy, t.wiz), spin_j = t.lanes(c, t.wjx, t.wjy, t.wjz);
+      const contact::PairKinematicsOf<LaneVec3> kin{
+          n, overlap, t.lanes(c, t.vx, t.vy, t.vz), lever_i * spin_i + lever_j * spin_j, spin_i - spin_j, lever_i, lever_j};
+      contact::LaneHistory hist{t.lanes(c, t.sx, t.sy, t.sz), t.lanes(c, t.rx, t.ry, t.rz), load_lanes(&t.twist[c]),
+                                load_lanes(&t.root[c]), load_lanes(&t.trend[c])};
+      const contact::NormalEvalOf<Lanes> ne = Eval::normal(sphere, hist, overlap);
+      Eval::carry_springs(hist, n);
+      contact::PairLoadOf<LaneVec3> lane_load;
+      Eval::apply(sphere, hist, kin, ne, dt, lane_load);
+      t.store(hist.sliding_m, c, t.sx, t.sy, t.sz);
+      t.store(hist.rolling_m, c, t.rx, t.ry, t.rz);
+      store_lanes(hist.twist_rad, &t.twist[c]);
+      store_lanes(hist.jkr_root, &t.root[c]);
+      store_lanes(hist.jkr_root_trend, &t.trend[c]);
+      t.store(lane_load.force_i, c, t.fx, t.fy, t.fz);
+      t.store(lane_load.torque_i, c, t.tix, t.tiy, t.tiz);
+      t.store(lane_load.torque_j, c, t.tjx, t.tjy, t.tjz);
+      store_lanes(kin.velocity_m_s.dot(n), &t.vn[c]);
+      store_lanes(lane_load.force_i.dot(n), &t.fn[c]);
+    }
+    // The loads on i are summed in registers while successive contacts share i (the pairs are
+    // sorted by i), in the same order as through memory; j is never i, so none of its loads
+    // reaches the held sums.
+    constexpr std::uint32_t kNone = ~std::uint32_t{0};
+    std::uint32_t held = kNone;
+    Vec3 force_held = Vec3::Zero(), torque_held = Vec3::Zero();
+    for (std::size_t c = 0; c < count; ++c) {
+      const std::uint32_t i = pairs[t.pair[c]].i, j = pairs[t.pair[c]].j;
+      if (i != held) {
+        if (held != kNone) force[held] = force_held, torque[held] = torque_held;
+        held = i, force_held = force[i], torque_held = torque[i];
       }
-      force[i] += load.force_i;
-      force[j] -= load.force_i;
-      torque[i] += load.torque_i;
-      torque[j] += load.torque_j;
-      if (t.overlap_m > overlap_bound * radius[i] && share.failure->empty()) {
-        *share.failure = describe_overlap(i, j, t.overlap_m / radius[i]);
+      ContactHistory& h = pair_history[t.pair[c]];
+      h.sliding_m = t.at(c, t.sx, t.sy, t.sz);
+      h.rolling_m = t.at(c, t.rx, t.ry, t.rz);
+      h.twist_rad = t.twist[c], h.jkr_root = t.root[c], h.jkr_root_trend = t.trend[c];
+      const Vec3 f = t.at(c, t.fx, t.fy, t.fz);
+      force_held += f;
+      force[j] -= f;
+      torque_held += t.at(c, t.tix, t.tiy, t.tiz);
+      torque[j] += t.at(c, t.tjx, t.tjy, t.tjz);
+      if (probe) rate = std::max(rate, contact_crossing_rate(t.vn[c], t.fn[c], inv_pair_mass, pair_crossing, dt));
+      if (t.overlap[c] > overlap_bound * radius[i] && share.failure->empty()) {
+        *share.failure = describe_overlap(i, j, t.overlap[c] / radius[i]);
       }
     }
+    if (held != kNone) force[held] = force_held, torque[held] = torque_held;
   }
   if (probe) *share.crossing_rate = rate;
   if (!sim.setup_.floor) return;
+  PairLoad load;
   const double floor_crossing = sim.floor_crossing_m_, near_floor = 0.5 * near_pair;
   const contact::PairCoefficients floor = sim.setup_.model.floor;
   const double inv_floor_mass = 1.0 / floor.geometry.mass_kg;

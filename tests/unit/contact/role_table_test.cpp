@@ -1,5 +1,6 @@
 // The role list as types: the dispatch table generated from it, the one-choice-per-slot rule,
 // and a role added to a kernel by naming it (the kernel knows no role by name).
+#include <iomanip>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -108,9 +109,16 @@ TEST(ContactKernel, AnAbsentRoleAddsNothingAndLeavesItsHistoryUntouched) {
     ASSERT_TRUE(All::evaluate(m.sphere, h1, k, 1e-9, all));
     ASSERT_TRUE(NoTwist::evaluate(m.sphere, h2, k, 1e-9, no_twist));
   }
-  EXPECT_EQ(all.force_i, no_twist.force_i) << "twisting adds torque along n only";
+  // Equal to a few ulps, not to the bit: the compiler fuses multiplies and adds (FMA) in each
+  // instantiation as it sees fit, so the same formula may round differently in the two.
+  const auto same = [](double a, double b) { return std::abs(a - b) <= 4.0 * 2.2e-16 * std::abs(a); };
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_TRUE(same(all.force_i[c], no_twist.force_i[c])) << "twisting adds torque along n only: component " << c
+                                                           << std::setprecision(17) << " " << all.force_i[c]
+                                                           << " against " << no_twist.force_i[c];
+  }
   EXPECT_NE(all.torque_i.z(), no_twist.torque_i.z()) << "the spin about n is resisted only with twisting on";
-  EXPECT_EQ(all.torque_i.x(), no_twist.torque_i.x());
+  EXPECT_TRUE(same(all.torque_i.x(), no_twist.torque_i.x())) << all.torque_i.x() << " against " << no_twist.torque_i.x();
   EXPECT_NE(h1.history.twist_rad, 0.0);
   EXPECT_EQ(h2.history.twist_rad, 0.0) << "an absent role leaves its history untouched";
 }
