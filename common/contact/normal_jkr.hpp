@@ -95,15 +95,15 @@ inline Lanes jkr_sqrt_contact_ratio_warm(const Lanes& overlap_ratio, Lanes& s_hi
     const LaneMask use_halley = halley > 0.5 * fp2;
     // f f' / halley or f / f': one division (f times 1 is f).
     const Lanes step = f * select(use_halley, fp, Lanes(1.0)) / select(use_halley, halley, fp);
-    std::experimental::where(running, s) = s - step;
+    s = select(running, Lanes(s - step), s);
     const LaneMask in_range = s > kJkrHalleyFloor;
     const Lanes last = select(use_halley, Lanes(kJkrLastStep), Lanes(kJkrLastNewtonStep));
     const LaneMask now = running && in_range && std::experimental::abs(step) <= last * s;
     settled = settled || now;
     running = running && in_range && !now;
   }
-  std::experimental::where(settled, s_trend) = s - s_hint;
-  std::experimental::where(settled, s_hint) = s;
+  s_trend = select(settled, Lanes(s - s_hint), s_trend);
+  s_hint = select(settled, s, s_hint);
   if (!std::experimental::all_of(settled)) {
     for (std::size_t l = 0; l < kLanes; ++l) {
       if (settled[l]) continue;

@@ -60,8 +60,14 @@ inline bool any(const LaneMask& m) { return std::experimental::any_of(m); }
 inline double select(bool m, double a, double b) { return m ? a : b; }
 inline Vec3 select(bool m, const Vec3& a, const Vec3& b) { return m ? a : b; }
 inline Lanes select(const LaneMask& m, const Lanes& a, Lanes b) {
+#if defined(__clang__)
+  // Clang 14 compiles libstdc++'s where() assignment to nothing (every lane keeps its old value),
+  // so under clang (the sanitizer and fuzzing build) the lanes are chosen one by one.
+  return Lanes([&](auto l) { return m[l] ? a[l] : b[l]; });
+#else
   std::experimental::where(m, b) = a;
   return b;
+#endif
 }
 inline LaneVec3 select(const LaneMask& m, const LaneVec3& a, const LaneVec3& b) {
   return {select(m, a.x, b.x), select(m, a.y, b.y), select(m, a.z, b.z)};
