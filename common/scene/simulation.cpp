@@ -518,12 +518,29 @@ KickDriftTally kick_and_drift(const SphereView v, std::size_t begin, std::size_t
 // The second half kick of spheres [begin, end); returns the first sphere whose state is not
 // ok, or `end`.
 std::size_t kick_and_check(const SphereView v, std::size_t begin, std::size_t end) {
-  std::size_t bad = end;
   for (std::size_t i = begin; i < end; ++i) {
     if (!v.driven[i]) half_kick(v, i);
-    if (bad == end && !state_ok(v, i)) bad = i;
   }
-  return bad;
+  // The state check over the share's numbers all at once, as flags (a loop the compiler runs
+  // four or eight numbers at a time): x - x is not 0 for an infinite or NaN x. Only a share that
+  // fails is searched sphere by sphere for the first that does.
+  const std::size_t count = 3 * (end - begin);
+  const double* r = v.position[begin].data();
+  const double* u = v.velocity[begin].data();
+  const double* w = v.spin[begin].data();
+  unsigned not_finite = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    not_finite |= unsigned(r[k] - r[k] != 0.0) | unsigned(u[k] - u[k] != 0.0) | unsigned(w[k] - w[k] != 0.0);
+  }
+  unsigned outside = 0;
+  const double ceiling = v.ceiling_m > 0.0 ? v.ceiling_m : std::numeric_limits<double>::infinity();
+  const double floor = v.floor ? 0.0 : -std::numeric_limits<double>::infinity();
+  for (std::size_t k = 2; k < count; k += 3) outside |= unsigned(r[k] < floor) | unsigned(r[k] > ceiling);
+  if (not_finite == 0 && outside == 0) return end;
+  for (std::size_t i = begin; i < end; ++i) {
+    if (!state_ok(v, i)) return i;
+  }
+  return end;
 }
 }  // namespace
 
