@@ -30,7 +30,7 @@ struct ContactRecord {
 
 // Rotates a tangential spring into the plane normal to the current n keeping its length,
 // so a contact that turns as a whole carries its stored displacement with it (2.8). One spring
-// (Vec3) or four (LaneVec3, core/lanes.hpp): a spring at rest or along n is left as it is.
+// (Vec3) or four (LaneVec3, core/lanes.hpp); a spring at rest stays at rest.
 template <class V>
 [[gnu::always_inline]] inline void project_keep_length(V& xi, const V& n) {
   using S = ScalarOf<V>;

@@ -29,11 +29,12 @@ struct Simulation::Access {
 
 namespace {
 // Contacts the force loop takes through its passes at a time: their staging (TouchingBlock,
-// 18 KB) stays in the first-level cache between the passes.
+// about 20 KB) stays in the first-level cache between the passes.
 constexpr std::size_t kBlockContacts = 64;
 
-// The pairs in contact of one block, found by the force loop's first pass, laid out field by field (one array per component) so that its second pass loads four
-// contacts' values with one instruction. kLanes slots past the block take the padding.
+// The pairs in contact of one block, found by the force loop's first pass, laid out field by
+// field (one array per component) so that its second pass loads four contacts' values with one
+// instruction. kLanes slots past the block take the padding.
 struct TouchingBlock {
   static constexpr std::size_t kSlots = kBlockContacts + kLanes;
   std::array<std::uint32_t, kSlots> pair;  // index into the neighbour list and the pair history
@@ -42,8 +43,8 @@ struct TouchingBlock {
   std::array<double, kSlots> nx, ny, nz, overlap, vx, vy, vz, wix, wiy, wiz, wjx, wjy, wjz, ri, rj, sx, sy, sz, rx,
       ry, rz, twist, root, trend, fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz, vn, fn;
 
-  void put(std::size_t c, const Vec3& v, std::array<double, kSlots>& x, std::array<double, kSlots>& y,
-           std::array<double, kSlots>& z) {
+  static void put(std::size_t c, const Vec3& v, std::array<double, kSlots>& x, std::array<double, kSlots>& y,
+                  std::array<double, kSlots>& z) {
     x[c] = v.x(), y[c] = v.y(), z[c] = v.z();
   }
   static LaneVec3 lanes(std::size_t c, const std::array<double, kSlots>& x, const std::array<double, kSlots>& y,
