@@ -476,17 +476,32 @@ inline void half_kick(const SphereView& v, std::size_t i) {
   v.velocity[i] += v.kick_velocity[i] * v.force[i];
   v.spin[i] += v.kick_spin[i] * v.torque[i];
 }
-// Moves sphere i by Δt v (added to its drift too); returns true when the lid reflected it.
-inline bool drift(const SphereView& v, std::size_t i) {
+// Moves sphere i by Δt v (added to its drift too).
+inline void move(const SphereView& v, std::size_t i) {
   const Vec3 dx = v.dt * v.velocity[i];
   v.position[i] += dx;
   v.moved[i] += dx;
+}
+// Whether sphere i has left the periodic cell or passed the lid: bound() has work to do.
+inline bool out_of_bounds(const SphereView& v, std::size_t i) {
+  const Vec3& r = v.position[i];
+  const double side = v.box.side_m, lid = v.lid_m > 0.0 ? v.lid_m : std::numeric_limits<double>::infinity();
+  const bool out_of_cell = v.box.periodic() && (r.x() < 0.0 || r.x() >= side || r.y() < 0.0 || r.y() >= side);
+  return out_of_cell || r.z() > lid;
+}
+// Wraps sphere i into the periodic cell; returns true when the lid reflected it.
+inline bool bound(const SphereView& v, std::size_t i) {
   v.box.wrap(v.position[i]);
   if (v.lid_m > 0.0 && v.position[i].z() > v.lid_m && v.velocity[i].z() > 0.0 && !v.driven[i]) {
     v.velocity[i].z() = -v.velocity[i].z();
     return true;
   }
   return false;
+}
+// Moves sphere i by Δt v, wraps it and reflects it off the lid; returns true when the lid did.
+inline bool drift(const SphereView& v, std::size_t i) {
+  move(v, i);
+  return bound(v, i);
 }
 // The test of check_sphere without its messages, inline on the step's path: finite, above the
 // floor, below the ceiling. (x - x is NaN for an infinite or NaN x, 0 otherwise.)
@@ -507,11 +522,19 @@ struct KickDriftTally {
 template <bool kSpeed>
 KickDriftTally kick_and_drift(const SphereView v, std::size_t begin, std::size_t end) {
   KickDriftTally tally;
+  // Spheres leave the cell or pass the lid in few steps: the loop only notes that one did, and a
+  // second loop wraps and reflects (what each sphere's drift would have done at once: nothing
+  // else in the loop reads a position or the lid's reflection).
+  bool any_out = false;
   for (std::size_t i = begin; i < end; ++i) {
     if (!v.driven[i]) half_kick(v, i);
     if constexpr (kSpeed) tally.speed2 = std::max(tally.speed2, v.velocity[i].squaredNorm());
-    if (drift(v, i)) ++tally.reflections;
+    move(v, i);
+    any_out |= out_of_bounds(v, i);
     tally.moved2 = std::max(tally.moved2, v.moved[i].squaredNorm());
+  }
+  if (any_out) {
+    for (std::size_t i = begin; i < end; ++i) tally.reflections += bound(v, i);
   }
   return tally;
 }
