@@ -486,7 +486,8 @@ def main():
     ap.add_argument("--no-collision-check", action="store_true",
                     help="skip the one-impact check of the coefficient mapping (sphere-floor, sphere-sphere at U0)")
     ap.add_argument("--repeat", type=int, default=1,
-                    help="time each code this many times, alternating (the ratio uses the medians; default 1)")
+                    help="time each code this many times, alternating (the ratio uses the medians, and the "
+                         "ratio of each code's fastest run is printed beside it; default 1)")
     ap.add_argument("--json", default=None, help="also write the figures to this JSON file")
     args = ap.parse_args()
 
@@ -597,6 +598,10 @@ def bench(args, scene, workdir):
     ps_a = median([x["particle_steps_per_s"] for x in runs_a])
     ps_l = median([x["particle_steps_per_s"] for x in runs_l])
     ratio = ps_a / ps_l
+    # The fastest run of each code: on a shared host whose speed drifts between minutes (a LAMMPS
+    # run is five adhpack runs long) the medians can pair a fast run of one code with a slow run of
+    # the other; each code's fastest run is the nearest to the host at full speed.
+    ratio_fastest = max(x["particle_steps_per_s"] for x in runs_a) / max(x["particle_steps_per_s"] for x in runs_l)
     print()
     print(f"Scene: {n} spheres r = {r * 1e6:g} um, Ad = {res['ad']:g} (U0 = {u0:.4g} m/s), box {Lx / r:g} r_p periodic x y, "
           f"floor + lid at {res['lid_height_m'] / r:.2f} r_p, no gravity, all roles, preset "
@@ -614,6 +619,8 @@ def bench(args, scene, workdir):
               f"{l['particle_steps_per_s']:>11.4g} {l['process_cpu_s'] / l['process_wall_s']:>9.2f}")
     print(f"ratio adhpack / LAMMPS{' (medians)' if len(runs_a) > 1 else ''}: {ratio:.2f}x"
           + ("  (below 3x)" if ratio < 3.0 else ""))
+    if len(runs_a) > 1:
+        print(f"ratio of each code's fastest run: {ratio_fastest:.2f}x")
     print(f"(LAMMPS dt = {d['lj']['dt']:.6g} lj time units. wall = the time-stepping loop: steps x N / adhpack's particle_steps_per_s, LAMMPS's 'Loop time'; "
           f"CPU/wall = the whole process's CPU time over its wall time, below 1 when the core was shared)")
     print()
@@ -664,7 +671,7 @@ def bench(args, scene, workdir):
                                  "process_cpu_s": x["process_cpu_s"], "process_wall_s": x["process_wall_s"]}
                                 for x in runs_l],
                        "stats": st_l, "own_contacts": own_l, "lj": d["lj"]},
-            "collision_check": checks, "ratio": ratio, "units": d["units"], "machine": mach, "workdir": workdir}
+            "collision_check": checks, "ratio": ratio, "ratio_fastest": ratio_fastest, "units": d["units"], "machine": mach, "workdir": workdir}
 
 
 if __name__ == "__main__":
