@@ -190,10 +190,35 @@ def frictionless_probe():
             f"{twelve_adh or 'none'} with 12, q6 {q6_adh:.2f}), the same at every height (median q6 "
             f"{band_lo:.2f}-{band_hi:.2f} in 3 r_p bands). That bed stopped by the preset's fraction alone, at "
             f"{r['kinetic_energy_J']:.1e} J{weight_bound_text(r['kinetic_energy_J'])}: it ordered while it still moved by "
-            "more than its weight's overlaps. The runs under the weight's bound came to rest amorphous (whether such a bed, "
-            "stepped on, stays as it is was not run). Whether every seed comes to rest before it orders (the probe is one "
+            "more than its weight's overlaps. The runs under the weight's bound came to rest amorphous"
+            f"{past_rest_text()}. Whether every seed comes to rest before it orders (the probe is one "
             "trajectory, at s = 1 where the campaign's runs have s = 2), and how the paper stopped its beds (its SI, which "
             "we do not have), is not known. The probe is evidence beside the verdict, not a campaign result")
+
+
+def past_rest_text():
+    """The frictionless bed stepped on to 80 ms with the energy rule out of reach (probes/), if it was run."""
+    path = os.path.join(DATA, "probes", "frictionless_5um_past_rest_80ms.json")
+    if not os.path.exists(path):
+        return " (whether such a bed, stepped on, stays as it is was not run)"
+    with open(path) as f:
+        p = json.load(f)
+    r, bound = p["result"], p["weight_bound_J"]
+    after = [(t, e) for t, e in p["kinetic_energy_trace"] if t > r["inlet"]["insertion_time_s"]]
+    t_low, e_low = min(after, key=lambda x: x[1])
+    t_high, e_high = max((x for x in after if x[0] > t_low), key=lambda x: x[1])
+    rested = " and ".join(f"{x['result']['sim_time_s'] * 1e3:.0f} ms" for x in load("no_adhesion")
+                          if x["result"].get("rest_energy_basis") == "weight_overlap"
+                          and x["spec"]["material"].get("friction_coefficient") == 0.0)
+    return (f". Stepped on instead to {r['sim_time_s'] * 1e3:.0f} ms with the energy rule out of reach "
+            "(`probes/frictionless_5um_past_rest_80ms.json`: seed 1 again, on the engine of contacts four at a time, "
+            "so a trajectory apart from the campaign's by round-off), the bed did not come to rest at all: its kinetic "
+            f"energy fell to {e_low / bound:.0f}× the weight's bound at {t_low * 1e3:.0f} ms, then a rearrangement raised it "
+            f"to {e_high / bound:.0f}× at {t_high * 1e3:.0f} ms, and at the end it was at "
+            f"{r['kinetic_energy_J'] / bound:.0f}×, with φ {r['phi']:.3f} (far below the crystal's φ of the probe above) and "
+            f"Z {r['z_mean']:.2f} by overlaps while it moved. So when such a bed rests depends on its trajectory (the "
+            f"campaign's seeds at {rested}, this one not by {r['sim_time_s'] * 1e3:.0f} ms), and a bed not yet at rest still "
+            "rearranges; whether a bed that rested stays so when stepped on is still open")
 
 
 def weight_bound_text(kinetic_energy_J):
