@@ -185,8 +185,10 @@ template <class... Roles>
       t.store(lane_load.force_i, c, t.fx, t.fy, t.fz);
       t.store(lane_load.torque_i, c, t.tix, t.tiy, t.tiz);
       t.store(lane_load.torque_j, c, t.tjx, t.tjy, t.tjz);
-      store_lanes(kin.velocity_m_s.dot(n), &t.vn[c]);
-      store_lanes(lane_load.force_i.dot(n), &t.fn[c]);
+      if (probe) {
+        store_lanes(kin.velocity_m_s.dot(n), &t.vn[c]);
+        store_lanes(lane_load.force_i.dot(n), &t.fn[c]);
+      }
     }
     // The loads on i are summed in registers while successive contacts share i (the pairs are
     // sorted by i), in the same order as through memory; j is never i, so none of its loads
@@ -548,6 +550,7 @@ std::size_t kick_and_check(const SphereView v, std::size_t begin, std::size_t en
   // The state check over the share's numbers all at once, as flags (a loop the compiler runs
   // four or eight numbers at a time): x - x is not 0 for an infinite or NaN x. Only a share that
   // fails is searched sphere by sphere for the first that does.
+  if (begin == end) return end;  // an empty share (fewer spheres than members): nothing to index
   const std::size_t count = 3 * (end - begin);
   const double* r = v.position[begin].data();
   const double* u = v.velocity[begin].data();
@@ -558,8 +561,8 @@ std::size_t kick_and_check(const SphereView v, std::size_t begin, std::size_t en
   }
   unsigned outside = 0;
   const double ceiling = v.ceiling_m > 0.0 ? v.ceiling_m : std::numeric_limits<double>::infinity();
-  const double floor = v.floor ? 0.0 : -std::numeric_limits<double>::infinity();
-  for (std::size_t k = 2; k < count; k += 3) outside |= unsigned(r[k] < floor) | unsigned(r[k] > ceiling);
+  const double floor_z = v.floor ? 0.0 : -std::numeric_limits<double>::infinity();
+  for (std::size_t k = 2; k < count; k += 3) outside |= unsigned(r[k] < floor_z) | unsigned(r[k] > ceiling);
   if (not_finite == 0 && outside == 0) return end;
   for (std::size_t i = begin; i < end; ++i) {
     if (!state_ok(v, i)) return i;
