@@ -203,6 +203,9 @@ def run_sets():
                               for seed in (1, 2, 3, 4, 5, 6)]
     # Box size: L = 40 r_p with 4000 spheres (the same bed height) at two Ad.
     sets["box40"] = [deposition(1, 1.0, ad=ad, box=40, count=4000) for ad in (10.0, 96.0)]
+    # Below the campaign's range: the companion study's RCP regime (Ad < 0.01) has no campaign run
+    # inside it. 5 um, w = 30 (U0 20 and 35 m/s), the campaign's protocol and preset; seed 1 first.
+    sets["rcp_regime"] = [deposition(seed, 5.0, ad=ad) for seed in (1, 2) for ad in (0.003, 0.001)]
     return sets
 
 

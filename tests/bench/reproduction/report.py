@@ -620,7 +620,7 @@ def collapse_check(runs):
                              "one near Ad 1)")
 
 
-def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()):
+def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=(), below=()):
     out = []
 
     def add(target, verdict, evidence):
@@ -737,11 +737,13 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
     else:
         add("L = 40 r_p against 20 r_p within the seed scatter", "not established", "no settled L = 40 run yet")
     # Inside each regime only: Ad = 0.01 and 1 are where the regimes meet, shown but not judged.
+    # The runs below the campaign's range (`rcp_regime`, the same protocol and preset) join it here.
     reg, untested = [], []
-    edges = [x for x in g if x["ad"] and any(abs(math.log(x["ad"] / e)) < 0.05 for e in (0.01, 1.0))]
+    g_reg = g + [x for x in good(below) if x["preset"] in CAMPAIGN_FIDELITIES]
+    edges = [x for x in g_reg if x["ad"] and any(abs(math.log(x["ad"] / e)) < 0.05 for e in (0.01, 1.0))]
     for lo_, hi_, name, test in ((0, 0.0095, "RCP (φ ≥ 0.62)", lambda p: p >= 0.62),
                                  (0.0105, 0.95, "RLP (0.53 ≤ φ < 0.62)", lambda p: 0.53 <= p < 0.62)):
-        xs = sorted((x for x in g if x["ad"] and lo_ < x["ad"] < hi_), key=lambda x: x["ad"])
+        xs = sorted((x for x in g_reg if x["ad"] and lo_ < x["ad"] < hi_), key=lambda x: x["ad"])
         if xs:
             reg.append((name, all(test(x["phi"]) for x in xs), ", ".join(f"Ad {x['ad']:.3g}: {x['phi']:.3f}" for x in xs[:8])))
         else:
@@ -749,7 +751,12 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
     edge_text = ("; at the edges (not judged): " + ", ".join(f"Ad {x['ad']:.3g}: {x['phi']:.3f}" for x in sorted(edges, key=lambda x: x["ad"])[:6])
                  if edges else "")
     untested_text = ("; " + " and ".join(untested) + ": no settled run inside it (the campaign's lowest Ad is 0.01, "
-                     "the RCP regime's edge)" if untested else "")
+                     "the RCP regime's edge; `rcp_regime` runs 5 µm at Ad 0.003 and 0.001)" if untested else "")
+    # Beds without adhesion are Ad = 0, but frictional and under their weight: shown beside, not judged.
+    ad0 = [x for x in good(refs) if x["w"] == 0 and (x["mu"] or 0) > 0]
+    if ad0:
+        untested_text += ("; without adhesion (Ad = 0, not judged: gravity-gathered, U0 0.5 m/s): " +
+                          ", ".join(f"μ {x['mu']:g}: {x['phi']:.3f}" for x in sorted(ad0, key=lambda x: (x["mu"], x["phi"]))))
     if reg:
         verdict = "met" if all(r[1] for r in reg) else "not met"
         if untested:
@@ -767,7 +774,7 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     a = ap.parse_args()
     sets = {n: [row(r) for r in load(n)] for n in ("convergence", "fig1", "campaign", "standard_beside_reference",
-                                                     "reference", "no_adhesion", "stiffness", "box40")}
+                                                     "reference", "no_adhesion", "stiffness", "box40", "rcp_regime")}
     raw_fig1 = load("fig1")
     conv_table, conv_dec = convergence(sets["convergence"])
     # Fidelity bias at this scale: reference minus standard on the same points and seeds.
@@ -789,7 +796,7 @@ def main():
     cdf_runs = [cdf_runs[i] for i in sorted({0, len(cdf_runs) // 2, len(cdf_runs) - 1})] if len(cdf_runs) >= 3 else cdf_runs
     eos = eos_report(a.build, points_eos, cdf_runs)
     figs = {"convergence": convergence_svg(conv_table, os.path.join(DOCS, "reproduction_convergence.svg")),
-            "fig2": fig2_svg(camp + sets["no_adhesion"], os.path.join(DOCS, "reproduction_fig2.svg")),
+            "fig2": fig2_svg(camp + sets["rcp_regime"] + sets["no_adhesion"], os.path.join(DOCS, "reproduction_fig2.svg")),
             "sticking": sticking_svg(unique(camp + [x for x in sets["standard_beside_reference"] + sets["stiffness"]
                                                     if x["preset"] in CAMPAIGN_FIDELITIES]),
                                      os.path.join(DOCS, "reproduction_sticking.svg")),
@@ -797,7 +804,7 @@ def main():
             "fig1": fig1_svg(a.build, raw_fig1, os.path.join(DOCS, "reproduction_fig1.svg"))}
     checks = verdicts(camp, sets["convergence"], sets["no_adhesion"], sets["box40"], sets["stiffness"], bias,
                       extra=sets["standard_beside_reference"] + sets["stiffness"],
-                      refs_before=[row(r) for r in load(NO_ADHESION_BEFORE_WEIGHT_REST)])
+                      refs_before=[row(r) for r in load(NO_ADHESION_BEFORE_WEIGHT_REST)], below=sets["rcp_regime"])
     write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks)
 
 
