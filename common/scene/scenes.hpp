@@ -80,6 +80,9 @@ struct CostEstimate {
   double particle_steps = 0;
   double wall_time_s = 0;
   double max_wall_time_s = 0;  // at the simulated-time cap
+  double mean_step_s = 0;      // the step the steps are counted at
+  double settle_s = 0;         // inlet: the time counted after the last arrival, rebounds included
+  double rebound_factor = 0;   // inlet: how much longer than without rebounds that is (1: none)
   std::string basis;
 };
 CostEstimate estimate_cost(const nlohmann::json& spec, const Preflight& pre, int threads);

@@ -192,7 +192,7 @@ TEST(AdaptiveStep, SmallDepositionTakesFewerStepsAndSettles) {
   EXPECT_LT(moving["steps"].get<double>(), 0.75 * fixed["steps"].get<double>())
       << "fixed " << fixed["steps"] << " steps, adaptive " << moving["steps"];
   EXPECT_EQ(moving["time_step"]["adaptive"], true);
-  // The dry run counts an adaptive run's steps at its mean step (0.95 of the coarsest), the bound
+  // The dry run counts an adaptive run's steps at its expected mean step (estimate.cpp), the bound
   // at the finest: the expectation within 25 % of the steps taken, the bound above the fixed run's.
   const json estimate = scene::dry_run(api::normalize_job_spec(adaptive(base)), 1)["estimate"];
   EXPECT_NEAR(estimate["steps"].get<double>() / moving["steps"].get<double>(), 1.0, 0.25);
@@ -225,20 +225,36 @@ TEST(AdaptiveStep, ThePresetChoosesTheStepWhereTheSceneAllowsIt) {
   }
 }
 
-// Below Ad 2 the adaptive step's estimate is not calibrated (the first paper-scale runs there took
-// 3-50× its steps): the dry run says so in its basis, and only there.
-TEST(AdaptiveStep, TheEstimateSaysWhereItIsNotCalibrated) {
-  auto basis_at = [](double ad, bool adaptive_step) {
+// The dry run's adaptive step follows the campaign's runs (docs/fidelity.md "Cost estimate"): near
+// the coarsest rung where landings are rare (0.97-1.00 of it measured at Ad 30-96), far below it where
+// fast rebounds hold the step near f δ_C / U0 (0.05-0.16 measured at Ad 0.01-0.03); below Ad 1 the
+// settling is counted longer for the rebounds and the basis says so, above it not.
+TEST(AdaptiveStep, TheEstimateFollowsTheStepAndTheReboundsOfTheCampaign) {
+  auto estimate_at = [](double ad, bool adaptive_step) {
     json spec = {{"scene", "deposition"},
-                 {"particles", {{"count", 1000}, {"radius_um", 1}}},
+                 {"particles", {{"count", 1000}, {"radius_um", 5}}},
                  {"deposition", {{"adhesion_number", ad}}},
                  {"fidelity", {{"preset", "standard"}, {"adaptive_time_step", adaptive_step}}}};
-    return scene::dry_run(api::normalize_job_spec(spec), 1)["estimate"]["basis"].get<std::string>();
+    spec = api::normalize_job_spec(spec);
+    const scene::Preflight pre = scene::preflight(spec);
+    const json e = scene::dry_run(spec, 1)["estimate"];
+    const double mean_step_s = e["sim_time_s"].get<double>() / e["steps"].get<double>();
+    const double coarsest_s = adaptive_step ? pre.time_step.adaptive_max_s : pre.time_step.dt_s;
+    return std::make_pair(mean_step_s / coarsest_s, e["basis"].get<std::string>());
   };
-  const std::string caveat = "below Ad 2 with the adaptive step this is not calibrated";
-  EXPECT_NE(basis_at(0.03, true).find(caveat), std::string::npos) << basis_at(0.03, true);
-  EXPECT_EQ(basis_at(3.0, true).find(caveat), std::string::npos) << basis_at(3.0, true);
-  EXPECT_EQ(basis_at(0.03, false).find(caveat), std::string::npos) << "the fixed step's estimate is another model";
+  const auto [fraction_96, basis_96] = estimate_at(96.0, true);
+  const auto [fraction_001, basis_001] = estimate_at(0.01, true);
+  EXPECT_GT(fraction_96, 0.95) << basis_96;
+  EXPECT_LE(fraction_96, 1.0 + 1e-9) << basis_96;
+  EXPECT_LT(fraction_001, 0.2) << basis_001;
+  EXPECT_GT(fraction_001, 0.02) << basis_001;
+  const std::string rebounds = "spheres rebound";
+  EXPECT_NE(basis_001.find(rebounds), std::string::npos) << basis_001;
+  EXPECT_EQ(basis_96.find(rebounds), std::string::npos) << basis_96;
+  // The fixed step is counted at itself; the rebounds lengthen its settling alike.
+  const auto [fraction_fixed, basis_fixed] = estimate_at(0.01, false);
+  EXPECT_NEAR(fraction_fixed, 1.0, 1e-6) << basis_fixed;
+  EXPECT_NE(basis_fixed.find(rebounds), std::string::npos) << basis_fixed;
 }
 
 }  // namespace

@@ -78,7 +78,7 @@ TEST(DepositionCap, ABedHeldByGravityAloneGetsGravitysSettlingTime) {
 
 // The dry run's estimate for a bed held by its weight alone: after its last arrival, the time its weight
 // takes to gather it (40 √(r_p/g), the median of the measured runs, docs/fidelity.md "Cost estimate"), in
-// place of the settle time in falls through H that adhesive beds take and of the low-Ad caveat,
+// place of the settle time in falls through H that adhesive beds take and of the low-Ad rebound note,
 // which is about rebounds.
 TEST(DepositionCap, TheEstimateGivesABedHeldByItsWeightGravitysGatheringTime) {
   auto spec = [](double w_mJ) {
@@ -93,7 +93,7 @@ TEST(DepositionCap, TheEstimateGivesABedHeldByItsWeightGravitysGatheringTime) {
   EXPECT_NEAR(held["estimate"]["sim_time_s"].get<double>(), arrivals_s + gather_s, 1e-9 * gather_s);
   const std::string basis = held["estimate"]["basis"].get<std::string>();
   EXPECT_NE(basis.find("for its weight to gather the bed"), std::string::npos) << basis;
-  EXPECT_EQ(basis.find("not calibrated"), std::string::npos) << basis;
+  EXPECT_EQ(basis.find("spheres rebound"), std::string::npos) << basis;
   EXPECT_NE(adhesive["estimate"]["basis"].get<std::string>().find("s to settle"), std::string::npos);
   EXPECT_LT(adhesive["estimate"]["sim_time_s"].get<double>() - arrivals_s, 0.5 * gather_s);
 }
