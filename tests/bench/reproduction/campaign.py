@@ -204,8 +204,9 @@ def run_sets():
     # Box size: L = 40 r_p with 4000 spheres (the same bed height) at two Ad.
     sets["box40"] = [deposition(1, 1.0, ad=ad, box=40, count=4000) for ad in (10.0, 96.0)]
     # Below the campaign's range: the companion study's RCP regime (Ad < 0.01) has no campaign run
-    # inside it. 5 um, w = 30 (U0 20 and 35 m/s), the campaign's protocol and preset; seed 1 first.
-    sets["rcp_regime"] = [deposition(seed, 5.0, ad=ad) for seed in (1, 2) for ad in (0.003, 0.001)]
+    # inside it. 5 um, w = 30 (U0 20 and 35 m/s), the campaign's protocol and preset; one seed, as the
+    # campaign has below Ad 1.
+    sets["rcp_regime"] = [deposition(1, 5.0, ad=ad) for ad in (0.003, 0.001)]
     return sets
 
 
@@ -342,7 +343,8 @@ def main():
                                                  "given by their speed, are kept)")
     ap.add_argument("--w", help="only the runs of these works of adhesion in mJ/m^2, comma-separated")
     ap.add_argument("--estimate", action="store_true",
-                    help="print the steps `adhpackd run --estimate` expects for the runs left, per set, run nothing")
+                    help="print the steps and core-hours `adhpackd run --estimate` expects for the runs left, per set, "
+                         "run nothing")
     ap.add_argument("--fidelity", help="with --estimate: a JSON object merged into every spec's fidelity "
                                        "(e.g. '{\"adaptive_time_step\": true}'), to price another choice")
     a = ap.parse_args()
@@ -412,9 +414,9 @@ def main():
         daemon.stop()
 
 
-def print_estimate(adhpackd, todo, fidelity, steps_per_s=2e4):
-    """Expected steps of the runs left, per set and in all; core-hours at `steps_per_s` (a 1000-sphere
-    bed steps at about 2e4 steps/s on one quiet core here)."""
+def print_estimate(adhpackd, todo, fidelity):
+    """Expected steps and core-hours of the runs left, per set and in all: the dry run's own figures
+    (its steps and single-thread wall time, calibrated on this campaign's runs: docs/fidelity.md)."""
     totals = {}
     for name, spec in todo:
         spec = json.loads(json.dumps(spec))
@@ -422,9 +424,12 @@ def print_estimate(adhpackd, todo, fidelity, steps_per_s=2e4):
         proc = subprocess.run([adhpackd, "run", "--estimate", "-"], input=json.dumps(spec), capture_output=True, text=True)
         if proc.returncode != 0:
             sys.exit(f"--estimate refused a spec of {name}: {proc.stderr.strip()}")
-        totals[name] = totals.get(name, 0.0) + json.loads(proc.stdout)["estimate"]["steps"]
-    for name, steps in list(totals.items()) + [("all", sum(totals.values()))]:
-        print(f"{name}: {steps / 1e6:.0f} M steps, {steps / steps_per_s / 3600:.1f} core-hours at {steps_per_s:.0e} steps/s")
+        e = json.loads(proc.stdout)["estimate"]
+        steps, wall = totals.get(name, (0.0, 0.0))
+        totals[name] = (steps + e["steps"], wall + e["wall_time_s"])
+    every = (sum(t[0] for t in totals.values()), sum(t[1] for t in totals.values()))
+    for name, (steps, wall) in list(totals.items()) + [("all", every)]:
+        print(f"{name}: {steps / 1e6:.0f} M steps, {wall / 3600:.1f} core-hours expected")
 
 
 def raw_of(canonical, specs):
