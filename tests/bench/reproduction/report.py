@@ -805,10 +805,47 @@ def main():
     checks = verdicts(camp, sets["convergence"], sets["no_adhesion"], sets["box40"], sets["stiffness"], bias,
                       extra=sets["standard_beside_reference"] + sets["stiffness"],
                       refs_before=[row(r) for r in load(NO_ADHESION_BEFORE_WEIGHT_REST)], below=sets["rcp_regime"])
-    write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks)
+    write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks, a.build)
 
 
-def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks):
+def campaign_plan():
+    """Runs planned per set (campaign.py's run_sets) and the specs of those not yet in, per set."""
+    import campaign  # noqa: E402 (the same folder)
+    planned, left = {}, {}
+    for name, specs in campaign.run_sets().items():
+        done = campaign.done_keys(name)
+        planned[name] = len(specs)
+        left[name] = [x for x in specs if campaign.key_of(x) not in done]
+    return planned, left
+
+
+def left_text(left, build):
+    """What is still to run, by set, r_p and w, with the dry run's expected core-hours."""
+    groups, hours = {}, 0.0
+    adhpackd = os.path.join(build, "server", "adhpackd")
+    for name in ("campaign", "rcp_regime", "full_stiffness_adaptive"):
+        for spec in left.get(name, []):
+            key = (name, spec["particles"]["radius_um"], spec["material"]["work_of_adhesion_mJ_m2"])
+            groups.setdefault(key, []).append(spec)
+            if os.path.exists(adhpackd):
+                proc = subprocess.run([adhpackd, "run", "--estimate", "-"], input=json.dumps(spec),
+                                      capture_output=True, text=True)
+                if proc.returncode == 0:
+                    hours += json.loads(proc.stdout)["estimate"]["wall_time_s"] / 3600
+    if not groups:
+        return "Every run of the campaign's sets is in."
+    parts = []
+    for (name, r, wm), specs in sorted(groups.items()):
+        ads = sorted({x["deposition"].get("adhesion_number") for x in specs})
+        seeds = sorted({x["seed"] for x in specs})
+        parts.append(f"{name} {r:g} µm, w {wm:g}: Ad {', '.join(f'{a:g}' for a in ads)} "
+                     f"(seed{'s' if len(seeds) > 1 else ''} {', '.join(map(str, seeds))}; {len(specs)} runs)")
+    cost = f", about {hours:.0f} core-hours by the dry run's estimate" if hours else ""
+    return (f"Still to run ({sum(len(v) for v in groups.values())} runs{cost}; the verdicts below are on the "
+            "runs that are in): " + "; ".join(parts) + ".")
+
+
+def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks, build):
     total = sum(len(v) for v in sets.values())
     path = os.path.join(DOCS, "reproduction.md")
     with open(path, "w") as f:
@@ -849,9 +886,11 @@ def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks):
           "specs name those knobs. No other fidelities are mixed in one curve.\n")
         w("- A run counts only when settled (by the energy rule or the structure rule, `settled_by`); an "
           "unsettled run is drawn open and never enters a verdict.\n\n")
-        w("## Progress of the campaign\n\n| set | runs in | settled |\n|---|---|---|\n")
+        planned, left = campaign_plan()
+        w("## Progress of the campaign\n\n| set | planned | runs in | settled |\n|---|---|---|---|\n")
         for n, v in sets.items():
-            w(f"| {n} | {len(v)} | {len(good(v))} |\n")
+            w(f"| {n} | {planned.get(n, '')} | {len(v)} | {len(good(v))} |\n")
+        w("\n" + left_text(left, build) + "\n")
         w("\n## Arrival rate: the convergence study\n\n")
         w("φ_in = rate · V0 / (U0 L²), the solid fraction of the incoming stream. At Ad = 10 and 96 (r_p = 1 µm, "
           "w = 30 mJ/m²) the rate is halved from φ_in = 0.02 until φ moves by less than 0.01 and Z by less "
