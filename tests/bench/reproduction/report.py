@@ -620,6 +620,50 @@ def collapse_check(runs):
                              "one near Ad 1)")
 
 
+def adhesive_regimes_check(runs):
+    """The companion study's two regimes above Ad 1: adhesion-controlled (Ad 1-20), where phi falls steeply
+    with log Ad, and asymptotic (above 20), where it flattens. Tested per (r_p, w) at E 1e10: the
+    least-squares slope of phi per decade of Ad over the settled runs at 1 <= Ad <= 20 against that over
+    the runs above 20, each from two Ad values at least; flatter above 20 in every group is met. Each
+    group's U0/v_c at its highest Ad is shown, the impact speed over its own sticking threshold."""
+    target = "regimes of the companion study above Ad 1: adhesion-controlled (1–20), flatter (asymptotic) above 20"
+
+    def slope(points):
+        xs, ys = [math.log10(a) for a, _ in points], [p for _, p in points]
+        mx, my = statistics.fmean(xs), statistics.fmean(ys)
+        return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+
+    groups = {}
+    for x in runs:
+        if x["ad"] and x["ad"] >= 1 and x["E"] == 1e10:
+            groups.setdefault((x["r"], x["w"]), []).append(x)
+    rows = []
+    for (r, w), xs in sorted(groups.items()):
+        steep = [(x["ad"], x["phi"]) for x in xs if x["ad"] <= 20]
+        flat = [(x["ad"], x["phi"]) for x in xs if x["ad"] > 20]
+        if len({a for a, _ in steep}) >= 2 and len({a for a, _ in flat}) >= 2:
+            top = max(xs, key=lambda x: x["ad"])
+            rows.append((r, w, slope(steep), slope(flat), top["ad"], top["u_vc"]))
+    if not rows:
+        return target, "not established", "no (r_p, w) with two settled Ad values on each side of Ad 20 yet"
+    flattening = [(r, w) for r, w, s1, s2, _, _ in rows if abs(s2) < abs(s1)]
+    verdict = ("met" if len(flattening) == len(rows) else
+               f"not met: flatter above Ad 20 in {len(flattening)} of {len(rows)} (r_p, w)" +
+               (" (" + ", ".join(f"{r:g} µm w {w:g}" for r, w in flattening) + ")" if flattening else ""))
+    ev = "; ".join(f"{r:g} µm, w {w:g}: {s1:+.3f} per decade of Ad at 1–20, {s2:+.3f} above 20 "
+                   f"(U0/v_c {u:.3g} at Ad {a:g})" for r, w, s1, s2, a, u in rows)
+    u_flat = [u for r, w, s1, s2, _, u in rows if (r, w) in flattening]
+    u_steep = [u for r, w, s1, s2, _, u in rows if (r, w) not in flattening]
+    split = ""
+    if u_flat and u_steep:
+        split = (f". The groups that flatten land at U0/v_c {max(u_flat):.3g} or less at their highest Ad, the others at "
+                 f"{min(u_steep):.3g} or more: " + ("U0/v_c separates them" if max(u_flat) < min(u_steep) else
+                                                     "U0/v_c does not separate them"))
+    return target, verdict, (ev + split + ". φ per decade of Ad, least squares over the settled runs of each (r_p, w) "
+                             "at E 1e10; U0/v_c at the highest Ad says how far above its own sticking speed each group "
+                             "still lands there (the collapse rows above compare the groups at equal U0/v_c)")
+
+
 def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=(), below=()):
     out = []
 
@@ -719,6 +763,7 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
             "no settled run of the stiffness set yet")
     add(*collapse_check(unique(g + [x for x in good(extra) if x["preset"] in CAMPAIGN_FIDELITIES])))
     add(*similarity_check(g))
+    add(*adhesive_regimes_check(g))
     add(*frictionless_verdict(good([x for x in refs if x["w"] == 0 and x["mu"] == 0]),
                               good([x for x in refs_before if x["w"] == 0 and x["mu"] == 0])))
     b40 = good(box40)
@@ -845,6 +890,25 @@ def left_text(left, build):
             "runs that are in): " + "; ".join(parts) + ".")
 
 
+def summary_text(checks):
+    """The verdict table in four plain lists: what matches the paper, what does not, what waits on data,
+    and what is measured without a target of the paper's."""
+    kinds = {"matches the paper": [], "does not match": [], "not settled yet": [], "measured beside the paper": []}
+    for target, verdict, _ in checks:
+        v = verdict.lower()
+        if v.startswith(("provisional", "not established")) or "not tested" in v:
+            kind = "not settled yet"
+        elif v.startswith(("not met", "inconsistent")):
+            kind = "does not match"
+        elif v.startswith(("met", "consistent")):
+            kind = "matches the paper"
+        else:
+            kind = "measured beside the paper"
+        kinds[kind].append(f"{target} ({verdict})")
+    lines = [f"- {kind.capitalize()}: " + "; ".join(items) + "." for kind, items in kinds.items() if items]
+    return "\n".join(lines) + "\n\nEach line's evidence is in the verdict table below.\n"
+
+
 def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks, build):
     total = sum(len(v) for v in sets.values())
     path = os.path.join(DOCS, "reproduction.md")
@@ -859,6 +923,7 @@ def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks, build):
           "`docs/data/reproduction/*.jsonl` (each with its full spec and result), which "
           "`tests/bench/reproduction/campaign.py` appends to as each run finishes, through the daemon as "
           f"sweeps; a rerun of the campaign skips what is there. Written {time.strftime('%Y-%m-%d %H:%M')}.\n\n")
+        w("## In short\n\n" + summary_text(checks) + "\n")
         w("## What this replaces\n\n")
         w("An earlier reproduction ran 100 spheres in a 5 r_p box (2.5 diameters), released as one dense "
           "column at the `draft` preset with gravity over a ~200 r_p fall. It is withdrawn: frictionless beds "

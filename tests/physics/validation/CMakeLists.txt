@@ -6,3 +6,11 @@ adh_add_gtest(physics_validation
   LIBS adh_scene adh_api LABELS physics TIMEOUT 600)
 # The cost estimate is checked against the campaign's stored runs (docs/data/reproduction).
 target_compile_definitions(physics_validation PRIVATE ADH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# The reproduction report's verdict rules on made-up runs whose answer is known (python3 is a CI
+# dependency: the Slurm test and the campaign scripts use it).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME reproduction_report_rules
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/report_rules_test.py)
+  set_tests_properties(reproduction_report_rules PROPERTIES LABELS physics TIMEOUT 60)
+endif()

@@ -1,0 +1,69 @@
+#!/usr/bin/env python3
+"""The reproduction report's verdict rules (tests/bench/reproduction/report.py) on made-up runs whose
+answer is known: each rule must pass the runs that follow the paper and fail those that do not, and the
+plain summary must file each verdict under the list its words put it in. No campaign data is read."""
+import math
+import os
+import sys
+import unittest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+sys.path.insert(0, os.path.join(ROOT, "tests", "bench", "reproduction"))
+import report  # noqa: E402
+
+ADS = (1.0, 3.0, 10.0, 30.0, 96.0)
+
+
+def run(r, w, ad, phi, u_vc, seed=1):
+    """One settled run as report.row() gives it, with only what the rules read."""
+    return {"r": r, "w": w, "E": 1e10, "ad": ad, "phi": phi, "z": 3.0, "u_vc": u_vc, "seed": seed,
+            "settled": True, "valid": True}
+
+
+def group(r, w, slope_low, slope_high, u_vc_at_96):
+    """phi(log10 Ad) with one slope per decade up to Ad 20 and another above it, continuous at Ad 20."""
+    out = []
+    for ad in ADS:
+        x = math.log10(ad)
+        phi = 0.55 + slope_low * min(x, math.log10(20)) + slope_high * max(0.0, x - math.log10(20))
+        out.append(run(r, w, ad, phi, u_vc_at_96 * math.sqrt(96 / ad)))
+    return out
+
+
+class AdhesiveRegimes(unittest.TestCase):
+    def test_every_group_flatter_above_ad_20_is_met(self):
+        runs = group(1, 30, -0.17, -0.11, 2.5) + group(1, 15, -0.15, -0.12, 3.2)
+        _, verdict, evidence = report.adhesive_regimes_check(runs)
+        self.assertEqual(verdict, "met")
+        # each side's samples lie on one line, so the fit returns the made-up slopes to the digits printed
+        self.assertIn("1 µm, w 30: -0.170 per decade of Ad at 1–20, -0.110 above 20 (U0/v_c 2.5 at Ad 96)", evidence)
+
+    def test_a_group_that_steepens_above_ad_20_fails_it_and_is_named_by_u0_over_vc(self):
+        runs = group(1, 30, -0.17, -0.11, 2.5) + group(10, 5, -0.065, -0.22, 9.9)
+        _, verdict, evidence = report.adhesive_regimes_check(runs)
+        self.assertEqual(verdict, "not met: flatter above Ad 20 in 1 of 2 (r_p, w) (1 µm w 30)")
+        self.assertIn("land at U0/v_c 2.5 or less at their highest Ad, the others at 9.9 or more: "
+                      "U0/v_c separates them", evidence)
+
+    def test_one_ad_above_20_is_not_enough(self):
+        runs = [x for x in group(1, 30, -0.17, -0.11, 2.5) if x["ad"] != 30.0]
+        _, verdict, _ = report.adhesive_regimes_check(runs)
+        self.assertEqual(verdict, "not established")
+
+
+class Summary(unittest.TestCase):
+    def test_each_verdict_goes_to_the_list_its_words_say(self):
+        checks = [("A", "met", ""), ("B", "not met", ""), ("C", "provisional (one run): met", ""),
+                  ("D", "met (RLP only; RCP not tested)", ""), ("E", "measured: x", ""),
+                  ("F", "consistent: y", ""), ("G", "not established", ""), ("H", "inconsistent: z", "")]
+        text = report.summary_text(checks)
+        lines = {line.split(":")[0]: line for line in text.splitlines() if line.startswith("- ")}
+        self.assertEqual(lines["- Matches the paper"], "- Matches the paper: A (met); F (consistent: y).")
+        self.assertEqual(lines["- Does not match"], "- Does not match: B (not met); H (inconsistent: z).")
+        self.assertEqual(lines["- Not settled yet"], "- Not settled yet: C (provisional (one run): met); "
+                                                    "D (met (RLP only; RCP not tested)); G (not established).")
+        self.assertEqual(lines["- Measured beside the paper"], "- Measured beside the paper: E (measured: x).")
+
+
+if __name__ == "__main__":
+    unittest.main()
