@@ -664,6 +664,28 @@ def adhesive_regimes_check(runs):
                              "still lands there (the collapse rows above compare the groups at equal U0/v_c)")
 
 
+def phi96_causes_text(groups, conv_rows, bias):
+    """What was measured beside the phi(Ad 96) verdict to find why it is where it is: the group nearest the
+    paper's value, the fidelity bias, and phi at the slowest arrival rate of the rate study (same point)."""
+    (r, w), v = min(groups.items(), key=lambda kv: abs(statistics.fmean(kv[1]) - 0.154))
+    m = statistics.fmean(v)
+    out = f". Nearest the paper: {r:g} µm, w {w:g}, {m - 0.154:+.3f} from 0.154"
+    if bias.get("phi") is not None:
+        share = "does not explain it" if abs(bias["phi"]) < abs(m - 0.154) / 3 else "may explain part of it"
+        out += f"; the `reference` preset moves φ by {bias['phi']:+.3f} (fidelity {share})"
+    slow = [x for x in good(conv_rows) if x["ad"] and abs(math.log(x["ad"] / 96)) < 0.05]
+    campaign_rate = 0.01
+    at_campaign = [x["phi"] for x in slow if x["phi_in"] == campaign_rate]
+    if slow and at_campaign:
+        rate = min(x["phi_in"] for x in slow)
+        at = [x["phi"] for x in slow if x["phi_in"] == rate]
+        moved = statistics.fmean(at) - statistics.fmean(at_campaign)
+        out += (f"; in the rate study (1 µm, w 30, the stiffness of before 2026-12-18) φ is {pm(*mean_se(at_campaign))} "
+                f"at the campaign's φ_in {campaign_rate:g} and {pm(*mean_se(at))} at {rate:g}: slower arrivals move it "
+                f"{moved:+.3f}, {'within' if abs(moved) <= 0.01 else 'beyond'} the rate rule's 0.01")
+    return out
+
+
 def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=(), below=()):
     out = []
 
@@ -683,7 +705,7 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
         each = "; ".join(f"{r:g} µm, w {w:g}: {pm(*mean_se(v))} ({len(v)})" for (r, w), v in sorted(groups.items()))
         add("φ(Ad ≈ 96) = 0.154 ± 0.03", verdict,
             f"{len(near96)} settled runs at Ad = 96: φ = {pm(m, se)} over all; by r_p and w: {each} (the radii do not "
-            "collapse at equal Ad, below)")
+            "collapse at equal Ad, below)" + phi96_causes_text(groups, conv_rows, bias))
     else:
         add("φ(Ad ≈ 96) = 0.154 ± 0.03", "not established", "no settled campaign run at Ad = 96 yet")
     adh = [x for x in g if x["ad"] and x["ad"] > 1]

@@ -51,6 +51,16 @@ class AdhesiveRegimes(unittest.TestCase):
         self.assertEqual(verdict, "not established")
 
 
+class Phi96Causes(unittest.TestCase):
+    def test_names_the_group_nearest_the_paper_and_weighs_the_fidelity_bias_against_the_miss(self):
+        groups = {(1.0, 30.0): [0.18, 0.19], (10.0, 5.0): [0.34]}
+        text = report.phi96_causes_text(groups, [], {"phi": 0.001})
+        self.assertIn("Nearest the paper: 1 µm, w 30, +0.031 from 0.154", text)
+        self.assertIn("moves φ by +0.001 (fidelity does not explain it)", text)
+        text = report.phi96_causes_text(groups, [], {"phi": -0.02})
+        self.assertIn("(fidelity may explain part of it)", text)
+
+
 class Summary(unittest.TestCase):
     def test_each_verdict_goes_to_the_list_its_words_say(self):
         checks = [("A", "met", ""), ("B", "not met", ""), ("C", "provisional (one run): met", ""),
