@@ -686,6 +686,33 @@ def phi96_causes_text(groups, conv_rows, bias):
     return out
 
 
+def stiffness_check(stiff, campaign):
+    """phi at equal Ad for softer spheres (5 um) against the campaign's E 1e10 runs at the same r_p, w and Ad,
+    seeds averaged per (E, Ad): does Ad alone collapse E?"""
+    target = "the sticking threshold, (E r_p / w)^(2/3), against Ad alone (5 µm, softer E against 1e10)"
+    if not stiff:
+        return target, "not established", "no settled run of the stiffness set yet"
+    groups = {}
+    for x in stiff:
+        groups.setdefault((x["E"], x["ad"], x["r"], x["w"]), []).append(x)
+    ev, moved = [], []
+    for (E, ad, r, w), xs in sorted(groups.items()):
+        base = [y for y in campaign if y["ad"] == ad and y["r"] == r and y["w"] == w and y["E"] == 1e10]
+        m, se = mean_se([x["phi"] for x in xs])
+        u = statistics.fmean(x["u_vc"] for x in xs)
+        if not base:
+            ev.append(f"E {E:.0e}, Ad {ad:g}: φ {pm(m, se)} ({len(xs)}), U0/v_c {u:.3g}")
+            continue
+        mb, _ = mean_se([y["phi"] for y in base])
+        moved.append(abs(m - mb))
+        ev.append(f"E {E:.0e}, Ad {ad:g}: φ {pm(m, se)} ({len(xs)}) against {mb:.3f} at E 1e10 (Δφ {m - mb:+.3f}); "
+                  f"U0/v_c {u:.3g} against {statistics.fmean(y['u_vc'] for y in base):.3g}")
+    verdict = ("not established" if not moved else
+               "Ad collapses E within 0.03" if max(moved) <= 0.03 else
+               "Ad does not collapse E (whether U0/v_c does: the next row)")
+    return target, verdict, "; ".join(ev)
+
+
 def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=(), below=()):
     out = []
 
@@ -764,25 +791,7 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
             "; ".join(f"Ad {a:g}: spread {s:.3f} over {n} (r_p, w)" for a, s, n, _ in spreads))
     else:
         add("Ad > 1: one curve across r_p and w", "not established", "no Ad yet with two (r_p, w) settled")
-    st = good(stiff)
-    if st:
-        ev, moved = [], []
-        for x in sorted(st, key=lambda x: (x["ad"], x["E"])):
-            base = [y for y in g if y["ad"] == x["ad"] and y["r"] == x["r"] and y["w"] == x["w"] and y["E"] == 1e10]
-            if x["E"] == 1e10 or not base:
-                ev.append(f"E {x['E']:.0e}, Ad {x['ad']:g}: φ {x['phi']:.3f}, U0/v_c {x['u_vc']:.3g}")
-                continue
-            m, _ = mean_se([y["phi"] for y in base])
-            moved.append(abs(x["phi"] - m))
-            ev.append(f"E {x['E']:.0e}, Ad {x['ad']:g}: φ {x['phi']:.3f} against {m:.3f} at E 1e10 (Δφ {x['phi'] - m:+.3f}); "
-                      f"U0/v_c {x['u_vc']:.3g} against {statistics.fmean(y['u_vc'] for y in base):.3g}")
-        verdict = ("not established" if not moved else
-                   "Ad collapses E within 0.03" if max(moved) <= 0.03 else
-                   "Ad does not collapse E (whether U0/v_c does: the next row)")
-        add("the sticking threshold, (E r_p / w)^(2/3), against Ad alone (5 µm, E 1e8 and 1e10)", verdict, "; ".join(ev))
-    else:
-        add("the sticking threshold, (E r_p / w)^(2/3), against Ad alone (5 µm, E 1e8 and 1e10)", "not established",
-            "no settled run of the stiffness set yet")
+    add(*stiffness_check(good(stiff), g))
     add(*collapse_check(unique(g + [x for x in good(extra) if x["preset"] in CAMPAIGN_FIDELITIES])))
     add(*similarity_check(g))
     add(*adhesive_regimes_check(g))
