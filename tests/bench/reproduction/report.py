@@ -664,7 +664,7 @@ def adhesive_regimes_check(runs):
                              "still lands there (the collapse rows above compare the groups at equal U0/v_c)")
 
 
-def phi96_causes_text(groups, conv_rows, bias):
+def phi96_causes_text(groups, conv_rows, bias, stiff=()):
     """What was measured beside the phi(Ad 96) verdict to find why it is where it is: the group nearest the
     paper's value, the fidelity bias, and phi at the slowest arrival rate of the rate study (same point)."""
     (r, w), v = min(groups.items(), key=lambda kv: abs(statistics.fmean(kv[1]) - 0.154))
@@ -674,6 +674,15 @@ def phi96_causes_text(groups, conv_rows, bias):
         share = "does not explain it" if abs(bias["phi"]) < abs(m - 0.154) / 3 else "may explain part of it"
         out += f"; the `reference` preset moves φ by {bias['phi']:+.3f} (fidelity {share})"
     slow = [x for x in good(conv_rows) if x["ad"] and abs(math.log(x["ad"] / 96)) < 0.05]
+    soft = {}
+    for x in stiff:
+        if x["ad"] and abs(math.log(x["ad"] / 96)) < 0.05 and x["E"] != 1e10:
+            soft.setdefault((x["E"], x["r"], x["w"]), []).append(x["phi"])
+    if soft:
+        out += "; softer spheres: " + ", ".join(
+            f"{rs:g} µm, w {ws:g}, E {E:.0e}: {pm(*mean_se(v))} "
+            f"({'inside' if abs(statistics.fmean(v) - 0.154) <= 0.03 else 'outside'} the paper's band)"
+            for (E, rs, ws), v in sorted(soft.items())) + " (the paper's E is in its SI, not known here)"
     campaign_rate = 0.01
     at_campaign = [x["phi"] for x in slow if x["phi_in"] == campaign_rate]
     if slow and at_campaign:
@@ -732,7 +741,7 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
         each = "; ".join(f"{r:g} µm, w {w:g}: {pm(*mean_se(v))} ({len(v)})" for (r, w), v in sorted(groups.items()))
         add("φ(Ad ≈ 96) = 0.154 ± 0.03", verdict,
             f"{len(near96)} settled runs at Ad = 96: φ = {pm(m, se)} over all; by r_p and w: {each} (the radii do not "
-            "collapse at equal Ad, below)" + phi96_causes_text(groups, conv_rows, bias))
+            "collapse at equal Ad, below)" + phi96_causes_text(groups, conv_rows, bias, good(stiff)))
     else:
         add("φ(Ad ≈ 96) = 0.154 ± 0.03", "not established", "no settled campaign run at Ad = 96 yet")
     adh = [x for x in g if x["ad"] and x["ad"] > 1]
@@ -899,7 +908,7 @@ def left_text(left, build):
     """What is still to run, by set, r_p and w, with the dry run's expected core-hours."""
     groups, hours = {}, 0.0
     adhpackd = os.path.join(build, "server", "adhpackd")
-    for name in ("campaign", "rcp_regime", "full_stiffness_adaptive"):
+    for name in ("campaign", "rcp_regime", "full_stiffness_adaptive", "stiffness"):
         for spec in left.get(name, []):
             key = (name, spec["particles"]["radius_um"], spec["material"]["work_of_adhesion_mJ_m2"])
             groups.setdefault(key, []).append(spec)

@@ -60,6 +60,13 @@ class Phi96Causes(unittest.TestCase):
         text = report.phi96_causes_text(groups, [], {"phi": -0.02})
         self.assertIn("(fidelity may explain part of it)", text)
 
+    def test_softer_spheres_at_ad_96_are_weighed_against_the_papers_band(self):
+        soft = [dict(run(5, 30, 96.0, 0.175, 0.93), E=1e8), dict(run(5, 30, 96.0, 0.19, 2.0), E=1e9),
+                dict(run(5, 30, 10.0, 0.30, 2.9), E=1e8)]
+        text = report.phi96_causes_text({(1.0, 30.0): [0.186]}, [], {}, soft)
+        self.assertIn("softer spheres: 5 µm, w 30, E 1e+08: 0.175 (inside the paper's band), "
+                      "5 µm, w 30, E 1e+09: 0.190 (outside the paper's band)", text)
+
 
 class Summary(unittest.TestCase):
     def test_each_verdict_goes_to_the_list_its_words_say(self):
