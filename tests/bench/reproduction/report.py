@@ -696,25 +696,25 @@ def phi96_causes_text(groups, conv_rows, bias, stiff=()):
 
 
 def stiffness_check(stiff, campaign):
-    """phi at equal Ad for softer spheres (5 um) against the campaign's E 1e10 runs at the same r_p, w and Ad,
+    """phi at equal Ad for softer spheres (1 and 5 um) against the campaign's E 1e10 runs at the same r_p, w and Ad,
     seeds averaged per (E, Ad): does Ad alone collapse E?"""
-    target = "the sticking threshold, (E r_p / w)^(2/3), against Ad alone (5 µm, softer E against 1e10)"
+    target = "the sticking threshold, (E r_p / w)^(2/3), against Ad alone (softer E against 1e10 at the same r_p, w, Ad)"
     if not stiff:
         return target, "not established", "no settled run of the stiffness set yet"
     groups = {}
     for x in stiff:
         groups.setdefault((x["E"], x["ad"], x["r"], x["w"]), []).append(x)
     ev, moved = [], []
-    for (E, ad, r, w), xs in sorted(groups.items()):
+    for (E, ad, r, w), xs in sorted(groups.items(), key=lambda kv: (kv[0][2], kv[0][0], kv[0][1])):
         base = [y for y in campaign if y["ad"] == ad and y["r"] == r and y["w"] == w and y["E"] == 1e10]
         m, se = mean_se([x["phi"] for x in xs])
         u = statistics.fmean(x["u_vc"] for x in xs)
         if not base:
-            ev.append(f"E {E:.0e}, Ad {ad:g}: φ {pm(m, se)} ({len(xs)}), U0/v_c {u:.3g}")
+            ev.append(f"{r:g} µm, E {E:.0e}, Ad {ad:g}: φ {pm(m, se)} ({len(xs)}), U0/v_c {u:.3g}")
             continue
         mb, _ = mean_se([y["phi"] for y in base])
         moved.append(abs(m - mb))
-        ev.append(f"E {E:.0e}, Ad {ad:g}: φ {pm(m, se)} ({len(xs)}) against {mb:.3f} at E 1e10 (Δφ {m - mb:+.3f}); "
+        ev.append(f"{r:g} µm, E {E:.0e}, Ad {ad:g}: φ {pm(m, se)} ({len(xs)}) against {mb:.3f} at E 1e10 (Δφ {m - mb:+.3f}); "
                   f"U0/v_c {u:.3g} against {statistics.fmean(y['u_vc'] for y in base):.3g}")
     verdict = ("not established" if not moved else
                "Ad collapses E within 0.03" if max(moved) <= 0.03 else
