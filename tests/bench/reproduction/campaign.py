@@ -214,6 +214,9 @@ def run_sets():
     # inside it. 5 um, w = 30 (U0 20 and 35 m/s), the campaign's protocol and preset; one seed, as the
     # campaign has below Ad 1.
     sets["rcp_regime"] = [deposition(1, 5.0, ad=ad) for ad in (0.003, 0.001)]
+    # Beside it, not judged: its Ad 0.003 run without friction, to see whether friction (mu 0.3) or
+    # the way the bed forms keeps it below RCP (5 um at Ad 0.003 came to phi 0.579, Z 3.94).
+    sets["rcp_frictionless"] = [deposition(1, 5.0, ad=0.003, mu=0.0)]
     return sets
 
 
@@ -342,7 +345,8 @@ def main():
     ap.add_argument("--port", type=int, default=18480)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--sets", default="convergence,fig1,campaign,standard_beside_reference,reference,no_adhesion,stiffness,box40,"
-                                      "adaptive,fixed_beside_adaptive,fixed_half_step,adaptive_half_step,adaptive_tenth,full_stiffness_adaptive,draft_beside_reference")
+                                      "adaptive,fixed_beside_adaptive,fixed_half_step,adaptive_half_step,adaptive_tenth,full_stiffness_adaptive,draft_beside_reference,"
+                                      "rcp_regime,rcp_frictionless")
     ap.add_argument("--hours", type=float, default=1e9, help="stop submitting after this many hours")
     ap.add_argument("--list", action="store_true", help="print what is done and what is left, run nothing")
     ap.add_argument("--radii", help="only the runs of these sphere radii in um, comma-separated (e.g. 1,5)")

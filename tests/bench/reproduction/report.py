@@ -722,7 +722,7 @@ def stiffness_check(stiff, campaign):
     return target, verdict, "; ".join(ev)
 
 
-def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=(), below=()):
+def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=(), below=(), below_frictionless=()):
     out = []
 
     def add(target, verdict, evidence):
@@ -842,6 +842,12 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
     if ad0:
         untested_text += ("; without adhesion (Ad = 0, not judged: gravity-gathered, U0 0.5 m/s): " +
                           ", ".join(f"μ {x['mu']:g}: {x['phi']:.3f}" for x in sorted(ad0, key=lambda x: (x["mu"], x["phi"]))))
+    # The RCP regime's run without friction, beside it: does friction keep the bed below RCP?
+    for x in good(below_frictionless):
+        same = [y for y in good(below) if y["ad"] == x["ad"] and y["r"] == x["r"] and y["seed"] == x["seed"]]
+        untested_text += (f"; the same run without friction (μ 0, beside, not judged): Ad {x['ad']:.3g}: φ {x['phi']:.3f}, "
+                          f"Z {x['z']:.2f}" + (f", against φ {same[0]['phi']:.3f}, Z {same[0]['z']:.2f} at μ "
+                                                 f"{same[0]['mu']:g}" if same else ""))
     if reg:
         verdict = "met" if all(r[1] for r in reg) else "not met"
         if untested:
@@ -859,7 +865,8 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     a = ap.parse_args()
     sets = {n: [row(r) for r in load(n)] for n in ("convergence", "fig1", "campaign", "standard_beside_reference",
-                                                     "reference", "no_adhesion", "stiffness", "box40", "rcp_regime")}
+                                                     "reference", "no_adhesion", "stiffness", "box40", "rcp_regime",
+                                                     "rcp_frictionless")}
     raw_fig1 = load("fig1")
     conv_table, conv_dec = convergence(sets["convergence"])
     # Fidelity bias at this scale: reference minus standard on the same points and seeds.
@@ -889,7 +896,8 @@ def main():
             "fig1": fig1_svg(a.build, raw_fig1, os.path.join(DOCS, "reproduction_fig1.svg"))}
     checks = verdicts(camp, sets["convergence"], sets["no_adhesion"], sets["box40"], sets["stiffness"], bias,
                       extra=sets["standard_beside_reference"] + sets["stiffness"],
-                      refs_before=[row(r) for r in load(NO_ADHESION_BEFORE_WEIGHT_REST)], below=sets["rcp_regime"])
+                      refs_before=[row(r) for r in load(NO_ADHESION_BEFORE_WEIGHT_REST)], below=sets["rcp_regime"],
+                      below_frictionless=sets["rcp_frictionless"])
     write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks, a.build)
 
 
@@ -908,7 +916,7 @@ def left_text(left, build):
     """What is still to run, by set, r_p and w, with the dry run's expected core-hours."""
     groups, hours = {}, 0.0
     adhpackd = os.path.join(build, "server", "adhpackd")
-    for name in ("campaign", "rcp_regime", "full_stiffness_adaptive", "stiffness"):
+    for name in ("campaign", "rcp_regime", "rcp_frictionless", "full_stiffness_adaptive", "stiffness"):
         for spec in left.get(name, []):
             key = (name, spec["particles"]["radius_um"], spec["material"]["work_of_adhesion_mJ_m2"])
             groups.setdefault(key, []).append(spec)
