@@ -139,6 +139,22 @@ def frictionless_measured():
             f"still swings by more than its median overlap ({median_overlap} r_p)")
 
 
+def rcp_past_stop_probe():
+    """The RCP regime's Ad 0.003 run stepped on past the structure rule's stop with that rule off (probes/), where run:
+    whether the stop cut a compaction short."""
+    p = probe("rcp_5um_ad0.003_past_structure_stop.json")
+    if not p:
+        return ""
+    was, r = p["campaign_run"], p["result"]
+    return (f"; stepped on past the structure rule's stop to {r['sim_time_s'] * 1e3:.2f} ms with that rule off "
+            f"(`probes/rcp_5um_ad0.003_past_structure_stop.json`), the Ad 0.003 bed went from φ {was['phi']:.4f}, "
+            f"Z {was['z_mean']:.3f} at {was['sim_time_s'] * 1e3:.2f} ms to φ {r['phi']:.4f}, Z {r['z_mean']:.3f}, its kinetic "
+            f"energy from {was['kinetic_energy_J'] / r['rest_energy_threshold_J']:.1f} to "
+            f"{r['kinetic_energy_J'] / r['rest_energy_threshold_J']:.1f} times the rest threshold: " +
+            ("the stop did not cut a compaction short" if abs(r["phi"] - was["phi"]) <= 0.002 and
+             abs(r["z_mean"] - was["z_mean"]) <= 0.02 else "the bed was still changing when the rule stopped it"))
+
+
 def frictionless_rest_probe():
     """The frictionless bed of seed 1 held to 1e-10 of the arrivals' energy (probes/), where run."""
     p, before = probe("frictionless_5um_rest1e-10.json"), probe("frictionless_campaign_seed1_measured.json")
@@ -842,6 +858,8 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
     if ad0:
         untested_text += ("; without adhesion (Ad = 0, not judged: gravity-gathered, U0 0.5 m/s): " +
                           ", ".join(f"μ {x['mu']:g}: {x['phi']:.3f}" for x in sorted(ad0, key=lambda x: (x["mu"], x["phi"]))))
+    if any(x["ad"] and x["ad"] < 0.0095 for x in good(below)):
+        untested_text += rcp_past_stop_probe()
     # The RCP regime's run without friction, beside it: does friction keep the bed below RCP?
     for x in good(below_frictionless):
         same = [y for y in good(below) if y["ad"] == x["ad"] and y["r"] == x["r"] and y["seed"] == x["seed"]]
