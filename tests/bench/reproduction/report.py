@@ -866,6 +866,12 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
         untested_text += (f"; the same run without friction (μ 0, beside, not judged): Ad {x['ad']:.3g}: φ {x['phi']:.3f}, "
                           f"Z {x['z']:.2f}" + (f", against φ {same[0]['phi']:.3f}, Z {same[0]['z']:.2f} at μ "
                                                  f"{same[0]['mu']:g}" if same else ""))
+        if x["phi"] < 0.62:
+            untested_text += (": without friction the bed is still below RCP, so friction does not explain the miss "
+                              "(a guess, not tested: nothing presses these beds as they form, " +
+                              (f"the weight's effect being {x['g_eff']:.0e} of the impact speed" if x["g_eff"] is not None
+                               else "gravity being off") +
+                              ", while the beds without adhesion are gathered by their weight)")
     if reg:
         verdict = "met" if all(r[1] for r in reg) else "not met"
         if untested:
