@@ -874,6 +874,8 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
                               ", while the beds without adhesion are gathered by their weight)")
     if reg:
         verdict = "met" if all(r[1] for r in reg) else "not met"
+        if len(reg) > 1 and not all(r[1] for r in reg):
+            verdict += " (" + "; ".join(f"{n.split(' ')[0]}: {'met' if ok else 'not met'}" for n, ok, _ in reg) + ")"
         if untested:
             verdict += " (" + ", ".join(n.split(" ")[0] for n, _, _ in reg) + " only; " + \
                        ", ".join(n.split(" ")[0] for n in untested) + " not tested)"
