@@ -734,7 +734,7 @@ def stiffness_check(stiff, campaign):
                   f"U0/v_c {u:.3g} against {statistics.fmean(y['u_vc'] for y in base):.3g}")
     verdict = ("not established" if not moved else
                "Ad collapses E within 0.03" if max(moved) <= 0.03 else
-               "Ad does not collapse E (whether U0/v_c does: the next row)")
+               "Ad does not collapse E (U0/v_c against Ad: the collapse row)")
     return target, verdict, "; ".join(ev)
 
 
