@@ -738,6 +738,25 @@ def stiffness_check(stiff, campaign):
     return target, verdict, "; ".join(ev)
 
 
+def low_ad_box_check(lo):
+    """Ad < 1: every settled run inside phi 0.55-0.64 and Z 4-6. A run outside by less than its own stated
+    fidelity bound (phi_fidelity_bound, z_fidelity_bound) is named and the verdict says so; further out
+    it is not met."""
+    def outside(x):
+        return (max(0.55 - x["phi"], x["phi"] - 0.64, 0.0), max(4.0 - x["z"], x["z"] - 6.0, 0.0))
+    out = [(x, *outside(x)) for x in lo if any(d > 0 for d in outside(x))]
+    far = [x for x, dp, dz in out if dp > (x["phi_bound"] or 0) or dz > (x["z_bound"] or 0)]
+    verdict = ("met" if not out else "not met" if far else
+               f"met within the runs' fidelity bounds ({len(out)} of {len(lo)} outside the box by less than their bound)")
+    named = "; outside: " + ", ".join(f"Ad {x['ad']:.3g}/{x['r']:g} µm/w {x['w']:g} seed {x['seed']}: φ {x['phi']:.3f}, "
+                                      f"Z {x['z']:.3f} (bounds ±{fmt(x['phi_bound'], '.2f')}, ±{fmt(x['z_bound'], '.2f')})"
+                                      for x, _, _ in out) if out else ""
+    span = (f"{len(lo)} runs: φ {min(x['phi'] for x in lo):.3f}–{max(x['phi'] for x in lo):.3f}, "
+            f"Z {min(x['z'] for x in lo):.2f}–{max(x['z'] for x in lo):.2f}")
+    return verdict, span + named + "; " + ", ".join(f"Ad {x['ad']:.3g}/{x['r']:g} µm: φ {x['phi']:.3f}, Z {x['z']:.2f}"
+                                                    for x in lo[:12]) + (" …" if len(lo) > 12 else "")
+
+
 def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=(), below=(), below_frictionless=()):
     out = []
 
@@ -784,9 +803,7 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
         add("lowest Z = 2.25 ± 0.3", "not established", "no settled run with Ad > 1 yet")
     lo = [x for x in g if x["ad"] and x["ad"] < 1]
     if lo:
-        ok = all(0.55 <= x["phi"] <= 0.64 and 4 <= x["z"] <= 6 for x in lo)
-        add("Ad < 1: φ in [0.55, 0.64], 4 ≤ Z ≤ 6", "met" if ok else "not met",
-            ", ".join(f"Ad {x['ad']:.3g}/{x['r']:g} µm: φ {x['phi']:.3f}, Z {x['z']:.2f}" for x in lo[:12]))
+        add("Ad < 1: φ in [0.55, 0.64], 4 ≤ Z ≤ 6", *low_ad_box_check(lo))
     else:
         add("Ad < 1: φ in [0.55, 0.64], 4 ≤ Z ≤ 6", "not established", "no settled run with Ad < 1 yet")
     at1 = [x for x in g if x["ad"] == 1.0]

@@ -68,6 +68,20 @@ class Phi96Causes(unittest.TestCase):
                       "5 µm, w 30, E 1e+09: 0.190 (outside the paper's band)", text)
 
 
+class LowAdBox(unittest.TestCase):
+    def low(self, phi, z):
+        return dict(run(5, 30, 0.1, phi, 30.0), z=z, phi_bound=0.02, z_bound=0.25)
+
+    def test_inside_is_met_just_outside_is_met_within_the_bound_and_far_outside_is_not(self):
+        inside = [self.low(0.60, 4.1), self.low(0.56, 4.3)]
+        self.assertEqual(report.low_ad_box_check(inside)[0], "met")
+        verdict, evidence = report.low_ad_box_check(inside + [self.low(0.61, 3.998)])
+        self.assertEqual(verdict, "met within the runs' fidelity bounds (1 of 3 outside the box by less than their bound)")
+        self.assertIn("outside: Ad 0.1/5 µm/w 30 seed 1: φ 0.610, Z 3.998 (bounds ±0.02, ±0.25)", evidence)
+        self.assertEqual(report.low_ad_box_check(inside + [self.low(0.61, 3.70)])[0], "not met")
+        self.assertEqual(report.low_ad_box_check(inside + [self.low(0.67, 4.1)])[0], "not met")
+
+
 class Summary(unittest.TestCase):
     def test_each_verdict_goes_to_the_list_its_words_say(self):
         checks = [("A", "met", ""), ("B", "not met", ""), ("C", "provisional (one run): met", ""),
