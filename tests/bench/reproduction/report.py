@@ -291,6 +291,11 @@ def unique(rows):
     return out
 
 
+def at_ad(x, ad):
+    """The run's nominal Ad is this one, within 5 %."""
+    return bool(x["ad"]) and abs(math.log(x["ad"] / ad)) < 0.05
+
+
 def good(rows):
     return [x for x in rows if x["settled"] and x["valid"] and x["phi"] is not None and x["z"] is not None]
 
@@ -689,16 +694,16 @@ def phi96_causes_text(groups, conv_rows, bias, stiff=()):
     if bias.get("phi") is not None:
         share = "does not explain it" if abs(bias["phi"]) < abs(m - 0.154) / 3 else "may explain part of it"
         out += f"; the `reference` preset moves φ by {bias['phi']:+.3f} (fidelity {share})"
-    slow = [x for x in good(conv_rows) if x["ad"] and abs(math.log(x["ad"] / 96)) < 0.05]
     soft = {}
     for x in stiff:
-        if x["ad"] and abs(math.log(x["ad"] / 96)) < 0.05 and x["E"] != 1e10:
+        if at_ad(x, 96) and x["E"] != 1e10:
             soft.setdefault((x["E"], x["r"], x["w"]), []).append(x["phi"])
     if soft:
         out += "; softer spheres: " + ", ".join(
             f"{rs:g} µm, w {ws:g}, E {E:.0e}: {pm(*mean_se(v))} "
             f"({'inside' if abs(statistics.fmean(v) - 0.154) <= 0.03 else 'outside'} the paper's band)"
             for (E, rs, ws), v in sorted(soft.items())) + " (the paper's E is in its SI, not known here)"
+    slow = [x for x in good(conv_rows) if at_ad(x, 96)]
     campaign_rate = 0.01
     at_campaign = [x["phi"] for x in slow if x["phi_in"] == campaign_rate]
     if slow and at_campaign:
@@ -764,7 +769,7 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
         out.append((target, verdict, evidence))
 
     g = good(camp)
-    near96 = [x for x in g if x["ad"] and abs(math.log(x["ad"] / 96)) < 0.05]
+    near96 = [x for x in g if at_ad(x, 96)]
     if near96:
         m, se = mean_se([x["phi"] for x in near96])
         verdict = "met" if abs(m - 0.154) <= 0.03 else "not met"
@@ -858,7 +863,7 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
     # The runs below the campaign's range (`rcp_regime`, the same protocol and preset) join it here.
     reg, untested = [], []
     g_reg = g + [x for x in good(below) if x["preset"] in CAMPAIGN_FIDELITIES]
-    edges = [x for x in g_reg if x["ad"] and any(abs(math.log(x["ad"] / e)) < 0.05 for e in (0.01, 1.0))]
+    edges = [x for x in g_reg if at_ad(x, 0.01) or at_ad(x, 1.0)]
     for lo_, hi_, name, test in ((0, 0.0095, "RCP (φ ≥ 0.62)", lambda p: p >= 0.62),
                                  (0.0105, 0.95, "RLP (0.53 ≤ φ < 0.62)", lambda p: 0.53 <= p < 0.62)):
         xs = sorted((x for x in g_reg if x["ad"] and lo_ < x["ad"] < hi_), key=lambda x: x["ad"])
