@@ -181,13 +181,11 @@ def run_sets():
                            for mu in (0.0, 0.3, 1.0)]
     # The sticking threshold scales with (E r_p / w)^(2/3), not with Ad alone: phi at equal Ad, other E.
     # E = 1e10 is the default material: its side is the campaign's own 5 um runs at these Ad. Two
-    # seeds at four Ad and two softer E (1e8 first, the first two runs; 1e9 between), so whether Ad or
+    # seeds at four Ad and two softer E (1e8, and 1e9 between), so whether Ad or
     # U0/v_c collapses E rests on more than the one E 1e8 run inside the 1 um curve's U0/v_c range;
     # and 1 um at E 1e9, the campaign's radius nearest the paper's phi(96), to see E there too.
-    sets["stiffness"] = [deposition(1, 5.0, ad=ad, youngs=1e8) for ad in (10.0, 96.0)] + \
-                        [deposition(seed, 5.0, ad=ad, youngs=youngs) for youngs in (1e8, 1e9)
-                         for ad in (3.0, 10.0, 30.0, 96.0) for seed in (1, 2)
-                         if (youngs, seed) != (1e8, 1) or ad not in (10.0, 96.0)] + \
+    sets["stiffness"] = [deposition(seed, 5.0, ad=ad, youngs=youngs) for youngs in (1e8, 1e9)
+                         for ad in (3.0, 10.0, 30.0, 96.0) for seed in (1, 2)] + \
                         [deposition(seed, 1.0, ad=ad, youngs=1e9) for ad in (10.0, 96.0) for seed in (1, 2)]
     # The adaptive time step against the fixed one (issue 18): 1 um, w = 30, Ad 1, 10 and 96, three
     # seeds each way. The fixed runs at Ad 10 and 96 are the rate study's phi_in = 0.01 (the default)
