@@ -980,7 +980,7 @@ def left_text(left, build):
         ads = sorted({x["deposition"].get("adhesion_number") for x in specs})
         seeds = sorted({x["seed"] for x in specs})
         parts.append(f"{name} {r:g} µm, w {wm:g}: Ad {', '.join(f'{a:g}' for a in ads)} "
-                     f"(seed{'s' if len(seeds) > 1 else ''} {', '.join(map(str, seeds))}; {len(specs)} runs)")
+                     f"(seed{'s' if len(seeds) > 1 else ''} {', '.join(map(str, seeds))}; {len(specs)} run{'s' if len(specs) != 1 else ''})")
     cost = f", about {hours:.0f} core-hours by the dry run's estimate" if hours else ""
     return (f"Still to run ({sum(len(v) for v in groups.values())} runs{cost}; the verdicts below are on the "
             "runs that are in): " + "; ".join(parts) + ".")
