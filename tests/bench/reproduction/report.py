@@ -68,6 +68,12 @@ def fidelity_label(fid):
 # docs/fidelity.md, "The presets at the paper's scale".
 STANDARD_2026_12_18 = "standard of 2026-12-18 (s 1)"
 CAMPAIGN_FIDELITIES = ("standard", STANDARD_2026_12_18)
+# The inlet's arrival rate the campaign runs at (the spec's default `inlet_volume_fraction`), and the
+# rate study's rule: a halving of the rate that moves phi by less than this and Z by less than that.
+CAMPAIGN_PHI_IN = 0.01
+RATE_RULE_PHI, RATE_RULE_Z = 0.01, 0.05
+# The companion study's random close packing regime starts at this phi.
+RCP_PHI = 0.62
 
 
 def run_fidelity(spec_fidelity, result):
@@ -271,7 +277,7 @@ def row(rec):
             "w": s["material"]["work_of_adhesion_mJ_m2"], "mu": s["material"].get("friction_coefficient", 0.3),
             "E": s["material"].get("youngs_modulus_Pa", 1e10), "box": d["box_side_radii"], "u_vc": sticking_ratio(s, r),
             "ad": r.get("ad"), "ad_eff": r.get("ad_effective"), "u0": r.get("velocity_m_s"),
-            "phi_in": d.get("inlet_volume_fraction", 0.01), "gravity": s["model"]["gravity"],
+            "phi_in": d.get("inlet_volume_fraction", CAMPAIGN_PHI_IN), "gravity": s["model"]["gravity"],
             "g_eff": r.get("gravity_effect"), "phi": r.get("phi"), "phi_v": r.get("phi_voronoi"), "z": r.get("z_mean"),
             "settled": bool(r.get("settled")), "by": r.get("settled_by"), "preset": run_fidelity(s["fidelity"], r),
             "wall": r.get("wall_time_s"), "sim_ms": (r.get("sim_time_s") or 0) * 1e3, "valid": bool(r.get("analysis_valid")), "cdf": r.get("voronoi_cdf"),
@@ -337,7 +343,7 @@ def convergence(rows):
         def within(a, b):
             (pa, _), (za, _), na, _ = stats[a]
             (pb, _), (zb, _), nb, _ = stats[b]
-            return na >= 3 and nb >= 3 and abs(pa - pb) < 0.01 and abs(za - zb) < 0.05
+            return na >= 3 and nb >= 3 and abs(pa - pb) < RATE_RULE_PHI and abs(za - zb) < RATE_RULE_Z
         chosen = None
         for k, (a, _) in enumerate(pairs):
             if all(within(x, y) for x, y in pairs[k:]):
@@ -372,17 +378,17 @@ def convergence_text(ad, chosen, table):
         return (f"not converged yet: {len(short)} of {len(rows)} rates hold fewer than 3 settled seeds (a rate counts as "
                 "converged when it and every lower rate run hold 3 and each halving moves φ by < 0.01 and Z by < 0.05).")
     moves = halving_moves(rows)
-    default = dict(rows).get(0.01)
+    default = dict(rows).get(CAMPAIGN_PHI_IN)
     lowest_q, lowest = rows[-1]
-    against = (f" The default 0.01 against the lowest rate, {lowest_q:g}: {rate_diff(default, lowest)}."
-               if default and lowest_q != 0.01 else "")
+    against = (f" The default {CAMPAIGN_PHI_IN:g} against the lowest rate, {lowest_q:g}: {rate_diff(default, lowest)}."
+               if default and lowest_q != CAMPAIGN_PHI_IN else "")
     return (f"not converged by the rule (each halving, at least 3 seeds a rate: {moves}).{against} A move that reverses at the "
             "next halving points at one rate's seed scatter rather than a trend in the rate (a guess until more seeds); telling them apart to the rule's "
             "0.05 in Z takes more seeds than three (the standard error of a difference of two three-seed means is "
             "0.01-0.04 here).")
 
 
-def default_rate_text(decisions, default=0.01):
+def default_rate_text(decisions, default=CAMPAIGN_PHI_IN):
     """Whether the default arrival rate stands on the study: converged by the rule at every Ad studied, at the
     default or a higher rate (so the default, a halving further, is inside the converged range)."""
     if decisions and all(c is not None and c >= default for c in decisions.values()):
@@ -704,15 +710,14 @@ def phi96_causes_text(groups, conv_rows, bias, stiff=()):
             f"({'inside' if abs(statistics.fmean(v) - 0.154) <= 0.03 else 'outside'} the paper's band)"
             for (E, rs, ws), v in sorted(soft.items())) + " (the paper's E is in its SI, not known here)"
     slow = [x for x in good(conv_rows) if at_ad(x, 96)]
-    campaign_rate = 0.01
-    at_campaign = [x["phi"] for x in slow if x["phi_in"] == campaign_rate]
+    at_campaign = [x["phi"] for x in slow if x["phi_in"] == CAMPAIGN_PHI_IN]
     if slow and at_campaign:
         rate = min(x["phi_in"] for x in slow)
         at = [x["phi"] for x in slow if x["phi_in"] == rate]
         moved = statistics.fmean(at) - statistics.fmean(at_campaign)
         out += (f"; in the rate study (1 µm, w 30, the stiffness of before 2026-12-18) φ is {pm(*mean_se(at_campaign))} "
-                f"at the campaign's φ_in {campaign_rate:g} and {pm(*mean_se(at))} at {rate:g}: slower arrivals move it "
-                f"{moved:+.3f}, {'within' if abs(moved) <= 0.01 else 'beyond'} the rate rule's 0.01")
+                f"at the campaign's φ_in {CAMPAIGN_PHI_IN:g} and {pm(*mean_se(at))} at {rate:g}: slower arrivals move it "
+                f"{moved:+.3f}, {'within' if abs(moved) <= RATE_RULE_PHI else 'beyond'} the rate rule's {RATE_RULE_PHI:g}")
     return out
 
 
@@ -864,8 +869,8 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
     reg, untested = [], []
     g_reg = g + [x for x in good(below) if x["preset"] in CAMPAIGN_FIDELITIES]
     edges = [x for x in g_reg if at_ad(x, 0.01) or at_ad(x, 1.0)]
-    for lo_, hi_, name, test in ((0, 0.0095, "RCP (φ ≥ 0.62)", lambda p: p >= 0.62),
-                                 (0.0105, 0.95, "RLP (0.53 ≤ φ < 0.62)", lambda p: 0.53 <= p < 0.62)):
+    for lo_, hi_, name, test in ((0, 0.0095, f"RCP (φ ≥ {RCP_PHI:g})", lambda p: p >= RCP_PHI),
+                                 (0.0105, 0.95, f"RLP (0.53 ≤ φ < {RCP_PHI:g})", lambda p: 0.53 <= p < RCP_PHI)):
         xs = sorted((x for x in g_reg if x["ad"] and lo_ < x["ad"] < hi_), key=lambda x: x["ad"])
         if xs:
             reg.append((name, all(test(x["phi"]) for x in xs), ", ".join(f"Ad {x['ad']:.3g}: {x['phi']:.3f}" for x in xs[:8])))
@@ -888,7 +893,7 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
         untested_text += (f"; the same run without friction (μ 0, beside, not judged): Ad {x['ad']:.3g}: φ {x['phi']:.3f}, "
                           f"Z {x['z']:.2f}" + (f", against φ {same[0]['phi']:.3f}, Z {same[0]['z']:.2f} at μ "
                                                  f"{same[0]['mu']:g}" if same else ""))
-        if x["phi"] < 0.62:
+        if x["phi"] < RCP_PHI:
             untested_text += (": without friction the bed is still below RCP, so friction does not explain the miss "
                               "(a guess, not tested: nothing presses these beds as they form, " +
                               (f"the weight's effect being {x['g_eff']:.0e} of the impact speed" if x["g_eff"] is not None
@@ -929,7 +934,7 @@ def main():
             "where": "r_p " + ", ".join(f"{r:g}" for r in sorted({p[2] for p in pairs})) + " µm at Ad " +
                      ", ".join(f"{a:g}" for a in sorted({p[3] for p in pairs}))}
     # The campaign at one fidelity: the rate study's runs (the reduction of before 2026-12-18) are not its points.
-    camp = [x for x in sets["campaign"] if x["phi_in"] == 0.01 and x["preset"] in CAMPAIGN_FIDELITIES]
+    camp = [x for x in sets["campaign"] if x["phi_in"] == CAMPAIGN_PHI_IN and x["preset"] in CAMPAIGN_FIDELITIES]
     g = good(camp)
     points_eos = [x for x in g if x["ad"] and x["ad"] > 1 and x["preset"] in CAMPAIGN_FIDELITIES and (x["g_eff"] or 0) < 0.03]
     cdf_runs = sorted([x for x in points_eos if x["cdf"]], key=lambda x: x["ad"])
