@@ -157,8 +157,16 @@ def rcp_past_stop_probe():
             f"Z {was['z_mean']:.3f} at {was['sim_time_s'] * 1e3:.2f} ms to φ {r['phi']:.4f}, Z {r['z_mean']:.3f}, its kinetic "
             f"energy from {was['kinetic_energy_J'] / r['rest_energy_threshold_J']:.1f} to "
             f"{r['kinetic_energy_J'] / r['rest_energy_threshold_J']:.1f} times the rest threshold: " +
-            ("the stop did not cut a compaction short" if abs(r["phi"] - was["phi"]) <= 0.002 and
-             abs(r["z_mean"] - was["z_mean"]) <= 0.02 else "the bed was still changing when the rule stopped it"))
+            ("the stop did not cut a compaction short" if still_by_the_rule(r, was) else
+             "the bed was still changing when the rule stopped it, by more than the rule allows a window"))
+
+
+def still_by_the_rule(after, before):
+    """phi and Z moved between two states of a bed by no more than the structure rule allows over one window,
+    with the rule's own bounds as the run reports them (Z moves by at most twice the contact change)."""
+    rule = after["structure"]
+    return (abs(after["phi"] - before["phi"]) <= rule["phi_change_bound"] and
+            abs(after["z_mean"] - before["z_mean"]) <= 2 * rule["contact_change_per_sphere_bound"])
 
 
 def frictionless_rest_probe():
@@ -698,8 +706,9 @@ def phi96_causes_text(groups, conv_rows, bias, stiff=()):
     m = statistics.fmean(v)
     out = f". Nearest the paper: {r:g} µm, w {w:g}, {m - 0.154:+.3f} from 0.154"
     if bias.get("phi") is not None:
-        share = "does not explain it" if abs(bias["phi"]) < abs(m - 0.154) / 3 else "may explain part of it"
-        out += f"; the `reference` preset moves φ by {bias['phi']:+.3f} (fidelity {share})"
+        inside = abs(m + bias["phi"] - 0.154) <= 0.03
+        out += (f"; the `reference` preset moves φ by {bias['phi']:+.3f}, which puts that group at {m + bias['phi']:.3f}, "
+                f"{'inside' if inside else 'still outside'} the paper's band")
     soft = {}
     for x in stiff:
         if at_ad(x, 96) and x["E"] != 1e10:

@@ -52,13 +52,22 @@ class AdhesiveRegimes(unittest.TestCase):
 
 
 class Phi96Causes(unittest.TestCase):
-    def test_names_the_group_nearest_the_paper_and_weighs_the_fidelity_bias_against_the_miss(self):
+    def test_names_the_group_nearest_the_paper_and_adds_the_fidelity_bias_to_it(self):
         groups = {(1.0, 30.0): [0.18, 0.19], (10.0, 5.0): [0.34]}
         text = report.phi96_causes_text(groups, [], {"phi": 0.001})
         self.assertIn("Nearest the paper: 1 µm, w 30, +0.031 from 0.154", text)
-        self.assertIn("moves φ by +0.001 (fidelity does not explain it)", text)
+        self.assertIn("moves φ by +0.001, which puts that group at 0.186, still outside the paper's band", text)
         text = report.phi96_causes_text(groups, [], {"phi": -0.02})
-        self.assertIn("(fidelity may explain part of it)", text)
+        self.assertIn("puts that group at 0.165, inside the paper's band", text)
+
+
+class StructureStopProbe(unittest.TestCase):
+    def test_still_means_within_the_rules_own_window_bounds(self):
+        rule = {"phi_change_bound": 0.002, "contact_change_per_sphere_bound": 0.001}
+        before = {"phi": 0.5794, "z_mean": 3.945}
+        self.assertTrue(report.still_by_the_rule(dict(phi=0.5793, z_mean=3.945, structure=rule), before))
+        self.assertFalse(report.still_by_the_rule(dict(phi=0.5830, z_mean=3.945, structure=rule), before))
+        self.assertFalse(report.still_by_the_rule(dict(phi=0.5794, z_mean=3.950, structure=rule), before))
 
     def test_softer_spheres_at_ad_96_are_weighed_against_the_papers_band(self):
         soft = [dict(run(5, 30, 96.0, 0.175, 0.93), E=1e8), dict(run(5, 30, 96.0, 0.19, 2.0), E=1e9),
