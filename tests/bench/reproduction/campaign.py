@@ -9,7 +9,9 @@ Starts its own `adhpackd serve` on a loopback port with a data directory outside
 submits every run that is not yet in docs/data/reproduction/<set>.jsonl as sweeps (one sweep per
 base spec and seed, the Ad values as its axis), and appends each run to that file as soon as it
 finishes, with its full spec and result. A rerun skips what is there, so the campaign spans
-sessions; a run that failed goes to <set>.failed.jsonl and is tried again on the next rerun.
+sessions; a run that failed goes to <set>.failed.jsonl and is tried again on the next rerun. A
+campaign run that met the default simulated-time cap unsettled is run on, the same spec and seed with
+a longer cap, as the set campaign_continued; the report shows it in the capped run's place.
 
   python3 tests/bench/reproduction/campaign.py --adhpackd build/server/adhpackd --workers 2 \
       [--sets convergence,campaign] [--radii 1,5] [--min-ad 1] [--w 30] [--hours 2.5] [--list] [--estimate [--fidelity JSON]]
@@ -215,7 +217,37 @@ def run_sets():
     # Beside it, not judged: its Ad 0.003 run without friction, to see whether friction (mu 0.3) or
     # the way the bed forms keeps it below RCP (5 um at Ad 0.003 came to phi 0.579, Z 3.94).
     sets["rcp_frictionless"] = [deposition(1, 5.0, ad=0.003, mu=0.0)]
+    # A campaign run that reached the default simulated-time cap unsettled, run on (continued_specs).
+    sets["campaign_continued"] = continued_specs("campaign")
     return sets
+
+
+# How far past the default cap a continuation may run. 50 um, w 5, Ad 0.3 (gravity off, as the 3 %
+# rule says) met its cap of 0.335 s with 35 spheres rebounded into the space between bed and lid,
+# drifting at ~3.5 mm/s: each needs up to ~0.5 s to come back to the bed.
+CONTINUE_CAP_FACTOR = 4.0
+
+
+def continued_specs(name):
+    """The runs of a set that stopped unsettled at the default cap, as specs that run on: the same
+    spec and seed with `max_sim_time_s` at CONTINUE_CAP_FACTOR times that cap. The cap only ends a
+    run, so a continuation (one thread, the same seed) follows the same path and goes on until the
+    bed is at rest or the longer cap; report.py shows it in place of the capped run (original_key)."""
+    out = []
+    for rec in records(name):
+        r, spec = rec.get("result") or {}, rec["spec"]
+        if r.get("settled") is False and r.get("sim_time_cap_s") and "max_sim_time_s" not in spec["deposition"]:
+            more = json.loads(json.dumps(spec))
+            more["deposition"]["max_sim_time_s"] = round(CONTINUE_CAP_FACTOR * r["sim_time_cap_s"], 4)
+            out.append(more)
+    return out
+
+
+def original_key(spec):
+    """The key of the run a continuation continues: its spec without the longer cap."""
+    base = json.loads(json.dumps(spec))
+    base["deposition"].pop("max_sim_time_s", None)
+    return key_of(base)
 
 
 def stage_of(name, spec):
@@ -244,16 +276,16 @@ def key_of(spec):
     return json.dumps(spec, sort_keys=True, separators=(",", ":"))
 
 
-def done_keys(name):
+def records(name):
     path = os.path.join(DATA, name + ".jsonl")
-    keys = set()
-    if os.path.exists(path):
-        with open(path) as f:
-            for line in f:
-                line = line.strip()
-                if line:
-                    keys.add(json.loads(line)["key"])
-    return keys
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+def done_keys(name):
+    return {rec["key"] for rec in records(name)}
 
 
 class Daemon:
@@ -344,7 +376,7 @@ def main():
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--sets", default="convergence,fig1,campaign,standard_beside_reference,reference,no_adhesion,stiffness,box40,"
                                       "adaptive,fixed_beside_adaptive,fixed_half_step,adaptive_half_step,adaptive_tenth,full_stiffness_adaptive,draft_beside_reference,"
-                                      "rcp_regime,rcp_frictionless")
+                                      "rcp_regime,rcp_frictionless,campaign_continued")
     ap.add_argument("--hours", type=float, default=1e9, help="stop submitting after this many hours")
     ap.add_argument("--list", action="store_true", help="print what is done and what is left, run nothing")
     ap.add_argument("--radii", help="only the runs of these sphere radii in um, comma-separated (e.g. 1,5)")

@@ -929,6 +929,7 @@ def main():
     sets = {n: [row(r) for r in load(n)] for n in ("convergence", "fig1", "campaign", "standard_beside_reference",
                                                      "reference", "no_adhesion", "stiffness", "box40", "rcp_regime",
                                                      "rcp_frictionless")}
+    sets["campaign"], sets["campaign_continued"] = with_continuations(sets["campaign"], load("campaign_continued"))
     raw_fig1 = load("fig1")
     conv_table, conv_dec = convergence(sets["convergence"])
     # Fidelity bias at this scale: reference minus standard on the same points and seeds.
@@ -963,6 +964,29 @@ def main():
     write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks, a.build)
 
 
+def with_continuations(rows, continued_records):
+    """The campaign's rows with each run that reached the default cap unsettled replaced by its
+    continuation (campaign.py's continued_specs: the same spec and seed, a longer cap), and those rows."""
+    import campaign  # noqa: E402 (the same folder)
+    continued = {campaign.original_key(rec["spec"]): row(rec) for rec in continued_records}
+    return [continued.get(x["key"], x) for x in rows], list(continued.values())
+
+
+def continued_text(sets):
+    """One line on the continued runs, if any: which, the cap each ran to, and how each ended."""
+    import campaign  # noqa: E402 (the same folder)
+    rows = sets.get("campaign_continued") or []
+    if not rows:
+        return ""
+    each = "; ".join(f"r_p {x['r']:g} µm, w {x['w']:g}, Ad {x['ad']:g}, seed {x['seed']}: "
+                     + (f"settled at {x['sim_ms']:.0f} ms by the {x['by'].replace('_', ' ')} rule, φ {x['phi']:.3f}, Z {x['z']:.2f}"
+                        if x["settled"] else f"still not settled at {x['sim_ms']:.0f} ms")
+                     for x in rows)
+    return (f"\n{len(rows)} campaign run{'s' if len(rows) != 1 else ''} reached the default simulated-time cap "
+            "unsettled and ran on as `campaign_continued` (the same spec and seed, `max_sim_time_s` at "
+            f"{campaign.CONTINUE_CAP_FACTOR:g} times that cap; the campaign's rows, figures and verdicts use the continuation): {each}.\n")
+
+
 def campaign_plan():
     """Runs planned per set (campaign.py's run_sets) and the specs of those not yet in, per set."""
     import campaign  # noqa: E402 (the same folder)
@@ -978,7 +1002,7 @@ def left_text(left, build):
     """What is still to run, by set, r_p and w, with the dry run's expected core-hours."""
     groups, hours = {}, 0.0
     adhpackd = os.path.join(build, "server", "adhpackd")
-    for name in ("campaign", "rcp_regime", "rcp_frictionless", "full_stiffness_adaptive", "stiffness"):
+    for name in ("campaign", "campaign_continued", "rcp_regime", "rcp_frictionless", "full_stiffness_adaptive", "stiffness"):
         for spec in left.get(name, []):
             key = (name, spec["particles"]["radius_um"], spec["material"]["work_of_adhesion_mJ_m2"])
             groups.setdefault(key, []).append(spec)
@@ -1065,7 +1089,7 @@ def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks, build):
         w("## Progress of the campaign\n\n| set | planned | runs in | settled |\n|---|---|---|---|\n")
         for n, v in sets.items():
             w(f"| {n} | {planned.get(n, '')} | {len(v)} | {len(good(v))} |\n")
-        w("\n" + left_text(left, build) + "\n")
+        w("\n" + left_text(left, build) + "\n" + continued_text(sets))
         w("\n## Arrival rate: the convergence study\n\n")
         w("φ_in = rate · V0 / (U0 L²), the solid fraction of the incoming stream. At Ad = 10 and 96 (r_p = 1 µm, "
           "w = 30 mJ/m²) the rate is halved from φ_in = 0.02 until φ moves by less than 0.01 and Z by less "

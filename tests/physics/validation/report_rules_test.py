@@ -9,6 +9,7 @@ import unittest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 sys.path.insert(0, os.path.join(ROOT, "tests", "bench", "reproduction"))
+import campaign  # noqa: E402
 import report  # noqa: E402
 
 ADS = (1.0, 3.0, 10.0, 30.0, 96.0)
@@ -103,6 +104,42 @@ class Summary(unittest.TestCase):
         self.assertEqual(lines["- Not settled yet"], "- Not settled yet: C (provisional (one run): met); "
                                                     "D (met (RLP only; RCP not tested)); G (not established).")
         self.assertEqual(lines["- Measured beside the paper"], "- Measured beside the paper: E (measured: x).")
+
+
+class Continuation(unittest.TestCase):
+    """A run that met the default simulated-time cap unsettled is run on with a longer cap, and the
+    report shows the continuation in its place; nothing else is continued."""
+
+    @staticmethod
+    def record(ad, settled, cap_s=None):
+        spec = {"seed": 1, "particles": {"radius_um": 50.0}, "deposition": {"adhesion_number": ad}}
+        if cap_s:
+            spec["deposition"]["max_sim_time_s"] = cap_s
+        return {"key": campaign.key_of(spec), "spec": spec, "result": {"settled": settled, "sim_time_cap_s": 0.335}}
+
+    def setUp(self):
+        self.saved = campaign.records, report.row
+        self.capped, self.at_rest, self.capped_by_hand = self.record(0.3, False), self.record(1.0, True), self.record(3.0, False, 0.1)
+        campaign.records = lambda name: [self.capped, self.at_rest, self.capped_by_hand]
+        report.row = lambda rec: {"key": rec["key"], "settled": rec["result"]["settled"]}
+
+    def tearDown(self):
+        campaign.records, report.row = self.saved
+
+    def test_only_a_run_capped_by_the_default_is_continued_at_four_times_its_cap(self):
+        (spec,) = campaign.continued_specs("campaign")
+        self.assertAlmostEqual(spec["deposition"]["max_sim_time_s"], 4 * 0.335, places=4)
+        self.assertEqual(campaign.original_key(spec), self.capped["key"])
+        self.assertNotIn("max_sim_time_s", self.capped["spec"]["deposition"])  # the record itself is untouched
+
+    def test_the_continuation_takes_the_capped_runs_place_and_the_others_stay(self):
+        (spec,) = campaign.continued_specs("campaign")
+        more = {"key": campaign.key_of(spec), "spec": spec, "result": {"settled": True}}
+        rows = [report.row(r) for r in (self.capped, self.at_rest, self.capped_by_hand)]
+        shown, continued = report.with_continuations(rows, [more])
+        self.assertEqual([x["key"] for x in shown], [more["key"], self.at_rest["key"], self.capped_by_hand["key"]])
+        self.assertEqual([x["settled"] for x in shown], [True, True, False])
+        self.assertEqual(len(continued), 1)
 
 
 if __name__ == "__main__":
