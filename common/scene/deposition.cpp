@@ -699,6 +699,10 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
     out.error = sim.failure();
     return out;
   }
+  // Spheres not joined to the floor when the run ended: in flight, or loose in a pocket of the bed.
+  const auto bed_at_end = in_bed(sim);
+  const auto outside_bed = static_cast<std::size_t>(std::count(bed_at_end.begin(), bed_at_end.end(), std::uint8_t{0}));
+  res["spheres_outside_bed"] = outside_bed;
   if (settled_by.empty()) {
     res["settled_reason"] = sim.time_s() >= total_time_bound_s
                                 ? "a sphere in flight had not landed within " + three_digits(kCoastTimeFactor) +
@@ -707,7 +711,9 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
                                 ? "simulated-time cap reached with " + std::to_string(inlet.remaining()) +
                                       " spheres still to enter; φ and Z are of an unfinished bed"
                                 : "simulated-time cap reached before the bed came to rest (by its kinetic energy or its "
-                                  "structure); φ and Z are of an unsettled bed";
+                                  "structure), with " + std::to_string(outside_bed) + " of " + std::to_string(n) +
+                                      " spheres not yet in the bed; φ and Z are of an unsettled bed (deposition."
+                                      "max_sim_time_s runs it on)";
   }
 
   std::vector<std::array<std::uint32_t, 2>> contacts;

@@ -65,9 +65,25 @@ Outcome run_extreme(json raw) {
   std::printf("%s: %s after %.3g steps, phi %s, Z %s\n", what.c_str(),
               res["settled"].get<bool>() ? "settled" : "capped", res["steps"].get<double>(), res["phi"].dump().c_str(),
               res["z_mean"].dump().c_str());
+  EXPECT_LE(res["spheres_outside_bed"].get<std::size_t>(), res["particle_count"].get<std::size_t>());
   if (res["settled"].get<bool>()) return Outcome::settled;
   EXPECT_TRUE(res["settled_reason"].is_string());
   return Outcome::capped;
+}
+
+// A run stopped by its cap says how many spheres were not yet in the bed, and which field runs it on:
+// stopped a few steps after release, not one of the column's spheres has reached the floor.
+TEST(DepositionExtremes, ACappedRunCountsTheSpheresNotYetInTheBed) {
+  json spec = api::normalize_job_spec(tiny_bed());
+  spec["deposition"]["max_sim_time_s"] = 1e-9;
+  const scene::RunOutcome out = scene::run_job(spec, {});
+  ASSERT_EQ(out.status, scene::RunStatus::succeeded) << out.error;
+  const json& res = out.result;
+  EXPECT_FALSE(res["settled"].get<bool>());
+  EXPECT_EQ(res["spheres_outside_bed"].get<std::size_t>(), 20u);
+  const std::string why = res["settled_reason"].get<std::string>();
+  EXPECT_NE(why.find("with 20 of 20 spheres not yet in the bed"), std::string::npos) << why;
+  EXPECT_NE(why.find("deposition.max_sim_time_s"), std::string::npos) << why;
 }
 
 json with(json spec, const char* pointer, double value) {
