@@ -776,6 +776,21 @@ def low_ad_box_check(lo):
                                                     for x in lo[:12]) + (" …" if len(lo) > 12 else "")
 
 
+def regime_phi_check(xs, lo_phi, hi_phi):
+    """One regime of the companion study: every settled run inside its Ad range at lo_phi <= phi < hi_phi.
+    As in low_ad_box_check, a run outside by less than its own stated fidelity bound is named and the
+    verdict says so; further out (or with no bound) it is not met. Returns (verdict, evidence)."""
+    def margin(x):
+        return max(lo_phi - x["phi"], x["phi"] - hi_phi, 0.0)
+    out = [x for x in xs if not lo_phi <= x["phi"] < hi_phi]
+    far = [x for x in out if x["phi_bound"] is None or margin(x) > x["phi_bound"]]
+    verdict = "met" if not out else "not met" if far else "met within the runs' fidelity bounds"
+    span = f"{len(xs)} runs, φ {min(x['phi'] for x in xs):.3f}–{max(x['phi'] for x in xs):.3f}"
+    named = "; outside: " + ", ".join(f"Ad {x['ad']:.3g}/{x['r']:g} µm/w {x['w']:g} seed {x['seed']}: φ {x['phi']:.3f} "
+                                      f"(bound ±{fmt(x['phi_bound'], '.2f')})" for x in out) if out else ""
+    return verdict, span + named
+
+
 def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=(), below=(), below_frictionless=()):
     out = []
 
@@ -878,11 +893,11 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
     reg, untested = [], []
     g_reg = g + [x for x in good(below) if x["preset"] in CAMPAIGN_FIDELITIES]
     edges = [x for x in g_reg if at_ad(x, 0.01) or at_ad(x, 1.0)]
-    for lo_, hi_, name, test in ((0, 0.0095, f"RCP (φ ≥ {RCP_PHI:g})", lambda p: p >= RCP_PHI),
-                                 (0.0105, 0.95, f"RLP (0.53 ≤ φ < {RCP_PHI:g})", lambda p: 0.53 <= p < RCP_PHI)):
+    for lo_, hi_, name, phi_range in ((0, 0.0095, f"RCP (φ ≥ {RCP_PHI:g})", (RCP_PHI, 1.0)),
+                                      (0.0105, 0.95, f"RLP (0.53 ≤ φ < {RCP_PHI:g})", (0.53, RCP_PHI))):
         xs = sorted((x for x in g_reg if x["ad"] and lo_ < x["ad"] < hi_), key=lambda x: x["ad"])
         if xs:
-            reg.append((name, all(test(x["phi"]) for x in xs), ", ".join(f"Ad {x['ad']:.3g}: {x['phi']:.3f}" for x in xs[:8])))
+            reg.append((name, *regime_phi_check(xs, *phi_range)))
         else:
             untested.append(name)
     edge_text = ("; at the edges (not judged): " + ", ".join(f"Ad {x['ad']:.3g}: {x['phi']:.3f}" for x in sorted(edges, key=lambda x: x["ad"])[:6])
@@ -909,9 +924,11 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
                                else "gravity being off") +
                               ", while the beds without adhesion are gathered by their weight)")
     if reg:
-        verdict = "met" if all(r[1] for r in reg) else "not met"
-        if len(reg) > 1 and not all(r[1] for r in reg):
-            verdict += " (" + "; ".join(f"{n.split(' ')[0]}: {'met' if ok else 'not met'}" for n, ok, _ in reg) + ")"
+        states = [r[1] for r in reg]
+        verdict = ("met" if all(v == "met" for v in states) else "not met" if "not met" in states
+                   else "met within the runs' fidelity bounds")
+        if len(reg) > 1 and any(v != "met" for v in states):
+            verdict += " (" + "; ".join(f"{n.split(' ')[0]}: {v}" for n, v, _ in reg) + ")"
         if untested:
             verdict += " (" + ", ".join(n.split(" ")[0] for n, _, _ in reg) + " only; " + \
                        ", ".join(n.split(" ")[0] for n in untested) + " not tested)"
@@ -929,12 +946,13 @@ def main():
     sets = {n: [row(r) for r in load(n)] for n in ("convergence", "fig1", "campaign", "standard_beside_reference",
                                                      "reference", "no_adhesion", "stiffness", "box40", "rcp_regime",
                                                      "rcp_frictionless")}
-    sets["campaign"], sets["campaign_continued"] = with_continuations(sets["campaign"], load("campaign_continued"))
+    # The tables list each file's runs as they are; the figures and verdicts take a capped run's continuation.
+    campaign_runs, sets["campaign_continued"] = with_continuations(sets["campaign"], load("campaign_continued"))
     raw_fig1 = load("fig1")
     conv_table, conv_dec = convergence(sets["convergence"])
     # Fidelity bias at this scale: reference minus standard on the same points and seeds.
     pairs = []
-    std = {(x["r"], x["w"], x["ad"], x["seed"]): x for x in good(sets["standard_beside_reference"] + sets["campaign"])}
+    std = {(x["r"], x["w"], x["ad"], x["seed"]): x for x in good(sets["standard_beside_reference"] + campaign_runs)}
     for x in good(sets["reference"]):
         y = std.get((x["r"], x["w"], x["ad"], x["seed"]))
         if y:
@@ -944,7 +962,7 @@ def main():
             "where": "r_p " + ", ".join(f"{r:g}" for r in sorted({p[2] for p in pairs})) + " µm at Ad " +
                      ", ".join(f"{a:g}" for a in sorted({p[3] for p in pairs}))}
     # The campaign at one fidelity: the rate study's runs (the reduction of before 2026-12-18) are not its points.
-    camp = [x for x in sets["campaign"] if x["phi_in"] == CAMPAIGN_PHI_IN and x["preset"] in CAMPAIGN_FIDELITIES]
+    camp = [x for x in campaign_runs if x["phi_in"] == CAMPAIGN_PHI_IN and x["preset"] in CAMPAIGN_FIDELITIES]
     g = good(camp)
     points_eos = [x for x in g if x["ad"] and x["ad"] > 1 and x["preset"] in CAMPAIGN_FIDELITIES and (x["g_eff"] or 0) < 0.03]
     cdf_runs = sorted([x for x in points_eos if x["cdf"]], key=lambda x: x["ad"])

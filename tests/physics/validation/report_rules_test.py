@@ -106,6 +106,23 @@ class Summary(unittest.TestCase):
         self.assertEqual(lines["- Measured beside the paper"], "- Measured beside the paper: E (measured: x).")
 
 
+class RegimeOfTheCompanionStudy(unittest.TestCase):
+    @staticmethod
+    def bed(phi, ad=0.1, bound=0.02):
+        return {"ad": ad, "r": 50, "w": 5, "seed": 1, "phi": phi, "phi_bound": bound}
+
+    def test_inside_is_met_just_outside_is_met_within_the_bound_and_far_outside_is_not(self):
+        rlp = (0.53, 0.62)
+        self.assertEqual(report.regime_phi_check([self.bed(0.60), self.bed(0.55)], *rlp)[0], "met")
+        verdict, evidence = report.regime_phi_check([self.bed(0.60), self.bed(0.624)], *rlp)
+        self.assertEqual(verdict, "met within the runs' fidelity bounds")
+        self.assertIn("2 runs, φ 0.600–0.624; outside: Ad 0.1/50 µm/w 5 seed 1: φ 0.624 (bound ±0.02)", evidence)
+        self.assertEqual(report.regime_phi_check([self.bed(0.60), self.bed(0.62)], *rlp)[0],
+                         "met within the runs' fidelity bounds")  # the upper end belongs to the next regime
+        self.assertEqual(report.regime_phi_check([self.bed(0.579, ad=0.003)], 0.62, 1.0)[0], "not met")  # 0.041 below
+        self.assertEqual(report.regime_phi_check([self.bed(0.624, bound=None)], *rlp)[0], "not met")  # no bound stated
+
+
 class Continuation(unittest.TestCase):
     """A run that met the default simulated-time cap unsettled is run on with a longer cap, and the
     report shows the continuation in its place; nothing else is continued."""
