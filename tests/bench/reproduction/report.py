@@ -991,7 +991,7 @@ def with_continuations(rows, continued_records):
 
 
 def continued_text(sets):
-    """One line on the continued runs, if any: which, the cap each ran to, and how each ended."""
+    """One line on the continued runs, if any: which, and how each ended."""
     import campaign  # noqa: E402 (the same folder)
     rows = sets.get("campaign_continued") or []
     if not rows:
