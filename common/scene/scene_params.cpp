@@ -140,6 +140,28 @@ contact::ContactModel compose_model(const SceneParams& p) {
   return contact::compose(p.material, p.roles, p.radius_m, {p.fidelity.stiffness_reduction});
 }
 
+namespace {
+// m_t / η of the dashpot that damps fastest, over the sphere pair and the floor contact
+// (docs/physics.md (3.4)). The tangential dashpot (η_T = η_N) acts on the slip of the contact
+// point, whose effective mass with the spheres' rotation is m_t = (2/7) m* (I = 2/5 m r²); without
+// sliding the normal one, on m*. Its contact radius is the resting contact's a0 (an adhesive
+// contact), or the Hertz impact's at U0 without adhesion.
+double dashpot_time(const contact::ContactModel& m, double impact_speed_m_s) {
+  double shortest = std::numeric_limits<double>::infinity();
+  if (!m.flags.damping) return shortest;
+  const double slip_mass_fraction = m.flags.sliding ? 2.0 / 7.0 : 1.0;
+  for (const contact::PairCoefficients* c : {&m.sphere, &m.floor}) {
+    const auto& g = c->geometry;
+    const double a = m.flags.adhesion ? c->jkr.s.zero_load_radius_m
+                     : impact_speed_m_s > 0.0 ? std::sqrt(g.radius_m * hertz_impact_overlap(g, impact_speed_m_s))
+                                              : 0.0;
+    const double eta = c->damping.coefficient_from_sqrt_radius(std::sqrt(a));
+    if (eta > 0.0) shortest = std::min(shortest, slip_mass_fraction * g.mass_kg / eta);
+  }
+  return shortest;
+}
+}  // namespace
+
 TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& m, double impact_speed) {
   TimeStep t;
   const double nu = p.material.poisson_ratio;
@@ -148,6 +170,7 @@ TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& m, 
   t.hertz_s = std::numeric_limits<double>::infinity();
   t.neck_period_s = std::numeric_limits<double>::infinity();
   t.resolution_cap_s = std::numeric_limits<double>::infinity();
+  t.dashpot_time_s = dashpot_time(m, impact_speed);
   for (const contact::PairCoefficients* c : {&m.sphere, &m.floor}) {
     const auto& g = c->geometry;
     if (impact_speed > 0.0) {
@@ -165,6 +188,7 @@ TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& m, 
   const Candidate candidates[] = {{s * 0.2 * t.rayleigh_s, "rayleigh"},
                                   {s * t.hertz_s / 20.0, "hertz"},
                                   {s * t.neck_period_s / 20.0, "neck"},
+                                  {std::min(s, 1.0) * kDashpotStepFraction * t.dashpot_time_s, "dashpot"},
                                   {std::min(s, 1.0) * t.resolution_cap_s, "neck resolution"}};
   const Candidate* best = &candidates[0];
   for (const Candidate& c : candidates) best = c.dt < best->dt ? &c : best;
@@ -174,11 +198,12 @@ TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& m, 
   t.resolution_fraction = p.fidelity.adaptive_crossing_fraction > 0.0 ? p.fidelity.adaptive_crossing_fraction
                                                                      : default_crossing * std::min(s, 1.0);
   if (p.fidelity.adaptive_time_step) {
-    t.adaptive_max_s = std::min({candidates[0].dt, candidates[1].dt, candidates[2].dt});
+    t.adaptive_max_s = std::min({candidates[0].dt, candidates[1].dt, candidates[2].dt, candidates[3].dt});
   }
   // Velocity Verlet on a contact oscillator of period T is stable for Δt < T / π (ω Δt < 2); the
   // Hertz impact is half a period, the neck oscillates with T_eq.
-  t.stability_bound_s = std::min(2.0 * t.hertz_s, t.neck_period_s) / kPi;
+  // The explicit dashpot: at Δt = m_t / η_T one step would take the whole slip velocity away.
+  t.stability_bound_s = std::min(std::min(2.0 * t.hertz_s, t.neck_period_s) / kPi, t.dashpot_time_s);
   if (p.fidelity.time_step_override_s > 0.0) {
     t.dt_s = p.fidelity.time_step_override_s;
     t.limited_by = "explicit";
@@ -198,7 +223,7 @@ void check_time_step(const TimeStep& t) {
   if (std::isfinite(t.stability_bound_s) && t.dt_s > t.stability_bound_s) {
     throw api::SpecError("/fidelity/time_step_s",
                          "time_step_s = " + fmt(t.dt_s) + " s is above the stability bound " + fmt(t.stability_bound_s) +
-                             " s of the contact oscillation; lower fidelity.time_step_s or use fidelity.time_step_factor");
+                             " s of the contact oscillation and its dashpot; lower fidelity.time_step_s or use fidelity.time_step_factor");
   }
   // resolution_cap_s = min over pair and floor of δ_C / (5 U0): above it δ_C / (U0 Δt) < 5.
   if (std::isfinite(t.resolution_cap_s) && t.dt_s > t.resolution_cap_s) {
@@ -241,6 +266,7 @@ json time_step_json(const TimeStep& t) {
           {"neck_period_s", finite_or_null(t.neck_period_s)},
           {"neck_resolution_cap_s", finite_or_null(t.resolution_cap_s)},
           {"stability_bound_s", finite_or_null(t.stability_bound_s)},
+          {"dashpot_time_s", finite_or_null(t.dashpot_time_s)},
           {"limited_by", t.limited_by},
           {"adaptive", t.adaptive_max_s > 0.0},
           {"adaptive_max_time_step_s", t.adaptive_max_s > 0.0 ? json(t.adaptive_max_s) : json(nullptr)}};

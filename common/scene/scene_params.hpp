@@ -47,10 +47,14 @@ struct TimeStep {
   double hertz_s = 0;        // t_H at the impact speed
   double neck_period_s = 0;  // T_eq (adhesion only)
   double resolution_cap_s = 0;  // δ_C / (5 U0) (adhesion only)
-  double stability_bound_s = 0; // Verlet bound of the stiffest contact oscillation
+  double stability_bound_s = 0; // Verlet bound of the stiffest contact oscillation, and of the dashpot
+  // m_t / η_T: the slip's effective mass over the tangential dashpot of a contact at rest, docs/physics.md
+  // (3.4) (the normal one's m* / η_N without sliding); infinite without damping.
+  double dashpot_time_s = 0;
   std::string limited_by;
-  // Adaptive step only (else 0): the coarsest step, s · min(0.2 Δt_R, t_H / 20, T_eq / 20), the
-  // rule without the neck-resolution cap. The crossing allowed per step as a fraction of δ_C:
+  // Adaptive step only (else 0): the coarsest step, min(s · min(0.2 Δt_R, t_H / 20, T_eq / 20),
+  // min(s, 1) · kDashpotStepFraction · m_t / η_T): the rule without the neck-resolution cap, which
+  // the crossing probe enforces contact by contact instead. The crossing allowed per step as a fraction of δ_C:
   // min(s, 1) / 5 with the fixed step, min(s, 1) · kAdaptiveCrossingFraction with the adaptive one.
   double adaptive_max_s = 0;
   double resolution_fraction = 0.2;
@@ -60,6 +64,13 @@ struct TimeStep {
 // resolution at U0) it held every contact at the fixed rule's worst and shifted Z by +0.06 at Ad 1
 // (docs/fidelity.md, "the adaptive step"); at δ_C / 10 Z is unchanged at Ad 1, 10 and 96.
 constexpr double kAdaptiveCrossingFraction = 0.1;
+
+// The explicit dashpot's step, as a fraction of m_t / η_T [project]: the slip velocity of a contact
+// decays by (1 - Δt η_T / m_t) a step, and a sphere's few contacts add their rates. The default
+// preset's adaptive step, at 0.98 m_t / η_T on its coarsest rung (r_p 5 um, E 1e8 Pa, e 0.3, Ad 96),
+// made a bed twice as dense as the fixed step and LAMMPS (phi 0.36 against 0.18); at 0.49 and 0.59 it
+// agreed with them (docs/physics-notes.md, "the dashpot bound").
+constexpr double kDashpotStepFraction = 0.5;
 
 TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& model, double impact_speed_m_s);
 
