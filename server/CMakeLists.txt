@@ -42,7 +42,6 @@ add_library(adh_server STATIC
   jobs/spool.cpp
   http/problem.cpp
   http/query.cpp
-  http/json_body.cpp
   http/request_policy.cpp
   http/sweep.cpp
   http/schemas.cpp

@@ -16,6 +16,7 @@
 
 #include "api/job_spec.hpp"
 #include "bundle/bundle.hpp"
+#include "json/strict_json.hpp"
 #include "scene/runner.hpp"
 #include "scene/scenes.hpp"
 #include "server/jobs/spool.hpp"
@@ -138,7 +139,7 @@ void write_progress_file(const std::string& path, const scene::Progress& p) {
 int run(const RunOptions& opt) {
   nlohmann::json spec, raw;
   try {
-    raw = nlohmann::json::parse(read_text(opt.spec_path));
+    raw = json_io::read_json(read_text(opt.spec_path), opt.spec_path);
     spec = api::normalize_job_spec(raw);
     if (!opt.out_dir.empty() && std::filesystem::exists(opt.out_dir) &&
         !(std::filesystem::is_directory(opt.out_dir) && std::filesystem::is_empty(opt.out_dir)))
@@ -148,8 +149,8 @@ int run(const RunOptions& opt) {
       std::cout << before.dump(2) << std::endl;
       return kExitOk;
     }
-  } catch (const nlohmann::json::parse_error& e) {
-    std::cerr << "adhpackd run: " << opt.spec_path << " is not valid JSON: " << e.what() << "\n";
+  } catch (const json_io::JsonReadError& e) {
+    std::cerr << "adhpackd run: the job spec is not valid JSON: " << e.what() << "\n";
     write_result_file(opt, "failed", std::string("the job spec is not valid JSON: ") + e.what(), nullptr);
     return kExitUsage;
   } catch (const api::SpecError& e) {

@@ -45,6 +45,15 @@ http::HostPolicy host_policy(const ServeOptions& o) {
   for (const auto& origin : o.allowed_origins) p.origins.push_back(http::ascii_lower(origin));
   return p;
 }
+
+// Import bodies a previous daemon was streaming when it stopped: nothing refers to them.
+void clear_uploads(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::size_t n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) n += std::filesystem::remove(e.path(), ec) ? 1 : 0;
+  if (n > 0) spdlog::info("removed {} unfinished import upload(s) from {}", n, dir.string());
+}
+
 }  // namespace
 
 int run_serve(const ServeOptions& o) {
@@ -101,17 +110,23 @@ int run_serve(const ServeOptions& o) {
     (void)scene::preflight(spec);
     return spec;
   };
-  http::AppContext ctx{store, jobs, schemas, token, normalize,
-                       [version](const nlohmann::json& spec) { return api::spec_hash(spec, version); }, version,
+  http::AppContext ctx{.store = store,
+                       .jobs = jobs,
+                       .schemas = schemas,
+                       .token = token,
+                       .normalize = normalize,
+                       .hash = [version](const nlohmann::json& spec) { return api::spec_hash(spec, version); },
+                       .code_version = version,
                        // A local worker runs one thread; a Slurm job slurm.cpus_per_job.
-                       [threads = o.executor == "slurm" ? o.slurm.cpus_per_job : 1](const nlohmann::json& spec) {
-                         return scene::dry_run(spec, threads);
-                       },
-                       {false}, {0}, {}, host_policy(o)};
+                       .dry_run = [threads = o.executor == "slurm" ? o.slurm.cpus_per_job : 1](
+                                      const nlohmann::json& spec) { return scene::dry_run(spec, threads); },
+                       .hosts = host_policy(o)};
   const auto dashboard = dashboard_assets(o);
   if (dashboard) ctx.dashboard = &*dashboard;
   ctx.read_token_required = o.read_token_required;
   ctx.response_cache.set_enabled(o.response_cache);
+  ctx.upload_dir = o.data / "uploads";
+  clear_uploads(ctx.upload_dir);
 
   boost::asio::io_context ioc(o.io_threads);
   std::unique_ptr<http::Server> server;

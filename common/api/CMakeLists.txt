@@ -10,6 +10,6 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DI
 
 add_library(adh_api STATIC job_spec.cpp schema.cpp ${CMAKE_CURRENT_BINARY_DIR}/schema_text.cpp)
 target_include_directories(adh_api PUBLIC ${CMAKE_SOURCE_DIR}/common)
-target_link_libraries(adh_api PUBLIC nlohmann_json::nlohmann_json PRIVATE valijson OpenSSL::Crypto)
+target_link_libraries(adh_api PUBLIC adh_json nlohmann_json::nlohmann_json PRIVATE valijson OpenSSL::Crypto)
 target_compile_definitions(adh_api PRIVATE ADH_CODE_VERSION="${ADH_CODE_VERSION}")
 adh_no_gcc12_restrict_false_positives(adh_api)  # top-level CMakeLists.txt says why

@@ -113,15 +113,6 @@ bool within(const std::string& inner, const std::string& outer) {
 
 }  // namespace
 
-std::string json_pointer_escape(std::string_view token) {
-  std::string out;
-  for (char c : token) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
-  }
-  return out;
-}
 
 struct CompiledSchema::Impl {
   json document;

@@ -4,6 +4,7 @@
 // both validate through it, so the same bad input gets the same pointer and message on every path.
 // valijson stays behind this header.
 #include "api/field_error.hpp"
+#include "json/strict_json.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -14,8 +15,7 @@
 
 namespace adh::api {
 
-// One reference token of an RFC 6901 JSON pointer: '~' becomes "~0", '/' becomes "~1".
-std::string json_pointer_escape(std::string_view token);
+using json_io::json_pointer_escape;
 
 class CompiledSchema {
  public:

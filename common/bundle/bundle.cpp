@@ -1,6 +1,7 @@
 #include "bundle/bundle.hpp"
 
 #include "api/sha256.hpp"
+#include "json/strict_json.hpp"
 
 #include <openssl/evp.h>
 #include <unistd.h>
@@ -100,9 +101,9 @@ Bundle verify(json manifest, std::map<std::string, std::string> files) {
       throw BundleError("the bundle holds more than " + std::to_string(kMaxRecords) + " records");
     json r;
     try {
-      r = json::parse(line);
-    } catch (const json::parse_error& e) {
-      throw BundleError(std::string(kRecordsFile) + " line " + std::to_string(n) + " is not JSON: " + e.what());
+      r = json_io::read_json(line, std::string(kRecordsFile) + " line " + std::to_string(n));
+    } catch (const json_io::JsonReadError& e) {
+      throw BundleError(e.what());
     }
     check_record(r, n, files);
     b.records.push_back(std::move(r));
@@ -205,9 +206,9 @@ Bundle read_bundle(const fs::path& dir) {
     throw BundleError(dir.string() + " is not an adhpack results bundle (no " + kManifestFile + ")");
   json manifest;
   try {
-    manifest = json::parse(read_file(mpath));
-  } catch (const json::parse_error& e) {
-    throw BundleError(mpath.string() + " is not JSON: " + e.what());
+    manifest = json_io::read_json(read_file(mpath), mpath.string());
+  } catch (const json_io::JsonReadError& e) {
+    throw BundleError(e.what());
   }
   std::map<std::string, std::string> files;
   for (const auto& entry : fs::recursive_directory_iterator(dir)) {

@@ -1,6 +1,8 @@
 #pragma once
 // Every limit the daemon enforces, named once. A request that exceeds one gets a clear 4xx/503
 // problem+json answer; none of them can crash the daemon.
+#include "json/strict_json.hpp"
+
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -9,17 +11,23 @@ namespace adh::server::limits {
 
 // HTTP transport
 inline constexpr std::size_t kMaxBodyBytes = 1u << 20;          // 1 MiB request body -> 413
-// POST /v1/import carries a results bundle with its snapshots (base64): an authorised request
-// (or any, on a daemon without a token) may send this much.
+// POST /v1/import carries a results bundle with its snapshots (base64): a caller the headers show
+// may write (any, on a daemon without a token) may send this much, by Content-Length or chunked
+// alike. The body is streamed to a file under the data directory, never buffered in memory, and
+// only after the headers passed the handler's Host, Origin and token checks; at most
+// kMaxConcurrentUploads bodies stream at once (-> 503 with Retry-After).
 inline constexpr std::size_t kMaxImportBodyBytes = 512u << 20;  // 512 MiB -> 413
+inline constexpr int kMaxConcurrentUploads = 2;
+inline constexpr std::chrono::seconds kUploadReadTimeout{600};  // 512 MiB at ~1 MB/s
 inline constexpr std::size_t kMaxHeaderBytes = 16u << 10;       // 16 KiB of request headers -> 431
 inline constexpr std::size_t kMaxTargetBytes = 4u << 10;        // 4 KiB request target -> 414
 
 // JSON bodies. A valid job spec nests 2 levels of objects (a sweep request 3): 64 leaves room for any
 // future schema, and the parser stops at it while reading, so no deep body reaches anything
 // recursive (validation, dump, destruction) -> 400.
-inline constexpr std::size_t kMaxJsonDepth = 64;
-inline constexpr std::size_t kMaxFieldErrors = 100;             // a problem lists at most this many bad fields
+// The same limit holds for every JSON the daemon reads from outside (json/strict_json.hpp).
+inline constexpr std::size_t kMaxJsonDepth = json_io::kMaxJsonDepth;
+inline constexpr std::size_t kMaxFieldErrors = json_io::kMaxFieldErrors;  // a problem lists at most this many bad fields
 inline constexpr std::chrono::seconds kHeaderTimeout{10};       // from connect (or the last answer) to the end of the headers
 inline constexpr std::chrono::seconds kReadTimeout{30};         // the body must arrive in this time after the headers
 inline constexpr std::chrono::seconds kWriteTimeout{60};        // a response must be taken in this time

@@ -1,5 +1,7 @@
 #include "server/config/serve_options.hpp"
 
+#include "json/strict_json.hpp"
+
 #include <boost/asio/ip/address.hpp>
 #include <nlohmann/json.hpp>
 
@@ -65,12 +67,9 @@ const std::vector<std::string>& config_file_keys() {
 void apply_config_file(const std::filesystem::path& path, ServeOptions& o, const std::string& given) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read config file " + path.string());
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error("config file " + path.string() + ": " + e.what());
-  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  const nlohmann::json j = json_io::read_json(text.str(), "config file " + path.string());
   if (!j.is_object()) throw std::runtime_error("config file " + path.string() + " must hold a JSON object");
   auto wanted = [&](const char* k) { return j.contains(k) && given.find(std::string(",") + k + ",") == std::string::npos; };
   const auto& known = config_file_keys();

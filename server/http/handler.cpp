@@ -7,7 +7,7 @@
 #include "server/auth/tokens.hpp"
 #include "eos/eos.hpp"
 #include "server/config/limits.hpp"
-#include "server/http/json_body.hpp"
+#include "json/strict_json.hpp"
 #include "server/http/packing.hpp"
 #include "server/http/problem.hpp"
 #include "server/http/query.hpp"
@@ -27,6 +27,7 @@
 #include <ctime>
 #include <limits>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -287,6 +288,15 @@ std::optional<Response> browser_guard(const Request& req, const AppContext& ctx)
 }
 
 // ---- body parsing ----
+// A body streamed to a file (a bundle import) is parsed from the file, so the text is never held
+// in memory beside the document built from it.
+json_io::StrictJson parse_body_text(const Request& req) {
+  if (req.body_file.empty()) return json_io::parse_strict_json(req.body, lim::kMaxJsonDepth);
+  std::ifstream in(req.body_file, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read the streamed request body " + req.body_file);
+  return json_io::parse_strict_json(in, lim::kMaxJsonDepth);
+}
+
 struct Body {
   json doc;
   std::optional<Response> error;
@@ -303,11 +313,12 @@ Body parse_json_body(const Request& req) {
                              : "a request body needs 'Content-Type: application/json'");
     return b;
   }
-  if (req.body.empty()) {
+  if (req.body.empty() && (req.body_file.empty() || std::filesystem::file_size(req.body_file) == 0)) {
     b.error = problem(400, "invalid-json", "Malformed JSON", "the request needs a JSON body", {{"", "empty body"}});
     return b;
   }
-  auto parsed = parse_strict_json(req.body, lim::kMaxJsonDepth);
+  auto parsed = parse_body_text(req);
+  using json_io::JsonFault;
   switch (parsed.fault) {
     case JsonFault::none: b.doc = std::move(parsed.doc); break;
     case JsonFault::syntax:
@@ -1203,6 +1214,23 @@ Response route(const Request& req, AppContext& ctx) {
 }
 
 }  // namespace
+
+std::optional<Response> admit_upload(const Request& head, AppContext& ctx) {
+  try {
+    if (auto refused = browser_guard(head, ctx)) return refused;
+    auto who_or_refusal = caller(head, ctx, false);
+    if (auto* refusal = std::get_if<Response>(&who_or_refusal)) return std::move(*refusal);
+    return std::nullopt;
+  } catch (const store::DbError& e) {  // the token lookup could not read the ledger
+    spdlog::error("{} {}: {}", head.method, head.target, e.what());
+    return e.storage_unavailable() ? storage_problem(e)
+                                   : problem(500, "internal", "Internal error", "the request could not be completed; see the daemon log");
+  }
+}
+
+std::filesystem::path upload_directory(const AppContext& ctx) {
+  return ctx.upload_dir.empty() ? ctx.jobs.snapshot_dir().parent_path() / "uploads" : ctx.upload_dir;
+}
 
 Response handle(const Request& req, AppContext& ctx) {
   Response r;

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <atomic>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
@@ -50,17 +51,29 @@ struct AppContext {
   std::atomic<int> event_streams{0};
   // Answers of the read routes: result listings, the EOS curve, and the MLP check and phase
   // diagram, which read every stored result and fit the EOS (seconds for 10 000 runs).
-  ResponseCache response_cache;
+  ResponseCache response_cache{};
   // Host names and origins the daemon answers to (DNS rebinding, CSRF); the default is loopback.
-  HostPolicy hosts;
+  HostPolicy hosts{};
   // The dashboard's files served at / (null: started without them; / then says so).
   const DashboardAssets* dashboard = nullptr;
   // Reads too need a token (of --token-file or a named one); /healthz and /readyz stay open.
   bool read_token_required = false;
-  EstimateCache estimate_cache;  // last, so the positional initialisers above stay as they are
+  EstimateCache estimate_cache{};
+  // Bundle imports streaming to disk now (kMaxConcurrentUploads), and where their bodies go: a
+  // folder of the data directory's, beside snapshots/ (empty: derived from the snapshot directory).
+  std::atomic<int> uploads{0};
+  std::filesystem::path upload_dir{};
 };
 
 Response handle(const Request& req, AppContext& ctx);
+
+// Whether a large body (a bundle import) may be read at all, from its headers alone: the answer
+// handle() would give for the Host, the Origin and the caller's token, before one byte of the
+// body is buffered. nullopt: read it (to a file; Request::body_file).
+std::optional<Response> admit_upload(const Request& head, AppContext& ctx);
+
+// The folder import bodies stream into (created on demand; emptied when the daemon starts).
+std::filesystem::path upload_directory(const AppContext& ctx);
 
 // The answer handle() would give from the response cache, where it can be given at once on the
 // I/O thread (no SQLite, nothing that blocks): a GET or HEAD without a token, from an allowed

@@ -15,6 +15,7 @@ struct Request {
   std::string target;                          // path and query, as sent
   std::map<std::string, std::string> headers;  // names lower-cased
   std::string body;
+  std::string body_file{};  // a body streamed to this file instead (a bundle import); `body` is then empty
   std::string header(const std::string& lower_name) const {
     auto it = headers.find(lower_name);
     return it == headers.end() ? std::string() : it->second;

@@ -1,5 +1,7 @@
 #include "server/http/query.hpp"
 
+#include "json/strict_json.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <charconv>
@@ -154,12 +156,17 @@ std::optional<std::int64_t> decode_cursor(std::string_view cursor, std::string_v
   if (cursor.empty() || cursor.size() > 512) return std::nullopt;
   auto raw = base64url_decode(cursor);
   if (!raw) return std::nullopt;
-  auto c = nlohmann::json::parse(*raw, nullptr, false);
-  if (c.is_discarded() || !c.is_object() || !c.contains("s") || !c["s"].is_number_unsigned()) return std::nullopt;
+  // A cursor is the client's text: every field's type is checked before it is read (value()
+  // throws on a field of another type, which answered 500).
+  auto parsed = json_io::parse_strict_json(*raw, 2);
+  if (parsed.fault != json_io::JsonFault::none) return std::nullopt;
+  auto& c = parsed.doc;
+  if (!c.is_object() || !c.contains("s") || !c["s"].is_number_unsigned()) return std::nullopt;
   const auto sig = c["s"].get<std::uint64_t>();
   c.erase("s");
   if (fnv1a(c.dump() + "adhpack-cursor") != sig) return std::nullopt;
-  if (c.value("v", 0) != 1 || c.value("l", "") != listing) return std::nullopt;
+  if (!c.contains("v") || !c["v"].is_number_integer() || c["v"].get<std::int64_t>() != 1) return std::nullopt;
+  if (!c.contains("l") || !c["l"].is_string() || c["l"].get<std::string>() != listing) return std::nullopt;
   if (!c.contains("f") || !c["f"].is_number_unsigned() || c["f"].get<std::uint64_t>() != fnv1a(filter_key))
     return std::nullopt;
   if (!c.contains("a") || !c["a"].is_number_integer() || c["a"].get<std::int64_t>() < 0) return std::nullopt;

@@ -12,12 +12,14 @@
 #include <openssl/err.h>
 #include <openssl/ssl.h>
 #include <openssl/x509.h>
+#include <unistd.h>
 #include <spdlog/spdlog.h>
 
 #include <array>
 #include <atomic>
 #include <chrono>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -87,6 +89,42 @@ class LogThrottle {
   std::atomic<std::chrono::steady_clock::rep> last_{0};
 };
 
+Response with_retry(Response r) {
+  r.headers.emplace_back("Retry-After", "5");
+  return r;
+}
+
+// An import body streaming to disk: it holds one of kMaxConcurrentUploads places, and its file,
+// under the data directory's uploads/, is removed when the last owner lets go of it.
+class UploadFile {
+ public:
+  static std::shared_ptr<UploadFile> claim(AppContext& ctx) {
+    if (ctx.uploads.fetch_add(1) >= lim::kMaxConcurrentUploads) {
+      --ctx.uploads;
+      return nullptr;
+    }
+    static std::atomic<std::uint64_t> serial{0};
+    const auto dir = upload_directory(ctx);
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);  // a failure shows when the file is opened
+    const auto name = "import-" + std::to_string(::getpid()) + "-" + std::to_string(++serial) + ".json";
+    return std::shared_ptr<UploadFile>(new UploadFile(ctx, dir / name));
+  }
+  ~UploadFile() {
+    std::error_code ec;
+    std::filesystem::remove(path_, ec);
+    --ctx_.uploads;
+  }
+  const std::filesystem::path& path() const { return path_; }
+  UploadFile(const UploadFile&) = delete;
+  UploadFile& operator=(const UploadFile&) = delete;
+
+ private:
+  UploadFile(AppContext& ctx, std::filesystem::path p) : ctx_(ctx), path_(std::move(p)) {}
+  AppContext& ctx_;
+  std::filesystem::path path_;
+};
+
 // One connection: Stream is beast::tcp_stream (http) or beast::ssl_stream over it (https).
 template <class Stream>
 class Session : public std::enable_shared_from_this<Session<Stream>> {
@@ -128,79 +166,157 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   // Two deadlines: the headers must be complete kHeaderTimeout after the connection opened (or
   // the last answer was sent: this is also the keep-alive idle limit), then the body has
   // kReadTimeout. A socket that trickles or sends nothing gives its slot back quickly.
-  // A bundle import may be larger than any other body, and only from a client the daemon lets
-  // write (the token is checked again, in full, by the handler).
-  template <class Message>
-  bool import_request(const Message& m) const {
-    if (m.method() != bhttp::verb::post || m.target() != "/v1/import") return false;
-    return !ctx_.token || m.count(bhttp::field::authorization) > 0;
-  }
-
   void do_read() {
     parser_.emplace();
-    parser_->body_limit(lim::kMaxBodyBytes);
+    // Beast checks a Content-Length against the limit as the header ends: there it is the
+    // largest any route allows, and on_header sets the request's own before any body is read.
+    parser_->body_limit(lim::kMaxImportBodyBytes);
     parser_->header_limit(lim::kMaxHeaderBytes);
     lowest().expires_after(lim::kHeaderTimeout);
     bhttp::async_read_header(stream_, buffer_, *parser_,
                              beast::bind_front_handler(&Session::on_header, shared_from_this()));
   }
 
+  template <class Message>
+  static bool import_target(const Message& m) {
+    return m.method() == bhttp::verb::post && m.target() == "/v1/import";
+  }
+  template <class Message>
+  static std::size_t body_limit_of(const Message& m) {
+    return import_target(m) ? lim::kMaxImportBodyBytes : lim::kMaxBodyBytes;
+  }
+  static Response payload_too_large(std::size_t limit) {
+    return problem(413, "payload-too-large", "Payload too large",
+                   "request bodies to this route are limited to " + std::to_string(limit) + " bytes");
+  }
+
   void on_header(beast::error_code ec, std::size_t) {
     if (ec) return on_read(ec, 0);
-    if (import_request(parser_->get())) parser_->body_limit(lim::kMaxImportBodyBytes);
+    const auto& m = parser_->get();
+    const std::size_t limit = body_limit_of(m);
+    if (const auto declared = parser_->content_length(); declared && *declared > limit)
+      return send_problem(payload_too_large(limit));
+    if (import_target(m)) return admit_upload();
+    parser_->body_limit(limit);
     lowest().expires_after(lim::kReadTimeout);
     bhttp::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&Session::on_read, shared_from_this()));
   }
 
-  void on_read(beast::error_code ec, std::size_t) {
-    if constexpr (kTls) {
-      // The peer closed without close_notify, or sent something that is not TLS: nothing to answer.
-      if (ec == net::ssl::error::stream_truncated || ec.category() == net::error::get_ssl_category())
-        return close_socket();
-    }
-    if (ec == bhttp::error::end_of_stream || ec == net::error::eof || ec == beast::error::timeout ||
-        ec == net::error::operation_aborted || ec == net::error::connection_reset)
-      return close();
-    if (ec == bhttp::error::body_limit)
-      return send_problem(problem(413, "payload-too-large", "Payload too large",
-                                  "request bodies are limited to " +
-                                      std::to_string(import_request(parser_->get()) ? lim::kMaxImportBodyBytes
-                                                                                    : lim::kMaxBodyBytes) +
-                                      " bytes"));
-    if (ec == bhttp::error::header_limit)
-      return send_problem(problem(431, "headers-too-large", "Request header fields too large",
-                                  "request headers are limited to " + std::to_string(lim::kMaxHeaderBytes) + " bytes"));
-    if (ec)
-      return send_problem(problem(400, "bad-request", "Bad request", std::string("malformed HTTP: ") + ec.message()));
+  // A bundle import may be far larger than any other body. The handler's checks of the headers
+  // (Host, Origin, the token: a ledger read, so on the handler pool) come first; only a caller
+  // they admit gets its body read, streamed to a file, never into memory.
+  void admit_upload() {
+    if (auto bad = head_problem(parser_->get())) return send_problem(std::move(*bad));
+    Request head = request_head(parser_->get());
+    net::post(pool_, [self = shared_from_this(), head = std::move(head)]() {
+      auto refusal = http::admit_upload(head, self->ctx_);
+      net::post(self->stream_.get_executor(), [self, refusal = std::move(refusal)]() mutable {
+        self->on_upload_admitted(std::move(refusal));
+      });
+    });
+  }
 
+  void on_upload_admitted(std::optional<Response> refusal) {
+    if (refusal) return send_problem(std::move(*refusal));
+    upload_ = UploadFile::claim(ctx_);
+    if (!upload_)
+      return send_problem(with_retry(problem(503, "too-many-uploads", "Too many uploads",
+                                             "at most " + std::to_string(lim::kMaxConcurrentUploads) +
+                                                 " bundle imports are read at once; try again shortly")));
+    upload_parser_.emplace(std::move(*parser_));
+    upload_parser_->body_limit(lim::kMaxImportBodyBytes);
+    beast::error_code ec;
+    upload_parser_->get().body().open(upload_->path().c_str(), beast::file_mode::write_new, ec);
+    if (ec) {
+      spdlog::error("import: cannot write {}: {}", upload_->path().string(), ec.message());
+      upload_.reset();
+      return send_problem(with_retry(problem(503, "storage-unavailable", "Storage unavailable",
+                                             "the daemon cannot store the request body: " + ec.message())));
+    }
+    lowest().expires_after(lim::kUploadReadTimeout);
+    bhttp::async_read(stream_, buffer_, *upload_parser_,
+                      beast::bind_front_handler(&Session::on_upload_read, shared_from_this()));
+  }
+
+  void on_upload_read(beast::error_code ec, std::size_t) {
+    if (read_failed(ec, lim::kMaxImportBodyBytes)) return upload_.reset();
+    auto& msg = upload_parser_->get();
+    msg.body().close();
+    Request req = request_head(msg);
+    req.body_file = upload_->path().string();
+    upload_parser_.reset();
+    dispatch(std::move(req), std::move(upload_));
+  }
+
+  void on_read(beast::error_code ec, std::size_t) {
+    // A Content-Length over the largest limit fails as the header ends: the start line is read by then.
+    if (read_failed(ec, body_limit_of(parser_->get()))) return;
     auto& msg = parser_->get();
-    keep_alive_ = msg.keep_alive();
-    // RFC 9112 3.2: an HTTP/1.1 request without Host, or with two, is a 400; the Host check of
-    // the handler (DNS rebinding) must not be skipped by leaving the header out.
-    const auto hosts = msg.count(bhttp::field::host);
-    if ((msg.version() >= 11 && hosts == 0) || hosts > 1)
-      return send_problem(problem(400, "bad-request", "Bad request", "an HTTP/1.1 request needs exactly one Host header"));
-    Request req;
-    req.method = std::string(msg.method_string());
-    req.target = std::string(msg.target());
-    for (const auto& f : msg) {
-      req.headers[api::ascii_lower(std::string(f.name_string()))] = std::string(f.value());
-    }
+    if (auto bad = head_problem(msg)) return send_problem(std::move(*bad));
+    Request req = request_head(msg);
     req.body = std::move(msg.body());
-    head_ = req.method == "HEAD";
-    if (req.target.size() > lim::kMaxTargetBytes) {
-      keep_alive_ = false;
-      return send_problem(problem(414, "uri-too-long", "URI too long",
-                                  "request targets are limited to " + std::to_string(lim::kMaxTargetBytes) + " bytes"));
-    }
     // A read the response cache answers costs a lookup: answered here, on the I/O thread, with
     // the cached bytes themselves. Two thread hops (to the handler pool and back) were each a
     // wait for a core on a loaded machine.
     if (auto hit = cached_answer(req, ctx_)) return send_shared(std::move(hit));
-    // The handler may block on SQLite or spend seconds in the EOS fit: run it on the handler
-    // pool so the I/O threads keep serving other connections, then answer on this strand.
-    net::post(pool_, [self = shared_from_this(), req = std::move(req)]() mutable {
+    dispatch(std::move(req), nullptr);
+  }
+
+  // The end of a read that did not give a request: true when it was answered or closed here.
+  bool read_failed(beast::error_code ec, std::size_t body_limit) {
+    if constexpr (kTls) {
+      // The peer closed without close_notify, or sent something that is not TLS: nothing to answer.
+      if (ec == net::ssl::error::stream_truncated || ec.category() == net::error::get_ssl_category()) {
+        close_socket();
+        return true;
+      }
+    }
+    if (!ec) return false;
+    if (ec == bhttp::error::end_of_stream || ec == net::error::eof || ec == beast::error::timeout ||
+        ec == net::error::operation_aborted || ec == net::error::connection_reset)
+      close();
+    else if (ec == bhttp::error::body_limit)
+      send_problem(payload_too_large(body_limit));
+    else if (ec == bhttp::error::header_limit)
+      send_problem(problem(431, "headers-too-large", "Request header fields too large",
+                           "request headers are limited to " + std::to_string(lim::kMaxHeaderBytes) + " bytes"));
+    else
+      send_problem(problem(400, "bad-request", "Bad request", std::string("malformed HTTP: ") + ec.message()));
+    return true;
+  }
+
+  // What is wrong with a request's start line and headers before any route sees them.
+  template <class Message>
+  std::optional<Response> head_problem(const Message& msg) {
+    // RFC 9112 3.2: an HTTP/1.1 request without Host, or with two, is a 400; the Host check of
+    // the handler (DNS rebinding) must not be skipped by leaving the header out.
+    const auto hosts = msg.count(bhttp::field::host);
+    if ((msg.version() >= 11 && hosts == 0) || hosts > 1)
+      return problem(400, "bad-request", "Bad request", "an HTTP/1.1 request needs exactly one Host header");
+    if (msg.target().size() > lim::kMaxTargetBytes)
+      return problem(414, "uri-too-long", "URI too long",
+                     "request targets are limited to " + std::to_string(lim::kMaxTargetBytes) + " bytes");
+    return std::nullopt;
+  }
+
+  template <class Message>
+  Request request_head(const Message& msg) {
+    keep_alive_ = msg.keep_alive();
+    Request req;
+    req.method = std::string(msg.method_string());
+    req.target = std::string(msg.target());
+    for (const auto& f : msg) req.headers[api::ascii_lower(std::string(f.name_string()))] = std::string(f.value());
+    head_ = req.method == "HEAD";
+    return req;
+  }
+
+  // The handler may block on SQLite or spend seconds in the EOS fit: run it on the handler
+  // pool so the I/O threads keep serving other connections, then answer on this strand. An
+  // upload's file is removed (and its place given back) once the handler is done with it.
+  void dispatch(Request req, std::shared_ptr<UploadFile> upload) {
+    net::post(pool_, [self = shared_from_this(), req = std::move(req), upload = std::move(upload)]() mutable {
       Response res = handle(req, self->ctx_);
+      upload.reset();
       net::post(self->stream_.get_executor(),
                 [self, res = std::move(res)]() mutable { self->respond(std::move(res)); });
     });
@@ -374,6 +490,8 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   net::io_context& pool_;  // the handler threads' (Server::Impl)
   std::unique_ptr<ConnectionSlot> slot_;
   std::optional<bhttp::request_parser<bhttp::string_body>> parser_;
+  std::optional<bhttp::request_parser<bhttp::file_body>> upload_parser_;  // an import's body, to a file
+  std::shared_ptr<UploadFile> upload_;
   bool keep_alive_ = false;
   bool head_ = false;
   bool linger_ = false;

@@ -1,5 +1,6 @@
 #include "server/jobs/slurm_executor.hpp"
 
+#include "json/strict_json.hpp"
 #include "server/config/limits.hpp"
 #include "server/thread_name.hpp"
 #include "server/jobs/spool.hpp"
@@ -83,7 +84,7 @@ void SlurmExecutor::start() {
   for (const auto& e : fs::directory_iterator(opt_.spool / "batches")) {
     if (e.path().extension() != ".json") continue;
     try {
-      const auto doc = json::parse(spool::read_file(e.path()).value_or("{}"));
+      const auto doc = json_io::read_json(spool::read_file(e.path()).value_or("{}"), e.path().string());
       const auto& ids = doc.at("ids");
       for (std::size_t i = 0; i < ids.size(); ++i) {
         const auto id = ids[i].get<std::int64_t>();
@@ -497,7 +498,7 @@ void SlurmExecutor::reconcile(std::int64_t id, Tracked t, const slurm::QueueEntr
     if (t.ledger_state == "cancelled") return save(id, t);
     if (auto text = spool::read_file(dir / spool::kProgressFile)) {
       try {
-        const auto p = json::parse(*text);
+        const auto p = json_io::read_json(*text, (dir / spool::kProgressFile).string());
         LiveProgress lp;
         lp.progress.fraction = p.value("fraction", 0.0);
         lp.progress.sim_time_s = p.value("sim_time_s", 0.0);
@@ -569,7 +570,7 @@ void SlurmExecutor::ingest(std::int64_t id, Tracked& t) {
   json envelope;
   if (auto text = spool::read_file(dir / spool::kResultFile)) {
     try {
-      envelope = json::parse(*text);
+      envelope = json_io::read_json(*text, (dir / spool::kResultFile).string());
     } catch (const std::exception&) {
       envelope = nullptr;  // the rename makes this impossible unless the file was damaged
     }

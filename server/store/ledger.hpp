@@ -55,7 +55,7 @@ struct NewJob {
   std::int64_t seed = 0;
   std::string code_version;
   std::string scene;
-  std::optional<std::string> label;  // stored beside the spec, not in it: no part of the hash
+  std::optional<std::string> label{};  // stored beside the spec, not in it: no part of the hash
   std::string submitter = kAnonymousSubmitter;
 };
 

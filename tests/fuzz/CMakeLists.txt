@@ -17,4 +17,5 @@ adh_add_fuzzer(fuzz_job_spec)  # JSON body -> api::normalize_job_spec -> scene::
 adh_add_fuzzer(fuzz_sweep)     # JSON body -> http::expand_sweep
 adh_add_fuzzer(fuzz_query)     # request target -> parse_target, query schemas, cursors; header parsers
 adh_add_fuzzer(fuzz_handler)   # a whole request -> http::handle, on a real SQLite ledger
-add_custom_target(fuzzers DEPENDS fuzz_job_spec fuzz_sweep fuzz_query fuzz_handler)
+adh_add_fuzzer(fuzz_bundle)    # bundle records and the import wire form -> bundle::from_wire
+add_custom_target(fuzzers DEPENDS fuzz_job_spec fuzz_sweep fuzz_query fuzz_handler fuzz_bundle)

@@ -2,7 +2,7 @@
 // What the fuzz targets share: reading the input as the daemon reads a body, and a failure that
 // libFuzzer records with its input (an abort, like any sanitizer report).
 #include "server/config/limits.hpp"
-#include "server/http/json_body.hpp"
+#include "json/strict_json.hpp"
 
 #include <cstdint>
 #include <cstdio>
@@ -18,8 +18,8 @@ inline std::string_view text(const std::uint8_t* data, std::size_t size) {
 
 // The input parsed exactly as POST bodies are; nullopt for what the daemon answers 400 to.
 inline std::optional<nlohmann::json> json_body(const std::uint8_t* data, std::size_t size) {
-  auto parsed = http::parse_strict_json(text(data, size), server::limits::kMaxJsonDepth);
-  if (parsed.fault != http::JsonFault::none) return std::nullopt;
+  auto parsed = json_io::parse_strict_json(text(data, size), server::limits::kMaxJsonDepth);
+  if (parsed.fault != json_io::JsonFault::none) return std::nullopt;
   return std::move(parsed.doc);
 }
 

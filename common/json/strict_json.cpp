@@ -1,11 +1,9 @@
-#include "server/http/json_body.hpp"
-
-#include "server/config/limits.hpp"
-#include "server/http/schemas.hpp"
+#include "json/strict_json.hpp"
 
 #include <cmath>
+#include <istream>
 
-namespace adh::http {
+namespace adh::json_io {
 namespace {
 using nlohmann::json;
 
@@ -103,7 +101,7 @@ class StrictSax final : public nlohmann::json_sax<json> {
   }
   void fault(JsonFault kind, std::string pointer, std::string message) {
     if (out_.fault == JsonFault::none) out_.fault = kind;
-    if (out_.errors.size() < server::limits::kMaxFieldErrors) out_.errors.push_back({std::move(pointer), std::move(message)});
+    if (out_.errors.size() < kMaxFieldErrors) out_.errors.push_back({std::move(pointer), std::move(message)});
   }
 
   StrictJson& out_;
@@ -112,12 +110,11 @@ class StrictSax final : public nlohmann::json_sax<json> {
   std::string key_;           // the key of the member being read in the innermost object
 };
 
-}  // namespace
-
-StrictJson parse_strict_json(std::string_view text, std::size_t max_depth) {
+template <class Input>
+StrictJson parse_with_limits(Input&& input, std::size_t max_depth) {
   StrictJson out;
   StrictSax sax(out, max_depth);
-  const bool complete = json::sax_parse(text, &sax, nlohmann::json::input_format_t::json, true);
+  const bool complete = json::sax_parse(std::forward<Input>(input), &sax, nlohmann::json::input_format_t::json, true);
   if (!complete && out.fault == JsonFault::none) {
     out.fault = JsonFault::syntax;
     out.errors.push_back({"", "incomplete JSON document"});
@@ -126,4 +123,28 @@ StrictJson parse_strict_json(std::string_view text, std::size_t max_depth) {
   return out;
 }
 
-}  // namespace adh::http
+}  // namespace
+
+std::string json_pointer_escape(std::string_view token) {
+  std::string out;
+  for (char c : token) {
+    if (c == '~') out += "~0";
+    else if (c == '/') out += "~1";
+    else out += c;
+  }
+  return out;
+}
+
+StrictJson parse_strict_json(std::string_view text, std::size_t max_depth) { return parse_with_limits(text, max_depth); }
+
+StrictJson parse_strict_json(std::istream& in, std::size_t max_depth) { return parse_with_limits(in, max_depth); }
+
+json read_json(std::string_view text, const std::string& source, std::size_t max_depth) {
+  StrictJson parsed = parse_strict_json(text, max_depth);
+  if (parsed.fault == JsonFault::none) return std::move(parsed.doc);
+  const api::FieldError& first = parsed.errors.front();
+  throw JsonReadError(source + ": " + (first.pointer.empty() ? std::string() : "at " + first.pointer + ": ") + first.message,
+                      parsed.fault);
+}
+
+}  // namespace adh::json_io

@@ -1,0 +1,188 @@
+// What a lab's ledger takes from outside through an import, against a real `adhpackd` on a
+// loopback port and a real SQLite file:
+// - a bundle record nested 120 000 arrays deep (a 240 KB line) is refused with the depth named,
+//   offline (`adhpackd import` exited 139 on it) and over HTTP (the daemon died of SIGSEGV);
+// - an import's body is read only once its headers pass the token check: an anonymous 200 MB
+//   Content-Length gets its 401 before a byte of the body is sent (the daemon buffered it all first);
+// - the import route's limit is one limit, by Content-Length or chunked: a 1.5 MB bundle with
+//   Content-Length is imported (it got 413 naming the 512 MiB limit), a body over the limit gets
+//   413 naming the limit that applied;
+// - the body streams to a file and is parsed from it: 64 MiB that stop being JSON at byte 14 raise
+//   the daemon's peak RSS by less than a quarter of that, the file is gone afterwards, and at most
+//   kMaxConcurrentUploads bodies stream at once (503).
+#include "tests/server/daemon/daemon_fixture.hpp"
+
+#include "bundle/bundle.hpp"
+#include "server/config/limits.hpp"
+
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <sstream>
+
+namespace adh::test {
+namespace {
+using nlohmann::json;
+namespace fs = std::filesystem;
+namespace lim = adh::server::limits;
+
+constexpr const char* kToken = "import-test-token";
+
+std::map<std::string, std::string> bearer() { return {{"Authorization", std::string("Bearer ") + kToken}}; }
+
+// The daemon's peak resident memory (VmHWM), in bytes.
+std::size_t peak_rss_bytes(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stoull(line.substr(6)) * 1024;
+  return 0;
+}
+
+// A connection that sends a request's head (and maybe part of its body) and stays open.
+struct OpenUpload {
+  boost::asio::io_context ioc;
+  boost::asio::ip::tcp::socket socket{ioc};
+  OpenUpload(unsigned short port, const std::string& bytes) {
+    socket.connect({boost::asio::ip::make_address("127.0.0.1"), port});
+    boost::asio::write(socket, boost::asio::buffer(bytes));
+  }
+};
+
+std::string import_head(std::size_t content_length, bool with_token) {
+  return "POST /v1/import HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n" +
+         std::string(with_token ? std::string("Authorization: Bearer ") + kToken + "\r\n" : "") +
+         "Content-Length: " + std::to_string(content_length) + "\r\n\r\n";
+}
+
+class ImportTest : public DaemonFixture {
+ protected:
+  Daemon& start_with_token() {
+    const auto token_file = dir_ / "token";
+    std::ofstream(token_file) << kToken << "\n";
+    fs::permissions(token_file, fs::perms::owner_read | fs::perms::owner_write);
+    return start_on(dir_ / "data", 1, {"--token-file", token_file.string()});
+  }
+  // A genuine bundle: one collision run by `adhpackd run --out`.
+  bundle::Bundle collision_bundle() {
+    const auto spec = dir_ / "collision.json";
+    std::ofstream(spec) << collision_spec(4).dump();
+    const auto out = dir_ / "run-bundle";
+    const auto r = run(ADHPACKD_PATH, {"run", spec.string(), "--out", out.string()});
+    EXPECT_EQ(r.code, 0) << r.err;
+    return bundle::read_bundle(out);
+  }
+  // A bundle whose one record is an array nested `depth` deep, with its checksums right: the
+  // directory, and its wire form in `wire`.
+  fs::path deep_bundle(std::size_t depth, std::string& wire) {
+    const auto b = dir_ / "deep-bundle";
+    fs::create_directories(b);
+    const std::string line = std::string(depth, '[') + std::string(depth, ']') + "\n";
+    std::ofstream(b / bundle::kRecordsFile, std::ios::binary) << line;
+    const json manifest{{"format", bundle::kFormat},
+                        {"version", bundle::kVersion},
+                        {"records", 1},
+                        {"files", {{{"path", bundle::kRecordsFile}, {"bytes", line.size()}, {"sha256", bundle::sha256_hex(line)}}}}};
+    std::ofstream(b / bundle::kManifestFile) << manifest.dump(2);
+    wire = json{{"manifest", manifest}, {"files", {{bundle::kRecordsFile, bundle::base64_encode(line)}}}}.dump();
+    return b;
+  }
+};
+
+TEST_F(ImportTest, DeeplyNestedRecordIsRefusedOfflineAndOverHttpWithoutACrash) {
+  std::string body;
+  const auto bundle_dir = deep_bundle(120000, body);
+  // Offline: a clean refusal (exit 2, the admin commands' "refused"), not a signal (it was 139).
+  const auto offline = run(ADHPACKD_PATH, {"import", bundle_dir.string(), "--data", (dir_ / "offline").string()});
+  EXPECT_EQ(offline.code, 2) << offline.err;
+  EXPECT_NE(offline.err.find("nested deeper than 64 levels"), std::string::npos) << offline.err;
+  EXPECT_NE(offline.err.find("results.jsonl line 1"), std::string::npos) << offline.err;
+
+  auto& d = start_with_token();
+  const auto r = http_request(d.port(), "POST", "/v1/import", body, bearer());
+  EXPECT_EQ(r.status, 422) << r.body;
+  EXPECT_NE(r.body.find("nested deeper than 64 levels"), std::string::npos) << r.body;
+  EXPECT_EQ(d.get("/healthz").status, 200);  // still serving
+  EXPECT_EQ(d.get_json("/v1/results")["results"].size(), 0u);
+}
+
+TEST_F(ImportTest, AnonymousImportIsRefusedBeforeItsBodyIsSent) {
+  auto& d = start_with_token();
+  // The head alone, announcing 200 MB: the answer comes without one byte of the body.
+  const std::string answer = raw_request(d.port(), import_head(200u << 20, false));
+  EXPECT_EQ(answer.rfind("HTTP/1.1 401", 0), 0u) << answer.substr(0, 400);
+  EXPECT_NE(answer.find("write endpoints need"), std::string::npos) << answer.substr(0, 400);
+  // A wrong token too.
+  const std::string wrong = raw_request(d.port(), "POST /v1/import HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+                                                  "application/json\r\nAuthorization: Bearer nope\r\nContent-Length: "
+                                                  "209715200\r\n\r\n");
+  EXPECT_EQ(wrong.rfind("HTTP/1.1 401", 0), 0u) << wrong.substr(0, 400);
+  // A foreign Origin is refused from the headers as well.
+  const std::string cross = raw_request(d.port(), "POST /v1/import HTTP/1.1\r\nHost: 127.0.0.1\r\nOrigin: "
+                                                  "http://evil.example\r\nContent-Length: 209715200\r\n\r\n");
+  EXPECT_EQ(cross.rfind("HTTP/1.1 403", 0), 0u) << cross.substr(0, 400);
+}
+
+TEST_F(ImportTest, OneLimitByContentLengthOrChunkedAndSaidTruly) {
+  auto& d = start_with_token();
+  const bundle::Bundle b = collision_bundle();
+  // 1.5 MB: the wire form padded with whitespace, which JSON ignores (a bundle with snapshots is
+  // this size and more).
+  const std::string body = "{" + std::string(1500000, ' ') + bundle::to_wire(b).dump().substr(1);
+  ASSERT_GT(body.size(), lim::kMaxBodyBytes);
+  const auto r = http_request(d.port(), "POST", "/v1/import", body, bearer());  // sent with Content-Length
+  ASSERT_EQ(r.status, 200) << r.body.substr(0, 400);
+  EXPECT_EQ(json::parse(r.body)["imported"], 1);
+
+  const std::string over = raw_request(d.port(), import_head(lim::kMaxImportBodyBytes + 1, true));
+  EXPECT_EQ(over.rfind("HTTP/1.1 413", 0), 0u) << over.substr(0, 400);
+  EXPECT_NE(over.find(std::to_string(lim::kMaxImportBodyBytes) + " bytes"), std::string::npos) << over.substr(0, 600);
+  // Another route keeps its own 1 MiB, and says that one.
+  const std::string job = raw_request(d.port(), "POST /v1/jobs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+                                                 "application/json\r\nContent-Length: 2000000\r\n\r\n");
+  EXPECT_EQ(job.rfind("HTTP/1.1 413", 0), 0u) << job.substr(0, 400);
+  EXPECT_NE(job.find(std::to_string(lim::kMaxBodyBytes) + " bytes"), std::string::npos) << job.substr(0, 600);
+  // Chunked, over the limit: the same 413 and the same number (sent as one oversized chunk).
+  std::ostringstream hex;
+  hex << std::hex << (lim::kMaxImportBodyBytes + 1);
+  const std::string chunked = raw_request(d.port(), "POST /v1/import HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+                                                     "application/json\r\nAuthorization: Bearer " +
+                                                         std::string(kToken) + "\r\nTransfer-Encoding: chunked\r\n\r\n" +
+                                                         hex.str() + "\r\n");
+  EXPECT_EQ(chunked.rfind("HTTP/1.1 413", 0), 0u) << chunked.substr(0, 400);
+  EXPECT_NE(chunked.find(std::to_string(lim::kMaxImportBodyBytes) + " bytes"), std::string::npos);
+}
+
+TEST_F(ImportTest, TheBodyStreamsToAFileAndAtMostTwoAtOnce) {
+  auto& d = start_with_token();
+  // 64 MiB that is not JSON from byte 14 on: read from its file, the parse stops there and the
+  // rest never reaches memory; buffered, the body alone added 64 MiB to the daemon's peak.
+  const std::size_t junk = 64u << 20;
+  const std::string body = "{\"manifest\": x" + std::string(junk, 'x');
+  const std::size_t before = peak_rss_bytes(d.pid());
+  ASSERT_GT(before, 0u);
+  const auto r = http_request(d.port(), "POST", "/v1/import", body, bearer());
+  EXPECT_EQ(r.status, 400) << r.body.substr(0, 400);
+  EXPECT_NE(r.body.find("invalid-json"), std::string::npos) << r.body.substr(0, 400);
+  const std::size_t after = peak_rss_bytes(d.pid());
+  EXPECT_LT(after - before, junk / 4) << "peak RSS " << before << " -> " << after << " bytes";
+  EXPECT_TRUE(fs::is_empty(d.data() / "uploads"));  // the file is gone once answered
+
+  // Two uploads in flight (heads sent, bodies not yet): a third is turned away, with Retry-After.
+  OpenUpload one(d.port(), import_head(1000, true) + "{"), two(d.port(), import_head(1000, true) + "{");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  auto streaming = [&] { return std::distance(fs::directory_iterator(d.data() / "uploads"), fs::directory_iterator{}); };
+  while (streaming() < 2 && std::chrono::steady_clock::now() < deadline)  // both admitted: their files exist
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_EQ(streaming(), 2);
+  const std::string third = raw_request(d.port(), import_head(1000, true));
+  EXPECT_EQ(third.rfind("HTTP/1.1 503", 0), 0u) << third.substr(0, 400);
+  EXPECT_NE(third.find("Retry-After"), std::string::npos);
+  one.socket.close();
+  two.socket.close();
+}
+
+}  // namespace
+}  // namespace adh::test
