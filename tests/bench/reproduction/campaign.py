@@ -219,7 +219,25 @@ def run_sets():
     sets["rcp_frictionless"] = [deposition(1, 5.0, ad=0.003, mu=0.0)]
     # A campaign run that reached the default simulated-time cap unsettled, run on (continued_specs).
     sets["campaign_continued"] = continued_specs("campaign")
+    # The soft campaign (issue 32 §3): E 1e8 and 5e8 Pa, where the spheres are in the JKR regime the
+    # paper states (Tabor parameter >= 1, a0/R <= 0.25), every (r_p, w) cell whose impacts gravity
+    # changes by less than 3 % (soft_cells), Ad 1-96, two seeds; docs/soft-campaign.md has the
+    # prediction written before the runs and the verdict after. It holds the stiffness set's E 1e8
+    # runs again, run under the dashpot bound (they ran at 0.54-0.60 m_t/eta_T).
+    sets["soft"] = [deposition(seed, r, ad=ad, w_mJ=w, youngs=youngs)
+                    for youngs, r, w, ad in soft_cells() for seed in (1, 2)]
     return sets
+
+
+SOFT_MODULI = (1e8, 5e8)
+SOFT_ADS = (1.0, 3.0, 10.0, 30.0, 96.0)
+
+
+def soft_cells():
+    """(E, r_p, w, Ad) of the soft campaign inside the paper's gravity envelope (< 3 % at H = 10 r_p),
+    cheapest radius first so a short session still fills whole (r_p, w) curves."""
+    return [(youngs, r, w, ad) for r in (1.0, 5.0, 10.0, 50.0) for youngs in SOFT_MODULI for w in (30.0, 15.0, 5.0)
+            for ad in SOFT_ADS if gravity_effect(u0_of(ad, r, w), r) < GRAVITY_LIMIT]
 
 
 # How far past the default cap a continuation may run. 50 um, w 5, Ad 0.3 (gravity off, as the 3 %
