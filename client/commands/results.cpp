@@ -13,7 +13,18 @@ struct ResultsOptions {
   std::optional<double> w, w_min, w_max;
   SubmitterFilter who;
   int limit = 1000;
+  bool wide = false;  // labels and notes whole, however wide the table gets
 };
+
+// Free text (labels, notes) in a table: cut to this many characters with an ellipsis unless --wide.
+constexpr std::size_t kMaxTextCell = 28;
+
+std::string fit(const std::string& text, bool wide) {
+  if (wide || text.size() <= kMaxTextCell) return text;
+  std::size_t cut = kMaxTextCell - 1;
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;  // not inside a UTF-8 character
+  return text.substr(0, cut) + "\u2026";
+}
 
 Query filters(const ResultsOptions& o, const std::string& submitter) {
   Query q;
@@ -41,21 +52,25 @@ int run_results(const ResultsOptions& o, Context& ctx) {
   }
   const auto [items, more] = ctx.get_pages("/v1/results", filters(o, submitter), o.limit);
   if (ctx.format() == Format::json) return print_json(items), kExitOk;
-  // A deposition whose bed has no measurement slab has no φ or Z; the note says why, in place of
-  // blank columns (docs/physics.md (5.1)).
-  Table t{{"job", "scene", "ad", "radius_um", "fidelity", "phi", "z_mean", "settled", "sim_time_s", "label", "submitter", "note"}, {}};
+  // A deposition whose bed has no measurement slab has no φ or Z, and one too thin or tenuous to
+  // measure has numbers that are no measurement; the note says which, in place of bare columns
+  // (docs/physics.md (5.1)). TABOR is the Tabor parameter (JKR holds above 1, (2.10)).
+  Table t{{"job", "scene", "ad", "radius_um", "w", "fidelity", "phi", "z_mean", "tabor", "settled", "sim_time_s", "label",
+           "submitter", "note"},
+          {}};
   for (const auto& r : items) {
     std::string phi = cell_at(r, "/phi"), z = cell_at(r, "/z_mean"), why;
     const json* valid = r.contains("/result/analysis_valid"_json_pointer) ? &r.at("/result/analysis_valid"_json_pointer) : nullptr;
     if (valid && valid->is_boolean() && !valid->get<bool>()) {
       const std::string reason = cell_at(r, "/result/analysis_reason");
-      why = "no phi/Z: " + (reason.empty() ? std::string("analysis invalid") : reason);
+      why = (phi.empty() ? "no phi/Z: " : "not measurable: ") + (reason.empty() ? std::string("analysis invalid") : reason);
       if (phi.empty()) phi = "-";
       if (z.empty()) z = "-";
     }
     t.rows.push_back({cell_at(r, "/job_id"), cell_at(r, "/scene"), cell_at(r, "/ad"), cell_at(r, "/radius_um"),
-                      cell_at(r, "/fidelity"), phi, z, cell_at(r, "/result/settled"), cell_at(r, "/result/sim_time_s"),
-                      cell_at(r, "/label"), cell_at(r, "/submitter"), why});
+                      cell_at(r, "/work_of_adhesion_mJ_m2"), cell_at(r, "/fidelity"), phi, z,
+                      cell_at(r, "/result/tabor_parameter"), cell_at(r, "/result/settled"), cell_at(r, "/result/sim_time_s"),
+                      fit(cell_at(r, "/label"), o.wide), cell_at(r, "/submitter"), fit(why, o.wide)});
   }
   print_table(t, ctx.format());
   note_if_cut(more, "results", o.limit);
@@ -71,6 +86,8 @@ void setup_results(CLI::App& app, Context& ctx) {
   sub->add_option("--w-max", opt->w_max, "work of adhesion <= (mJ/m^2)")->check(CLI::NonNegativeNumber);
   add_submitter_flags(sub, opt->who, "results of jobs");
   sub->add_option("--limit", opt->limit, "at most this many results")->check(CLI::Range(1, 100000))->capture_default_str();
+  sub->add_flag("--wide", opt->wide, "print labels and notes whole (the table cuts them at " + std::to_string(kMaxTextCell) +
+                                         " characters)");
   sub->footer(example("  adhpack results --scene deposition --ad-min 1 --ad-max 100\n"
                       "  adhpack results --radius-um 5 --csv > phi_z.csv\n"
                       "  adhpack results --mine\n  adhpack results --by alice"));

@@ -8,7 +8,8 @@ target_link_libraries(adh_engine PUBLIC adh_contact)
 
 # adh_scene: the scenes a job spec names, read from JSON (scene_params), their preflight, cost
 # estimate and runner, on top of the engine.
-add_library(adh_scene STATIC scene_params.cpp runner.cpp validation_scenes.cpp deposition.cpp estimate.cpp fidelity.cpp)
+add_library(adh_scene STATIC scene_params.cpp runner.cpp validation_scenes.cpp deposition.cpp estimate.cpp fidelity.cpp
+            regime.cpp measurability.cpp)
 target_include_directories(adh_scene PUBLIC ${CMAKE_SOURCE_DIR}/common)
 target_link_libraries(adh_scene PUBLIC adh_engine adh_api nlohmann_json::nlohmann_json
                       PRIVATE adh_analysis adh_snapshot)

@@ -12,6 +12,7 @@
 #include "api/job_spec.hpp"
 #include "scene/fidelity.hpp"
 #include "scene/insertion.hpp"
+#include "scene/measurability.hpp"
 #include "scene/scenes.hpp"
 #include "scene/simulation.hpp"
 #include "scene/stop_rule.hpp"
@@ -721,6 +722,12 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   analysis::PackingView view{sim.particles().position_m, r, geo.box_side_m, contacts};
   const analysis::PackingResult packing = analysis::analyse_packing(view);
   res.update(packing_json(packing));
+  // A thin or tenuous bed gives numbers, not a measurement: flagged, with the reason (physics.md (5.1)).
+  const Measurability bed = judge_measured_bed(packing, preset_error_bound(p.fidelity.preset));
+  res["analysis_valid"] = bed.valid;
+  res["analysis_reason"] = bed.reason;
+  res["phi_count_error"] = packing.valid ? json(bed.phi_count_error) : json(nullptr);
+  res["z_count_error"] = packing.valid ? json(bed.z_count_error) : json(nullptr);
   res["uncertainty"] = uncertainty_json(p.fidelity);
   res["phi_fidelity_bound"] = res["uncertainty"]["fidelity"]["phi"];  // scalar copies for listings and CSV
   res["z_fidelity_bound"] = res["uncertainty"]["fidelity"]["z_mean"];

@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "api/job_spec.hpp"
+#include "scene/measurability.hpp"
+#include "scene/regime.hpp"
 #include "scene/scenes.hpp"
 
 namespace adh::scene {
@@ -81,17 +83,25 @@ Preflight preflight(const json& spec) {
   if (pre.params.scene == "deposition") {
     for (auto& w : deposition_warnings(plan_deposition(spec, pre))) pre.validity.warnings.push_back(std::move(w));
   }
+  for (auto& w : contact_regime(spec, pre, false).warnings) pre.validity.warnings.push_back(std::move(w));
   return pre;
 }
 
 json dry_run(const json& spec, int threads) {
   const Preflight pre = preflight(spec);
-  return {{"scene", pre.params.scene},
-          {"time_step", time_step_json(pre.time_step)},
-          {"model", model_with_knobs(spec, pre)},
-          {"warnings", pre.validity.warnings},
-          {"threads", threads},
-          {"estimate", estimate_json(estimate_cost(spec, pre, threads))}};
+  json out = {{"scene", pre.params.scene},
+              {"time_step", time_step_json(pre.time_step)},
+              {"model", model_with_knobs(spec, pre)},
+              {"warnings", pre.validity.warnings},
+              {"threads", threads},
+              {"estimate", estimate_json(estimate_cost(spec, pre, threads))}};
+  if (pre.params.scene == "deposition") {
+    out["contact_regime"] = regime_json(contact_regime(spec, pre, true));
+    out["analysis_predicted"] = predicted_measurability_json(spec["particles"]["count"].get<std::size_t>(),
+                                                             spec["deposition"]["box_side_radii"].get<double>(),
+                                                             preset_error_bound(pre.params.fidelity.preset));
+  }
+  return out;
 }
 
 RunOutcome run_job(const json& spec, const RunControl& control) {
@@ -126,6 +136,11 @@ RunOutcome run_job(const json& spec, const RunControl& control) {
     res.erase("scene_warnings");
   }
   res["warnings"] = warnings;
+  if (pre.params.scene == "deposition" && out.status == RunStatus::succeeded) {
+    const json regime = regime_json(contact_regime(spec, pre, true));
+    res["contact_regime"] = regime;
+    for (const char* k : {"tabor_parameter", "a0_over_R", "impact_over_sticking"}) res[k] = regime[k];  // for listings and CSV
+  }
   res["wall_time_s"] = now_s() - start;
   res["threads"] = pre.params.scene == "deposition" ? control.threads : 1;  // two-sphere scenes run serially
   res["provenance"] = {{"code_version", std::string(api::code_version())},

@@ -31,6 +31,7 @@ SceneParams read_scene_params(const json& spec) {
   p.material.critical_rolling_angle_rad = mat.at("critical_rolling_angle_rad");
   p.material.restitution = mat.at("restitution");
   p.material.rolling_damping = mat.at("rolling_damping");
+  p.equilibrium_separation_m = mat.at("equilibrium_separation_nm").get<double>() * 1e-9;
   p.roles = {model.at("adhesion"), model.at("damping"), model.at("sliding"), model.at("twisting"), model.at("rolling")};
   p.gravity = model.at("gravity");
 

@@ -33,6 +33,7 @@ struct SceneParams {
   std::uint64_t seed = 1;
   double radius_m = 0;
   contact::Material material;   // as given (full stiffness)
+  double equilibrium_separation_m = 0.4e-9;  // z0: only the Tabor parameter uses it (scene/regime.hpp)
   contact::ModelFlags roles;
   bool gravity = true;
   Fidelity fidelity;

@@ -218,7 +218,8 @@ json job_json(AppContext& ctx, const store::JobRow& j, bool with_result, const Q
 const char* const kCsvColumns[] = {"job_id", "scene", "ad", "radius_um", "work_of_adhesion_mJ_m2", "fidelity",
                                    "phi", "phi_voronoi", "z_mean", "z_mean_no_rattlers", "froude", "settled",
                                    "sim_time_s", "steps", "wall_time_s", "finished_at", "phi_fidelity_bound",
-                                   "z_fidelity_bound", "label", "submitter"};
+                                   "z_fidelity_bound", "analysis_valid", "tabor_parameter", "a0_over_R",
+                                   "impact_over_sticking", "label", "submitter"};
 
 std::string csv_cell(const json& v) {
   if (v.is_null()) return "";
@@ -841,6 +842,7 @@ struct MlpSelection {
 std::optional<std::string> mlp_exclusion(const store::ResultRow& r, double ad_min) {
   const json& s = r.summary;
   if (!r.index.z_mean || !r.index.phi) return "no phi or Z (the analysis was not valid)";
+  if (s.value("analysis_valid", true) == false) return "a thin or tenuous bed (phi and Z not measurable within their bound)";
   if (!s.value("settled", false)) return "not settled (phi and Z of a bed not at rest)";
   if (r.index.ad.value_or(0.0) <= ad_min) return "Ad at or below ad_min (not the adhesive regime)";
   if (!s.contains("gravity_effect") || !s["gravity_effect"].is_number()) return "no measured gravity effect (an older run)";

@@ -505,7 +505,12 @@ TEST_F(CliTest, ResultsTableSaysWhyABedHasNoPhi) {
     if (b != std::string::npos && line.compare(b, id.size() + 1, id + " ") == 0) row = line;
   }
   ASSERT_FALSE(row.empty()) << t.out;
-  EXPECT_NE(row.find("no phi/Z: " + reason.substr(0, 30)), std::string::npos) << row;
+  // The note is cut to fit a terminal (with an ellipsis), and whole under --wide.
+  EXPECT_NE(row.find("no phi/Z: " + reason.substr(0, 12)), std::string::npos) << row;
+  EXPECT_NE(row.find("\u2026"), std::string::npos) << row;
+  auto wide = cli({"results", "--scene", "deposition", "--wide"});
+  ASSERT_EQ(wide.code, 0) << wide.err;
+  EXPECT_NE(wide.out.find("no phi/Z: " + reason), std::string::npos) << wide.out;
   // And the jobs table of `wait` (and `sweep --wait`).
   auto w = cli({"wait", id});
   ASSERT_EQ(w.code, 0) << w.err;

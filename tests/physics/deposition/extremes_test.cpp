@@ -46,9 +46,11 @@ Outcome run_extreme(json raw) {
     EXPECT_FALSE(e.errors().front().pointer.empty()) << e.what();  // the field to change
     return Outcome::refused;
   }
-  // No preset may stretch JKR (a gravity warning is the physics of a tall column of large spheres).
+  // No preset may stretch JKR (a gravity warning is the physics of a tall column of large spheres,
+  // a Tabor parameter below 1 that of the material itself, physics.md (2.10)).
   for (const auto& w : before["warnings"]) {
-    EXPECT_EQ(w.get<std::string>().rfind("gravity:", 0), 0u) << "a draft preset stretched JKR: " << w;
+    const std::string text = w.get<std::string>();
+    EXPECT_TRUE(text.rfind("gravity:", 0) == 0 || text.rfind("Tabor parameter", 0) == 0) << "a draft preset stretched JKR: " << w;
   }
   spec["deposition"]["max_sim_time_s"] = 4.0 * before["estimate"]["sim_time_s"].get<double>();
   const scene::RunOutcome out = scene::run_job(spec, {});

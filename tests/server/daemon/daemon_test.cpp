@@ -307,7 +307,8 @@ TEST_F(DaemonTest, SmallDepositionResultSnapshotAndVoronoi) {
   const auto mlp = d.get_json("/v1/mlp");
   const json& rr = res["result"];
   const double z = rr["z_mean"].get<double>();
-  const bool eligible = rr["settled"].get<bool>() && rr["gravity_effect"].get<double>() < 0.03 && z >= 2 && z <= 6;
+  const bool eligible = rr["settled"].get<bool>() && rr["analysis_valid"].get<bool>() &&
+                        rr["gravity_effect"].get<double>() < 0.03 && z >= 2 && z <= 6;
   EXPECT_EQ(mlp["n_points"], eligible ? 1 : 0) << rr["settled"] << " " << rr["gravity_effect"] << " " << z;
   EXPECT_EQ(mlp["n_excluded"], eligible ? 0 : 1);
   if (eligible) {
