@@ -44,3 +44,7 @@ if ! command -v npm >/dev/null; then
   $SUDO apt-get install -y -q --no-install-recommends nodejs npm
 fi
 (cd "$(dirname "$0")/../server/dashboard" && PUPPETEER_SKIP_DOWNLOAD=1 npm ci --no-audit --no-fund)
+# The API contract's tests (tests/api: Redocly CLI lints schemas/openapi.json; openapi-typescript and
+# openapi-fetch make a client of it), as tests/api/package-lock.json pins them. None of them needs
+# an install script (the one there, core-js's, only prints a banner), so none is run.
+(cd "$(dirname "$0")/../tests/api" && npm ci --no-audit --no-fund --ignore-scripts)
