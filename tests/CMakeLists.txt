@@ -31,7 +31,7 @@ endfunction()
 add_subdirectory(support)
 
 # Each test folder may hold sub-folders (one per module) with their own CMakeLists.txt.
-foreach(dir unit physics server client deploy)
+foreach(dir unit physics server client deploy api)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
