@@ -1,16 +1,28 @@
 #!/usr/bin/env python3
-"""Writes docs/reproduction.md and its figures from the campaign's runs (campaign.py).
+"""Writes docs/reproduction.md, its evidence and reanalysis pages and its figures from the campaign's runs
+(campaign.py; reproduce.py for a campaign of your own).
 
-Reads docs/data/reproduction/<set>.jsonl, and draws:
-  docs/reproduction_convergence.svg  phi and Z against the inlet's arrival rate (the rate study)
-  docs/reproduction_fig2.svg         phi against Ad, semi-log, markers per r_p and w, Z(Ad) inset
-  docs/reproduction_fig3.svg         (Z, phi) of every settled adhesive run on the adhesive EOS with
+Reads <data-dir>/<set>.jsonl (default docs/data/reproduction/) and writes into <out-dir> (default docs/):
+  reproduction.md                    the verdict table (one line a claim, the paper's number, ours, the
+                                     verdict on all runs and inside the gravity envelope), what the
+                                     reanalysis found, the figures, how to reproduce fig. 2
+  reproduction-evidence.md           each claim's full verdict and the runs it rests on; the rate study
+  reproduction-reanalysis.md         the envelope, the fits of φ and Z against two numbers, the EOS end
+                                     point (reanalysis.py computes them)
+  data/reproduction/runs.csv         every run, one line each
+  reproduction_convergence.svg       phi and Z against the inlet's arrival rate (the rate study)
+  reproduction_fig2.svg              phi against Ad, semi-log, markers per r_p and w, Z(Ad) inset
+  reproduction_fig2_a0r.svg          the same coloured by a0/R, and Z(Ad) beside it
+  reproduction_map.svg               the (Ad, a0/R) map of the runs, coloured by phi
+  reproduction_sticking.svg          phi against U0/v_c
+  reproduction_fig3.svg              (Z, phi) of every settled adhesive run on the adhesive EOS with
                                      the fitted c3 and its band, and P(c) of three runs against theory
-  docs/reproduction_fig1.svg         six packings coloured by contact number (from H5MD snapshots)
-with the verdict table against the paper's figures. Nothing is tuned: a target missed is reported
-as missed, a target without enough settled runs as not established.
+  reproduction_eos_ends.svg          the same runs with three curve forms held at either end point
+  reproduction_fig1.svg              six packings coloured by contact number (from H5MD snapshots)
+Nothing is tuned: a target missed is reported as missed, a target without enough settled runs as not
+established.
 
-  python3 tests/bench/reproduction/report.py [--build build]
+  python3 tests/bench/reproduction/report.py [--build build] [--data-dir DIR] [--out-dir DIR]
 """
 import argparse
 import ast
@@ -24,6 +36,8 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import reanalysis  # noqa: E402
+import reanalysis_figures  # noqa: E402
 import svg  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
@@ -50,8 +64,8 @@ def load(name):
 
 def fidelity_label(fid):
     """A run's fidelity as a reader should see it: the preset's name where only the preset is set; the
-    knobs of `standard` until 2026-12-18 (campaign.reduced) by that name; else the preset and the knobs
-    set by hand."""
+    knobs of the early `standard` (reduced stiffness; campaign.reduced) by that name; else the preset and
+    the knobs set by hand. Names say what the knobs are, not when a revision was made (PRESET_REVISIONS)."""
     extra = {k: v for k, v in fid.items() if k != "preset"}
     if not extra:
         return fid["preset"]
@@ -59,14 +73,22 @@ def fidelity_label(fid):
         step = (f"adaptive δ_C/{1 / extra['adaptive_crossing_fraction']:.0f}" if extra.get("adaptive_time_step")
                 else "fixed step")
         half = ", s 0.5" if extra.get("time_step_factor") == 0.5 else ""
-        return f"standard of before 2026-12-18 (reduced λ), {step}{half}"
+        return f"early standard (reduced λ), {step}{half}"
     return fid["preset"] + " + " + ", ".join(f"{k} {v}" for k, v in sorted(extra.items()))
 
 
 # The campaign's fidelities: `standard` as its table stood on 2026-12-18 (s = 1; every 1 um run) and as it
 # stands since 2026-12-18b (s = 2). At 1 um, Ad 3 and 50, both against `reference` on the same seeds:
 # docs/fidelity.md, "The presets at the paper's scale".
-STANDARD_2026_12_18 = "standard of 2026-12-18 (s 1)"
+STANDARD_2026_12_18 = "standard at s = 1"
+# What a preset revision is, said once on the page; the names above are by their knobs.
+PRESET_REVISIONS = (
+    "A *preset revision* is one version of the table that says what a fidelity preset's knobs are "
+    "(stiffness reduction λ, time step, rest threshold); every result records the one it ran with "
+    "(`preset_revision`). The runs here span three, named on this page by their knobs: the *early "
+    "standard* (reduced stiffness, nominal λ 1e-2, fixed time step: the rate study and fig. 1), "
+    "*standard at s = 1* (full stiffness, adaptive step, time-step factor 1: every 1 µm campaign run) "
+    "and *standard* (the same at s = 2, which doubles only the adaptive step's coarsest rung: the other radii).")
 CAMPAIGN_FIDELITIES = ("standard", STANDARD_2026_12_18)
 # The inlet's arrival rate the campaign runs at (the spec's default `inlet_volume_fraction`), and the
 # rate study's rule: a halving of the rate that moves phi by less than this and Z by less than that.
@@ -78,7 +100,8 @@ RCP_PHI = 0.62
 
 def run_fidelity(spec_fidelity, result):
     """fidelity_label, with `standard` named alone told apart by the knobs the run used (its result's
-    model.fidelity): s = 1 is the table of 2026-12-18 (those runs' binaries predate `preset_revision`)."""
+    model.fidelity): s = 1 is the revision before the current one (those runs' binaries predate
+    `preset_revision`)."""
     label = fidelity_label(spec_fidelity)
     if label == "standard" and used_time_step_factor(result) == 1.0:
         return STANDARD_2026_12_18
@@ -101,8 +124,9 @@ def frictionless_verdict(fl, before):
     history = ""
     if before:
         zb, zbse = mean_se([x["z"] for x in before])
-        history = (f". Before the weight's bound (`{NO_ADHESION_BEFORE_WEIGHT_REST}.jsonl`, the preset's 1e-7 of the "
-                   f"arrivals' energy alone) the same seeds counted Z = {pm(zb, zbse)}: those beds still rang by more than "
+        history = (f". Before the weight's bound (the same seeds stopped by the preset's 1e-7 of the "
+                   f"arrivals' energy alone, stored apart in `{NO_ADHESION_BEFORE_WEIGHT_REST}.jsonl`) they counted "
+                   f"Z = {pm(zb, zbse)}: those beds still rang by more than "
                    "their contacts' overlaps" + frictionless_measured() + frictionless_rest_probe())
     if not fl:
         return FRICTIONLESS, "not established", "no settled frictionless run under the weight's bound yet" + history + frictionless_probe()
@@ -210,7 +234,7 @@ def frictionless_probe():
            if x["spec"]["seed"] == p["spec"]["seed"] and x["spec"]["material"].get("friction_coefficient") == 0.0]
     at_cap = (f"It had φ {old[0]['result']['phi']:.3f} at the old {old[0]['result']['sim_time_cap_s'] * 1e3:.0f} ms cap and "
               if old else "It ")
-    return (f". What longer creep does: seed 1 at the `standard` of 2026-12-18 (s = 1) with an 80 ms cap and the "
+    return (f". What longer creep does: seed 1 at `standard` at s = 1 with an 80 ms cap and the "
             "preset's fraction alone (`probes/frictionless_5um_cap80ms.json`) "
             f"came to rest at {r['sim_time_s'] * 1e3:.0f} ms, {(r['sim_time_s'] - r['inlet']['insertion_time_s']) * 1e3:.0f} ms "
             f"after the last arrival, at φ {r['phi']:.3f}, Z {r['z_mean']:.2f} ({near[0].split(': ')[1] if near else '?'} counting "
@@ -290,7 +314,9 @@ def row(rec):
             "settled": bool(r.get("settled")), "by": r.get("settled_by"), "preset": run_fidelity(s["fidelity"], r),
             "wall": r.get("wall_time_s"), "sim_ms": (r.get("sim_time_s") or 0) * 1e3, "valid": bool(r.get("analysis_valid")), "cdf": r.get("voronoi_cdf"),
             "snapshot": r.get("snapshot"), "phi_bound": r.get("phi_fidelity_bound"), "z_bound": r.get("z_fidelity_bound"),
-            "rest_basis": r.get("rest_energy_basis", "rest_energy_fraction")}
+            "rest_basis": r.get("rest_energy_basis", "rest_energy_fraction"),
+            "a0R": reanalysis.a0_over_r(r, s["particles"]["radius_um"]),
+            "g_pred": reanalysis.predicted_gravity_effect(r, rec.get("canonical_spec") or s)}
 
 
 def unique(rows):
@@ -452,16 +478,20 @@ def fig2_svg(rows, path):
     pts = [x for x in rows if x["phi"] is not None and x["valid"] and x["ad"]]
     if not pts:
         return False
-    ax = svg.Axes(80, 30, 560, 380, (0.005, 200), (0.0, 0.7), xlog=True)
-    ax.frame("Ad (adhesion number, nominal)", "φ", [0.01, 0.1, 1, 10, 100], [0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7])
+    lo, hi = reanalysis_figures.log_range([x["ad"] for x in pts] + [96.0])
+    xr = (min(lo, 0.005), max(hi, 200.0))  # every run inside the axes, the Ad 0.001 and 0.003 ones too
+    ax = svg.Axes(80, 30, 560, 380, xr, (0.0, 0.7), xlog=True)
+    ax.frame("Ad (adhesion number, nominal)", "φ", reanalysis_figures.decades(*xr), [0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7])
+    reanalysis_figures.inside_or_raise(ax, [(x["ad"], x["phi"]) for x in pts], "fig. 2")
     ax.hline(0.64, "RCP 0.64")
     ax.vline(1.0, "Ad = 1")
     ax.point(96, 0.154, "down", "black", filled=False, size=6, yerr=0.03)
     for x in pts:
         ax.point(x["ad"], x["phi"], RADIUS_MARKER.get(x["r"], "circle"), W_COLOUR.get(x["w"], "black"), filled=x["settled"])
     # Low Ad and low φ stay empty (beds there are dense): the Z(Ad) inset goes in that corner.
-    inset = svg.Axes(130, 225, 210, 130, (0.005, 200), (1.5, 7.0), xlog=True)
-    inset.frame("Ad", "Z", [0.01, 1, 100], [2, 4, 6], font=10)
+    inset = svg.Axes(130, 225, 210, 130, xr, (1.5, 7.0), xlog=True)
+    inset.frame("Ad", "Z", [t for t in reanalysis_figures.decades(*xr) if abs(math.log10(t)) % 2 == 0], [2, 4, 6], font=10)
+    reanalysis_figures.inside_or_raise(inset, [(x["ad"], x["z"]) for x in pts], "fig. 2's Z inset")
     for x in pts:
         inset.point(x["ad"], x["z"], RADIUS_MARKER.get(x["r"], "circle"), W_COLOUR.get(x["w"], "black"), filled=x["settled"], size=3)
     legend = marker_legend()
@@ -479,9 +509,12 @@ def sticking_svg(rows, path):
     pts = [x for x in rows if x["phi"] is not None and x["valid"] and x["u_vc"] and x["w"] > 0]
     if not pts:
         return False
-    ax = svg.Axes(80, 30, 560, 380, (1, 1000), (0.0, 0.7), xlog=True)
-    ax.frame("U0 / v_c (impact speed over the two-sphere sticking threshold)", "φ", [1, 10, 100, 1000],
+    lo, hi = reanalysis_figures.log_range([x["u_vc"] for x in pts])
+    xr = (min(lo, 1.0), max(hi, 1000.0))
+    ax = svg.Axes(80, 30, 560, 380, xr, (0.0, 0.7), xlog=True)
+    ax.frame("U0 / v_c (impact speed over the two-sphere sticking threshold)", "φ", reanalysis_figures.decades(*xr),
              [0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7])
+    reanalysis_figures.inside_or_raise(ax, [(x["u_vc"], x["phi"]) for x in pts], "φ against U0/v_c")
     ax.hline(0.64, "RCP 0.64")
     for x in pts:
         ax.point(x["u_vc"], x["phi"], RADIUS_MARKER.get(x["r"], "circle"), W_COLOUR.get(x["w"], "black"), filled=x["settled"])
@@ -724,7 +757,7 @@ def phi96_causes_text(groups, conv_rows, bias, stiff=()):
         rate = min(x["phi_in"] for x in slow)
         at = [x["phi"] for x in slow if x["phi_in"] == rate]
         moved = statistics.fmean(at) - statistics.fmean(at_campaign)
-        out += (f"; in the rate study (1 µm, w 30, the stiffness of before 2026-12-18) φ is {pm(*mean_se(at_campaign))} "
+        out += (f"; in the rate study (1 µm, w 30, the early standard's reduced stiffness) φ is {pm(*mean_se(at_campaign))} "
                 f"at the campaign's φ_in {CAMPAIGN_PHI_IN:g} and {pm(*mean_se(at))} at {rate:g}: slower arrivals move it "
                 f"{moved:+.3f}, {'within' if abs(moved) <= RATE_RULE_PHI else 'beyond'} the rate rule's {RATE_RULE_PHI:g}")
     return out
@@ -791,12 +824,28 @@ def regime_phi_check(xs, lo_phi, hi_phi):
     return verdict, span + named
 
 
+def claim(cid, kind, target, paper, ours, verdict, evidence):
+    """One line of the verdict table: an id (the evidence page's anchor), whether it is the paper's claim
+    or a check of our own, the claim in a few words, the paper's number, ours, the verdict and the evidence."""
+    return {"id": cid, "kind": kind, "target": target, "paper": paper, "ours": ours, "verdict": verdict,
+            "evidence": evidence}
+
+
+def short_verdict(verdict):
+    """The verdict's first words, for a table cell: up to its first colon, then up to its first
+    parenthesis ("not met: flatter in 2 of 12" is "not met"); a provisional verdict keeps its reason."""
+    if verdict.startswith("provisional"):
+        return verdict.split(":")[0]
+    return verdict.split(":")[0].split(" (")[0].strip()
+
+
+def span(values, spec=".3f"):
+    return f"{min(values):{spec}}–{max(values):{spec}}"
+
+
 def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=(), below=(), below_frictionless=()):
+    """Every claim of the paper and every check of our own on these runs, as claim() records."""
     out = []
-
-    def add(target, verdict, evidence):
-        out.append((target, verdict, evidence))
-
     g = good(camp)
     near96 = [x for x in g if at_ad(x, 96)]
     if near96:
@@ -808,11 +857,15 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
         for x in near96:
             groups.setdefault((x["r"], x["w"]), []).append(x["phi"])
         each = "; ".join(f"{r:g} µm, w {w:g}: {pm(*mean_se(v))} ({len(v)})" for (r, w), v in sorted(groups.items()))
-        add("φ(Ad ≈ 96) = 0.154 ± 0.03", verdict,
-            f"{len(near96)} settled runs at Ad = 96: φ = {pm(m, se)} over all; by r_p and w: {each} (the radii do not "
-            "collapse at equal Ad, below)" + phi96_causes_text(groups, conv_rows, bias, good(stiff)))
+        means = [statistics.fmean(v) for v in groups.values()]
+        ours = (f"{span(means)} over {len(groups)} (r_p, w); {pm(m, se)} over all {len(near96)} runs" if len(groups) > 1
+                else f"{pm(m, se)} ({len(near96)} runs, one (r_p, w))")
+        out.append(claim("phi96", "paper", "φ at Ad ≈ 96", "0.154 ± 0.03", ours, verdict,
+                         f"{len(near96)} settled runs at Ad = 96: φ = {pm(m, se)} over all; by r_p and w: {each} (the radii do not "
+                         "collapse at equal Ad, below)" + phi96_causes_text(groups, conv_rows, bias, good(stiff))))
     else:
-        add("φ(Ad ≈ 96) = 0.154 ± 0.03", "not established", "no settled campaign run at Ad = 96 yet")
+        out.append(claim("phi96", "paper", "φ at Ad ≈ 96", "0.154 ± 0.03", "—", "not established",
+                         "no settled campaign run at Ad = 96 yet"))
     adh = [x for x in g if x["ad"] and x["ad"] > 1]
     if adh:
         low = min(adh, key=lambda x: x["z"])
@@ -832,22 +885,27 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
         else:
             ev += "; the reference − standard difference at this scale is not measured yet"
             verdict = "provisional (reference difference not measured): " + verdict
-        add("lowest Z = 2.25 ± 0.3", verdict, ev)
+        out.append(claim("lowest-z", "paper", "lowest Z", "2.25 ± 0.3",
+                         f"{low['z']:.2f} ({low['r']:g} µm, w {low['w']:g}, Ad {low['ad']:g})", verdict, ev))
     else:
-        add("lowest Z = 2.25 ± 0.3", "not established", "no settled run with Ad > 1 yet")
+        out.append(claim("lowest-z", "paper", "lowest Z", "2.25 ± 0.3", "—", "not established", "no settled run with Ad > 1 yet"))
     lo = [x for x in g if x["ad"] and x["ad"] < 1]
     if lo:
-        add("Ad < 1: φ in [0.55, 0.64], 4 ≤ Z ≤ 6", *low_ad_box_check(lo))
+        verdict, ev = low_ad_box_check(lo)
+        out.append(claim("low-ad", "paper", "Ad < 1: dense beds", "φ 0.55–0.64, Z 4–6",
+                         f"φ {span([x['phi'] for x in lo])}, Z {span([x['z'] for x in lo], '.2f')} ({len(lo)} runs)", verdict, ev))
     else:
-        add("Ad < 1: φ in [0.55, 0.64], 4 ≤ Z ≤ 6", "not established", "no settled run with Ad < 1 yet")
+        out.append(claim("low-ad", "paper", "Ad < 1: dense beds", "φ 0.55–0.64, Z 4–6", "—", "not established",
+                         "no settled run with Ad < 1 yet"))
     at1 = [x for x in g if x["ad"] == 1.0]
     if at1:
         m, se = mean_se([x["z"] for x in at1])
         verdict = "met" if abs(m - 4) <= 0.5 else "not met"
-        add("Z ≈ 4 at Ad ≈ 1 (within 0.5)", verdict if len(at1) >= 2 else "provisional (one run): " + verdict,
-            f"{len(at1)} run{'s' if len(at1) != 1 else ''}: Z = {pm(m, se)}")
+        out.append(claim("z-ad1", "paper", "Z at Ad ≈ 1", "4 ± 0.5", f"{pm(m, se, '.2f')} ({len(at1)} runs)",
+                         verdict if len(at1) >= 2 else "provisional (one run): " + verdict,
+                         f"{len(at1)} run{'s' if len(at1) != 1 else ''}: Z = {pm(m, se)}"))
     else:
-        add("Z ≈ 4 at Ad ≈ 1", "not established", "no settled run at Ad = 1 yet")
+        out.append(claim("z-ad1", "paper", "Z at Ad ≈ 1", "4 ± 0.5", "—", "not established", "no settled run at Ad = 1 yet"))
     spreads = []
     for ad in sorted({x["ad"] for x in adh}):
         groups = {}
@@ -863,86 +921,145 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
         verdict = "met" if worst <= 0.03 else "not met"
         if any(k < 2 for *_, k in spreads):  # a single run's φ carries its seed scatter (~0.01)
             verdict = "provisional (one seed in a group): " + verdict
-        add("Ad > 1: different r_p and w at equal Ad on one curve within 0.03", verdict,
-            "; ".join(f"Ad {a:g}: spread {s:.3f} over {n} (r_p, w)" for a, s, n, _ in spreads))
+        out.append(claim("one-curve", "paper", "Ad > 1: one curve for every r_p and w", "spread ≤ 0.03 at equal Ad",
+                         f"spread {span([s for _, s, _, _ in spreads], '.2f')} at Ad {', '.join(f'{a:g}' for a, *_ in spreads)}",
+                         verdict, "; ".join(f"Ad {a:g}: spread {s:.3f} over {n} (r_p, w)" for a, s, n, _ in spreads)))
     else:
-        add("Ad > 1: one curve across r_p and w", "not established", "no Ad yet with two (r_p, w) settled")
-    add(*stiffness_check(good(stiff), g))
-    add(*collapse_check(unique(g + [x for x in good(extra) if x["preset"] in CAMPAIGN_FIDELITIES])))
-    add(*similarity_check(g))
-    add(*adhesive_regimes_check(g))
-    add(*frictionless_verdict(good([x for x in refs if x["w"] == 0 and x["mu"] == 0]),
-                              good([x for x in refs_before if x["w"] == 0 and x["mu"] == 0])))
-    b40 = good(box40)
-    if b40:
-        ev = []
-        ok = True
-        for x in b40:
-            same = [y for y in g if y["ad"] == x["ad"] and y["r"] == x["r"] and y["w"] == x["w"]]
-            if len(same) >= 2:
-                m, se = mean_se([y["phi"] for y in same])
-                sd = statistics.stdev([y["phi"] for y in same])
-                ok = ok and abs(x["phi"] - m) <= 2 * sd
-                ev.append(f"Ad {x['ad']:g}: L = 40: {x['phi']:.3f} against L = 20: {pm(m, se)} (seed sd {sd:.3f})")
-        add("L = 40 r_p against 20 r_p within the seed scatter", ("met" if ok else "not met") if ev else "not established",
-            "; ".join(ev) or "the L = 20 runs at the same points are not all in yet")
-    else:
-        add("L = 40 r_p against 20 r_p within the seed scatter", "not established", "no settled L = 40 run yet")
-    # Inside each regime only: Ad = 0.01 and 1 are where the regimes meet, shown but not judged.
-    # The runs below the campaign's range (`rcp_regime`, the same protocol and preset) join it here.
-    reg, untested = [], []
+        out.append(claim("one-curve", "paper", "Ad > 1: one curve for every r_p and w", "spread ≤ 0.03 at equal Ad", "—",
+                         "not established", "no Ad yet with two (r_p, w) settled"))
+    target, verdict, ev = adhesive_regimes_check(g)
+    found = re.search(r"in (\d+) of (\d+)", verdict)
+    ours = (f"flatter above Ad 20 in {found.group(1)} of {found.group(2)} (r_p, w)" if found else
+            "flatter above Ad 20 in every (r_p, w)" if verdict == "met" else "—")
+    out.append(claim("asymptotic", "paper", "flatter above Ad 20 than at Ad 1–20", "every (r_p, w) (companion study)",
+                     ours, verdict, ev))
+    # The companion study's regimes below Ad 1, inside each only: Ad = 0.01 and 1 are where the regimes
+    # meet, shown but not judged. The runs below the campaign's range (`rcp_regime`, the same protocol and
+    # preset) join it here.
     g_reg = g + [x for x in good(below) if x["preset"] in CAMPAIGN_FIDELITIES]
     edges = [x for x in g_reg if at_ad(x, 0.01) or at_ad(x, 1.0)]
-    for lo_, hi_, name, phi_range in ((0, 0.0095, f"RCP (φ ≥ {RCP_PHI:g})", (RCP_PHI, 1.0)),
-                                      (0.0105, 0.95, f"RLP (0.53 ≤ φ < {RCP_PHI:g})", (0.53, RCP_PHI))):
-        xs = sorted((x for x in g_reg if x["ad"] and lo_ < x["ad"] < hi_), key=lambda x: x["ad"])
-        if xs:
-            reg.append((name, *regime_phi_check(xs, *phi_range)))
-        else:
-            untested.append(name)
     edge_text = ("; at the edges (not judged): " + ", ".join(f"Ad {x['ad']:.3g}: {x['phi']:.3f}" for x in sorted(edges, key=lambda x: x["ad"])[:6])
                  if edges else "")
-    untested_text = ("; " + " and ".join(untested) + ": no settled run inside it (the campaign's lowest Ad is 0.01, "
-                     "the RCP regime's edge; `rcp_regime` runs 5 µm at Ad 0.003 and 0.001)" if untested else "")
-    # Beds without adhesion are Ad = 0, but frictional and under their weight: shown beside, not judged.
-    ad0 = [x for x in good(refs) if x["w"] == 0 and (x["mu"] or 0) > 0]
-    if ad0:
-        untested_text += ("; without adhesion (Ad = 0, not judged: gravity-gathered, U0 0.5 m/s): " +
-                          ", ".join(f"μ {x['mu']:g}: {x['phi']:.3f}" for x in sorted(ad0, key=lambda x: (x["mu"], x["phi"]))))
+    beside_rcp = ""
     if any(x["ad"] and x["ad"] < 0.0095 for x in good(below)):
-        untested_text += rcp_past_stop_probe()
-    # The RCP regime's run without friction, beside it: does friction keep the bed below RCP?
-    for x in good(below_frictionless):
+        beside_rcp += rcp_past_stop_probe()
+    for x in good(below_frictionless):  # the RCP regime's run without friction: does friction keep it below RCP?
         same = [y for y in good(below) if y["ad"] == x["ad"] and y["r"] == x["r"] and y["seed"] == x["seed"]]
-        untested_text += (f"; the same run without friction (μ 0, beside, not judged): Ad {x['ad']:.3g}: φ {x['phi']:.3f}, "
-                          f"Z {x['z']:.2f}" + (f", against φ {same[0]['phi']:.3f}, Z {same[0]['z']:.2f} at μ "
-                                                 f"{same[0]['mu']:g}" if same else ""))
+        beside_rcp += (f"; the same run without friction (μ 0, beside, not judged): Ad {x['ad']:.3g}: φ {x['phi']:.3f}, "
+                       f"Z {x['z']:.2f}" + (f", against φ {same[0]['phi']:.3f}, Z {same[0]['z']:.2f} at μ "
+                                              f"{same[0]['mu']:g}" if same else ""))
         if x["phi"] < RCP_PHI:
-            untested_text += (": without friction the bed is still below RCP, so friction does not explain the miss "
-                              "(a guess, not tested: nothing presses these beds as they form, " +
-                              (f"the weight's effect being {x['g_eff']:.0e} of the impact speed" if x["g_eff"] is not None
-                               else "gravity being off") +
-                              ", while the beds without adhesion are gathered by their weight)")
-    if reg:
-        states = [r[1] for r in reg]
-        verdict = ("met" if all(v == "met" for v in states) else "not met" if "not met" in states
-                   else "met within the runs' fidelity bounds")
-        if len(reg) > 1 and any(v != "met" for v in states):
-            verdict += " (" + "; ".join(f"{n.split(' ')[0]}: {v}" for n, v, _ in reg) + ")"
-        if untested:
-            verdict += " (" + ", ".join(n.split(" ")[0] for n, _, _ in reg) + " only; " + \
-                       ", ".join(n.split(" ")[0] for n in untested) + " not tested)"
-        add("regimes of the companion study (RCP Ad < 0.01, RLP 0.01–1)", verdict,
-            "; ".join(f"{n}: {e}" for n, _, e in reg) + untested_text + edge_text)
-    else:
-        add("regimes of the companion study", "not established", "no settled run inside a regime yet" + edge_text)
+            beside_rcp += (": without friction the bed is still below RCP, so friction does not explain the miss "
+                           "(a guess, not tested: nothing presses these beds as they form, " +
+                           (f"the weight's effect being {x['g_eff']:.0e} of the impact speed" if x["g_eff"] is not None
+                            else "gravity being off") +
+                           ", while the beds without adhesion are gathered by their weight)")
+    ad0 = [x for x in good(refs) if x["w"] == 0 and (x["mu"] or 0) > 0]  # Ad = 0, frictional: beside, not judged
+    beside_rlp = ("; without adhesion (Ad = 0, not judged: gravity-gathered, U0 0.5 m/s): " +
+                  ", ".join(f"μ {x['mu']:g}: {x['phi']:.3f}" for x in sorted(ad0, key=lambda x: (x["mu"], x["phi"])))) if ad0 else ""
+    for cid, lo_, hi_, target, paper, phi_range, beside in (
+            ("rcp", 0, 0.0095, "Ad < 0.01: the RCP regime", f"φ ≥ {RCP_PHI:g} (companion study)", (RCP_PHI, 1.0), beside_rcp),
+            ("rlp", 0.0105, 0.95, "0.01 < Ad < 1: the RLP regime", f"0.53 ≤ φ < {RCP_PHI:g} (companion study)",
+             (0.53, RCP_PHI), beside_rlp + edge_text)):
+        xs = sorted((x for x in g_reg if x["ad"] and lo_ < x["ad"] < hi_), key=lambda x: x["ad"])
+        if xs:
+            verdict, ev = regime_phi_check(xs, *phi_range)
+            out.append(claim(cid, "paper", target, paper, f"φ {span([x['phi'] for x in xs])} ({len(xs)} runs)", verdict, ev + beside))
+        else:
+            out.append(claim(cid, "paper", target, paper, "—", "not established",
+                             "no settled run inside it (the campaign's lowest Ad is 0.01, the RCP regime's edge; "
+                             "`rcp_regime` runs 5 µm at Ad 0.003 and 0.001)" + beside))
+    target, verdict, ev = frictionless_verdict(good([x for x in refs if x["w"] == 0 and x["mu"] == 0]),
+                                               good([x for x in refs_before if x["w"] == 0 and x["mu"] == 0]))
+    fl = good([x for x in refs if x["w"] == 0 and x["mu"] == 0])
+    ours = (f"φ {pm(*mean_se([x['phi'] for x in fl]))}, Z {pm(*mean_se([x['z'] for x in fl]), '.2f')} ({len(fl)} runs)"
+            if fl else "—")
+    out.append(claim("frictionless", "paper", "no adhesion, no friction: RCP", "φ ≤ 0.645, Z = 6 ± 0.3", ours, verdict, ev))
+    # Checks of our own: no number of the paper's, but they say how far the campaign can be read.
+    target, verdict, ev = stiffness_check(good(stiff), g)
+    moved = [float(v) for v in re.findall(r"Δφ ([+-][0-9.]+)", ev)]
+    out.append(claim("stiffness", "check", "softer E at the same r_p, w and Ad", "—",
+                     f"φ moves by {span(moved, '+.3f')}" if moved else "—", verdict, ev))
+    target, verdict, ev = collapse_check(unique(g + [x for x in good(extra) if x["preset"] in CAMPAIGN_FIDELITIES]))
+    found = re.search(r"mean \|Δφ\| ([0-9.]+) at equal Ad, ([0-9.]+) at equal U0/v_c", verdict)
+    out.append(claim("collapse", "check", "Ad > 1: equal Ad against equal U0/v_c", "—",
+                     f"mean |Δφ| {found.group(1)} at equal Ad, {found.group(2)} at equal U0/v_c (E 1e10)" if found else "—",
+                     verdict, ev))
+    target, verdict, ev = similarity_check(g)
+    found = re.search(r"largest \|Δφ\| ([0-9.]+), \|ΔZ\| ([0-9.]+) over (\d+) Ad", verdict)
+    out.append(claim("similarity", "check", "equal Ad and r_p / w: one experiment in other units", "—",
+                     f"largest |Δφ| {found.group(1)}, |ΔZ| {found.group(2)} over {found.group(3)} Ad" if found else "—",
+                     verdict, ev))
+    b40 = good(box40)
+    ev, ok, diffs = [], True, []
+    for x in b40:
+        same = [y for y in g if y["ad"] == x["ad"] and y["r"] == x["r"] and y["w"] == x["w"]]
+        if len(same) >= 2:
+            m, se = mean_se([y["phi"] for y in same])
+            sd = statistics.stdev([y["phi"] for y in same])
+            ok = ok and abs(x["phi"] - m) <= 2 * sd
+            diffs.append(f"{x['phi'] - m:+.3f} at Ad {x['ad']:g}")
+            ev.append(f"Ad {x['ad']:g}: L = 40: {x['phi']:.3f} against L = 20: {pm(m, se)} (seed sd {sd:.3f})")
+    out.append(claim("box40", "check", "box of 40 r_p against 20 r_p", "—", ("Δφ " + ", ".join(diffs)) if diffs else "—",
+                     (("met" if ok else "not met") if ev else "not established") if b40 else "not established",
+                     "; ".join(ev) or ("the L = 20 runs at the same points are not all in yet" if b40 else "no settled L = 40 run yet")))
     return out
 
 
+def eos_claims(ea, points):
+    """The equation of state's two claims (fig. 3): c3 = 1, and the MLP end point (2, 1/8), from the
+    reanalysis (reanalysis.eos_analysis) of the runs fig. 3 draws."""
+    if not ea or len(points) < 4:
+        return [claim("c3", "paper", "EOS gap decay c3 (fig. 3)", "1", "—", "not established", "too few runs"),
+                claim("mlp", "paper", "EOS end point (fig. 3)", "MLP: Z = 2, φ = 1/8", "—", "not established", "too few runs")]
+    full, sv = ea["subsets"]["all"], ea["subsets"]["single-valued"]
+    fa, fs = full["c3_at_147"], sv["c3_at_147"]
+    va, vs = reanalysis.c3_verdict(fa), reanalysis.c3_verdict(fs)
+    word = {"differs": "not met", "consistent": "met", "not established": "not established"}
+    verdict = word[va] + ("" if va == vs else f" on all runs, {word[vs]} below Z {reanalysis.Z_SINGLE_VALUED:g}")
+    logo = [d["c3_at_147"]["c3"] for d in ea["logo"].get("all", {}).values()]
+    ev = (f"c3 fitted with b(2) = 1.47 held (the project's fit, as fig. 3): {fa['c3']:.3f} ± {fa['c3_se']:.3f} on all "
+          f"{fa['n']} runs ({(fa['c3'] - 1) / fa['c3_se']:+.1f} σ from 1); {fs['c3']:.3f} ± {fs['c3_se']:.3f} on the "
+          f"{fs['n']} below Z {reanalysis.Z_SINGLE_VALUED:g} ({(fs['c3'] - 1) / fs['c3_se']:+.1f} σ)" +
+          (f"; leaving one (r_p, w) group out at a time, {span(logo)} on all runs" if logo else "") +
+          "; with the cut at " + ", ".join(f"Z {cut:g}: {f['c3']:.3f} ± {f['c3_se']:.3f} ({f['n']} runs)"
+                                         for cut, f in ea["c3_cuts"].items()) +
+          ". The rule is the library's (common/eos/fit.cpp): consistent within 1.96 σ, σ ≤ 25 %")
+    out = [claim("c3", "paper", "EOS gap decay c3 (fig. 3)", "1",
+                 f"{fa['c3']:.2f} ± {fa['c3_se']:.2f} on all runs, {fs['c3']:.2f} ± {fs['c3_se']:.2f} below Z {reanalysis.Z_SINGLE_VALUED:g}",
+                 verdict, ev)]
+    phis = [t["free"]["phi2"] for f, t in full.items() if f != "c3_at_147"]
+    phis_sv = [t["free"]["phi2"] for f, t in sv.items() if f != "c3_at_147"]
+    v = reanalysis.end_point_verdict(ea)
+    ev = "; ".join(f"{'all runs' if name == 'all' else 'below Z ' + format(reanalysis.Z_SINGLE_VALUED, 'g')}, {FORM_NAMES[f]}: "
+                   f"ΔAIC(MLP − ballistic) {t['daic']:+.1f} ({reanalysis.preference(t['daic'])} preferred), φ(2) free "
+                   f"{t['free']['phi2']:.3f} [{t['band']['phi_low']:.3f}, {t['band']['phi_high']:.3f}]"
+                   for name, sub in ea["subsets"].items() for f, t in sub.items() if f != "c3_at_147")
+    out.append(claim("mlp", "paper", "EOS end point (fig. 3)", "MLP: Z = 2, φ = 1/8",
+                     f"φ(2) {span(phis)} by curve form; {span(phis_sv)} below Z {reanalysis.Z_SINGLE_VALUED:g}",
+                     v if v != "not decided" else "not established: the preferred end point changes with the curve form",
+                     ev + ". Criterion: ΔAIC beyond ±2 prefers one end point (the two held fits have as many parameters, "
+                          "so ΔAIC = ΔBIC = n ln(SSR_MLP / SSR_ballistic)); an end point is preferred only if it is in every "
+                          "form and in both treatments of the Z ≈ 4 runs"))
+    return out
+
+
+FORM_NAMES = {"eos": "EOS branch", "quadratic": "quadratic", "cubic": "cubic"}
+
+
 def main():
-    ap = argparse.ArgumentParser()
+    global DATA, DOCS
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--data-dir", default=DATA, help="where the <set>.jsonl files are (default docs/data/reproduction)")
+    ap.add_argument("--out-dir", default=DOCS, help="where the pages, figures and the runs' CSV are written (default "
+                                                    "docs/; the CSV goes to <out-dir>/data/reproduction/runs.csv)")
     a = ap.parse_args()
+    DATA, DOCS = os.path.abspath(a.data_dir), os.path.abspath(a.out_dir)
+    import campaign  # noqa: E402 (the same folder): its plan is read from the same data
+    campaign.DATA = DATA
+    os.makedirs(DOCS, exist_ok=True)
+    reanalysis.self_check()
     sets = {n: [row(r) for r in load(n)] for n in ("convergence", "fig1", "campaign", "standard_beside_reference",
                                                      "reference", "no_adhesion", "stiffness", "box40", "rcp_regime",
                                                      "rcp_frictionless")}
@@ -961,25 +1078,100 @@ def main():
             "z": statistics.fmean(p[1] for p in pairs) if len(pairs) >= 2 else None, "n": len(pairs),
             "where": "r_p " + ", ".join(f"{r:g}" for r in sorted({p[2] for p in pairs})) + " µm at Ad " +
                      ", ".join(f"{a:g}" for a in sorted({p[3] for p in pairs}))}
-    # The campaign at one fidelity: the rate study's runs (the reduction of before 2026-12-18) are not its points.
+    # The campaign at one fidelity: the rate study's runs (the early standard's reduction) are not its points.
     camp = [x for x in campaign_runs if x["phi_in"] == CAMPAIGN_PHI_IN and x["preset"] in CAMPAIGN_FIDELITIES]
+    stiff = [x for x in sets["stiffness"] if x["preset"] in CAMPAIGN_FIDELITIES]
     g = good(camp)
     points_eos = [x for x in g if x["ad"] and x["ad"] > 1 and x["preset"] in CAMPAIGN_FIDELITIES and (x["g_eff"] or 0) < 0.03]
     cdf_runs = sorted([x for x in points_eos if x["cdf"]], key=lambda x: x["ad"])
     cdf_runs = [cdf_runs[i] for i in sorted({0, len(cdf_runs) // 2, len(cdf_runs) - 1})] if len(cdf_runs) >= 3 else cdf_runs
     eos = eos_report(a.build, points_eos, cdf_runs)
+    # The reanalysis: the envelope, the two numbers, the end point (reanalysis.py).
+    env = [x for x in points_eos if reanalysis.in_envelope(x)]
+    rean = {"eos": reanalysis.eos_analysis(points_eos) if len(points_eos) >= 8 else None,
+            "eos_env": reanalysis.eos_analysis(env, logo=False) if len(env) >= 8 else None,
+            "eos_points": points_eos, "eos_points_env": env,
+            "multivalued": reanalysis.multivalued(points_eos),
+            "fits": {name: reanalysis.map_fits(rows) for name, rows in map_fit_sets(camp, stiff).items() if len(rows) >= 12},
+            "envelope": reanalysis.envelope_table(camp), "camp": camp,
+            "a0r_range": [(min(v), max(v)) if v else (0.0, 0.0) for v in
+                          ([x["a0R"] for x in camp if x["a0R"]], [x["a0R"] for x in stiff if x["a0R"]])]}
     figs = {"convergence": convergence_svg(conv_table, os.path.join(DOCS, "reproduction_convergence.svg")),
             "fig2": fig2_svg(camp + sets["rcp_regime"] + sets["no_adhesion"], os.path.join(DOCS, "reproduction_fig2.svg")),
+            "fig2_a0r": reanalysis_figures.fig2_by_a0r_svg(camp + sets["rcp_regime"] + stiff,
+                                                           os.path.join(DOCS, "reproduction_fig2_a0r.svg")),
+            "map": reanalysis_figures.map_svg(camp + sets["rcp_regime"] + stiff, planned_soft_cells(a.build),
+                                              os.path.join(DOCS, "reproduction_map.svg")),
             "sticking": sticking_svg(unique(camp + [x for x in sets["standard_beside_reference"] + sets["stiffness"]
                                                     if x["preset"] in CAMPAIGN_FIDELITIES]),
                                      os.path.join(DOCS, "reproduction_sticking.svg")),
             "fig3": fig3_svg(points_eos, eos, cdf_runs, os.path.join(DOCS, "reproduction_fig3.svg")),
+            "eos_ends": bool(rean["eos"]) and reanalysis_figures.eos_ends_svg(points_eos, rean["eos"],
+                                                                               os.path.join(DOCS, "reproduction_eos_ends.svg")),
             "fig1": fig1_svg(a.build, raw_fig1, os.path.join(DOCS, "reproduction_fig1.svg"))}
-    checks = verdicts(camp, sets["convergence"], sets["no_adhesion"], sets["box40"], sets["stiffness"], bias,
-                      extra=sets["standard_beside_reference"] + sets["stiffness"],
-                      refs_before=[row(r) for r in load(NO_ADHESION_BEFORE_WEIGHT_REST)], below=sets["rcp_regime"],
-                      below_frictionless=sets["rcp_frictionless"])
-    write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks, a.build)
+    refs_before = [row(r) for r in load(NO_ADHESION_BEFORE_WEIGHT_REST)]
+
+    def judged(keep):
+        k = (lambda rows: [x for x in rows if keep(x)])
+        return (verdicts(k(camp), k(sets["convergence"]), k(sets["no_adhesion"]), k(sets["box40"]), k(sets["stiffness"]),
+                         bias, extra=k(sets["standard_beside_reference"] + sets["stiffness"]), refs_before=k(refs_before),
+                         below=k(sets["rcp_regime"]), below_frictionless=k(sets["rcp_frictionless"])))
+    checks = judged(lambda x: True) + eos_claims(rean["eos"], points_eos)
+    inside = judged(reanalysis.in_envelope) + eos_claims(rean["eos_env"], env)
+    inside_measured = judged(lambda x: reanalysis.in_envelope(x, measured=True))
+    write_runs_csv(sets, os.path.join(DOCS, "data", "reproduction", "runs.csv"))
+    write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks, inside, inside_measured, rean, a.build)
+    write_evidence(checks, inside, inside_measured, conv_table, conv_dec, bias, figs)
+    write_reanalysis(rean, checks, inside, inside_measured, figs)
+
+
+def map_fit_sets(camp, stiff):
+    """The runs each map fit is made on: the campaign at E 1e10, with the stiffness set's softer spheres,
+    and all of them inside the gravity envelope; settled, Ad ≥ 1."""
+    both = reanalysis.fit_rows(camp + stiff)
+    return {"E 1e10 (campaign)": reanalysis.fit_rows(camp), "with E 1e8, 1e9 (stiffness set)": both,
+            "inside the gravity envelope": [x for x in both if reanalysis.in_envelope(x)]}
+
+
+def planned_soft_cells(build):
+    """(Ad, a0/R) of the soft set's planned cells (campaign.py), a0/R from the dry run (`adhpackd run
+    --estimate`), one call per (r_p, w, E); none if the daemon is not built."""
+    import campaign  # noqa: E402 (the same folder)
+    adhpackd = os.path.join(build, "server", "adhpackd")
+    if not os.path.exists(adhpackd):
+        return []
+    cache, out = {}, []
+    for spec in campaign.run_sets().get("soft", []):
+        key = (spec["particles"]["radius_um"], spec["material"]["work_of_adhesion_mJ_m2"], spec["material"].get("youngs_modulus_Pa"))
+        if key not in cache:
+            proc = subprocess.run([adhpackd, "run", "--estimate", "-"], input=json.dumps(spec), capture_output=True, text=True)
+            cache[key] = (reanalysis.a0_over_r(json.loads(proc.stdout), key[0]) if proc.returncode == 0 else None)
+        if cache[key]:
+            out.append((spec["deposition"]["adhesion_number"], cache[key]))
+    return sorted(set(out))
+
+
+RUNS_CSV_FIELDS = ("set", "job", "seed", "r_p_um", "w_mJ_m2", "E_Pa", "Ad", "Ad_effective", "a0_over_R", "U0_over_vc",
+                   "gravity", "gravity_effect", "gravity_effect_predicted_if_on", "inside_envelope", "phi_in", "preset",
+                   "phi", "Z", "settled_by", "wall_min")
+
+
+def write_runs_csv(sets, path):
+    """Every stored run of the report's sets, one line each (the run-by-run evidence)."""
+    import csv  # noqa: E402
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "w", newline="") as f:
+        out = csv.writer(f)
+        out.writerow(RUNS_CSV_FIELDS)
+        for n, v in sets.items():
+            for x in sorted(v, key=lambda x: (x["w"], x["r"], x["E"], x["ad"] or 0, x["seed"])):
+                out.writerow([n, x["job"], x["seed"], f"{x['r']:g}", f"{x['w']:g}", f"{x['E']:.3g}", fmt(x["ad"], ".4g"),
+                              fmt(x["ad_eff"], ".4g"), fmt(x["a0R"], ".4g"), fmt(x["u_vc"], ".4g"),
+                              "on" if x["gravity"] else "off", fmt(x["g_eff"], ".3g"), fmt(x["g_pred"], ".3g"),
+                              "yes" if reanalysis.in_envelope(x) else "no", f"{x['phi_in']:g}", x["preset"],
+                              fmt(x["phi"], ".4f"), fmt(x["z"], ".3f"), (x["by"] or "") if x["settled"] else "not settled",
+                              fmt((x["wall"] or 0) / 60, ".1f")])
+    print(f"wrote {path}")
 
 
 def with_continuations(rows, continued_records):
@@ -1061,7 +1253,167 @@ def summary_text(checks):
     return "\n".join(lines) + "\n\nEach line's evidence is in the verdict table below.\n"
 
 
-def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks, build):
+def envelope_cell(full, inside):
+    """The table's envelope column: the verdict on the runs inside the envelope, marked when it changes."""
+    a, b = short_verdict(full["verdict"]), short_verdict(inside["verdict"])
+    if b == a:
+        return f"same ({inside['ours']})" if inside["ours"] != full["ours"] else "same"
+    return f"**{b}** ({inside['ours']})"
+
+
+def changed(checks, inside):
+    """The claims whose verdict changes when only the runs inside the envelope count."""
+    by = {c["id"]: c for c in inside}
+    return [(c, by[c["id"]]) for c in checks if c["id"] in by and short_verdict(c["verdict"]) != short_verdict(by[c["id"]]["verdict"])]
+
+
+def verdict_table(w, checks, inside, kind):
+    by = {c["id"]: c for c in inside}
+    if kind == "paper":
+        w("| claim | the paper | ours | verdict | inside the gravity envelope | evidence |\n|---|---|---|---|---|---|\n")
+    else:
+        w("| check | ours | verdict | inside the gravity envelope | evidence |\n|---|---|---|---|---|\n")
+    for c in checks:
+        if c["kind"] != kind:
+            continue
+        cells = [c["target"]] + ([c["paper"]] if kind == "paper" else []) + [
+            c["ours"], short_verdict(c["verdict"]), envelope_cell(c, by[c["id"]]) if c["id"] in by else "—",
+            f"[evidence](reproduction-evidence.md#{c['id']})"]
+        w("| " + " | ".join(x.replace("|", "\\|") for x in cells) + " |\n")
+    w("\n")
+
+
+def best_two_number(fit):
+    """The two-number model of a map fit with the smallest leave-one-group-out error."""
+    two = [(n, d, m) for n, d, m in fit["models"] if n not in reanalysis.ONE_NUMBER and m["logo_rms"] is not None]
+    return min(two, key=lambda t: t[2]["logo_rms"]) if two else None
+
+
+def num(v):
+    """A number for prose: three significant digits, no exponent below 1e4."""
+    return f"{v:.0f}" if v >= 100 else f"{v:.3g}"
+
+
+def moved_text(checks, inside):
+    """What moves inside the envelope without changing a verdict: each claim whose value changes, all → inside."""
+    by = {c["id"]: c for c in inside}
+    return "; ".join(f"{c['target']}: {c['ours']} → {by[c['id']]['ours']}" for c in checks
+                     if c["id"] in by and by[c["id"]]["ours"] != c["ours"] and c["kind"] == "paper")
+
+
+def envelope_reach(env):
+    by_r = {}
+    for r, _, lim, _ in env:
+        by_r.setdefault(r, []).append(lim)
+    return "; ".join(f"{r:g} µm up to Ad {num(min(v))}" + (f"–{num(max(v))}" if max(v) > min(v) else "")
+                     for r, v in sorted(by_r.items()))
+
+
+def fits_table(w, fits):
+    """The main page's table of the map fits: per data set and field, the seed scatter and the residual RMS of
+    each one-number fit and of the best two-number fit (by its leave-one-group-out error), that error beside."""
+    if not fits:
+        w("\nToo few runs at Ad ≥ 1 for a fit (at least 12).\n\n")
+        return
+    w("| runs (Ad ≥ 1) | | seed scatter | ln Ad alone | ln U0/v_c alone | best two-number form |\n|---|---|---|---|---|---|\n")
+    for name, fit in fits.items():
+        for field, label in (("phi", "φ"), ("z", "Z")):
+            f = fit[field]
+            by = {n: m for n, _, m in f["models"]}
+            best = best_two_number(f)
+            cells = [f"{name}, {fit['n']} runs" if field == "phi" else "", label, fmt(f["seed_sd"][0], ".4f")]
+            cells += [f"{by[n]['rms']:.4f} ({by[n]['logo_rms']:.4f})" for n in reanalysis.ONE_NUMBER]
+            cells.append(f"{best[2]['rms']:.4f} ({best[2]['logo_rms']:.4f})" if best else "—")
+            w("| " + " | ".join(cells) + " |\n")
+    w("\nEach cell: the residual RMS, and in parentheses the RMS when each (r_p, w, E) group is predicted by the fit to "
+      f"the others. The best two-number form is the one of the {sum(1 for n, _, _ in reanalysis.MODELS if n not in reanalysis.ONE_NUMBER and 'alone' not in n)} tried "
+      "with the smallest of the latter (the reanalysis page names it and lists every form tried).\n\n")
+
+
+def reanalysis_summary(rean, checks, inside, inside_measured):
+    """The main page's bullets of what the reanalysis found, its numbers from reanalysis.py."""
+    out = []
+    moved = changed(checks, inside)
+    moved_m = [(c, i) for c, i in changed(checks, inside_measured) if c["id"] not in {x["id"] for x, _ in moved}]
+    out.append("**The paper's envelope.** Gravity below 3 % of the impact speed over H = 10 r_p holds, over w = 5–30 mJ/m², "
+               f"for {envelope_reach(rean['envelope'])}; the campaign ran gravity off beyond it. Inside it "
+               + (("the verdict changes for " + "; ".join(f"{c['target']} ({short_verdict(c['verdict'])} → "
+                                                          f"{short_verdict(i['verdict'])})" for c, i in moved)) if moved
+                  else "no verdict changes")
+               + (" (with the measured effect too: " + "; ".join(f"{c['target']} becomes {short_verdict(i['verdict'])}"
+                                                               for c, i in moved_m) + ")" if moved_m else "")
+               + "; the table's envelope column gives each claim's number there.")
+    ea = rean["eos"]
+    if ea:
+        mv = rean["multivalued"]
+        out.append(f"**The EOS end point.** {short_verdict(next(c['verdict'] for c in checks if c['id'] == 'mlp')).capitalize()}: ΔAIC(MLP − "
+                   "ballistic) is " + "; ".join(f"{t['daic']:+.1f} ({FORM_NAMES[f]}, {'all runs' if n == 'all' else 'Z < ' + format(reanalysis.Z_SINGLE_VALUED, 'g')})"
+                                               for n, sub in ea["subsets"].items() for f, t in sub.items() if f != "c3_at_147")
+                   + " (negative prefers MLP (2, 1/8), positive ballistic deposition (2, 0.15); beyond ±2 counts). "
+                   + (f"The {mv['n']} runs at Z {mv['z_min']:.2f}–{mv['z_max']:.2f} span φ {mv['phi_min']:.2f}–{mv['phi_max']:.2f}, "
+                      f"falling with a0/R (Pearson r {mv['r']:+.2f} with ln a0/R): φ(Z) is not single-valued there, and a "
+                      "least-squares fit in φ counts that spread as noise. Without them (Z < "
+                      f"{reanalysis.Z_SINGLE_VALUED:g}) c3 is {ea['subsets']['single-valued']['c3_at_147']['c3']:.2f}, the paper's 1, "
+                      "and the free end point lies between MLP and ballistic." if mv else ""))
+    return out
+
+
+def reproduce_text(build, sets):
+    """The section "Reproduce fig. 2 yourself": commands, the dry run's core-hours for the whole campaign and
+    for one curve, and what the stored runs of the same selections took."""
+    import campaign  # noqa: E402 (the same folder)
+    adhpackd = os.path.join(build, "server", "adhpackd")
+    specs = campaign.run_sets()["campaign"] + campaign.run_sets()["rcp_regime"]
+    curve = [s for s in specs if s["particles"]["radius_um"] == 5.0 and s["material"]["work_of_adhesion_mJ_m2"] == 15.0]
+
+    def estimate(sel):
+        if not os.path.exists(adhpackd):
+            return None
+        total = 0.0
+        for spec in sel:
+            proc = subprocess.run([adhpackd, "run", "--estimate", "-"], input=json.dumps(spec), capture_output=True, text=True)
+            if proc.returncode != 0:
+                return None
+            total += json.loads(proc.stdout)["estimate"]["wall_time_s"]
+        return total / 3600
+
+    def measured(sel):
+        keys = {campaign.key_of(s) for s in sel}
+        done = [x for x in sets.get("campaign", []) + sets.get("rcp_regime", []) if x["key"] in keys]
+        return sum((x["wall"] or 0) for x in done) / 3600, len(done)
+
+    e_all, e_curve = estimate(specs), estimate(curve)
+    (m_all, n_all), (m_curve, n_curve) = measured(specs), measured(curve)
+    est = (lambda e: f"{e:.1f} core-hours by the dry run" if e is not None else "the dry run's estimate needs the built daemon")
+    lines = [
+        "The runs go to a folder of your own, never into docs/: `tests/bench/reproduction/reproduce.py` is "
+        "`campaign.py` with its data folder moved there (`OUT/data`, one `<set>.jsonl` per set, empty at first) and "
+        "the daemon's queue beside it (`OUT/daemon`); `report.py --data-dir --out-dir` writes this page, its figures "
+        "and the runs' CSV from that folder. A rerun skips what is in `OUT/data`, so an interrupted reproduction "
+        "resumes; to start from an empty one, give a new folder (or delete `OUT`). After a rebuild of the engine, give "
+        "a new `OUT` too, or at least a new `--data-dir` for the daemon: its queue keeps the old jobs.\n",
+        "    cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release && cmake --build build -j2",
+        "    OUT=$HOME/adhpack-fig2",
+        "    python3 tests/bench/reproduction/reproduce.py $OUT --sets campaign --estimate      # the cost, nothing run",
+        "    python3 tests/bench/reproduction/reproduce.py $OUT --sets campaign,rcp_regime --workers 2",
+        "    python3 tests/bench/reproduction/reproduce.py $OUT --sets campaign_continued --workers 2   # runs that met their cap unsettled, run on",
+        "    python3 tests/bench/reproduction/report.py --data-dir $OUT/data --out-dir $OUT/report\n",
+        f"The whole fig. 2 is {len(specs)} runs, the campaign's 168 (4 radii × 3 w × 9 Ad, two seeds at Ad ≥ 1, one below) "
+        f"and `rcp_regime`'s 2 (5 µm at Ad 0.003 and 0.001): {est(e_all)}"
+        + (f"; the stored ones took {m_all:.1f} core-hours of measured wall time ({n_all} runs; the 1 µm runs among them ran "
+           "at s = 1, a revision slower than the dry run assumes, and took several times its estimate)" if n_all else "") + ". "
+        "`--estimate` prints the dry run's figure for whatever the other options select.\n",
+        "**One curve in under an hour**: r_p = 5 µm, w = 15 mJ/m², all nine Ad (14 runs), on two cores:\n",
+        "    python3 tests/bench/reproduction/reproduce.py $OUT --sets campaign --radii 5 --w 15 --workers 2",
+        "    python3 tests/bench/reproduction/report.py --data-dir $OUT/data --out-dir $OUT/report\n",
+        f"It is {est(e_curve)}" + (f" and took {m_curve:.1f} core-hours stored ({n_curve} runs, at the current revision), "
+                                    f"so about {m_curve / 2 * 60:.0f} minutes with two workers" if n_curve else "")
+        + "; `--min-ad 1` keeps its adhesive half (10 runs). The report of a partial data set says \"not established\" "
+        "for every claim it has no runs for; its figures draw what there is.\n"]
+    return "\n".join(lines) + "\n"
+
+
+def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks, inside, inside_measured, rean, build):
     total = sum(len(v) for v in sets.values())
     path = os.path.join(DOCS, "reproduction.md")
     with open(path, "w") as f:
@@ -1071,48 +1423,133 @@ def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks, build):
           "(arXiv 1410.2165): 1000 spheres in a periodic box of side L = 20 r_p, entering at U0 through the "
           "top of a control volume above the bed, gravity a correction below 3 % of the impact speed; "
           "radii 1–50 µm, w = 5–30 mJ/m², Ad = w / (2 ρ U0² r_p) from 0.01 to ~100.\n\n")
-        w(f"This page is written by `python3 tests/bench/reproduction/report.py` from the {total} runs in "
-          "`docs/data/reproduction/*.jsonl` (each with its full spec and result), which "
-          "`tests/bench/reproduction/campaign.py` appends to as each run finishes, through the daemon as "
-          f"sweeps; a rerun of the campaign skips what is there. Written {time.strftime('%Y-%m-%d %H:%M')}.\n\n")
-        w("## In short\n\n" + summary_text(checks) + "\n")
+        w(f"Written by `python3 tests/bench/reproduction/report.py` from the {total} runs in "
+          "`docs/data/reproduction/*.jsonl` (each with its full spec and result; `tests/bench/reproduction/campaign.py` "
+          "appends to them as runs finish). The run-by-run evidence is in [the evidence page](reproduction-evidence.md) "
+          "and [runs.csv](data/reproduction/runs.csv); the reanalysis (the gravity envelope, φ and Z against two numbers, "
+          "the EOS end point) in [its own page](reproduction-reanalysis.md). "
+          f"Written {time.strftime('%Y-%m-%d %H:%M')}.\n\n")
+        w("## Verdicts\n\n")
+        w(summary_text([(c["target"], short_verdict(c["verdict"]), "") for c in checks]).replace(
+            "\n\nEach line's evidence is in the verdict table below.\n", "\n\n"))
+        w("The paper's claims. *Ours* is the mean ± its standard error over runs, or the range over runs or (r_p, w) "
+          "groups as the cell says. *Inside the gravity envelope*: the same claim judged only on the runs the paper "
+          "could have had (gravity's effect on the impact speed below 3 % over the inlet height, as the paper keeps it); "
+          "a verdict in bold changes there.\n\n")
+        verdict_table(w, checks, inside, "paper")
+        w("Checks of our own (no number of the paper's; they say how far the campaign can be read):\n\n")
+        verdict_table(w, checks, inside, "check")
+        w("A verdict is *met* when our value is inside the paper's bound; *met within the runs' fidelity bounds* when a "
+          "run is outside by less than its preset's stated error; *not met* otherwise; *not established* without "
+          "enough settled runs. A run counts only when settled (by the energy or the structure rule); nothing is tuned "
+          "to the paper's numbers. " + PRESET_REVISIONS + "\n\n")
+        w("## What the reanalysis found\n\n")
+        lines = reanalysis_summary(rean, checks, inside, inside_measured)
+        w(f"- {lines[0]}\n- **φ and Z against two numbers.** At equal Ad the runs of different r_p and w do not collapse; "
+          "dimensional analysis leaves φ a function of Ad and a0/R (the JKR contact radius at zero load over R = r_p / 2; "
+          "U0/v_c = 1.31 / (√Ad · a0/R)). Least-squares fits:\n\n")
+        fits_table(w, rean["fits"])
+        for line in lines[1:]:
+            w(f"- {line}\n")
+        w("\nThe numbers, the models tried and the criterion: [docs/reproduction-reanalysis.md](reproduction-reanalysis.md).\n\n")
+        w("## Figures\n\n")
+        if figs["fig2"]:
+            w("Fig. 2 as the paper draws it: φ against Ad (markers per r_p, colours per w; open: not settled), Z(Ad) inset.\n\n"
+              "![fig. 2](reproduction_fig2.svg)\n\n")
+        if figs["fig2_a0r"]:
+            w("Fig. 2 again, each run coloured by a0/R, the JKR contact radius at zero load over the pair radius "
+              "(markers per r_p; filled: inside the gravity envelope); Z beside it. At equal Ad the colours sort the "
+              "runs: φ is set by Ad and a0/R together. The stiffness set's softer spheres (E 1e8, 1e9 Pa) are drawn too.\n\n"
+              "![fig. 2 coloured by a0/R](reproduction_fig2_a0r.svg)\n\n")
+        if figs["map"]:
+            w("The (Ad, a0/R) map: where the stored runs are, each cell coloured by its φ; dashed, the lines of equal "
+              "U0/v_c; grey, the cells the soft set (docs/soft-campaign.md) will add.\n\n"
+              "![the (Ad, a0/R) map](reproduction_map.svg)\n\n")
+        if figs["sticking"]:
+            w("Not in the paper: φ against U0/v_c, the impact speed over the two-sphere sticking threshold of each "
+              "run's own contact (campaign runs, the `standard` runs beside `reference` and the stiffness set).\n\n"
+              "![φ against U0/v_c](reproduction_sticking.svg)\n\n")
+        if figs["fig3"]:
+            w("Fig. 3: (Z, φ) of the settled adhesive runs (Ad > 1, `standard`, gravity effect < 3 %) on the "
+              "adhesive branch of the equation of state (docs/eos.md) with the fitted c3 and its 95 % band, "
+              "and P(c) of three runs against the theory. The library's own check (`adh_eos_report`):\n\n")
+            for v in eos["mlp"]["verdicts"]:
+                w(f"- {v}\n")
+            w("\n![fig. 3](reproduction_fig3.svg)\n\n")
+        if figs["eos_ends"]:
+            w("The same runs coloured by a0/R, with three curve forms each held at either end point: the end point is "
+              "where the forms disagree (the reanalysis page).\n\n![the EOS end points](reproduction_eos_ends.svg)\n\n")
+        if figs["fig1"]:
+            w("Fig. 1: packings coloured by contact number (U0 = 0.5, 2, 6 m/s at 1 µm; 1, 5, 10 µm at 1 m/s; "
+              "w = 30 mJ/m²), drawn from their H5MD snapshots.\n\n![fig. 1](reproduction_fig1.svg)\n\n")
+        w("## Reproduce fig. 2 yourself\n\n" + reproduce_text(build, sets))
+        w("## Protocol and material\n\n")
+        w("- Scene: N = 1000, L = 20 r_p, `insertion: inlet` with H = 10 r_p and the arrival rate φ_in = 0.01 (the "
+          "solid fraction of the incoming stream; converged by halving, the evidence page); the floor at z = 0, x and y "
+          "periodic, a reflecting lid one diameter above the inlet.\n")
+        w("- Material (the paper's constants are in its supplementary information, which we do not have): "
+          "ρ = 2500 kg/m³, E = 1e10 Pa, ν = 0.33, restitution 0.5, μ = 0.3, Θ_crit = 0.01 rad, "
+          "rolling damping η_R = η_N R; w as each run says.\n")
+        w("- Gravity is on where its predicted effect on the impact speed is below 3 % (sqrt(1 + 2 g H / U0²) − 1 < 0.03) "
+          "and off elsewhere (the paper's limit Fr → ∞); every run reports the measured effect "
+          "(`gravity_effect`) and Ad_effective beside the nominal Ad.\n")
+        w("- Fidelity: the campaign at the `standard` preset, full stiffness with the adaptive time step: every 1 µm run "
+          "at s = 1, the other radii at s = 2 (a preset revision apart, above). At 1 µm, Ad 3 and 50, two seeds, both lie "
+          "within 0.005 in φ and 0.04 in Z of `reference` on the same seeds (docs/fidelity.md), so they are drawn as one "
+          "curve; `reference` runs beside them at r_p 1 and 5 µm, Ad 3 and 50, measure the bias"
+          + (f" (reference − standard: Δφ {fmt(bias['phi'], '+.3f')}, ΔZ {fmt(bias['z'], '+.3f')} over {bias['n']} pairs)"
+             if bias["n"] else "") + ". The rate study and fig. 1 ran at the early standard (reduced stiffness, fixed step).\n")
+        w("- A run counts only when settled (by the energy rule or the structure rule, `settled_by`); an "
+          "unsettled run is drawn open and never enters a verdict.\n\n")
+        planned, left = campaign_plan()
+        w("## The runs\n\n| set | planned | runs in | settled |\n|---|---|---|---|\n")
+        for n, v in sets.items():
+            w(f"| {n} | {planned.get(n, '')} | {len(v)} | {len(good(v))} |\n")
+        w("\n" + left_text(left, build) + "\n" + continued_text(sets))
+        w("\nEvery run, one line each (its set, r_p, w, E, Ad, a0/R, U0/v_c, gravity, the envelope, φ, Z, how it "
+          "settled): [data/reproduction/runs.csv](data/reproduction/runs.csv).\n\n")
         w("## What this replaces\n\n")
         w("An earlier reproduction ran 100 spheres in a 5 r_p box (2.5 diameters), released as one dense "
           "column at the `draft` preset with gravity over a ~200 r_p fall. It is withdrawn: frictionless beds "
           "came out at φ 0.653–0.662, above random close packing, which points at ordering in the tiny box; "
           "10 µm spheres at a nominal Ad = 50 landed at about twice U0 (Ad_effective ≈ 11) while the result "
           "said 50; and φ at Ad = 100 depended on the column's φ0 (0.271 / 0.230 / 0.211 at φ0 = 0.05 / 0.02 "
-          "/ 0.01), so it was not converged in the arrival flux. Everything below is the paper's scene.\n\n")
-        w("## Protocol and material\n\n")
-        w("- Scene: N = 1000, L = 20 r_p, `insertion: inlet` with H = 10 r_p and the arrival rate below; "
-          "the floor at z = 0, x and y periodic, a reflecting lid one diameter above the inlet.\n")
-        w("- Material (the paper's constants are in its supplementary information, which we do not have): "
-          "ρ = 2500 kg/m³, E = 1e10 Pa, ν = 0.33, restitution 0.5, μ = 0.3, Θ_crit = 0.01 rad, "
-          "rolling damping η_R = η_N R; w as each run says.\n")
-        w("- Gravity is on where its predicted effect on the impact speed is below 3 % (g H / U0² < 0.03) "
-          "and off elsewhere (the paper's limit Fr → ∞); every run reports the measured effect "
-          "(`gravity_effect`) and Ad_effective beside the nominal Ad.\n")
-        w("- Fidelity: the campaign (figs. 2 and 3, the verdicts) at the `standard` preset, full stiffness with "
-          "the adaptive time step (its preset since 2026-12-18): every 1 µm run at the table of 2026-12-18 "
-          "(time-step factor s = 1), the other radii at that of 2026-12-18b or c (s = 2, which moves only the "
-          "adaptive step's coarsest rung; c changed `draft` only). At 1 µm, Ad 3 and 50, two seeds, both lie within 0.005 in φ and "
-          "0.04 in Z of `reference` on the same seeds (docs/fidelity.md), so the two are drawn as one "
-          "curve, and said so here; `reference` runs beside them at r_p 1 and 5 µm, "
-          "Ad 3 and 50 measure the bias. The rate study and fig. 1 were run before, at the reduced stiffness "
-          "(nominal λ 1e-2, raised by the validity guard) with the fixed step, the `standard` of then; their "
-          "specs name those knobs. No other fidelities are mixed in one curve.\n")
-        w("- A run counts only when settled (by the energy rule or the structure rule, `settled_by`); an "
-          "unsettled run is drawn open and never enters a verdict.\n\n")
-        planned, left = campaign_plan()
-        w("## Progress of the campaign\n\n| set | planned | runs in | settled |\n|---|---|---|---|\n")
-        for n, v in sets.items():
-            w(f"| {n} | {planned.get(n, '')} | {len(v)} | {len(good(v))} |\n")
-        w("\n" + left_text(left, build) + "\n" + continued_text(sets))
-        w("\n## Arrival rate: the convergence study\n\n")
+          "/ 0.01), so it was not converged in the arrival flux. Everything above is the paper's scene.\n")
+    print(f"wrote {path}")
+
+
+def write_evidence(checks, inside, inside_measured, conv_table, conv_dec, bias, figs):
+    """docs/reproduction-evidence.md: each claim's full verdict and evidence, on all runs and inside the
+    envelope, then the arrival-rate study and the fidelity bias."""
+    path = os.path.join(DOCS, "reproduction-evidence.md")
+    by, by_m = {c["id"]: c for c in inside}, {c["id"]: c for c in inside_measured}
+    with open(path, "w") as f:
+        w = f.write
+        w("# The evidence behind docs/reproduction.md\n\n")
+        w("Written by `python3 tests/bench/reproduction/report.py` with [docs/reproduction.md](reproduction.md), one "
+          "section per line of its verdict tables: the verdict in full, the runs it rests on, and the same claim on the "
+          "runs inside the paper's gravity envelope (the effect of gravity on the impact speed below 3 % over the inlet "
+          "height, predicted; and, where it differs, with the measured effect of the runs that had gravity on also below "
+          "3 %). Every run: [data/reproduction/runs.csv](data/reproduction/runs.csv).\n\n")
+        for c in checks:
+            w(f'<a id="{c["id"]}"></a>\n\n## {c["target"]}\n\n')
+            if c["kind"] == "paper":
+                w(f"The paper: {c['paper']}. Ours: {c['ours']}.\n\n")
+            else:
+                w(f"A check of our own. Ours: {c['ours']}.\n\n")
+            w(f"**Verdict**: {c['verdict']}.\n\n**Evidence**: {c['evidence']}.\n\n")
+            if c["id"] in by:
+                i = by[c["id"]]
+                w(f"**Inside the gravity envelope**: {i['verdict']} ({i['ours']}). " +
+                  ("Every run this claim rests on is inside.\n\n" if i["evidence"] == c["evidence"] else f"{i['evidence']}.\n\n"))
+            if c["id"] in by_m and short_verdict(by_m[c["id"]]["verdict"]) != short_verdict(by.get(c["id"], c)["verdict"]):
+                m = by_m[c["id"]]
+                w(f"**With the measured effect too**: {m['verdict']} ({m['ours']}). {m['evidence']}.\n\n")
+        w('<a id="rate"></a>\n\n## The arrival rate: the convergence study\n\n')
         w("φ_in = rate · V0 / (U0 L²), the solid fraction of the incoming stream. At Ad = 10 and 96 (r_p = 1 µm, "
-          "w = 30 mJ/m²) the rate is halved from φ_in = 0.02 until φ moves by less than 0.01 and Z by less "
-          "than 0.05 (at least 3 seeds a rate; at Ad 10, where three left the halving from 0.01 to 0.005 open, six "
-          "at those two rates).\n\n| Ad | φ_in | settled / runs | φ | Z |\n|---|---|---|---|---|\n")
+          "w = 30 mJ/m², the early standard) the rate is halved from φ_in = 0.02 until φ moves by less than 0.01 and Z "
+          "by less than 0.05 (at least 3 seeds a rate; at Ad 10, where three left the halving from 0.01 to 0.005 open, "
+          "six at those two rates).\n\n| Ad | φ_in | settled / runs | φ | Z |\n|---|---|---|---|---|\n")
         for ad, q, ((pm_, pse), (zm, zse), n, nall) in conv_table:
             w(f"| {ad:g} | {q:g} | {n} / {nall} | {pm(pm_, pse)} | {pm(zm, zse)} |\n")
         for ad, c in conv_dec.items():
@@ -1120,45 +1557,180 @@ def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks, build):
         w("\n\n" + default_rate_text(conv_dec) + "\n\n")
         if figs["convergence"]:
             w("![φ and Z against the arrival rate](reproduction_convergence.svg)\n\n")
-        w("## Verdicts\n\n| the paper | verdict | evidence |\n|---|---|---|\n")
-        for t, v, e in checks:
-            w(f"| {t} | {v} | {e} |\n")
-        w("\n")
+        w('<a id="bias"></a>\n\n## Fidelity bias at this scale\n\n')
         if bias["n"]:
-            w(f"Fidelity bias at this scale (reference − standard, {bias['n']} pairs, {bias['where']}; `standard` as the "
-              f"campaign has it at each radius, s = 1 at 1 µm): Δφ = {fmt(bias['phi'], '+.3f')}, "
-              f"ΔZ = {fmt(bias['z'], '+.3f')}. Each preset against `reference`, point by point: docs/fidelity.md.\n\n")
+            w(f"reference − standard, {bias['n']} pairs, {bias['where']} (`standard` as the campaign has it at each radius, "
+              f"s = 1 at 1 µm): Δφ = {fmt(bias['phi'], '+.3f')}, ΔZ = {fmt(bias['z'], '+.3f')}. Each preset against "
+              "`reference`, point by point: docs/fidelity.md.\n")
         else:
-            w("Fidelity bias at this scale: not measured yet (the `reference` runs are queued after the campaign's "
-              "first seed).\n\n")
-        w("## Figures\n\n")
-        if figs["fig2"]:
-            w("Fig. 2: φ against Ad (markers per r_p, colours per w; open: not settled), Z(Ad) inset.\n\n"
-              "![fig. 2](reproduction_fig2.svg)\n\n")
-        if figs["sticking"]:
-            w("Not in the paper: φ against U0/v_c, the impact speed over the two-sphere sticking threshold of each "
-              "run's own contact (the collapse test of the verdicts; campaign runs, the `standard` runs beside "
-              "`reference` and the stiffness set).\n\n![φ against U0/v_c](reproduction_sticking.svg)\n\n")
-        if figs["fig3"]:
-            w("Fig. 3: (Z, φ) of the settled adhesive runs (Ad > 1, `standard`, gravity effect < 3 %) on the "
-              "adhesive branch of the equation of state (docs/eos.md) with the fitted c3 and its 95 % band, "
-              "and P(c) of three runs against the theory.\n\n![fig. 3](reproduction_fig3.svg)\n\n")
-            for v in eos["mlp"]["verdicts"]:
-                w(f"- {v}\n")
-            w("\n")
-        if figs["fig1"]:
-            w("Fig. 1: packings coloured by contact number (U0 = 0.5, 2, 6 m/s at 1 µm; 1, 5, 10 µm at 1 m/s; "
-              "w = 30 mJ/m²), drawn from their H5MD snapshots.\n\n![fig. 1](reproduction_fig1.svg)\n\n")
-        w("## Runs\n\nU0/v_c: the impact speed over the two-sphere sticking threshold of the run's own contact "
-          "(report.py, `sticking_ratio`).\n\n"
-          "| set | job | r_p (µm) | w | E (Pa) | Ad | Ad_eff | U0/v_c | gravity | φ_in | preset | seed | φ | Z | settled | wall (min) |\n")
-        w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
-        for n, v in sets.items():
-            for x in sorted(v, key=lambda x: (x["w"], x["r"], x["ad"] or 0, x["seed"])):
-                w(f"| {n} | {x['job']} | {x['r']:g} | {x['w']:g} | {x['E']:.0e} | {fmt(x['ad'], '.3g')} | {fmt(x['ad_eff'], '.3g')} | "
-                  f"{fmt(x['u_vc'], '.3g')} | "
-                  f"{'on' if x['gravity'] else 'off'} | {x['phi_in']:g} | {x['preset']} | {x['seed']} | {fmt(x['phi'])} | "
-                  f"{fmt(x['z'], '.2f')} | {(x['by'] or 'no') if x['settled'] else 'no'} | {fmt((x['wall'] or 0) / 60, '.1f')} |\n")
+            w("Not measured yet.\n")
+    print(f"wrote {path}")
+
+
+
+def write_reanalysis(rean, checks, inside, inside_measured, figs):
+    """docs/reproduction-reanalysis.md: the envelope, the map fits and the end-point test in full."""
+    path = os.path.join(DOCS, "reproduction-reanalysis.md")
+    with open(path, "w") as f:
+        w = f.write
+        w("# The reanalysis: the paper's envelope, two numbers, the EOS end point\n\n")
+        w("Written by `python3 tests/bench/reproduction/report.py` (the numbers by `tests/bench/reproduction/reanalysis.py`) "
+          "from the stored runs, with no new run; [docs/reproduction.md](reproduction.md) has the verdicts. Every run "
+          "with its a0/R, U0/v_c and envelope flag: [data/reproduction/runs.csv](data/reproduction/runs.csv). The soft "
+          "set (docs/soft-campaign.md), whose runs are coming in, is in none of the fits here.\n\n")
+        # 1. the envelope
+        w("## 1. The paper's gravity envelope\n\n")
+        w("The paper keeps gravity a correction below 3 % of the impact speed. Over the inlet height H = 10 r_p that is "
+          "sqrt(1 + 2 g H / U0²) − 1 < 0.03, the engine's own prediction (`gravity_effect_predicted` of a run with gravity "
+          "on); with U0² = w / (2 ρ Ad r_p) it bounds Ad by 0.0609 w / (4 ρ g H r_p). A run is *inside* when its predicted "
+          "effect is below 3 %: the runs the campaign made with gravity off because the effect was 3 % or more are outside, "
+          "whatever their φ. E does not enter: the envelope is the same for the softer spheres.\n\n")
+        w("| r_p (µm) | w (mJ/m²) | highest Ad inside | the campaign's Ad inside |\n|---|---|---|---|\n")
+        for r, w_, lim, ads in rean["envelope"]:
+            w(f"| {r:g} | {w_:g} | {lim:.3g} | {', '.join(f'{a:g}' for a in ads) or 'none'} |\n")
+        w("\nSo 1 µm is inside at every Ad of the campaign, 50 µm at none from Ad 1 up, and φ at Ad 96 rests on 1 µm alone. ")
+        camp = rean["camp"]
+        ms = [x for x in camp if x["gravity"] and x["g_eff"] is not None and x["g_eff"] >= 0.03 and reanalysis.in_envelope(x)]
+        ratio = [x["g_eff"] / x["g_pred"] for x in camp if x["gravity"] and x["g_eff"] and x["g_pred"] and x["g_pred"] > 1e-3]
+        w(f"The measured effect of a run with gravity on is {min(ratio):.2f}–{max(ratio):.2f} times the prediction (where "
+          "the prediction is above 0.1 %; the inlet follows a rough bed surface), so a few runs inside by the prediction "
+          "are outside by measurement"
+          + (": " + ", ".join(f"{x['r']:g} µm, w {x['w']:g}, Ad {x['ad']:g} seed {x['seed']} ({100 * x['g_eff']:.1f} %)" for x in ms)
+             if ms else "") + "; the evidence page gives each verdict that way too where it differs.\n\n")
+        w("Each verdict on all runs and on the runs inside:\n\n| claim | all runs | inside (predicted effect) | inside (measured too) |\n"
+          "|---|---|---|---|\n")
+        by, by_m = {c["id"]: c for c in inside}, {c["id"]: c for c in inside_measured}
+        for c in checks:
+            i, m = by.get(c["id"]), by_m.get(c["id"])
+            w(f"| {c['target']} | {short_verdict(c['verdict'])} | {short_verdict(i['verdict']) if i else '—'} | "
+              f"{short_verdict(m['verdict']) if m else '—'} |\n")
+        moved, moved_m = changed(checks, inside), changed(checks, inside_measured)
+        w("\n" + ("Changed inside the envelope: " + "; ".join(f"{c['target']}: {short_verdict(c['verdict'])} on all runs, "
+                                                              f"{short_verdict(i['verdict'])} inside ({i['ours']})" for c, i in moved)
+                  if moved else "No verdict changes inside the envelope (by the predicted effect).")
+          + (" With the measured effect too: " + "; ".join(f"{c['target']} becomes {i['verdict']}" for c, i in moved_m) + "."
+             if moved_m else "") + " The numbers that move: " + (moved_text(checks, inside) or "none") + ".\n\n")
+        # 2. the map fits
+        w("## 2. φ and Z against (ln Ad, ln a0/R)\n\n")
+        w("With ρ and the dimensionless material constants fixed, a run's φ and Z are functions of two numbers: Ad and "
+          "E r_p / w, or equally Ad and a0/R, the JKR contact radius at zero load over the pair radius R = r_p / 2 "
+          "(a0³ = 9π w R² / (2 E*), the engine's `model.zero_load_radius_m`). With the project's sticking speed v_c "
+          "(report.py, `sticking_ratio`), U0/v_c = 1.31 / (√Ad · a0/R) for every run here, so ln U0/v_c = ln 1.31 − ½ ln Ad "
+          "− ln a0/R: a fit in (ln Ad, ln U0/v_c) is one in (ln Ad, ln a0/R). Least squares, every form tried listed, "
+          "on the settled runs at Ad ≥ 1 (`standard`, φ_in 0.01). *LOGO*: the RMS of each run's error when its whole "
+          "(r_p, w, E) group is left out of the fit, the test of a collapse (a group's curve predicted from the "
+          "others'). *Seed scatter*: the pooled standard deviation of the runs of one spec over its seeds, the "
+          "floor no fit can go under.\n\n")
+        for name, fit in rean["fits"].items():
+            w(f"### {name}: {fit['n']} runs, {fit['groups']} (r_p, w, E) groups\n\n")
+            for field, label in (("phi", "φ"), ("z", "Z")):
+                sd, dof = fit[field]["seed_sd"]
+                w(f"{label}: seed scatter {fmt(sd, '.4f')} ({dof} degrees of freedom).\n\n"
+                  "| numbers | form | parameters | RMS | LOGO RMS | worst group left out (its RMS) |\n|---|---|---|---|---|---|\n")
+                for n, desc, m in fit[field]["models"]:
+                    g_, rms_g = m["logo_worst"]
+                    worst = f"{g_[0]:g} µm, w {g_[1]:g}, E {g_[2]:.0e} ({rms_g:.4f})" if g_ else "—"
+                    w(f"| {n} | {desc} | {m['p']} | {m['rms']:.4f} | {fmt(m['logo_rms'], '.4f')} | {worst} |\n")
+                w("\n")
+        fits = rean["fits"]
+        if fits:
+            first = next(iter(fits.values()))
+            by_phi = {n: m for n, _, m in first["phi"]["models"]}
+            best = best_two_number(first["phi"])
+            sd = first["phi"]["seed_sd"][0]
+            by_z = {n: m for n, _, m in first["z"]["models"]}
+            best_z, sd_z = best_two_number(first["z"]), first["z"]["seed_sd"][0]
+            (lo10, hi10), (los, his) = rean["a0r_range"]
+            w(f"Read ({next(iter(fits))}): ln Ad alone leaves φ "
+              f"{by_phi['ln Ad alone']['rms'] / sd:.1f} times the seed scatter, ln U0/v_c alone "
+              f"{by_phi['ln U0/v_c alone']['rms'] / sd:.1f} times, and two numbers (" + best[1] +
+              f") {best[2]['rms'] / sd:.1f} times in-sample, {best[2]['logo_rms'] / sd:.1f} times with each group predicted "
+              f"from the others. For Z the same three are {by_z['ln Ad alone']['rms'] / sd_z:.1f}, "
+              f"{by_z['ln U0/v_c alone']['rms'] / sd_z:.1f} and {best_z[2]['rms'] / sd_z:.1f} "
+              f"({best_z[2]['logo_rms'] / sd_z:.1f}) times its seed scatter: two numbers bring φ to the seed scatter, Z "
+              "close to it, one number does not. With the stiffness set's softer spheres the fits are worse and their "
+              f"groups the worst left out: they sit at a0/R {los:.3f}–{his:.3f}, past the campaign's {lo10:.3f}–{hi10:.3f}, so "
+              "leaving one out is an extrapolation, and the E 1e8 runs ran above the dashpot's time-step bound "
+              "(docs/soft-campaign.md), so they are not clean evidence either way. The soft set will fill that range.\n\n")
+        # 3. the end point
+        ea = rean["eos"]
+        if ea:
+            b = ea["b_ends"]
+            w("## 3. The EOS end point and its shape uncertainty\n\n")
+            w(f"The runs of fig. 3: {len(rean['eos_points'])} settled runs at Ad > 1 (`standard`, gravity effect < 3 % or off, "
+              "2 ≤ Z ≤ 6). Three curve forms, each fitted by least squares in φ at the measured Z: the project's adhesive "
+              "branch (docs/eos.md: the gap law b(Z) with b(2) and c3; solved by `eos_branch.py`, the library's equations "
+              "in Python, which gives its φ(2; 1.47) = 0.124906 and its c3 fit to four digits), and φ = φ(2) + Σ a_k (Z − 2)^k, "
+              "quadratic and cubic. Each is fitted with its end point held at MLP, (2, 1/8) "
+              f"(b(2) = {b['mlp']:.4f} in the branch), at hit-and-stick ballistic deposition, (2, 0.15) "
+              f"(b(2) = {b['ballistic']:.4f}), and free.\n\n")
+            w("Criterion, stated before the numbers: with Gaussian errors of one unknown variance, −2 ln L = n ln(SSR / n) "
+              "+ const. The two held fits have as many parameters, so ΔAIC = ΔBIC = n ln(SSR_MLP / SSR_ballistic); beyond "
+              "±2 one end point is preferred (negative: MLP). Each held fit against the free one is a likelihood ratio "
+              "n ln(SSR_held / SSR_free), χ² with one degree of freedom if that end point is right (p below). The free end "
+              "point's 95 % band is where that ratio stays under 3.84. An end point is *preferred* by these runs only if it "
+              "is in every form and with the runs near Z ≈ 4 in or out.\n\n")
+            w("| runs | form | ΔAIC (MLP − ballistic) | preferred | p, MLP held | p, ballistic held | φ(2) free [95 %] |\n"
+              "|---|---|---|---|---|---|---|\n")
+            sets_ = [(f"all ({len(rean['eos_points'])})", ea["subsets"]["all"]),
+                     (f"Z < {reanalysis.Z_SINGLE_VALUED:g} ({ea['subsets']['single-valued']['eos']['n']})", ea["subsets"]["single-valued"])]
+            if rean["eos_env"]:
+                for key, label in (("all", "inside the envelope"), ("single-valued", f"inside, Z < {reanalysis.Z_SINGLE_VALUED:g}")):
+                    sub = rean["eos_env"]["subsets"][key]
+                    sets_.append((f"{label} ({sub['eos']['n']})", sub))
+            for label, sub in sets_:
+                for form in ("eos", "quadratic", "cubic"):
+                    t = sub[form]
+                    w(f"| {label} | {FORM_NAMES[form]} | {t['daic']:+.1f} | {reanalysis.preference(t['daic'])} | "
+                      f"{t['p']['mlp']:.2g} | {t['p']['ballistic']:.2g} | {t['free']['phi2']:.3f} "
+                      f"[{t['band']['phi_low']:.3f}, {t['band']['phi_high']:.3f}] |\n")
+            w("\nLeaving one (r_p, w) group out at a time (12 fits a row):\n\n"
+              "| runs | form | ΔAIC over the 12 | MLP / neither / ballistic preferred | φ(2) free over the 12 |\n|---|---|---|---|---|\n")
+            for key, label in (("all", "all"), ("single-valued", f"Z < {reanalysis.Z_SINGLE_VALUED:g}")):
+                fits_ = ea["logo"].get(key, {})
+                for form in ("eos", "quadratic", "cubic"):
+                    d = [v[form]["daic"] for v in fits_.values()]
+                    p2 = [v[form]["free"]["phi2"] for v in fits_.values()]
+                    if not d:
+                        continue
+                    prefs = [reanalysis.preference(x) for x in d]
+                    w(f"| {label} | {FORM_NAMES[form]} | {min(d):+.1f} to {max(d):+.1f} | {prefs.count('MLP')} / "
+                      f"{prefs.count('neither')} / {prefs.count('ballistic')} | {span(p2)} |\n")
+            c3 = {key: [v["c3_at_147"]["c3"] for v in ea["logo"].get(key, {}).values()] for key in ("all", "single-valued")}
+            fa, fs = ea["subsets"]["all"]["c3_at_147"], ea["subsets"]["single-valued"]["c3_at_147"]
+            w(f"\nc3 with b(2) = 1.47 held (fig. 3's fit): {fa['c3']:.3f} ± {fa['c3_se']:.3f} on all runs"
+              + (f" ({span(c3['all'])} leaving one group out)" if c3["all"] else "")
+              + f", {fs['c3']:.3f} ± {fs['c3_se']:.3f} below Z {reanalysis.Z_SINGLE_VALUED:g}"
+              + (f" ({span(c3['single-valued'])})" if c3["single-valued"] else "") + "; with the cut at "
+              + ", ".join(f"Z {cut:g}: {v['c3']:.3f} ± {v['c3_se']:.3f} ({v['n']} runs)" for cut, v in ea["c3_cuts"].items())
+              + ".\n\n")
+            mv = rean["multivalued"]
+            if mv:
+                sd = next(iter(rean["fits"].values()))["phi"]["seed_sd"][0] if rean["fits"] else None
+                w(f"**The runs near Z ≈ 4.** {mv['n']} of the {len(rean['eos_points'])} runs lie at Z {mv['z_min']:.2f}–"
+                  f"{mv['z_max']:.2f} with φ from {mv['phi_min']:.3f} to {mv['phi_max']:.3f}: at one Z, a spread "
+                  + (f"{(mv['phi_max'] - mv['phi_min']) / sd:.0f} times the seed scatter" if sd else "far beyond the seed scatter")
+                  + ", so φ(Z) is not single-valued there. Their φ falls with a0/R (Pearson r "
+                  f"{mv['r']:+.2f} with ln a0/R, {mv['slope']:+.3f} in φ per unit ln a0/R): stiffer contacts (smaller a0/R) "
+                  "pack denser at the same Z. A least-squares fit in φ at the measured Z, as fig. 3's and all of the above "
+                  "with *all*, treats that spread as noise around one curve: they are nearly half the points and most of "
+                  "the residual, they set c3, and in the end-point test they favour whichever form bends to pass through "
+                  "their middle. The rows *Z < 3.8* leave them out, the part where φ(Z) is one curve (the cut is the lower "
+                  "edge of that pile; c3 at cuts 3.7 and 3.9 is above). Neither treatment is the answer: the EOS as a "
+                  "function of Z alone has no place for a second number, and these runs need one.\n\n")
+            sv_eos = ea["subsets"]["single-valued"]["eos"]
+            w("**Verdict.** The end point: " + next(c["verdict"] for c in checks if c["id"] == "mlp")
+              + ": on all runs the branch prefers MLP and the quadratic ballistic; below Z "
+              f"{reanalysis.Z_SINGLE_VALUED:g} every form puts the free φ(2) at "
+              f"{span([t['free']['phi2'] for f_, t in ea['subsets']['single-valued'].items() if f_ != 'c3_at_147'])}, between "
+              f"the two, and the branch's band [{sv_eos['band']['phi_low']:.3f}, {sv_eos['band']['phi_high']:.3f}] holds "
+              f"{'neither' if not (sv_eos['band']['phi_low'] <= reanalysis.PHI_MLP <= sv_eos['band']['phi_high'] or sv_eos['band']['phi_low'] <= reanalysis.PHI_BALLISTIC <= sv_eos['band']['phi_high']) else 'one of them'}. "
+              "Leaving one (r_p, w) group out does not change any of this: the shape of the curve decides, not one group. "
+              "c3 = 1: " + next(c["verdict"] for c in checks if c["id"] == "c3")
+              + f" (c3 = {fa['c3']:.2f} ± {fa['c3_se']:.2f} with the runs near Z ≈ 4, {fs['c3']:.2f} ± {fs['c3_se']:.2f} "
+              "without them).\n\n")
+            if figs.get("eos_ends"):
+                w("![the EOS end points](reproduction_eos_ends.svg)\n")
     print(f"wrote {path}")
 
 

@@ -10,6 +10,8 @@ import unittest
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 sys.path.insert(0, os.path.join(ROOT, "tests", "bench", "reproduction"))
 import campaign  # noqa: E402
+import reanalysis  # noqa: E402
+import reanalysis_figures  # noqa: E402
 import report  # noqa: E402
 
 ADS = (1.0, 3.0, 10.0, 30.0, 96.0)
@@ -157,6 +159,110 @@ class Continuation(unittest.TestCase):
         self.assertEqual([x["key"] for x in shown], [more["key"], self.at_rest["key"], self.capped_by_hand["key"]])
         self.assertEqual([x["settled"] for x in shown], [True, True, False])
         self.assertEqual(len(continued), 1)
+
+
+class ShortVerdict(unittest.TestCase):
+    def test_a_table_cell_keeps_the_verdicts_first_words(self):
+        self.assertEqual(report.short_verdict("not met: flatter above Ad 20 in 2 of 12 (r_p, w)"), "not met")
+        self.assertEqual(report.short_verdict("met within the runs' fidelity bounds (2 of 48 outside)"),
+                         "met within the runs' fidelity bounds")
+        self.assertEqual(report.short_verdict("provisional (one run): met"), "provisional (one run)")
+        self.assertEqual(report.short_verdict("not met on all runs, met below Z 3.8"), "not met on all runs, met below Z 3.8")
+
+    def test_the_envelope_column_marks_a_changed_verdict_and_names_only_those(self):
+        full = [report.claim("a", "paper", "A", "1", "0.2", "not met", "e"), report.claim("b", "paper", "B", "1", "0.9", "met", "e")]
+        inside = [report.claim("a", "paper", "A", "1", "0.1", "met", "e"), report.claim("b", "paper", "B", "1", "0.9", "met", "e")]
+        self.assertEqual(report.envelope_cell(full[0], inside[0]), "**met** (0.1)")
+        self.assertEqual(report.envelope_cell(full[1], inside[1]), "same")
+        self.assertEqual([c["id"] for c, _ in report.changed(full, inside)], ["a"])
+
+
+class GravityEnvelope(unittest.TestCase):
+    def test_the_highest_ad_inside_is_where_the_engines_formula_reaches_3_percent(self):
+        for r, w in ((1.0, 30.0), (5.0, 15.0), (50.0, 5.0)):
+            lim = reanalysis.ad_limit(r, w)
+            effect = campaign.gravity_effect(campaign.u0_of(lim, r, w), r)
+            self.assertAlmostEqual(effect, 0.03, places=9)
+        self.assertEqual(reanalysis.envelope_table([{"r": 5.0, "w": 5.0}])[0][3], [0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0])
+
+    def test_a_run_is_inside_by_its_predicted_effect_and_by_the_measured_one_only_if_asked(self):
+        off = {"g_pred": 0.039, "gravity": False, "g_eff": 0.0}
+        on = {"g_pred": 0.024, "gravity": True, "g_eff": 0.0302}
+        self.assertFalse(reanalysis.in_envelope(off))  # gravity off because its effect was 3 % or more
+        self.assertTrue(reanalysis.in_envelope(on))
+        self.assertFalse(reanalysis.in_envelope(on, measured=True))
+        self.assertFalse(reanalysis.in_envelope({"g_pred": None}))
+
+
+class MapFits(unittest.TestCase):
+    @staticmethod
+    def bed(r, w, ad, a0r, phi, seed=1):
+        u = 1.31 / (math.sqrt(ad) * a0r)
+        return {"r": r, "w": w, "E": 1e10, "ad": ad, "a0R": a0r, "u_vc": u, "phi": phi, "z": 2 + phi, "seed": seed,
+                "settled": True, "valid": True}
+
+    def test_the_seed_scatter_is_the_pooled_sd_of_runs_of_one_spec(self):
+        rows = [self.bed(1, 30, 3, 0.05, 0.45), self.bed(1, 30, 3, 0.05, 0.47, seed=2),
+                self.bed(5, 30, 3, 0.03, 0.50), self.bed(5, 30, 3, 0.03, 0.54, seed=2), self.bed(10, 30, 3, 0.02, 0.6)]
+        sd, dof = reanalysis.pooled_sd(rows, "phi")
+        self.assertEqual(dof, 2)
+        self.assertAlmostEqual(sd, math.sqrt((2 * 0.01 ** 2 + 2 * 0.02 ** 2) / 2))
+
+    def test_least_squares_recovers_a_polynomial_with_and_without_a_constant(self):
+        xs = [0.1 * k for k in range(30)]
+        self.assertEqual([round(c, 9) for c in reanalysis.lstsq([[1.0, x, x * x] for x in xs], [2 - x + 0.5 * x * x for x in xs])],
+                         [2.0, -1.0, 0.5])
+        self.assertEqual([round(c, 9) for c in reanalysis.lstsq([[x, x * x] for x in xs], [0.3 * x - 0.02 * x * x for x in xs])],
+                         [0.3, -0.02])
+
+    def test_beds_set_by_two_numbers_are_fitted_by_two_and_not_by_ad_alone(self):
+        rows = []
+        for r, a0r in ((1, 0.05), (5, 0.03), (10, 0.02), (50, 0.01)):
+            for ad in (1.0, 3.0, 10.0, 30.0, 96.0):
+                x, y = math.log(ad), math.log(a0r)
+                rows.append(self.bed(r, 30, ad, a0r, 0.6 - 0.05 * x - 0.01 * x * x + 0.08 * (y + 3.5) * (1 + 0.1 * x)))
+        fits = {n: m for n, _, m in reanalysis.map_fits(rows)["phi"]["models"]}
+        self.assertLess(fits["ln Ad, ln a0/R"]["rms"], 1e-9)
+        self.assertLess(fits["ln Ad, ln a0/R"]["logo_rms"], 1e-9)  # each group predicted from the others exactly
+        self.assertGreater(fits["ln Ad alone"]["rms"], 0.03)
+
+
+class EndPoint(unittest.TestCase):
+    def test_the_python_branch_matches_the_librarys_published_numbers(self):
+        self.assertLess(reanalysis.self_check(), 1e-6)
+
+    def test_points_on_a_curve_through_the_ballistic_end_prefer_it(self):
+        pts = [(z, 0.15 + 0.12 * (z - 2) + 0.01 * (z - 2) ** 2) for z in (2.2, 2.5, 2.8, 3.1, 3.4, 3.7)]
+        pts = [(z, p + (0.002 if k % 2 else -0.002)) for k, (z, p) in enumerate(pts)]
+        t = reanalysis.end_point_test(pts, None, {}, "quadratic")
+        self.assertGreater(t["daic"], 2)
+        self.assertEqual(reanalysis.preference(t["daic"]), "ballistic")
+        self.assertAlmostEqual(t["free"]["phi2"], 0.15, delta=0.01)
+        self.assertTrue(t["band"]["phi_low"] < 0.15 < t["band"]["phi_high"])
+
+    def test_an_end_point_is_preferred_only_if_every_form_and_treatment_says_so(self):
+        def analysis(*daics):
+            return {"subsets": {"all": {f: {"daic": d} for f, d in zip(("eos", "quadratic"), daics[:2])},
+                                "single-valued": {f: {"daic": d} for f, d in zip(("eos", "quadratic"), daics[2:])}}}
+        self.assertEqual(reanalysis.end_point_verdict(analysis(-14, -3, -5, -2.5)), "MLP preferred")
+        self.assertEqual(reanalysis.end_point_verdict(analysis(-14, 9.6, 17, 3.9)), "not decided")
+        self.assertEqual(reanalysis.end_point_verdict(analysis(-14, -1, -5, -3)), "not decided")  # one form undecided
+
+    def test_c3_is_judged_by_the_librarys_rule(self):
+        self.assertEqual(reanalysis.c3_verdict({"c3": 1.26, "c3_se": 0.046}), "differs")
+        self.assertEqual(reanalysis.c3_verdict({"c3": 1.0, "c3_se": 0.021}), "consistent")
+        self.assertEqual(reanalysis.c3_verdict({"c3": 1.2, "c3_se": 0.3}), "not established")
+
+
+class FiguresHoldEveryPoint(unittest.TestCase):
+    def test_the_log_range_holds_the_low_ad_points_and_a_point_outside_is_refused(self):
+        lo, hi = reanalysis_figures.log_range([0.001, 0.003, 0.01, 96.0])
+        self.assertTrue(lo < 0.001 and hi > 96.0)
+        self.assertEqual(reanalysis_figures.decades(lo, hi), [0.001, 0.01, 0.1, 1.0, 10.0, 100.0])
+        ax = report.svg.Axes(0, 0, 100, 100, (lo, hi), (0.0, 0.7), xlog=True)
+        reanalysis_figures.inside_or_raise(ax, [(0.001, 0.59), (96.0, 0.18)], "fig")
+        with self.assertRaises(ValueError):
+            reanalysis_figures.inside_or_raise(ax, [(0.0001, 0.59)], "fig")
 
 
 if __name__ == "__main__":
