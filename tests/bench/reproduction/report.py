@@ -36,6 +36,7 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import eos_branch  # noqa: E402
 import reanalysis  # noqa: E402
 import reanalysis_figures  # noqa: E402
 import svg  # noqa: E402
@@ -1568,6 +1569,14 @@ def write_evidence(checks, inside, inside_measured, conv_table, conv_dec, bias, 
 
 
 
+def mv_share(rean, ea):
+    """The share of fig. 3's residual (c3 fitted with b(2) = 1.47 held) that the runs at Z ≥ 3.8 carry."""
+    fit = ea["subsets"]["all"]["c3_at_147"]
+    res = [(x["z"], (eos_branch.phi(x["z"], fit["b"], fit["c3"]) - x["phi"]) ** 2) for x in rean["eos_points"]]
+    total = sum(r for _, r in res)
+    return sum(r for z, r in res if z >= reanalysis.Z_SINGLE_VALUED) / total if total else 0.0
+
+
 def write_reanalysis(rean, checks, inside, inside_measured, figs):
     """docs/reproduction-reanalysis.md: the envelope, the map fits and the end-point test in full."""
     path = os.path.join(DOCS, "reproduction-reanalysis.md")
@@ -1593,8 +1602,7 @@ def write_reanalysis(rean, checks, inside, inside_measured, figs):
         ms = [x for x in camp if x["gravity"] and x["g_eff"] is not None and x["g_eff"] >= 0.03 and reanalysis.in_envelope(x)]
         ratio = [x["g_eff"] / x["g_pred"] for x in camp if x["gravity"] and x["g_eff"] and x["g_pred"] and x["g_pred"] > 1e-3]
         w(f"The measured effect of a run with gravity on is {min(ratio):.2f}–{max(ratio):.2f} times the prediction (where "
-          "the prediction is above 0.1 %; the inlet follows a rough bed surface), so a few runs inside by the prediction "
-          "are outside by measurement"
+          "the prediction is above 0.1 %), so a few runs inside by the prediction are outside by measurement"
           + (": " + ", ".join(f"{x['r']:g} µm, w {x['w']:g}, Ad {x['ad']:g} seed {x['seed']} ({100 * x['g_eff']:.1f} %)" for x in ms)
              if ms else "") + "; the evidence page gives each verdict that way too where it differs.\n\n")
         w("Each verdict on all runs and on the runs inside:\n\n| claim | all runs | inside (predicted effect) | inside (measured too) |\n"
@@ -1664,7 +1672,7 @@ def write_reanalysis(rean, checks, inside, inside_measured, figs):
               "quadratic and cubic. Each is fitted with its end point held at MLP, (2, 1/8) "
               f"(b(2) = {b['mlp']:.4f} in the branch), at hit-and-stick ballistic deposition, (2, 0.15) "
               f"(b(2) = {b['ballistic']:.4f}), and free.\n\n")
-            w("Criterion, stated before the numbers: with Gaussian errors of one unknown variance, −2 ln L = n ln(SSR / n) "
+            w("Criterion: with Gaussian errors of one unknown variance, −2 ln L = n ln(SSR / n) "
               "+ const. The two held fits have as many parameters, so ΔAIC = ΔBIC = n ln(SSR_MLP / SSR_ballistic); beyond "
               "±2 one end point is preferred (negative: MLP). Each held fit against the free one is a likelihood ratio "
               "n ln(SSR_held / SSR_free), χ² with one degree of freedom if that end point is right (p below). The free end "
@@ -1712,20 +1720,24 @@ def write_reanalysis(rean, checks, inside, inside_measured, figs):
                   + (f"{(mv['phi_max'] - mv['phi_min']) / sd:.0f} times the seed scatter" if sd else "far beyond the seed scatter")
                   + ", so φ(Z) is not single-valued there. Their φ falls with a0/R (Pearson r "
                   f"{mv['r']:+.2f} with ln a0/R, {mv['slope']:+.3f} in φ per unit ln a0/R): stiffer contacts (smaller a0/R) "
-                  "pack denser at the same Z. A least-squares fit in φ at the measured Z, as fig. 3's and all of the above "
-                  "with *all*, treats that spread as noise around one curve: they are nearly half the points and most of "
-                  "the residual, they set c3, and in the end-point test they favour whichever form bends to pass through "
-                  "their middle. The rows *Z < 3.8* leave them out, the part where φ(Z) is one curve (the cut is the lower "
+                  "pack denser at the same Z. A least-squares fit in φ at the measured Z, as fig. 3's and every row *all* "
+                  f"above, treats that spread as noise around one curve: they are {mv['n']} of the {len(rean['eos_points'])} "
+                  f"points and {100 * mv_share(rean, ea):.0f} % of the residual of fig. 3's fit, and they set its c3. The rows "
+                  f"*Z < {reanalysis.Z_SINGLE_VALUED:g}* leave them out, the part where φ(Z) is one curve (the cut is the lower "
                   "edge of that pile; c3 at cuts 3.7 and 3.9 is above). Neither treatment is the answer: the EOS as a "
                   "function of Z alone has no place for a second number, and these runs need one.\n\n")
             sv_eos = ea["subsets"]["single-valued"]["eos"]
-            w("**Verdict.** The end point: " + next(c["verdict"] for c in checks if c["id"] == "mlp")
-              + ": on all runs the branch prefers MLP and the quadratic ballistic; below Z "
+            flips = [(reanalysis.preference(v[f_]["daic"]) != reanalysis.preference(ea["subsets"][k][f_]["daic"]))
+                     for k, fits_ in ea["logo"].items() for v in fits_.values() for f_ in ("eos", "quadratic", "cubic")]
+            w("**Verdict.** The end point is " + next(c["verdict"] for c in checks if c["id"] == "mlp").replace(
+                "not established: the preferred end point", "not established: the preferred one")
+              + " (on all runs the branch prefers MLP, the quadratic ballistic); below Z "
               f"{reanalysis.Z_SINGLE_VALUED:g} every form puts the free φ(2) at "
               f"{span([t['free']['phi2'] for f_, t in ea['subsets']['single-valued'].items() if f_ != 'c3_at_147'])}, between "
               f"the two, and the branch's band [{sv_eos['band']['phi_low']:.3f}, {sv_eos['band']['phi_high']:.3f}] holds "
               f"{'neither' if not (sv_eos['band']['phi_low'] <= reanalysis.PHI_MLP <= sv_eos['band']['phi_high'] or sv_eos['band']['phi_low'] <= reanalysis.PHI_BALLISTIC <= sv_eos['band']['phi_high']) else 'one of them'}. "
-              "Leaving one (r_p, w) group out does not change any of this: the shape of the curve decides, not one group. "
+              f"Leaving one (r_p, w) group out changes the preference in {sum(flips)} of the {len(flips)} fits: the shape "
+              "of the curve decides, not one group. "
               "c3 = 1: " + next(c["verdict"] for c in checks if c["id"] == "c3")
               + f" (c3 = {fa['c3']:.2f} ± {fa['c3_se']:.2f} with the runs near Z ≈ 4, {fs['c3']:.2f} ± {fs['c3_se']:.2f} "
               "without them).\n\n")
