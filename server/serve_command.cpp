@@ -43,6 +43,7 @@ http::HostPolicy host_policy(const ServeOptions& o) {
   http::HostPolicy p;
   for (const auto& h : o.allowed_hosts) p.names.push_back(http::ascii_lower(h));
   for (const auto& origin : o.allowed_origins) p.origins.push_back(http::ascii_lower(origin));
+  p.tls = !o.tls_cert.empty();
   return p;
 }
 

@@ -91,7 +91,7 @@ bool origin_allowed(std::string_view origin, std::string_view host_header, const
   if (o == "null") return false;
   if (listed(policy.origins, o)) return true;
   // Same origin: the page was served by this daemon under the very name and port it was asked by.
-  return o == "http://" + ascii_lower(trim(host_header));
+  return o == (policy.tls ? "https://" : "http://") + ascii_lower(trim(host_header));
 }
 
 std::optional<std::string_view> bearer_credentials(std::string_view a) {

@@ -18,6 +18,8 @@ struct HostPolicy {
   std::vector<std::string> names{"localhost"};
   // Origins ("http://host:port", lower case) allowed to write besides the daemon's own.
   std::vector<std::string> origins;
+  // The scheme the daemon serves (https under --tls-cert): its own origin is this scheme and the Host.
+  bool tls = false;
 };
 
 // "application/json; charset=utf-8" -> "application/json"; lower case, parameters dropped.

@@ -179,7 +179,11 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
 
   template <class Message>
   static bool import_target(const Message& m) {
-    return m.method() == bhttp::verb::post && m.target() == "/v1/import";
+    if (m.method() != bhttp::verb::post) return false;
+    Request r;
+    r.target = std::string(m.target());
+    to_origin_form(r);
+    return r.target == "/v1/import";
   }
   template <class Message>
   static std::size_t body_limit_of(const Message& m) {
@@ -193,20 +197,49 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   void on_header(beast::error_code ec, std::size_t) {
     if (ec) return on_read(ec, 0);
     const auto& m = parser_->get();
+    version_ = m.version();
+    // A coding we do not decode would leave its body on the wire to be read as the next request
+    // (smuggling): refused, and the connection closed (RFC 9112 6.1).
+    if (auto coding = m.find(bhttp::field::transfer_encoding); coding != m.end()) {
+      const std::string value = api::ascii_lower(std::string(coding->value()));
+      if (value != "chunked")
+        return send_problem(problem(501, "transfer-coding-not-implemented", "Transfer coding not implemented",
+                                    "Transfer-Encoding '" + std::string(coding->value()) +
+                                        "' is not supported: send the body with Content-Length or as chunked alone"));
+    }
+    if (auto bad = head_problem(m)) return send_problem(std::move(*bad));
     const std::size_t limit = body_limit_of(m);
     if (const auto declared = parser_->content_length(); declared && *declared > limit)
       return send_problem(payload_too_large(limit));
     if (import_target(m)) return admit_upload();
     parser_->body_limit(limit);
-    lowest().expires_after(lim::kReadTimeout);
-    bhttp::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&Session::on_read, shared_from_this()));
+    continue_then([self = shared_from_this()] {
+      self->lowest().expires_after(lim::kReadTimeout);
+      bhttp::async_read(self->stream_, self->buffer_, *self->parser_,
+                        beast::bind_front_handler(&Session::on_read, self));
+    });
+  }
+
+  // A client that sent `Expect: 100-continue` waits for the interim answer before its body
+  // (RFC 9110 10.1.1): sent once the request is admitted, never before a refusal.
+  template <class Next>
+  void continue_then(Next next) {
+    const auto& m = parser_->get();
+    auto expect = m.find(bhttp::field::expect);
+    if (expect == m.end() || api::ascii_lower(std::string(expect->value())) != "100-continue" || m.version() < 11)
+      return next();
+    static const std::string kContinue = "HTTP/1.1 100 Continue\r\n\r\n";
+    lowest().expires_after(lim::kWriteTimeout);
+    net::async_write(stream_, net::buffer(kContinue), [self = shared_from_this(), next](beast::error_code ec, std::size_t) {
+      if (ec) return self->close();
+      next();
+    });
   }
 
   // A bundle import may be far larger than any other body. The handler's checks of the headers
   // (Host, Origin, the token: a ledger read, so on the handler pool) come first; only a caller
   // they admit gets its body read, streamed to a file, never into memory.
   void admit_upload() {
-    if (auto bad = head_problem(parser_->get())) return send_problem(std::move(*bad));
     Request head = request_head(parser_->get());
     net::post(pool_, [self = shared_from_this(), head = std::move(head)]() {
       auto refusal = http::admit_upload(head, self->ctx_);
@@ -233,9 +266,11 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
       return send_problem(with_retry(problem(503, "storage-unavailable", "Storage unavailable",
                                              "the daemon cannot store the request body: " + ec.message())));
     }
-    lowest().expires_after(lim::kUploadReadTimeout);
-    bhttp::async_read(stream_, buffer_, *upload_parser_,
-                      beast::bind_front_handler(&Session::on_upload_read, shared_from_this()));
+    continue_then([self = shared_from_this()] {
+      self->lowest().expires_after(lim::kUploadReadTimeout);
+      bhttp::async_read(self->stream_, self->buffer_, *self->upload_parser_,
+                        beast::bind_front_handler(&Session::on_upload_read, self));
+    });
   }
 
   void on_upload_read(beast::error_code ec, std::size_t) {
@@ -252,7 +287,6 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     // A Content-Length over the largest limit fails as the header ends: the start line is read by then.
     if (read_failed(ec, body_limit_of(parser_->get()))) return;
     auto& msg = parser_->get();
-    if (auto bad = head_problem(msg)) return send_problem(std::move(*bad));
     Request req = request_head(msg);
     req.body = std::move(msg.body());
     // A read the response cache answers costs a lookup: answered here, on the I/O thread, with
@@ -296,16 +330,33 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     if (msg.target().size() > lim::kMaxTargetBytes)
       return problem(414, "uri-too-long", "URI too long",
                      "request targets are limited to " + std::to_string(lim::kMaxTargetBytes) + " bytes");
+    // Two credentials are two callers: which one acts would be the parser's choice.
+    if (msg.count(bhttp::field::authorization) > 1)
+      return problem(400, "bad-request", "Bad request", "a request may carry one Authorization header, not " +
+                                                            std::to_string(msg.count(bhttp::field::authorization)));
     return std::nullopt;
+  }
+
+  // RFC 9112 3.2.2: an absolute-form target ("http://host:port/path?q") is accepted; its authority
+  // replaces the Host header and the rest is the origin-form target the routes know.
+  static void to_origin_form(Request& req) {
+    const std::string lower = api::ascii_lower(req.target.substr(0, 8));
+    const std::size_t scheme = lower.rfind("http://", 0) == 0 ? 7 : lower.rfind("https://", 0) == 0 ? 8 : 0;
+    if (scheme == 0) return;
+    const std::size_t path = req.target.find_first_of("/?", scheme);
+    req.headers["host"] = req.target.substr(scheme, path == std::string::npos ? std::string::npos : path - scheme);
+    req.target = path == std::string::npos ? "/" : (req.target[path] == '?' ? "/" : "") + req.target.substr(path);
   }
 
   template <class Message>
   Request request_head(const Message& msg) {
     keep_alive_ = msg.keep_alive();
+    version_ = msg.version();
     Request req;
     req.method = std::string(msg.method_string());
     req.target = std::string(msg.target());
     for (const auto& f : msg) req.headers[api::ascii_lower(std::string(f.name_string()))] = std::string(f.value());
+    to_origin_form(req);
     head_ = req.method == "HEAD";
     return req;
   }
@@ -340,6 +391,9 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     m.set(bhttp::field::server, "adhpackd");
     m.set(bhttp::field::content_type, r.content_type);
     for (const auto& [k, v] : r.headers) m.set(k, v);
+    // An HTTP/1.0 client keeps the connection only when told so: answered in its own version,
+    // keep_alive() then writes "Connection: keep-alive".
+    if (version_ == 10) m.version(10);
     m.keep_alive(keep_alive_);
   }
 
@@ -493,6 +547,7 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   std::optional<bhttp::request_parser<bhttp::file_body>> upload_parser_;  // an import's body, to a file
   std::shared_ptr<UploadFile> upload_;
   bool keep_alive_ = false;
+  unsigned version_ = 11;  // the request's HTTP version (10 or 11)
   bool head_ = false;
   bool linger_ = false;
   std::size_t linger_budget_ = 0;

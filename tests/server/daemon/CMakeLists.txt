@@ -58,3 +58,11 @@ adh_add_gtest(server_import_test
   TIMEOUT 200)
 target_compile_definitions(server_import_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
 add_dependencies(server_import_test adhpackd)
+# HTTP/1.1 framing: transfer codings, HTTP/1.0 keep-alive, absolute-form, 100-continue, one Authorization.
+adh_add_gtest(server_protocol_test
+  SOURCES protocol_test.cpp
+  LIBS adh_test_support nlohmann_json::nlohmann_json Boost::headers
+  LABELS server
+  TIMEOUT 120)
+target_compile_definitions(server_protocol_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
+add_dependencies(server_protocol_test adhpackd)

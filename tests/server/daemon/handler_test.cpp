@@ -589,6 +589,10 @@ TEST(HandlerHardening, WritesFromAnotherOriginAreRefused) {
   EXPECT_EQ(h.call_bare("GET", "/v1/jobs", "", {{"origin", "http://evil.example"}}).status, 200);
   // Without Origin it is not a browser: curl, the CLI.
   EXPECT_EQ(h.call("POST", "/v1/jobs", collision().dump()).status, 202);
+  // Under --tls-cert the dashboard's own origin is https (it was refused with 403), and http is not.
+  h.ctx->hosts.tls = true;
+  EXPECT_EQ(post("https://localhost:8080"), 202);
+  EXPECT_EQ(post("http://localhost:8080"), 403);
 }
 
 TEST(HandlerHardening, BearerSchemeIsCaseInsensitive) {
