@@ -29,6 +29,9 @@ void register_serve(CLI::App& app, std::function<void(int)> done) {
   cmd->add_option("--worker-nice", opts->worker_nice,
                   "added to the worker threads' niceness, so simulations yield the CPU to requests (0: same priority)")
       ->check(CLI::Range(0, limits::kMaxWorkerNice))->capture_default_str();
+  cmd->add_option("--max-expected-wall-s", opts->max_expected_wall_s,
+                  "refuse a job whose dry-run estimate is above this many seconds of wall time (0: no limit)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_option("--io-threads", opts->io_threads, "HTTP I/O threads")->check(CLI::Range(1, 64))->capture_default_str();
   cmd->add_option("--token-file", opts->token_file, "file holding the bearer token write endpoints require")
       ->check(CLI::ExistingFile);

@@ -94,7 +94,7 @@ int run_serve(const ServeOptions& o) {
   if (o.executor == "slurm") {
     executor = std::make_unique<jobs::SlurmExecutor>(
         store, o.data / "snapshots", o.slurm, limits::kMaxQueuedJobs,
-        [](const nlohmann::json& spec, int threads) { return scene::dry_run(spec, threads); });
+        [](const nlohmann::json& spec, int threads) { return scene::dry_run(spec, threads, false); });
   } else {
     executor = std::make_unique<jobs::JobManager>(
         store, o.data / "snapshots", workers, limits::kMaxQueuedJobs,
@@ -122,6 +122,10 @@ int run_serve(const ServeOptions& o) {
                        .dry_run = [threads = o.executor == "slurm" ? o.slurm.cpus_per_job : 1](
                                       const nlohmann::json& spec) { return scene::dry_run(spec, threads); },
                        .hosts = host_policy(o)};
+  ctx.estimate = [threads = o.executor == "slurm" ? o.slurm.cpus_per_job : 1](const nlohmann::json& spec) {
+    return scene::dry_run(spec, threads, false);
+  };
+  ctx.max_expected_wall_s = o.max_expected_wall_s;
   const auto dashboard = dashboard_assets(o);
   if (dashboard) ctx.dashboard = &*dashboard;
   ctx.read_token_required = o.read_token_required;

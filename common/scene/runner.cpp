@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "api/job_spec.hpp"
 #include "scene/measurability.hpp"
@@ -67,10 +68,27 @@ bool Heartbeat::beat(std::uint64_t steps, double sim_time_s, double fraction, do
 
 double Heartbeat::wall_time_s() const { return now_s() - start_; }
 
+namespace {
+// An Ad whose nominal U0 is below the schema's 1 mm/s for velocity_m_s: refused as that would be,
+// with the largest Ad this material allows (a run at 1e-150 m/s was accepted and never ended).
+void check_nominal_speed(const json& spec, const SceneParams& p) {
+  if (p.scene != "deposition" || spec["deposition"].contains("velocity_m_s")) return;
+  const double u0 = deposition_velocity(spec, p);
+  if (u0 >= kMinImpactSpeed_m_s) return;
+  char msg[256];
+  std::snprintf(msg, sizeof msg,
+                "Ad = %.3g gives U0 = %.3g m/s for these spheres, below %.3g m/s; at most Ad = %.3g for this radius, "
+                "density and work of adhesion", spec["deposition"]["adhesion_number"].get<double>(), u0, kMinImpactSpeed_m_s,
+                adhesion_number(p, kMinImpactSpeed_m_s));
+  throw api::SpecError("/deposition/adhesion_number", msg);
+}
+}  // namespace
+
 Preflight preflight(const json& spec) {
   Preflight pre;
   try {
     pre.params = read_scene_params(spec);
+    check_nominal_speed(spec, pre.params);
     pre.impact_speed_m_s = impact_speed(spec, pre.params);  // does not depend on λ
     resolve_preset_reduction(pre.params, pre.impact_speed_m_s);
     pre.model = compose_model(pre.params);
@@ -87,7 +105,7 @@ Preflight preflight(const json& spec) {
   return pre;
 }
 
-json dry_run(const json& spec, int threads) {
+json dry_run(const json& spec, int threads, bool measure_regime) {
   const Preflight pre = preflight(spec);
   json out = {{"scene", pre.params.scene},
               {"time_step", time_step_json(pre.time_step)},
@@ -95,8 +113,16 @@ json dry_run(const json& spec, int threads) {
               {"warnings", pre.validity.warnings},
               {"threads", threads},
               {"estimate", estimate_json(estimate_cost(spec, pre, threads))}};
+  const json wall = out["estimate"].value("wall_time_s", json());
+  if (wall.is_number() && wall.get<double>() > kLongRunWarning_s) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "expected to take %.3g days of wall time on %d thread(s) (max %.3g days): check the spec "
+                  "before queueing it", wall.get<double>() / 86400.0, threads,
+                  out["estimate"].value("max_wall_time_s", wall.get<double>()) / 86400.0);
+    out["warnings"].push_back(buf);
+  }
   if (pre.params.scene == "deposition") {
-    out["contact_regime"] = regime_json(contact_regime(spec, pre, true));
+    out["contact_regime"] = regime_json(contact_regime(spec, pre, measure_regime));
     out["analysis_predicted"] = predicted_measurability_json(spec["particles"]["count"].get<std::size_t>(),
                                                              spec["deposition"]["box_side_radii"].get<double>(),
                                                              preset_error_bound(pre.params.fidelity.preset));

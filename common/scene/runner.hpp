@@ -40,6 +40,12 @@ RunOutcome run_job(const nlohmann::json& spec, const RunControl& control);
 // Everything known before running, for `adhpackd run --estimate` and POST /v1/jobs?dry_run=true:
 // the time step and what limits it, the derived model, the validity warnings and the cost estimate.
 // Throws adh::api::SpecError when the spec cannot run (the same refusals run_job reports).
-nlohmann::json dry_run(const nlohmann::json& spec, int threads);
+// With `measure_regime` false the contact regime's sticking speed is not measured (a bisection on
+// the collision scene, up to a second): what the queue forecast and the daemon's wall-time limit
+// use, for which only the estimate counts.
+nlohmann::json dry_run(const nlohmann::json& spec, int threads, bool measure_regime = true);
+
+// An estimate above this gets a warning in the dry run's warnings: a run of days is a decision.
+inline constexpr double kLongRunWarning_s = 86400.0;
 
 }  // namespace adh::scene

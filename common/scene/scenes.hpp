@@ -45,6 +45,8 @@ namespace adh::scene {
 // U0 of a deposition (given, or solved from Ad = w / (2 ρ U0² r_p)) and the largest speed a
 // sphere reaches on landing, gravity included; deposition.cpp.
 double deposition_velocity(const nlohmann::json& spec, const SceneParams& p);
+// The slowest nominal impact a deposition may ask for, the schema's minimum of velocity_m_s.
+inline constexpr double kMinImpactSpeed_m_s = 1e-3;
 // Ad = w / (2 ρ U² r_p) at speed U, docs/physics.md (1), with the material as given (not reduced).
 double adhesion_number(const SceneParams& p, double speed_m_s);
 double deposition_impact_speed(const nlohmann::json& spec, const SceneParams& p);

@@ -59,6 +59,12 @@ inline constexpr int kMaxWorkers = 256;
 // request's thread then takes a core from a simulation at once instead of sharing it, and a
 // simulation alone on a core runs as fast as before (docs/performance.md, the read path).
 inline constexpr int kDefaultWorkerNice = 10;
+// A job expected to run longer than this is refused at submission unless the admin raises it
+// (--max-expected-wall-s, 0 for none): 30 days, a month of one worker.
+inline constexpr double kDefaultMaxExpectedWall_s = 30.0 * 86400.0;
+// The queue forecast counts no job longer than this, and says no start or finish later than it
+// from now (a spec expected to take 1e299 s forecast the year -219 246 529): 100 years.
+inline constexpr double kForecastHorizon_s = 100.0 * 365.25 * 86400.0;
 inline constexpr int kMaxWorkerNice = 19;                       // Linux's lowest priority
 inline constexpr int kMaxAttempts = 3;                          // a job that was running at this many crashes fails
 // While the ledger cannot be written (disk full), workers hold their jobs and retry this often.

@@ -88,6 +88,7 @@ void apply_config_file(const std::filesystem::path& path, ServeOptions& o, const
     if (wanted("data")) o.data = j["data"].get<std::string>();
     if (wanted("workers")) o.workers = j["workers"].get<int>();
     if (wanted("worker_nice")) o.worker_nice = j["worker_nice"].get<int>();
+    if (wanted("max_expected_wall_s")) o.max_expected_wall_s = j["max_expected_wall_s"].get<double>();
     if (wanted("io_threads")) o.io_threads = j["io_threads"].get<int>();
     if (wanted("token_file")) o.token_file = j["token_file"].get<std::string>();
     if (wanted("drain_timeout_s")) o.drain_timeout_s = j["drain_timeout_s"].get<int>();

@@ -33,6 +33,8 @@ struct ServeOptions {
   std::filesystem::path data = "./adhpack-data";  // holds adhpack.sqlite and snapshots/
   int workers = 0;                         // 0: one per hardware thread
   int worker_nice = limits::kDefaultWorkerNice;  // added to the worker threads' niceness (0 to 19)
+  // A job whose dry-run estimate is above this many seconds of wall time is refused (0: no limit).
+  double max_expected_wall_s = limits::kDefaultMaxExpectedWall_s;
   int io_threads = 2;                      // HTTP threads; they never run simulations
   std::filesystem::path token_file;        // empty: write endpoints are open
   int drain_timeout_s = 20;                // on SIGTERM, wait this long for running jobs
@@ -80,7 +82,7 @@ inline constexpr const char* kConfigKeys[] = {"listen",          "data",        
                                               "token_file",      "drain_timeout_s", "log_level",     "allowed_hosts",
                                               "allowed_origins", "read_token_required", "tls_cert",  "tls_key",
                                               "executor",        "dashboard_dir", "max_connections",
-                                              "max_connections_per_client", "worker_nice"};
+                                              "max_connections_per_client", "worker_nice", "max_expected_wall_s"};
 
 // Applies the keys of a JSON config file (kConfigKeys) to `opts`, except those named in `given`
 // (",key,key,": set on the command line). Unknown keys are an error.

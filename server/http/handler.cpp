@@ -96,9 +96,9 @@ double estimated_wall_s(AppContext& ctx, const store::JobRow& j) {
     if (auto it = ctx.estimate_cache.wall_s.find(j.id); it != ctx.estimate_cache.wall_s.end()) return it->second;
   }
   double wall = 0;
-  if (ctx.dry_run) {
+  if (const auto& estimate = ctx.estimate ? ctx.estimate : ctx.dry_run) {
     try {
-      const json e = ctx.dry_run(j.spec).value("estimate", json::object());
+      const json e = estimate(j.spec).value("estimate", json::object());
       if (e.contains("wall_time_s") && e["wall_time_s"].is_number()) wall = e["wall_time_s"].get<double>();
     } catch (const std::exception&) {
     }
@@ -405,6 +405,30 @@ Response dry_run_job(const json& spec, AppContext& ctx) {
   }
 }
 
+// The admin's limit on a job's expected wall time (--max-expected-wall-s): a spec whose dry-run
+// estimate is above it is refused before it is queued, with the estimate and the limit.
+std::optional<Response> over_wall_limit(const json& spec, AppContext& ctx, const std::string& where) {
+  const auto& estimate = ctx.estimate ? ctx.estimate : ctx.dry_run;
+  if (ctx.max_expected_wall_s <= 0 || !estimate) return std::nullopt;
+  double wall = 0;
+  try {
+    const json e = estimate(spec).value("estimate", json::object());
+    if (!e.contains("wall_time_s") || !e["wall_time_s"].is_number()) return std::nullopt;
+    wall = e["wall_time_s"].get<double>();
+  } catch (const std::exception&) {
+    return std::nullopt;  // the preflight of submission already refused what cannot run
+  }
+  if (wall <= ctx.max_expected_wall_s) return std::nullopt;
+  char detail[320];
+  std::snprintf(detail, sizeof detail,
+                "%sthe run is expected to take %.3g s (%.3g days) of wall time, above this daemon's limit "
+                "max_expected_wall_s = %.3g s; shrink the spec (particles.count, fidelity.preset) or ask the admin",
+                where.c_str(), wall, wall / 86400.0, ctx.max_expected_wall_s);
+  Response r = problem(422, "expected-wall-time-over-limit", "Expected wall time over the limit", detail,
+                       {{where.empty() ? "" : where.substr(0, where.find(':')), "expected wall time over max_expected_wall_s"}});
+  return r;
+}
+
 Response submit_job(const Request& req, const Target& t, AppContext& ctx, const auth::Identity& who) {
   WriteQuery q;
   if (auto bad = read_write_query(t, q, true)) return *bad;
@@ -418,6 +442,7 @@ Response submit_job(const Request& req, const Target& t, AppContext& ctx, const 
     return invalid_spec(e);
   }
   if (q.dry_run) return dry_run_job(spec, ctx);
+  if (auto refused = over_wall_limit(spec, ctx, "")) return *refused;
   if (!ctx.jobs.has_room(1)) return queue_full();
   auto [sweep, results] = ctx.store.submit({new_job(ctx, spec, label_of(body.doc), who.name)}, force);
   const auto& r = results.front();
@@ -489,6 +514,9 @@ Response submit_sweep(const Request& req, const Target& t, AppContext& ctx, cons
   jobs.reserve(expansion.specs.size());
   // Every job of a sweep carries the sweep's label, else its base spec's.
   const auto label = label_of(body.doc) ? label_of(body.doc) : label_of(body.doc.value("base", json::object()));
+  for (std::size_t k = 0; k < expansion.specs.size(); ++k)
+    if (auto refused = over_wall_limit(expansion.specs[k], ctx, "/points/" + std::to_string(k) + ": "))
+      return *refused;  // nothing of the sweep is queued
   for (const auto& spec : expansion.specs) jobs.push_back(new_job(ctx, spec, label, who.name));
   if (!ctx.jobs.has_room(jobs.size())) return queue_full();
   auto [sweep_id, results] = ctx.store.submit(jobs, force, &body.doc);

@@ -63,6 +63,11 @@ struct AppContext {
   // folder of the data directory's, beside snapshots/ (empty: derived from the snapshot directory).
   std::atomic<int> uploads{0};
   std::filesystem::path upload_dir{};
+  // The dry run without the contact regime's measurement (cheap): the queue forecast and the
+  // wall-time limit use it; empty: they use dry_run.
+  std::function<nlohmann::json(const nlohmann::json&)> estimate{};
+  // A job whose estimated wall time is above this is refused (422 naming the estimate); 0: no limit.
+  double max_expected_wall_s = 0;
 };
 
 Response handle(const Request& req, AppContext& ctx);

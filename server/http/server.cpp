@@ -391,10 +391,10 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     m.set(bhttp::field::server, "adhpackd");
     m.set(bhttp::field::content_type, r.content_type);
     for (const auto& [k, v] : r.headers) m.set(k, v);
-    // An HTTP/1.0 client keeps the connection only when told so: answered in its own version,
-    // keep_alive() then writes "Connection: keep-alive".
-    if (version_ == 10) m.version(10);
     m.keep_alive(keep_alive_);
+    // An HTTP/1.0 client keeps the connection only when told so (the answer stays HTTP/1.1, the
+    // highest version below the request's major, RFC 9110 6.2).
+    if (version_ == 10 && keep_alive_) m.set(bhttp::field::connection, "keep-alive");
   }
 
   void send(Response r) {

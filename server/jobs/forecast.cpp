@@ -1,6 +1,9 @@
 #include "server/jobs/forecast.hpp"
 
+#include "server/config/limits.hpp"
+
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <queue>
 
@@ -11,14 +14,17 @@ std::vector<Expected> forecast_queue(int workers, const std::vector<double>& run
   // The time each worker comes free, soonest on top. More running jobs than workers (a Slurm
   // limit lowered under running jobs) each still hold their slot until they end.
   std::priority_queue<double, std::vector<double>, std::greater<>> free_at;
-  for (double r : running_remaining_s) free_at.push(std::max(0.0, r));
+  // Every duration within [0, horizon] (a NaN or an absurd estimate at the horizon), and no time
+  // past it: a forecast saturates instead of overflowing.
+  auto bounded = [](double t) { return std::isfinite(t) ? std::clamp(t, 0.0, server::limits::kForecastHorizon_s) : server::limits::kForecastHorizon_s; };
+  for (double r : running_remaining_s) free_at.push(bounded(r));
   for (int k = static_cast<int>(free_at.size()); k < std::max(1, workers); ++k) free_at.push(0.0);
   std::vector<Expected> out;
   out.reserve(queued_wall_s.size());
   for (double wall : queued_wall_s) {
     const double start = free_at.top();
     free_at.pop();
-    const double finish = start + std::max(0.0, wall);
+    const double finish = bounded(start + bounded(wall));
     free_at.push(finish);
     out.push_back({start, finish});
   }

@@ -2,6 +2,10 @@
 // workers. Every figure here is exact arithmetic on the inputs.
 #include "server/jobs/forecast.hpp"
 
+#include "server/config/limits.hpp"
+
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 using adh::jobs::forecast_queue;
@@ -48,4 +52,20 @@ TEST(Forecast, RemainingTimeIsTheLiveEtaElseTheEstimateLessTheTimeRun) {
   EXPECT_EQ(remaining_wall_s(std::nullopt, 100, 10), 90);
   EXPECT_EQ(remaining_wall_s(std::nullopt, 100, 150), 0);
   EXPECT_EQ(remaining_wall_s(-1.0, 100, 10), 0);
+}
+
+// An estimate of 1e299 s (a spec the schema let through) or NaN: the forecast saturates at the
+// horizon instead of overflowing into the year -219 246 529, and the jobs behind it start there.
+TEST(Forecast, AbsurdEstimatesSaturateAtTheHorizon) {
+  const double horizon = adh::server::limits::kForecastHorizon_s;
+  const auto f = forecast_queue(1, {1e300}, {1e299, std::nan(""), 10});
+  ASSERT_EQ(f.size(), 3u);
+  for (const auto& e : f) {
+    EXPECT_LE(e.start_in_s, horizon);
+    EXPECT_LE(e.finish_in_s, horizon);
+    EXPECT_GE(e.start_in_s, 0.0);
+  }
+  EXPECT_DOUBLE_EQ(f[2].start_in_s, horizon);
+  const auto normal = forecast_queue(1, {30}, {10});
+  EXPECT_DOUBLE_EQ(normal[0].finish_in_s, 40.0);  // an ordinary queue is unchanged
 }

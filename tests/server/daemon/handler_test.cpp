@@ -200,6 +200,29 @@ TEST(Handler, SubmitDedupForceAndFetch) {
   EXPECT_EQ(json::parse(g.body)["spec_hash"], ja["spec_hash"]);
 }
 
+// The admin's limit on expected wall time (--max-expected-wall-s): a spec above it is refused with
+// 422 naming the estimate and the limit; a sweep with one point above it queues nothing; a dry run
+// of it still answers (with its long-run warning when it is over a day).
+TEST(Handler, ExpectedWallTimeOverTheAdminLimitIsRefused) {
+  Harness h;
+  h.ctx->max_expected_wall_s = 60;
+  const json big = {{"scene", "deposition"}, {"particles", {{"count", 200000}}}, {"fidelity", {{"preset", "reference"}}},
+                    {"deposition", {{"adhesion_number", 10}}}};
+  auto r = h.call("POST", "/v1/jobs", big.dump());
+  EXPECT_EQ(r.status, 422) << r.body;
+  EXPECT_NE(r.body.find("expected-wall-time-over-limit"), std::string::npos) << r.body;
+  EXPECT_NE(r.body.find("max_expected_wall_s = 60"), std::string::npos) << r.body;
+  EXPECT_EQ(h.call("POST", "/v1/jobs", collision().dump()).status, 202);  // a fast job passes
+  const json sweep = {{"base", {{"scene", "deposition"}, {"particles", {{"count", 200000}}}}},
+                      {"axes", {{"adhesion_number", {1, 10}}}}};
+  auto s = h.call("POST", "/v1/sweeps", sweep.dump());
+  EXPECT_EQ(s.status, 422) << s.body;
+  EXPECT_NE(s.body.find("/points/0"), std::string::npos) << s.body;
+  auto d = h.call("POST", "/v1/jobs?dry_run=true", big.dump());
+  ASSERT_EQ(d.status, 200) << d.body;
+  EXPECT_NE(d.body.find("expected to take"), std::string::npos) << "the dry run warns of a run of days";
+}
+
 TEST(Handler, ListPagesWithCursor) {
   Harness h;
   for (int seed = 1; seed <= 5; ++seed) {

@@ -2,7 +2,8 @@
 // - a Transfer-Encoding other than chunked (gzip, identity, xchunked) was read as an empty body and
 //   the connection kept, so the body ran as the next request (smuggling): 501 and the connection
 //   closed, the body never answered;
-// - an HTTP/1.0 keep-alive request is answered with "Connection: keep-alive" in HTTP/1.0;
+// - an HTTP/1.0 keep-alive request is answered with "Connection: keep-alive" (it had none, so the
+//   client closed);
 // - the absolute-form target (GET http://host/path) is accepted, as RFC 9112 3.2.2 says;
 // - Expect: 100-continue gets its 100 before the body, and a refusal without one;
 // - two Authorization headers are refused (the last one used to win).
@@ -45,12 +46,12 @@ TEST_F(ProtocolTest, AnUnsupportedTransferCodingIsRefusedAndTheConnectionClosed)
 
 TEST_F(ProtocolTest, Http10KeepAliveAbsoluteFormExpectContinueAndOneAuthorization) {
   auto& d = start_on(dir_ / "data", 1);
-  // HTTP/1.0 with keep-alive: told so, in its own version; two requests on one connection.
+  // HTTP/1.0 with keep-alive: told so (in HTTP/1.1, RFC 9110 6.2); two requests on one connection.
   const std::string ka = raw_request(d.port(), "GET /healthz HTTP/1.0\r\nConnection: keep-alive\r\n\r\n"
                                                "GET /healthz HTTP/1.0\r\n\r\n");
-  EXPECT_EQ(ka.rfind("HTTP/1.0 200", 0), 0u) << ka.substr(0, 300);
+  EXPECT_EQ(ka.rfind("HTTP/1.1 200", 0), 0u) << ka.substr(0, 300);
   EXPECT_NE(ka.find("Connection: keep-alive"), std::string::npos) << ka.substr(0, 300);
-  EXPECT_EQ(count_of(ka, "HTTP/1.0 200"), 2u) << ka;
+  EXPECT_EQ(count_of(ka, "HTTP/1.1 200"), 2u) << ka;
 
   // The absolute form names the path after its authority, which stands for Host.
   const std::string absolute = raw_request(d.port(), "GET http://127.0.0.1:" + std::to_string(d.port()) +

@@ -65,6 +65,28 @@ TEST(JobSpec, OutOfRangeNamesTheFieldAndTheRange) {
   EXPECT_TRUE(names(errors, "/particles/radius_um", "1000")) << errors.size();
 }
 
+// 1e-300 where a positive number is asked for was accepted and estimated at 1e291-1e299 s (one such
+// collision ran 178 M steps holding its worker): each field has a physical lower bound, named with it.
+TEST(JobSpec, AbsurdlySmallPositiveValuesAreRefusedWithTheirLowerBound) {
+  const json deposition = {{"scene", "deposition"}, {"deposition", {{"adhesion_number", 10}}}};
+  struct Case { json raw; const char* pointer; const char* bound; };
+  const Case cases[] = {
+      {{{"scene", "collision"}, {"collision", {{"velocity_m_s", 1e-300}}}}, "/collision/velocity_m_s", "0.001"},
+      {{{"scene", "deposition"}, {"deposition", {{"velocity_m_s", 1e-300}}}}, "/deposition/velocity_m_s", "0.001"},
+      {{{"scene", "deposition"}, {"deposition", {{"adhesion_number", 10}, {"arrival_rate_per_s", 1e-300}}}},
+       "/deposition/arrival_rate_per_s", "1"},
+      {{{"scene", "collision"}, {"collision", {{"velocity_m_s", 1}}}, {"fidelity", {{"time_step_s", 1e-300}}}},
+       "/fidelity/time_step_s", "1e-13"},
+      {{{"scene", "collision"}, {"collision", {{"velocity_m_s", 1}}}, {"fidelity", {{"time_step_factor", 1e-300}}}},
+       "/fidelity/time_step_factor", "0.01"},
+      {{{"scene", "deposition"}, {"deposition", {{"adhesion_number", 10}}},
+        {"fidelity", {{"adaptive_time_step", true}, {"adaptive_crossing_fraction", 1e-300}}}},
+       "/fidelity/adaptive_crossing_fraction", "0.001"},
+  };
+  for (const auto& c : cases) EXPECT_TRUE(names(errors_of(c.raw), c.pointer, c.bound)) << c.raw.dump();
+  EXPECT_TRUE(errors_of(deposition).empty());
+}
+
 TEST(JobSpec, UnknownFieldIsPointedAt) {
   const auto errors = errors_of({{"scene", "collision"}, {"collision", {{"velocity_m_s", 1}}}, {"material", {{"bogus", 1}}}});
   EXPECT_TRUE(names(errors, "/material/bogus", "unknown field"));

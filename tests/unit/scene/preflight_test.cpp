@@ -130,5 +130,21 @@ TEST(Preflight, AnExplicitStepAboveTheDashpotTimeIsRefused) {
   }
 }
 
+// An Ad whose nominal U0 is below the 1 mm/s that velocity_m_s must reach: refused at the field,
+// with the largest Ad this material allows (1000 um, w 1 mJ/m^2: Ad 1e6 gives 1.4e-5 m/s, at most Ad 200).
+TEST(Preflight, AnAdWhoseSpeedIsBelowAMillimetrePerSecondIsRefused) {
+  const json spec = normalize_job_spec({{"scene", "deposition"},
+                                        {"particles", {{"radius_um", 1000}}},
+                                        {"material", {{"work_of_adhesion_mJ_m2", 1}}},
+                                        {"deposition", {{"adhesion_number", 1e6}}}});
+  try {
+    preflight(spec);
+    FAIL() << "expected a refusal";
+  } catch (const SpecError& e) {
+    EXPECT_EQ(e.errors().front().pointer, "/deposition/adhesion_number");
+    EXPECT_NE(e.errors().front().message.find("at most Ad = 200"), std::string::npos) << e.errors().front().message;
+  }
+}
+
 }  // namespace
 }  // namespace adh::scene
