@@ -89,6 +89,13 @@ int run_serve(const ServeOptions& o) {
   }
   const int workers = o.workers > 0 ? o.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 
+  // A damaged ledger is refused before it serves anything (it started ready and answered 500s).
+  if (const std::string check = store::Store::quick_check(o.data / "adhpack.sqlite"); check != "ok") {
+    spdlog::error("the ledger {} is damaged (SQLite quick_check: {}); nothing was served. Restore the latest backup "
+                  "with `adhpackd restore BACKUP --data {}` (docs/lab-admin.md), then start the daemon again",
+                  (o.data / "adhpack.sqlite").string(), check.substr(0, 400), o.data.string());
+    return 2;
+  }
   store::Store store(o.data / "adhpack.sqlite");
   std::unique_ptr<jobs::Executor> executor;
   if (o.executor == "slurm") {

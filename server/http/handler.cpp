@@ -1272,6 +1272,7 @@ Response handle(const Request& req, AppContext& ctx) {
   } catch (const store::DbError& e) {
     spdlog::error("{} {}: {}", req.method, req.target, e.what());
     r = e.storage_unavailable() ? storage_problem(e)
+        : e.damaged()           ? problem(500, "ledger-damaged", "Ledger damaged", e.what())
                                 : problem(500, "internal", "Internal error", "the request could not be completed; see the daemon log");
   } catch (const std::exception& e) {
     spdlog::error("{} {}: {}", req.method, req.target, e.what());

@@ -41,6 +41,12 @@ void append_item(std::string& out, const store::ResultRow& r) {
   member(out, "phi", opt(r.index.phi));
   member(out, "radius_um", opt(r.index.radius_um));
   out += "\"result\":";
+  // Stored text is spliced only once it parses: a ledger damaged on disk answered 200 with
+  // invalid JSON. (accept() is nlohmann's iterative parser without a document.)
+  if (!nlohmann::json::accept(r.summary_text))
+    throw store::DbError("the stored result of job " + std::to_string(r.job_id) +
+                             " is not valid JSON: the ledger is damaged; restore the latest backup (adhpackd restore)",
+                         store::DbError::kDamagedText);
   out += r.summary_text;
   out += ',';
   member(out, "scene", r.scene);

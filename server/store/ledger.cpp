@@ -141,11 +141,22 @@ constexpr const char* kJobColumns =
     "id, state, spec, spec_hash, seed, code_version, scene, sweep_id, attempts, created_at, "
     "started_at, finished_at, error, EXISTS(SELECT 1 FROM results r WHERE r.job_id = jobs.id), label, origin, submitter";
 
+// Stored JSON text as a document; text that no longer parses is a damaged ledger, said as such.
+nlohmann::json stored_json(const std::string& text, const char* what, std::int64_t id) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error&) {
+    throw DbError(std::string("the stored ") + what + " of job " + std::to_string(id) +
+                      " is not valid JSON: the ledger is damaged; restore the latest backup (adhpackd restore)",
+                  DbError::kDamagedText);
+  }
+}
+
 JobRow read_job(const Statement& s) {
   JobRow j;
   j.id = s.get_int(0);
   j.state = s.get_text(1);
-  j.spec = nlohmann::json::parse(s.get_text(2));
+  j.spec = stored_json(s.get_text(2), "spec", j.id);
   j.spec_hash = s.get_text(3);
   j.seed = s.get_int(4);
   j.code_version = s.get_text(5);
@@ -158,7 +169,7 @@ JobRow read_job(const Statement& s) {
   j.error = s.get_opt_text(12);
   j.has_result = s.get_int(13) != 0;
   j.label = s.get_opt_text(14);
-  if (auto o = s.get_opt_text(15)) j.origin = nlohmann::json::parse(*o);
+  if (auto o = s.get_opt_text(15)) j.origin = stored_json(*o, "origin", j.id);
   j.submitter = s.get_text(16);
   return j;
 }
@@ -187,10 +198,10 @@ ResultRow read_result(const Statement& s, bool full, bool parse_summary = true) 
   r.finished_at = s.get_double(9);
   r.submitter = s.get_text(10);
   if (full) {
-    r.result = nlohmann::json::parse(s.get_text(11));
+    r.result = stored_json(s.get_text(11), "result", r.job_id);
   } else {
     r.summary_text = s.get_text(11);
-    if (parse_summary) r.summary = nlohmann::json::parse(r.summary_text);
+    if (parse_summary) r.summary = stored_json(r.summary_text, "result summary", r.job_id);
   }
   r.label = s.get_opt_text(12);
   r.stored_seq = s.get_int(13);
@@ -738,6 +749,19 @@ std::vector<SweepSummary> Store::sweeps(const SweepFilter& f) {
     }
     return out;
   });
+}
+
+std::string Store::quick_check(const std::filesystem::path& db_path) {
+  if (!std::filesystem::exists(db_path)) return "ok";
+  try {
+    Connection c(db_path.string(), Connection::Mode::read_only);
+    Statement s(c, "PRAGMA quick_check");
+    std::string out;
+    while (s.step()) out += (out.empty() ? "" : "; ") + s.get_text(0);
+    return out;
+  } catch (const std::exception& e) {
+    return e.what();
+  }
 }
 
 std::string Store::integrity_check() {

@@ -257,6 +257,9 @@ class Store {
   // it has read a state that is still current (what the handler's response cache keys on).
   std::uint64_t results_generation() const { return results_generation_.load(std::memory_order_acquire); }
   std::string integrity_check();
+  // PRAGMA quick_check of a ledger file before a Store opens it: "ok", or what SQLite found (a
+  // file that is no database, a damaged page). Never throws; a missing file is "ok" (a new ledger).
+  static std::string quick_check(const std::filesystem::path& db_path);
 
   // ---- named tokens (server/store/tokens.cpp) ----
   // Stores a new token for `name` and logs it; false if `name` already has a live token (a

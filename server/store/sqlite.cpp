@@ -14,6 +14,8 @@ namespace {
 }  // namespace
 
 bool DbError::disk_full() const noexcept { return (code_ & 0xff) == SQLITE_FULL; }
+bool DbError::damaged() const noexcept { return (code_ & 0xff) == SQLITE_CORRUPT || (code_ & 0xff) == SQLITE_NOTADB; }
+static_assert(DbError::kDamagedText == SQLITE_CORRUPT);
 bool DbError::storage_unavailable() const noexcept {
   const int primary = code_ & 0xff;
   return primary == SQLITE_FULL || primary == SQLITE_IOERR || primary == SQLITE_READONLY || primary == SQLITE_CANTOPEN;

@@ -20,6 +20,9 @@ class DbError : public std::runtime_error {
   // cannot open): the store is not broken by the request, it cannot take any write for now.
   bool storage_unavailable() const noexcept;
   bool disk_full() const noexcept;
+  // The file is damaged (SQLITE_CORRUPT, SQLITE_NOTADB), or a stored JSON text no longer parses.
+  bool damaged() const noexcept;
+  static constexpr int kDamagedText = 11;  // SQLITE_CORRUPT, for text that fails to parse
 
  private:
   int code_;

@@ -66,3 +66,11 @@ adh_add_gtest(server_protocol_test
   TIMEOUT 120)
 target_compile_definitions(server_protocol_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
 add_dependencies(server_protocol_test adhpackd)
+# A ledger damaged on disk: refused at start, or a named problem where stored text no longer parses.
+adh_add_gtest(server_corruption_test
+  SOURCES corruption_test.cpp
+  LIBS adh_test_support nlohmann_json::nlohmann_json Boost::headers
+  LABELS server
+  TIMEOUT 120)
+target_compile_definitions(server_corruption_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
+add_dependencies(server_corruption_test adhpackd)
