@@ -1,6 +1,12 @@
 #include "server/import.hpp"
 
 #include "api/job_spec.hpp"
+#include "snapshot/snapshot.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <fstream>
 
 namespace adh::server {
 using nlohmann::json;
@@ -10,6 +16,39 @@ json ImportSummary::to_json() const {
 }
 
 namespace {
+// A snapshot from a bundle is read whole before it is stored: a readable H5MD file of the record's
+// own spheres (its spec's particle count), every dataset holding the bytes it declares. A 9 KB file
+// declaring 30 M spheres made /packing answer 510 MB; 33 of 40 fuzzed files answered 500 there.
+void check_snapshot(const std::string& bytes, const json& spec, const std::filesystem::path& scratch_dir,
+                    const std::string& where) {
+  static std::atomic<std::uint64_t> serial{0};
+  const auto path = scratch_dir / (".import-check-" + std::to_string(::getpid()) + "-" + std::to_string(++serial) + ".h5");
+  struct Remove {
+    std::filesystem::path p;
+    ~Remove() {
+      std::error_code ec;
+      std::filesystem::remove(p, ec);
+    }
+  } remove{path};
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (!out.flush()) throw std::runtime_error("cannot write " + path.string() + " to check an imported snapshot");
+  }
+  snapshot::Snapshot snap;
+  try {
+    snap = snapshot::read_h5md(path.string());
+  } catch (const std::runtime_error& e) {
+    std::string why = e.what();
+    if (const auto at = why.find("': "); at != std::string::npos) why = why.substr(at + 3);  // not our scratch path
+    throw bundle::BundleError(where + "its snapshot is not a readable H5MD snapshot: " + why);
+  }
+  const json* count = spec.contains("particles") ? &spec["particles"]["count"] : nullptr;
+  if (!count || !count->is_number_unsigned() || snap.position_m.size() != count->get<std::size_t>())
+    throw bundle::BundleError(where + "its snapshot holds " + std::to_string(snap.position_m.size()) +
+                              " spheres, not the spec's particles.count " + (count ? count->dump() : std::string("(none)")));
+}
+
 store::ImportedRun imported_run(const bundle::Bundle& b, const json& r, std::size_t index) {
   const std::string where = "record " + std::to_string(index + 1) + ": ";
   store::ImportedRun run;
@@ -46,7 +85,11 @@ store::ImportedRun imported_run(const bundle::Bundle& b, const json& r, std::siz
 ImportSummary import_bundle(store::Store& store, const bundle::Bundle& b, const std::filesystem::path& snapshot_dir) {
   std::vector<store::ImportedRun> runs;
   runs.reserve(b.records.size());
-  for (std::size_t i = 0; i < b.records.size(); ++i) runs.push_back(imported_run(b, b.records[i], i));
+  for (std::size_t i = 0; i < b.records.size(); ++i) {
+    runs.push_back(imported_run(b, b.records[i], i));
+    if (runs.back().snapshot)
+      check_snapshot(*runs.back().snapshot, runs.back().job.spec, snapshot_dir, "record " + std::to_string(i + 1) + ": ");
+  }
   const auto outcomes = store.import_runs(runs, snapshot_dir);
   ImportSummary s;
   s.records = runs.size();

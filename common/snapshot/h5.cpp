@@ -226,11 +226,27 @@ std::vector<std::string> attr_strings(hid_t object, const char* name) {
   return read_strings(type.get(), n, name, [&](hid_t mem, void* buf) { return H5Aread(a.get(), mem, buf); });
 }
 
+// A file from outside may declare a dataset of any size: the bytes it stores for it must hold what
+// it declares (the writer stores every dataset whole, uncompressed) and no dataset holds more than
+// kMaxElements, before anything is allocated. A 9 KB file declaring 30 M spheres was read as 510 MB.
+void check_declared_size(hid_t ds, const char* name, hsize_t elements) {
+  if (elements > kMaxElements)
+    throw std::runtime_error(std::string(name) + " declares " + std::to_string(elements) + " elements, more than the " +
+                             std::to_string(kMaxElements) + " a snapshot may hold");
+  const Handle type(H5Dget_type(ds), H5Tclose, "reading a dataset type");
+  const hsize_t wanted = elements * H5Tget_size(type.get());
+  const hsize_t stored = H5Dget_storage_size(ds);
+  if (stored < wanted)
+    throw std::runtime_error(std::string(name) + " declares " + std::to_string(elements) + " elements (" +
+                             std::to_string(wanted) + " bytes) but the file stores " + std::to_string(stored) + " bytes of it");
+}
+
 template <class T>
 std::vector<T> read_numbers(hid_t parent, const char* name, hid_t mem_type, std::vector<hsize_t>& dims) {
   const Handle ds = open_dataset(parent, name);
   const Handle space(H5Dget_space(ds.get()), H5Sclose, "reading a dataspace");
   dims = space_dims(space.get());
+  check_declared_size(ds.get(), name, element_count(dims));
   std::vector<T> out(element_count(dims));
   if (!out.empty())
     check(H5Dread(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), std::string("reading ") + name);

@@ -46,6 +46,10 @@ class QuietErrors {
 [[noreturn]] void fail(const std::string& what);  // appends HDF5's error stack text
 void check(herr_t status, const std::string& what);
 
+// The most numbers one dataset of a snapshot may hold: the velocities of the job schema's largest
+// bed (200 000 spheres x 3), with room for a contact list of 12 per sphere.
+inline constexpr hsize_t kMaxElements = 200000ull * 24;
+
 Handle create_group(hid_t parent, const char* name);
 Handle open_group(hid_t parent, const char* name);
 Handle open_dataset(hid_t parent, const char* name);

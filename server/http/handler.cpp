@@ -761,7 +761,13 @@ Response get_packing(std::int64_t id, AppContext& ctx) {
     slab = MeasurementSlab{res["slab_z_min_m"].get<double>(), res["slab_z_max_m"].get<double>()};
   Response resp;
   resp.content_type = kPackingMediaType;
-  resp.body = encode_packing(snapshot::read_h5md(path.string()), slab);
+  try {
+    resp.body = encode_packing(snapshot::read_h5md(path.string()), slab);
+  } catch (const std::runtime_error& e) {  // a stored file damaged since (imports are checked whole)
+    spdlog::error("GET /v1/results/{}/packing: {}", id, e.what());
+    return problem(500, "snapshot-damaged", "Snapshot damaged",
+                   "the stored snapshot of job " + std::to_string(id) + " cannot be read: " + e.what());
+  }
   return resp;
 }
 
@@ -782,6 +788,13 @@ Response get_voronoi(std::int64_t id, const Target& t, AppContext& ctx) {
   const json::json_pointer cp("/voronoi_cdf/c"), pp("/voronoi_cdf/p");
   if (!res.contains(cp) || !res.contains(pp) || !res.at(cp).is_array())
     return problem(409, "no-voronoi", "No Voronoi data", "the result of job " + std::to_string(id) + " has no voronoi_cdf");
+  // Stored data from an import may be anything: a malformed CDF is named, not a type error's 500.
+  const auto finite_numbers = [](const json& a) {
+    return a.is_array() && std::all_of(a.begin(), a.end(), [](const json& x) { return x.is_number() && std::isfinite(x.get<double>()); });
+  };
+  if (!finite_numbers(res.at(cp)) || !finite_numbers(res.at(pp)) || res.at(cp).size() != res.at(pp).size())
+    return problem(409, "no-voronoi", "Malformed Voronoi data",
+                   "the stored voronoi_cdf of job " + std::to_string(id) + " is not two arrays of finite numbers of one length");
   if (!r->index.z_mean)
     return problem(409, "no-voronoi", "No coordination number", "the result has no z_mean to evaluate P(c, Z) at");
   std::vector<double> c = res.at(cp).get<std::vector<double>>();

@@ -15,6 +15,8 @@
 #include "bundle/bundle.hpp"
 #include "server/config/limits.hpp"
 
+#include <hdf5.h>
+
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <gtest/gtest.h>
@@ -90,6 +92,66 @@ class ImportTest : public DaemonFixture {
     return b;
   }
 };
+
+// Replaces a snapshot's positions with a dataset that declares 30 M spheres and stores none of them
+// (HDF5 allocates contiguous storage only when written): a file of a few KB.
+std::string snapshot_bomb(const fs::path& genuine, const fs::path& scratch) {
+  fs::copy_file(genuine, scratch, fs::copy_options::overwrite_existing);
+  const hid_t f = H5Fopen(scratch.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  EXPECT_GE(f, 0);
+  EXPECT_GE(H5Ldelete(f, "/particles/all/position/value", H5P_DEFAULT), 0);
+  const hsize_t dims[3] = {1, 30000000, 3};
+  const hid_t space = H5Screate_simple(3, dims, nullptr);
+  const hid_t ds = H5Dcreate2(f, "/particles/all/position/value", H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  EXPECT_GE(ds, 0);
+  H5Dclose(ds);
+  H5Sclose(space);
+  H5Fclose(f);
+  std::ifstream in(scratch, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// A deposition's bundle with its snapshot replaced by `bytes` (checksums redone, as a forger would).
+std::string bundle_with_snapshot(bundle::Bundle b, const std::string& bytes) {
+  for (auto& [path, content] : b.files)
+    if (path != bundle::kRecordsFile) content = bytes;
+  for (auto& f : b.manifest["files"])
+    if (f["path"] != bundle::kRecordsFile) f["bytes"] = bytes.size(), f["sha256"] = bundle::sha256_hex(bytes);
+  return bundle::to_wire(b).dump();
+}
+
+TEST_F(ImportTest, ASnapshotBombOrAnUnreadableSnapshotIsRefusedAndNothingIsImported) {
+  auto& d = start_with_token();
+  const auto spec = dir_ / "deposition.json";
+  std::ofstream(spec) << small_deposition(5).dump();
+  const auto out = dir_ / "dep-bundle";
+  const auto made = run(ADHPACKD_PATH, {"run", spec.string(), "--out", out.string()});
+  ASSERT_EQ(made.code, 0) << made.err;
+  const bundle::Bundle genuine = bundle::read_bundle(out);
+  fs::path snapshot_file;
+  for (const auto& e : fs::directory_iterator(out / bundle::kSnapshotDir)) snapshot_file = e.path();
+  ASSERT_FALSE(snapshot_file.empty());
+
+  const std::string bomb = snapshot_bomb(snapshot_file, dir_ / "bomb.h5");
+  EXPECT_LT(bomb.size(), 64u << 10) << "the bomb is small";
+  auto r = http_request(d.port(), "POST", "/v1/import", bundle_with_snapshot(genuine, bomb), bearer());
+  EXPECT_EQ(r.status, 422) << r.body.substr(0, 400);
+  EXPECT_NE(r.body.find("declares 90000000 elements"), std::string::npos) << r.body.substr(0, 600);
+  r = http_request(d.port(), "POST", "/v1/import", bundle_with_snapshot(genuine, "not an HDF5 file at all"), bearer());
+  EXPECT_EQ(r.status, 422) << r.body.substr(0, 400);
+  EXPECT_NE(r.body.find("not a readable H5MD snapshot"), std::string::npos) << r.body.substr(0, 600);
+  EXPECT_EQ(d.get_json("/v1/results")["results"].size(), 0u);
+  // The genuine one is imported, and its packing answered.
+  r = http_request(d.port(), "POST", "/v1/import", bundle::to_wire(genuine).dump(), bearer());
+  ASSERT_EQ(r.status, 200) << r.body.substr(0, 400);
+  const auto id = json::parse(r.body)["jobs"][0]["id"].get<std::int64_t>();
+  EXPECT_EQ(d.get("/v1/results/" + std::to_string(id) + "/packing").status, 200);
+  // Damaged on disk afterwards: a named problem, not a parse's 500.
+  for (const auto& e : fs::directory_iterator(d.data() / "snapshots")) std::ofstream(e.path(), std::ios::trunc) << "garbage";
+  const auto damaged = d.get("/v1/results/" + std::to_string(id) + "/packing");
+  EXPECT_EQ(damaged.status, 500);
+  EXPECT_NE(damaged.body.find("snapshot-damaged"), std::string::npos) << damaged.body;
+}
 
 TEST_F(ImportTest, DeeplyNestedRecordIsRefusedOfflineAndOverHttpWithoutACrash) {
   std::string body;
