@@ -18,4 +18,6 @@ adh_add_fuzzer(fuzz_sweep)     # JSON body -> http::expand_sweep
 adh_add_fuzzer(fuzz_query)     # request target -> parse_target, query schemas, cursors; header parsers
 adh_add_fuzzer(fuzz_handler)   # a whole request -> http::handle, on a real SQLite ledger
 adh_add_fuzzer(fuzz_bundle)    # bundle records and the import wire form -> bundle::from_wire
-add_custom_target(fuzzers DEPENDS fuzz_job_spec fuzz_sweep fuzz_query fuzz_handler fuzz_bundle)
+adh_add_fuzzer(fuzz_snapshot)  # an H5MD file -> snapshot::read_h5md
+target_link_libraries(fuzz_snapshot PRIVATE adh_snapshot)
+add_custom_target(fuzzers DEPENDS fuzz_job_spec fuzz_sweep fuzz_query fuzz_handler fuzz_bundle fuzz_snapshot)

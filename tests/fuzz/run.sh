@@ -11,7 +11,7 @@ cd "$(dirname "$0")/../.."
 SECONDS_PER_TARGET=${1:-60}
 BUILD_DIR=${BUILD_DIR:-build-asan}
 JOBS=${JOBS:-2}
-TARGETS=${TARGETS-job_spec sweep query handler bundle}  # TARGETS="" builds and runs none
+TARGETS=${TARGETS-job_spec sweep query handler bundle snapshot}  # TARGETS="" builds and runs none
 # vptr is off: libfmt and spdlog come from Debian, built by gcc, and the vptr check reports
 # their classes as of the wrong type across that boundary (a false positive, seen in daemon logs).
 SAN_FLAGS="-fsanitize=address,undefined -fno-sanitize=vptr -fno-sanitize-recover=undefined -fno-omit-frame-pointer"

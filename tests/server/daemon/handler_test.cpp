@@ -223,6 +223,26 @@ TEST(Handler, ExpectedWallTimeOverTheAdminLimitIsRefused) {
   EXPECT_NE(d.body.find("expected to take"), std::string::npos) << "the dry run warns of a run of days";
 }
 
+// A cursor is the client's text, and its check an unkeyed FNV-1a anyone can compute: one forged with
+// a field of another type ("v": "1") answered 500 (type_error.302) on every listing; now 400 naming it.
+TEST(Handler, AForgedCursorWithAWrongTypeIs400NotA500) {
+  Harness h;
+  auto fnv1a = [](std::string_view bytes) {
+    std::uint64_t x = 1469598103934665603ull;
+    for (unsigned char c : bytes) x = (x ^ c) * 1099511628211ull;
+    return x;
+  };
+  for (const char* listing : {"jobs", "sweeps", "results-stored"}) {
+    json c{{"v", "1"}, {"l", listing}, {"a", 1}, {"f", fnv1a("")}};
+    c["s"] = fnv1a(c.dump() + "adhpack-cursor");
+    const std::string cursor = adh::http::base64url_encode(c.dump());
+    const std::string route = std::string(listing) == "jobs" ? "/v1/jobs" : std::string(listing) == "sweeps" ? "/v1/sweeps" : "/v1/results";
+    const auto r = h.call("GET", route + "?cursor=" + cursor);
+    EXPECT_EQ(r.status, 400) << route << ": " << r.body;
+    EXPECT_NE(r.body.find("/query/cursor"), std::string::npos) << r.body;
+  }
+}
+
 TEST(Handler, ListPagesWithCursor) {
   Harness h;
   for (int seed = 1; seed <= 5; ++seed) {
