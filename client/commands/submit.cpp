@@ -70,6 +70,10 @@ int print_result(const Context& ctx, const json& job, Format f) {
 
 int run_submit(const SubmitOptions& o, Context& ctx) {
   json spec = read_json_file(o.spec);
+  // A sweep file ({"base": ..., "axes": ...}) given to submit failed with a schema error and no hint.
+  if (spec.is_object() && spec.contains("base") && !spec.contains("scene"))
+    throw CliError(kExitUsage, o.spec + " is a sweep (it has \"base\"" + (spec.contains("axes") ? std::string(" and \"axes\"") : "") +
+                                   "), not a job spec: run it with `adhpack sweep " + o.spec + "`");
   if (!o.label.empty() && spec.is_object()) spec["label"] = o.label;  // the server checks its length
   if (o.dry_run) return print_estimate(spec, ctx);
   const json job = ctx.post(std::string("/v1/jobs") + (o.flags.force ? "?force=true" : ""), spec);
@@ -98,7 +102,8 @@ void setup_submit(CLI::App& app, Context& ctx) {
   sub->footer(example(
       "  echo '{\"scene\":\"collision\",\"collision\":{\"velocity_m_s\":1.0}}' > collision.json\n"
       "  adhpack submit collision.json --wait\n"
-      "  adhpack submit examples/demo-sweep.json --dry-run\n"
+      "  adhpack submit examples/deposition-draft.json --dry-run\n"
+      "  adhpack sweep examples/demo-sweep.json --wait      (a sweep file goes to `adhpack sweep`)\n"
       "  adhpack submit examples/deposition-draft.json --json | jq .id"));
 }
 

@@ -41,6 +41,11 @@ SweepExpansion expand_sweep(const json& request, const SchemaSet& schemas,
                             const std::function<json(const json&)>& normalize) {
   SweepExpansion out;
   if (auto errs = schemas.validate("sweep_request", request); !errs.empty()) {
+    // The common slip: an axis written beside `axes` instead of in it.
+    for (auto& e : errs)
+      for (const char* axis_name : {"replicas", "adhesion_number", "radius_um"})
+        if (e.pointer == std::string("/") + axis_name)
+          e.message += "; '" + std::string(axis_name) + "' belongs under \"axes\": {\"axes\": {\"" + axis_name + "\": ...}}";
     out.error = invalid_sweep("the sweep request failed validation", errs);
     return out;
   }

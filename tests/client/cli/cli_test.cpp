@@ -107,6 +107,19 @@ TEST_F(CliTest, SubmitWaitReturnsTheResult) {
   EXPECT_EQ(t.err.find("restitution"), std::string::npos);
 }
 
+// submit --help's own example handed a sweep file to submit, which failed with a schema error and no
+// hint; a sweep with `replicas` beside `axes` said only that the key is not allowed.
+TEST_F(CliTest, ASweepFileGivenToSubmitAndAMisplacedAxisSayWhereTheyBelong) {
+  const std::string sweep_file = write("sweep.json", json{{"base", kCollision}, {"axes", {{"replicas", 2}}}});
+  auto r = cli({"submit", sweep_file, "--dry-run"});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("is a sweep"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("adhpack sweep " + sweep_file), std::string::npos) << r.err;
+  auto misplaced = cli({"sweep", write("misplaced.json", json{{"base", kCollision}, {"replicas", 2}})});
+  EXPECT_NE(misplaced.code, 0);
+  EXPECT_NE((misplaced.err + misplaced.out).find("belongs under \"axes\""), std::string::npos) << misplaced.err << misplaced.out;
+}
+
 TEST_F(CliTest, DryRunPrintsTheEstimateAndQueuesNothing) {
   auto jobs_now = [&] {
     auto listed = cli({"--json", "list"});
