@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 
 namespace adh::server {
@@ -33,7 +35,8 @@ void check_snapshot(const std::string& bytes, const json& spec, const std::files
   {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!out.flush()) throw std::runtime_error("cannot write " + path.string() + " to check an imported snapshot");
+    if (!out.flush())
+      throw std::runtime_error("cannot write " + path.string() + " to check an imported snapshot: " + std::strerror(errno));
   }
   snapshot::Snapshot snap;
   try {

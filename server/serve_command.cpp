@@ -97,6 +97,11 @@ int run_serve(const ServeOptions& o) {
     return 2;
   }
   store::Store store(o.data / "adhpack.sqlite");
+  // What a kill -9 left: snapshots of an import that never committed (their ids would be reused),
+  // files of runs whose result was never stored. The data directory's lock makes this safe.
+  if (const auto swept = store.sweep_snapshot_orphans(o.data / "snapshots"); swept.removed + swept.moved_in > 0)
+    spdlog::info("snapshots: {} unreferenced file(s) removed, {} committed import(s) moved into place", swept.removed,
+                 swept.moved_in);
   std::unique_ptr<jobs::Executor> executor;
   if (o.executor == "slurm") {
     executor = std::make_unique<jobs::SlurmExecutor>(

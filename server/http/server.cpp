@@ -311,6 +311,9 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
       close();
     else if (ec == bhttp::error::body_limit)
       send_problem(payload_too_large(body_limit));
+    else if (ec == boost::system::errc::no_space_on_device)  // a body streamed to a full disk (an import)
+      send_problem(with_retry(problem(507, "insufficient-storage", "Insufficient storage",
+                                      "the disk holding the data directory is full: the request body could not be stored")));
     else if (ec == bhttp::error::header_limit)
       send_problem(problem(431, "headers-too-large", "Request header fields too large",
                            "request headers are limited to " + std::to_string(lim::kMaxHeaderBytes) + " bytes"));

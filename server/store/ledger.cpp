@@ -3,8 +3,16 @@
 #include "server/thread_name.hpp"
 
 #include <spdlog/spdlog.h>
+#include <sqlite3.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <chrono>
+#include <set>
 #include <fstream>
 
 namespace adh::store {
@@ -109,6 +117,11 @@ CREATE TRIGGER results_stored_seq AFTER INSERT ON results WHEN NEW.stored_seq IS
 BEGIN
   UPDATE results SET stored_seq = (SELECT IFNULL(MAX(stored_seq), 0) + 1 FROM results) WHERE job_id = NEW.job_id;
 END;
+)SQL",
+    // 5: the import's dedup lookup (spec hash, code version, succeeded) as one index: through the
+    // state index it scanned every succeeded job per record (8k records 23.7 s, 100k not done in 12 min).
+    R"SQL(
+CREATE INDEX jobs_by_hash_version_state ON jobs(spec_hash, code_version, state, id);
 )SQL",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion);
@@ -525,68 +538,148 @@ Store::Recovery Store::recover_interrupted(int max_attempts) {
       .get();
 }
 
+namespace {
+// Writes `bytes` to `path` whole: every write checked, flushed to the disk (fsync) and the size
+// read back, or DbError (SQLITE_FULL on a full disk, so the caller answers 507 and keeps nothing).
+// An unchecked ofstream stored a snapshot truncated to 274 432 of 1 057 717 bytes on a full disk.
+void write_whole(const std::filesystem::path& path, const std::string& bytes) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  auto fail = [&](const char* what) {
+    const int err = errno;
+    if (fd >= 0) ::close(fd);
+    std::error_code ec;
+    std::filesystem::remove(path, ec);
+    throw DbError(std::string("cannot ") + what + " " + path.string() + ": " + std::strerror(err),
+                  err == ENOSPC || err == EDQUOT ? SQLITE_FULL : SQLITE_IOERR);
+  };
+  if (fd < 0) fail("create");
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) fail("write");
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) fail("flush");
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || static_cast<std::size_t>(st.st_size) != bytes.size()) {
+    errno = EIO;
+    fail("check the size of");
+  }
+  if (::close(fd) != 0) {
+    const int err = errno;
+    std::error_code ec;
+    std::filesystem::remove(path, ec);
+    throw DbError("cannot close " + path.string() + ": " + std::strerror(err), err == ENOSPC ? SQLITE_FULL : SQLITE_IOERR);
+  }
+}
+}  // namespace
+
 std::vector<ImportOutcome> Store::import_runs(const std::vector<ImportedRun>& runs,
                                              const std::filesystem::path& snapshot_dir) {
-  return write([this, &runs, &snapshot_dir](Connection& c) {
-           std::vector<std::filesystem::path> written;
-           const ResultsChange change(results_generation_);  // ends after the commit (or the rollback)
-           try {
-             Transaction t(c);
-             Statement find(c,
-                            "SELECT id FROM jobs WHERE spec_hash = ? AND code_version = ? AND state = 'succeeded' "
-                            "ORDER BY id LIMIT 1");
-             Statement job(c,
-                           "INSERT INTO jobs(state, spec, spec_hash, seed, code_version, scene, created_at, finished_at, "
-                           "attempts, label, origin, submitter) VALUES ('succeeded', ?, ?, ?, ?, ?, ?, ?, 1, ?, ?, ?)");
-             Statement res(c, insert_result_sql("INSERT"));
-             std::vector<ImportOutcome> out;
-             for (const auto& run : runs) {
-               find.reset();
-               find.bind(1, std::string_view(run.job.spec_hash)).bind(2, std::string_view(run.job.code_version));
-               if (find.step()) {
-                 out.push_back({find.get_int(0), false});
-                 continue;
-               }
-               job.reset();
-               job.bind(1, std::string_view(run.job.spec.dump()))
-                   .bind(2, std::string_view(run.job.spec_hash))
-                   .bind(3, run.job.seed)
-                   .bind(4, std::string_view(run.job.code_version))
-                   .bind(5, std::string_view(run.job.scene))
-                   .bind(6, run.created_at)
-                   .bind(7, run.finished_at)
-                   .bind(8, run.job.label)
-                   .bind(9, std::string_view(run.origin.dump()))
-                   .bind(10, std::string_view(run.job.submitter))
-                   .run();
-               const std::int64_t id = c.last_insert_rowid();
-               nlohmann::json result = run.result;
-               std::optional<std::string> snap;
-               if (run.snapshot) {
-                 snap = std::to_string(id) + ".h5";
-                 const auto path = snapshot_dir / *snap, partial = snapshot_dir / (*snap + ".partial");
-                 std::ofstream(partial, std::ios::binary | std::ios::trunc)
-                     .write(run.snapshot->data(), static_cast<std::streamsize>(run.snapshot->size()));
-                 std::filesystem::rename(partial, path);
-                 written.push_back(path);
-               }
-               // The route of this ledger, or none: the source's route names a job of another daemon.
-               if (result.contains("snapshot"))
-                 result["snapshot"] = snap ? nlohmann::json("/v1/results/" + std::to_string(id) + "/snapshot") : nlohmann::json();
-               const ResultIndex ix = index_of(run.job.spec, result);
-               res.reset();
-               run_result_insert(res, id, run.job.scene, ix, snap, run.finished_at, run.job.submitter, result);
-               out.push_back({id, true});
-             }
-             t.commit();
-             return out;
-           } catch (...) {
-             std::error_code ec;
-             for (const auto& p : written) std::filesystem::remove(p, ec);  // nothing of a failed import stays
-             throw;
-           }
-         })
-      .get();
+  // Each batch is a transaction of its own on the writer thread, so submissions and job states are
+  // written between them (an 8k-record import held every write for 24 s). Snapshots are written
+  // into the staging folder and moved into place only after their batch commits: a kill -9 before
+  // the commit leaves nothing under snapshots/ (sweep_snapshot_orphans clears the staging folder).
+  const auto staging = snapshot_dir / kSnapshotStagingDir;
+  std::filesystem::create_directories(staging);
+  std::vector<ImportOutcome> out;
+  out.reserve(runs.size());
+  for (std::size_t begin = 0; begin < runs.size(); begin += kImportBatchRecords) {
+    const std::size_t end = std::min(runs.size(), begin + kImportBatchRecords);
+    auto part = write([this, &runs, &snapshot_dir, &staging, begin, end](Connection& c) {
+                  std::vector<std::string> staged;  // file names under staging/, moved in after the commit
+                  const ResultsChange change(results_generation_);  // ends after the commit (or the rollback)
+                  std::vector<ImportOutcome> done;
+                  try {
+                    Transaction t(c);
+                    Statement find(c,
+                                   "SELECT id FROM jobs WHERE spec_hash = ? AND code_version = ? AND state = 'succeeded' "
+                                   "ORDER BY id LIMIT 1");
+                    Statement job(c,
+                                  "INSERT INTO jobs(state, spec, spec_hash, seed, code_version, scene, created_at, finished_at, "
+                                  "attempts, label, origin, submitter) VALUES ('succeeded', ?, ?, ?, ?, ?, ?, ?, 1, ?, ?, ?)");
+                    Statement res(c, insert_result_sql("INSERT"));
+                    for (std::size_t k = begin; k < end; ++k) {
+                      const ImportedRun& run = runs[k];
+                      find.reset();
+                      find.bind(1, std::string_view(run.job.spec_hash)).bind(2, std::string_view(run.job.code_version));
+                      if (find.step()) {
+                        done.push_back({find.get_int(0), false});
+                        continue;
+                      }
+                      job.reset();
+                      job.bind(1, std::string_view(run.job.spec.dump()))
+                          .bind(2, std::string_view(run.job.spec_hash))
+                          .bind(3, run.job.seed)
+                          .bind(4, std::string_view(run.job.code_version))
+                          .bind(5, std::string_view(run.job.scene))
+                          .bind(6, run.created_at)
+                          .bind(7, run.finished_at)
+                          .bind(8, run.job.label)
+                          .bind(9, std::string_view(run.origin.dump()))
+                          .bind(10, std::string_view(run.job.submitter))
+                          .run();
+                      const std::int64_t id = c.last_insert_rowid();
+                      nlohmann::json result = run.result;
+                      std::optional<std::string> snap;
+                      if (run.snapshot) {
+                        snap = std::to_string(id) + ".h5";
+                        write_whole(staging / *snap, *run.snapshot);
+                        staged.push_back(*snap);
+                      }
+                      // The route of this ledger, or none: the source's route names a job of another daemon.
+                      if (result.contains("snapshot"))
+                        result["snapshot"] = snap ? nlohmann::json("/v1/results/" + std::to_string(id) + "/snapshot") : nlohmann::json();
+                      const ResultIndex ix = index_of(run.job.spec, result);
+                      res.reset();
+                      run_result_insert(res, id, run.job.scene, ix, snap, run.finished_at, run.job.submitter, result);
+                      done.push_back({id, true});
+                    }
+                    t.commit();
+                  } catch (...) {
+                    std::error_code ec;
+                    for (const auto& name : staged) std::filesystem::remove(staging / name, ec);  // nothing of a failed batch stays
+                    throw;
+                  }
+                  for (const auto& name : staged) std::filesystem::rename(staging / name, snapshot_dir / name);
+                  return done;
+                })
+                    .get();
+    out.insert(out.end(), part.begin(), part.end());
+  }
+  return out;
+}
+
+OrphanSweep Store::sweep_snapshot_orphans(const std::filesystem::path& snapshot_dir) {
+  OrphanSweep swept;
+  const auto referenced = read([](Connection& c) {
+    std::set<std::string> names;
+    Statement s(c, "SELECT snapshot FROM results WHERE snapshot IS NOT NULL");
+    while (s.step()) names.insert(s.get_text(0));
+    return names;
+  });
+  std::error_code ec;
+  const auto staging = snapshot_dir / kSnapshotStagingDir;
+  for (const auto& e : std::filesystem::directory_iterator(staging, ec)) {
+    const std::string name = e.path().filename().string();
+    if (referenced.count(name) && !std::filesystem::exists(snapshot_dir / name)) {
+      std::filesystem::rename(e.path(), snapshot_dir / name, ec);  // committed, killed before its move
+      ++swept.moved_in;
+    } else {
+      std::filesystem::remove(e.path(), ec);
+      ++swept.removed;
+    }
+  }
+  for (const auto& e : std::filesystem::directory_iterator(snapshot_dir, ec)) {
+    if (!e.is_regular_file()) continue;
+    const std::string name = e.path().filename().string();
+    if (!referenced.count(name)) {  // a run killed before its result was stored, an old .partial
+      std::filesystem::remove(e.path(), ec);
+      ++swept.removed;
+    }
+  }
+  return swept;
 }
 
 std::optional<JobRow> Store::job(std::int64_t id) {

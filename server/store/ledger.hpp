@@ -23,7 +23,14 @@
 
 namespace adh::store {
 
-inline constexpr int kSchemaVersion = 4;  // PRAGMA user_version after all migrations
+inline constexpr int kSchemaVersion = 5;
+inline constexpr std::size_t kImportBatchRecords = 1000;  // records per import transaction
+inline constexpr const char* kSnapshotStagingDir = ".staging";  // under snapshots/: imports before their commit
+
+struct OrphanSweep {
+  int moved_in = 0;  // staged snapshots of a committed import, moved into place
+  int removed = 0;   // files nothing refers to
+};  // PRAGMA user_version after all migrations
 
 // Who submitted a job or sweep: a named token's name, or one of these fixed names.
 inline constexpr const char* kSharedTokenSubmitter = "shared-token";  // the --token-file token
@@ -237,10 +244,15 @@ class Store {
     int failed = 0;
   };
   Recovery recover_interrupted(int max_attempts);
-  // Stores runs done elsewhere, in one transaction: each one whose spec hash and code version
-  // already have a succeeded job returns that job instead; snapshots are written to
-  // snapshot_dir/<id>.h5 and removed again if the transaction fails. All or nothing.
+  // Stores runs done elsewhere (verified whole by the caller), in transactions of
+  // kImportBatchRecords that let other writes through between them: each one whose spec hash and
+  // code version already have a succeeded job returns that job instead; snapshots are written whole
+  // (checked and fsynced) under snapshot_dir/.staging and moved to snapshot_dir/<id>.h5 once their
+  // batch commits. A batch is all or nothing; a storage fault in a later batch keeps the ones before.
   std::vector<ImportOutcome> import_runs(const std::vector<ImportedRun>& runs, const std::filesystem::path& snapshot_dir);
+  // At start, under the data directory's lock: staged snapshots of committed imports moved into
+  // place, everything else in staging and every file under snapshot_dir no result names removed.
+  OrphanSweep sweep_snapshot_orphans(const std::filesystem::path& snapshot_dir);
 
   // ---- reads ----
   std::optional<JobRow> job(std::int64_t id);

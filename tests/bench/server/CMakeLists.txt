@@ -3,3 +3,6 @@
 add_executable(adh_bench_seed_results seed_results.cpp)
 target_link_libraries(adh_bench_seed_results PRIVATE adh_server)
 configure_file(results_load.sh ${CMAKE_CURRENT_BINARY_DIR}/results_load.sh COPYONLY)
+# Import at scale: N records into a fresh ledger while submissions keep coming (issue 37 item 4).
+add_executable(adh_bench_import import_bench.cpp)
+target_link_libraries(adh_bench_import PRIVATE adh_server)

@@ -11,6 +11,7 @@
 //   the daemon's peak RSS by less than a quarter of that, the file is gone afterwards, and at most
 //   kMaxConcurrentUploads bodies stream at once (503).
 #include "tests/server/daemon/daemon_fixture.hpp"
+#include "tests/support/small_tmpfs.hpp"
 
 #include "bundle/bundle.hpp"
 #include "server/config/limits.hpp"
@@ -140,7 +141,7 @@ TEST_F(ImportTest, ASnapshotBombOrAnUnreadableSnapshotIsRefusedAndNothingIsImpor
   r = http_request(d.port(), "POST", "/v1/import", bundle_with_snapshot(genuine, "not an HDF5 file at all"), bearer());
   EXPECT_EQ(r.status, 422) << r.body.substr(0, 400);
   EXPECT_NE(r.body.find("not a readable H5MD snapshot"), std::string::npos) << r.body.substr(0, 600);
-  EXPECT_EQ(d.get_json("/v1/results")["results"].size(), 0u);
+  EXPECT_EQ(d.get_json("/v1/results")["items"].size(), 0u);
   // The genuine one is imported, and its packing answered.
   r = http_request(d.port(), "POST", "/v1/import", bundle::to_wire(genuine).dump(), bearer());
   ASSERT_EQ(r.status, 200) << r.body.substr(0, 400);
@@ -151,6 +152,76 @@ TEST_F(ImportTest, ASnapshotBombOrAnUnreadableSnapshotIsRefusedAndNothingIsImpor
   const auto damaged = d.get("/v1/results/" + std::to_string(id) + "/packing");
   EXPECT_EQ(damaged.status, 500);
   EXPECT_NE(damaged.body.find("snapshot-damaged"), std::string::npos) << damaged.body;
+}
+
+// A genuine bundle of one small deposition (with its snapshot), made by `adhpackd run --out`.
+bundle::Bundle deposition_bundle(const fs::path& dir, int seed) {
+  const auto spec = dir / ("deposition-" + std::to_string(seed) + ".json");
+  std::ofstream(spec) << small_deposition(seed).dump();
+  const auto out = dir / ("dep-bundle-" + std::to_string(seed));
+  const auto made = run(ADHPACKD_PATH, {"run", spec.string(), "--out", out.string()});
+  EXPECT_EQ(made.code, 0) << made.err;
+  return bundle::read_bundle(out);
+}
+
+// A full disk during an import (issue 37 item 9): it answered 200 and stored a snapshot truncated to
+// 274 432 of 1 057 717 bytes (an unchecked ofstream, then rename), served on download. Now every
+// file is written whole or the import fails whole: 507, no new result, no partial file.
+TEST_F(ImportTest, AFullDiskFailsTheImportWholeAndLeavesNoTruncatedSnapshot) {
+  SmallTmpfs disk(dir_ / "disk", 8u << 20);
+  if (!disk.ok()) GTEST_SKIP() << "cannot mount a tmpfs here (needs root/CAP_SYS_ADMIN)";
+  const bundle::Bundle first = deposition_bundle(dir_, 21), second = deposition_bundle(dir_, 22);
+  const auto token_file = dir_ / "token";
+  std::ofstream(token_file) << kToken << "\n";
+  fs::permissions(token_file, fs::perms::owner_read | fs::perms::owner_write);
+  auto& d = start_on(dir_ / "disk", 1, {"--token-file", token_file.string()});
+  ASSERT_EQ(http_request(d.port(), "POST", "/v1/import", bundle::to_wire(first).dump(), bearer()).status, 200);
+  const auto filler = disk.fill();
+  fs::resize_file(filler, fs::file_size(filler) - 8192);  // room for the ledger's pages, not the snapshot
+  // Over HTTP the body itself no longer fits (it streams to the data directory): 507, said so.
+  const auto r = http_request(d.port(), "POST", "/v1/import", bundle::to_wire(second).dump(), bearer());
+  EXPECT_EQ(r.status, 507) << r.status << " " << r.body.substr(0, 400);
+  EXPECT_NE(r.body.find("full"), std::string::npos) << r.body.substr(0, 400);
+  // Offline the bundle is read from elsewhere and its snapshot is what meets the full disk.
+  ASSERT_EQ(d.stop(SIGTERM), 0);
+  const auto second_dir = dir_ / "dep-bundle-22";
+  const auto offline = run(ADHPACKD_PATH, {"import", second_dir.string(), "--data", (dir_ / "disk").string()});
+  EXPECT_NE(offline.code, 0) << offline.err;
+  EXPECT_NE(offline.err.find("No space left on device"), std::string::npos) << offline.err;
+  fs::remove(filler);
+  auto& after = start_on(dir_ / "disk", 1, {"--token-file", token_file.string()});
+  const auto results = after.get_json("/v1/results")["items"];
+  EXPECT_EQ(results.size(), 1u) << "the failed import stored a result";
+  for (const auto& e : fs::directory_iterator(after.data() / "snapshots")) {
+    if (!e.is_regular_file()) continue;
+    EXPECT_EQ(e.file_size(), first.files.rbegin()->second.size()) << e.path() << " is not the first import's whole snapshot";
+  }
+  EXPECT_TRUE(fs::is_empty(after.data() / "snapshots" / ".staging"));
+}
+
+// What a kill -9 during an import leaves (snapshots of a batch that never committed, in staging; a
+// committed batch killed before its files moved in; a run's snapshot whose result was never stored):
+// a restart moves the committed one into place and removes the rest, so no id is reused with a
+// stale file (18 files, 54 MB, were left and their ids reused).
+TEST_F(ImportTest, ARestartSweepsWhatAKilledImportLeft) {
+  auto& d = start_with_token();
+  const bundle::Bundle genuine = deposition_bundle(dir_, 23);
+  const auto r = http_request(d.port(), "POST", "/v1/import", bundle::to_wire(genuine).dump(), bearer());
+  ASSERT_EQ(r.status, 200) << r.body.substr(0, 300);
+  const auto id = json::parse(r.body)["jobs"][0]["id"].get<std::int64_t>();
+  ASSERT_EQ(d.stop(SIGTERM), 0);
+  const auto snaps = d.data() / "snapshots", staging = snaps / ".staging";
+  fs::create_directories(staging);
+  fs::rename(snaps / (std::to_string(id) + ".h5"), staging / (std::to_string(id) + ".h5"));  // committed, not moved
+  std::ofstream(staging / "77.h5") << "an uncommitted batch's snapshot";
+  std::ofstream(snaps / "78.h5") << "a run killed before its result was stored";
+  std::ofstream(snaps / "79.h5.partial") << "half a file";
+  auto& again = start_on(d.data(), 1, {"--token-file", (dir_ / "token").string()});
+  EXPECT_TRUE(fs::exists(snaps / (std::to_string(id) + ".h5")));
+  EXPECT_FALSE(fs::exists(staging / "77.h5"));
+  EXPECT_FALSE(fs::exists(snaps / "78.h5"));
+  EXPECT_FALSE(fs::exists(snaps / "79.h5.partial"));
+  EXPECT_EQ(again.get("/v1/results/" + std::to_string(id) + "/packing").status, 200);
 }
 
 TEST_F(ImportTest, DeeplyNestedRecordIsRefusedOfflineAndOverHttpWithoutACrash) {
@@ -167,7 +238,7 @@ TEST_F(ImportTest, DeeplyNestedRecordIsRefusedOfflineAndOverHttpWithoutACrash) {
   EXPECT_EQ(r.status, 422) << r.body;
   EXPECT_NE(r.body.find("nested deeper than 64 levels"), std::string::npos) << r.body;
   EXPECT_EQ(d.get("/healthz").status, 200);  // still serving
-  EXPECT_EQ(d.get_json("/v1/results")["results"].size(), 0u);
+  EXPECT_EQ(d.get_json("/v1/results")["items"].size(), 0u);
 }
 
 TEST_F(ImportTest, AnonymousImportIsRefusedBeforeItsBodyIsSent) {

@@ -324,7 +324,7 @@ INSERT INTO admin_log(at, actor, action, subject) VALUES (5, 'root', 'token add'
   }
   ASSERT_EQ(user_version(t.db()), 3);
   adh::store::Store s(t.db());
-  EXPECT_EQ(user_version(t.db()), 4);
+  EXPECT_EQ(user_version(t.db()), adh::store::kSchemaVersion);  // through 4 (stored order) and on
   for (std::int64_t id : {1, 2, 3, 4}) EXPECT_TRUE(s.job(id)) << id;
   EXPECT_EQ(s.job(3)->label, "Ω 5 µm");
   EXPECT_EQ(s.job(2)->state, "failed");
