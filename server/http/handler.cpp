@@ -1145,6 +1145,10 @@ Response route(const Request& req, AppContext& ctx) {
       if (!ctx.store.writable() && !ctx.store.probe_write())
         return with_retry_after(problem(503, "storage-unavailable", "Storage unavailable",
                                         "the ledger cannot be written: " + ctx.store.write_error()));
+      // The snapshots may sit on another disk than the ledger: a deposition could not store its bed.
+      if (const std::string why = store::directory_write_problem(ctx.jobs.snapshot_dir()); !why.empty())
+        return with_retry_after(problem(503, "storage-unavailable", "Storage unavailable",
+                                        "the snapshot directory " + ctx.jobs.snapshot_dir().string() + " cannot be written: " + why));
       ctx.store.count_by_state();  // the ledger answers
       return json_response(200, {{"status", "ready"}, {"workers", ctx.jobs.workers()}});
     }

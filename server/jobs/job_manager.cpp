@@ -203,6 +203,12 @@ bool JobManager::sleep_unless_stopping(std::chrono::milliseconds d) {
 // every queued job where it is and look again each kStoreRetryInterval.
 void JobManager::wait_for_storage() {
   while (!store_.writable() && sleep_unless_stopping(server::limits::kStoreRetryInterval)) store_.probe_write();
+  while (!snapshots_writable_ && sleep_unless_stopping(server::limits::kStoreRetryInterval)) {
+    if (store::directory_write_problem(snapshot_dir_).empty()) {
+      snapshots_writable_ = true;
+      spdlog::info("the snapshot directory {} takes writes again; jobs resume", snapshot_dir_.string());
+    }
+  }
 }
 
 // Runs a ledger write until it commits. A full disk is retried each kStoreRetryInterval; if the
@@ -297,6 +303,19 @@ bool JobManager::run_one(std::int64_t id, const std::shared_ptr<Running>& r) {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
+  // A deposition that failed while its snapshot could not be written (a full disk) is not a verdict
+  // on the job: it goes back to the head of the queue and the workers hold until the directory
+  // takes writes again, as they hold while the ledger cannot be written. It used to end `failed`.
+  if (out.status == scene::RunStatus::failed && !ctl.snapshot_path.empty()) {
+    if (const std::string why = store::directory_write_problem(snapshot_dir_); !why.empty()) {
+      spdlog::error("job {}: the snapshot directory {} cannot be written ({}); re-queued until it can", id,
+                    snapshot_dir_.string(), why);
+      if (!persist(id, "its re-queue", [&] { store_.requeue(id, "the snapshot disk was full (" + why + "): re-queued"); }))
+        return false;  // stopping: start-up recovery re-queues it
+      snapshots_writable_ = false;
+      return true;  // back to the head of the queue
+    }
+  }
   if (out.status == scene::RunStatus::cancelled && r->interrupted) {
     // If even this fails the job stays `running`, and start-up recovery re-queues it.
     store_.requeue(id, "interrupted by daemon shutdown; re-queued");

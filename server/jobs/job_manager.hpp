@@ -85,6 +85,9 @@ class JobManager final : public Executor {
   std::condition_variable stop_cv_;  // stopping: ends the waits for the disk to take writes
   std::deque<std::int64_t> queue_;
   std::map<std::int64_t, std::shared_ptr<Running>> running_;
+  // False while the snapshot directory refuses writes (a full disk): a deposition that could not
+  // store its snapshot went back to the queue, and the workers hold until a probe write succeeds.
+  std::atomic<bool> snapshots_writable_{true};
   std::atomic<bool> started_{false};
   std::atomic<bool> stopping_{false};
   std::vector<std::thread> threads_;

@@ -651,6 +651,18 @@ std::vector<ImportOutcome> Store::import_runs(const std::vector<ImportedRun>& ru
   return out;
 }
 
+std::string directory_write_problem(const std::filesystem::path& dir) {
+  const auto probe = dir / ".write-probe";
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return std::strerror(errno);
+  static const std::string block(4096, '\0');
+  const ssize_t n = ::write(fd, block.data(), block.size());
+  const int err = n == static_cast<ssize_t>(block.size()) ? 0 : (n < 0 ? errno : ENOSPC);
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return err == 0 ? std::string() : std::strerror(err);
+}
+
 OrphanSweep Store::sweep_snapshot_orphans(const std::filesystem::path& snapshot_dir) {
   OrphanSweep swept;
   const auto referenced = read([](Connection& c) {

@@ -27,6 +27,11 @@ inline constexpr int kSchemaVersion = 5;
 inline constexpr std::size_t kImportBatchRecords = 1000;  // records per import transaction
 inline constexpr const char* kSnapshotStagingDir = ".staging";  // under snapshots/: imports before their commit
 
+// Whether `dir` takes a write now: a small file created, written and removed. "" when it does,
+// else what the filesystem said (a full disk, a read-only mount). The ledger's own probe is
+// probe_write(); the snapshot directory may sit on another disk, so it is probed on its own.
+std::string directory_write_problem(const std::filesystem::path& dir);
+
 struct OrphanSweep {
   int moved_in = 0;  // staged snapshots of a committed import, moved into place
   int removed = 0;   // files nothing refers to

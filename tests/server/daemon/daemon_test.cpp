@@ -1029,6 +1029,35 @@ TEST_F(DaemonTest, FullDiskStrandsNoJobAndSaysSo) {
   EXPECT_EQ(sql_one(dir_ / "disk" / "adhpack.sqlite", "PRAGMA integrity_check"), "ok");
 }
 
+// A deposition finishing while the snapshot disk is full (issue 37 item 10) ended `failed` for good
+// while /readyz said ready. Now it goes back to the queue, /readyz says the snapshot directory
+// cannot be written, and once space returns the job runs again and succeeds, with its snapshot.
+TEST_F(DaemonTest, ADepositionMeetingAFullSnapshotDiskIsHeldNotFailed) {
+  // The snapshots on a disk of their own (a 1 MiB tmpfs), the ledger beside them on another.
+  SmallTmpfs disk(dir_ / "data" / "snapshots", 1u << 20);
+  if (!disk.ok()) GTEST_SKIP() << "cannot mount a tmpfs here (needs root/CAP_SYS_ADMIN)";
+  auto& d = start_on(dir_ / "data", 1);
+  const auto filler = disk.fill();
+  const auto id = submit(small_deposition(82));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  bool held = false;
+  while (!held && std::chrono::steady_clock::now() < deadline) {
+    const auto j = d.get_json("/v1/jobs/" + std::to_string(id));
+    ASSERT_NE(j.value("state", ""), "failed") << j.dump();
+    held = j.value("state", "") == "queued" && j.value("error", json()).is_string();
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_TRUE(held) << "the job was never put back";
+  const auto ready = d.get("/readyz");
+  EXPECT_EQ(ready.status, 503);
+  EXPECT_NE(ready.body.find("snapshot directory"), std::string::npos) << ready.body;
+  std::filesystem::remove(filler);
+  const auto done = d.wait_job(id, std::chrono::seconds(90));
+  EXPECT_EQ(done["state"], "succeeded") << done.dump();
+  EXPECT_EQ(d.get("/readyz").status, 200);
+  EXPECT_EQ(d.get("/v1/results/" + std::to_string(id) + "/snapshot").status, 200);
+}
+
 // ---- lock-outs: slow or idle sockets, and running out of file descriptors ----
 namespace {
 // Sockets connected to the daemon that never send a request (or only the start of one).
