@@ -15,6 +15,7 @@ struct BackupSummary {
   std::int64_t jobs = 0, results = 0, snapshots = 0;
   std::int64_t snapshots_missing = 0;  // named by a result but not on disk (were missing at the source)
   std::string integrity;               // PRAGMA integrity_check: "ok"
+  bool manifest_checked = false;       // every file against the backup's manifest (none before manifests)
   nlohmann::json to_json() const;
 };
 

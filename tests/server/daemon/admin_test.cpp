@@ -104,4 +104,41 @@ TEST_F(AdminTest, ACorruptBackupIsRefusedAndRestoresNothing) {
   EXPECT_NE(missing.err.find("is not an adhpackd backup"), std::string::npos) << missing.err;
 }
 
+// A backup killed part-way restored "61 results and 8 snapshots" with exit 0, and a truncated
+// snapshot in a backup was not detected at all (issue 37 item 11). A backup is now written to
+// DEST.partial and renamed only when complete, with a manifest of sizes and SHA-256; restore checks
+// what --check checks and refuses: a truncated file, a missing snapshot, a backup never finished.
+TEST_F(AdminTest, APartialOrTruncatedBackupIsRefusedAndRestoresNothing) {
+  auto& d = start_on(dir_ / "data", 1);
+  ASSERT_EQ(d.wait_job(submit(d, small_deposition(7)))["state"], "succeeded");
+  const auto backup = dir_ / "backup";
+  const auto b = adhpackd({"backup", "--data", (dir_ / "data").string(), backup.string()});
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_TRUE(fs::exists(backup / "backup-manifest.json"));
+  EXPECT_FALSE(fs::exists(backup.string() + ".partial"));
+  const auto check = adhpackd({"restore", "--check", backup.string()});
+  EXPECT_EQ(check.code, 0) << check.err;
+  EXPECT_TRUE(json::parse(check.out)["manifest_checked"].get<bool>());
+
+  fs::path snapshot;
+  for (const auto& e : fs::directory_iterator(backup / "snapshots")) snapshot = e.path();
+  ASSERT_FALSE(snapshot.empty());
+  const auto size = fs::file_size(snapshot);
+  fs::resize_file(snapshot, size / 2);  // what a copy killed part-way leaves
+  for (const auto& args : {std::vector<std::string>{"restore", "--check", backup.string()},
+                           std::vector<std::string>{"restore", backup.string(), "--data", (dir_ / "new").string()}}) {
+    const auto r = adhpackd(args);
+    EXPECT_NE(r.code, 0) << r.out;
+    EXPECT_NE(r.err.find("truncated"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "new" / "adhpack.sqlite"));
+  fs::remove(snapshot);  // gone altogether: refused too
+  EXPECT_NE(adhpackd({"restore", backup.string(), "--data", (dir_ / "new2").string()}).code, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "new2" / "adhpack.sqlite"));
+  // A backup that never finished has no DEST at all, only DEST.partial: nothing to restore from.
+  fs::create_directories(dir_ / "unfinished.partial" / "snapshots");
+  fs::copy_file(backup / "adhpack.sqlite", dir_ / "unfinished.partial" / "adhpack.sqlite");
+  EXPECT_NE(adhpackd({"restore", (dir_ / "unfinished").string(), "--data", (dir_ / "new3").string()}).code, 0);
+}
+
 }  // namespace
