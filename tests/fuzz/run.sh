@@ -29,6 +29,7 @@ fi
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:symbolize=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tests/fuzz/lsan.supp}  # third-party leaks only, each explained there
 mkdir -p "$BUILD_DIR/fuzz/artifacts"
 failed=0
 printf '%-10s %12s %10s %8s %s\n' target executions exec/s corpus result
