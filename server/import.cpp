@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -52,7 +53,28 @@ void check_snapshot(const std::string& bytes, const json& spec, const std::files
                               " spheres, not the spec's particles.count " + (count ? count->dump() : std::string("(none)")));
 }
 
-store::ImportedRun imported_run(const bundle::Bundle& b, const json& r, std::size_t index) {
+// The result fields the daemon reads back (listings, the MLP check, sweep statistics, the viewer)
+// must have the types its own runs give them: an imported "settled": "yes" made /v1/mlp answer 500
+// for everyone. Fields it does not read are kept as they are.
+void check_result_types(const json& result, const std::string& where) {
+  if (!result.is_object()) throw bundle::BundleError(where + "its result is not an object");
+  auto bad = [&](const char* key, const char* type) {
+    throw bundle::BundleError(where + "result field '" + key + "' must be " + type + ", not " + result[key].dump().substr(0, 40));
+  };
+  for (const char* key : {"settled", "analysis_valid", "fidelity_knobs_from_preset", "stuck"})
+    if (result.contains(key) && !result[key].is_boolean()) bad(key, "true or false");
+  for (const char* key : {"phi", "z_mean", "phi_voronoi", "z_mean_no_rattlers", "ad", "ad_effective", "gravity_effect",
+                          "phi_fidelity_bound", "z_fidelity_bound", "radius_um", "work_of_adhesion_mJ_m2", "sim_time_s",
+                          "wall_time_s", "slab_z_min_m", "slab_z_max_m", "restitution", "tabor_parameter", "a0_over_R"})
+    if (result.contains(key) && !result[key].is_null() &&
+        !(result[key].is_number() && std::isfinite(result[key].get<double>())))
+      bad(key, "a finite number or null");
+  for (const char* key : {"preset_revision", "settled_by", "analysis_reason", "fidelity_knobs"})
+    if (result.contains(key) && !result[key].is_null() && !result[key].is_string()) bad(key, "a string or null");
+  if (result.contains("voronoi_cdf") && !result["voronoi_cdf"].is_object()) bad("voronoi_cdf", "an object");
+}
+
+store::ImportedRun imported_run(const bundle::Bundle& b, const json& r, std::size_t index, const std::string& imported_by) {
   const std::string where = "record " + std::to_string(index + 1) + ": ";
   store::ImportedRun run;
   run.job.spec = r["spec"];
@@ -67,6 +89,15 @@ store::ImportedRun imported_run(const bundle::Bundle& b, const json& r, std::siz
   // The hash is what deduplication trusts: it must be the one of this spec and code version.
   if (api::spec_hash(run.job.spec, run.job.code_version) != run.job.spec_hash)
     throw bundle::BundleError(where + "spec_hash does not match its spec and code version (the record was edited)");
+  // A spec is validated as a submission is (a count of 1e12 or a radius of -5 was imported). It is
+  // kept as its daemon stored it: the canonical form of an older code version lacks fields added since.
+  try {
+    (void)api::normalize_job_spec(run.job.spec);
+  } catch (const api::SpecError& e) {
+    const auto& f = e.errors().front();
+    throw bundle::BundleError(where + "its spec fails the job schema at " + (f.pointer.empty() ? "/" : f.pointer) + ": " + f.message);
+  }
+  check_result_types(r["result"], where);
   if (run.job.spec.value("scene", std::string()) != run.job.scene)
     throw bundle::BundleError(where + "its scene differs from its spec's");
   run.result = r["result"];
@@ -79,17 +110,21 @@ store::ImportedRun imported_run(const bundle::Bundle& b, const json& r, std::siz
                 {"bundle_created_at", b.manifest.value("created_at", json())},
                 {"exported_by", b.manifest.value("exported_by", json())},
                 {"source", b.manifest.value("source", json())},
-                {"imported_at", bundle::rfc3339(store::now_unix())}};
+                {"imported_at", bundle::rfc3339(store::now_unix())},
+                {"imported_by", imported_by},
+                // Bundles are not signed yet: an imported result is kept and shown, never used in place of a run.
+                {"trusted", false}};
   if (r.contains("snapshot") && r["snapshot"].is_string()) run.snapshot = b.files.at(r["snapshot"].get<std::string>());
   return run;
 }
 }  // namespace
 
-ImportSummary import_bundle(store::Store& store, const bundle::Bundle& b, const std::filesystem::path& snapshot_dir) {
+ImportSummary import_bundle(store::Store& store, const bundle::Bundle& b, const std::filesystem::path& snapshot_dir,
+                            const std::string& imported_by) {
   std::vector<store::ImportedRun> runs;
   runs.reserve(b.records.size());
   for (std::size_t i = 0; i < b.records.size(); ++i) {
-    runs.push_back(imported_run(b, b.records[i], i));
+    runs.push_back(imported_run(b, b.records[i], i, imported_by));
     if (runs.back().snapshot)
       check_snapshot(*runs.back().snapshot, runs.back().job.spec, snapshot_dir, "record " + std::to_string(i + 1) + ": ");
   }

@@ -19,6 +19,8 @@ struct ImportSummary {
 };
 
 // Throws bundle::BundleError for a record that does not hold together; store errors pass through.
-ImportSummary import_bundle(store::Store& store, const bundle::Bundle& b, const std::filesystem::path& snapshot_dir);
+// `imported_by`: who imported it (the token's name, or "adhpackd import" offline), kept in each run's origin.
+ImportSummary import_bundle(store::Store& store, const bundle::Bundle& b, const std::filesystem::path& snapshot_dir,
+                            const std::string& imported_by);
 
 }  // namespace adh::server

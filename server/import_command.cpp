@@ -34,7 +34,7 @@ int run_import(const ImportOptions& o) {
       return kAdminExitRefused;
     }
     store::Store store(data / "adhpack.sqlite");
-    const ImportSummary s = import_bundle(store, b, data / "snapshots");
+    const ImportSummary s = import_bundle(store, b, data / "snapshots", "adhpackd import (offline)");
     std::cout << s.to_json().dump(2) << std::endl;
     std::cerr << "adhpackd import: " << s.imported << " of " << s.records << " result(s) imported into " << data.string()
               << ", " << s.existing << " already there, " << s.snapshots << " snapshot(s)\n";

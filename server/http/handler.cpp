@@ -716,7 +716,7 @@ Response list_results(const Target& t, AppContext& ctx) {
 
 // POST /v1/import: a results bundle in its wire form ({"manifest", "files": {path: base64}}, as
 // `adhpack import` sends it), verified against its checksums and merged in one transaction.
-Response import_results(const Request& req, const Target& t, AppContext& ctx) {
+Response import_results(const Request& req, const Target& t, AppContext& ctx, const auth::Identity& who) {
   std::vector<FieldError> qerr;
   for (const auto& [k, v] : t.params) qerr.push_back({"/query/" + json_pointer_escape(k), "unknown query parameter"});
   if (!qerr.empty()) return bad_query(qerr);
@@ -724,7 +724,7 @@ Response import_results(const Request& req, const Target& t, AppContext& ctx) {
   if (body.error) return *body.error;
   try {
     const bundle::Bundle b = bundle::from_wire(body.doc);
-    const auto summary = server::import_bundle(ctx.store, b, ctx.jobs.snapshot_dir());
+    const auto summary = server::import_bundle(ctx.store, b, ctx.jobs.snapshot_dir(), who.name);
     spdlog::info("import: {} of {} result(s) imported, {} already here (bundle from {})", summary.imported,
                  summary.records, summary.existing, b.manifest.value("host", std::string("?")));
     return json_response(200, summary.to_json());
@@ -1225,7 +1225,7 @@ Response route(const Request& req, AppContext& ctx) {
     return get_sweep(*id, ctx);
   }
   if (s.size() == 2 && s[1] == "import") {
-    if (m == "POST") return import_results(req, t, ctx);
+    if (m == "POST") return import_results(req, t, ctx, who);
     return method_not_allowed("POST");
   }
   if (s.size() == 2 && s[1] == "results") {

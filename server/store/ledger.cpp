@@ -386,8 +386,10 @@ std::pair<std::optional<std::int64_t>, std::vector<SubmitResult>> Store::submit(
              s.bind(1, std::string_view(sweep_copy->dump())).bind(2, now).bind(3, std::string_view(submitter)).run();
              sweep_id = c.last_insert_rowid();
            }
+           // An imported result never stands in for a run asked for here: anyone with a write token
+           // can import one for the canonical spec a colleague will submit next (origin set: imported).
            Statement find(c,
-                          "SELECT id, state FROM jobs WHERE spec_hash = ? AND "
+                          "SELECT id, state FROM jobs WHERE spec_hash = ? AND origin IS NULL AND "
                           "state IN ('queued','running','succeeded') ORDER BY id DESC LIMIT 1");
            Statement ins(c,
                          "INSERT INTO jobs(state, spec, spec_hash, seed, code_version, scene, sweep_id, "
@@ -593,9 +595,11 @@ std::vector<ImportOutcome> Store::import_runs(const std::vector<ImportedRun>& ru
                   std::vector<ImportOutcome> done;
                   try {
                     Transaction t(c);
+                    // The same run, not the same spec: a --force rerun is a result of its own (it was
+                    // skipped, its label and submitter lost), so its finish time is part of the key.
                     Statement find(c,
                                    "SELECT id FROM jobs WHERE spec_hash = ? AND code_version = ? AND state = 'succeeded' "
-                                   "ORDER BY id LIMIT 1");
+                                   "AND finished_at = ? ORDER BY id LIMIT 1");
                     Statement job(c,
                                   "INSERT INTO jobs(state, spec, spec_hash, seed, code_version, scene, created_at, finished_at, "
                                   "attempts, label, origin, submitter) VALUES ('succeeded', ?, ?, ?, ?, ?, ?, ?, 1, ?, ?, ?)");
@@ -603,7 +607,9 @@ std::vector<ImportOutcome> Store::import_runs(const std::vector<ImportedRun>& ru
                     for (std::size_t k = begin; k < end; ++k) {
                       const ImportedRun& run = runs[k];
                       find.reset();
-                      find.bind(1, std::string_view(run.job.spec_hash)).bind(2, std::string_view(run.job.code_version));
+                      find.bind(1, std::string_view(run.job.spec_hash))
+                          .bind(2, std::string_view(run.job.code_version))
+                          .bind(3, run.finished_at);
                       if (find.step()) {
                         done.push_back({find.get_int(0), false});
                         continue;

@@ -53,7 +53,7 @@ add_dependencies(server_auth_test adhpackd)
 # Imports from outside: deep records, the body read only after the token, one limit, streamed to disk.
 adh_add_gtest(server_import_test
   SOURCES import_test.cpp
-  LIBS adh_bundle adh_hdf5_for_tests adh_test_support nlohmann_json::nlohmann_json Boost::headers
+  LIBS adh_bundle adh_api adh_hdf5_for_tests adh_test_support nlohmann_json::nlohmann_json Boost::headers
   LABELS server
   TIMEOUT 200)
 target_compile_definitions(server_import_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")

@@ -13,6 +13,7 @@
 #include "tests/server/daemon/daemon_fixture.hpp"
 #include "tests/support/small_tmpfs.hpp"
 
+#include "api/job_spec.hpp"
 #include "bundle/bundle.hpp"
 #include "server/config/limits.hpp"
 
@@ -24,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 namespace adh::test {
@@ -222,6 +224,64 @@ TEST_F(ImportTest, ARestartSweepsWhatAKilledImportLeft) {
   EXPECT_FALSE(fs::exists(snaps / "78.h5"));
   EXPECT_FALSE(fs::exists(snaps / "79.h5.partial"));
   EXPECT_EQ(again.get("/v1/results/" + std::to_string(id) + "/packing").status, 200);
+}
+
+// A record of `b` rewritten by `edit`, its spec hash and the bundle's checksums redone (a forger's).
+bundle::Bundle forged(bundle::Bundle b, const std::function<void(json&)>& edit) {
+  std::string& lines = b.files[bundle::kRecordsFile];
+  json r = json::parse(lines.substr(0, lines.find('\n')));
+  edit(r);
+  r["spec_hash"] = api::spec_hash(r["spec"], r["code_version"].get<std::string>());
+  lines = r.dump() + "\n";
+  for (auto& f : b.manifest["files"])
+    if (f["path"] == bundle::kRecordsFile) f["bytes"] = lines.size(), f["sha256"] = bundle::sha256_hex(lines);
+  return b;
+}
+
+// Imported results were trusted as if computed here (issue 37 item 6, in part): a spec the schema
+// refuses (count 1e12), a result field of the wrong type ("settled": "yes" made /v1/mlp answer 500
+// for everyone), a forged result for the canonical spec a colleague submits next (whose POST
+// /v1/jobs then answered 200 with the forged job instead of running it), and a --force rerun
+// skipped at import as "already there" with its label and submitter lost. Bundles are not signed yet,
+// so every imported run is kept as untrusted, with who imported it.
+TEST_F(ImportTest, ImportedRecordsAreValidatedAndNeverStandInForARun) {
+  auto& d = start_with_token();
+  const bundle::Bundle genuine = collision_bundle();
+  auto refused = [&](const bundle::Bundle& b, const std::string& says) {
+    const auto r = http_request(d.port(), "POST", "/v1/import", bundle::to_wire(b).dump(), bearer());
+    EXPECT_EQ(r.status, 422) << r.body.substr(0, 400);
+    EXPECT_NE(r.body.find(says), std::string::npos) << r.body.substr(0, 600);
+  };
+  refused(forged(genuine, [](json& r) { r["spec"]["particles"]["count"] = 1e12; }), "/particles/count");
+  refused(forged(genuine, [](json& r) { r["result"]["settled"] = "yes"; }), "'settled'");
+  refused(forged(genuine, [](json& r) { r["result"]["phi"] = "0.2"; }), "'phi'");
+  EXPECT_EQ(d.get_json("/v1/results")["items"].size(), 0u);
+  EXPECT_EQ(d.get("/v1/mlp").status, 200);
+
+  // The genuine run, and a rerun of the same spec (another finish time): both kept.
+  bundle::Bundle two = genuine;
+  {
+    std::string& lines = two.files[bundle::kRecordsFile];
+    json rerun = json::parse(lines.substr(0, lines.find('\n')));
+    rerun["finished_at"] = "2026-12-01T00:00:09.000Z";
+    rerun["label"] = "the --force rerun";
+    lines += rerun.dump() + "\n";
+    two.manifest["records"] = 2;
+    for (auto& f : two.manifest["files"])
+      if (f["path"] == bundle::kRecordsFile) f["bytes"] = lines.size(), f["sha256"] = bundle::sha256_hex(lines);
+  }
+  const auto r = http_request(d.port(), "POST", "/v1/import", bundle::to_wire(two).dump(), bearer());
+  ASSERT_EQ(r.status, 200) << r.body.substr(0, 400);
+  EXPECT_EQ(json::parse(r.body)["imported"], 2) << r.body;
+  const auto imported = json::parse(r.body)["jobs"][0]["id"].get<std::int64_t>();
+  const auto job = d.get_json("/v1/jobs/" + std::to_string(imported));
+  EXPECT_EQ(job["origin"]["imported_by"], "shared-token") << job.dump();
+  EXPECT_EQ(job["origin"]["trusted"], false);
+
+  // The same canonical spec submitted here runs here: 202, a new job, not the imported one.
+  const auto submitted = http_request(d.port(), "POST", "/v1/jobs", collision_spec(4).dump(), bearer());
+  EXPECT_EQ(submitted.status, 202) << submitted.body.substr(0, 300);
+  EXPECT_NE(json::parse(submitted.body)["id"].get<std::int64_t>(), imported);
 }
 
 TEST_F(ImportTest, DeeplyNestedRecordIsRefusedOfflineAndOverHttpWithoutACrash) {
