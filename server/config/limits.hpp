@@ -38,6 +38,10 @@ inline constexpr std::chrono::seconds kTlsShutdownTimeout{2};   // https: wait t
 inline constexpr std::chrono::seconds kSseMaxDuration{24 * 3600};  // one event stream stays open at most this
 inline constexpr std::chrono::milliseconds kSsePollInterval{250};  // how often an event stream checks progress
 inline constexpr std::chrono::seconds kSseKeepAlive{15};        // comment line to keep proxies from closing
+inline constexpr std::chrono::seconds kSseReauthInterval{5};    // an open stream's token is checked again this often
+// The queue forecast is made at most this often and shared by every reader (120 streams on one
+// queued job in a 10 000-job queue recomputed it several times a second each: /healthz took 1 s).
+inline constexpr std::chrono::milliseconds kForecastShareInterval{1000};
 inline constexpr int kMaxConnections = 512;                     // open sockets; more are refused at accept
 // Per remote address, so one slow or idle client (slowloris) cannot take every slot; with the
 // header deadline above, a slot it holds without sending a request is back in kHeaderTimeout.

@@ -111,7 +111,6 @@ double estimated_wall_s(AppContext& ctx, const store::JobRow& j) {
 
 // Expected start and finish of every queued job the executor orders (jobs/forecast.hpp), from the
 // running jobs' remaining time and each queued job's estimate. Empty under Slurm (it decides).
-using QueueForecast = std::map<std::int64_t, std::pair<jobs::Expected, double>>;  // id -> (times, its wall time)
 QueueForecast queue_forecast(AppContext& ctx) {
   QueueForecast out;
   const auto order = ctx.jobs.queue_order();
@@ -149,6 +148,17 @@ QueueForecast queue_forecast(AppContext& ctx) {
   return out;
 }
 
+// The forecast every reader shares: made again only once kForecastShareInterval has passed.
+std::shared_ptr<const QueueForecast> shared_queue_forecast(AppContext& ctx) {
+  std::lock_guard lk(ctx.shared_forecast.mu);
+  const auto now = std::chrono::steady_clock::now();
+  if (!ctx.shared_forecast.value || now - ctx.shared_forecast.made_at >= lim::kForecastShareInterval) {
+    ctx.shared_forecast.value = std::make_shared<const QueueForecast>(queue_forecast(ctx));
+    ctx.shared_forecast.made_at = now;
+  }
+  return ctx.shared_forecast.value;
+}
+
 json forecast_json(const jobs::Expected& e, double wall_s) {
   const double now = now_unix();
   return {{"start_in_s", e.start_in_s},
@@ -182,9 +192,9 @@ json job_json(AppContext& ctx, const store::JobRow& j, bool with_result, const Q
          {"links", {{"self", self}, {"events", self + "/events"}}}};
   if (j.state == "queued") {
     if (auto pos = ctx.jobs.queue_position(j.id)) o["queue_position"] = *pos;
-    QueueForecast own;
-    if (!forecast) own = queue_forecast(ctx);
-    const QueueForecast& f = forecast ? *forecast : own;
+    std::shared_ptr<const QueueForecast> shared;
+    if (!forecast) shared = shared_queue_forecast(ctx);
+    const QueueForecast& f = forecast ? *forecast : *shared;
     if (auto it = f.find(j.id); it != f.end()) o["forecast"] = forecast_json(it->second.first, it->second.second);
   }
   if (j.state == "running") {
@@ -474,9 +484,11 @@ Response list_jobs(const Target& t, AppContext& ctx) {
   const int want = f.limit;
   f.limit = want + 1;
   auto rows = ctx.store.jobs(f);
-  QueueForecast forecast;  // made once for the page, only if it holds a queued job
+  std::shared_ptr<const QueueForecast> shared;  // only if the page holds a queued job
   if (std::any_of(rows.begin(), rows.end(), [](const store::JobRow& j) { return j.state == "queued"; }))
-    forecast = queue_forecast(ctx);
+    shared = shared_queue_forecast(ctx);
+  const QueueForecast none;
+  const QueueForecast& forecast = shared ? *shared : none;
   json items = json::array();
   for (int i = 0; i < std::min<int>(want, static_cast<int>(rows.size())); ++i)
     items.push_back(job_json(ctx, rows[i], false, &forecast));
@@ -1198,12 +1210,19 @@ Response route(const Request& req, AppContext& ctx) {
     if (s.size() == 4 && s[3] == "events") {
       if (!get) return method_not_allowed("GET");
       if (!ctx.store.job(*id)) return not_found("no job " + std::to_string(*id));
-      if (ctx.event_streams.load() >= lim::kMaxEventStreams)
+      // The place is taken here, in one step, and given back when the stream ends (or its answer
+      // is dropped unsent): checking then counting let 129 and 135 streams past a limit of 128.
+      if (ctx.event_streams.fetch_add(1) >= lim::kMaxEventStreams) {
+        --ctx.event_streams;
         return problem(503, "too-many-streams", "Too many event streams",
                        "at most " + std::to_string(lim::kMaxEventStreams) + " event streams at once");
+      }
       Response r;
       r.content_type = "text/event-stream";
       r.sse_job = *id;
+      r.sse_slot = std::shared_ptr<void>(nullptr, [&ctx](void*) { --ctx.event_streams; });
+      for (const char* h : {"host", "authorization"})
+        if (req.headers.count(h)) r.sse_caller[h] = req.header(h);
       return r;
     }
     return not_found("no route " + t.path);
@@ -1308,6 +1327,14 @@ std::shared_ptr<const Response> cached_answer(const Request& req, AppContext& ct
   auto hit = ctx.response_cache.find_shared(cache_key(req), ctx.store.results_generation());
   if (hit) ctx.jobs.metrics().count_request(hit->status);
   return hit;
+}
+
+std::optional<Response> stream_refusal(const std::map<std::string, std::string>& caller, AppContext& ctx) {
+  Request head;
+  head.method = "GET";
+  head.target = "/v1/jobs";
+  head.headers = caller;
+  return admit_upload(head, ctx);  // the same Host and token checks, from the headers alone
 }
 
 std::optional<JobEvent> job_event(AppContext& ctx, std::int64_t id) {

@@ -10,11 +10,13 @@
 #include "server/http/response_cache.hpp"
 #include "server/http/schemas.hpp"
 #include "server/jobs/executor.hpp"
+#include "server/jobs/forecast.hpp"
 #include "server/store/ledger.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -28,6 +30,15 @@ namespace adh::http {
 
 // The dry-run estimate's wall time of each job the queue's forecast has needed, by job id (a
 // job's spec never changes); dropped whole when it outgrows the queue limit twice over.
+// The queue's forecast (id -> its expected times and wall time), made at most once per
+// kForecastShareInterval and shared by every request and event stream that reads it.
+using QueueForecast = std::map<std::int64_t, std::pair<jobs::Expected, double>>;
+struct SharedForecast {
+  std::mutex mu;
+  std::chrono::steady_clock::time_point made_at{};
+  std::shared_ptr<const QueueForecast> value;
+};
+
 struct EstimateCache {
   std::mutex mu;
   std::unordered_map<std::int64_t, double> wall_s;
@@ -66,6 +77,7 @@ struct AppContext {
   // The dry run without the contact regime's measurement (cheap): the queue forecast and the
   // wall-time limit use it; empty: they use dry_run.
   std::function<nlohmann::json(const nlohmann::json&)> estimate{};
+  SharedForecast shared_forecast{};
   // A job whose estimated wall time is above this is refused (422 naming the estimate); 0: no limit.
   double max_expected_wall_s = 0;
 };
@@ -94,5 +106,9 @@ struct JobEvent {
   bool terminal = false;
 };
 std::optional<JobEvent> job_event(AppContext& ctx, std::int64_t id);
+
+// Whether an open event stream's caller may still read it (a token revoked while it streams is
+// refused within kSseReauthInterval): nullopt when it may.
+std::optional<Response> stream_refusal(const std::map<std::string, std::string>& caller, AppContext& ctx);
 
 }  // namespace adh::http

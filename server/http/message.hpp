@@ -3,6 +3,7 @@
 // without sockets; the Beast session converts to and from the wire.
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -29,6 +30,8 @@ struct Response {
   std::string body;
   std::string file_path;                   // if set, the body is this file, streamed
   std::optional<std::int64_t> sse_job;     // if set, the session streams this job's progress as SSE
+  std::shared_ptr<void> sse_slot;          // the stream's place under kMaxEventStreams, given back when released
+  std::map<std::string, std::string> sse_caller;  // the request's Host and Authorization, checked again while it streams
 };
 
 }  // namespace adh::http

@@ -136,9 +136,7 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   Session(tcp::socket&& s, AppContext& ctx, net::io_context& pool, std::unique_ptr<ConnectionSlot> slot,
           TlsContext&... tls)
       : stream_(std::move(s), tls...), ctx_(ctx), pool_(pool), slot_(std::move(slot)) {}
-  ~Session() {
-    if (sse_) --ctx_.event_streams;
-  }
+  ~Session() = default;
   void run() {
     net::dispatch(stream_.get_executor(), beast::bind_front_handler(&Session::start, shared_from_this()));
   }
@@ -377,7 +375,11 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   }
 
   void respond(Response res) {
-    if (res.sse_job) return start_sse(*res.sse_job);
+    if (res.sse_job) {
+      sse_slot_ = std::move(res.sse_slot);
+      sse_caller_ = std::move(res.sse_caller);
+      return start_sse(*res.sse_job);
+    }
     if (!res.file_path.empty()) return send_file(std::move(res));
     send(std::move(res));
   }
@@ -478,10 +480,10 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   // ---- Server-Sent Events: one frame whenever the job's JSON changes, until it is terminal ----
   void start_sse(std::int64_t id) {
     sse_ = true;
-    ++ctx_.event_streams;
     sse_id_ = id;
     sse_started_ = std::chrono::steady_clock::now();
     last_write_ = sse_started_;
+    last_auth_ = sse_started_;
     timer_.emplace(stream_.get_executor());
     out_ =
         "HTTP/1.1 200 OK\r\nServer: adhpackd\r\nContent-Type: text/event-stream\r\nCache-Control: no-cache\r\n"
@@ -491,6 +493,12 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   }
 
   void sse_tick() {
+    // A token revoked while the stream is open stops it (it kept receiving events for up to 24 h).
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_auth_ >= lim::kSseReauthInterval) {
+      last_auth_ = now;
+      if (stream_refusal(sse_caller_, ctx_)) return close();
+    }
     auto ev = job_event(ctx_, sse_id_);
     bool done = !ev || ev->terminal ||
                 std::chrono::steady_clock::now() - sse_started_ > lim::kSseMaxDuration || ctx_.draining;
@@ -557,6 +565,9 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   std::array<char, 8192> linger_buf_{};
   // SSE
   bool sse_ = false;
+  std::shared_ptr<void> sse_slot_;                   // its place under kMaxEventStreams
+  std::map<std::string, std::string> sse_caller_;    // Host and Authorization, checked every kSseReauthInterval
+  std::chrono::steady_clock::time_point last_auth_;
   std::int64_t sse_id_ = 0;
   std::uint64_t seq_ = 0;
   std::optional<net::steady_timer> timer_;

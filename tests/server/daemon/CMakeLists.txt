@@ -74,3 +74,11 @@ adh_add_gtest(server_corruption_test
   TIMEOUT 120)
 target_compile_definitions(server_corruption_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
 add_dependencies(server_corruption_test adhpackd)
+# Event streams: the cap under a race of openings, a revoked token's stream stopped.
+adh_add_gtest(server_stream_test
+  SOURCES stream_test.cpp
+  LIBS adh_json adh_test_support nlohmann_json::nlohmann_json Boost::headers
+  LABELS server
+  TIMEOUT 120)
+target_compile_definitions(server_stream_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
+add_dependencies(server_stream_test adhpackd)
