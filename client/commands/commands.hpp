@@ -64,7 +64,17 @@ inline void add_submitter_flags(CLI::App* sub, SubmitterFilter& f, const std::st
       ->excludes(mine);
 }
 // The submitter to filter on: empty for everyone, this token's name for --mine.
-inline std::string submitter_of(const SubmitterFilter& f, const Context& ctx) { return f.mine ? ctx.whoami() : f.by; }
+// --mine is the caller the daemon sees. Without a token that is "anonymous": it listed every
+// anonymous run silently, so it is refused with what to do instead.
+inline std::string submitter_of(const SubmitterFilter& f, const Context& ctx) {
+  if (!f.mine) return f.by;
+  const std::string me = ctx.whoami();
+  if (me == "anonymous")
+    throw CliError(kExitUsage, "--mine needs a token: without one you are 'anonymous', shared by everyone without a token",
+                   {"give your token with --token, ADHPACK_TOKEN or the config file, or name a submitter with --by NAME "
+                    "(--by anonymous for the runs submitted without a token)"});
+  return me;
+}
 
 // What results and export select stored results by (GET /v1/results).
 struct ResultFilterFlags {

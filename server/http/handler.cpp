@@ -150,13 +150,18 @@ QueueForecast queue_forecast(AppContext& ctx) {
 
 // The forecast every reader shares: made again only once kForecastShareInterval has passed.
 std::shared_ptr<const QueueForecast> shared_queue_forecast(AppContext& ctx) {
+  auto order = ctx.jobs.queue_order();
+  const std::size_t running = ctx.jobs.running_count();
   std::lock_guard lk(ctx.shared_forecast.mu);
+  auto& f = ctx.shared_forecast;
   const auto now = std::chrono::steady_clock::now();
-  if (!ctx.shared_forecast.value || now - ctx.shared_forecast.made_at >= lim::kForecastShareInterval) {
-    ctx.shared_forecast.value = std::make_shared<const QueueForecast>(queue_forecast(ctx));
-    ctx.shared_forecast.made_at = now;
+  if (!f.value || now - f.made_at >= lim::kForecastShareInterval || order != f.queue_order || running != f.running) {
+    f.value = std::make_shared<const QueueForecast>(queue_forecast(ctx));
+    f.made_at = now;
+    f.queue_order = std::move(order);
+    f.running = running;
   }
-  return ctx.shared_forecast.value;
+  return f.value;
 }
 
 json forecast_json(const jobs::Expected& e, double wall_s) {

@@ -25,6 +25,7 @@
 #include <optional>
 #include <string>
 #include <unordered_map>
+#include <vector>
 
 namespace adh::http {
 
@@ -36,6 +37,8 @@ using QueueForecast = std::map<std::int64_t, std::pair<jobs::Expected, double>>;
 struct SharedForecast {
   std::mutex mu;
   std::chrono::steady_clock::time_point made_at{};
+  std::vector<std::int64_t> queue_order;  // the queue it was made for: another order makes it again
+  std::size_t running = 0;
   std::shared_ptr<const QueueForecast> value;
 };
 

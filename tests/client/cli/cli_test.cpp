@@ -120,6 +120,17 @@ TEST_F(CliTest, ASweepFileGivenToSubmitAndAMisplacedAxisSayWhereTheyBelong) {
   EXPECT_NE((misplaced.err + misplaced.out).find("belongs under \"axes\""), std::string::npos) << misplaced.err << misplaced.out;
 }
 
+// `results --mine` without a token listed every anonymous run without a word; now it says who
+// "mine" would be and refuses, pointing at --token and --by.
+TEST_F(CliTest, MineWithoutATokenIsRefusedWithWhatToDo) {
+  auto r = cli({"results", "--mine"}, {}, false);  // no token
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.err.find("--mine needs a token"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--by anonymous"), std::string::npos) << r.err;
+  EXPECT_EQ(cli({"results", "--by", "anonymous"}, {}, false).code, 0);
+  EXPECT_EQ(cli({"results", "--mine"}).code, 0);  // with the token: that token's runs
+}
+
 TEST_F(CliTest, DryRunPrintsTheEstimateAndQueuesNothing) {
   auto jobs_now = [&] {
     auto listed = cli({"--json", "list"});
