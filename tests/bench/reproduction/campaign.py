@@ -226,7 +226,33 @@ def run_sets():
     # runs again, run under the dashpot bound (they ran at 0.54-0.60 m_t/eta_T).
     sets["soft"] = [deposition(seed, r, ad=ad, w_mJ=w, youngs=youngs)
                     for youngs, r, w, ad in soft_cells() for seed in (1, 2)]
+    # The (Ad, a0/R) map (issue 32 §3): 1 um, w = 30 (inside the gravity envelope at every Ad), E from
+    # 6e7 to 2e11 Pa so a0/R runs from 0.29 to 0.02 (a0/R ~ E^(-1/3)); the E of the soft set (1e8,
+    # 5e8) and of the campaign (1e10) are there already. Stiff spheres are dear (steps ~ E^(1/2)):
+    # the softest first.
+    sets["map"] = [deposition(seed, 1.0, ad=ad, w_mJ=30.0, youngs=youngs)
+                   for youngs in MAP_MODULI for ad in SOFT_ADS for seed in (1, 2)]
+    # The paper's unknowns, one at a time (issue 32 §3), at three cells of 5 um, w 30, E 1e8 (inside
+    # the envelope up to Ad 30; Ad 96 there has gravity off): Ad 30 on the plateau, Ad 10 at the
+    # knee, Ad 3 where impacts rebound; two seeds. The damping form (Marshall's alpha sqrt(m k_N)
+    # against the sqrt(2) form in use) needs an engine knob and is not here yet; the phi definition
+    # (slab, whole bed, Voronoi) is read off the same runs.
+    sets["unknowns"] = [variant(deposition(seed, 5.0, ad=ad, youngs=1e8), section, key, value)
+                        for ad in (30.0, 10.0, 3.0) for seed in (1, 2) for section, key, value in UNKNOWNS]
     return sets
+
+
+MAP_MODULI = (6e7, 3e8, 1e9, 3e9, 3e10, 1e11, 2e11)
+UNKNOWNS = (("material", "restitution", 0.3), ("material", "restitution", 0.7),
+            ("material", "critical_rolling_angle_rad", 0.005), ("material", "critical_rolling_angle_rad", 0.02),
+            ("material", "friction_coefficient", 0.1), ("material", "friction_coefficient", 1.0),
+            ("material", "rolling_damping", 0.0), ("deposition", "inlet_volume_fraction", 0.0025))
+
+
+def variant(spec, section, key, value):
+    """The spec with one field changed: one unknown of the paper at a time."""
+    spec[section][key] = value
+    return spec
 
 
 SOFT_MODULI = (1e8, 5e8)
