@@ -18,8 +18,11 @@ import os
 import subprocess
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
-DATA = os.path.join(ROOT, "docs", "data", "reproduction")
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import campaign  # noqa: E402  (records of a set)
+
+ROOT = campaign.ROOT
+DATA = campaign.DATA
 
 
 def estimate(adhpackd, spec, cache):
@@ -32,36 +35,29 @@ def estimate(adhpackd, spec, cache):
 
 def audit(adhpackd):
     cache, touched, unchanged = {}, [], 0
-    for path in sorted(glob.glob(os.path.join(DATA, "*.jsonl"))):
-        name = os.path.basename(path)[:-len(".jsonl")]
-        if name.endswith(".failed"):
-            continue
-        with open(path) as f:
-            for line in f:
-                if not line.strip():
-                    continue
-                rec = json.loads(line)
-                old = (rec.get("result") or {}).get("time_step")
-                if not old:
-                    continue
-                new = estimate(adhpackd, rec.get("canonical_spec") or rec["spec"], cache)
-                if "refused" in new:
-                    touched.append({"set": name, "job_id": rec.get("job_id"), "refused_now": new["refused"]})
-                    continue
-                ran = old["adaptive_max_time_step_s"] if old.get("adaptive") else old["time_step_s"]
-                now = new["adaptive_max_time_step_s"] if new.get("adaptive") else new["time_step_s"]
-                if now < ran * (1 - 1e-9):
-                    spec = rec["spec"]
-                    touched.append({"set": name, "job_id": rec.get("job_id"), "adaptive": bool(old.get("adaptive")),
-                                    "radius_um": spec["particles"]["radius_um"],
-                                    "youngs_modulus_Pa": (rec.get("canonical_spec") or spec)["material"]["youngs_modulus_Pa"],
-                                    "restitution": (rec.get("canonical_spec") or spec)["material"]["restitution"],
-                                    "ad": spec["deposition"].get("adhesion_number"), "seed": spec["seed"],
-                                    "step_ran_s": ran, "step_now_s": now,
-                                    "ran_over_dashpot_time": ran / new["dashpot_time_s"],
-                                    "phi": rec["result"].get("phi"), "z_mean": rec["result"].get("z_mean")})
-                else:
-                    unchanged += 1
+    names = [os.path.basename(p)[:-len(".jsonl")] for p in sorted(glob.glob(os.path.join(DATA, "*.jsonl")))]
+    for name in (n for n in names if not n.endswith(".failed")):
+        for rec in campaign.records(name):
+            old = (rec.get("result") or {}).get("time_step")
+            if not old:
+                continue
+            new = estimate(adhpackd, rec.get("canonical_spec") or rec["spec"], cache)
+            if "refused" in new:
+                touched.append({"set": name, "job_id": rec.get("job_id"), "refused_now": new["refused"]})
+                continue
+            ran = old["adaptive_max_time_step_s"] if old.get("adaptive") else old["time_step_s"]
+            now = new["adaptive_max_time_step_s"] if new.get("adaptive") else new["time_step_s"]
+            if now >= ran * (1 - 1e-9):
+                unchanged += 1
+                continue
+            spec, canonical = rec["spec"], rec.get("canonical_spec") or rec["spec"]
+            touched.append({"set": name, "job_id": rec.get("job_id"), "adaptive": bool(old.get("adaptive")),
+                            "radius_um": spec["particles"]["radius_um"],
+                            "youngs_modulus_Pa": canonical["material"]["youngs_modulus_Pa"],
+                            "restitution": canonical["material"]["restitution"],
+                            "ad": spec["deposition"].get("adhesion_number"), "seed": spec["seed"],
+                            "step_ran_s": ran, "step_now_s": now, "ran_over_dashpot_time": ran / new["dashpot_time_s"],
+                            "phi": rec["result"].get("phi"), "z_mean": rec["result"].get("z_mean")})
     return touched, unchanged
 
 

@@ -1,6 +1,18 @@
 # Server tests: the handler without sockets, and the real daemon on a loopback port.
 find_package(Boost 1.74 REQUIRED)
 
+# adh_daemon_test(NAME SOURCE TIMEOUT [LIBS...]): a test that starts the real adhpackd (its path
+# compiled in as ADHPACKD_PATH, built first).
+function(adh_daemon_test name source timeout)
+  adh_add_gtest(${name}
+    SOURCES ${source}
+    LIBS adh_json adh_test_support nlohmann_json::nlohmann_json Boost::headers ${ARGN}
+    LABELS server
+    TIMEOUT ${timeout})
+  target_compile_definitions(${name} PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
+  add_dependencies(${name} adhpackd)
+endfunction()
+
 adh_add_gtest(server_handler_test
   SOURCES handler_test.cpp
   LIBS adh_server
@@ -35,50 +47,14 @@ adh_add_gtest(server_config_test
   LABELS server)
 target_compile_definitions(server_config_test PRIVATE ADH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-adh_add_gtest(server_admin_test
-  SOURCES admin_test.cpp
-  LIBS adh_test_support nlohmann_json::nlohmann_json Boost::headers
-  LABELS server
-  TIMEOUT 300)
-target_compile_definitions(server_admin_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
-add_dependencies(server_admin_test adhpackd)
+adh_daemon_test(server_admin_test admin_test.cpp 300)
 # Named tokens, submitters and --read-token-required against the real daemon and `adhpackd token`.
-adh_add_gtest(server_auth_test
-  SOURCES auth_test.cpp
-  LIBS adh_server adh_test_support Boost::headers
-  LABELS server
-  TIMEOUT 200)
-target_compile_definitions(server_auth_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
-add_dependencies(server_auth_test adhpackd)
+adh_daemon_test(server_auth_test auth_test.cpp 200 adh_server)
 # Imports from outside: deep records, the body read only after the token, one limit, streamed to disk.
-adh_add_gtest(server_import_test
-  SOURCES import_test.cpp
-  LIBS adh_bundle adh_api adh_hdf5_for_tests adh_test_support nlohmann_json::nlohmann_json Boost::headers
-  LABELS server
-  TIMEOUT 200)
-target_compile_definitions(server_import_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
-add_dependencies(server_import_test adhpackd)
+adh_daemon_test(server_import_test import_test.cpp 200 adh_bundle adh_api adh_hdf5_for_tests)
 # HTTP/1.1 framing: transfer codings, HTTP/1.0 keep-alive, absolute-form, 100-continue, one Authorization.
-adh_add_gtest(server_protocol_test
-  SOURCES protocol_test.cpp
-  LIBS adh_test_support nlohmann_json::nlohmann_json Boost::headers
-  LABELS server
-  TIMEOUT 120)
-target_compile_definitions(server_protocol_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
-add_dependencies(server_protocol_test adhpackd)
+adh_daemon_test(server_protocol_test protocol_test.cpp 120)
 # A ledger damaged on disk: refused at start, or a named problem where stored text no longer parses.
-adh_add_gtest(server_corruption_test
-  SOURCES corruption_test.cpp
-  LIBS adh_test_support nlohmann_json::nlohmann_json Boost::headers
-  LABELS server
-  TIMEOUT 120)
-target_compile_definitions(server_corruption_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
-add_dependencies(server_corruption_test adhpackd)
+adh_daemon_test(server_corruption_test corruption_test.cpp 120)
 # Event streams: the cap under a race of openings, a revoked token's stream stopped.
-adh_add_gtest(server_stream_test
-  SOURCES stream_test.cpp
-  LIBS adh_json adh_test_support nlohmann_json::nlohmann_json Boost::headers
-  LABELS server
-  TIMEOUT 120)
-target_compile_definitions(server_stream_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
-add_dependencies(server_stream_test adhpackd)
+adh_daemon_test(server_stream_test stream_test.cpp 120)
