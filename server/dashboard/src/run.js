@@ -5,7 +5,9 @@ import { duration, fmt, h, notice } from './dom.js';
 
 const KEY_FIGURES = [
   ['phi', 'φ (slab)'], ['phi_voronoi', 'φ (Voronoi)'], ['z_mean', 'Z'], ['z_mean_no_rattlers', 'Z without rattlers'],
-  ['n_rattlers', 'rattlers'], ['n_in_slab', 'spheres in the slab'], ['ad', 'Ad'], ['ad_effective', 'Ad effective'],
+  ['n_rattlers', 'rattlers in the slab (Z < 2)'], ['n_in_slab', 'spheres in the slab'], ['analysis_valid', 'measurable'],
+  ['ad', 'Ad'], ['ad_effective', 'Ad effective'],
+  ['tabor_parameter', 'Tabor parameter (JKR holds above 1)'], ['a0_over_R', 'a0/R'], ['impact_over_sticking', 'U0 / sticking speed'],
   ['gravity_effect', 'gravity effect'], ['froude', 'Froude number'], ['settled', 'settled'], ['settled_by', 'settled by'],
   ['bed_height_m', 'bed height (m)'], ['sim_time_s', 'simulated time (s)'], ['steps', 'steps'], ['wall_time_s', 'wall time (s)'],
 ];

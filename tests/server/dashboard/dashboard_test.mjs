@@ -188,6 +188,9 @@ try {
   await page.waitForSelector('#run-uncertainty');
   const presetShown = await page.$eval('#run-uncertainty', (dl) => dl.textContent);
   check(/draft \(presets of \d{4}-\d{2}-\d{2}[a-z]?\)/.test(presetShown), 'the run page names the preset and its table\'s revision: ' + presetShown.slice(0, 60));
+  const pageText = await page.$eval('body', (b) => b.textContent);
+  check(/Tabor parameter \(JKR holds above 1\)\s*[\d.]+/.test(pageText) && /U0 \/ sticking speed\s*[\d.]+/.test(pageText),
+    'the run page shows the contact regime (Tabor parameter, U0 over the sticking speed)');
 
   // ---- the viewer draws the packing ----
   await page.waitForFunction(() => Number(document.querySelector('#packing-canvas')?.dataset.frames) > 0, { timeout: STEP_TIMEOUT_MS });
