@@ -1,7 +1,13 @@
 #!/usr/bin/env bash
-# Installs every Debian package adhpack needs to build, test and benchmark.
-# Idempotent: apt-get skips what is already installed. Run as root (or with sudo).
+# Installs the Debian and npm packages adhpack needs. Idempotent: apt-get skips what is already
+# installed. Run as root (or with sudo).
+#   bash deploy/install-deps.sh           # everything the tests and CI need (the default)
+#   bash deploy/install-deps.sh --demo    # only what the quickstart's demo needs: the build
+#                                         # packages and the dashboard's npm packages (no browser,
+#                                         # clang, Slurm or munge; minutes less on a fresh machine)
 set -euo pipefail
+WHAT=${1:-all}
+case "$WHAT" in all|--all) WHAT=all ;; --demo) WHAT=demo ;; *) echo "usage: $0 [--demo]" >&2; exit 2 ;; esac
 
 BUILD_PACKAGES=(
   build-essential cmake ninja-build pkg-config git
@@ -32,7 +38,11 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -q
-$SUDO apt-get install -y -q --no-install-recommends "${BUILD_PACKAGES[@]}" "${TEST_PACKAGES[@]}"
+if [ "$WHAT" = demo ]; then
+  $SUDO apt-get install -y -q --no-install-recommends "${BUILD_PACKAGES[@]}"
+else
+  $SUDO apt-get install -y -q --no-install-recommends "${BUILD_PACKAGES[@]}" "${TEST_PACKAGES[@]}"
+fi
 if [ "${ADH_WITH_BENCH_DEPS:-0}" = "1" ]; then
   $SUDO apt-get install -y -q --no-install-recommends "${BENCH_PACKAGES[@]}"
 fi
@@ -47,4 +57,6 @@ fi
 # The API contract's tests (tests/api: Redocly CLI lints schemas/openapi.json; openapi-typescript and
 # openapi-fetch make a client of it), as tests/api/package-lock.json pins them. None of them needs
 # an install script (the one there, core-js's, only prints a banner), so none is run.
-(cd "$(dirname "$0")/../tests/api" && npm ci --no-audit --no-fund --ignore-scripts)
+if [ "$WHAT" = all ]; then
+  (cd "$(dirname "$0")/../tests/api" && npm ci --no-audit --no-fund --ignore-scripts)
+fi

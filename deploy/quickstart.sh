@@ -10,10 +10,13 @@
 #   BUILD_DIR=build-x SWEEP=my-sweep.json ... # another build directory, another sweep
 #   PREFERRED_PORT=9191 ...                   # the port tried first when PORT is not given (8080)
 #
-# The demo: 4 values of Ad, draft fidelity, 150 spheres of 1 um in a 6 r_p box entering through the
-# inlet (examples/demo-sweep.json) -- a few minutes on two cores; every run settles and reports phi
-# and Z. The script starts its own daemon, checks that it is that daemon which answers (never one
-# already running on the port), writes the plots, and stops the daemon at the end.
+# The demo: 4 values of Ad, draft fidelity, 100 spheres of 1 um in a 5 r_p box entering through the
+# inlet (examples/demo-sweep.json) -- well under a minute on two cores once built; every run settles
+# and reports phi and Z. It is a smoke test of the whole path, not the paper's scale (1000 spheres,
+# L = 20 r_p: docs/reproduction.md). The script installs only what the demo needs
+# (install-deps.sh --demo), starts its own daemon, checks that it is that daemon which answers
+# (never one already running on the port), writes the plots, ends with a short summary, and stops
+# the daemon.
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -24,8 +27,11 @@ JOBS="${JOBS:-2}"
 SWEEP="${SWEEP:-examples/demo-sweep.json}"
 BUILD="${BUILD_DIR:-build}"
 
+echo "adhpack quickstart: installs the build packages (skip with SKIP_DEPS=1), builds adhpackd and adhpack" >&2
+echo "(the first build compiles Boost.Beast and takes the longest part: tens of minutes on two cores;" >&2
+echo "later runs reuse it), then runs 4 small depositions (under a minute) and prints a summary." >&2
 if [ "${SKIP_DEPS:-0}" != "1" ]; then
-  bash deploy/install-deps.sh
+  bash deploy/install-deps.sh --demo
 fi
 
 if [ "${SKIP_BUILD:-0}" != "1" ]; then
@@ -115,3 +121,16 @@ mkdir -p "$PLOTS"
 "$ADHPACK" plot eos -o "$PLOTS/eos.svg"
 "$ADHPACK" plot phase -o "$PLOTS/phase.svg"
 echo "plots: $PLOTS/phi_z_vs_ad.svg $PLOTS/eos.svg $PLOTS/phase.svg" >&2
+
+# The summary a person reads: phi and Z per Ad with the preset's stated bound, whether each bed was
+# measurable, and what the numbers are (and are not).
+echo
+echo "== in short =="
+"$ADHPACK" results --scene deposition --csv | awk -F, '
+  NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
+  { ad = $col["ad"]; printf "  Ad %-6s phi %.3f +- %s   Z %.2f%s\n", ad, $col["phi"], ($col["phi_fidelity_bound"] == "" ? "?" : $col["phi_fidelity_bound"]),
+           $col["z_mean"], ($col["analysis_valid"] == "false" ? "   (not measurable: see adhpack results)" : "") }'
+echo "  Higher Ad (stickier, slower landings) should give looser beds: lower phi and Z, toward the"
+echo "  maximal loose packing at Z = 2, phi = 1/8 that the EOS above ends at (adhpack mlp: the fit's verdict)."
+echo "  The bound after +- is the preset's measured fidelity error; one seed per point adds its own scatter."
+echo "  This is a smoke test of 100-sphere beds, not the paper's scale: docs/reproduction.md has that."

@@ -72,6 +72,11 @@ TEST(Quickstart, TakesAFreePortBesideABusyOneAndEndsWithHintsThatWork) {
   ASSERT_TRUE(fs::exists(q.data / "adhpack.sqlite"));
   EXPECT_NE(r.out.find("== phi and Z of the stored deposition runs"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("quickstart test"), std::string::npos) << "the label in the results table:\n" << r.out;
+  // It ends with a summary a person reads: phi and Z per Ad, and that it is a smoke test.
+  const auto summary = r.out.find("== in short ==");
+  ASSERT_NE(summary, std::string::npos) << r.out;
+  EXPECT_TRUE(std::regex_search(r.out.substr(summary), std::regex(R"(Ad \S+\s+phi 0\.\d{3} \+- \S+\s+Z \d\.\d\d)"))) << r.out.substr(summary);
+  EXPECT_NE(r.out.find("smoke test", summary), std::string::npos);
   // It says that it stopped its daemon and where the data is.
   EXPECT_NE(r.err.find("stopped the demo adhpackd"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("Its data stays in " + fs::canonical(q.data).string()), std::string::npos) << r.err;
