@@ -5,6 +5,7 @@
 #include "common/scene/scenes.hpp"
 #include "server/config/limits.hpp"
 #include "server/data_dir_lock.hpp"
+#include "server/http/query.hpp"
 #include "server/http/server.hpp"
 #include "server/jobs/job_manager.hpp"
 #include "server/jobs/slurm_executor.hpp"
@@ -12,6 +13,7 @@
 #include "server/thread_name.hpp"
 
 #include <boost/asio.hpp>
+#include <openssl/rand.h>
 #include <spdlog/spdlog.h>
 
 #include <cstring>
@@ -45,6 +47,29 @@ http::HostPolicy host_policy(const ServeOptions& o) {
   for (const auto& origin : o.allowed_origins) p.origins.push_back(http::ascii_lower(origin));
   p.tls = !o.tls_cert.empty();
   return p;
+}
+
+// The data directory's key for signing cursors (32 random bytes, hex, mode 600), made once.
+std::string cursor_key_of(const std::filesystem::path& data) {
+  const auto path = data / "cursor.key";
+  if (!std::filesystem::exists(path)) {
+    unsigned char k[32];
+    if (RAND_bytes(k, sizeof k) != 1) throw std::runtime_error("no random bytes for " + path.string());
+    std::string hex;
+    for (unsigned char c : k) hex += "0123456789abcdef"[c >> 4], hex += "0123456789abcdef"[c & 15];
+    {
+      std::ofstream out(path.string() + ".tmp", std::ios::trunc);
+      out << hex << "\n";
+      if (!out.flush()) throw std::runtime_error("cannot write " + path.string());
+    }
+    std::filesystem::permissions(path.string() + ".tmp", std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+    std::filesystem::rename(path.string() + ".tmp", path);
+  }
+  std::ifstream in(path);
+  std::string key;
+  std::getline(in, key);
+  if (key.size() != 64) throw std::runtime_error(path.string() + " is not a cursor key (64 hex digits); remove it to make a new one");
+  return key;
 }
 
 // Import bodies a previous daemon was streaming when it stopped: nothing refers to them.
@@ -143,6 +168,12 @@ int run_serve(const ServeOptions& o) {
   ctx.read_token_required = o.read_token_required;
   ctx.response_cache.set_enabled(o.response_cache);
   ctx.upload_dir = o.data / "uploads";
+  try {
+    http::set_cursor_key(cursor_key_of(o.data));
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
   clear_uploads(ctx.upload_dir);
 
   boost::asio::io_context ioc(o.io_threads);

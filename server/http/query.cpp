@@ -2,6 +2,14 @@
 
 #include "json/strict_json.hpp"
 
+#include <openssl/crypto.h>
+#include <openssl/evp.h>
+#include <openssl/hmac.h>
+#include <openssl/rand.h>
+
+#include <mutex>
+#include <stdexcept>
+
 #include <nlohmann/json.hpp>
 
 #include <charconv>
@@ -145,9 +153,45 @@ std::optional<std::string> base64url_decode(std::string_view in) {
   return out;
 }
 
+namespace {
+// The daemon's key for cursors (set_cursor_key: the data directory's; else one drawn for this
+// process). A cursor's check was an unkeyed FNV-1a that anyone could compute.
+std::mutex cursor_key_mu;
+std::string& cursor_key() {
+  static std::string key = [] {
+    std::string k(32, '\0');
+    if (RAND_bytes(reinterpret_cast<unsigned char*>(k.data()), static_cast<int>(k.size())) != 1)
+      throw std::runtime_error("no random bytes for the cursor key");
+    return k;
+  }();
+  return key;
+}
+
+std::string signature(std::string_view text) {
+  unsigned char mac[EVP_MAX_MD_SIZE];
+  unsigned int n = 0;
+  std::string key;
+  {
+    std::lock_guard lk(cursor_key_mu);
+    key = cursor_key();
+  }
+  HMAC(EVP_sha256(), key.data(), static_cast<int>(key.size()), reinterpret_cast<const unsigned char*>(text.data()),
+       text.size(), mac, &n);
+  static const char* hex = "0123456789abcdef";
+  std::string out;
+  for (unsigned int i = 0; i < n; ++i) out += hex[mac[i] >> 4], out += hex[mac[i] & 15];
+  return out;
+}
+}  // namespace
+
+void set_cursor_key(std::string key) {
+  std::lock_guard lk(cursor_key_mu);
+  cursor_key() = std::move(key);
+}
+
 std::string encode_cursor(std::string_view listing, std::int64_t after_id, std::string_view filter_key) {
-  nlohmann::json c{{"v", 1}, {"l", listing}, {"a", after_id}, {"f", fnv1a(filter_key)}};
-  c["s"] = fnv1a(c.dump() + "adhpack-cursor");
+  nlohmann::json c{{"v", 2}, {"l", listing}, {"a", after_id}, {"f", fnv1a(filter_key)}};
+  c["s"] = signature(c.dump());
   return base64url_encode(c.dump());
 }
 
@@ -161,11 +205,12 @@ std::optional<std::int64_t> decode_cursor(std::string_view cursor, std::string_v
   auto parsed = json_io::parse_strict_json(*raw, 2);
   if (parsed.fault != json_io::JsonFault::none) return std::nullopt;
   auto& c = parsed.doc;
-  if (!c.is_object() || !c.contains("s") || !c["s"].is_number_unsigned()) return std::nullopt;
-  const auto sig = c["s"].get<std::uint64_t>();
+  if (!c.is_object() || !c.contains("s") || !c["s"].is_string()) return std::nullopt;
+  const std::string sig = c["s"].get<std::string>();
   c.erase("s");
-  if (fnv1a(c.dump() + "adhpack-cursor") != sig) return std::nullopt;
-  if (!c.contains("v") || !c["v"].is_number_integer() || c["v"].get<std::int64_t>() != 1) return std::nullopt;
+  const std::string want = signature(c.dump());
+  if (sig.size() != want.size() || CRYPTO_memcmp(sig.data(), want.data(), want.size()) != 0) return std::nullopt;
+  if (!c.contains("v") || !c["v"].is_number_integer() || c["v"].get<std::int64_t>() != 2) return std::nullopt;
   if (!c.contains("l") || !c["l"].is_string() || c["l"].get<std::string>() != listing) return std::nullopt;
   if (!c.contains("f") || !c["f"].is_number_unsigned() || c["f"].get<std::uint64_t>() != fnv1a(filter_key))
     return std::nullopt;

@@ -223,8 +223,10 @@ TEST(Handler, ExpectedWallTimeOverTheAdminLimitIsRefused) {
   EXPECT_NE(d.body.find("expected to take"), std::string::npos) << "the dry run warns of a run of days";
 }
 
-// A cursor is the client's text, and its check an unkeyed FNV-1a anyone can compute: one forged with
-// a field of another type ("v": "1") answered 500 (type_error.302) on every listing; now 400 naming it.
+// A cursor is the client's text. Its check was an unkeyed FNV-1a anyone could compute, and one
+// forged with a field of another type ("v": "1") answered 500 (type_error.302) on every listing.
+// Now it is signed with the daemon's key (HMAC-SHA256): the forged cursor, and one of the old
+// scheme, are 400 naming the cursor.
 TEST(Handler, AForgedCursorWithAWrongTypeIs400NotA500) {
   Harness h;
   auto fnv1a = [](std::string_view bytes) {

@@ -80,5 +80,25 @@ TEST_F(ProtocolTest, Http10KeepAliveAbsoluteFormExpectContinueAndOneAuthorizatio
   EXPECT_NE(two.find("one Authorization header"), std::string::npos) << two.substr(0, 400);
 }
 
+// Cursors are signed with the data directory's key (cursor.key, made once, owner-only), so a page's
+// cursor still works after a restart and cannot be made without the key (issue 37 item 8).
+TEST_F(ProtocolTest, ACursorOutlivesARestartAndItsKeyIsTheOwners) {
+  auto& d = start_on(dir_ / "data", 1);
+  for (int seed : {1, 2, 3}) d.wait_job(submit_to(d, collision_spec(seed)));
+  const auto page = d.get_json("/v1/jobs?limit=1");
+  const std::string cursor = page["next_cursor"].get<std::string>();
+  const auto key = dir_ / "data" / "cursor.key";
+  ASSERT_TRUE(std::filesystem::exists(key));
+  EXPECT_EQ(std::filesystem::status(key).permissions() & std::filesystem::perms::all,
+            std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  ASSERT_EQ(d.stop(SIGTERM), 0);
+  auto& again = start_on(dir_ / "data", 1);
+  const auto next = again.get("/v1/jobs?limit=1&cursor=" + cursor);
+  EXPECT_EQ(next.status, 200) << next.body;
+  std::string forged = cursor;
+  forged[forged.size() / 2] = forged[forged.size() / 2] == 'A' ? 'B' : 'A';
+  EXPECT_EQ(again.get("/v1/jobs?limit=1&cursor=" + forged).status, 400);
+}
+
 }  // namespace
 }  // namespace adh::test
