@@ -14,6 +14,8 @@ using nlohmann::json;
 struct SweepOptions {
   std::string file;
   SubmitFlags flags;
+  CLI::App* show = nullptr;  // `adhpack sweep show ID`
+  std::int64_t show_id = 0;
 };
 
 // One row per sweep point: φ and Z over its replicas, the standard error over seeds and the
@@ -29,14 +31,32 @@ void print_points(const json& points, Format f) {
   Table t{{"ad", "radius_um", "replicas", "phi", "phi_stat_err", "phi_fidelity_bound", "z_mean", "z_stat_err",
            "z_fidelity_bound"},
           {}};
+  // One replica has no standard error over seeds: said as "n = 1", not left blank.
+  auto stat = [&](const json& p, const char* ptr) {
+    const std::string v = cell_at(p, ptr);
+    return v.empty() && cell_at(p, "/replicas") == "1" && f != Format::csv ? std::string("n = 1") : v;
+  };
   for (const auto& p : points)
     t.rows.push_back({cell_at(p, "/ad"), cell_at(p, "/radius_um"), cell_at(p, "/replicas"), cell_at(p, "/phi/mean"),
-                      cell_at(p, "/phi/statistical_error"), cell_at(p, "/phi/fidelity_bound"), cell_at(p, "/z_mean/mean"),
-                      cell_at(p, "/z_mean/statistical_error"), cell_at(p, "/z_mean/fidelity_bound")});
+                      stat(p, "/phi/statistical_error"), cell_at(p, "/phi/fidelity_bound"), cell_at(p, "/z_mean/mean"),
+                      stat(p, "/z_mean/statistical_error"), cell_at(p, "/z_mean/fidelity_bound")});
   print_table(t, f);
 }
 
+// adhpack sweep show ID: a stored sweep's points (mean and standard error per point) without
+// submitting it again (`sweep --wait` a second time made a new sweep).
+int run_sweep_show(const SweepOptions& o, Context& ctx) {
+  const json sw = ctx.get("/v1/sweeps/" + std::to_string(o.show_id));
+  const json points = sorted_points(sw.value("points", json::array()));
+  if (ctx.format() == Format::json) return print_json({{"id", o.show_id}, {"points", points}, {"jobs", sw.value("jobs", json::array())}}), kExitOk;
+  if (points.empty()) note("sweep " + std::to_string(o.show_id) + " has no finished point with phi and Z yet");
+  else print_points(points, ctx.format());
+  return kExitOk;
+}
+
 int run_sweep(const SweepOptions& o, Context& ctx) {
+  if (o.show && o.show->parsed()) return run_sweep_show(o, ctx);
+  if (o.file.empty()) throw CliError(kExitUsage, "adhpack sweep needs a SWEEP file to submit, or `adhpack sweep show ID`");
   const json req = read_json_file(o.file);
   const json sw = ctx.post(std::string("/v1/sweeps") + (o.flags.force ? "?force=true" : ""), req);
   const std::int64_t sid = sw.at("id").get<std::int64_t>();
@@ -48,9 +68,10 @@ int run_sweep(const SweepOptions& o, Context& ctx) {
     if (ctx.format() == Format::json) {
       print_json(sw);
     } else {
-      Table t{{"sweep", "job", "state", "created"}, {}};
+      Table t{{"sweep", "job", "state", "new"}, {}};
       for (const auto& j : sw.at("jobs"))
-        t.rows.push_back({std::to_string(sid), cell_at(j, "/id"), cell_at(j, "/state"), cell_at(j, "/created")});
+        t.rows.push_back({std::to_string(sid), cell_at(j, "/id"), cell_at(j, "/state"),
+                          j.value("created", false) ? "yes" : "no (an identical spec ran)"});
       print_table(t, ctx.format());
     }
     return kExitOk;
@@ -73,10 +94,13 @@ int run_sweep(const SweepOptions& o, Context& ctx) {
 
 void setup_sweep(CLI::App& app, Context& ctx) {
   auto [sub, opt] = add_command<SweepOptions>(app, ctx, "sweep", "Submit a sweep: a base spec over Ad values, radii and replicas", run_sweep);
-  sub->add_option("SWEEP", opt->file, "sweep request file (schemas/v1/sweep_request.schema.json), or -")->required();
+  sub->add_option("SWEEP", opt->file, "sweep request file (schemas/v1/sweep_request.schema.json), or -");
+  opt->show = sub->add_subcommand("show", "A stored sweep's points: phi and Z per point, standard errors over its replicas");
+  opt->show->add_option("ID", opt->show_id, "the sweep's id (adhpack sweep prints it)")->required()->check(CLI::PositiveNumber);
   add_submit_flags(sub, opt->flags, "wait for every job, then print phi and Z per job", "run again the jobs whose identical spec already ran");
   sub->footer(example(
       "  adhpack sweep examples/demo-sweep.json --wait\n"
+      "  adhpack sweep show 3 --csv > points.csv   (a stored sweep's points, submitting nothing)\n"
       "  # demo-sweep.json: {\"base\": {\"scene\": \"deposition\", ...}, \"axes\": {\"adhesion_number\": [0.5, 5, 50]}}"));
 }
 

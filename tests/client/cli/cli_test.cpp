@@ -131,6 +131,31 @@ TEST_F(CliTest, MineWithoutATokenIsRefusedWithWhatToDo) {
   EXPECT_EQ(cli({"results", "--mine"}).code, 0);  // with the token: that token's runs
 }
 
+// No command showed a finished sweep's per-point means and errors (rerunning `sweep --wait` made a
+// new sweep): `adhpack sweep show ID` prints them, as a table, CSV or JSON; one replica says n = 1.
+TEST_F(CliTest, SweepShowPrintsAStoredSweepsPoints) {
+  json base = adh::test::small_deposition(41);
+  base["deposition"].erase("adhesion_number");
+  const json sweep = {{"base", base}, {"axes", {{"adhesion_number", {5, 50}}, {"replicas", 1}}}};
+  auto made = cli({"--json", "sweep", write("show-sweep.json", sweep), "--wait"});
+  ASSERT_EQ(made.code, 0) << made.err;
+  const std::string id = std::to_string(json::parse(made.out)["id"].get<std::int64_t>());
+  auto shown = cli({"--json", "sweep", "show", id});
+  ASSERT_EQ(shown.code, 0) << shown.err;
+  const json points = json::parse(shown.out)["points"];
+  ASSERT_GE(points.size(), 1u) << shown.out;  // a 20-sphere bed without a slab has no phi: no point
+  EXPECT_TRUE(points[0]["phi"]["mean"].is_number()) << points.dump();
+  EXPECT_EQ(points[0]["replicas"], 1);
+  auto table = cli({"sweep", "show", id});
+  EXPECT_EQ(table.code, 0) << table.err;
+  EXPECT_NE(table.out.find("n = 1"), std::string::npos) << table.out;
+  auto missing = cli({"sweep", "show", "999999"});
+  EXPECT_NE(missing.code, 0);
+  auto neither = cli({"sweep"});
+  EXPECT_EQ(neither.code, 2);
+  EXPECT_NE(neither.err.find("sweep show ID"), std::string::npos) << neither.err;
+}
+
 TEST_F(CliTest, DryRunPrintsTheEstimateAndQueuesNothing) {
   auto jobs_now = [&] {
     auto listed = cli({"--json", "list"});
