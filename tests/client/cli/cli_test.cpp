@@ -240,9 +240,15 @@ TEST_F(CliTest, EosMlpAndPhaseDiagram) {
   auto et = cli({"eos", "--points", "5"});
   ASSERT_EQ(et.code, 0);
   EXPECT_NE(et.out.find("stored deposition runs"), std::string::npos) << et.out;
+  // A summary a person reads (it dumped ~40 internal keys, "extrapolation:" blank); the keys under --json.
   auto m = cli({"mlp"});
   ASSERT_EQ(m.code, 0) << m.err;
-  EXPECT_NE(m.out.find("phi_mlp:"), std::string::npos) << m.out;
+  EXPECT_NE(m.out.find("The maximal loose packing check:"), std::string::npos) << m.out;
+  EXPECT_NE(m.out.find("in one line   the stored runs"), std::string::npos) << m.out;
+  EXPECT_EQ(m.out.find("extrapolation:"), std::string::npos) << m.out;
+  auto mj = cli({"--json", "mlp"});
+  ASSERT_EQ(mj.code, 0) << mj.err;
+  EXPECT_TRUE(json::parse(mj.out).contains("phi_mlp"));
   auto p = cli({"--csv", "phase-diagram"});
   ASSERT_EQ(p.code, 0) << p.err;
   EXPECT_EQ(p.out.rfind("series,z,phi", 0), 0u) << p.out;
