@@ -36,6 +36,18 @@ namespace lim = adh::server::limits;
 
 constexpr const char* kToken = "import-test-token";
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
 std::map<std::string, std::string> bearer() { return {{"Authorization", std::string("Bearer ") + kToken}}; }
 
 // The daemon's peak resident memory (VmHWM), in bytes.
@@ -360,7 +372,9 @@ TEST_F(ImportTest, TheBodyStreamsToAFileAndAtMostTwoAtOnce) {
   EXPECT_EQ(r.status, 400) << r.body.substr(0, 400);
   EXPECT_NE(r.body.find("invalid-json"), std::string::npos) << r.body.substr(0, 400);
   const std::size_t after = peak_rss_bytes(d.pid());
-  EXPECT_LT(after - before, junk / 4) << "peak RSS " << before << " -> " << after << " bytes";
+  // Under AddressSanitizer freed memory sits in its quarantine (256 MB by default), so the peak
+  // follows what was allocated and freed, not what was held: the figure says nothing there.
+  if (!kAddressSanitizer) EXPECT_LT(after - before, junk / 4) << "peak RSS " << before << " -> " << after << " bytes";
   EXPECT_TRUE(fs::is_empty(d.data() / "uploads"));  // the file is gone once answered
 
   // Two uploads in flight (heads sent, bodies not yet): a third is turned away, with Retry-After.
