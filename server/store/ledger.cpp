@@ -154,13 +154,13 @@ constexpr const char* kJobColumns =
     "id, state, spec, spec_hash, seed, code_version, scene, sweep_id, attempts, created_at, "
     "started_at, finished_at, error, EXISTS(SELECT 1 FROM results r WHERE r.job_id = jobs.id), label, origin, submitter";
 
-// Stored JSON text as a document; text that no longer parses is a damaged ledger, said as such.
-nlohmann::json stored_json(const std::string& text, const char* what, std::int64_t id) {
+// Stored JSON text as a document; text that no longer parses is a damaged ledger, said as such
+// (`what`: "the spec of job 3").
+nlohmann::json stored_json(const std::string& text, const std::string& what) {
   try {
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error&) {
-    throw DbError(std::string("the stored ") + what + " of job " + std::to_string(id) +
-                      " is not valid JSON: the ledger is damaged; restore the latest backup (adhpackd restore)",
+    throw DbError(what + " is not valid JSON: the ledger is damaged; restore the latest backup (adhpackd restore)",
                   DbError::kDamagedText);
   }
 }
@@ -169,7 +169,7 @@ JobRow read_job(const Statement& s) {
   JobRow j;
   j.id = s.get_int(0);
   j.state = s.get_text(1);
-  j.spec = stored_json(s.get_text(2), "spec", j.id);
+  j.spec = stored_json(s.get_text(2), "the stored spec of job " + std::to_string(j.id));
   j.spec_hash = s.get_text(3);
   j.seed = s.get_int(4);
   j.code_version = s.get_text(5);
@@ -182,7 +182,7 @@ JobRow read_job(const Statement& s) {
   j.error = s.get_opt_text(12);
   j.has_result = s.get_int(13) != 0;
   j.label = s.get_opt_text(14);
-  if (auto o = s.get_opt_text(15)) j.origin = stored_json(*o, "origin", j.id);
+  if (auto o = s.get_opt_text(15)) j.origin = stored_json(*o, "the stored origin of job " + std::to_string(j.id));
   j.submitter = s.get_text(16);
   return j;
 }
@@ -211,10 +211,10 @@ ResultRow read_result(const Statement& s, bool full, bool parse_summary = true) 
   r.finished_at = s.get_double(9);
   r.submitter = s.get_text(10);
   if (full) {
-    r.result = stored_json(s.get_text(11), "result", r.job_id);
+    r.result = stored_json(s.get_text(11), "the stored result of job " + std::to_string(r.job_id));
   } else {
     r.summary_text = s.get_text(11);
-    if (parse_summary) r.summary = stored_json(r.summary_text, "result summary", r.job_id);
+    if (parse_summary) r.summary = stored_json(r.summary_text, "the stored result summary of job " + std::to_string(r.job_id));
   }
   r.label = s.get_opt_text(12);
   r.stored_seq = s.get_int(13);
@@ -798,7 +798,7 @@ std::optional<SweepRow> Store::sweep(std::int64_t id) {
     if (!s.step()) return std::nullopt;
     SweepRow w;
     w.id = s.get_int(0);
-    w.request = nlohmann::json::parse(s.get_text(1));
+    w.request = stored_json(s.get_text(1), "the stored request of sweep " + std::to_string(w.id));
     w.created_at = s.get_double(2);
     w.submitter = s.get_text(3);
     Statement j(c, "SELECT job_id FROM sweep_jobs WHERE sweep_id = ? ORDER BY position");
@@ -835,7 +835,7 @@ std::vector<SweepSummary> Store::sweeps(const SweepFilter& f) {
     while (s.step()) {
       SweepSummary w;
       w.sweep.id = s.get_int(0);
-      w.sweep.request = nlohmann::json::parse(s.get_text(1));
+      w.sweep.request = stored_json(s.get_text(1), "the stored request of sweep " + std::to_string(w.sweep.id));
       w.sweep.created_at = s.get_double(2);
       w.sweep.submitter = s.get_text(3);
       w.jobs = s.get_int(4);
