@@ -64,6 +64,40 @@ def least_squares(rows, columns):
     return coef, rms
 
 
+def unknowns_table(soft_recs):
+    """The paper's unknowns one at a time (the unknowns set) against the same cell of the soft set:
+    the seed-mean phi and Z, and the change from the soft set's cell."""
+    recs = [r for r in campaign.records("unknowns") if (r.get("result") or {}).get("phi") is not None]
+    if not recs:
+        return []
+    base = {}
+    for r in soft_recs:
+        s = r["spec"]
+        if s["particles"]["radius_um"] == 5.0 and s["material"]["work_of_adhesion_mJ_m2"] == 30.0 and \
+                s["material"]["youngs_modulus_Pa"] == 1e8 and r["result"].get("phi") is not None:
+            base.setdefault(s["deposition"]["adhesion_number"], []).append((r["result"]["phi"], r["result"]["z_mean"]))
+    groups = {}
+    for r in recs:
+        s = r["spec"]
+        changed = next(((sec, k, v) for sec, k, v in campaign.UNKNOWNS if s[sec].get(k) == v), None)
+        if changed:
+            groups.setdefault((s["deposition"]["adhesion_number"], changed[1], changed[2]), []).append(
+                (r["result"]["phi"], r["result"]["z_mean"]))
+    lines = ["The paper's unknowns one at a time (set `unknowns`: 5 µm, w 30, E 1e8 Pa, two seeds), against the same "
+             f"cell of the soft set ({len(recs)} runs):", "",
+             "| Ad | changed | φ | Δφ | Z | ΔZ |", "|---|---|---|---|---|---|"]
+    for (ad, key, value), v in sorted(groups.items()):
+        phi, z = statistics.fmean(p for p, _ in v), statistics.fmean(z for _, z in v)
+        b = base.get(ad)
+        dphi = f"{phi - statistics.fmean(p for p, _ in b):+.3f}" if b else "—"
+        dz = f"{z - statistics.fmean(x for _, x in b):+.2f}" if b else "—"
+        lines.append(f"| {ad:g} | {key} = {value:g} | {phi:.3f} | {dphi} | {z:.2f} | {dz} |")
+    lines += ["", "Seeds differ by about 0.01 in φ here (the soft set's seed scatter); a change larger than about "
+              "0.02 is the knob's. The damping form (Marshall's α√(m k_N)) needs an engine knob and is not in the "
+              "table; the slab, whole-bed and Voronoi φ of these runs are in their results.", ""]
+    return lines
+
+
 def verdict(adhpackd):
     recs = [r for r in campaign.records("soft") if r.get("result", {}).get("settled") is not None]
     planned = len(campaign.run_sets()["soft"])
@@ -142,6 +176,7 @@ def verdict(adhpackd):
                          f"E {s['material']['youngs_modulus_Pa']:.0e}, Ad {s['deposition']['adhesion_number']:g}, seed {s['seed']} | "
                          f"{b['phi']:.3f} | {a['phi']:.3f} | {b['z_mean']:.2f} | {a['z_mean']:.2f} |")
         lines.append("")
+    lines += unknowns_table(recs)
     lines.append("Per cell (seed means, standard error over the seeds where there are two):")
     lines.append("")
     lines += ["| E | r_p | w | Ad | runs | φ | Z |", "|---|---|---|---|---|---|---|"]
