@@ -29,7 +29,7 @@ add_executable(adhpack
   commands/export.cpp
   commands/import.cpp)
 target_include_directories(adhpack PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(adhpack PRIVATE adh_bundle nlohmann_json::nlohmann_json Boost::headers CLI11::CLI11 Threads::Threads
+target_link_libraries(adhpack PRIVATE adh_bundle adh_json nlohmann_json::nlohmann_json Boost::headers CLI11::CLI11 Threads::Threads
                                       OpenSSL::SSL OpenSSL::Crypto)
 target_compile_definitions(adhpack PRIVATE BOOST_ASIO_NO_DEPRECATED ADH_CODE_VERSION="${ADH_CODE_VERSION}")
 adh_no_gcc12_restrict_false_positives(adhpack)  # top-level CMakeLists.txt says why

@@ -1,5 +1,7 @@
 #include "client/context.hpp"
 
+#include "json/strict_json.hpp"
+
 #include "common/api/ascii.hpp"
 
 #include <unistd.h>
@@ -83,8 +85,8 @@ void Context::resolve() {
     std::ifstream in(*path);
     if (!in) throw CliError(kExitError, "cannot read the config file " + path->string());
     try {
-      cfg = json::parse(in);
-    } catch (const json::parse_error& e) {
+      cfg = json_io::read_json(std::string(std::istreambuf_iterator<char>(in), {}), path->string());
+    } catch (const json_io::JsonReadError& e) {
       throw CliError(kExitError, "the config file " + path->string() + " is not valid JSON", {e.what()});
     }
     if (!cfg.is_object()) throw CliError(kExitError, "the config file " + path->string() + " must hold a JSON object");
@@ -188,8 +190,8 @@ HttpResponse Context::raw(const std::string& method, const std::string& target, 
   else if (r.status == 404) code = kExitNotFound;
   json p;
   try {
-    p = json::parse(r.body);
-  } catch (const json::parse_error&) {
+    p = json_io::read_json(r.body, "the reply");
+  } catch (const json_io::JsonReadError&) {
   }
   std::vector<std::string> details;
   std::string msg;
@@ -215,8 +217,8 @@ HttpResponse Context::raw(const std::string& method, const std::string& target, 
 json parse_reply(const HttpResponse& r, const std::string& what) {
   if (r.status < 200 || r.status >= 300) throw_http_error(r, what);
   try {
-    return json::parse(r.body);
-  } catch (const json::parse_error& e) {
+    return json_io::read_json(r.body, "the reply");
+  } catch (const json_io::JsonReadError& e) {
     throw CliError(kExitError, "malformed reply to " + what + ": not JSON (" + std::string(e.what()) + ")");
   }
 }
@@ -241,10 +243,9 @@ json read_json_file(const std::string& path) {
     text.assign(std::istreambuf_iterator<char>(in), {});
   }
   try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw CliError(kExitError, (path == "-" ? std::string("stdin") : path) + " is not valid JSON",
-                   {"byte " + std::to_string(e.byte) + ": " + e.what()});
+    return json_io::read_json(text, path == "-" ? std::string("stdin") : path);
+  } catch (const json_io::JsonReadError& e) {
+    throw CliError(kExitError, (path == "-" ? std::string("stdin") : path) + " is not valid JSON", {e.what()});
   }
 }
 

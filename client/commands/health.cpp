@@ -1,6 +1,7 @@
 // adhpack health: GET /healthz and /readyz (exit 1 when the daemon is up but not ready).
 #include "client/commands/commands.hpp"
 #include "client/output.hpp"
+#include "json/strict_json.hpp"
 
 namespace adh::client {
 namespace {
@@ -14,8 +15,8 @@ int run_health(const HealthOptions&, Context& ctx) {
   const auto r = ctx.raw("GET", "/readyz");
   json ready;
   try {
-    ready = json::parse(r.body);
-  } catch (const json::parse_error&) {
+    ready = json_io::read_json(r.body, "GET /readyz");
+  } catch (const json_io::JsonReadError&) {
     throw CliError(kExitError, "malformed reply to GET /readyz: not JSON");
   }
   const bool ok = r.status == 200;
