@@ -148,18 +148,21 @@ QueueForecast queue_forecast(AppContext& ctx) {
   return out;
 }
 
-// The forecast every reader shares: made again only once kForecastShareInterval has passed.
+// The forecast every reader shares: made again once kForecastShareInterval has passed, or at once
+// when the queue, the running jobs or which of them report a live ETA change.
 std::shared_ptr<const QueueForecast> shared_queue_forecast(AppContext& ctx) {
   auto order = ctx.jobs.queue_order();
-  const std::size_t running = ctx.jobs.running_count();
+  const std::size_t running = ctx.jobs.running_count(), with_eta = ctx.jobs.running_with_eta();
   std::lock_guard lk(ctx.shared_forecast.mu);
   auto& f = ctx.shared_forecast;
   const auto now = std::chrono::steady_clock::now();
-  if (!f.value || now - f.made_at >= lim::kForecastShareInterval || order != f.queue_order || running != f.running) {
+  if (!f.value || now - f.made_at >= lim::kForecastShareInterval || order != f.queue_order || running != f.running ||
+      with_eta != f.running_with_eta) {
     f.value = std::make_shared<const QueueForecast>(queue_forecast(ctx));
     f.made_at = now;
     f.queue_order = std::move(order);
     f.running = running;
+    f.running_with_eta = with_eta;
   }
   return f.value;
 }

@@ -12,6 +12,15 @@
 #include <cstring>
 #include <sstream>
 
+namespace {
+// Time left at the pace so far; none until a measurable fraction is done.
+std::optional<double> eta_s(const adh::scene::Progress& p) {
+  const double f = p.fraction;
+  if (f > 1e-6 && f <= 1.0) return p.wall_time_s * (1.0 - f) / f;
+  return std::nullopt;
+}
+}  // namespace
+
 namespace adh::jobs {
 
 void Metrics::render(std::string& out) const {
@@ -151,10 +160,21 @@ std::optional<LiveProgress> JobManager::progress(std::int64_t id) const {
   }
   std::lock_guard lk(r->mu);
   if (!r->has_progress) return LiveProgress{};
-  LiveProgress lp{r->latest, std::nullopt};
-  const double f = r->latest.fraction;
-  if (f > 1e-6 && f <= 1.0) lp.eta_s = r->latest.wall_time_s * (1.0 - f) / f;
-  return lp;
+  return LiveProgress{r->latest, eta_s(r->latest)};
+}
+
+std::size_t JobManager::running_with_eta() const {
+  std::vector<std::shared_ptr<Running>> now;
+  {
+    std::lock_guard lk(mu_);
+    for (const auto& [id, r] : running_) now.push_back(r);
+  }
+  std::size_t n = 0;
+  for (const auto& r : now) {
+    std::lock_guard lk(r->mu);
+    n += r->has_progress && eta_s(r->latest).has_value();
+  }
+  return n;
 }
 
 std::size_t JobManager::queue_depth() const {
