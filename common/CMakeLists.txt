@@ -7,7 +7,7 @@
 # format: JSON + OpenSSL's SHA-256, through the header-only api/sha256.hpp that the spec hash and
 # the server's token hashes use too), for the client and the daemon. No module here links the server.
 set(ADH_SKIP_MODULES "" CACHE STRING "Modules to leave out (developer builds of a partial tree)")
-foreach(module core contact eos json api analysis snapshot scene bundle)
+foreach(module core contact eos json api analysis snapshot scene bundle predict)
   if(NOT module IN_LIST ADH_SKIP_MODULES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -69,11 +69,9 @@ double measured_sticking_speed(const json& spec, double start_m_s) {
 
 }  // namespace
 
-ContactRegime contact_regime(const json& spec, const Preflight& pre, bool measure_sticking) {
+ContactRegime material_regime(const SceneParams& p) {
   ContactRegime r;
-  const SceneParams& p = pre.params;
   const contact::Material& m = p.material;
-  r.impact_speed_m_s = pre.impact_speed_m_s;
   if (!p.roles.adhesion || m.work_of_adhesion_J_m2 <= 0.0) return r;
   const double R = 0.5 * p.radius_m;
   const double e_star = m.youngs_modulus_Pa / (2.0 * (1.0 - m.poisson_ratio * m.poisson_ratio));
@@ -84,6 +82,14 @@ ContactRegime contact_regime(const json& spec, const Preflight& pre, bool measur
   r.a0_over_R = c.jkr.s.zero_load_radius_m / c.geometry.radius_m;
   r.sticking_speed_undamped_m_s =
       std::sqrt(2.0 * kHysteresisLoss * c.jkr.s.pull_off_force_N * c.jkr.s.critical_overlap_m / c.geometry.mass_kg);
+  return r;
+}
+
+ContactRegime contact_regime(const json& spec, const Preflight& pre, bool measure_sticking) {
+  const SceneParams& p = pre.params;
+  ContactRegime r = material_regime(p);
+  r.impact_speed_m_s = pre.impact_speed_m_s;
+  if (r.tabor_parameter == 0.0) return r;
   if (measure_sticking) r.sticking_speed_m_s = measured_sticking_speed(spec, r.sticking_speed_undamped_m_s);
   if (r.tabor_parameter < kJkrMinTabor) {
     r.warnings.push_back("Tabor parameter " + two_digits(r.tabor_parameter) +

@@ -28,6 +28,11 @@ struct ContactRegime {
   std::vector<std::string> warnings;
 };
 
+// Tabor parameter, a0/R and the undamped sticking speed of a material at full stiffness: no
+// preflight, no runs (the stored results' map coordinates, predict/material_map.hpp). All zero
+// without adhesion.
+ContactRegime material_regime(const SceneParams& p);
+
 // The regime of a preflighted spec. With `measure_sticking` (depositions with adhesion), the head-on
 // collision of two of its spheres is bisected for the speed below which they stick (~20 two-sphere
 // runs, milliseconds to a second).

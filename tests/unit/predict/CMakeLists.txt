@@ -1,0 +1,8 @@
+adh_add_gtest(predict_gp_test SOURCES gp_test.cpp LIBS adh_gp LABELS unit)
+adh_add_gtest(predict_map_test SOURCES material_map_test.cpp LIBS adh_predict adh_json LABELS unit physics)
+target_compile_definitions(predict_map_test PRIVATE ADH_REPRODUCTION_DIR="${CMAKE_SOURCE_DIR}/docs/data/reproduction")
+target_include_directories(predict_map_test PRIVATE ${CMAKE_SOURCE_DIR}/common)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(predict_gp_test PRIVATE -Wno-maybe-uninitialized)
+  target_compile_options(predict_map_test PRIVATE -Wno-maybe-uninitialized)
+endif()
