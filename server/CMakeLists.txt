@@ -54,10 +54,11 @@ add_library(adh_server STATIC
   serve_command.cpp
   data_dir_lock.cpp
   import.cpp
+  predict/material_map_service.cpp
   ${_embed_src})
 target_include_directories(adh_server PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/common)
 target_link_libraries(adh_server
-  PUBLIC adh_api adh_bundle adh_scene adh_eos nlohmann_json::nlohmann_json Boost::headers spdlog::spdlog Threads::Threads
+  PUBLIC adh_api adh_bundle adh_scene adh_eos adh_predict nlohmann_json::nlohmann_json Boost::headers spdlog::spdlog Threads::Threads
   PRIVATE SQLite::SQLite3 adh_snapshot adh_analysis OpenSSL::SSL OpenSSL::Crypto)
 # Beast/Asio as header-only, no deprecated interfaces.
 target_compile_definitions(adh_server PUBLIC BOOST_ASIO_NO_DEPRECATED)

@@ -166,13 +166,12 @@ std::optional<MapRun> map_run(std::int64_t job_id, const json& stored_spec, cons
 
 SpecCoordinates spec_coordinates(const json& spec) {
   SpecCoordinates c;
-  const scene::Preflight pre = scene::preflight(spec);
-  const std::string fidelity = spec.at("fidelity").value("preset", std::string());
-  c.group = map_group(spec, fidelity);
   if (spec.value("scene", std::string()) != "deposition") {
     c.outside.push_back("only a deposition forms a packing: scene is " + spec.value("scene", std::string()));
     return c;
   }
+  const scene::Preflight pre = scene::preflight(spec);
+  c.group = map_group(spec, spec.at("fidelity").value("preset", std::string()));
   if (!pre.params.fidelity.knobs_from_preset)
     c.outside.push_back("fidelity knobs set by hand: the map holds runs at a preset's own knobs");
   const scene::ContactRegime regime = scene::material_regime(pre.params);
@@ -264,14 +263,20 @@ std::vector<LooPoint> leave_one_out(const GroupModel& m) {
   return out;
 }
 
-std::vector<Suggestion> suggest(const GroupModel& m, const MapPoint& lo, const MapPoint& hi, std::size_t n, int grid) {
-  // Candidates and the box's grid are one set: the points of a grid_per_axis² lattice.
-  const int g = std::max(grid, 2);
-  Eigen::MatrixXd pts(g * g, 2);
+std::vector<MapPoint> lattice_over(const MapPoint& lo, const MapPoint& hi, int per_axis) {
+  const int g = std::max(per_axis, 2);
+  std::vector<MapPoint> out;
   for (int i = 0; i < g; ++i)
     for (int j = 0; j < g; ++j)
-      pts.row(i * g + j) << lo.log10_ad + (hi.log10_ad - lo.log10_ad) * i / (g - 1),
-          lo.log10_a0_over_r + (hi.log10_a0_over_r - lo.log10_a0_over_r) * j / (g - 1);
+      out.push_back({lo.log10_ad + (hi.log10_ad - lo.log10_ad) * i / (g - 1),
+                     lo.log10_a0_over_r + (hi.log10_a0_over_r - lo.log10_a0_over_r) * j / (g - 1)});
+  return out;
+}
+
+std::vector<Suggestion> suggest(const GroupModel& m, const std::vector<MapPoint>& lattice, std::size_t n) {
+  if (lattice.empty()) return {};
+  Eigen::MatrixXd pts(static_cast<Eigen::Index>(lattice.size()), 2);
+  for (std::size_t i = 0; i < lattice.size(); ++i) pts.row(static_cast<Eigen::Index>(i)) = row(lattice[i]);
   struct Output {
     Eigen::MatrixXd cov;  // latent covariance over the lattice, updated as points are chosen
     double noise, prior;

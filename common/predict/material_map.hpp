@@ -112,8 +112,9 @@ struct Suggestion {
   MapPoint at;
   double variance_reduction = 0;  // of the box's mean normalised latent variance, by this point
 };
-std::vector<Suggestion> suggest(const GroupModel& m, const MapPoint& lo, const MapPoint& hi, std::size_t n,
-                                int grid_per_axis = 21);
+// `lattice`: where runs may go and where the variance is summed (lattice_over for a box).
+std::vector<Suggestion> suggest(const GroupModel& m, const std::vector<MapPoint>& lattice, std::size_t n);
+std::vector<MapPoint> lattice_over(const MapPoint& lo, const MapPoint& hi, int per_axis = 21);
 
 nlohmann::json output_json(const OutputPrediction& p);
 

@@ -15,6 +15,7 @@
 #include "server/http/sweep.hpp"
 #include "server/import.hpp"
 #include "server/jobs/forecast.hpp"
+#include "predict/material_map.hpp"
 #include "scene/fidelity.hpp"
 
 #include <spdlog/spdlog.h>
@@ -417,10 +418,78 @@ Response dry_run_job(const json& spec, AppContext& ctx) {
     out["dry_run"] = true;
     out["spec_hash"] = ctx.hash(spec);
     out["spec"] = spec;
+    // What the lab's stored runs expect of it, beside what it would cost.
+    out["prediction"] = ctx.material_map->brief(ctx.store, spec);
     return json_response(200, out);
   } catch (const api::SpecError& e) {
     return invalid_spec(e);
   }
+}
+
+bool no_query(const Target& t, std::vector<FieldError>& errs);
+
+Response map_answer(const server::MapAnswer& a) {
+  if (const auto* r = std::get_if<server::MapRefusal>(&a)) {
+    Response resp = problem(r->status, r->slug, r->title, r->detail);
+    json body = json::parse(resp.body);
+    for (const auto& [k, v] : r->extra.items()) body[k] = v;
+    resp.body = safe_dump(body);
+    return resp;
+  }
+  return json_response(200, std::get<json>(a));
+}
+
+// POST /v1/predict: a job spec (validated as a submission is) -> what the stored runs expect.
+Response predict_spec(const Request& req, const Target& t, AppContext& ctx) {
+  std::vector<FieldError> qerr;
+  if (!no_query(t, qerr)) return bad_query(qerr);
+  auto body = parse_json_body(req);
+  if (body.error) return *body.error;
+  json spec;
+  try {
+    spec = ctx.normalize(body.doc);
+  } catch (const api::SpecError& e) {
+    return invalid_spec(e);
+  }
+  return map_answer(ctx.material_map->predict(ctx.store, spec));
+}
+
+// GET /v1/material-map: a group's runs and predicted surfaces, for the dashboard's map.
+Response material_map(const Target& t, AppContext& ctx) {
+  std::vector<FieldError> errs;
+  const json q = ctx.schemas.query_object("material_map_query", t.params, errs);
+  if (!errs.empty()) return bad_query(errs);
+  const auto group = q.contains("group") ? std::optional<std::string>(q["group"].get<std::string>()) : std::nullopt;
+  return map_answer(ctx.material_map->surface(ctx.store, group, q.value("points", server::kDefaultSurfacePerAxis)));
+}
+
+// GET /v1/suggest: the next runs that would teach the map of a base material most.
+Response suggest_runs(const Target& t, AppContext& ctx) {
+  std::vector<FieldError> errs;
+  const json q = ctx.schemas.query_object("suggest_query", t.params, errs);
+  if (!errs.empty()) return bad_query(errs);
+  for (const char* axis : {"ad", "a0_over_R"}) {
+    const std::string lo = std::string(axis) + "_min", hi = std::string(axis) + "_max";
+    if (q.contains(lo) && q.contains(hi) && q[lo].get<double>() >= q[hi].get<double>())
+      return bad_query({{"/query/" + lo, lo + " must be below " + hi}});
+  }
+  server::SuggestRequest r;
+  json base = {{"scene", "deposition"},
+               {"particles", {{"radius_um", q.value("radius_um", 5.0)}, {"count", q.value("count", 1000)}}},
+               {"material", {{"work_of_adhesion_mJ_m2", q.value("work_of_adhesion_mJ_m2", 30.0)},
+                             {"youngs_modulus_Pa", q.value("youngs_modulus_Pa", 1e8)}}},
+               {"fidelity", {{"preset", q.value("preset", std::string("standard"))}}},
+               {"deposition", {{"adhesion_number", 10.0}}}};
+  try {
+    r.base = ctx.normalize(base);
+  } catch (const api::SpecError& e) {
+    return invalid_spec(e);
+  }
+  auto opt = [&](const char* k) { return q.contains(k) ? std::optional<double>(q[k].get<double>()) : std::nullopt; };
+  r.ad_min = opt("ad_min"), r.ad_max = opt("ad_max"), r.a0_over_r_min = opt("a0_over_R_min"), r.a0_over_r_max = opt("a0_over_R_max");
+  r.count = q.value("n", 5);
+  r.replicas = q.value("replicas", 2);
+  return map_answer(ctx.material_map->suggest(ctx.store, r));
 }
 
 // The admin's limit on a job's expected wall time (--max-expected-wall-s): a spec whose dry-run
@@ -913,24 +982,9 @@ std::optional<std::string> mlp_exclusion(const store::ResultRow& r, double ad_mi
   if (!(z >= eos::kZMin && z <= eos::kZMax && phi > 0 && phi < 1)) return "Z outside the branch's domain [2, 6]";
   return std::nullopt;
 }
-// The fidelity a run was made at: its preset's name, qualified by the preset table's revision where
-// that is not today's, so that runs of two definitions of one name are never fitted together. A run
-// stored before results recorded revisions is told apart by the φ bound it carries, which every
-// table before then gave each preset differently (`standard`: 0.035 until 2026-12-18, 0.025 on it).
+// The fidelity a run was made at (predict/material_map.hpp says how revisions are told apart).
 std::string fidelity_group(const store::ResultRow& r) {
-  const std::string name = r.index.fidelity.value_or("");
-  const json& s = r.summary;
-  const std::string revision = s.contains("preset_revision") && s["preset_revision"].is_string()
-                                   ? s["preset_revision"].get<std::string>() : "";
-  if (name.empty() || revision == scene::kPresetRevision) return name;
-  if (!revision.empty()) return name + ", presets of " + revision;
-  std::string bound;
-  if (s.contains("phi_fidelity_bound") && s["phi_fidelity_bound"].is_number()) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, " (phi bound %.3g)", s["phi_fidelity_bound"].get<double>());
-    bound = buf;
-  }
-  return name + ", presets before revisions were recorded" + bound;
+  return predict::fidelity_group(r.index.fidelity.value_or(""), r.summary);
 }
 MlpSelection mlp_selection(AppContext& ctx, double ad_min, std::optional<std::string> fidelity) {
   constexpr std::size_t kExamples = 10;
@@ -1250,6 +1304,18 @@ Response route(const Request& req, AppContext& ctx) {
     auto id = parse_id(s[2]);
     if (!id) return not_found("'" + s[2] + "' is not a sweep id");
     return get_sweep(*id, ctx);
+  }
+  if (s.size() == 2 && s[1] == "predict") {
+    if (m == "POST") return predict_spec(req, t, ctx);
+    return method_not_allowed("POST");
+  }
+  if (s.size() == 2 && s[1] == "material-map") {
+    if (!get) return method_not_allowed("GET, HEAD");
+    return cached(req, ctx, true, [&] { return material_map(t, ctx); });
+  }
+  if (s.size() == 2 && s[1] == "suggest") {
+    if (!get) return method_not_allowed("GET, HEAD");
+    return suggest_runs(t, ctx);
   }
   if (s.size() == 2 && s[1] == "import") {
     if (m == "POST") return import_results(req, t, ctx, who);

@@ -11,6 +11,7 @@
 #include "server/http/schemas.hpp"
 #include "server/jobs/executor.hpp"
 #include "server/jobs/forecast.hpp"
+#include "server/predict/material_map_service.hpp"
 #include "server/store/ledger.hpp"
 
 #include <nlohmann/json.hpp>
@@ -82,6 +83,8 @@ struct AppContext {
   // wall-time limit use it; empty: they use dry_run.
   std::function<nlohmann::json(const nlohmann::json&)> estimate{};
   SharedForecast shared_forecast{};
+  // The lab's material map over its stored results (POST /v1/predict, GET /v1/suggest, dry runs).
+  std::shared_ptr<server::MaterialMapService> material_map = std::make_shared<server::MaterialMapService>();
   // A job whose estimated wall time is above this is refused (422 naming the estimate); 0: no limit.
   double max_expected_wall_s = 0;
 };

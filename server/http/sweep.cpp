@@ -57,9 +57,15 @@ SweepExpansion expand_sweep(const json& request, const SchemaSet& schemas,
     return out;
   }
   const json axes = request.value("axes", json::object());
+  if (request.contains("points") && (axes.contains("adhesion_number") || axes.contains("radius_um"))) {
+    out.error = invalid_sweep("a sweep lists its points or spans axes, not both",
+                              {{"/points", "points and axes.adhesion_number / axes.radius_um exclude each other"}});
+    return out;
+  }
   const auto ads = axis(axes, "adhesion_number"), radii = axis(axes, "radius_um");
   const int replicas = axes.value("replicas", 1);
-  const std::size_t total = ads.size() * radii.size() * static_cast<std::size_t>(replicas);
+  const std::size_t points = request.contains("points") ? request["points"].size() : ads.size() * radii.size();
+  const std::size_t total = points * static_cast<std::size_t>(replicas);
   if (total > lim::kMaxSweepJobs) {
     out.error = problem(422, "sweep-too-large", "Sweep too large",
                         "the sweep expands to " + std::to_string(total) + " jobs; the limit is " +
@@ -69,18 +75,34 @@ SweepExpansion expand_sweep(const json& request, const SchemaSet& schemas,
   }
   const std::int64_t base_seed = base.value("seed", std::int64_t{1});
   out.specs.reserve(total);
+  auto add = [&](const json& point_base, const std::optional<double>& ad, const std::optional<double>& radius,
+                 const std::string& where) {
+    for (int k = 0; k < replicas; ++k) {
+      try {
+        out.specs.push_back(normalize(job_spec(point_base, ad, radius, base_seed + k)));
+      } catch (const api::SpecError& e) {
+        out.specs.clear();
+        out.error = invalid_sweep("a job of the sweep failed validation (the first bad one is reported)",
+                                  spec_field_errors(e, where));
+        return false;
+      }
+    }
+    return true;
+  };
+  if (request.contains("points")) {
+    for (std::size_t i = 0; i < request["points"].size(); ++i) {
+      const json& p = request["points"][i];
+      json point_base = base;
+      if (p.contains("youngs_modulus_Pa")) point_base["material"]["youngs_modulus_Pa"] = p["youngs_modulus_Pa"];
+      if (p.contains("work_of_adhesion_mJ_m2")) point_base["material"]["work_of_adhesion_mJ_m2"] = p["work_of_adhesion_mJ_m2"];
+      auto num = [&](const char* k) { return p.contains(k) ? std::optional<double>(p[k].get<double>()) : std::nullopt; };
+      if (!add(point_base, num("adhesion_number"), num("radius_um"), "/points/" + std::to_string(i))) return out;
+    }
+    return out;
+  }
   for (const auto& ad : ads)
     for (const auto& radius : radii)
-      for (int k = 0; k < replicas; ++k) {
-        try {
-          out.specs.push_back(normalize(job_spec(base, ad, radius, base_seed + k)));
-        } catch (const api::SpecError& e) {
-          out.specs.clear();
-          out.error = invalid_sweep("a job of the sweep failed validation (the first bad one is reported)",
-                                    spec_field_errors(e, "/base"));
-          return out;
-        }
-      }
+      if (!add(base, ad, radius, "/base")) return out;
   return out;
 }
 

@@ -763,6 +763,7 @@ std::optional<ResultRow> Store::result(std::int64_t job_id) {
 std::vector<ResultRow> Store::results(const ResultFilter& f) {
   return read([&f](Connection& c) {
     std::string sql = std::string("SELECT ") + kResultIndexColumns + ", summary" + kResultTailColumns +
+                      (f.with_spec ? ", (SELECT spec FROM jobs WHERE jobs.id = results.job_id)" : "") +
                       " FROM results WHERE stored_seq > ?";
     if (f.ad_min) sql += " AND ad >= ?";
     if (f.ad_max) sql += " AND ad <= ?";
@@ -786,7 +787,10 @@ std::vector<ResultRow> Store::results(const ResultFilter& f) {
     if (f.submitter) s.bind(i++, std::string_view(*f.submitter));
     s.bind(i++, static_cast<std::int64_t>(f.limit));
     std::vector<ResultRow> out;
-    while (s.step()) out.push_back(read_result(s, false, f.parse_summary));
+    while (s.step()) {
+      out.push_back(read_result(s, false, f.parse_summary));
+      if (f.with_spec) out.back().spec = stored_json(s.get_text(14), "the stored spec of job " + std::to_string(out.back().job_id));
+    }
     return out;
   });
 }

@@ -100,6 +100,7 @@ struct ResultRow {
   double finished_at = 0;
   std::optional<std::string> label;  // its job's label
   std::string submitter;  // the job's
+  nlohmann::json spec;    // the job's stored spec: filled by Store::results(filter) when with_spec
 };
 
 struct JobFilter {
@@ -120,6 +121,7 @@ struct ResultFilter {
   std::int64_t after_seq = 0;
   int limit = 100;
   bool parse_summary = true;  // false: summary_text only (a listing that splices it)
+  bool with_spec = false;     // also the job's stored spec (ResultRow::spec): the material map needs it
 };
 
 // A finished run from elsewhere (an export bundle, `adhpackd run --out`), stored as a succeeded job.

@@ -58,3 +58,6 @@ adh_daemon_test(server_protocol_test protocol_test.cpp 120)
 adh_daemon_test(server_corruption_test corruption_test.cpp 120)
 # Event streams: the cap under a race of openings, a revoked token's stream stopped.
 adh_daemon_test(server_stream_test stream_test.cpp 120)
+# The material map: predict, the dry run's prediction and suggest, on the campaign's own bundle.
+adh_daemon_test(server_predict_test predict_test.cpp 200 adh_bundle)
+target_compile_definitions(server_predict_test PRIVATE ADH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
