@@ -107,7 +107,7 @@ void learning_curve(const std::vector<MapRun>& pool, const std::string& name) {
       std::vector<MapRun> train;
       for (auto i : active) train.push_back(pool[i]);
       const auto m = predict::fit_group("", train, s, "");
-      const auto next = predict::suggest(m, lo, hi, 1);
+      const auto next = predict::suggest(m, predict::lattice_over(lo, hi), 1);
       active.insert(nearest_unchosen(pool, active, next[0].at));
     }
     const int k = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(budget))));

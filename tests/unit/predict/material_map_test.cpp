@@ -118,7 +118,7 @@ TEST(MaterialMap, SuggestionsGoWhereTheMapIsLeastSure) {
   // A box reaching a decade beyond the stored Ad range on the high side: the first suggestions belong there.
   predict::MapPoint lo = m.lo, hi = m.hi;
   hi.log10_ad += 1.0;
-  const auto s = predict::suggest(m, lo, hi, 3);
+  const auto s = predict::suggest(m, predict::lattice_over(lo, hi), 3);
   ASSERT_EQ(s.size(), 3u);
   EXPECT_GT(s[0].at.log10_ad, m.hi.log10_ad) << "the first suggestion extends the map";
   EXPECT_GT(s[0].variance_reduction, s[2].variance_reduction) << "each next run teaches less";
