@@ -13,7 +13,16 @@ function(adh_add_gtest name)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}")
+  # The sanitizer tree of .ci/run builds and runs the tests of these labels (ADH_SANITIZED_LABELS):
+  # every unit, server and EOS test, and the physics tests labelled `sanitize` (fast ones).
+  foreach(label ${T_LABELS})
+    if(label IN_LIST ADH_SANITIZED_LABELS)
+      set_property(GLOBAL APPEND PROPERTY ADH_SANITIZED_TARGETS ${name})
+      break()
+    endif()
+  endforeach()
 endfunction()
+set(ADH_SANITIZED_LABELS unit server eos sanitize)
 
 # Adds every sub-folder of the calling folder that has a CMakeLists.txt (one per module),
 # except those named in ADH_SKIP_MODULES.
@@ -36,6 +45,10 @@ foreach(dir unit physics server client deploy api)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# What the sanitizer run builds: `cmake --build DIR --target adh_sanitized_tests` (and adhpackd).
+get_property(_sanitized GLOBAL PROPERTY ADH_SANITIZED_TARGETS)
+add_custom_target(adh_sanitized_tests DEPENDS ${_sanitized})
 
 # libFuzzer targets (clang only; tests/fuzz/run.sh builds and runs them, .ci/run calls it).
 option(ADH_FUZZ "Build the libFuzzer targets of tests/fuzz (needs CMAKE_CXX_COMPILER=clang++)" OFF)

@@ -37,7 +37,7 @@ function(adh_check_links_only target)
 endfunction()
 adh_check_links_only(adh_engine adh_engine adh_contact adh_core Eigen3::Eigen Threads::Threads)
 
-adh_add_gtest(physics_engine_alone SOURCES collision_alone_test.cpp LIBS adh_engine LABELS physics)
+adh_add_gtest(physics_engine_alone SOURCES collision_alone_test.cpp LIBS adh_engine LABELS physics sanitize)
 
 # Headers are not in a link interface: engine_includes_nothing_of_the_service preprocesses every
 # source of the engine's libraries and fails if one reaches a header of the service's libraries.

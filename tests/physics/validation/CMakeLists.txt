@@ -1,5 +1,6 @@
-# physics_engine links the engine alone (no JSON, no schema): the tangential roles through driven pairs.
-adh_add_gtest(physics_engine SOURCES tangential_test.cpp LIBS adh_engine LABELS physics TIMEOUT 600)
+# physics_engine links the engine alone (no JSON, no schema): the tangential roles through driven
+# pairs. Its four tests take 10-20 ms each, so the sanitizer run has them too (label sanitize).
+adh_add_gtest(physics_engine SOURCES tangential_test.cpp LIBS adh_engine LABELS physics sanitize TIMEOUT 600)
 adh_add_gtest(physics_validation
   SOURCES collision_test.cpp pull_off_test.cpp engine_test.cpp extremes_test.cpp adaptive_step_test.cpp
           estimate_campaign_test.cpp
