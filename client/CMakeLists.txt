@@ -6,8 +6,17 @@ find_package(Boost 1.74 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(OpenSSL REQUIRED)  # https:// (Beast's ssl_stream), the certificate checked against the host
 
+# What the client draws and decides as pure functions (progress bars, durations, the cost rule
+# before a submission, a sweep's expansion, the plots' statistics): no I/O, unit-tested alone
+# (tests/client/unit).
+add_library(adh_client_text STATIC bars.cpp cost.cpp csv_filter.cpp)
+target_include_directories(adh_client_text PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(adh_client_text PUBLIC nlohmann_json::nlohmann_json)
+adh_no_gcc12_restrict_false_positives(adh_client_text)
+
 add_executable(adhpack
   main.cpp
+  confirm.cpp
   context.cpp
   http.cpp
   output.cpp
@@ -19,6 +28,7 @@ add_executable(adhpack
   commands/wait.cpp
   commands/list.cpp
   commands/results.cpp
+  commands/selection.cpp
   commands/eos.cpp
   commands/mlp.cpp
   commands/phase_diagram.cpp
@@ -29,7 +39,7 @@ add_executable(adhpack
   commands/export.cpp
   commands/import.cpp)
 target_include_directories(adhpack PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(adhpack PRIVATE adh_bundle adh_json nlohmann_json::nlohmann_json Boost::headers CLI11::CLI11 Threads::Threads
+target_link_libraries(adhpack PRIVATE adh_client_text adh_bundle adh_json nlohmann_json::nlohmann_json Boost::headers CLI11::CLI11 Threads::Threads
                                       OpenSSL::SSL OpenSSL::Crypto)
 target_compile_definitions(adhpack PRIVATE BOOST_ASIO_NO_DEPRECATED ADH_CODE_VERSION="${ADH_CODE_VERSION}")
 adh_no_gcc12_restrict_false_positives(adhpack)  # top-level CMakeLists.txt says why

@@ -3,6 +3,7 @@
 #include "client/output.hpp"
 
 #include <signal.h>
+#include <sys/ioctl.h>
 
 #include <algorithm>
 #include <cmath>
@@ -14,15 +15,6 @@
 namespace adh::client {
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
-
-std::string duration(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  char buf[32];
-  if (s < 60) std::snprintf(buf, sizeof buf, "%.0fs", s);
-  else if (s < 3600) std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
-  else std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s) / 3600, (static_cast<int>(s) % 3600) / 60);
-  return buf;
-}
 
 std::string expected_text(const json& j) {
   const std::string state = j.value("state", "");
@@ -70,9 +62,11 @@ Progress progress_of(const json& j) {
   return p;
 }
 
-std::string bar(double fraction, int width) {
-  const int full = static_cast<int>(std::round(fraction * width));
-  return "[" + std::string(full, '#') + std::string(width - full, '-') + "]";
+// The terminal's width in columns (stderr's), 80 when it cannot be had.
+int terminal_columns() {
+  struct winsize ws {};
+  if (::ioctl(2, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0) return ws.ws_col;
+  return 80;
 }
 
 std::string progress_text(const Progress& p) {
@@ -140,10 +134,10 @@ WaitResult wait_for_jobs(const Context& ctx, const std::vector<std::int64_t>& id
   std::map<std::size_t, std::optional<long long>> ahead;  // queue position at the last check
   std::map<std::size_t, Clock::time_point> ahead_checked;
   std::map<std::size_t, std::optional<long long>> ahead_printed;  // the position the last line showed
-  bool bar_drawn = false;
+  std::size_t drawn = 0;  // lines of the live block on the terminal now
   auto clear_bar = [&] {
-    if (bar_drawn) std::cerr << "\r\033[2K" << std::flush;
-    bar_drawn = false;
+    if (drawn) std::cerr << redraw(drawn, {}) << std::flush;
+    drawn = 0;
   };
 
   for (;;) {
@@ -207,18 +201,37 @@ WaitResult wait_for_jobs(const Context& ctx, const std::vector<std::int64_t>& id
     }
     if (n_done == ids.size()) break;
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    if (tty) {  // one live line: the first unfinished job's bar, and how many are done
-      std::size_t k = 0;
-      while (k < ids.size() && done[k]) ++k;
-      const json& j = w.jobs[k];
-      const Progress p = progress_of(j);
-      std::string line;
-      if (ids.size() > 1) line += std::to_string(n_done) + "/" + std::to_string(ids.size()) + " done  ";
-      line += "job " + std::to_string(ids[k]) + " " + j.value("state", "?") + " " + bar(p.fraction, 24) + " ";
-      line += p.has ? progress_text(p) : j.value("state", "") == "queued" ? queued_text(ahead[k], elapsed) : std::string("starting");
-      line += "  (" + duration(elapsed) + ")";
-      std::cerr << "\r\033[2K" << line << std::flush;
-      bar_drawn = true;
+    if (tty) {  // the live block: how many are done, a bar per running job, the next queued one
+      const int columns = terminal_columns();
+      auto fit = [&](std::string line) {
+        if (line.size() >= static_cast<std::size_t>(columns)) line.resize(static_cast<std::size_t>(columns - 1));
+        return line;
+      };
+      std::vector<std::string> lines;
+      std::size_t running = 0, queued = 0, first_queued = ids.size();
+      for (std::size_t k = 0; k < ids.size(); ++k) {
+        if (done[k]) continue;
+        const json& j = w.jobs[k];
+        if (j.value("state", "") == "queued") {
+          if (queued++ == 0) first_queued = k;
+          continue;
+        }
+        if (running++ >= kMaxBars) continue;
+        const Progress p = progress_of(j);
+        lines.push_back(bar_line({ids[k], j.value("state", "?"), p.has, p.fraction, p.eta_s, p.sim_time_s}, columns));
+      }
+      if (running > kMaxBars) lines.push_back("... and " + std::to_string(running - kMaxBars) + " more running");
+      if (queued > 0) {
+        const std::string expected = expected_text(w.jobs[first_queued]);
+        lines.push_back(fit("job " + std::to_string(ids[first_queued]) + " queued, " + queued_text(ahead[first_queued], elapsed) +
+                            (expected.empty() ? "" : "; " + expected) +
+                            (queued > 1 ? "; " + std::to_string(queued - 1) + " more queued" : "")));
+      }
+      if (ids.size() > 1)
+        lines.insert(lines.begin(), fit(std::to_string(n_done) + "/" + std::to_string(ids.size()) + " done, " + std::to_string(running) +
+                                        " running, " + std::to_string(queued) + " queued  (" + duration(elapsed) + ")"));
+      std::cerr << redraw(drawn, lines) << std::flush;
+      drawn = lines.size();
     }
     if (timeout_s > 0 && elapsed >= timeout_s) {
       w.timed_out = true;

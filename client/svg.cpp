@@ -12,6 +12,22 @@ namespace {
 constexpr double kPanelW = 520, kPanelH = 400;
 constexpr double kLeft = 70, kRight = 20, kTop = 40, kBottom = 60;
 constexpr double kTitleH = 36;
+constexpr double kNoteH = 18, kLegendRowH = 16, kLegendPad = 10;
+constexpr std::size_t kShortLabel = 32;  // legend labels up to this long go two to a row
+
+// The legend's rows under the frame: two entries a row when every label is short.
+std::size_t legend_columns(const Panel& p) {
+  for (const auto& s : p.series)
+    if (s.label.size() + 7 > kShortLabel) return 1;  // " (none)" may follow a label
+  return 2;
+}
+std::size_t legend_rows(const Panel& p) {
+  const std::size_t c = legend_columns(p);
+  return (p.series.size() + c - 1) / c;
+}
+double panel_height(const Panel& p) {
+  return kPanelH + (p.note.empty() ? 0 : kNoteH) + kLegendRowH * static_cast<double>(legend_rows(p)) + kLegendPad;
+}
 
 std::string num(double v) {
   char buf[48];
@@ -47,6 +63,12 @@ std::vector<double> nice_ticks(double& lo, double& hi) {
   return t;
 }
 
+std::string fmt_err(double v) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
 std::string safe_name(const std::string& s) {
   std::string out;
   for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '-';
@@ -57,10 +79,12 @@ void panel(std::ostringstream& o, const Panel& p, double ox, double oy) {
   const double w = kPanelW - kLeft - kRight, h = kPanelH - kTop - kBottom;
   double xlo = std::numeric_limits<double>::infinity(), xhi = -xlo, ylo = xlo, yhi = -xlo;
   for (const auto& s : p.series)
-    for (const auto& [x, y] : s.points) {
+    for (std::size_t i = 0; i < s.points.size(); ++i) {
+      const auto [x, y] = s.points[i];
       if (!std::isfinite(x) || !std::isfinite(y) || (p.log_x && x <= 0)) continue;
       const double xv = p.log_x ? std::log10(x) : x;
-      xlo = std::min(xlo, xv), xhi = std::max(xhi, xv), ylo = std::min(ylo, y), yhi = std::max(yhi, y);
+      const double e = i < s.errors.size() && std::isfinite(s.errors[i]) && s.errors[i] > 0 ? s.errors[i] : 0.0;
+      xlo = std::min(xlo, xv), xhi = std::max(xhi, xv), ylo = std::min(ylo, y - e), yhi = std::max(yhi, y + e);
     }
   if (!std::isfinite(xlo)) xlo = 0, xhi = 1, ylo = 0, yhi = 1;
   std::vector<double> xt;
@@ -104,27 +128,57 @@ void panel(std::ostringstream& o, const Panel& p, double ox, double oy) {
     << "text-anchor=\"middle\" transform=\"rotate(-90 " << num(lx) << " " << num(ly) << ")\">" << escape(p.y_label)
     << "</text>\n</g>\n";
 
-  int legend_row = 0;
+  if (!p.note.empty())
+    o << "<text class=\"plot-note\" x=\"" << num(ox + kLeft) << "\" y=\"" << num(oy + kPanelH + 12) << "\" font-size=\"11\">"
+      << escape(p.note) << "</text>\n";
+  const std::size_t columns = legend_columns(p);
+  const double legend_top = oy + kPanelH + (p.note.empty() ? 0 : kNoteH);
+  std::size_t entry = 0;
   for (const auto& s : p.series) {
     const std::string id = "series-" + safe_name(s.name);
     o << "<g id=\"" << id << "\" class=\"series\" data-points=\"" << s.points.size() << "\">\n";
     o << "<title>" << escape(s.label) << "</title>\n";
-    std::vector<std::pair<double, double>> pts;
-    for (const auto& [x, y] : s.points)
-      if (std::isfinite(x) && std::isfinite(y) && (!p.log_x || x > 0)) pts.emplace_back(x, y);
+    struct Pt {
+      double x, y, err;
+      std::size_t n;
+      std::string title;
+    };
+    std::vector<Pt> pts;
+    for (std::size_t i = 0; i < s.points.size(); ++i) {
+      const auto [x, y] = s.points[i];
+      if (!std::isfinite(x) || !std::isfinite(y) || (p.log_x && x <= 0)) continue;
+      pts.push_back({x, y, i < s.errors.size() && std::isfinite(s.errors[i]) ? s.errors[i] : 0.0,
+                     i < s.counts.size() ? s.counts[i] : 0, i < s.point_titles.size() ? s.point_titles[i] : std::string()});
+    }
     if (s.line && pts.size() >= 2) {
       o << "<polyline class=\"" << id << "\" fill=\"none\" stroke=\"" << s.color << "\" stroke-width=\"1.8\" points=\"";
-      for (std::size_t i = 0; i < pts.size(); ++i) o << (i ? " " : "") << num(X(pts[i].first)) << "," << num(Y(pts[i].second));
+      for (std::size_t i = 0; i < pts.size(); ++i) o << (i ? " " : "") << num(X(pts[i].x)) << "," << num(Y(pts[i].y));
       o << "\"/>\n";
     }
+    for (const auto& q : pts) {  // error bars under the markers: a vertical line with caps
+      if (!(q.err > 0)) continue;
+      const double px = X(q.x), top = Y(q.y + q.err), bottom = Y(q.y - q.err);
+      o << "<g class=\"errorbar\" data-err=\"" << fmt_err(q.err) << "\" stroke=\"" << s.color << "\" stroke-width=\"1.2\">"
+        << "<line x1=\"" << num(px) << "\" y1=\"" << num(top) << "\" x2=\"" << num(px) << "\" y2=\"" << num(bottom) << "\"/>"
+        << "<line x1=\"" << num(px - 4) << "\" y1=\"" << num(top) << "\" x2=\"" << num(px + 4) << "\" y2=\"" << num(top) << "\"/>"
+        << "<line x1=\"" << num(px - 4) << "\" y1=\"" << num(bottom) << "\" x2=\"" << num(px + 4) << "\" y2=\"" << num(bottom)
+        << "\"/></g>\n";
+    }
     if (s.markers || (s.line && pts.size() == 1))
-      for (const auto& [x, y] : pts)
-        o << "<circle class=\"" << id << "\" cx=\"" << num(X(x)) << "\" cy=\"" << num(Y(y)) << "\" r=\""
-          << num(s.marker_radius) << "\" fill=\"" << s.color << "\" stroke=\"#000\" stroke-width=\"0.5\"/>\n";
+      for (const auto& q : pts) {
+        const bool open = q.n == 1;  // one run: no standard error, drawn open
+        o << "<circle class=\"" << id << "\" cx=\"" << num(X(q.x)) << "\" cy=\"" << num(Y(q.y)) << "\" r=\""
+          << num(s.marker_radius) << "\" fill=\"" << (open ? std::string("#fff") : s.color) << "\" stroke=\""
+          << (open ? s.color : std::string("#000")) << "\" stroke-width=\"" << (open ? "1.5" : "0.5") << "\"";
+        if (q.n > 0) o << " data-n=\"" << q.n << "\"";
+        if (q.title.empty()) o << "/>\n";
+        else o << "><title>" << escape(q.title) << "</title></circle>\n";
+      }
     o << "</g>\n";
-    // Legend entry, top right inside the frame.
-    const double ey = oy + kTop + 14 + 16 * legend_row++;
-    const double ex = ox + kLeft + w - 150;
+    // Legend entry: under the frame, `columns` to a row.
+    const double ey = legend_top + kLegendRowH * static_cast<double>(entry / columns + 1);
+    const double ex = ox + kLeft + (w / static_cast<double>(columns)) * static_cast<double>(entry % columns);
+    ++entry;
     o << "<g class=\"legend\"><line x1=\"" << num(ex) << "\" y1=\"" << num(ey - 4) << "\" x2=\"" << num(ex + 18)
       << "\" y2=\"" << num(ey - 4) << "\" stroke=\"" << s.color << "\" stroke-width=\"" << (s.line ? "2" : "0")
       << "\"/><circle cx=\"" << num(ex + 9) << "\" cy=\"" << num(ey - 4) << "\" r=\"" << (s.markers ? "3" : "0")
@@ -153,7 +207,9 @@ std::string escape(const std::string& text) {
 
 std::string render(const std::string& title, const std::vector<Panel>& panels) {
   const double width = kPanelW * static_cast<double>(std::max<std::size_t>(1, panels.size()));
-  const double height = kPanelH + kTitleH;
+  double tallest = kPanelH;
+  for (const auto& p : panels) tallest = std::max(tallest, panel_height(p));
+  const double height = tallest + kTitleH;
   std::ostringstream o;
   o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" << num(width) << "\" height=\""

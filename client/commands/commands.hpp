@@ -2,6 +2,7 @@
 // One file per subcommand (CLI11 house style): an options struct, a setup function that
 // registers the subcommand and its --help example, and a run function that returns the exit code.
 #include "client/context.hpp"
+#include "client/cost.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -40,10 +41,12 @@ inline CLI::Validator id_check() {
       "ID");
 }
 
-// What submit and sweep share: wait for the work, run again despite a duplicate, quiet, timeout.
+// What submit and sweep share: wait for the work, run again despite a duplicate, quiet, timeout,
+// and the question before a costly submission (client/cost.hpp).
 struct SubmitFlags {
-  bool wait = false, force = false, quiet = false;
+  bool wait = false, force = false, quiet = false, yes = false;
   double wait_timeout_s = 0;
+  double confirm_above_s = kConfirmAboveS;
 };
 
 inline void add_submit_flags(CLI::App* sub, SubmitFlags& f, const std::string& wait_help, const std::string& force_help) {
@@ -51,6 +54,12 @@ inline void add_submit_flags(CLI::App* sub, SubmitFlags& f, const std::string& w
   sub->add_flag("--force", f.force, force_help);
   sub->add_flag("--quiet,-q", f.quiet, "no progress output while waiting");
   sub->add_option("--wait-timeout", f.wait_timeout_s, "give up waiting after this many seconds (0: never)");
+  sub->add_flag("--yes,-y", f.yes, "submit without asking, however long the dry-run estimate");
+  sub->add_option("--confirm-above", f.confirm_above_s,
+                  "ask first (on a terminal; refuse without one, unless --yes) when the expected wall time is above "
+                  "this many seconds")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
 }
 
 // --mine / --by NAME: only the work of one submitter (the daemon records a token's name).
@@ -85,14 +94,33 @@ struct ResultFilterFlags {
     return q.add("fidelity", fidelity).add("scene", scene).add("label", label);
   }
 };
-inline void add_result_filter_flags(CLI::App* sub, ResultFilterFlags& f) {
+inline void add_result_filter_flags(CLI::App* sub, ResultFilterFlags& f, bool with_scene = true) {
   sub->add_option("--ad-min", f.ad_min, "adhesion number Ad >= X")->check(CLI::NonNegativeNumber);
   sub->add_option("--ad-max", f.ad_max, "adhesion number Ad <= Y")->check(CLI::NonNegativeNumber);
   sub->add_option("--radius-um", f.radius_um, "sphere radius in um (exact)")->check(CLI::PositiveNumber);
   sub->add_option("--fidelity", f.fidelity, "fidelity preset")->check(CLI::IsMember({"draft", "standard", "reference"}));
-  sub->add_option("--scene", f.scene, "scene")->check(CLI::IsMember({"collision", "pull_off", "deposition"}));
+  if (with_scene) sub->add_option("--scene", f.scene, "scene")->check(CLI::IsMember({"collision", "pull_off", "deposition"}));
   sub->add_option("--label", f.label, "only results of jobs with exactly this label");
 }
+
+// What `results` and `plot ad` select stored results by: the filters above, the work of adhesion,
+// the submitter (--mine, --by) and a sweep (--sweep ID: the results of that sweep's jobs).
+// client/commands/selection.cpp.
+struct ResultSelection {
+  ResultFilterFlags filter;
+  std::optional<double> w, w_min, w_max;
+  SubmitterFilter who;
+  std::optional<std::int64_t> sweep;
+  bool any() const;  // a filter was given
+};
+void add_result_selection_flags(CLI::App* sub, ResultSelection& s, bool with_scene = true);
+// GET /v1/results's query for `s` (--mine resolved to this token's name); --sweep is not in it.
+Query result_query(const ResultSelection& s, const Context& ctx);
+// Every result `s` selects, at most `limit` of them (`more`: there were more). --sweep keeps the
+// results of the sweep's jobs (GET /v1/sweeps/ID), read from every page the other filters leave.
+Context::Pages select_results(const ResultSelection& s, const Context& ctx, int limit);
+// --sweep's job ids (GET /v1/sweeps/ID); empty without --sweep.
+std::vector<std::int64_t> sweep_job_ids(const ResultSelection& s, const Context& ctx);
 
 // The parameters of the EOS theory (docs/eos.md) that eos, mlp and phase-diagram pass on to the
 // server; those not given are left to the server's defaults.

@@ -1,14 +1,18 @@
 // adhpack plot eos|ad|phase -o FILE.svg: hand-written SVG plots of what the server stores.
-//   ad:    phi(Ad) and Z(Ad) of the stored deposition runs, one series per radius (means over runs of equal Ad)
+//   ad:    phi(Ad) and Z(Ad) of the stored deposition runs the filters select (those of `adhpack
+//          results`: --label, --w, --sweep, --mine ...), one series per radius and fidelity, each
+//          point the mean over the runs of equal Ad with its standard error (n = 1: an open marker)
 //   eos:   the EOS phi(Z) (adhesive and frictional branches), the stored runs and the MLP point
 //   phase: the phase diagram (branches, RCP line, RLP/RCP/MLP landmarks, stored runs)
 #include "client/commands/commands.hpp"
 #include "client/output.hpp"
+#include "client/stats.hpp"
 #include "client/svg.hpp"
 
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -19,8 +23,7 @@ using nlohmann::json;
 struct PlotOptions {
   std::string kind, out;
   TheoryFlags theory;  // no --phi-mlp: neither plotted curve depends on it
-  std::optional<double> radius_um;
-  std::string fidelity;
+  ResultSelection select;  // plot ad: which stored runs (the scene is always deposition)
 };
 
 std::vector<std::pair<double, double>> zphi(const json& arr, bool phi_first = false) {
@@ -69,17 +72,37 @@ Fidelity fidelity_of(const json& item) {
   return f;
 }
 
+// What the filters of `plot ad` selected, for the title: "label 'batch 7', sweep 3, by alice".
+std::string selection_text(const ResultSelection& s, const Context& ctx) {
+  std::vector<std::string> parts;
+  const auto& f = s.filter;
+  if (!f.label.empty()) parts.push_back("label '" + f.label + "'");
+  if (s.sweep) parts.push_back("sweep " + std::to_string(*s.sweep));
+  if (s.who.mine || !s.who.by.empty()) parts.push_back("by " + submitter_of(s.who, ctx));
+  if (s.w) parts.push_back("w " + fmt_num(*s.w) + " mJ/m\xc2\xb2");
+  if (s.w_min || s.w_max)
+    parts.push_back("w " + (s.w_min ? fmt_num(*s.w_min) : std::string("0")) + "-" + (s.w_max ? fmt_num(*s.w_max) : std::string("any")) +
+                    " mJ/m\xc2\xb2");
+  if (f.radius_um) parts.push_back("r_p " + fmt_num(*f.radius_um) + " \xc2\xb5m");
+  if (!f.fidelity.empty()) parts.push_back(f.fidelity);
+  if (f.ad_min || f.ad_max)
+    parts.push_back("Ad " + (f.ad_min ? fmt_num(*f.ad_min) : std::string("0")) + "-" + (f.ad_max ? fmt_num(*f.ad_max) : std::string("any")));
+  std::string out;
+  for (const auto& p : parts) out += (out.empty() ? "" : ", ") + p;
+  return out;
+}
+
+// A point's tooltip: "Ad 10: 0.152 +- 0.003 (standard error, n = 4)", or with one run "n = 1: no standard error".
+std::string point_title(double ad, const MeanError& m) {
+  std::string t = "Ad " + fmt_num(ad) + ": " + fmt_num(m.mean);
+  if (m.n >= 2) return t + " \xc2\xb1 " + fmt_num(m.standard_error, 2) + " (standard error, n = " + std::to_string(m.n) + ")";
+  return t + " (n = 1: no standard error)";
+}
+
 std::string plot_ad(const PlotOptions& o, const Context& ctx, std::size_t& n) {
-  json items = json::array();
-  std::string cursor;
-  do {
-    Query q;
-    q.add("scene", std::string("deposition")).add("radius_um", o.radius_um).add("fidelity", o.fidelity);
-    q.add("limit", std::optional<long long>(1000)).add("cursor", cursor);
-    json page = ctx.get("/v1/results" + q.str());
-    for (auto& j : page.at("items")) items.push_back(std::move(j));
-    cursor = page["next_cursor"].is_string() ? page["next_cursor"].get<std::string>() : "";
-  } while (!cursor.empty());
+  ResultSelection sel = o.select;
+  sel.filter.scene = "deposition";
+  const json items = select_results(sel, ctx, std::numeric_limits<int>::max()).items;
   // One series per radius and fidelity (runs of different radii are different experiments, runs of
   // two presets, or of two definitions of one preset name, are never averaged into one point), each
   // point the mean over the runs of equal Ad; the title counts the runs drawn (with Ad and φ or Z).
@@ -101,14 +124,10 @@ std::string plot_ad(const PlotOptions& o, const Context& ctx, std::size_t& n) {
     ad_hi = drawn == 0 ? ad : std::max(ad_hi, ad);
     ++drawn;
   }
-  auto mean = [](const std::vector<double>& v) {
-    double s = 0;
-    for (double x : v) s += x;
-    return s / static_cast<double>(v.size());
-  };
   const bool log_x = drawn > 0 && ad_lo > 0 && ad_hi / ad_lo > 20;
-  svg::Panel a{"packing fraction", log_x ? "adhesion number Ad (log)" : "adhesion number Ad", "packing fraction \xcf\x86", log_x, {}};
-  svg::Panel b{"coordination number", a.x_label, "mean coordination Z", log_x, {}};
+  svg::Panel a{"packing fraction", log_x ? "adhesion number Ad (log)" : "adhesion number Ad", "packing fraction \xcf\x86", log_x, {}, {}};
+  svg::Panel b{"coordination number", a.x_label, "mean coordination Z", log_x, {}, {}};
+  bool any_single = false, any_replicas = false;
   const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
   std::size_t k = 0;
   std::set<double> ads, radii;
@@ -121,11 +140,27 @@ std::string plot_ad(const PlotOptions& o, const Context& ctx, std::size_t& n) {
   }
   for (const auto& [curve, by_ad] : by_curve) {
     const auto& [radius, fidelity] = curve;
-    std::vector<std::pair<double, double>> phi, z;
+    // Each point the mean of its runs with the standard error of that mean where there are two
+    // or more; one run is drawn open and its tooltip says n = 1.
+    struct Column {
+      std::vector<std::pair<double, double>> points;
+      std::vector<double> errors;
+      std::vector<std::size_t> counts;
+      std::vector<std::string> titles;
+      void add(double ad, const std::vector<double>& runs, bool& single, bool& replicas) {
+        if (runs.empty()) return;
+        const MeanError m = mean_error(runs);
+        points.emplace_back(ad, m.mean);
+        errors.push_back(m.n >= 2 ? m.standard_error : 0.0);
+        counts.push_back(m.n);
+        titles.push_back(point_title(ad, m));
+        (m.n >= 2 ? replicas : single) = true;
+      }
+    } phi, z;
     for (const auto& [ad, v] : by_ad) {
       ads.insert(ad);
-      if (!v.phi.empty()) phi.emplace_back(ad, mean(v.phi));
-      if (!v.z.empty()) z.emplace_back(ad, mean(v.z));
+      phi.add(ad, v.phi, any_single, any_replicas);
+      z.add(ad, v.z, any_single, any_replicas);
     }
     // Series ids are letters, digits and '-': r_p = 2.5 µm is "r2p5".
     std::string rid = radius < 0 ? std::string("unknown") : fmt_num(radius, 6);
@@ -138,11 +173,22 @@ std::string plot_ad(const PlotOptions& o, const Context& ctx, std::size_t& n) {
       sid += "-" + fidelity.id();
     }
     const std::string color = colors[k++ % (sizeof colors / sizeof *colors)];
-    a.series.push_back(make("phi-" + sid, "\xcf\x86(Ad), " + rlabel, phi, true, true, color));
-    b.series.push_back(make("z-" + sid, "Z(Ad), " + rlabel, z, true, true, color));
+    auto series = [&](const std::string& name, const std::string& label, Column& c) {
+      svg::Series s = make(name, label, std::move(c.points), true, true, color);
+      s.errors = std::move(c.errors), s.counts = std::move(c.counts), s.point_titles = std::move(c.titles);
+      return s;
+    };
+    a.series.push_back(series("phi-" + sid, "\xcf\x86(Ad), " + rlabel, phi));
+    b.series.push_back(series("z-" + sid, "Z(Ad), " + rlabel, z));
   }
+  // What the bars are, once there is a point with replicas or one without.
+  std::string note;
+  if (any_replicas) note = "error bars: \xc2\xb1 standard error over the runs at one Ad";
+  if (any_single) note += std::string(note.empty() ? "" : "; ") + "open markers: one run (n = 1), no error bar";
+  a.note = b.note = note;
   n = ads.size();
   std::string title = "adhpack: \xcf\x86(Ad) and Z(Ad) of " + std::to_string(drawn) + " stored deposition run" + (drawn == 1 ? "" : "s");
+  if (const std::string which = selection_text(o.select, ctx); !which.empty()) title += " (" + which + ")";
   if (radii.size() > 1) title += ", " + std::to_string(radii.size()) + " radii";
   if (fidelities.size() > 1) title += ", " + std::to_string(fidelities.size()) + " fidelities";
   return svg::render(title, {a, b});
@@ -159,10 +205,11 @@ std::string plot_eos(const PlotOptions& o, const Context& ctx, std::size_t& n) {
   const auto stored = zphi(pd.value("stored", json::array()));
   n = stored.size();
   svg::Panel p{"equation of state", "mean coordination number Z", "packing fraction \xcf\x86", false,
-               {make("eos-adhesive", "EOS, adhesive branch", zphi(adh.at("points")), true, false, "#1f77b4"),
+               std::vector<svg::Series>{make("eos-adhesive", "EOS, adhesive branch", zphi(adh.at("points")), true, false, "#1f77b4"),
                 make("eos-frictional", "EOS, frictional branch", zphi(fric.at("points")), true, false, "#7f7f7f"),
                 make("stored", "stored runs", stored, false, true, "#ff7f0e"),
-                make("mlp", "MLP point", mlp, false, true, "#2ca02c")}};
+                make("mlp", "MLP point", mlp, false, true, "#2ca02c")},
+               {}};
   p.series[3].marker_radius = 6;
   return svg::render("adhpack: EOS \xcf\x86(Z) with " + std::to_string(stored.size()) + " stored runs and the MLP", {p});
 }
@@ -171,13 +218,15 @@ std::string plot_phase(const PlotOptions& o, const Context& ctx, std::size_t& n)
   Query q;
   o.theory.add_to(q);
   const json d = ctx.get("/v1/phase-diagram" + q.str());
-  svg::Panel p{"phase diagram", "packing fraction \xcf\x86", "mean coordination number Z", false, {}};
+  svg::Panel p{"phase diagram", "packing fraction \xcf\x86", "mean coordination number Z", false, {}, {}};
   const char* colors[] = {"#1f77b4", "#7f7f7f", "#9467bd"};
   int c = 0;
-  for (const char* b : {"adhesive", "frictional", "rcp_line"})
+  // The daemon's branch keys, as the legend names them (it showed the key "rcp_line" itself).
+  const std::pair<const char*, const char*> branches[] = {
+      {"adhesive", "adhesive branch (EOS)"}, {"frictional", "frictional branch"}, {"rcp_line", "RCP line (random close packing)"}};
+  for (const auto& [b, label] : branches)
     if (d["branches"].contains(b))
-      p.series.push_back(make(std::string("branch-") + b, std::string(b) + (std::string(b) == "rcp_line" ? "" : " branch"),
-                              zphi(d["branches"][b], true), true, false, colors[c++]));
+      p.series.push_back(make(std::string("branch-") + b, label, zphi(d["branches"][b], true), true, false, colors[c++]));
   const char* lcolors[] = {"#8c564b", "#e377c2", "#2ca02c"};
   c = 0;
   for (const char* l : {"rlp", "rcp", "mlp"}) {
@@ -195,6 +244,9 @@ std::string plot_phase(const PlotOptions& o, const Context& ctx, std::size_t& n)
 }
 
 int run_plot(const PlotOptions& o, Context& ctx) {
+  if (o.kind != "ad" && o.select.any())
+    throw CliError(kExitUsage, "the result filters (--label, --w, --sweep, --mine ...) select the runs of `plot ad` only",
+                   {"the " + o.kind + " plot draws every stored run the daemon places on it"});
   std::size_t n = 0;
   const std::string doc = o.kind == "ad" ? plot_ad(o, ctx, n) : o.kind == "eos" ? plot_eos(o, ctx, n) : plot_phase(o, ctx, n);
   const std::string tmp = o.out + ".part";
@@ -217,9 +269,11 @@ void setup_plot(CLI::App& app, Context& ctx) {
   sub->add_option("KIND", opt->kind, "eos, ad or phase")->required()->check(CLI::IsMember({"eos", "ad", "phase"}));
   sub->add_option("-o,--output", opt->out, "SVG file to write")->required();
   add_theory_flags(sub, opt->theory, false);  // used by the eos and phase plots
-  sub->add_option("--radius-um", opt->radius_um, "only runs of this radius (ad)")->check(CLI::PositiveNumber);
-  sub->add_option("--fidelity", opt->fidelity, "only runs of this fidelity (ad)")->check(CLI::IsMember({"draft", "standard", "reference"}));
-  sub->footer(example("  adhpack plot ad -o phi_z_vs_ad.svg\n  adhpack plot eos -o eos.svg\n  adhpack plot phase -o phase.svg"));
+  add_result_selection_flags(sub, opt->select, /*with_scene=*/false);  // plot ad: the filters of `adhpack results`
+  sub->footer(example("  adhpack plot ad -o phi_z_vs_ad.svg\n"
+                      "  adhpack plot ad --sweep 3 -o sweep3.svg        (one sweep's runs)\n"
+                      "  adhpack plot ad --label 'silica 5 um' --mine --w 30 -o mine.svg\n"
+                      "  adhpack plot eos -o eos.svg\n  adhpack plot phase -o phase.svg"));
 }
 
 }  // namespace adh::client

@@ -1,5 +1,6 @@
 // adhpack results [filters]: GET /v1/results (JSON pages, or the server's CSV with --csv).
 #include "client/commands/commands.hpp"
+#include "client/csv_filter.hpp"
 #include "client/output.hpp"
 
 #include <iostream>
@@ -9,9 +10,7 @@ namespace {
 using nlohmann::json;
 
 struct ResultsOptions {
-  ResultFilterFlags filter;
-  std::optional<double> w, w_min, w_max;
-  SubmitterFilter who;
+  ResultSelection select;
   int limit = 1000;
   bool wide = false;  // labels and notes whole, however wide the table gets
 };
@@ -26,31 +25,29 @@ std::string fit(const std::string& text, bool wide) {
   return text.substr(0, cut) + "\u2026";
 }
 
-Query filters(const ResultsOptions& o, const std::string& submitter) {
-  Query q;
-  o.filter.add_to(q.add("submitter", submitter));
-  q.add("work_of_adhesion_mJ_m2", o.w).add("work_of_adhesion_min", o.w_min).add("work_of_adhesion_max", o.w_max);
-  return q;
-}
-
 int run_results(const ResultsOptions& o, Context& ctx) {
-  const std::string submitter = submitter_of(o.who, ctx);
   if (ctx.format() == Format::csv) {
-    Query q = filters(o, submitter);
-    q.add("format", std::string("csv")).add("limit", std::optional<long long>(o.limit));
+    Query q = result_query(o.select, ctx);
+    // --sweep: the rows of the sweep's jobs among every row the other filters leave (the CSV
+    // listing has no sweep filter), then --limit of them.
+    const auto sweep_ids = sweep_job_ids(o.select, ctx);
+    q.add("format", std::string("csv")).add("limit", std::optional<long long>(o.select.sweep ? 100000 : o.limit));
     const auto r = ctx.raw("GET", "/v1/results" + q.str());
     if (r.status != 200) throw_http_error(r, "GET /v1/results");
     if (r.content_type().find("text/csv") == std::string::npos)
       throw CliError(kExitError, "malformed reply to GET /v1/results?format=csv: content type '" + r.content_type() + "', not text/csv");
+    bool more = !r.header("x-next-cursor").empty();
+    const std::string body =
+        o.select.sweep ? keep_csv_rows(r.body, sweep_ids, static_cast<std::size_t>(o.limit), &more) : r.body;
     std::string out;
-    out.reserve(r.body.size());
-    for (char c : r.body)
+    out.reserve(body.size());
+    for (char c : body)
       if (c != '\r') out += c;
     std::cout << out;
-    if (!r.header("x-next-cursor").empty()) note("more results than --limit " + std::to_string(o.limit));
+    if (more) note("more results than --limit " + std::to_string(o.limit));
     return kExitOk;
   }
-  const auto [items, more] = ctx.get_pages("/v1/results", filters(o, submitter), o.limit);
+  const auto [items, more] = select_results(o.select, ctx, o.limit);
   if (ctx.format() == Format::json) return print_json(items), kExitOk;
   // A deposition whose bed has no measurement slab has no φ or Z, and one too thin or tenuous to
   // measure has numbers that are no measurement; the note says which, in place of bare columns
@@ -80,17 +77,14 @@ int run_results(const ResultsOptions& o, Context& ctx) {
 
 void setup_results(CLI::App& app, Context& ctx) {
   auto [sub, opt] = add_command<ResultsOptions>(app, ctx, "results", "Stored results: packing fraction phi and coordination Z per run", run_results);
-  add_result_filter_flags(sub, opt->filter);
-  sub->add_option("--w", opt->w, "work of adhesion in mJ/m^2 (exact)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--w-min", opt->w_min, "work of adhesion >= (mJ/m^2)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--w-max", opt->w_max, "work of adhesion <= (mJ/m^2)")->check(CLI::NonNegativeNumber);
-  add_submitter_flags(sub, opt->who, "results of jobs");
+  add_result_selection_flags(sub, opt->select);
   sub->add_option("--limit", opt->limit, "at most this many results")->check(CLI::Range(1, 100000))->capture_default_str();
   sub->add_flag("--wide", opt->wide, "print labels and notes whole (the table cuts them at " + std::to_string(kMaxTextCell) +
                                          " characters)");
   sub->footer(example("  adhpack results --scene deposition --ad-min 1 --ad-max 100\n"
                       "  adhpack results --radius-um 5 --csv > phi_z.csv\n"
-                      "  adhpack results --mine\n  adhpack results --by alice"));
+                      "  adhpack results --mine\n  adhpack results --by alice\n"
+                      "  adhpack results --sweep 3    (the results of sweep 3's jobs)"));
 }
 
 }  // namespace adh::client

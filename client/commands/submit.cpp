@@ -1,5 +1,6 @@
 // adhpack submit SPEC.json [--wait]: POST /v1/jobs.
 #include "client/commands/commands.hpp"
+#include "client/confirm.hpp"
 #include "client/output.hpp"
 #include "client/progress.hpp"
 
@@ -76,6 +77,7 @@ int run_submit(const SubmitOptions& o, Context& ctx) {
                                    "), not a job spec: run it with `adhpack sweep " + o.spec + "`");
   if (!o.label.empty() && spec.is_object()) spec["label"] = o.label;  // the server checks its length
   if (o.dry_run) return print_estimate(spec, ctx);
+  confirm_cost(ctx, {spec}, o.flags.confirm_above_s, o.flags.yes, o.spec == "-");
   const json job = ctx.post(std::string("/v1/jobs") + (o.flags.force ? "?force=true" : ""), spec);
   const std::int64_t id = job.at("id").get<std::int64_t>();
   const std::string state = job.value("state", "");
@@ -103,6 +105,8 @@ void setup_submit(CLI::App& app, Context& ctx) {
       "  echo '{\"scene\":\"collision\",\"collision\":{\"velocity_m_s\":1.0}}' > collision.json\n"
       "  adhpack submit collision.json --wait\n"
       "  adhpack submit examples/deposition-draft.json --dry-run\n"
+      "  adhpack submit big.json --yes      (no question however long its estimate; above 1 h it asks, or\n"
+      "                                      without a terminal refuses)\n"
       "  adhpack sweep examples/demo-sweep.json --wait      (a sweep file goes to `adhpack sweep`)\n"
       "  adhpack submit examples/deposition-draft.json --json | jq .id"));
 }

@@ -1,6 +1,7 @@
 // adhpack sweep SWEEP.json [--wait]: POST /v1/sweeps (base spec × Ad values × radii × replicas).
 #include "api/sweep_points.hpp"
 #include "client/commands/commands.hpp"
+#include "client/confirm.hpp"
 #include "client/output.hpp"
 #include "client/progress.hpp"
 
@@ -58,6 +59,13 @@ int run_sweep(const SweepOptions& o, Context& ctx) {
   if (o.show && o.show->parsed()) return run_sweep_show(o, ctx);
   if (o.file.empty()) throw CliError(kExitUsage, "adhpack sweep needs a SWEEP file to submit, or `adhpack sweep show ID`");
   const json req = read_json_file(o.file);
+  std::vector<json> specs;
+  try {
+    specs = sweep_job_specs(req);
+  } catch (const json::exception&) {
+    // A request of the wrong shape: the daemon's refusal below names the bad field.
+  }
+  confirm_cost(ctx, specs, o.flags.confirm_above_s, o.flags.yes, o.file == "-");
   const json sw = ctx.post(std::string("/v1/sweeps") + (o.flags.force ? "?force=true" : ""), req);
   const std::int64_t sid = sw.at("id").get<std::int64_t>();
   std::vector<std::int64_t> ids;
@@ -100,6 +108,8 @@ void setup_sweep(CLI::App& app, Context& ctx) {
   add_submit_flags(sub, opt->flags, "wait for every job, then print phi and Z per job", "run again the jobs whose identical spec already ran");
   sub->footer(example(
       "  adhpack sweep examples/demo-sweep.json --wait\n"
+      "  adhpack sweep big-sweep.json --yes   (no question: above 1 h of run time in all it asks, or refuses\n"
+      "                                        without a terminal)\n"
       "  adhpack sweep show 3 --csv > points.csv   (a stored sweep's points, submitting nothing)\n"
       "  # demo-sweep.json: {\"base\": {\"scene\": \"deposition\", ...}, \"axes\": {\"adhesion_number\": [0.5, 5, 50]}}"));
 }

@@ -18,7 +18,8 @@ function(adh_cli_test name source timeout)
   add_dependencies(${name} adhpackd adhpack)
 endfunction()
 
-adh_cli_test(client_cli_test cli_test.cpp 180)
+# `util`: forkpty, for the tests that run the client on a terminal of its own.
+adh_cli_test(client_cli_test cli_test.cpp 180 util)
 # deploy/quickstart.sh on the binaries of this tree, beside a busy port (tens of seconds).
 adh_cli_test(deploy_quickstart_test quickstart_test.cpp 600)
 # Results exchange between two real daemons (export, import, refusals, adhpackd run --out).

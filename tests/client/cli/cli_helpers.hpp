@@ -13,6 +13,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <pty.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -50,6 +51,54 @@ inline RunResult adhpack_in(const fs::path& dir, const std::vector<std::string>&
                             std::map<std::string, std::string> env = {}) {
   if (!env.count("XDG_CONFIG_HOME")) env["XDG_CONFIG_HOME"] = (dir / "xdg").string();
   return run(ADHPACK_PATH, args, env);
+}
+
+// `adhpack ARGS...` on a terminal of its own (a pseudo-terminal `columns` wide: stdin, stdout and
+// stderr all the terminal), `input` typed into it at the start (the terminal holds it until the
+// program reads a line). `out` is everything the terminal showed (the typed input's echo, CR LF
+// line ends, escape sequences); `err` is empty. Killed after `timeout_s`.
+inline RunResult adhpack_on_a_terminal(const fs::path& dir, const std::vector<std::string>& args,
+                                       std::map<std::string, std::string> env, const std::string& input,
+                                       int timeout_s = 120, unsigned short columns = 100) {
+  if (!env.count("XDG_CONFIG_HOME")) env["XDG_CONFIG_HOME"] = (dir / "xdg").string();
+  struct winsize ws {};
+  ws.ws_row = 40;
+  ws.ws_col = columns;
+  int master = -1;
+  const pid_t pid = ::forkpty(&master, nullptr, nullptr, &ws);
+  if (pid < 0) throw std::runtime_error("forkpty failed");
+  if (pid == 0) {
+    for (const char* k : {"ADHPACK_URL", "ADHPACK_TOKEN", "ADHPACK_CA_FILE"}) ::unsetenv(k);
+    for (const auto& [k, v] : env) ::setenv(k.c_str(), v.c_str(), 1);
+    std::vector<std::string> argv{ADHPACK_PATH};
+    argv.insert(argv.end(), args.begin(), args.end());
+    std::vector<char*> cargv;
+    for (auto& a : argv) cargv.push_back(a.data());
+    cargv.push_back(nullptr);
+    ::execv(cargv[0], cargv.data());
+    ::_exit(127);
+  }
+  if (!input.empty()) (void)!::write(master, input.data(), input.size());
+  RunResult r;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s);
+  char buf[4096];
+  for (;;) {
+    pollfd p{master, POLLIN, 0};
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
+    if (left <= 0) {
+      ::kill(pid, SIGKILL);
+      break;
+    }
+    if (::poll(&p, 1, static_cast<int>(std::min<long long>(left, 200))) <= 0) continue;
+    const ssize_t n = ::read(master, buf, sizeof buf);
+    if (n <= 0) break;  // EIO once the program and the terminal's last writer are gone
+    r.out.append(buf, static_cast<std::size_t>(n));
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ::close(master);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
 }
 
 // Writes `j` (indented) to dir/name and returns the file's path.

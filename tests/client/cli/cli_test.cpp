@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <memory>
 #include <regex>
@@ -40,6 +41,8 @@ json deposition(double ad) {
           {"fidelity", {{"preset", "draft"}}}};
 }
 
+std::string cell_id(const json& job) { return std::to_string(job.at("id").get<std::int64_t>()); }
+
 class CliTest : public ::testing::Test {
  protected:
   static constexpr const char* kToken = "s3cret-token";
@@ -62,6 +65,17 @@ class CliTest : public ::testing::Test {
     args.insert(args.begin(), {"--url", daemon_->url()});
     if (token && !env.count("ADHPACK_TOKEN")) env["ADHPACK_TOKEN"] = kToken;
     return adhpack_in(*dir_, args, env);
+  }
+  // adhpack on a terminal of its own (cli_helpers.hpp), with --url and the token, `input` typed.
+  RunResult tty(std::vector<std::string> args, const std::string& input = "", int timeout_s = 120) {
+    args.insert(args.begin(), {"--url", daemon_->url()});
+    return adhpack_on_a_terminal(*dir_, args, {{"ADHPACK_TOKEN", kToken}}, input, timeout_s);
+  }
+  // The jobs the daemon holds with exactly this spec (its seed names it).
+  std::size_t jobs_with_seed(std::int64_t seed) {
+    std::size_t n = 0;
+    for (const auto& j : json::parse(cli({"--json", "list", "--limit", "10000"}).out)) n += j.value("seed", std::int64_t{-1}) == seed;
+    return n;
   }
   static std::string write(const std::string& name, const json& j) { return write_json(*dir_, name, j); }
   static std::string read(const fs::path& p) { return slurp(p); }
@@ -597,6 +611,253 @@ TEST_F(CliTest, ConfigFileWithAMisspeltKeyIsRefusedAndAnOpenTokenWarns) {
   auto priv = run(ADHPACK_PATH, {"health"}, {{"XDG_CONFIG_HOME", xdg.string()}});
   EXPECT_EQ(priv.code, 0) << priv.err;
   EXPECT_EQ(priv.err.find("warning"), std::string::npos) << priv.err;
+}
+
+// --- Issue 36: confirmation above a threshold, progress bars, plot filters and error bars. ---
+
+// A deposition the dry run expects to take hours (20 000 spheres, the standard preset: ~7 h on the
+// project's machine); it is cancelled wherever a test lets it through.
+json hours_long(int seed) {
+  return {{"scene", "deposition"}, {"seed", seed}, {"particles", {{"count", 20000}}},
+          {"fidelity", {{"preset", "standard"}}}, {"deposition", {{"adhesion_number", 10.0}}}};
+}
+
+TEST_F(CliTest, ASubmissionAboveAnHourAsksOnATerminalAndIsRefusedWithoutOne) {
+  const json big = hours_long(3601);
+  const auto dry = cli({"--json", "submit", write("hours.json", big), "--dry-run"});
+  ASSERT_EQ(dry.code, 0) << dry.err;
+  ASSERT_GT(json::parse(dry.out)["estimate"]["wall_time_s"].get<double>(), 2 * 3600.0) << "the spec must be one of hours";
+  // Not on a terminal: refused, naming --yes and the estimate in hours; nothing queued.
+  auto refused = cli({"submit", write("hours.json", big)});
+  EXPECT_EQ(refused.code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("not submitted: this job is expected to take "), std::string::npos) << refused.err;
+  EXPECT_TRUE(std::regex_search(refused.err, std::regex("take [0-9]+ h [0-9]{2} min of wall time"))) << refused.err;
+  EXPECT_NE(refused.err.find("add --yes to submit it anyway"), std::string::npos) << refused.err;
+  EXPECT_EQ(jobs_with_seed(3601), 0u);
+  // On a terminal: the question, with the estimate; no (or nothing) queues nothing.
+  for (const std::string answer : {"n\r", "\r"}) {
+    auto no = tty({"submit", write("hours.json", big)}, answer);
+    EXPECT_EQ(no.code, 1) << no.out;
+    EXPECT_NE(no.out.find("This job is expected to take "), std::string::npos) << no.out;
+    EXPECT_NE(no.out.find("above the 1 h 00 min that asks first"), std::string::npos) << no.out;
+    EXPECT_NE(no.out.find("Submit it? [y/N]"), std::string::npos) << no.out;
+    EXPECT_NE(no.out.find("not submitted: answered no"), std::string::npos) << no.out;
+    EXPECT_EQ(jobs_with_seed(3601), 0u) << "answer '" << answer << "' queued the job";
+  }
+  // Yes queues it.
+  auto yes = tty({"submit", write("hours.json", big)}, "y\r");
+  EXPECT_EQ(yes.code, 0) << yes.out;
+  EXPECT_NE(yes.out.find("submitted job "), std::string::npos) << yes.out;
+  EXPECT_EQ(jobs_with_seed(3601), 1u);
+  // --yes, and a threshold above the estimate, ask nothing and queue it.
+  json other = hours_long(3602);
+  auto flagged = cli({"--json", "submit", write("hours-yes.json", other), "--yes"});
+  EXPECT_EQ(flagged.code, 0) << flagged.err;
+  other["seed"] = 3603;
+  auto raised = cli({"--json", "submit", write("hours-raised.json", other), "--confirm-above", "1e7"});
+  EXPECT_EQ(raised.code, 0) << raised.err;
+  EXPECT_EQ(jobs_with_seed(3602) + jobs_with_seed(3603), 2u);
+  for (const auto& j : json::parse(cli({"--json", "list", "--limit", "10000"}).out))
+    if (const auto seed = j.value("seed", std::int64_t{0}); seed >= 3601 && seed <= 3603) cli({"cancel", cell_id(j)});
+  // A small job is submitted without a word, on a terminal too.
+  json small = kCollision;
+  small["collision"]["velocity_m_s"] = 0.71;
+  auto quick = tty({"submit", write("quick.json", small)});
+  EXPECT_EQ(quick.code, 0) << quick.out;
+  EXPECT_EQ(quick.out.find("Submit it?"), std::string::npos) << quick.out;
+}
+
+TEST_F(CliTest, ASweepAboveAnHourInAllAsksToo) {
+  // 3 Ad x 3 replicas of a 2000-sphere deposition (~5 min each): over an hour together, though no job is.
+  json base = {{"scene", "deposition"}, {"seed", 3700}, {"particles", {{"count", 2000}}}, {"fidelity", {{"preset", "standard"}}},
+               {"deposition", {{"adhesion_number", 10.0}}}};
+  const json sweep = {{"base", base}, {"axes", {{"adhesion_number", {1.0, 10.0, 100.0}}, {"replicas", 3}}}};
+  auto refused = cli({"sweep", write("sweep-hours.json", sweep)});
+  EXPECT_EQ(refused.code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("not submitted: this sweep: 9 jobs, expected to take "), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("of run time in all (the longest "), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("--yes"), std::string::npos) << refused.err;
+  EXPECT_EQ(jobs_with_seed(3700), 0u);
+  auto no = tty({"sweep", write("sweep-hours.json", sweep)}, "n\r");
+  EXPECT_EQ(no.code, 1) << no.out;
+  EXPECT_NE(no.out.find("This sweep: 9 jobs, expected to take "), std::string::npos) << no.out;
+  EXPECT_EQ(jobs_with_seed(3700), 0u);
+  auto yes = cli({"--json", "sweep", write("sweep-hours.json", sweep), "--yes"});
+  ASSERT_EQ(yes.code, 0) << yes.err;
+  for (const auto& j : json::parse(yes.out)["jobs"]) cli({"cancel", cell_id(j)});
+  // A bad sweep is still the daemon's to refuse, in its words (no estimate is asked for it).
+  auto bad = cli({"sweep", write("sweep-bad.json", json{{"base", base}, {"axes", {{"adhesion_number", "ten"}}}})});
+  EXPECT_EQ(bad.code, 1) << bad.err;
+  EXPECT_NE(bad.err.find("Invalid sweep"), std::string::npos) << bad.err;
+}
+
+// On a terminal, `sweep --wait` draws one bar per running job under a line of what is done,
+// redrawn in place, each line narrower than the terminal.
+TEST_F(CliTest, WaitOnATerminalDrawsABarPerRunningJob) {
+  json base = deposition(3.0);  // a few seconds each
+  base["seed"] = 3800;
+  base["fidelity"]["adaptive_time_step"] = false;
+  base["deposition"]["max_sim_time_s"] = 1.5e-3;
+  const json sweep = {{"base", base}, {"axes", {{"adhesion_number", {3.0, 4.0}}}}};
+  auto r = tty({"sweep", write("bars.json", sweep), "--wait"}, "", 150);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto ids = [&] {
+    std::vector<std::string> v;
+    for (const auto& j : json::parse(cli({"--json", "list", "--limit", "10000"}).out))
+      if (j.value("seed", 0) == 3800) v.push_back(cell_id(j));
+    return v;
+  }();
+  ASSERT_EQ(ids.size(), 2u);
+  for (const auto& id : ids) {
+    EXPECT_TRUE(std::regex_search(r.out, std::regex("job " + id + " running \\[#*-*\\] +[0-9]+%  ETA "))) << r.out;
+    EXPECT_NE(r.out.find("job " + id + ": succeeded"), std::string::npos) << r.out;
+  }
+  EXPECT_NE(r.out.find("/2 done, "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\r\033["), std::string::npos) << "redrawn in place: " << r.out;
+  EXPECT_NE(r.out.find("\033[J"), std::string::npos) << r.out;
+  // Both bars in one frame: the two workers ran the two jobs at once.
+  const std::regex frame("\\r\\n?job " + ids[0] + " running \\[[^\\r]*\\r\\njob " + ids[1] + " running \\[");
+  EXPECT_TRUE(std::regex_search(r.out, frame)) << r.out;
+  std::istringstream lines(r.out);
+  std::size_t live = 0;
+  for (std::string line; std::getline(lines, line, '\r');) {
+    if (line.find("running [") == std::string::npos && line.find(" done, ") == std::string::npos) continue;  // not the live block
+    const auto esc = line.find("\033[J");
+    const std::string shown = esc == std::string::npos ? line : line.substr(esc + 3);
+    EXPECT_LT(shown.size() - (shown.rfind('\n', 0) == 0 ? 1 : 0), 100u) << "a line as wide as the terminal: " << shown;
+    ++live;
+  }
+  EXPECT_GT(live, 2u);
+}
+
+std::vector<const XmlElement*> elements(const XmlElement& root, const std::string& name, const std::string& cls = "") {
+  std::vector<const XmlElement*> out;
+  root.visit([&](const XmlElement& e) {
+    if (e.name == name && (cls.empty() || (e.attrs.count("class") && e.attrs.at("class") == cls))) out.push_back(&e);
+  });
+  return out;
+}
+
+TEST_F(CliTest, PlotAdTakesTheResultFiltersAndDrawsStandardErrors) {
+  // Two Ad values with two replicas each (a sweep), and a third Ad once, all under one label.
+  const std::string label = "plot filters";
+  json base = measured_deposition(2.0);
+  base["seed"] = 3900;
+  const json sweep = {{"label", label}, {"base", base}, {"axes", {{"adhesion_number", {2.0, 20.0}}, {"replicas", 2}}}};
+  auto made = cli({"--json", "sweep", write("plot-sweep.json", sweep), "--wait"});
+  ASSERT_EQ(made.code, 0) << made.err;
+  const std::string sweep_id = std::to_string(json::parse(made.out)["id"].get<std::int64_t>());
+  json single = measured_deposition(60.0);
+  single["seed"] = 3900;
+  ASSERT_EQ(cli({"submit", write("plot-single.json", single), "--label", label, "--wait"}).code, 0);
+
+  // results --sweep: the sweep's four runs, as a table, JSON and CSV.
+  auto res = cli({"--json", "results", "--sweep", sweep_id});
+  ASSERT_EQ(res.code, 0) << res.err;
+  const json runs = json::parse(res.out);
+  ASSERT_EQ(runs.size(), 4u) << res.out;
+  std::map<double, std::vector<double>> phi;  // Ad -> the runs' phi
+  for (const auto& r : runs) {
+    ASSERT_TRUE(r["phi"].is_number()) << r.dump();
+    phi[r["ad"].get<double>()].push_back(r["phi"].get<double>());
+  }
+  auto csv = cli({"--csv", "results", "--sweep", sweep_id});
+  ASSERT_EQ(csv.code, 0) << csv.err;
+  EXPECT_EQ(std::count(csv.out.begin(), csv.out.end(), '\n'), 5) << csv.out;  // header + 4
+
+  auto plot = [&](std::vector<std::string> args, const std::string& name) {
+    const auto path = *dir_ / name;
+    args.insert(args.begin(), {"plot", "ad", "-o", path.string()});
+    auto r = cli(args);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return XmlReader(read(path)).parse();
+  };
+  auto title_of = [](const XmlElement& doc) {
+    std::string t;
+    doc.visit([&](const XmlElement& e) {
+      if (e.name == "text" && e.attrs.count("class") && e.attrs.at("class") == "plot-title") t = e.text;
+    });
+    return t;
+  };
+  // --sweep: its four runs, two points of two replicas, each with a bar of its standard error.
+  const XmlElement by_sweep = plot({"--sweep", sweep_id}, "ad-sweep.svg");
+  EXPECT_NE(title_of(by_sweep).find("of 4 stored deposition runs (sweep " + sweep_id + ")"), std::string::npos) << title_of(by_sweep);
+  const XmlElement* phi_series = nullptr;
+  by_sweep.visit([&](const XmlElement& e) {
+    if (e.name == "g" && e.attrs.count("id") && e.attrs.at("id") == "series-phi-r5") phi_series = &e;
+  });
+  ASSERT_NE(phi_series, nullptr) << read(*dir_ / "ad-sweep.svg");
+  const auto markers = elements(*phi_series, "circle");
+  ASSERT_EQ(markers.size(), 2u);
+  for (const auto* m : markers) EXPECT_EQ(m->attrs.at("data-n"), "2");
+  const auto bars = elements(*phi_series, "g", "errorbar");
+  ASSERT_EQ(bars.size(), 2u) << read(*dir_ / "ad-sweep.svg");
+  std::vector<double> want;
+  for (const auto& [ad, v] : phi) want.push_back(std::fabs(v[0] - v[1]) / 2);  // sd/sqrt(2) of two = |a - b| / 2
+  for (std::size_t i = 0; i < 2; ++i)
+    EXPECT_NEAR(std::stod(bars[i]->attrs.at("data-err")), want[i], 1e-3 * want[i] + 1e-12) << "Ad point " << i;
+  bool says_what_the_bars_are = false;
+  by_sweep.visit([&](const XmlElement& e) { says_what_the_bars_are |= e.text.find("standard error over the runs at one Ad") != std::string::npos; });
+  EXPECT_TRUE(says_what_the_bars_are);
+
+  // --label: the sweep's runs and the single one, whose point says n = 1 (open, no bar).
+  const XmlElement by_label = plot({"--label", label}, "ad-label.svg");
+  // (The XML reader keeps the entities as written.)
+  EXPECT_NE(title_of(by_label).find("of 5 stored deposition runs (label &apos;" + label + "&apos;)"), std::string::npos) << title_of(by_label);
+  std::size_t singles = 0;
+  by_label.visit([&](const XmlElement& e) {
+    if (e.name == "circle" && e.attrs.count("data-n") && e.attrs.at("data-n") == "1") {
+      ++singles;
+      EXPECT_EQ(e.attrs.at("fill"), "#fff");
+      ASSERT_FALSE(e.children.empty());
+      EXPECT_NE(e.children[0].text.find("n = 1: no standard error"), std::string::npos) << e.children[0].text;
+    }
+  });
+  EXPECT_EQ(singles, 2u) << "phi and Z of Ad 60";
+  bool says_n1 = false;
+  by_label.visit([&](const XmlElement& e) { says_n1 |= e.text.find("open markers: one run (n = 1), no error bar") != std::string::npos; });
+  EXPECT_TRUE(says_n1);
+  // --w, --mine, --by: the same selection as `adhpack results`.
+  EXPECT_NE(title_of(plot({"--label", label, "--w", "30"}, "ad-w.svg")).find("of 5 stored"), std::string::npos);
+  EXPECT_NE(title_of(plot({"--label", label, "--w", "31"}, "ad-w31.svg")).find("of 0 stored"), std::string::npos);
+  EXPECT_NE(title_of(plot({"--label", label, "--mine"}, "ad-mine.svg")).find("of 5 stored"), std::string::npos);
+  EXPECT_NE(title_of(plot({"--label", label, "--by", "nobody"}, "ad-nobody.svg")).find("of 0 stored"), std::string::npos);
+  auto mine_anon = cli({"plot", "ad", "--mine", "-o", (*dir_ / "x.svg").string()}, {}, false);
+  EXPECT_EQ(mine_anon.code, 2) << "--mine without a token is refused as in results: " << mine_anon.err;
+  auto eos_filtered = cli({"plot", "eos", "--label", label, "-o", (*dir_ / "x.svg").string()});
+  EXPECT_EQ(eos_filtered.code, 2) << eos_filtered.err;
+  EXPECT_NE(eos_filtered.err.find("`plot ad` only"), std::string::npos) << eos_filtered.err;
+}
+
+// The legend sat inside the frame, over the curves (the phase diagram's RCP line ran under it),
+// and named the RCP line by its JSON key, rcp_line.
+TEST_F(CliTest, PlotLegendsSitUnderTheFrameAndNameTheRcpLine) {
+  ensure_depositions();
+  for (const char* kind : {"phase", "eos", "ad"}) {
+    const auto path = *dir_ / (std::string("legend-") + kind + ".svg");
+    ASSERT_EQ(cli({"plot", kind, "-o", path.string()}).code, 0) << kind;
+    const XmlElement doc = XmlReader(read(path)).parse();
+    double frame_bottom = -1;
+    doc.visit([&](const XmlElement& e) {
+      if (e.name == "rect" && e.attrs.count("fill") && e.attrs.at("fill") == "none")
+        frame_bottom = std::max(frame_bottom, std::stod(e.attrs.at("y")) + std::stod(e.attrs.at("height")));
+    });
+    ASSERT_GT(frame_bottom, 0) << kind;
+    std::vector<std::string> labels;
+    for (const auto* g : elements(doc, "g", "legend"))
+      for (const auto& c : g->children)
+        if (c.name == "text") {
+          labels.push_back(c.text);
+          EXPECT_GT(std::stod(c.attrs.at("y")), frame_bottom + 40) << kind << ": legend entry '" << c.text << "' inside or on the axes";
+        }
+    ASSERT_FALSE(labels.empty()) << kind;
+    const double height = std::stod(doc.attrs.at("height"));
+    EXPECT_LT(std::stod(elements(doc, "g", "legend").back()->children.back().attrs.at("y")), height) << kind << ": legend cut off";
+    if (std::string(kind) == "phase") {
+      EXPECT_NE(std::find(labels.begin(), labels.end(), "RCP line (random close packing)"), labels.end()) << read(path);
+      for (const auto& l : labels) EXPECT_EQ(l.find("rcp_line"), std::string::npos) << l;
+    }
+  }
 }
 
 TEST(CliFirstHour, DaemonWarnsOfATokenFileReadableByAll) {
