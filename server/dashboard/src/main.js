@@ -1,8 +1,7 @@
 // The dashboard's shell: the token form, and a hash router (#/queue, #/submit, #/results,
 // #/plots, #/run/ID). Each page renders into <main> and returns a function that stops its timers
 // and streams when the user leaves it. The plots and the viewer load their libraries on demand.
-import { setToken, token } from './api.js';
-import { notice } from './dom.js';
+import { errorNotice, explain, setToken, token } from './api.js';
 import { askPlotData } from './plots_data.js';
 import * as queue from './queue.js';
 import * as results from './results.js';
@@ -40,7 +39,7 @@ async function show() {
     if (mine === generation) leave = stop || null;
     else if (stop) stop();
   } catch (e) {
-    view.append(notice('error', 'This page failed to load: ' + (e && e.message ? e.message : e)));
+    view.append(errorNotice('This page failed to load: ' + explain(e), e));
   }
 }
 
@@ -55,6 +54,12 @@ function tokenForm() {
     setToken(input.value.trim());
     input.value = '';
     paint();
+    // A page whose read was refused for want of a token reads again with it (it kept saying
+    // so until the user left the page and came back); a refused write's notice goes, and the
+    // user acts again (a reload would drop what the submit form holds).
+    const view = document.getElementById('view');
+    if (view.querySelector('[data-token-error="read"]')) show();
+    else for (const el of view.querySelectorAll('[data-token-error]')) el.remove();
   });
   document.getElementById('token-forget').addEventListener('click', () => {
     setToken('');

@@ -4,11 +4,11 @@
 // Large plots are drawn in bins (series.js: binAd, binCloud); each part is drawn as soon as its
 // own answer is in, so a slow one does not hold up the others.
 import Plotly from 'plotly.js-basic-dist-min';
-import { explain } from './api.js';
+import { errorNotice, explain } from './api.js';
 import { askPlotData } from './plots_data.js';
-import { fmt, h, notice } from './dom.js';
+import { fmt, h } from './dom.js';
 import { parseCsv } from './csv.js';
-import { binAd, binCloud, BINS_PER_DECADE, grouping, MAX_MARKERS, MAX_SERIES, pointCount, seriesOf } from './series.js';
+import { binAd, binCloud, BINS_PER_DECADE, grouping, logAxisTicks, MAX_MARKERS, MAX_SERIES, pointCount, seriesOf } from './series.js';
 
 // Timing marks (performance.mark, read by the benchmark and by Chrome's profiler): the module
 // loaded (Plotly parsed), each answer read, each plot drawn.
@@ -33,7 +33,7 @@ export async function render(view, arg, requests) {
   view.append(h('h1', {}, 'Plots'), status,
     h('div', { class: 'cols' }, h('section', {}, h('h2', {}, 'φ(Ad)'), phiPlot), h('section', {}, h('h2', {}, 'Z(Ad)'), zPlot)),
     h('div', { class: 'cols' }, h('section', {}, h('h2', {}, 'Phase diagram'), phasePlot), h('section', { class: 'panel' }, h('h2', {}, 'MLP check'), mlpBox)));
-  const failed = (err) => status.append(notice('error', 'Could not read the data to plot. ' + explain(err)));
+  const failed = (err) => status.append(errorNotice('Could not read the data to plot. ' + explain(err), err));
   // The three answers were asked for before this module (Plotly) loaded (plots_data.js); each
   // part is drawn when its answer arrives.
   const asked = requests || askPlotData();
@@ -48,7 +48,6 @@ export async function render(view, arg, requests) {
 }
 
 function drawAd(status, phiPlot, zPlot, data, forceBins) {
-  const axisAd = { title: { text: 'Ad' }, type: 'log' };
   const level = grouping(data.items);
   const nPoints = pointCount(data.items);
   const binned = forceBins || nPoints > MAX_MARKERS;
@@ -65,6 +64,7 @@ function drawAd(status, phiPlot, zPlot, data, forceBins) {
     status.append(h('p', { class: 'muted', id: 'series-note' }, 'More than ' + MAX_SERIES + ' (r_p, w) pairs are stored: the series are ' +
       (level === 'r' ? 'per r_p' : 'all runs together') + ', each point still one (r_p, w, Ad); hover a point for its w.'));
   if (!phiSeries.length) status.append(h('p', { class: 'muted' }, 'No deposition has a φ yet: submit one.'));
+  const axisAd = { title: { text: 'Ad' }, type: 'log', ...logAxisTicks(phiSeries.concat(zSeries).flatMap((t) => t.x)) };
   return Promise.all([
     Plotly.newPlot(phiPlot, phiSeries, { ...LAYOUT, xaxis: axisAd, yaxis: { title: { text: 'φ' } } }, CONFIG),
     Plotly.newPlot(zPlot, zSeries, { ...LAYOUT, xaxis: axisAd, yaxis: { title: { text: 'Z' } } }, CONFIG),

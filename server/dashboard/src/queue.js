@@ -3,7 +3,7 @@
 // ones, and the sweeps, active and past (GET /v1/sweeps, newest first) with their points' progress.
 // Running jobs follow their progress stream (GET /v1/jobs/{id}/events); the lists refresh every
 // few seconds.
-import { explain, getJSON, write } from './api.js';
+import { errorNotice, explain, getJSON, write } from './api.js';
 import { duration, fmt, h, notice } from './dom.js';
 
 const REFRESH_MS = 3000;
@@ -52,7 +52,7 @@ export function render(view) {
           status.replaceChildren(notice('ok', 'Job ' + j.id + ' cancelled.'));
           refresh();
         } catch (err) {
-          status.replaceChildren(notice('error', 'Cancel of job ' + j.id + ' refused. ' + explain(err)));
+          status.replaceChildren(errorNotice('Cancel of job ' + j.id + ' refused. ' + explain(err), err));
           e.target.disabled = false;
         }
       },
@@ -155,7 +155,7 @@ export function render(view) {
       const t = new Date().toLocaleTimeString();
       if (!status.querySelector('.notice')) status.replaceChildren(h('span', { class: 'muted' }, 'updated ' + t));
     } catch (err) {
-      if (!stopped) status.replaceChildren(notice('error', 'Could not read the queue. ' + explain(err)));
+      if (!stopped) status.replaceChildren(errorNotice('Could not read the queue. ' + explain(err), err));
     }
     if (!stopped) timer = setTimeout(refresh, REFRESH_MS);
   }

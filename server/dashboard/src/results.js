@@ -1,8 +1,8 @@
 // Results: every stored result in one sortable, filterable table, read as the API's own CSV
 // (one request for up to 100 000 rows: no JSON objects to build for 10 000 runs), a page of rows
 // at a time; the filtered view downloads as CSV; each row links to its run.
-import { explain, getText } from './api.js';
-import { fmt, h, notice } from './dom.js';
+import { errorNotice, explain, getText } from './api.js';
+import { fmt, h } from './dom.js';
 import { parseCsv } from './csv.js';
 
 const PAGE_ROWS = 100;
@@ -22,7 +22,7 @@ export async function render(view) {
   try {
     data = parseCsv(await getText('/v1/results?format=csv'));
   } catch (err) {
-    status.append(notice('error', 'Could not read the results. ' + explain(err)));
+    status.append(errorNotice('Could not read the results. ' + explain(err), err));
     return;
   }
   const extra = data.columns.filter((c) => !COLUMNS.some(([k]) => k === c) && !HIDDEN.has(c)).map((c) => [c, c]);

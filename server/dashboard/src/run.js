@@ -1,10 +1,10 @@
 // A run: its state (live while it runs), spec, result, uncertainty and warnings, and for a
 // deposition the packing viewer (viewer.js, loaded with three.js only on this page).
-import { ApiError, explain, getJSON } from './api.js';
-import { duration, fmt, h, notice } from './dom.js';
+import { ApiError, errorNotice, explain, getJSON } from './api.js';
+import { duration, fmt, h } from './dom.js';
 
 const KEY_FIGURES = [
-  ['phi', 'φ (slab)'], ['phi_voronoi', 'φ (Voronoi)'], ['z_mean', 'Z'], ['z_mean_no_rattlers', 'Z without rattlers'],
+  ['phi', 'φ (slab)'], ['phi_voronoi', 'φ (Voronoi)'], ['z_mean', 'Z'], ['z_mean_no_rattlers', 'Z without the slab\'s rattlers'],
   ['n_rattlers', 'rattlers in the slab (Z < 2)'], ['n_in_slab', 'spheres in the slab'], ['analysis_valid', 'measurable'],
   ['ad', 'Ad'], ['ad_effective', 'Ad effective'],
   ['tabor_parameter', 'Tabor parameter (JKR holds above 1)'], ['a0_over_R', 'a0/R'], ['impact_over_sticking', 'U0 / sticking speed'],
@@ -19,7 +19,7 @@ export async function render(view, idText) {
   try {
     job = await getJSON('/v1/jobs/' + id);
   } catch (err) {
-    view.append(notice('error', err instanceof ApiError && err.status === 404 ? 'There is no job ' + id + '.' : explain(err)));
+    view.append(errorNotice(err instanceof ApiError && err.status === 404 ? 'There is no job ' + id + '.' : explain(err), err));
     return;
   }
   const stateLine = h('p', { id: 'run-state' });

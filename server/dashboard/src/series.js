@@ -128,3 +128,13 @@ export function seriesOf(items, field, boundField, level = grouping(items), { te
       mode: level === 'rw' ? 'markers+lines' : 'markers', type: 'scatter' };
   });
 }
+
+// The ticks of a log Ad axis over these Ad values. Plotly's own ticks between two decades are
+// labelled with their leading digit only ("2 3 4" for 20, 30, 40), which reads as Ad 2, 3, 4:
+// every tick here is labelled with its value (tickformat), at 1, 2 and 5 per decade over up to
+// three decades and one per decade beyond, so the labels never crowd.
+export function logAxisTicks(xs) {
+  const pos = xs.filter((x) => Number.isFinite(x) && x > 0);
+  const decades = pos.length ? Math.log10(Math.max(...pos) / Math.min(...pos)) : 0;
+  return { dtick: decades <= 3 ? 'D2' : 1, tickformat: '~g' };
+}

@@ -3,8 +3,11 @@
 // from the schema itself, and only the fields the user fills are sent (the daemon fills the rest
 // from the same schema). "Estimate" is POST /v1/jobs?dry_run=true; the daemon's validation
 // errors (RFC 9457, one JSON pointer each) are shown at their fields. The sweep builder posts the
-// same spec as the base of POST /v1/sweeps with axes × replicas.
-import { explain, getJSON, write, ApiError } from './api.js';
+// same spec as the base of POST /v1/sweeps with axes × replicas. A job or sweep whose dry-run
+// estimate is above an hour (cost.js) is queued only after the page asks, in place, and the user
+// says yes.
+import { errorNotice, explain, getJSON, write, ApiError } from './api.js';
+import { CONFIRM_ABOVE_S, costOf, costText, humanDuration, sweepSpecs } from './cost.js';
 import { duration, fmt, h, notice } from './dom.js';
 
 // Unit suffixes of the schema's property names (SI unless the name says otherwise).
@@ -153,7 +156,7 @@ export async function render(view) {
         } else loose.push((e.pointer || '(the spec)') + ': ' + e.message);
       }
     }
-    status.replaceChildren(notice('error', explain(err)), ...loose.map((t) => notice('error', t)));
+    status.replaceChildren(errorNotice(explain(err), err), ...loose.map((t) => notice('error', t)));
     const first = form.querySelector('.field.invalid input, .field.invalid select');
     if (first) first.focus();
   }
@@ -170,14 +173,50 @@ export async function render(view) {
       showProblem(err);
     }
   });
+  // Above CONFIRM_ABOVE_S the submission waits for a yes in the page (#confirm-box); below, or
+  // when no estimate can be had (the submission itself then says why: a bad field, the token),
+  // it goes at once.
+  const dryRun = (s) => write('POST', '/v1/jobs?dry_run=true', s);
+  async function confirmed(specs, what) {
+    let cost;
+    if (specs.length > 10) status.replaceChildren(h('p', { class: 'muted' }, 'Estimating the cost of ' + specs.length + ' jobs…'));
+    try {
+      cost = await costOf(specs, dryRun);
+    } catch {
+      return true;
+    }
+    if (specs.length === 1 && cost.first) estimate.replaceChildren(estimateView(cost.first));
+    if (!(cost.wall > CONFIRM_ABOVE_S)) return true;
+    return new Promise((resolve) => {
+      const yes = h('button', { type: 'button', id: 'btn-confirm', class: 'primary' }, 'Submit anyway');
+      const no = h('button', { type: 'button', id: 'btn-confirm-cancel' }, 'Cancel');
+      const box = h('div', { class: 'notice confirm', id: 'confirm-box', role: 'alertdialog', 'aria-labelledby': 'confirm-text',
+        'data-wall-s': cost.wall },
+        h('p', { id: 'confirm-text' }, (what === 'job' ? 'This job is ' : 'This sweep: ') + costText(cost) + ', above the ' +
+          humanDuration(CONFIRM_ABOVE_S) + ' that asks first. Submit it?'),
+        h('div', { class: 'toolbar' }, yes, no));
+      const done = (answer) => {
+        if (!answer) status.replaceChildren(notice('ok', 'Not submitted; nothing was queued.'));
+        else box.remove();
+        resolve(answer);
+      };
+      yes.addEventListener('click', () => done(true));
+      no.addEventListener('click', () => done(false));
+      status.replaceChildren(box);
+      no.focus(); // the default is no
+    });
+  }
   form.addEventListener('submit', async (ev) => {
     ev.preventDefault();
     clearErrors();
     bSubmit.disabled = true;
+    const s = spec();
     try {
-      const job = await write('POST', '/v1/jobs', spec());
-      status.replaceChildren(notice('ok', (job.state === 'queued' ? 'Queued as job ' : 'Already stored as job ') + job.id + '.'),
-        h('p', {}, h('a', { href: '#/run/' + job.id, id: 'submitted-link' }, 'Follow job ' + job.id)));
+      if (await confirmed([s], 'job')) {
+        const job = await write('POST', '/v1/jobs', s);
+        status.replaceChildren(notice('ok', (job.state === 'queued' ? 'Queued as job ' : 'Already stored as job ') + job.id + '.'),
+          h('p', {}, h('a', { href: '#/run/' + job.id, id: 'submitted-link' }, 'Follow job ' + job.id)));
+      }
     } catch (err) {
       showProblem(err);
     }
@@ -189,10 +228,13 @@ export async function render(view) {
     if (list(axAd).length) axes.adhesion_number = list(axAd);
     if (list(axR).length) axes.radius_um = list(axR);
     axes.replicas = Number(reps.value) || 1;
+    const base = spec();
     try {
-      const s = await write('POST', '/v1/sweeps', { base: spec(), axes });
-      status.replaceChildren(notice('ok', 'Sweep ' + s.id + ': ' + s.created + ' job(s) queued, ' + s.existing + ' already stored.'),
-        h('p', {}, h('a', { href: '#/queue' }, 'See the queue')));
+      if (await confirmed(sweepSpecs(base, axes), 'sweep')) {
+        const s = await write('POST', '/v1/sweeps', { base, axes });
+        status.replaceChildren(notice('ok', 'Sweep ' + s.id + ': ' + s.created + ' job(s) queued, ' + s.existing + ' already stored.'),
+          h('p', {}, h('a', { href: '#/queue' }, 'See the queue')));
+      }
     } catch (err) {
       showProblem(err, '/base');
     }

@@ -188,7 +188,9 @@ export async function mountViewer(box, url) {
     }
     let rattlers = 0;
     for (let i = 0; i < p.n; i++) if (p.z[i] < RATTLER_Z) rattlers++;
-    counts.textContent = shown + ' of ' + p.n + ' spheres drawn; ' + rattlers + ' rattlers' +
+    // The whole bed's rattlers, the floor's and the top's included: the result panel's count is of
+    // the measurement slab alone, so the two differ and each says which it is.
+    counts.textContent = shown + ' of ' + p.n + ' spheres drawn; ' + rattlers + ' rattlers in the whole bed (Z < 2)' +
       (Number.isFinite(p.slabMin) ? '; measurement slab ' + (p.slabMin * 1e6).toPrecision(3) + '–' + (p.slabMax * 1e6).toPrecision(3) + ' µm' : '');
   }
 

@@ -17,11 +17,12 @@ export function freePort() {
   });
 }
 
-export async function startDaemon({ adhpackd, dashboardDir, token, data, workers = 1 }) {
+// `extraArgs`: more flags for `adhpackd serve` (--read-token-required, say).
+export async function startDaemon({ adhpackd, dashboardDir, token, data, workers = 1, extraArgs = [] }) {
   const dir = data || mkdtempSync(join(tmpdir(), 'adhpack-dashboard-'));
   const port = await freePort();
   const args = ['serve', '--listen', '127.0.0.1:' + port, '--data', dir, '--workers', String(workers),
-    '--drain-timeout', '1', '--log-level', 'warn', '--dashboard-dir', dashboardDir];
+    '--drain-timeout', '1', '--log-level', 'warn', '--dashboard-dir', dashboardDir, ...extraArgs];
   if (token) {
     const file = join(dir, 'token');
     writeFileSync(file, token + '\n');

@@ -6,7 +6,10 @@
 //   are not background, as many spheres as the run had, rattlers hidden on demand); the results
 //   table and the φ(Ad) plot hold the new run; the queue shows a running job's progress and a
 //   queued job's position and expected start and finish, lists past sweeps with their points'
-//   progress, and cancels both; the plots of a large ledger are drawn in bins.
+//   progress, and cancels both; the plots of a large ledger are drawn in bins; a job or sweep
+//   expected to take over an hour is queued only after a yes in the page; the log axes label 20
+//   as 20 (not "2"); each rattler count says which spheres it counts; under --read-token-required
+//   a refused read says a token is needed to read, and entering it reloads the page.
 // Usage: node dashboard_test.mjs --adhpackd BIN --dashboard DIR [--chromium BIN] [--screenshots DIR]
 // Exit 0: passed; 1: failed; 77: skipped because Chromium cannot start here (ctest's SKIP_RETURN_CODE).
 import { existsSync, mkdirSync } from 'node:fs';
@@ -162,6 +165,44 @@ try {
   await shot('submit', true);
   noErrors('the submit steps');
 
+  // ---- above an hour, the page asks before it queues (cost.js) ----
+  const small = {};
+  for (const id of ['#f-particles-count', '#f-fidelity-preset', '#f-deposition-insertion', '#f-deposition-initial_volume_fraction',
+    '#f-deposition-max_sim_time_s']) small[id] = await page.$eval(id, (el) => el.value);
+  await setField('#f-particles-count', 20000); // the inlet, the standard preset, no time cap: hours
+  await setField('#f-fidelity-preset', 'standard');
+  for (const id of ['#f-deposition-insertion', '#f-deposition-initial_volume_fraction', '#f-deposition-max_sim_time_s']) await setField(id, '');
+  const jobsNow = async () => (await api('GET', '/v1/jobs')).json.items;
+  await page.click('#btn-submit');
+  await page.waitForSelector('#confirm-box', { timeout: STEP_TIMEOUT_MS });
+  const asked = await page.$eval('#confirm-box', (el) => ({ text: el.textContent, wall: Number(el.dataset.wallS) }));
+  check(asked.wall > 3600 && /This job is expected to take (\d+ h \d\d min|\d+\.\d days) of wall time/.test(asked.text) && /Submit it\?/.test(asked.text),
+    'a job expected to take ' + (asked.wall / 3600).toFixed(1) + ' h asks first, in human units: "' + asked.text.slice(0, 110) + '"');
+  check((await jobsNow()).length === 0, 'and nothing is queued while it asks');
+  check(/expected wall time/.test(await page.$eval('#estimate-figures', (el) => el.textContent)), 'the estimate beside the form is the one asked about');
+  await page.click('#btn-confirm-cancel');
+  await page.waitForFunction(() => /Not submitted/.test(document.querySelector('#submit-status')?.textContent || ''), { timeout: 10000 });
+  check((await jobsNow()).length === 0, 'Cancel queues nothing');
+  await setField('#sweep-ad', '3, 30');
+  await setField('#sweep-replicas', 2);
+  await page.click('#btn-sweep');
+  await page.waitForSelector('#confirm-box', { timeout: STEP_TIMEOUT_MS });
+  const sweepAsked = await page.$eval('#confirm-text', (el) => el.textContent);
+  check(/^This sweep: 4 jobs, expected to take .* of run time in all/.test(sweepAsked), 'a sweep of them asks too: "' + sweepAsked.slice(0, 90) + '"');
+  await page.click('#btn-confirm-cancel');
+  check((await jobsNow()).length === 0 && (await api('GET', '/v1/sweeps')).json.items.length === 0, 'and, cancelled, queues nothing');
+  await setField('#sweep-ad', '');
+  await setField('#sweep-replicas', 1);
+  await page.click('#btn-submit');
+  await page.waitForSelector('#btn-confirm', { timeout: STEP_TIMEOUT_MS });
+  await page.click('#btn-confirm');
+  await page.waitForSelector('#submitted-link', { timeout: STEP_TIMEOUT_MS });
+  const bigId = Number((await page.$eval('#submitted-link', (a) => a.getAttribute('href'))).split('/').pop());
+  check((await api('GET', '/v1/jobs/' + bigId)).json.spec.particles.count === 20000, 'Submit anyway queues it (job ' + bigId + ')');
+  await api('DELETE', '/v1/jobs/' + bigId);
+  for (const [id, v] of Object.entries(small)) await setField(id, v);
+  noErrors('the confirmation steps');
+
   // ---- submit; the run reaches succeeded ----
   await page.click('#btn-submit');
   await page.waitForSelector('#submitted-link', { timeout: STEP_TIMEOUT_MS });
@@ -217,6 +258,11 @@ try {
   });
   const pixels = await readPixels();
   check(pixels.lit > 0.01 && pixels.colours > 20, 'the canvas is not blank: ' + (100 * pixels.lit).toFixed(1) + ' % of pixels lit, ' + pixels.colours + ' colours');
+  // Two rattler counts, each saying which spheres it counts (they differ: the slab's, the bed's).
+  const figures = await page.$eval('#run-figures', (el) => el.textContent);
+  const countsLine = await page.$eval('#packing-counts', (el) => el.textContent);
+  check(figures.includes('rattlers in the slab (Z < 2)') && countsLine.includes(rattlers + ' rattlers in the whole bed (Z < 2)'),
+    'the result panel counts the slab\'s rattlers, the viewer the whole bed\'s: "' + countsLine + '"');
   const legend = await page.$$eval('#packing-legend [data-z]', (els) => els.map((e) => Number(e.dataset.z)));
   check(legend.length > 0 && legend.every((v) => z.includes(v)), 'the legend lists the contact numbers present (' + legend.join(', ') + ')');
   await fitsWidth('the run page');
@@ -284,6 +330,10 @@ try {
   check(typeof phi === 'number', 'the run measured φ = ' + phi);
   check(traces.some((t) => t.x.includes(10) && t.text.some((s) => s.includes('#' + jobId)) && t.y.some((y) => Math.abs(y - phi) < 1e-9)),
     'the φ(Ad) plot holds job ' + jobId + ' at Ad 10, φ ' + phi);
+  // Every tick label of the log Ad axis reads as its value: 20 as 20, not as the digit 2.
+  const ticks = await page.$$eval('#plot-phi .xtick text', (ts) => ts.map((t) => ({ text: t.textContent, x: t.__data__?.x })));
+  check(ticks.length >= 2 && ticks.every((t) => Math.abs(Number(t.text.replace('\u2212', '-')) - 10 ** t.x) <= 1e-6 * 10 ** t.x),
+    'the log Ad axis labels each tick with its value: ' + ticks.map((t) => t.text + ' (' + (10 ** t.x).toPrecision(3) + ')').join(', '));
   const stored = await page.$eval('#plot-phase', (el) => el.data.find((t) => t.name === 'stored runs').text);
   check(stored.some((s) => s.startsWith('#' + jobId)), 'the phase diagram holds the run');
   await shot('plots', true);
@@ -332,6 +382,26 @@ try {
   const ended = async (id) => { for (let i = 0; i < 200; i++) { const s = (await api('GET', '/v1/jobs/' + id)).json.state; if (s === 'cancelled') return true; await new Promise((r) => setTimeout(r, 100)); } return false; };
   check(await ended(a) && await ended(b), 'the Cancel buttons cancelled both jobs');
   noErrors('the queue page');
+
+  // ---- a daemon that needs the token to read: the page says so, and reads again once it is in ----
+  const closed = await startDaemon({ adhpackd, dashboardDir, token: TOKEN, extraArgs: ['--read-token-required'] });
+  try {
+    for (const [hash, ready] of [['#/results', '#results-table'], ['#/queue', '#view[data-page=queue] .muted']]) {
+      const tab = await browser.newPage(); // a tab of its own: no token in its sessionStorage
+      await tab.setViewport({ width: 1280, height: 800 });
+      await tab.goto(closed.base + '/' + hash, { waitUntil: 'load' });
+      await tab.waitForSelector('#view .notice.error', { timeout: STEP_TIMEOUT_MS });
+      const said = await tab.$eval('#view .notice.error', (el) => el.textContent);
+      check(/needs a token to read/.test(said) && !/for writes/.test(said), hash + ' without the token says a token is needed to read: "' + said + '"');
+      await tab.type('#token-input', TOKEN);
+      await tab.click('#token-save');
+      await tab.waitForFunction((sel) => document.querySelector(sel) && !document.querySelector('#view .notice.error'), { timeout: STEP_TIMEOUT_MS }, ready);
+      check(tab.url().endsWith(hash), 'entering the token clears the error and reads ' + hash + ' again, without leaving it');
+      await tab.close();
+    }
+  } finally {
+    await closed.stop();
+  }
   console.log(passed + ' passed, 0 failed');
 } catch (e) {
   failed = true;

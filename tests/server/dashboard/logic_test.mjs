@@ -1,11 +1,13 @@
 // The dashboard's data logic without a browser (node --test): the CSV reader, the plots' series
-// (mean, standard error over replicas, fidelity bound in quadrature, the grouping fallback) and
-// the packing decoder against the layout of server/http/packing.hpp.
+// (mean, standard error over replicas, fidelity bound in quadrature, the grouping fallback), the
+// packing decoder against the layout of server/http/packing.hpp, and the cost of a submission
+// that decides whether the submit form asks first (cost.js, the rule of client/cost.hpp).
 import assert from 'node:assert/strict';
 import test from 'node:test';
 import { parseCsv } from '../../../server/dashboard/src/csv.js';
 import { decodePacking } from '../../../server/dashboard/src/packing.js';
-import { binAd, binCloud, grouping, MAX_SERIES, pointCount, seriesOf } from '../../../server/dashboard/src/series.js';
+import { binAd, binCloud, grouping, logAxisTicks, MAX_SERIES, pointCount, seriesOf } from '../../../server/dashboard/src/series.js';
+import { CONFIRM_ABOVE_S, costKey, costOf, costText, humanDuration, sweepSpecs } from '../../../server/dashboard/src/cost.js';
 
 const HEADER = 'job_id,scene,ad,radius_um,work_of_adhesion_mJ_m2,fidelity,phi,z_mean,phi_fidelity_bound\r\n';
 
@@ -108,4 +110,38 @@ test('a cloud in a grid: one marker per occupied cell at the mean of its points,
   assert.equal(c.text[first], '3 runs, e.g. #1, #2, #3');
   assert.equal(c.text[1 - first], '1 run: #4');
   assert.ok(c.size[first] > c.size[1 - first], 'more runs, a bigger marker');
+});
+
+test('the cost of a submission: human units, a sweep expanded as the daemon does, one dry run per point', async () => {
+  assert.equal(CONFIRM_ABOVE_S, 3600);
+  assert.equal(humanDuration(45), '45 s');
+  assert.equal(humanDuration(750), '12 min 30 s');
+  assert.equal(humanDuration(3600), '1 h 00 min');
+  assert.equal(humanDuration(7500), '2 h 05 min');
+  assert.equal(humanDuration(3 * 86400), '3.0 days');
+  assert.equal(humanDuration(NaN), 'an unknown time');
+  const base = { scene: 'deposition', seed: 5, label: 'x', deposition: { adhesion_number: 3, velocity_m_s: 0.5 }, particles: { count: 100 } };
+  const specs = sweepSpecs(base, { adhesion_number: [1, 10], radius_um: [2], replicas: 2 });
+  assert.deepEqual(specs.map((s) => [s.deposition.adhesion_number, s.particles.radius_um, s.seed]), [[1, 2, 5], [1, 2, 6], [10, 2, 5], [10, 2, 6]]);
+  assert.ok(specs.every((s) => !('velocity_m_s' in s.deposition)), 'the Ad axis replaces the impact speed');
+  assert.equal(base.deposition.velocity_m_s, 0.5, 'the base is left as it was');
+  assert.equal(costKey(specs[0]), costKey(specs[1]));
+  assert.notEqual(costKey(specs[0]), costKey(specs[2]));
+  assert.deepEqual(sweepSpecs({ scene: 'collision' }, {}).map((s) => s.seed), [1]);
+  assert.deepEqual(sweepSpecs(base, { replicas: 1001 }), [], 'the daemon refuses more than 1000 jobs');
+  const asked = [];
+  const c = await costOf(specs, async (s) => { asked.push(s); return { estimate: { wall_time_s: s.deposition.adhesion_number * 100, max_wall_time_s: 5000 } }; });
+  assert.equal(asked.length, 2, 'replicas are estimated once');
+  assert.deepEqual([c.jobs, c.wall, c.maxWall, c.longest], [4, 2 * 100 + 2 * 1000, 4 * 5000, 1000]);
+  assert.equal(costText(c), '4 jobs, expected to take 36 min 40 s of run time in all (the longest 16 min 40 s; at most 5 h 33 min)');
+  assert.equal(costText({ jobs: 1, wall: 7500, maxWall: 22200 }), 'expected to take 2 h 05 min of wall time (at most 6 h 10 min)');
+  await assert.rejects(costOf([base], async () => { throw new Error('401'); }), /401/);
+});
+
+test('a log Ad axis labels its ticks with their values, 1-2-5 a decade over up to three decades', () => {
+  assert.deepEqual(logAxisTicks([10]), { dtick: 'D2', tickformat: '~g' });
+  assert.deepEqual(logAxisTicks([3, 30, 300, 3000]), { dtick: 'D2', tickformat: '~g' });
+  assert.deepEqual(logAxisTicks([0.01, 100]), { dtick: 1, tickformat: '~g' });
+  assert.deepEqual(logAxisTicks([]), { dtick: 'D2', tickformat: '~g' });
+  assert.equal(logAxisTicks([0, -1, 5]).dtick, 'D2', 'values a log axis cannot show are left out');
 });
