@@ -128,7 +128,8 @@ void write_result_file(const RunOptions& opt, const char* status, const std::str
 void write_progress_file(const std::string& path, const scene::Progress& p) {
   const nlohmann::json doc{{"fraction", p.fraction},         {"sim_time_s", p.sim_time_s},
                            {"steps", p.steps},               {"kinetic_energy_J", p.kinetic_energy_J},
-                           {"wall_time_s", p.wall_time_s}};
+                           {"wall_time_s", p.wall_time_s},   {"work_fraction", p.work_fraction},
+                           {"particle_steps", p.particle_steps}};
   try {
     jobs::spool::write_atomically(path, doc.dump());
   } catch (const std::exception&) {

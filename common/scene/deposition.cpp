@@ -544,7 +544,13 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   ImpactLog impacts(u0, sim.setup().gravity_m_s2);
 
   Heartbeat heartbeat(control);
-  auto beat = [&] { return heartbeat.beat(sim.steps(), sim.time_s(), deposited_fraction(sim, n), sim.kinetic_energy_J()); };
+  // The live ETA's basis: the spheres stepped so far against the dry-run estimate's particle-steps.
+  const double expected_particle_steps = estimate_cost(spec, pre, control.threads).particle_steps;
+  double particle_steps = 0.0;
+  auto beat = [&] {
+    const double work = expected_particle_steps > 0.0 ? particle_steps / expected_particle_steps : -1.0;
+    return heartbeat.beat(sim.steps(), sim.time_s(), deposited_fraction(sim, n), sim.kinetic_energy_J(), work, particle_steps);
+  };
   auto coasted_s = [&] { return sim.coasted_time_s(); };
   const double total_time_bound_s = kCoastTimeFactor * cap_s;
   double lid = sim.setup().lid_m, inlet_z = geo.inlet_height_m + r;
@@ -563,6 +569,7 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   while (sim.ok() && sim.time_s() - coasted_s() < cap_s && sim.time_s() < total_time_bound_s) {
     insert_due();
     sim.step();
+    particle_steps += static_cast<double>(sim.particles().size());
     if (sim.steps() % kSettleCheckInterval == 0) {
       const auto bed = in_bed(sim);
       impacts.update(sim, touching_spheres(sim));

@@ -58,11 +58,25 @@ json model_with_knobs(const json& spec, const Preflight& pre) {
 Heartbeat::Heartbeat(const RunControl& control, std::uint64_t interval)
     : control_(control), interval_(interval), start_(now_s()) {}
 
+std::optional<double> time_left_s(const Progress& p) {
+  const double w = p.work_fraction;
+  if (w > 1e-6 && w < 1.0) return p.wall_time_s * (1.0 - w) / w;
+  const double f = p.fraction;
+  if (f > 1e-6 && f <= 1.0) return p.wall_time_s * (1.0 - f) / f;
+  return std::nullopt;
+}
+
 bool Heartbeat::beat(std::uint64_t steps, double sim_time_s, double fraction, double kinetic_energy_J) {
+  return beat(steps, sim_time_s, fraction, kinetic_energy_J, -1.0, 0.0);
+}
+
+bool Heartbeat::beat(std::uint64_t steps, double sim_time_s, double fraction, double kinetic_energy_J, double work_fraction,
+                     double particle_steps) {
   if (steps < next_) return true;
   next_ = steps + interval_;
   if (control_.cancel && control_.cancel->load(std::memory_order_relaxed)) return false;
-  if (control_.on_progress) control_.on_progress({fraction, sim_time_s, steps, kinetic_energy_J, wall_time_s()});
+  if (control_.on_progress)
+    control_.on_progress({fraction, sim_time_s, steps, kinetic_energy_J, wall_time_s(), work_fraction, particle_steps});
   return true;
 }
 

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
 namespace adh::scene {
@@ -16,7 +17,17 @@ struct Progress {
   std::uint64_t steps = 0;       // integration steps so far
   double kinetic_energy_J = 0.0; // total kinetic energy now
   double wall_time_s = 0.0;      // wall time since the run started
+  // Of the work its dry-run estimate expects (particle-steps: spheres stepped, coasting left out),
+  // the share done; < 0 where the scene has no estimate of it. A deposition's cost grows with the
+  // spheres already in the box, so its deposited fraction runs ahead of its cost: the live ETA is
+  // taken from this instead (a 200 000-sphere run showed an ETA 160x below its estimate at 0.6 %).
+  double work_fraction = -1.0;
+  double particle_steps = 0.0;   // spheres stepped so far, summed over steps (what work_fraction counts)
 };
+
+// The live ETA of a run: its wall time so far scaled by the work left, from work_fraction while the
+// run is within its estimate, else from the deposited fraction; none until a measurable share is done.
+std::optional<double> time_left_s(const Progress& p);
 
 struct RunControl {
   std::function<void(const Progress&)> on_progress;  // called every few hundred steps (may be empty)

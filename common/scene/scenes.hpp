@@ -30,6 +30,9 @@ class Heartbeat {
   Heartbeat(const RunControl& control, std::uint64_t interval = 500);
   // Returns false when the run was cancelled.
   bool beat(std::uint64_t steps, double sim_time_s, double fraction, double kinetic_energy_J);
+  // With the share of the estimated work done and the particle-steps it counts (Progress).
+  bool beat(std::uint64_t steps, double sim_time_s, double fraction, double kinetic_energy_J, double work_fraction,
+            double particle_steps);
   double wall_time_s() const;
 
  private:

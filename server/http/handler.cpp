@@ -213,6 +213,7 @@ json job_json(AppContext& ctx, const store::JobRow& j, bool with_result, const Q
                        {"steps", p->progress.steps},
                        {"kinetic_energy_J", p->progress.kinetic_energy_J},
                        {"wall_time_s", p->progress.wall_time_s},
+                       {"work_fraction", p->progress.work_fraction >= 0.0 ? json(p->progress.work_fraction) : json(nullptr)},
                        {"eta_s", opt(p->eta_s)}};
     }
   }

@@ -12,14 +12,6 @@
 #include <cstring>
 #include <sstream>
 
-namespace {
-// Time left at the pace so far; none until a measurable fraction is done.
-std::optional<double> eta_s(const adh::scene::Progress& p) {
-  const double f = p.fraction;
-  if (f > 1e-6 && f <= 1.0) return p.wall_time_s * (1.0 - f) / f;
-  return std::nullopt;
-}
-}  // namespace
 
 namespace adh::jobs {
 
@@ -160,7 +152,7 @@ std::optional<LiveProgress> JobManager::progress(std::int64_t id) const {
   }
   std::lock_guard lk(r->mu);
   if (!r->has_progress) return LiveProgress{};
-  return LiveProgress{r->latest, eta_s(r->latest)};
+  return LiveProgress{r->latest, scene::time_left_s(r->latest)};
 }
 
 std::size_t JobManager::running_with_eta() const {
@@ -172,7 +164,7 @@ std::size_t JobManager::running_with_eta() const {
   std::size_t n = 0;
   for (const auto& r : now) {
     std::lock_guard lk(r->mu);
-    n += r->has_progress && eta_s(r->latest).has_value();
+    n += r->has_progress && scene::time_left_s(r->latest).has_value();
   }
   return n;
 }

@@ -505,8 +505,9 @@ void SlurmExecutor::reconcile(std::int64_t id, Tracked t, const slurm::QueueEntr
         lp.progress.steps = p.value("steps", std::uint64_t{0});
         lp.progress.kinetic_energy_J = p.value("kinetic_energy_J", 0.0);
         lp.progress.wall_time_s = p.value("wall_time_s", 0.0);
-        const double f = lp.progress.fraction;
-        if (f > 1e-6 && f <= 1.0) lp.eta_s = lp.progress.wall_time_s * (1.0 - f) / f;
+        lp.progress.work_fraction = p.value("work_fraction", -1.0);
+        lp.progress.particle_steps = p.value("particle_steps", 0.0);
+        lp.eta_s = scene::time_left_s(lp.progress);
         t.progress = lp;
       } catch (const std::exception&) {
       }
