@@ -37,7 +37,9 @@ add_executable(adhpack
   commands/health.cpp
   commands/plot.cpp
   commands/export.cpp
-  commands/import.cpp)
+  commands/import.cpp
+  commands/predict.cpp
+  commands/suggest.cpp)
 target_include_directories(adhpack PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(adhpack PRIVATE adh_client_text adh_bundle adh_json nlohmann_json::nlohmann_json Boost::headers CLI11::CLI11 Threads::Threads
                                       OpenSSL::SSL OpenSSL::Crypto)

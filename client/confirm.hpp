@@ -18,5 +18,8 @@ namespace adh::client {
 // words (a bad spec, a missing token); a daemon without estimates (501) is submitted to with a note.
 void confirm_cost(const Context& ctx, const std::vector<nlohmann::json>& specs, double threshold_s, bool yes,
                   bool spec_from_stdin);
+// The same for a sweep request, from the daemon's own expansion and estimates
+// (POST /v1/sweeps?dry_run=true): the client never expands a sweep itself.
+void confirm_sweep_cost(const Context& ctx, const nlohmann::json& request, double threshold_s, bool yes, bool from_stdin);
 
 }  // namespace adh::client

@@ -46,35 +46,6 @@ Decision decide(const Cost& c, double threshold_s, bool yes, bool interactive, s
   return a == "y" || a == "yes" ? Decision::submit : Decision::declined;
 }
 
-std::vector<json> sweep_job_specs(const json& request) {
-  const json& base = request.at("base");
-  const json axes = request.value("axes", json::object());
-  auto axis = [&](const char* name) {
-    std::vector<std::optional<double>> out;
-    if (!axes.contains(name)) return std::vector<std::optional<double>>{std::nullopt};
-    for (const auto& v : axes.at(name)) out.emplace_back(v.get<double>());
-    return out;
-  };
-  const auto ads = axis("adhesion_number"), radii = axis("radius_um");
-  const int replicas = axes.value("replicas", 1);
-  if (replicas < 1 || ads.size() * radii.size() * static_cast<std::size_t>(replicas) > kMaxSweepJobs) return {};
-  const std::int64_t base_seed = base.value("seed", std::int64_t{1});
-  std::vector<json> specs;
-  for (const auto& ad : ads)
-    for (const auto& radius : radii)
-      for (int k = 0; k < replicas; ++k) {
-        json spec = base;
-        if (ad) {
-          spec["deposition"]["adhesion_number"] = *ad;
-          spec["deposition"].erase("velocity_m_s");
-        }
-        if (radius) spec["particles"]["radius_um"] = *radius;
-        spec["seed"] = base_seed + k;
-        specs.push_back(std::move(spec));
-      }
-  return specs;
-}
-
 std::string cost_key(const json& spec) {
   json s = spec;
   if (s.is_object()) {

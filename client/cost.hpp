@@ -38,13 +38,6 @@ enum class Decision { submit, declined, refused };
 // from `in` (y or yes submits; anything else, or nothing, declines); without, it is refused.
 Decision decide(const Cost& c, double threshold_s, bool yes, bool interactive, std::istream& in, std::ostream& out);
 
-// The jobs a sweep request expands to, in the daemon's order (server/http/sweep.cpp): Ad × radius
-// × replicas, replica k with seed base.seed + k (base.seed 1 when absent); an Ad axis drops the
-// base's deposition.velocity_m_s. None for a sweep the daemon refuses as too large. Throws nlohmann::json::exception on a request of the wrong shape
-// (the daemon then says what is wrong with it).
-inline constexpr std::size_t kMaxSweepJobs = 1000;  // the daemon's limit (server/config/limits.hpp)
-std::vector<nlohmann::json> sweep_job_specs(const nlohmann::json& request);
-
 // A spec with its seed and label taken out: replicas of one point cost the same, so a sweep's
 // points are estimated once each.
 std::string cost_key(const nlohmann::json& spec);

@@ -53,6 +53,8 @@ int main(int argc, char** argv) {
   setup_plot(app, ctx);
   setup_export(app, ctx);
   setup_import(app, ctx);
+  setup_predict(app, ctx);
+  setup_suggest(app, ctx);
 
   try {
     app.parse(argc, argv);

@@ -26,6 +26,8 @@ void setup_health(CLI::App& app, Context& ctx);
 void setup_plot(CLI::App& app, Context& ctx);
 void setup_export(CLI::App& app, Context& ctx);
 void setup_import(CLI::App& app, Context& ctx);
+void setup_predict(CLI::App& app, Context& ctx);
+void setup_suggest(CLI::App& app, Context& ctx);
 
 // "Example:" footers shown by every subcommand's --help.
 inline std::string example(const std::string& lines) { return "\nExample:\n" + lines + "\n"; }

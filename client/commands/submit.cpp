@@ -40,6 +40,15 @@ int print_estimate(const json& spec, Context& ctx) {
                {"expected_wall_time_s", est.value("wall_time_s", 0.0)},
                {"max_wall_time_s", est.value("max_wall_time_s", 0.0)}};
   print_fields(flat, ctx.format());
+  // What the lab's stored runs expect of it, beside what it costs (POST /v1/predict has the whole answer).
+  const json pr = e.value("prediction", json::object());
+  if (pr.value("available", false))
+    note("expected phi " + fmt_num(pr["phi"]["mean"].get<double>(), 3) + " +- " + fmt_num(pr["phi"]["sd"].get<double>(), 2) +
+         ", Z " + fmt_num(pr["z_mean"]["mean"].get<double>(), 3) + " +- " + fmt_num(pr["z_mean"]["sd"].get<double>(), 2) +
+         (pr.value("inside_map", false) ? "" : " (outside the stored runs: adhpack predict says why)") +
+         "; the run would take " + human_duration(wall));
+  else if (pr.contains("reason"))
+    note("no prediction from the stored runs: " + pr["reason"].get<std::string>());
   for (const auto& w : e.value("warnings", json::array())) note("warning: " + w.get<std::string>());
   if (long_run) note(long_run_warning);
   note("dry run: nothing was queued");

@@ -17,7 +17,33 @@ struct SweepOptions {
   SubmitFlags flags;
   CLI::App* show = nullptr;  // `adhpack sweep show ID`
   std::int64_t show_id = 0;
+  bool dry_run = false;
 };
+
+// POST /v1/sweeps?dry_run=true: each point's cost and what the stored runs expect of it; nothing queued.
+int print_sweep_estimate(const json& req, Context& ctx) {
+  const json d = ctx.post("/v1/sweeps?dry_run=true", req);
+  if (ctx.format() == Format::json) return print_json(d), kExitOk;
+  Table t{{"ad", "radius_um", "replicas", "wall_each", "expected_phi", "expected_z"}, {}};
+  for (const auto& p : d.value("points", json::array())) {
+    const json& spec = p["spec"];
+    const json& pr = p["prediction"];
+    const bool known = pr.value("available", false);
+    auto predicted = [&](const char* k) {
+      return known ? fmt_num(pr[k]["mean"].get<double>(), 3) + " +- " + fmt_num(pr[k]["sd"].get<double>(), 2) : std::string("-");
+    };
+    t.rows.push_back({cell_at(spec, "/deposition/adhesion_number"), cell_at(spec, "/particles/radius_um"), cell(p["replicas"]),
+                      human_duration(p["wall_time_s"].get<double>()), predicted("phi"), predicted("z_mean")});
+  }
+  print_table(t, ctx.format());
+  const json& e = d["estimate"];
+  note(cell(d["jobs"]) + " jobs, expected " + human_duration(e["wall_time_s"].get<double>()) + " of run time in all (at most " +
+       human_duration(e["max_wall_time_s"].get<double>()) + "); dry run: nothing was queued");
+  const json points = d.value("points", json::array());
+  if (!points.empty() && !points[0]["prediction"].value("available", false))
+    note("no prediction: " + points[0]["prediction"].value("reason", std::string("?")));
+  return kExitOk;
+}
 
 // One row per sweep point: φ and Z over its replicas, the standard error over seeds and the
 // preset's fidelity bound (GET /v1/sweeps/{id}, `points`); "-" where there is none.
@@ -59,13 +85,8 @@ int run_sweep(const SweepOptions& o, Context& ctx) {
   if (o.show && o.show->parsed()) return run_sweep_show(o, ctx);
   if (o.file.empty()) throw CliError(kExitUsage, "adhpack sweep needs a SWEEP file to submit, or `adhpack sweep show ID`");
   const json req = read_json_file(o.file);
-  std::vector<json> specs;
-  try {
-    specs = sweep_job_specs(req);
-  } catch (const json::exception&) {
-    // A request of the wrong shape: the daemon's refusal below names the bad field.
-  }
-  confirm_cost(ctx, specs, o.flags.confirm_above_s, o.flags.yes, o.file == "-");
+  if (o.dry_run) return print_sweep_estimate(req, ctx);
+  confirm_sweep_cost(ctx, req, o.flags.confirm_above_s, o.flags.yes, o.file == "-");
   const json sw = ctx.post(std::string("/v1/sweeps") + (o.flags.force ? "?force=true" : ""), req);
   const std::int64_t sid = sw.at("id").get<std::int64_t>();
   std::vector<std::int64_t> ids;
@@ -106,11 +127,13 @@ void setup_sweep(CLI::App& app, Context& ctx) {
   opt->show = sub->add_subcommand("show", "A stored sweep's points: phi and Z per point, standard errors over its replicas");
   opt->show->add_option("ID", opt->show_id, "the sweep's id (adhpack sweep prints it)")->required()->check(CLI::PositiveNumber);
   add_submit_flags(sub, opt->flags, "wait for every job, then print phi and Z per job", "run again the jobs whose identical spec already ran");
+  sub->add_flag("--dry-run", opt->dry_run, "print each point's expected wall time and predicted phi and Z; queue nothing");
   sub->footer(example(
       "  adhpack sweep examples/demo-sweep.json --wait\n"
       "  adhpack sweep big-sweep.json --yes   (no question: above 1 h of run time in all it asks, or refuses\n"
       "                                        without a terminal)\n"
       "  adhpack sweep show 3 --csv > points.csv   (a stored sweep's points, submitting nothing)\n"
+      "  adhpack sweep big-sweep.json --dry-run   (what each point would cost and is expected to give)\n"
       "  # demo-sweep.json: {\"base\": {\"scene\": \"deposition\", ...}, \"axes\": {\"adhesion_number\": [0.5, 5, 50]}}"));
 }
 

@@ -592,14 +592,55 @@ Response cancel_job(std::int64_t id, AppContext& ctx, const auth::Identity& who)
   return problem(500, "internal", "Internal error", "unreachable");
 }
 
+// POST /v1/sweeps?dry_run=true: what the sweep would cost, job by job and in all, with what the
+// stored runs expect of each point; nothing is queued. A point's replicas cost the same: one
+// estimate a point (the spec without its seed).
+Response dry_run_sweep(const std::vector<json>& specs, AppContext& ctx) {
+  const auto& estimate = ctx.estimate ? ctx.estimate : ctx.dry_run;
+  if (!estimate) return problem(501, "not-implemented", "Not implemented", "this daemon cannot estimate runs");
+  std::map<std::string, std::size_t> point_of;  // spec without seed -> index into points
+  json points = json::array();
+  double wall = 0, max_wall = 0, longest = 0;
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    json key = specs[k];
+    key.erase("seed");
+    auto [it, fresh] = point_of.emplace(key.dump(), points.size());
+    if (fresh) {
+      json e;
+      try {
+        e = estimate(specs[k]).value("estimate", json::object());
+      } catch (const api::SpecError& err) {
+        return problem(422, "invalid-sweep", "Invalid sweep", "a job of the sweep cannot run (the first is reported)",
+                       spec_field_errors(err, "/points/" + std::to_string(k)));
+      }
+      points.push_back({{"first_job", k},
+                        {"replicas", 0},
+                        {"spec", specs[k]},
+                        {"wall_time_s", e.value("wall_time_s", 0.0)},
+                        {"max_wall_time_s", e.value("max_wall_time_s", e.value("wall_time_s", 0.0))},
+                        {"prediction", ctx.material_map->brief(ctx.store, specs[k])}});
+    }
+    json& p = points[it->second];
+    p["replicas"] = p["replicas"].get<int>() + 1;
+    wall += p["wall_time_s"].get<double>();
+    max_wall += p["max_wall_time_s"].get<double>();
+    longest = std::max(longest, p["wall_time_s"].get<double>());
+  }
+  return json_response(200, {{"dry_run", true},
+                             {"jobs", specs.size()},
+                             {"estimate", {{"wall_time_s", wall}, {"max_wall_time_s", max_wall}, {"longest_job_wall_time_s", longest}}},
+                             {"points", points}});
+}
+
 Response submit_sweep(const Request& req, const Target& t, AppContext& ctx, const auth::Identity& who) {
   WriteQuery q;
-  if (auto bad = read_write_query(t, q, false)) return *bad;
+  if (auto bad = read_write_query(t, q, true)) return *bad;
   const bool force = q.force;
   auto body = parse_json_body(req);
   if (body.error) return *body.error;
   auto expansion = expand_sweep(body.doc, ctx.schemas, ctx.normalize);
   if (expansion.error) return *expansion.error;
+  if (q.dry_run) return dry_run_sweep(expansion.specs, ctx);
   std::vector<store::NewJob> jobs;
   jobs.reserve(expansion.specs.size());
   // Every job of a sweep carries the sweep's label, else its base spec's.

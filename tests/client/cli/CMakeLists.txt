@@ -26,3 +26,5 @@ adh_cli_test(deploy_quickstart_test quickstart_test.cpp 600)
 adh_cli_test(client_exchange_test exchange_test.cpp 300 adh_bundle)
 # https: the client and the daemon with a CA and certificate the test makes (openssl command).
 adh_cli_test(client_tls_test tls_test.cpp 180)
+# predict, suggest and the dry runs' predictions, on a daemon holding the soft campaign's bundle.
+adh_cli_test(client_predict_test predict_cli_test.cpp 180)

@@ -134,31 +134,14 @@ TEST(ClientDecide, AsksAboveTheThresholdOnlyAndRefusesWithoutATerminal) {
   EXPECT_NE(shown.find("This sweep: 8 jobs, expected to take 1 h 06 min of run time in all"), std::string::npos) << shown;
 }
 
-TEST(ClientSweepJobSpecs, ExpandsAsTheDaemonDoes) {
-  const json base = {{"scene", "deposition"}, {"seed", 5}, {"label", "x"},
-                     {"deposition", {{"adhesion_number", 3}, {"velocity_m_s", 0.5}}}, {"particles", {{"count", 100}}}};
-  const json req = {{"base", base}, {"axes", {{"adhesion_number", {1, 10}}, {"radius_um", {2}}, {"replicas", 2}}}};
-  const auto specs = sweep_job_specs(req);
-  ASSERT_EQ(specs.size(), 4u);
-  std::vector<std::string> order;
-  for (const auto& s : specs) {
-    order.push_back(s["deposition"]["adhesion_number"].dump() + "/" + s["particles"]["radius_um"].dump() + "/" + s["seed"].dump());
-    EXPECT_FALSE(s["deposition"].contains("velocity_m_s")) << "the Ad axis replaces the impact speed";
-    EXPECT_EQ(s["particles"]["count"], 100);
-  }
-  EXPECT_EQ(order, (std::vector<std::string>{"1.0/2.0/5", "1.0/2.0/6", "10.0/2.0/5", "10.0/2.0/6"}));
-  EXPECT_EQ(cost_key(specs[0]), cost_key(specs[1])) << "replicas cost the same";
-  EXPECT_NE(cost_key(specs[0]), cost_key(specs[2]));
-  // No axes: the base once, seed 1 when it has none.
-  json plain = {{"base", {{"scene", "collision"}}}};
-  const auto one = sweep_job_specs(plain);
-  ASSERT_EQ(one.size(), 1u);
-  EXPECT_EQ(one[0]["seed"], 1);
-  // Above the daemon's 1000 jobs: nothing (the daemon refuses it and says why).
-  json huge = {{"base", base}, {"axes", {{"replicas", 1000}, {"radius_um", {1, 2}}}}};
-  EXPECT_TRUE(sweep_job_specs(huge).empty());
-  EXPECT_THROW(sweep_job_specs(json{{"axes", {}}}), json::exception);
-  EXPECT_THROW(sweep_job_specs(json{{"base", base}, {"axes", {{"adhesion_number", "3"}}}}), json::exception);
+TEST(ClientCostKey, ReplicasOfAPointCostTheSame) {
+  const json a = {{"scene", "deposition"}, {"seed", 5}, {"label", "x"}, {"deposition", {{"adhesion_number", 3}}}};
+  json b = a, c = a;
+  b["seed"] = 6;
+  b["label"] = "y";
+  c["deposition"]["adhesion_number"] = 10;
+  EXPECT_EQ(cost_key(a), cost_key(b)) << "replicas cost the same";
+  EXPECT_NE(cost_key(a), cost_key(c));
 }
 
 TEST(ClientMeanError, StandardErrorOfTheMeanAndNoneForOneRun) {

@@ -367,7 +367,27 @@ TEST(Handler, DryRunEstimatesAndQueuesNothing) {
   EXPECT_TRUE(j["spec_hash"].is_string());
   EXPECT_TRUE(json::parse(h.call("GET", "/v1/jobs").body)["items"].empty());  // nothing queued
   EXPECT_EQ(h.call("POST", "/v1/jobs?dry_run=perhaps", collision().dump()).status, 400);
-  EXPECT_EQ(h.call("POST", "/v1/sweeps?dry_run=true", json::object().dump()).status, 400);  // jobs only
+  // A sweep's dry run: the daemon's own expansion, one estimate a point (replicas cost the same),
+  // the totals over every job, and nothing queued.
+  const json base{{"scene", "deposition"}, {"particles", {{"count", 100}}}, {"deposition", {{"velocity_m_s", 1.0}}}};
+  const json sweep{{"base", base}, {"axes", {{"adhesion_number", {1.0, 10.0}}, {"replicas", 3}}}};
+  r = h.call("POST", "/v1/sweeps?dry_run=true", sweep.dump());
+  ASSERT_EQ(r.status, 200) << r.body;
+  const auto d = json::parse(r.body);
+  EXPECT_EQ(d["jobs"], 6);
+  ASSERT_EQ(d["points"].size(), 2u);
+  double sum = 0, longest = 0;
+  for (const auto& p : d["points"]) {
+    EXPECT_EQ(p["replicas"], 3);
+    EXPECT_GT(p["wall_time_s"].get<double>(), 0.0);
+    EXPECT_EQ(p["prediction"]["available"], false) << "no stored runs, no prediction";
+    sum += 3 * p["wall_time_s"].get<double>();
+    longest = std::max(longest, p["wall_time_s"].get<double>());
+  }
+  EXPECT_NEAR(d["estimate"]["wall_time_s"].get<double>(), sum, 1e-9 * sum);
+  EXPECT_DOUBLE_EQ(d["estimate"]["longest_job_wall_time_s"].get<double>(), longest);
+  EXPECT_TRUE(json::parse(h.call("GET", "/v1/jobs").body)["items"].empty()) << "a sweep's dry run queues nothing";
+  EXPECT_EQ(h.call("POST", "/v1/sweeps?dry_run=true", json::object().dump()).status, 422) << "an invalid sweep as without dry_run";
 }
 
 TEST(Handler, DryRunRefusesAnUnderResolvedTimeStepNamingTheKnob) {
