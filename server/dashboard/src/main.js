@@ -1,8 +1,9 @@
 // The dashboard's shell: the token form, and a hash router (#/queue, #/submit, #/results,
-// #/plots, #/run/ID). Each page renders into <main> and returns a function that stops its timers
-// and streams when the user leaves it. The plots and the viewer load their libraries on demand.
+// #/plots, #/map, #/map/GROUP, #/run/ID). Each page renders into <main> and returns a function
+// that stops its timers and streams when the user leaves it. The plots, the map and the viewer
+// load their libraries on demand.
 import { errorNotice, explain, setToken, token } from './api.js';
-import { askPlotData } from './plots_data.js';
+import { askMapData, askPlotData } from './plots_data.js';
 import * as queue from './queue.js';
 import * as results from './results.js';
 import * as submit from './submit.js';
@@ -14,6 +15,16 @@ const pages = {
   plots: async (view, arg) => {
     const requests = askPlotData(); // while Plotly loads
     return (await import('./plots.js')).render(view, arg, requests);
+  },
+  map: async (view, arg) => {
+    let group;
+    try {
+      group = arg ? decodeURIComponent(arg) : undefined;
+    } catch {
+      group = arg; // not percent-encoded: the name as typed
+    }
+    const asked = askMapData(group); // while Plotly loads
+    return (await import('./map.js')).render(view, group, asked);
   },
   run: async (view, id) => (await import('./run.js')).render(view, id),
 };
@@ -54,6 +65,8 @@ function tokenForm() {
     setToken(input.value.trim());
     input.value = '';
     paint();
+    // Pages that write as the user edits (the submit form's prediction) ask again with it.
+    window.dispatchEvent(new Event('adhpack:token'));
     // A page whose read was refused for want of a token reads again with it (it kept saying
     // so until the user left the page and came back); a refused write's notice goes, and the
     // user acts again (a reload would drop what the submit form holds).

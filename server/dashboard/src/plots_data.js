@@ -1,13 +1,25 @@
-// The plots page's three requests, asked for by the router before plots.js and Plotly (1 MB of
-// script, a second or more to load on a slow machine) are loaded, so the answers come while it
-// loads. Small, so it is part of the first page's script.
+// The requests of the plots and map pages, asked for by the router before plots.js or map.js and
+// Plotly (1 MB of script, a second or more to load on a slow machine) are loaded, so the answers
+// come while it loads. Small, so it is part of the first page's script.
 import { getJSON, getText } from './api.js';
 
+const quiet = (p) => { p.catch(() => {}); return p; }; // handled where they are read; no unhandled rejection meanwhile
+
 export function askPlotData() {
-  const quiet = (p) => { p.catch(() => {}); return p; }; // handled where they are read; no unhandled rejection meanwhile
   return {
     results: quiet(getText('/v1/results?format=csv&scene=deposition')),
     phase: quiet(getJSON('/v1/phase-diagram')),
     mlp: quiet(getJSON('/v1/mlp')),
   };
+}
+
+// Lattice nodes per axis the map page asks of the daemon: 30 × 30 = 900 markers a panel.
+export const MAP_POINTS = 30;
+
+// GET /v1/material-map: a map group's runs and its surfaces on points × points nodes; without a
+// group, the daemon's group with the most runs.
+export function askMapData(group, points = MAP_POINTS) {
+  const q = new URLSearchParams({ points: String(points) });
+  if (group) q.set('group', group);
+  return quiet(getJSON('/v1/material-map?' + q));
 }

@@ -4,11 +4,14 @@
 // from the same schema). "Estimate" is POST /v1/jobs?dry_run=true; the daemon's validation
 // errors (RFC 9457, one JSON pointer each) are shown at their fields. The sweep builder posts the
 // same spec as the base of POST /v1/sweeps with axes × replicas. A job or sweep whose dry-run
-// estimate is above an hour (cost.js) is queued only after the page asks, in place, and the user
-// says yes.
-import { errorNotice, explain, getJSON, write, ApiError } from './api.js';
-import { CONFIRM_ABOVE_S, costOf, costText, humanDuration, sweepSpecs } from './cost.js';
+// estimate is above an hour (cost.js: the job's dry run, or the daemon's POST /v1/sweeps?dry_run=true
+// for a sweep) is queued only after the page asks, in place, and the user says yes. As the user
+// edits, the form shows what the lab's stored runs expect of the spec (POST /v1/predict,
+// prediction.js), before anything is queued.
+import { errorNotice, explain, getJSON, token, write, ApiError } from './api.js';
+import { CONFIRM_ABOVE_S, costText, humanDuration, jobCost, sweepCost } from './cost.js';
 import { duration, fmt, h, notice } from './dom.js';
+import { predictionLines, refusalLines } from './prediction.js';
 
 // Unit suffixes of the schema's property names (SI unless the name says otherwise).
 const UNITS = [
@@ -23,12 +26,15 @@ const SCENE_SECTIONS = { deposition: 'deposition', collision: 'collision', pull_
 // A first spec that runs in seconds: the form starts from it (every value is editable).
 const STARTER = { scene: 'deposition', 'particles/count': 50, 'fidelity/preset': 'draft',
   'deposition/adhesion_number': 10, 'deposition/box_side_radii': 5 };
+// The prediction follows the form this long after the last keystroke.
+const PREDICT_AFTER_MS = 400;
 
 export async function render(view) {
   const schema = await getJSON('/schemas/v1/job_spec.schema.json');
   const fields = new Map(); // JSON pointer -> {input, prop, wrap, error}
   const status = h('div', { id: 'submit-status', 'aria-live': 'polite' });
   const estimate = h('div', { id: 'estimate' });
+  const prediction = h('div', { id: 'prediction', 'aria-live': 'polite' });
   const form = h('form', { id: 'spec-form', novalidate: true });
 
   function fieldFor(pointer, name, prop, required) {
@@ -112,7 +118,8 @@ export async function render(view) {
   form.append(h('fieldset', {}, h('legend', {}, 'job'), h('div', { class: 'fields' }, top)), ...sections.map((s) => s[1]), sweepBox,
     h('div', { class: 'toolbar' }, bEstimate, bSubmit, bSweep));
   view.append(h('h1', {}, 'Submit'), h('p', { class: 'muted' }, 'Fields left empty take the schema\'s defaults. ' + (schema.description || '')),
-    status, h('div', { class: 'cols' }, form, h('aside', { class: 'panel', 'aria-label': 'Estimate' }, h('h2', {}, 'Estimate'), estimate)));
+    status, h('div', { class: 'cols' }, form, h('aside', { class: 'panel', 'aria-label': 'Estimate' },
+      h('h2', {}, 'Expected from the stored runs'), prediction, h('h2', {}, 'Estimate'), estimate)));
   showSections();
   paintCount();
 
@@ -176,16 +183,25 @@ export async function render(view) {
   // Above CONFIRM_ABOVE_S the submission waits for a yes in the page (#confirm-box); below, or
   // when no estimate can be had (the submission itself then says why: a bad field, the token),
   // it goes at once.
-  const dryRun = (s) => write('POST', '/v1/jobs?dry_run=true', s);
-  async function confirmed(specs, what) {
+  // `what` is 'job' (the spec's dry run) or 'sweep' (the daemon's sweep dry run: it expands the
+  // sweep itself, so the page adds up nothing).
+  async function confirmed(what, body) {
     let cost;
-    if (specs.length > 10) status.replaceChildren(h('p', { class: 'muted' }, 'Estimating the cost of ' + specs.length + ' jobs…'));
+    if (what === 'sweep') status.replaceChildren(h('p', { class: 'muted', id: 'sweep-estimating' }, 'Estimating the sweep\'s cost…'));
     try {
-      cost = await costOf(specs, dryRun);
+      if (what === 'job') {
+        const e = await write('POST', '/v1/jobs?dry_run=true', body);
+        estimate.replaceChildren(estimateView(e));
+        cost = jobCost(e);
+      } else {
+        cost = sweepCost(await write('POST', '/v1/sweeps?dry_run=true', body));
+      }
     } catch {
+      status.replaceChildren();
       return true;
+    } finally {
+      document.getElementById('sweep-estimating')?.remove();
     }
-    if (specs.length === 1 && cost.first) estimate.replaceChildren(estimateView(cost.first));
     if (!(cost.wall > CONFIRM_ABOVE_S)) return true;
     return new Promise((resolve) => {
       const yes = h('button', { type: 'button', id: 'btn-confirm', class: 'primary' }, 'Submit anyway');
@@ -212,7 +228,7 @@ export async function render(view) {
     bSubmit.disabled = true;
     const s = spec();
     try {
-      if (await confirmed([s], 'job')) {
+      if (await confirmed('job', s)) {
         const job = await write('POST', '/v1/jobs', s);
         status.replaceChildren(notice('ok', (job.state === 'queued' ? 'Queued as job ' : 'Already stored as job ') + job.id + '.'),
           h('p', {}, h('a', { href: '#/run/' + job.id, id: 'submitted-link' }, 'Follow job ' + job.id)));
@@ -230,7 +246,7 @@ export async function render(view) {
     axes.replicas = Number(reps.value) || 1;
     const base = spec();
     try {
-      if (await confirmed(sweepSpecs(base, axes), 'sweep')) {
+      if (await confirmed('sweep', { base, axes })) {
         const s = await write('POST', '/v1/sweeps', { base, axes });
         status.replaceChildren(notice('ok', 'Sweep ' + s.id + ': ' + s.created + ' job(s) queued, ' + s.existing + ' already stored.'),
           h('p', {}, h('a', { href: '#/queue' }, 'See the queue')));
@@ -239,6 +255,54 @@ export async function render(view) {
       showProblem(err, '/base');
     }
   });
+
+  // What the stored runs expect of the spec, as the user edits it (debounced); only the latest
+  // answer is shown. A prediction is a POST: without the token the box says so and asks again
+  // once it is entered (main.js sends adhpack:token).
+  let timer = null, asked = 0, gone = false;
+  async function predictNow() {
+    clearTimeout(timer);
+    const mine = ++asked;
+    prediction.dataset.state = 'pending';
+    try {
+      const p = await write('POST', '/v1/predict', spec());
+      if (mine === asked && !gone) paintPrediction(prediction, predictionLines(p));
+    } catch (err) {
+      if (mine !== asked || gone) return;
+      const lines = !(err instanceof ApiError) ? [explain(err)]
+        : err.status !== 401 ? refusalLines(err.status, err.problem)
+          : [token() ? explain(err) : 'No prediction yet: this daemon needs a token for POST /v1/predict, as for writes. Enter it under Token; the form asks again with it.'];
+      prediction.dataset.state = 'none';
+      prediction.replaceChildren(...lines.map((t, i) => h('p', { class: i ? 'muted' : null, id: i ? null : 'prediction-text' }, t)));
+    }
+  }
+  const predictLater = (ev) => {
+    if (ev && ev.target && ev.target.closest && ev.target.closest('#sweep-builder')) return; // the sweep's axes are not the spec
+    clearTimeout(timer);
+    timer = setTimeout(predictNow, PREDICT_AFTER_MS);
+  };
+  form.addEventListener('input', predictLater);
+  form.addEventListener('change', predictLater);
+  window.addEventListener('adhpack:token', predictNow);
+  predictNow();
+  return () => {
+    gone = true;
+    clearTimeout(timer);
+    window.removeEventListener('adhpack:token', predictNow);
+  };
+}
+
+function paintPrediction(box, p) {
+  box.dataset.state = p.inside ? 'inside' : 'outside';
+  box.replaceChildren(...[
+    h('p', { class: 'headline', id: 'prediction-text' }, p.headline),
+    p.inside ? null : h('div', { id: 'prediction-outside' }, h('p', { class: 'warn' }, 'outside the stored runs:'),
+      h('ul', {}, p.outside.map((r) => h('li', { class: 'warn' }, r)))),
+    h('p', { class: 'muted' }, p.intervals),
+    h('p', { class: 'muted' }, p.where),
+    p.nearest ? h('p', { class: 'muted' }, 'nearest stored run: ', h('a', { href: '#/run/' + p.nearest.id, id: 'prediction-nearest' }, '#' + p.nearest.id), ' ' + p.nearest.text) : null,
+    h('p', { class: 'muted' }, h('a', { href: '#/map' + (p.group ? '/' + encodeURIComponent(p.group) : '') }, 'see the map')),
+  ].filter(Boolean));
 }
 
 function rangeText(p) {

@@ -7,11 +7,16 @@
 //  2. the packing viewer at 1e5 spheres: load to first frame, and frame time while orbiting.
 //     No deposition of 1e5 spheres can run here, so the page is handed a synthetic packing in the
 //     daemon's own layout (GET /v1/results/{id}/packing) through request interception: the
-//     viewer's code path, buffer size and triangle count are those of a real 1e5-sphere bed.
+//     viewer's code path, buffer size and triangle count are those of a real 1e5-sphere bed;
+//  3. the map page (#/map) on a daemon holding the soft campaign's 132 runs (120 on the map;
+//     tests/bench/reproduction/campaign_bundle.py, imported with `adhpackd import`): the map's
+//     answer, both maps drawn and the drawing's share (the page's timing marks), median of RUNS
+//     cold-cache loads, and the switch of both plots to the uncertainty.
 // With --before DIR (a bundle of an earlier dashboard, built by server/dashboard/build.mjs) part 1
 // runs for that bundle too, in the same run, against the same seeded ledger: before and after.
 // Prints one line per figure. Usage:
 //   node tests/bench/dashboard/dashboard_bench.mjs BUILD_DIR [RUNS] [--before DIR]
+//   PARTS=map node tests/bench/dashboard/dashboard_bench.mjs BUILD_DIR [RUNS]   (one part alone)
 import { mkdtempSync, rmSync } from 'node:fs';
 import { execFileSync } from 'node:child_process';
 import { createRequire } from 'node:module';
@@ -31,8 +36,10 @@ const ORBIT_STEPS = Number(process.env.ORBIT_STEPS || 20); // mouse moves of one
 const median = (xs) => { const v = xs.filter(Number.isFinite).sort((a, b) => a - b); return v[Math.floor(v.length / 2)]; };
 const ms = (x) => (Number.isFinite(x) ? x.toFixed(0) + ' ms' : '—');
 
+// PARTS=plots (or pages, viewer, map; comma-separated) runs only those parts, for quick comparisons.
+const parts = (process.env.PARTS || 'pages,plots,viewer,map').split(',');
 const data = mkdtempSync(join(tmpdir(), 'adhpack-dashboard-bench-'));
-execFileSync(join(build, 'tests/bench/server/adh_bench_seed_results'), [data, String(STORED)]);
+if (parts.some((p) => p !== 'map')) execFileSync(join(build, 'tests/bench/server/adh_bench_seed_results'), [data, String(STORED)]);
 const browser = await launchChromium(puppeteer, process.env.CHROMIUM || '/usr/bin/chromium');
 
 // Every plot drawn: the MLP verdicts shown and every plot laid out; this dashboard also marks the
@@ -95,13 +102,14 @@ async function pages(label, dashboardDir, marked) {
   }
 }
 
-// PARTS=plots (or pages, viewer; comma-separated) runs only those parts, for quick comparisons.
-const parts = (process.env.PARTS || 'pages,plots,viewer').split(',');
 try {
-  if (before) await pages('before', before, false);
-  await pages(before ? 'after' : 'this build', join(build, 'dashboard'), true);
+  if (parts.includes('pages') || parts.includes('plots')) {
+    if (before) await pages('before', before, false);
+    await pages(before ? 'after' : 'this build', join(build, 'dashboard'), true);
+  }
   if (before && parts.includes('viewer')) await viewer('before', before);
   if (parts.includes('viewer')) await viewer(before ? 'after' : 'this build', join(build, 'dashboard'));
+  if (parts.includes('map')) await mapPage('this build', join(build, 'dashboard'));
 } finally {
   await browser.close();
   rmSync(data, { recursive: true, force: true });
@@ -185,5 +193,50 @@ async function viewer(label, dashboardDir) {
   await orbit(first.drawAs === 'points' ? 'mesh' : 'points');
   } finally {
     await daemon.stop();
+  }
+}
+
+// The map page at the soft campaign's size: its own ledger, the campaign imported offline.
+async function mapPage(label, dashboardDir) {
+  const dir = mkdtempSync(join(tmpdir(), 'adhpack-dashboard-bench-map-'));
+  try {
+    execFileSync('python3', [join(here, '../reproduction/campaign_bundle.py'), join(dir, 'bundle'), '--sets', 'soft'], { stdio: 'ignore' });
+    execFileSync(join(build, 'server/adhpackd'), ['import', join(dir, 'bundle'), '--data', join(dir, 'data')], { stdio: 'ignore' });
+    const daemon = await startDaemon({ adhpackd: join(build, 'server/adhpackd'), dashboardDir, data: join(dir, 'data'), workers: 1 });
+    try {
+      let t0 = performance.now();
+      const answer = await (await fetch(daemon.base + '/v1/material-map?points=30')).json();
+      console.log(label + ': GET /v1/material-map, first after the import (the group fitted): ' + ms(performance.now() - t0) + ', ' +
+        answer.runs.length + ' runs on the map of ' + answer.groups.length + ' group(s)');
+      const loads = [];
+      let page;
+      for (let i = 0; i < RUNS; i++) {
+        page = await browser.newPage();
+        await page.setCacheEnabled(false);
+        await page.goto(daemon.base + '/#/map', { waitUntil: 'domcontentloaded' });
+        await page.waitForSelector('#view[data-ready="true"] #map-facts dl', { timeout: 300000 });
+        loads.push(await page.evaluate(() => {
+          const mark = (n) => performance.getEntriesByName('map:' + n)[0]?.startTime;
+          const req = performance.getEntriesByType('resource').find((r) => r.name.includes('/v1/material-map'));
+          return { fcp: performance.getEntriesByName('first-contentful-paint')[0]?.startTime, read: mark('read'), drawn: mark('drawn'),
+            drawing: Number(document.getElementById('view').dataset.drawMs), request: req ? req.responseEnd - req.startTime : NaN,
+            markers: document.querySelectorAll('#map-phi .scatterlayer .point').length };
+        }));
+        if (i < RUNS - 1) await page.close();
+      }
+      t0 = performance.now();
+      await page.select('#map-show', 'sd');
+      await page.waitForSelector('#view[data-ready="true"][data-show="sd"]', { timeout: 300000 });
+      const toggle = performance.now() - t0;
+      await page.close();
+      const m = (k) => ms(median(loads.map((t) => t[k])));
+      console.log(label + ': #/map, ' + loads[0].markers + ' markers a panel, median of ' + RUNS + ' (cold cache; ms from navigation): ' +
+        'first contentful paint ' + m('fcp') + ', the map\'s request ' + m('request') + ', answer read (Plotly loaded) ' + m('read') +
+        ', both maps drawn ' + m('drawn') + ', of which drawing ' + m('drawing') + '; the switch to the uncertainty ' + ms(toggle));
+    } finally {
+      await daemon.stop();
+    }
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
   }
 }

@@ -10,8 +10,9 @@ else()
 endif()
 set_tests_properties(dashboard_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "server;browser")
 
-# The page's data logic (CSV reader, the plots' series and error bars, the packing decoder) under
-# node's own test runner; it needs no npm package.
+# The page's data logic (CSV reader, the plots' series and error bars, the packing decoder, the
+# cost of a submission, the map's lattice and runs, the form's prediction text) under node's own
+# test runner; it needs no npm package.
 if(ADH_NODE)
   add_test(NAME dashboard_logic COMMAND ${ADH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/logic_test.mjs)
   set_tests_properties(dashboard_logic PROPERTIES TIMEOUT 60 LABELS "server")

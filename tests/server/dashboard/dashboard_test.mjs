@@ -9,10 +9,15 @@
 //   progress, and cancels both; the plots of a large ledger are drawn in bins; a job or sweep
 //   expected to take over an hour is queued only after a yes in the page; the log axes label 20
 //   as 20 (not "2"); each rattler count says which spheres it counts; under --read-token-required
-//   a refused read says a token is needed to read, and entering it reloads the page.
+//   a refused read says a token is needed to read, and entering it reloads the page; the map page
+//   shows the daemon's 409 on an empty ledger and, with the soft campaign imported, draws the
+//   predicted surfaces and the runs (hover, click to the run, ticks as values, the uncertainty),
+//   lists the map groups and shows a small group's 409; the submit form shows what the stored runs
+//   expect of its spec as it is edited, and "outside the stored runs" with the reasons beyond them.
 // Usage: node dashboard_test.mjs --adhpackd BIN --dashboard DIR [--chromium BIN] [--screenshots DIR]
 // Exit 0: passed; 1: failed; 77: skipped because Chromium cannot start here (ctest's SKIP_RETURN_CODE).
-import { existsSync, mkdirSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
 import { createRequire } from 'node:module';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -66,16 +71,22 @@ try {
   const page = await browser.newPage();
   await page.setViewport({ width: 1280, height: 800 });
   // Console errors fail the test, except the browser's own line for an answer the step expects
-  // (the 401 of a write without the token, the 422 of a bad field).
+  // (the 401 of a write without the token, the 422 of a bad field), and the submit form's
+  // predictions that the daemon refuses (no map for the spec yet, no token, a field being typed):
+  // the form shows why, which the steps below check.
   const errors = [];
   let expected = [];
   page.on('console', (m) => {
     if (m.type() !== 'error') return;
     const text = m.text();
     if (expected.some((code) => text.includes('status of ' + code))) return;
+    if (/\/v1\/predict$/.test(m.location()?.url || '') && /status of (401|409|422)/.test(text)) return;
     errors.push(text);
   });
   page.on('pageerror', (e) => errors.push('page error: ' + e.message));
+  // The page's writes, to see which requests a step made.
+  const asks = [];
+  page.on('request', (r) => { if (r.method() === 'POST') asks.push({ url: r.url(), body: r.postData(), at: Date.now() }); });
   const noErrors = (where) => check(errors.length === 0, 'no console errors on ' + where + (errors.length ? ': ' + errors.join(' | ') : ''));
   // The screenshots of docs/dashboard.md, at the 1280×800 viewport (a whole page where it is longer).
   const shot = async (name, fullPage = false) => {
@@ -97,14 +108,26 @@ try {
 
   // ---- every page loads ----
   await go('#/queue', '#view[data-page=queue] table');
-  check((await page.$$eval('header nav a', (as) => as.map((a) => a.textContent))).join(',') === 'Queue,Submit,Results,Plots', 'the navigation names the four pages');
+  check((await page.$$eval('header nav a', (as) => as.map((a) => a.textContent))).join(',') === 'Queue,Submit,Results,Plots,Map', 'the navigation names the five pages');
   noErrors('the queue page');
   await go('#/results', '#results-table tbody tr');
   noErrors('the results page (empty ledger)');
   await go('#/plots', '#plot-phi .main-svg');
   noErrors('the plots page (empty ledger)');
+  // The map of an empty ledger: the daemon's 409, in its words, and no empty plot.
+  expected = [409];
+  await go('#/map', '#view[data-ready] #map-status .notice.error');
+  const emptyMap = await page.$eval('#map-status', (el) => el.textContent);
+  check(/needs 8/.test(emptyMap) && /409/.test(emptyMap) && !(await page.$('#map-phi')),
+    'the map page of an empty ledger shows the daemon\'s 409 instead of a plot: "' + emptyMap.slice(0, 120) + '"');
+  expected = [];
+  noErrors('the map page (empty ledger)');
   await go('#/submit', '#spec-form');
   noErrors('the submit page');
+  // A prediction is a POST: without the token the form says so in place of one.
+  await page.waitForSelector('#prediction[data-state="none"]', { timeout: STEP_TIMEOUT_MS });
+  const noToken = await page.$eval('#prediction', (el) => el.textContent);
+  check(/needs a token/.test(noToken), 'without the token the form\'s prediction says a token is needed: "' + noToken + '"');
 
   // ---- the form comes from the schema ----
   const schema = await (await fetch(daemon.base + '/schemas/v1/job_spec.schema.json')).json();
@@ -142,6 +165,9 @@ try {
   check((await page.$eval('#token-state', (el) => el.textContent)) === 'token set for this tab', 'the token is kept for this tab');
   check(!page.url().includes(TOKEN) && (await page.evaluate(() => sessionStorage.getItem('adhpack.token'))) === TOKEN,
     'the token lives in sessionStorage, not in the URL');
+  // With the token the form asks again: an empty ledger has no map, and the daemon says how many runs it needs.
+  await page.waitForFunction(() => /needs 8/.test(document.querySelector('#prediction')?.textContent || ''), { timeout: STEP_TIMEOUT_MS });
+  check(true, 'with the token, the prediction says why there is none: "' + (await page.$eval('#prediction-text', (el) => el.textContent)).slice(0, 90) + '"');
 
   // ---- a bad field shows the daemon's message at that field ----
   expected = [422];
@@ -185,10 +211,19 @@ try {
   check((await jobsNow()).length === 0, 'Cancel queues nothing');
   await setField('#sweep-ad', '3, 30');
   await setField('#sweep-replicas', 2);
+  const sweepClickAt = Date.now();
   await page.click('#btn-sweep');
   await page.waitForSelector('#confirm-box', { timeout: STEP_TIMEOUT_MS });
-  const sweepAsked = await page.$eval('#confirm-text', (el) => el.textContent);
-  check(/^This sweep: 4 jobs, expected to take .* of run time in all/.test(sweepAsked), 'a sweep of them asks too: "' + sweepAsked.slice(0, 90) + '"');
+  const sweepAsked = await page.$eval('#confirm-box', (el) => ({ text: el.querySelector('#confirm-text').textContent, wall: Number(el.dataset.wallS) }));
+  check(/^This sweep: 4 jobs, expected to take .* of run time in all/.test(sweepAsked.text), 'a sweep of them asks too: "' + sweepAsked.text.slice(0, 90) + '"');
+  // The figure asked about is the daemon's own expansion and sum: the page sent the sweep request
+  // itself to POST /v1/sweeps?dry_run=true (and no job dry run), and shows that answer's total.
+  const sweepAsks = asks.filter((r) => r.url.endsWith('/v1/sweeps?dry_run=true'));
+  check(sweepAsks.length === 1 && !asks.some((r) => r.url.endsWith('/v1/jobs?dry_run=true') && r.at > sweepClickAt),
+    'the sweep was estimated in one request, POST /v1/sweeps?dry_run=true');
+  const sweepDry = (await api('POST', '/v1/sweeps?dry_run=true', JSON.parse(sweepAsks[0].body))).json;
+  check(sweepDry.jobs === 4 && Math.abs(sweepAsked.wall - sweepDry.estimate.wall_time_s) <= 1e-9 * sweepDry.estimate.wall_time_s,
+    'the sweep\'s cost is the daemon\'s sweep dry run: ' + sweepAsked.wall.toFixed(0) + ' s against ' + sweepDry.estimate.wall_time_s.toFixed(0) + ' s');
   await page.click('#btn-confirm-cancel');
   check((await jobsNow()).length === 0 && (await api('GET', '/v1/sweeps')).json.items.length === 0, 'and, cancelled, queues nothing');
   await setField('#sweep-ad', '');
@@ -382,6 +417,113 @@ try {
   const ended = async (id) => { for (let i = 0; i < 200; i++) { const s = (await api('GET', '/v1/jobs/' + id)).json.state; if (s === 'cancelled') return true; await new Promise((r) => setTimeout(r, 100)); } return false; };
   check(await ended(a) && await ended(b), 'the Cancel buttons cancelled both jobs');
   noErrors('the queue page');
+
+  // ---- the material map and the form's prediction, with the soft campaign imported ----
+  const bundleOf = (sets) => {
+    const dir = join(daemon.dir, 'bundle-' + sets);
+    execFileSync('python3', [join(here, '../../bench/reproduction/campaign_bundle.py'), dir, '--sets', sets], { stdio: 'ignore' });
+    const manifest = JSON.parse(readFileSync(join(dir, 'manifest.json')));
+    const files = {};
+    for (const f of manifest.files) files[f.path] = readFileSync(join(dir, f.path)).toString('base64');
+    return { manifest, files };
+  };
+  const imported = await api('POST', '/v1/import', bundleOf('soft'));
+  check(imported.status === 200 && imported.json.imported === 132, 'the soft campaign\'s 132 runs are imported (' + imported.status + ')');
+  const mapAnswer = (await api('GET', '/v1/material-map?points=30')).json;
+  await go('#/map', '#view[data-ready] #map-facts dl');
+  // Drawn from a fresh load (the navigations above change the hash alone), for its time.
+  await page.reload({ waitUntil: 'load' });
+  await page.waitForSelector('#view[data-ready] #map-facts dl', { timeout: STEP_TIMEOUT_MS });
+  const mapDrawn = await page.evaluate(() => performance.getEntriesByName('map:drawn')[0]?.startTime);
+  const mapRender = await page.$eval('#view', (v) => Number(v.dataset.drawMs));
+  const drawn2 = await page.$eval('#map-phi', (el) => ({
+    lattice: el.data[0].x.length, values: el.data[0].marker.color, size: el.data[0].marker.size,
+    runs: el.data[1].customdata, runText: el.data[1].text, markers: el.querySelectorAll('.scatterlayer .point').length,
+    width: el._fullLayout.xaxis._length }));
+  check(drawn2.lattice === 900 && drawn2.values.every((v) => v > 0 && v < 0.74) && drawn2.markers === 900 + mapAnswer.runs.length,
+    'the φ map draws the 30 × 30 predicted surface and the runs: ' + drawn2.markers + ' markers, cells ' + drawn2.size + ' px (page drawn ' +
+    Math.round(mapDrawn) + ' ms after the page\'s load began, ' + mapRender + ' ms of it drawing)');
+  check(drawn2.size * 30 >= drawn2.width, 'the surface\'s squares cover the plot\'s width (' + drawn2.size + ' px × 30 ≥ ' + Math.round(drawn2.width) + ' px)');
+  check(JSON.stringify([...drawn2.runs].sort((a, b) => a - b)) === JSON.stringify(mapAnswer.runs.map((r) => r.job_id).sort((a, b) => a - b)) && mapAnswer.runs.length === 120,
+    'the measured runs on the map are the daemon\'s 120 runs of the group');
+  const someRun = mapAnswer.runs[0];
+  const someText = drawn2.runText[drawn2.runs.indexOf(someRun.job_id)];
+  check(someText.startsWith('run #' + someRun.job_id + '<br>φ ') && /Z [\d.]+<br>Ad [\d.]+, a0\/R [\d.]+/.test(someText), 'a run\'s hover names its job, φ, Z, Ad and a0/R: ' + someText);
+  const zValues = await page.$eval('#map-z', (el) => el.data[0].marker.color);
+  check(zValues.length === 900 && Math.abs(zValues[0] - mapAnswer.surface.z_mean[0][0]) < 1e-12, 'the Z map draws the predicted Z surface');
+  for (const axis of ['x', 'y']) {
+    const t = await page.$$eval('#map-phi .' + axis + 'tick text', (ts, a) => ts.map((e) => ({ text: e.textContent, v: e.__data__?.x })), axis);
+    check(t.length >= 2 && t.every((e) => Math.abs(Number(e.text.replace('\u2212', '-')) - 10 ** e.v) <= 1e-6 * 10 ** e.v),
+      'the map\'s log ' + (axis === 'x' ? 'Ad' : 'a0/R') + ' axis labels each tick with its value: ' + t.map((e) => e.text).join(', '));
+  }
+  const titles = await page.$$eval('#map-phi .g-xtitle, #map-phi .g-ytitle', (ts) => ts.map((e) => e.textContent));
+  check(titles.length === 2 && titles.every((e) => /dimensionless/.test(e)), 'the axes are labelled with their units: ' + titles.join(' | '));
+  const groupsShown = await page.$$eval('#map-group option', (os) => os.map((o) => ({ value: o.value, text: o.textContent, selected: o.selected })));
+  check(groupsShown.length === mapAnswer.groups.length && groupsShown[0].selected && groupsShown[0].value === mapAnswer.group && groupsShown[0].text.endsWith('(120 runs)'),
+    'the group selector lists the daemon\'s groups, the largest chosen: ' + groupsShown.map((g) => g.text).join(' | '));
+  await page.select('#map-show', 'sd');
+  await page.waitForSelector('#view[data-ready][data-show="sd"]', { timeout: STEP_TIMEOUT_MS });
+  const sdShown = await page.$eval('#map-phi', (el) => el.data[0].marker.color);
+  check(Math.abs(sdShown[0] - mapAnswer.surface.phi_latent_sd[0][0]) < 1e-12, 'the uncertainty toggle colours the map by the latent sd');
+  await shot('map');
+  noErrors('the map page');
+  // A click on a run opens its page (replicas sit on one spot: any run under the pointer). The
+  // campaign's runs come without their snapshots, so their run pages' packing requests are 404s.
+  const target = await page.evaluate(() => {
+    const el = document.querySelector('#map-phi');
+    const xa = el._fullLayout.xaxis, ya = el._fullLayout.yaxis, r = el.querySelector('.nsewdrag').getBoundingClientRect();
+    const t = el.data[1];
+    const px = t.x.map((x, i) => [r.left + xa.l2p(Math.log10(x)), r.top + ya.l2p(Math.log10(t.y[i]))]);
+    const at = px[Math.floor(px.length / 2)];
+    return { x: at[0], y: at[1], ids: t.customdata.filter((id, i) => Math.hypot(px[i][0] - at[0], px[i][1] - at[1]) < 3) };
+  });
+  expected = [404];
+  await page.mouse.move(target.x, target.y);
+  await page.mouse.click(target.x, target.y);
+  await page.waitForFunction(() => /^#\/run\/\d+$/.test(location.hash), { timeout: 10000 });
+  const opened = Number((await page.evaluate(() => location.hash)).split('/').pop());
+  await page.waitForFunction(() => /could not be read|No packing stored/.test(document.querySelector('section[aria-label="Packing viewer"]')?.textContent || ''),
+    { timeout: STEP_TIMEOUT_MS });
+  check(target.ids.includes(opened), 'clicking a run on the map opens its run page: #' + opened + ' (under the pointer: #' + target.ids.join(', #') + ')');
+  expected = [];
+  // Another set brings groups of six runs each: listed, and one shows the daemon's 409.
+  check((await api('POST', '/v1/import', bundleOf('unknowns'))).status === 200, 'the unknowns set is imported beside it');
+  const groups = (await api('GET', '/v1/material-map?points=2')).json.groups;
+  await go('#/map', '#view[data-ready] #map-facts dl');
+  check((await page.$$eval('#map-group option', (os) => os.length)) === groups.length && groups.length > 2,
+    'the group selector lists all ' + groups.length + ' groups');
+  const smallGroup = groups.filter((g) => g.runs < 8).sort((p, q) => q.runs - p.runs)[0];
+  expected = [409];
+  await page.select('#map-group', smallGroup.group);
+  await page.waitForSelector('#view[data-ready] #map-status .notice.error', { timeout: STEP_TIMEOUT_MS });
+  const smallSaid = await page.$eval('#map-status', (el) => el.textContent);
+  check(/needs 8/.test(smallSaid) && (await page.$eval('#map-group', (el) => el.value)) === smallGroup.group && !(await page.$('#map-phi')),
+    'a group of ' + smallGroup.runs + ' runs shows the daemon\'s 409: "' + smallSaid.slice(0, 100) + '"');
+  expected = [];
+  noErrors('the map page of a small group');
+
+  // The form shows the prediction before anything is queued: inside the map, then beyond it.
+  await go('#/submit', '#spec-form');
+  const soft = { '#f-particles-count': 1000, '#f-fidelity-preset': 'standard', '#f-deposition-box_side_radii': '', '#f-particles-radius_um': 5,
+    '#f-material-youngs_modulus_Pa': 1e8, '#f-material-work_of_adhesion_mJ_m2': 30, '#f-deposition-adhesion_number': 10 };
+  for (const [id, v] of Object.entries(soft)) await setField(id, v);
+  const softSpec = { scene: 'deposition', particles: { count: 1000, radius_um: 5 }, fidelity: { preset: 'standard' },
+    material: { youngs_modulus_Pa: 1e8, work_of_adhesion_mJ_m2: 30 }, deposition: { adhesion_number: 10 } };
+  const want = (await api('POST', '/v1/predict', softSpec)).json;
+  await page.waitForSelector('#prediction[data-state="inside"]', { timeout: STEP_TIMEOUT_MS });
+  const inside = await page.$eval('#prediction-text', (el) => el.textContent);
+  const m = inside.match(/^expected φ ([\d.]+) ± ([\d.]+), Z ([\d.]+) ± ([\d.]+) \(from (\d+) stored runs\)$/);
+  check(m && Math.abs(Number(m[1]) - want.phi.mean) <= Number(m[2]) / 2 && Math.abs(Number(m[3]) - want.z_mean.mean) <= Number(m[4]) / 2 &&
+    Number(m[5]) === want.map.runs, 'a spec inside the map: "' + inside + '"');
+  await setField('#f-deposition-adhesion_number', 3000);
+  await page.waitForSelector('#prediction[data-state="outside"]', { timeout: STEP_TIMEOUT_MS });
+  await shot('submit-prediction');
+  const outside = await page.$eval('#prediction-outside', (el) => [...el.querySelectorAll('li')].map((li) => li.textContent));
+  const wantOut = (await api('POST', '/v1/predict', { ...softSpec, deposition: { adhesion_number: 3000 } })).json;
+  check(wantOut.inside_map === false && JSON.stringify(outside) === JSON.stringify(wantOut.outside_reasons),
+    'beyond the stored runs the form says "outside the stored runs" with the daemon\'s reasons: ' + outside.join(' | '));
+  check((await api('GET', '/v1/jobs?state=queued')).json.items.length === 0, 'and nothing was queued for either');
+  noErrors('the submit page\'s prediction');
 
   // ---- a daemon that needs the token to read: the page says so, and reads again once it is in ----
   const closed = await startDaemon({ adhpackd, dashboardDir, token: TOKEN, extraArgs: ['--read-token-required'] });

@@ -1,13 +1,17 @@
 // The dashboard's data logic without a browser (node --test): the CSV reader, the plots' series
 // (mean, standard error over replicas, fidelity bound in quadrature, the grouping fallback), the
-// packing decoder against the layout of server/http/packing.hpp, and the cost of a submission
-// that decides whether the submit form asks first (cost.js, the rule of client/cost.hpp).
+// packing decoder against the layout of server/http/packing.hpp, the cost of a submission
+// that decides whether the submit form asks first (cost.js, the rule of client/cost.hpp, from the
+// daemon's dry runs), the map page's lattice and runs (mapgrid.js) and the submit form's
+// prediction text (prediction.js).
 import assert from 'node:assert/strict';
 import test from 'node:test';
 import { parseCsv } from '../../../server/dashboard/src/csv.js';
 import { decodePacking } from '../../../server/dashboard/src/packing.js';
 import { binAd, binCloud, grouping, logAxisTicks, MAX_SERIES, pointCount, seriesOf } from '../../../server/dashboard/src/series.js';
-import { CONFIRM_ABOVE_S, costKey, costOf, costText, humanDuration, sweepSpecs } from '../../../server/dashboard/src/cost.js';
+import { CONFIRM_ABOVE_S, costText, humanDuration, jobCost, sweepCost } from '../../../server/dashboard/src/cost.js';
+import { cellSize, groupOptions, lattice, latticeAxis, nodeText, refusalNotes, runPoints, valueRange } from '../../../server/dashboard/src/mapgrid.js';
+import { predictionLines, refusalLines, withError } from '../../../server/dashboard/src/prediction.js';
 
 const HEADER = 'job_id,scene,ad,radius_um,work_of_adhesion_mJ_m2,fidelity,phi,z_mean,phi_fidelity_bound\r\n';
 
@@ -112,7 +116,7 @@ test('a cloud in a grid: one marker per occupied cell at the mean of its points,
   assert.ok(c.size[first] > c.size[1 - first], 'more runs, a bigger marker');
 });
 
-test('the cost of a submission: human units, a sweep expanded as the daemon does, one dry run per point', async () => {
+test('the cost of a submission: human units, a job\'s dry run and the daemon\'s sweep dry run as they come', () => {
   assert.equal(CONFIRM_ABOVE_S, 3600);
   assert.equal(humanDuration(45), '45 s');
   assert.equal(humanDuration(750), '12 min 30 s');
@@ -120,22 +124,105 @@ test('the cost of a submission: human units, a sweep expanded as the daemon does
   assert.equal(humanDuration(7500), '2 h 05 min');
   assert.equal(humanDuration(3 * 86400), '3.0 days');
   assert.equal(humanDuration(NaN), 'an unknown time');
-  const base = { scene: 'deposition', seed: 5, label: 'x', deposition: { adhesion_number: 3, velocity_m_s: 0.5 }, particles: { count: 100 } };
-  const specs = sweepSpecs(base, { adhesion_number: [1, 10], radius_um: [2], replicas: 2 });
-  assert.deepEqual(specs.map((s) => [s.deposition.adhesion_number, s.particles.radius_um, s.seed]), [[1, 2, 5], [1, 2, 6], [10, 2, 5], [10, 2, 6]]);
-  assert.ok(specs.every((s) => !('velocity_m_s' in s.deposition)), 'the Ad axis replaces the impact speed');
-  assert.equal(base.deposition.velocity_m_s, 0.5, 'the base is left as it was');
-  assert.equal(costKey(specs[0]), costKey(specs[1]));
-  assert.notEqual(costKey(specs[0]), costKey(specs[2]));
-  assert.deepEqual(sweepSpecs({ scene: 'collision' }, {}).map((s) => s.seed), [1]);
-  assert.deepEqual(sweepSpecs(base, { replicas: 1001 }), [], 'the daemon refuses more than 1000 jobs');
-  const asked = [];
-  const c = await costOf(specs, async (s) => { asked.push(s); return { estimate: { wall_time_s: s.deposition.adhesion_number * 100, max_wall_time_s: 5000 } }; });
-  assert.equal(asked.length, 2, 'replicas are estimated once');
-  assert.deepEqual([c.jobs, c.wall, c.maxWall, c.longest], [4, 2 * 100 + 2 * 1000, 4 * 5000, 1000]);
+  assert.deepEqual(jobCost({ estimate: { wall_time_s: 7500, max_wall_time_s: 22200 } }), { jobs: 1, wall: 7500, maxWall: 22200, longest: 7500 });
+  assert.deepEqual(jobCost({ estimate: { wall_time_s: 10 } }), { jobs: 1, wall: 10, maxWall: 10, longest: 10 }, 'no upper bound: the estimate');
+  // POST /v1/sweeps?dry_run=true: the daemon expands the sweep (axes or explicit points) and adds up.
+  const sweep = { dry_run: true, jobs: 4, estimate: { wall_time_s: 2200, max_wall_time_s: 20000, longest_job_wall_time_s: 1000 },
+    points: [{ first_job: 0, replicas: 2, wall_time_s: 100 }, { first_job: 2, replicas: 2, wall_time_s: 1000 }] };
+  const c = sweepCost(sweep);
+  assert.deepEqual([c.jobs, c.wall, c.maxWall, c.longest], [4, 2200, 20000, 1000]);
   assert.equal(costText(c), '4 jobs, expected to take 36 min 40 s of run time in all (the longest 16 min 40 s; at most 5 h 33 min)');
-  assert.equal(costText({ jobs: 1, wall: 7500, maxWall: 22200 }), 'expected to take 2 h 05 min of wall time (at most 6 h 10 min)');
-  await assert.rejects(costOf([base], async () => { throw new Error('401'); }), /401/);
+  assert.equal(costText(jobCost({ estimate: { wall_time_s: 7500, max_wall_time_s: 22200 } })), 'expected to take 2 h 05 min of wall time (at most 6 h 10 min)');
+  assert.equal(costText(sweepCost({ jobs: 1, estimate: { wall_time_s: 45 } })), 'expected to take 45 s of wall time');
+});
+
+// The daemon's GET /v1/material-map answer, small: 3 nodes in Ad × 2 in a0/R, rows by a0/R.
+const SURFACE = {
+  log10_ad: [0, 0.5, 1], log10_a0_over_R: [-1.2, -0.8],
+  phi_mean: [[0.5, 0.4, 0.3], [0.45, 0.35, 0.25]], phi_latent_sd: [[0.01, 0.002, 0.003], [0.004, 0.005, 0.02]],
+  z_mean: [[4.5, 4, 3], [4.4, 3.8, 2.9]], z_latent_sd: [[0.1, 0.02, 0.03], [0.04, 0.05, 0.2]],
+};
+
+test('the map\'s lattice: one square a node at its Ad and a0/R, coloured by the surface, sized to cover its cell', () => {
+  const l = lattice(SURFACE, 'phi_mean');
+  assert.equal(l.x.length, 6);
+  assert.deepEqual(l.c, [0.5, 0.4, 0.3, 0.45, 0.35, 0.25], 'rows by a0/R, columns by Ad');
+  assert.ok(Math.abs(l.x[1] - 10 ** 0.5) < 1e-12 && Math.abs(l.y[4] - 10 ** -0.8) < 1e-12);
+  assert.deepEqual(lattice(SURFACE, 'z_latent_sd').c, [0.1, 0.02, 0.03, 0.04, 0.05, 0.2]);
+  const ax = latticeAxis(SURFACE.log10_ad);
+  assert.ok(Math.abs(ax.step - 0.5) < 1e-12);
+  assert.deepEqual(ax.range, [-0.25, 1.25], 'half a cell beyond the first and last node');
+  assert.equal(latticeAxis([-1]).range.length, 2, 'one node still has a range');
+  // 30 cells over 450 px wide (15 px each) and 360 px high (12 px): the square covers the longer side, one pixel more.
+  assert.equal(cellSize({ length: 450, step: 0.1, span: 3 }, { length: 360, step: 0.1, span: 3 }), 16);
+  assert.equal(cellSize({ length: 10, step: 0.1, span: 30 }, { length: 10, step: 0.1, span: 30 }), 2, 'never below 2 px');
+  assert.deepEqual(valueRange([0.3, NaN, 0.5], [0.2]), [0.2, 0.5], 'one colour range over the surface and the runs');
+  assert.deepEqual(valueRange([3]), [2.5, 3.5], 'a flat surface still has a scale');
+  assert.deepEqual(valueRange([]), [0, 1]);
+  const hover = nodeText(SURFACE, 'z');
+  assert.equal(hover.length, 6);
+  assert.equal(hover[5], 'Ad 10, a0/R 0.158<br>predicted Z 2.9 (latent sd 0.2)');
+});
+
+test('the map\'s runs: hover names job, φ, Z, Ad and a0/R; the groups listed largest first; a refusal\'s counts', () => {
+  const r = runPoints([{ job_id: 12, log10_ad: 1, log10_a0_over_R: -1, phi: 0.30123, z_mean: 3.1456 }]);
+  assert.deepEqual(r.ids, [12]);
+  assert.ok(Math.abs(r.x[0] - 10) < 1e-12 && Math.abs(r.y[0] - 0.1) < 1e-12);
+  assert.deepEqual([r.phi[0], r.z[0]], [0.30123, 3.1456]);
+  assert.equal(r.text[0], 'run #12<br>φ 0.301, Z 3.15<br>Ad 10, a0/R 0.1');
+  const g = groupOptions([{ group: 'b', runs: 6 }, { group: 'a', runs: 120 }, { group: 'c', runs: 1 }], 'a');
+  assert.deepEqual(g.map((o) => o.value), ['a', 'b', 'c']);
+  assert.deepEqual(g.map((o) => o.label), ['a (120 runs)', 'b (6 runs)', 'c (1 run)']);
+  assert.deepEqual(groupOptions([], 'x').map((o) => o.label), ['x (no runs)'], 'a group asked for by name stays listed');
+  assert.deepEqual(groupOptions(undefined, undefined), []);
+  const empty = refusalNotes({ runs: 0, needed: 8, groups: [], excluded: {} });
+  assert.equal(empty[0], 'This map group holds 0 runs on the map; a map needs 8.');
+  assert.match(empty[1], /No stored run is on the map yet/);
+  const left = refusalNotes({ runs: 6, needed: 8, groups: [{ group: 'g', runs: 6 }], excluded: { 'gravity effect above 3 %': 12 } });
+  assert.deepEqual(left, ['This map group holds 6 runs on the map; a map needs 8.', 'Stored runs left off the map: 12 (gravity effect above 3 %).']);
+  assert.deepEqual(refusalNotes({ degrees_of_freedom: 1, needed: 3 }), ['Replicate degrees of freedom: 1 of the 3 needed.']);
+});
+
+test('the form\'s prediction: a value and its sd to the sd\'s first digit, the runs it comes from, the reasons it is outside', () => {
+  assert.equal(withError(0.29614, 0.0087), '0.296 ± 0.009');
+  assert.equal(withError(3.1382, 0.0358), '3.14 ± 0.04');
+  assert.equal(withError(0.3, 0.012), '0.300 ± 0.012', 'a leading 1 keeps two digits');
+  assert.equal(withError(0.3, 0.0096), '0.300 ± 0.010', '0.0096 rounds up to 0.010');
+  assert.equal(withError(12.34, 2.6), '12 ± 3');
+  assert.equal(withError(0.5, 0), '0.5');
+  assert.equal(withError(NaN, 0.1), '—');
+  const answer = {
+    phi: { mean: 0.2971, sd: 0.0093, interval_95: [0.2788, 0.3154] }, z_mean: { mean: 3.138, sd: 0.0358, interval_95: [3.068, 3.208] },
+    inside_map: true, outside_reasons: [], coordinates: { ad: 9.9189, ad_nominal: 10, a0_over_R: 0.1446, tabor_parameter: 22.35 },
+    map: { group: 'standard; …', runs: 120 }, nearest: [{ job_id: 67, phi: 0.3022, z_mean: 3.0826 }],
+  };
+  const p = predictionLines(answer);
+  assert.equal(p.headline, 'expected φ 0.297 ± 0.009, Z 3.14 ± 0.04 (from 120 stored runs)');
+  assert.ok(p.inside);
+  assert.deepEqual(p.outside, []);
+  assert.equal(p.where, 'at Ad 9.92 (nominal 10), a0/R 0.145, Tabor parameter 22.4');
+  assert.match(p.intervals, /95 %: φ 0.279 to 0.315, Z 3.07 to 3.21$/);
+  assert.deepEqual(p.nearest, { id: 67, text: '(φ 0.302, Z 3.08)' });
+  assert.equal(p.group, 'standard; …');
+  const out = predictionLines({ ...answer, inside_map: false, outside_reasons: ['log10 Ad 2.94 is outside the stored runs\' range'], coordinates: { ad: 10, ad_nominal: 10, a0_over_R: 0.1 } });
+  assert.ok(!out.inside);
+  assert.deepEqual(out.outside, ['log10 Ad 2.94 is outside the stored runs\' range']);
+  assert.equal(out.where, 'at Ad 10, a0/R 0.1', 'no nominal Ad where it is the effective one');
+  assert.deepEqual(predictionLines({ ...answer, inside_map: false, outside_reasons: [] }).outside, ['the daemon gave no reason']);
+});
+
+test('why the form has no prediction: the daemon\'s detail, a field error, the group that has a map', () => {
+  const tooFew = { type: 'https://adhpack.dev/problems/too-few-results', detail: 'the map group of this spec holds 0 settled, valid runs and needs 8 (group: draft)',
+    group: 'draft', runs: 0, needed: 8, groups: [{ group: 'standard', runs: 120 }, { group: 'mu 0.1', runs: 6 }] };
+  assert.deepEqual(refusalLines(409, tooFew), ['No prediction: ' + tooFew.detail,
+    'The stored runs make a map for one other group: standard (120 runs); a spec of that group is predicted.']);
+  assert.deepEqual(refusalLines(409, { ...tooFew, groups: [] }), ['No prediction: ' + tooFew.detail]);
+  assert.deepEqual(refusalLines(422, { type: 'https://adhpack.dev/problems/invalid-spec', detail: 'the job spec failed validation',
+    errors: [{ pointer: '/particles/count', message: 'Expected number greater than or equal to 1' }] }),
+  ['No prediction until the spec is valid: /particles/count: Expected number greater than or equal to 1']);
+  assert.deepEqual(refusalLines(422, { type: 'https://adhpack.dev/problems/not-on-the-map', detail: 'the map cannot place this spec: a collision', errors: [] }),
+    ['No prediction: the map cannot place this spec: a collision']);
+  assert.deepEqual(refusalLines(500, null), ['No prediction: HTTP 500']);
 });
 
 test('a log Ad axis labels its ticks with their values, 1-2-5 a decade over up to three decades', () => {
