@@ -1,7 +1,7 @@
 # adhpackd: the daemon. adh_server holds the serve mode (HTTP, jobs, store, config) and runs it
 # from a ServeOptions (run_serve); the executable adds the command line (CLI11: main.cpp, the
-# `serve` flags in serve_cli.cpp, `token` in token_command.cpp) and the one-shot `run` mode. The tests link adh_server without
-# CLI11.
+# `serve` flags in serve_cli.cpp, `token` in token_command.cpp, `key` in key_command.cpp) and the
+# one-shot `run` mode. The tests link adh_server without CLI11.
 find_package(Boost 1.74 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(spdlog CONFIG REQUIRED)
@@ -54,6 +54,7 @@ add_library(adh_server STATIC
   serve_command.cpp
   data_dir_lock.cpp
   import.cpp
+  signing_key.cpp
   predict/material_map_service.cpp
   ${_embed_src})
 target_include_directories(adh_server PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/common)
@@ -71,7 +72,7 @@ target_compile_definitions(adh_server PRIVATE ADH_DASHBOARD_BUILD_DIR="${ADH_DAS
 
 # The command line (CLI11) lives in the executable: serve's flags, run, and the admin commands.
 add_executable(adhpackd main.cpp serve_cli.cpp run_command.cpp backup_command.cpp restore_command.cpp import_command.cpp
-                        token_command.cpp)
+                        token_command.cpp key_command.cpp)
 target_link_libraries(adhpackd PRIVATE adh_server adh_scene adh_api CLI11::CLI11)
 if(ADH_DASHBOARD_BUILT)
   add_dependencies(adhpackd adh_dashboard)

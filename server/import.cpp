@@ -74,7 +74,15 @@ void check_result_types(const json& result, const std::string& where) {
   if (result.contains("voronoi_cdf") && !result["voronoi_cdf"].is_object()) bad("voronoi_cdf", "an object");
 }
 
-store::ImportedRun imported_run(const bundle::Bundle& b, const json& r, std::size_t index, const std::string& imported_by) {
+// Who vouches for a bundle: its signer's trusted name in this ledger, if any.
+struct Provenance {
+  json signed_by;           // the trusted key's name, or null
+  json signer_fingerprint;  // the verified signer's fingerprint (trusted or not), or null when unsigned
+  bool trusted() const { return signed_by.is_string(); }
+};
+
+store::ImportedRun imported_run(const bundle::Bundle& b, const json& r, std::size_t index, const std::string& imported_by,
+                                const Provenance& p) {
   const std::string where = "record " + std::to_string(index + 1) + ": ";
   store::ImportedRun run;
   run.job.spec = r["spec"];
@@ -112,8 +120,12 @@ store::ImportedRun imported_run(const bundle::Bundle& b, const json& r, std::siz
                 {"source", b.manifest.value("source", json())},
                 {"imported_at", bundle::rfc3339(store::now_unix())},
                 {"imported_by", imported_by},
-                // Bundles are not signed yet: an imported result is kept and shown, never used in place of a run.
-                {"trusted", false}};
+                // Signed by a key this ledger trusts (docs/security.md): the lab that key names vouches
+                // for the bundle as it was signed. Trusted or not, an imported result is kept and
+                // shown, never used in place of a run of this daemon.
+                {"trusted", p.trusted()},
+                {"signed_by", p.signed_by},
+                {"signer_fingerprint", p.signer_fingerprint}};
   if (r.contains("snapshot") && r["snapshot"].is_string()) run.snapshot = b.files.at(r["snapshot"].get<std::string>());
   return run;
 }
@@ -121,10 +133,18 @@ store::ImportedRun imported_run(const bundle::Bundle& b, const json& r, std::siz
 
 ImportSummary import_bundle(store::Store& store, const bundle::Bundle& b, const std::filesystem::path& snapshot_dir,
                             const std::string& imported_by) {
+  // The signature itself was verified when the bundle was read (bundle::verify_manifest_signature);
+  // whether its key is one of the keys trusted here is read now, so a key trusted or untrusted
+  // while the daemon serves counts from the next import on.
+  Provenance p;
+  if (b.signer) {
+    p.signer_fingerprint = b.signer->fingerprint;
+    if (auto name = store.trusted_key_name(b.signer->public_key)) p.signed_by = *name;
+  }
   std::vector<store::ImportedRun> runs;
   runs.reserve(b.records.size());
   for (std::size_t i = 0; i < b.records.size(); ++i) {
-    runs.push_back(imported_run(b, b.records[i], i, imported_by));
+    runs.push_back(imported_run(b, b.records[i], i, imported_by, p));
     if (runs.back().snapshot)
       check_snapshot(*runs.back().snapshot, runs.back().job.spec, snapshot_dir, "record " + std::to_string(i + 1) + ": ");
   }

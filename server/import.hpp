@@ -2,7 +2,10 @@
 // Merging a results bundle (common/bundle) into the ledger: what POST /v1/import and the offline
 // `adhpackd import` share. Every record's spec hash is recomputed from its spec and code version
 // (an edited record is refused), then the whole bundle goes in in one transaction, deduplicated
-// by spec hash and code version against what the ledger already holds.
+// by spec hash and code version against what the ledger already holds. A bundle whose manifest is
+// signed by a key the ledger trusts (`adhpackd key trust`) is stored with origin.trusted true and
+// origin.signed_by that key's name; any other is stored untrusted (signed_by null, and
+// signer_fingerprint the key's fingerprint when it is signed by a key not trusted here).
 #include "bundle/bundle.hpp"
 #include "server/store/ledger.hpp"
 

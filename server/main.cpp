@@ -1,9 +1,10 @@
 // adhpackd: `serve` runs the lab's daemon; `run` runs one job spec here (batch schedulers);
 // `backup`, `restore` (and `import`) are the admin's commands on a data directory; `token`
-// manages the lab's named tokens.
+// manages the lab's named tokens, `key` its bundle-signing key and the other labs' keys it trusts.
 #include <CLI/CLI.hpp>
 
 #include "server/admin_commands.hpp"
+#include "server/key_command.hpp"
 #include "server/run_command.hpp"
 #include "server/serve_cli.hpp"
 #include "server/token_command.hpp"
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
   adh::server::add_restore_command(app, exit_code);
   adh::server::add_import_command(app, exit_code);
   adh::server::add_token_command(app, exit_code);
+  adh::server::add_key_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

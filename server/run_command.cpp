@@ -20,6 +20,7 @@
 #include "scene/runner.hpp"
 #include "scene/scenes.hpp"
 #include "server/jobs/spool.hpp"
+#include "server/signing_key.hpp"
 
 #include <chrono>
 
@@ -44,6 +45,7 @@ struct RunOptions {
   bool progress = false;
   bool estimate = false;
   std::string out_dir;  // a results bundle of this run, for `adhpack import` / `adhpackd import`
+  std::string data_dir;  // a data directory whose signing key (`adhpackd key generate`) signs the bundle
 };
 
 std::atomic<bool> g_cancel{false};
@@ -76,7 +78,8 @@ std::string read_bytes(const std::filesystem::path& p) {
 
 // The bundle of one finished run: its record and, for a deposition, its snapshot.
 void write_run_bundle(const RunOptions& opt, const nlohmann::json& raw, const nlohmann::json& spec,
-                      const nlohmann::json& result, double started, const std::string& snapshot_path) {
+                      const nlohmann::json& result, double started, const std::string& snapshot_path,
+                      const bundle::SigningKey* key) {
   const std::string version(api::code_version());
   nlohmann::json record{{"spec", spec},
                         {"spec_hash", api::spec_hash(spec, version)},
@@ -96,7 +99,7 @@ void write_run_bundle(const RunOptions& opt, const nlohmann::json& raw, const nl
     record["snapshot"] = in_bundle;
     snapshots[in_bundle] = read_bytes(snapshot_path);
   }
-  bundle::write_bundle(opt.out_dir, {"adhpackd run " + version, "adhpackd run"}, {record}, snapshots);
+  bundle::write_bundle(opt.out_dir, {"adhpackd run " + version, "adhpackd run"}, {record}, snapshots, key);
 }
 
 const char* status_name(scene::RunStatus s) {
@@ -139,7 +142,15 @@ void write_progress_file(const std::string& path, const scene::Progress& p) {
 
 int run(const RunOptions& opt) {
   nlohmann::json spec, raw;
+  std::optional<bundle::SigningKey> key;
   try {
+    // The key is read before the run: a key that cannot sign must not cost a finished run its bundle.
+    if (!opt.data_dir.empty()) {
+      key = load_signing_key(opt.data_dir);
+      if (!key)
+        std::cerr << "adhpackd run: " << opt.data_dir << " has no signing key (`adhpackd key generate --data " << opt.data_dir
+                  << "`): the bundle is written unsigned\n";
+    }
     raw = json_io::read_json(read_text(opt.spec_path), opt.spec_path);
     spec = api::normalize_job_spec(raw);
     if (!opt.out_dir.empty() && std::filesystem::exists(opt.out_dir) &&
@@ -197,9 +208,10 @@ int run(const RunOptions& opt) {
   if (out.status == scene::RunStatus::succeeded && !opt.out_dir.empty()) {
     std::string failure;
     try {
-      write_run_bundle(opt, raw, spec, out.result, started, control.snapshot_path);
-      std::cerr << "adhpackd run: wrote the bundle " << opt.out_dir << " (import it with `adhpack import " << opt.out_dir
-                << "`)\n";
+      write_run_bundle(opt, raw, spec, out.result, started, control.snapshot_path, key ? &*key : nullptr);
+      std::cerr << "adhpackd run: wrote the bundle " << opt.out_dir
+                << (key ? ", signed by key " + bundle::key_fingerprint(key->public_key_raw()) : std::string())
+                << " (import it with `adhpack import " << opt.out_dir << "`)\n";
     } catch (const std::exception& e) {
       failure = e.what();
     }
@@ -231,7 +243,10 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--progress-file", opt->progress_path, "rewrite this file atomically with the latest progress as JSON (at most once a second)");
   cmd->add_option("--threads", opt->threads, "worker threads for this job")->check(CLI::Range(1, 256));
   cmd->add_flag("--progress", opt->progress, "print progress lines on stderr");
-  cmd->add_option("--out", opt->out_dir, "also write the run as a results bundle (a new directory) for adhpack import");
+  auto* out = cmd->add_option("--out", opt->out_dir, "also write the run as a results bundle (a new directory) for adhpack import");
+  cmd->add_option("--data", opt->data_dir,
+                  "sign the --out bundle with this data directory's key (adhpackd key generate); unsigned if it has none")
+      ->needs(out);
   cmd->add_flag("--estimate", opt->estimate, "print the time step, the derived model and the expected steps and wall time; run nothing");
   cmd->callback([opt, &exit_code] { exit_code = run(*opt); });
 }

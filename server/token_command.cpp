@@ -26,14 +26,16 @@ struct TokenOptions {
   std::string name;
 };
 
+}  // namespace
+
 // The account that ran the command, as the admin log records it (sudo's caller if under sudo).
-std::string actor() {
+std::string admin_actor() {
   if (const char* s = std::getenv("SUDO_USER"); s && *s) return std::string(s) + " (via sudo)";
   if (const passwd* pw = ::getpwuid(::geteuid())) return pw->pw_name;
   return "uid " + std::to_string(::geteuid());
 }
 
-std::string utc(double unix_s) {
+std::string utc_time(double unix_s) {
   const auto secs = static_cast<std::time_t>(std::floor(unix_s));
   std::tm tm{};
   gmtime_r(&secs, &tm);
@@ -43,16 +45,16 @@ std::string utc(double unix_s) {
 }
 
 // The data directory from --data, else the "data" key of --config, else the serve default.
-std::filesystem::path data_dir(CLI::App* cmd, const TokenOptions& o) {
-  if (o.config.empty() || cmd->get_parent()->count("--data") > 0) return o.data;
+std::filesystem::path admin_data_dir(CLI::App* action, const std::filesystem::path& data, const std::string& config) {
+  if (config.empty() || action->get_parent()->count("--data") > 0) return data;
   ServeOptions s;
-  s.data = o.data;
-  apply_config_file(o.config, s, ",");
+  s.data = data;
+  apply_config_file(config, s, ",");
   return s.data;
 }
 
 // The ledger of an existing data directory; a typo in --data must not create an empty one.
-std::unique_ptr<store::Store> open_store(const std::filesystem::path& data) {
+std::unique_ptr<store::Store> open_existing_ledger(const std::filesystem::path& data, const std::string& command) {
   const auto db = data / "adhpack.sqlite";
   if (!std::filesystem::exists(db))
     throw std::runtime_error("no ledger at " + db.string() + " (is --data the daemon's data directory? run "
@@ -64,10 +66,27 @@ std::unique_ptr<store::Store> open_store(const std::filesystem::path& data) {
     const passwd* owner = ::getpwuid(st.st_uid);
     const std::string name = owner ? owner->pw_name : std::to_string(st.st_uid);
     throw std::runtime_error("the ledger " + db.string() + " belongs to '" + name +
-                             "'; run this as that account: sudo -u " + name + " adhpackd token ...");
+                             "'; run this as that account: sudo -u " + name + " adhpackd " + command + " ...");
   }
   return std::make_unique<store::Store>(db);
 }
+
+void run_admin_action(int& exit_code, const char* logger, const std::function<int()>& body) {
+  // stdout carries the token, the key and the listings: the ledger's own messages (a migration) go to stderr.
+  spdlog::set_default_logger(spdlog::stderr_logger_st(logger));
+  try {
+    exit_code = body();
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    exit_code = 1;
+  }
+}
+
+namespace {
+std::string actor() { return admin_actor(); }
+std::string utc(double unix_s) { return utc_time(unix_s); }
+std::filesystem::path data_dir(CLI::App* cmd, const TokenOptions& o) { return admin_data_dir(cmd, o.data, o.config); }
+std::unique_ptr<store::Store> open_store(const std::filesystem::path& data) { return open_existing_ledger(data, "token"); }
 
 int run_add(const std::filesystem::path& data, const std::string& name) {
   if (auto why = auth::token_name_problem(name); !why.empty()) {
@@ -115,14 +134,7 @@ int run_log(const std::filesystem::path& data) {
 // Runs `body`, turning a thrown error into a message and exit status 1.
 template <class F>
 void guarded(int& exit_code, F body) {
-  // stdout carries the token (and the listings): the ledger's own messages (a migration) go to stderr.
-  spdlog::set_default_logger(spdlog::stderr_logger_st("adhpackd-token"));
-  try {
-    exit_code = body();
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    exit_code = 1;
-  }
+  run_admin_action(exit_code, "adhpackd-token", body);
 }
 }  // namespace
 
@@ -149,7 +161,7 @@ void add_token_command(CLI::App& app, int& exit_code) {
   list->fallthrough();  // --data and --config may follow the action too
   list->callback([list, o, &exit_code] { guarded(exit_code, [&] { return run_list(data_dir(list, *o)); }); });
 
-  auto* log_cmd = cmd->add_subcommand("log", "The admin log: every token added or revoked, when and by whom");
+  auto* log_cmd = cmd->add_subcommand("log", "The admin log: every token added or revoked and key trusted or untrusted, when and by whom");
   log_cmd->fallthrough();  // --data and --config may follow the action too
   log_cmd->callback([log_cmd, o, &exit_code] { guarded(exit_code, [&] { return run_log(data_dir(log_cmd, *o)); }); });
 }

@@ -1,4 +1,5 @@
 #include "bundle/bundle.hpp"
+#include "bundle/signature.hpp"
 
 #include "api/sha256.hpp"
 #include "json/strict_json.hpp"
@@ -74,6 +75,8 @@ Bundle verify(json manifest, std::map<std::string, std::string> files) {
   if (!manifest.contains("version") || !manifest["version"].is_number_integer() || manifest["version"].get<int>() != kVersion)
     throw BundleError("bundle version " + (manifest.contains("version") ? manifest["version"].dump() : std::string("(none)")) +
                       " is not supported: this build reads version " + std::to_string(kVersion));
+  // Before the files: a signed manifest that was edited is refused as such, whatever else it says.
+  std::optional<Signer> signer = verify_manifest_signature(manifest);
   if (!manifest.contains("files") || !manifest["files"].is_array()) throw BundleError("the manifest lists no files");
   std::set<std::string> listed;
   for (const auto& f : manifest["files"]) {
@@ -113,6 +116,7 @@ Bundle verify(json manifest, std::map<std::string, std::string> files) {
                       std::to_string(b.records.size()));
   b.manifest = std::move(manifest);
   b.files = std::move(files);
+  b.signer = std::move(signer);
   return b;
 }
 }  // namespace
@@ -171,7 +175,7 @@ std::string host_name() {
 }
 
 void write_bundle(const fs::path& dir, const Meta& meta, const std::vector<json>& records,
-                  const std::map<std::string, std::string>& snapshots) {
+                  const std::map<std::string, std::string>& snapshots, const SigningKey* key) {
   if (fs::exists(dir) && !(fs::is_directory(dir) && fs::is_empty(dir)))
     throw BundleError(dir.string() + " exists and is not an empty directory");
   std::map<std::string, std::string> files;
@@ -188,14 +192,15 @@ void write_bundle(const fs::path& dir, const Meta& meta, const std::vector<json>
     write_file(dir / path, bytes);
     listed.push_back({{"path", path}, {"bytes", bytes.size()}, {"sha256", sha256_hex(bytes)}});
   }
-  const json manifest{{"format", kFormat},
-                      {"version", kVersion},
-                      {"created_at", rfc3339(static_cast<double>(std::time(nullptr)))},
-                      {"host", host_name()},
-                      {"exported_by", meta.exported_by},
-                      {"source", meta.source},
-                      {"records", records.size()},
-                      {"files", listed}};
+  json manifest{{"format", kFormat},
+                {"version", kVersion},
+                {"created_at", rfc3339(static_cast<double>(std::time(nullptr)))},
+                {"host", host_name()},
+                {"exported_by", meta.exported_by},
+                {"source", meta.source},
+                {"records", records.size()},
+                {"files", listed}};
+  if (key) sign_manifest(manifest, *key);
   write_file(dir / kManifestFile, manifest.dump(2) + "\n");  // last: a bundle without it is no bundle
 }
 

@@ -2,18 +2,21 @@
 // A results bundle: what `adhpack export` and `adhpackd run --out` write and `adhpack import` /
 // `adhpackd import` merge into a lab's ledger. A directory:
 //   manifest.json   {"format": "adhpack-results-bundle", "version": 1, "created_at", "host",
-//                    "exported_by", "source", "records", "files": [{"path", "bytes", "sha256"}]}
+//                    "exported_by", "source", "records", "files": [{"path", "bytes", "sha256"}],
+//                    optionally "signature": an Ed25519 signature of the rest (bundle/signature.hpp)}
 //   results.jsonl   one record per line: the run's canonical spec, spec_hash, code_version, seed,
 //                   scene, label, submitter (when the ledger had one), host, created_at,
 //                   finished_at (RFC 3339), origin_job_id, result, snapshot ("snapshots/N.h5" or null)
 //   snapshots/      the H5MD snapshots the records name (optional)
 // Every file is listed with its size and SHA-256; reading refuses a bundle whose files differ
-// from the manifest, lacks one, holds one it does not list, or is of another format or version.
+// from the manifest, lacks one, holds one it does not list, or is of another format or version,
+// and one whose signature is malformed or does not verify (SignatureError, checked first).
 // On the wire (POST /v1/import) the same bundle travels as {"manifest", "files": {path: base64}}.
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -33,11 +36,20 @@ class BundleError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The key whose signature of the manifest verified (bundle/signature.hpp).
+struct Signer {
+  std::string public_key;   // base64 of the raw 32 bytes, as the manifest gives it
+  std::string fingerprint;  // key_fingerprint: the first 16 hex of its SHA-256
+};
+
 struct Bundle {
   nlohmann::json manifest;
   std::vector<nlohmann::json> records;
   std::map<std::string, std::string> files;  // path in the bundle -> bytes (results.jsonl and snapshots)
+  std::optional<Signer> signer;              // none: the manifest is unsigned
 };
+
+class SigningKey;
 
 // What a bundle says about itself (the manifest's fields besides files and records).
 struct Meta {
@@ -53,9 +65,9 @@ double parse_rfc3339(const std::string& text);  // throws BundleError
 std::string host_name();
 
 // Writes `dir` (must not exist or be empty): results.jsonl, the snapshots (path -> bytes, each
-// under snapshots/), then the manifest. Throws BundleError.
+// under snapshots/), then the manifest, signed with `key` when one is given. Throws BundleError.
 void write_bundle(const std::filesystem::path& dir, const Meta& meta, const std::vector<nlohmann::json>& records,
-                  const std::map<std::string, std::string>& snapshots);
+                  const std::map<std::string, std::string>& snapshots, const SigningKey* key = nullptr);
 
 // Reads and verifies a bundle directory (see above). Throws BundleError saying what is wrong.
 Bundle read_bundle(const std::filesystem::path& dir);

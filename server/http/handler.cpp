@@ -2,6 +2,7 @@
 
 #include "api/sweep_points.hpp"
 #include "bundle/bundle.hpp"
+#include "bundle/signature.hpp"
 #include "common/api/job_spec.hpp"
 #include "common/snapshot/snapshot.hpp"
 #include "server/auth/tokens.hpp"
@@ -859,6 +860,9 @@ Response import_results(const Request& req, const Target& t, AppContext& ctx, co
     spdlog::info("import: {} of {} result(s) imported, {} already here (bundle from {})", summary.imported,
                  summary.records, summary.existing, b.manifest.value("host", std::string("?")));
     return json_response(200, summary.to_json());
+  } catch (const bundle::SignatureError& e) {  // malformed, or does not verify: refused whole
+    return problem(422, "invalid-signature", "Invalid bundle signature", std::string(e.what()) + "; nothing was imported",
+                   {{"/manifest" + e.pointer(), e.what()}});
   } catch (const bundle::BundleError& e) {
     return problem(422, "invalid-bundle", "Invalid bundle", std::string(e.what()) + "; nothing was imported");
   }

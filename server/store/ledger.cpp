@@ -123,6 +123,22 @@ END;
     R"SQL(
 CREATE INDEX jobs_by_hash_version_state ON jobs(spec_hash, code_version, state, id);
 )SQL",
+    // 6: the other labs' keys whose signed bundles are imported as trusted (`adhpackd key trust`).
+    // A name or key has at most one live entry; untrusting ends it (untrusted_at) and keeps the
+    // row, so the list still says which key a run imported as trusted earlier was signed with.
+    R"SQL(
+CREATE TABLE trusted_keys(
+  id           INTEGER PRIMARY KEY AUTOINCREMENT,
+  name         TEXT NOT NULL,
+  public_key   TEXT NOT NULL,
+  fingerprint  TEXT NOT NULL,
+  trusted_at   REAL NOT NULL,
+  trusted_by   TEXT NOT NULL,
+  untrusted_at REAL
+);
+CREATE UNIQUE INDEX trusted_keys_live_name ON trusted_keys(name) WHERE untrusted_at IS NULL;
+CREATE UNIQUE INDEX trusted_keys_live_key  ON trusted_keys(public_key) WHERE untrusted_at IS NULL;
+)SQL",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion);
 
@@ -597,9 +613,13 @@ std::vector<ImportOutcome> Store::import_runs(const std::vector<ImportedRun>& ru
                     Transaction t(c);
                     // The same run, not the same spec: a --force rerun is a result of its own (it was
                     // skipped, its label and submitter lost), so its finish time is part of the key.
+                    // A trusted import is the same run only as a run of this daemon or another trusted
+                    // import: an untrusted copy imported first (anyone with a write token can) must not
+                    // keep the signed one out.
                     Statement find(c,
                                    "SELECT id FROM jobs WHERE spec_hash = ? AND code_version = ? AND state = 'succeeded' "
-                                   "AND finished_at = ? ORDER BY id LIMIT 1");
+                                   "AND finished_at = ? AND (? = 0 OR origin IS NULL OR json_extract(origin, '$.trusted') = 1) "
+                                   "ORDER BY id LIMIT 1");
                     Statement job(c,
                                   "INSERT INTO jobs(state, spec, spec_hash, seed, code_version, scene, created_at, finished_at, "
                                   "attempts, label, origin, submitter) VALUES ('succeeded', ?, ?, ?, ?, ?, ?, ?, 1, ?, ?, ?)");
@@ -609,7 +629,9 @@ std::vector<ImportOutcome> Store::import_runs(const std::vector<ImportedRun>& ru
                       find.reset();
                       find.bind(1, std::string_view(run.job.spec_hash))
                           .bind(2, std::string_view(run.job.code_version))
-                          .bind(3, run.finished_at);
+                          .bind(3, run.finished_at)
+                          .bind(4, std::int64_t{run.origin.is_object() && run.origin.contains("trusted") &&
+                                                run.origin["trusted"] == true});
                       if (find.step()) {
                         done.push_back({find.get_int(0), false});
                         continue;

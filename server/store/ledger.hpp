@@ -23,7 +23,7 @@
 
 namespace adh::store {
 
-inline constexpr int kSchemaVersion = 5;
+inline constexpr int kSchemaVersion = 6;
 inline constexpr std::size_t kImportBatchRecords = 1000;  // records per import transaction
 inline constexpr const char* kSnapshotStagingDir = ".staging";  // under snapshots/: imports before their commit
 
@@ -175,7 +175,21 @@ struct TokenHash {
   std::string name;
   std::string sha256_hex;
 };
-// One line of the admin log: token added or revoked, and by whom.
+// A key of another lab whose signed bundles this ledger imports as trusted
+// (server/store/tokens.cpp, `adhpackd key trust`). Untrusting keeps the row.
+struct TrustedKeyRow {
+  std::string name;
+  std::string public_key;   // base64 of the raw 32-byte Ed25519 key
+  std::string fingerprint;  // the first 16 hex of its SHA-256
+  double trusted_at = 0;
+  std::string trusted_by;  // the account that ran `adhpackd key trust`
+  std::optional<double> untrusted_at;
+};
+struct TrustOutcome {
+  bool added = false;
+  std::string held_by;  // when not added: the name whose live entry holds that name or key
+};
+// One line of the admin log: token added or revoked, key trusted or untrusted, and by whom.
 struct AdminLogRow {
   double at = 0;
   std::string actor, action, subject;
@@ -292,6 +306,17 @@ class Store {
   // last one is revoked (revoking must never open the daemon).
   bool tokens_configured();
   std::vector<AdminLogRow> admin_log(int limit);
+
+  // ---- trusted lab keys (server/store/tokens.cpp) ----
+  // Trusts `public_key` (base64 of 32 bytes, checked by the caller) as `name` and logs it; not
+  // added when `name` or the key already has a live entry (held_by names it).
+  TrustOutcome trust_key(const std::string& name, const std::string& public_key, const std::string& fingerprint,
+                         const std::string& actor);
+  // Ends the name's live entry and logs it; false if it has none.
+  bool untrust_key(const std::string& name, const std::string& actor);
+  std::vector<TrustedKeyRow> trusted_keys();  // every entry, live and ended, by name then time
+  // The name under which `public_key` is trusted now, if it is.
+  std::optional<std::string> trusted_key_name(const std::string& public_key);
 
   const std::filesystem::path& path() const { return path_; }
 

@@ -61,3 +61,5 @@ adh_daemon_test(server_stream_test stream_test.cpp 120)
 # The material map: predict, the dry run's prediction and suggest, on the campaign's own bundle.
 adh_daemon_test(server_predict_test predict_test.cpp 200 adh_bundle)
 target_compile_definitions(server_predict_test PRIVATE ADH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# Signed bundles: adhpackd key, run --out --data, trusted / untrusted imports, bad and hostile signatures.
+adh_daemon_test(server_signing_test signing_test.cpp 200 adh_bundle)

@@ -254,8 +254,8 @@ bundle::Bundle forged(bundle::Bundle b, const std::function<void(json&)>& edit) 
 // refuses (count 1e12), a result field of the wrong type ("settled": "yes" made /v1/mlp answer 500
 // for everyone), a forged result for the canonical spec a colleague submits next (whose POST
 // /v1/jobs then answered 200 with the forged job instead of running it), and a --force rerun
-// skipped at import as "already there" with its label and submitter lost. Bundles are not signed yet,
-// so every imported run is kept as untrusted, with who imported it.
+// skipped at import as "already there" with its label and submitter lost. An unsigned bundle's runs
+// are kept as untrusted, with who imported it (signed ones: signing_test.cpp).
 TEST_F(ImportTest, ImportedRecordsAreValidatedAndNeverStandInForARun) {
   auto& d = start_with_token();
   const bundle::Bundle genuine = collision_bundle();
