@@ -42,6 +42,10 @@ inline constexpr std::chrono::seconds kSseReauthInterval{5};    // an open strea
 // The queue forecast is made at most this often and shared by every reader (120 streams on one
 // queued job in a 10 000-job queue recomputed it several times a second each: /healthz took 1 s).
 inline constexpr std::chrono::milliseconds kForecastShareInterval{1000};
+// A shared forecast is made again sooner when the running jobs' ETAs have moved by more than this
+// share of what it was made with, plus the slack (what GET /v1/jobs promises to be within).
+inline constexpr double kForecastEtaTolerance = 0.05;
+inline constexpr double kForecastEtaSlack_s = 1.0;
 inline constexpr int kMaxConnections = 512;                     // open sockets; more are refused at accept
 // Per remote address, so one slow or idle client (slowloris) cannot take every slot; with the
 // header deadline above, a slot it holds without sending a request is back in kHeaderTimeout.

@@ -151,20 +151,23 @@ QueueForecast queue_forecast(AppContext& ctx) {
 }
 
 // The forecast every reader shares: made again once kForecastShareInterval has passed, or at once
-// when the queue, the running jobs or which of them report a live ETA change.
+// when the queue, the running jobs or which of them report a live ETA change, or their ETAs have
+// moved by more than kForecastEtaTolerance (an early ETA swings by several times within a second).
 std::shared_ptr<const QueueForecast> shared_queue_forecast(AppContext& ctx) {
   auto order = ctx.jobs.queue_order();
-  const std::size_t running = ctx.jobs.running_count(), with_eta = ctx.jobs.running_with_eta();
+  const std::size_t running = ctx.jobs.running_count();
+  const auto etas = ctx.jobs.running_etas();
   std::lock_guard lk(ctx.shared_forecast.mu);
   auto& f = ctx.shared_forecast;
   const auto now = std::chrono::steady_clock::now();
   if (!f.value || now - f.made_at >= lim::kForecastShareInterval || order != f.queue_order || running != f.running ||
-      with_eta != f.running_with_eta) {
+      etas.with_eta != f.etas.with_eta ||
+      std::abs(etas.total_s - f.etas.total_s) > lim::kForecastEtaTolerance * f.etas.total_s + lim::kForecastEtaSlack_s) {
     f.value = std::make_shared<const QueueForecast>(queue_forecast(ctx));
     f.made_at = now;
     f.queue_order = std::move(order);
     f.running = running;
-    f.running_with_eta = with_eta;
+    f.etas = etas;
   }
   return f.value;
 }

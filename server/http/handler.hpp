@@ -40,7 +40,7 @@ struct SharedForecast {
   std::chrono::steady_clock::time_point made_at{};
   std::vector<std::int64_t> queue_order;  // the queue it was made for: another order makes it again
   std::size_t running = 0;
-  std::size_t running_with_eta = 0;
+  jobs::Executor::RunningEtas etas;  // the running jobs' ETAs it was made with
   std::shared_ptr<const QueueForecast> value;
 };
 

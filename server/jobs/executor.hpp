@@ -55,9 +55,14 @@ class Executor {
   // (forecast.hpp); empty where another scheduler decides (Slurm), and then no forecast is made.
   virtual std::vector<std::int64_t> queue_order() const { return {}; }
   virtual std::size_t running_count() const = 0;
-  // Running jobs that report a live ETA: when one starts to, the queue's forecast changes basis
-  // (from an estimate less the time run to the ETA) and is made again at once.
-  virtual std::size_t running_with_eta() const { return 0; }
+  // How many running jobs report a live ETA and those ETAs added up: the queue's forecast is made
+  // again at once when one starts to report one (its basis changes from an estimate less the time
+  // run to the ETA) or when they have moved by more than the forecast's tolerance.
+  struct RunningEtas {
+    std::size_t with_eta = 0;
+    double total_s = 0;
+  };
+  virtual RunningEtas running_etas() const { return {}; }
   // Sum over running jobs of particles x steps / wall time so far.
   virtual double live_particle_steps_per_s() const = 0;
   // Jobs that may run at once: worker threads, or the Slurm executor's in-flight limit.

@@ -155,18 +155,19 @@ std::optional<LiveProgress> JobManager::progress(std::int64_t id) const {
   return LiveProgress{r->latest, scene::time_left_s(r->latest)};
 }
 
-std::size_t JobManager::running_with_eta() const {
+Executor::RunningEtas JobManager::running_etas() const {
   std::vector<std::shared_ptr<Running>> now;
   {
     std::lock_guard lk(mu_);
     for (const auto& [id, r] : running_) now.push_back(r);
   }
-  std::size_t n = 0;
+  RunningEtas out;
   for (const auto& r : now) {
     std::lock_guard lk(r->mu);
-    n += r->has_progress && scene::time_left_s(r->latest).has_value();
+    if (!r->has_progress) continue;
+    if (const auto eta = scene::time_left_s(r->latest)) ++out.with_eta, out.total_s += *eta;
   }
-  return n;
+  return out;
 }
 
 std::size_t JobManager::queue_depth() const {

@@ -49,7 +49,7 @@ class JobManager final : public Executor {
   std::optional<std::size_t> queue_position(std::int64_t id) const override;
   std::vector<std::int64_t> queue_order() const override;
   std::size_t running_count() const override;
-  std::size_t running_with_eta() const override;
+  RunningEtas running_etas() const override;
   double live_particle_steps_per_s() const override;
   int workers() const override { return n_workers_; }
   bool ready() const override { return started_ && !stopping_; }
