@@ -227,9 +227,12 @@ json job_json(AppContext& ctx, const store::JobRow& j, bool with_result, const Q
   if (j.has_result) {
     o["links"]["result"] = "/v1/results/" + std::to_string(j.id);
     if (j.scene == "deposition") {
-      o["links"]["snapshot"] = "/v1/results/" + std::to_string(j.id) + "/snapshot";
+      // The bed's files only where they were stored: a run imported without its snapshot has none.
+      if (j.has_snapshot) {
+        o["links"]["snapshot"] = "/v1/results/" + std::to_string(j.id) + "/snapshot";
+        o["links"]["packing"] = "/v1/results/" + std::to_string(j.id) + "/packing";
+      }
       o["links"]["voronoi"] = "/v1/results/" + std::to_string(j.id) + "/voronoi";
-      o["links"]["packing"] = "/v1/results/" + std::to_string(j.id) + "/packing";
     }
     if (with_result) {
       if (auto r = ctx.store.result(j.id)) o["result"] = store::scalar_summary(r->result);
@@ -416,6 +419,28 @@ Response invalid_spec(const api::SpecError& e) {
   return problem(422, "invalid-spec", "Invalid job spec", "the job spec failed validation", spec_field_errors(e, ""));
 }
 
+// A request body read as a job spec: the document as sent (its label is not part of the spec) and
+// its canonical form, or the answer a submission gives to a body that is not a valid spec.
+struct SpecBody {
+  json doc, spec;
+  std::optional<Response> error;
+};
+SpecBody spec_body(const Request& req, AppContext& ctx) {
+  SpecBody out;
+  auto body = parse_json_body(req);
+  if (body.error) {
+    out.error = std::move(body.error);
+    return out;
+  }
+  out.doc = std::move(body.doc);
+  try {
+    out.spec = ctx.normalize(out.doc);
+  } catch (const api::SpecError& e) {
+    out.error = invalid_spec(e);
+  }
+  return out;
+}
+
 Response dry_run_job(const json& spec, AppContext& ctx) {
   if (!ctx.dry_run) return problem(501, "not-implemented", "Not implemented", "this daemon cannot estimate runs");
   try {
@@ -448,15 +473,9 @@ Response map_answer(const server::MapAnswer& a) {
 Response predict_spec(const Request& req, const Target& t, AppContext& ctx) {
   std::vector<FieldError> qerr;
   if (!no_query(t, qerr)) return bad_query(qerr);
-  auto body = parse_json_body(req);
+  const SpecBody body = spec_body(req, ctx);
   if (body.error) return *body.error;
-  json spec;
-  try {
-    spec = ctx.normalize(body.doc);
-  } catch (const api::SpecError& e) {
-    return invalid_spec(e);
-  }
-  return map_answer(ctx.material_map->predict(ctx.store, spec));
+  return map_answer(ctx.material_map->predict(ctx.store, body.spec));
 }
 
 // GET /v1/material-map: a group's runs and predicted surfaces, for the dashboard's map.
@@ -525,14 +544,9 @@ Response submit_job(const Request& req, const Target& t, AppContext& ctx, const 
   WriteQuery q;
   if (auto bad = read_write_query(t, q, true)) return *bad;
   const bool force = q.force;
-  auto body = parse_json_body(req);
+  const SpecBody body = spec_body(req, ctx);
   if (body.error) return *body.error;
-  json spec;
-  try {
-    spec = ctx.normalize(body.doc);
-  } catch (const api::SpecError& e) {
-    return invalid_spec(e);
-  }
+  const json& spec = body.spec;
   if (q.dry_run) return dry_run_job(spec, ctx);
   if (auto refused = over_wall_limit(spec, ctx, "")) return *refused;
   if (!ctx.jobs.has_room(1)) return queue_full();

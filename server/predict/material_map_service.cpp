@@ -114,7 +114,7 @@ std::variant<std::shared_ptr<const GroupModel>, MapRefusal> MaterialMapService::
     json extra = {{"group", group}, {"runs", have}, {"needed", predict::kMinRunsToFit}, {"groups", groups_json()},
                   {"excluded", excluded_}};
     return MapRefusal{409, "too-few-results", "Too few results to predict from",
-                      "the map group of this spec holds " + std::to_string(have) + " settled, valid runs and needs " +
+                      "the map group holds " + std::to_string(have) + " settled, valid runs and needs " +
                           std::to_string(predict::kMinRunsToFit) + " (group: " + group + ")",
                       extra};
   }
@@ -276,6 +276,11 @@ MapAnswer MaterialMapService::surface(store::Store& store, const std::optional<s
     for (const auto& [g, runs] : runs_)
       if (runs.size() > most) most = runs.size(), name = g;
   }
+  if (name.empty())
+    return MapRefusal{409, "too-few-results", "Too few results to map",
+                      "the ledger holds no settled, valid deposition run the map can use yet (it needs " +
+                          std::to_string(predict::kMinRunsToFit) + " in one group)",
+                      {{"runs", 0}, {"needed", predict::kMinRunsToFit}, {"groups", groups_json()}, {"excluded", excluded_}}};
   auto m = model_for(name, generation);
   if (auto* r = std::get_if<MapRefusal>(&m)) return *r;
   const GroupModel& model = *std::get<std::shared_ptr<const GroupModel>>(m);

@@ -168,7 +168,8 @@ namespace {
 
 constexpr const char* kJobColumns =
     "id, state, spec, spec_hash, seed, code_version, scene, sweep_id, attempts, created_at, "
-    "started_at, finished_at, error, EXISTS(SELECT 1 FROM results r WHERE r.job_id = jobs.id), label, origin, submitter";
+    "started_at, finished_at, error, EXISTS(SELECT 1 FROM results r WHERE r.job_id = jobs.id), label, origin, submitter, "
+    "EXISTS(SELECT 1 FROM results r WHERE r.job_id = jobs.id AND r.snapshot IS NOT NULL)";
 
 // Stored JSON text as a document; text that no longer parses is a damaged ledger, said as such
 // (`what`: "the spec of job 3").
@@ -200,6 +201,7 @@ JobRow read_job(const Statement& s) {
   j.label = s.get_opt_text(14);
   if (auto o = s.get_opt_text(15)) j.origin = stored_json(*o, "the stored origin of job " + std::to_string(j.id));
   j.submitter = s.get_text(16);
+  j.has_snapshot = s.get_int(17) != 0;
   return j;
 }
 

@@ -56,6 +56,7 @@ struct JobRow {
   std::optional<double> started_at, finished_at;
   std::optional<std::string> error;
   bool has_result = false;
+  bool has_snapshot = false;  // its result stored a snapshot (an imported run may come without one)
   std::optional<std::string> label;  // free text for the lab (the spec's or the sweep's label)
   std::optional<nlohmann::json> origin;  // an imported run: where it ran (host, bundle, job id there)
   std::string submitter;

@@ -74,6 +74,10 @@ TEST_F(PredictTest, AnEmptyLedgerSaysHowManyResultsItNeedsAndBadSpecsGetTheSubmi
   EXPECT_EQ(r.status, 422) << r.body;
   EXPECT_EQ(json::parse(r.body)["type"], "https://adhpack.dev/problems/not-on-the-map");
   EXPECT_EQ(d.get("/v1/predict").status, 405);
+  // The map of an empty ledger: the same refusal, naming no group.
+  r = d.get("/v1/material-map");
+  ASSERT_EQ(r.status, 409) << r.body;
+  EXPECT_NE(json::parse(r.body)["detail"].get<std::string>().find("no settled, valid deposition run"), std::string::npos) << r.body;
   // The dry run says why there is no prediction instead of making one up.
   r = d.post("/v1/jobs?dry_run=true", held_out_spec());
   ASSERT_EQ(r.status, 200) << r.body;
@@ -103,6 +107,13 @@ TEST_F(PredictTest, TheImportedCampaignPredictsAHeldOutCellWithinItsInterval) {
   EXPECT_GT(scatter, 0.0);
   EXPECT_LT(p["phi"]["sd"].get<double>(), 3.0 * scatter) << p["map"].dump();
   EXPECT_EQ(p["nearest"].size(), 5u);
+  // An imported run came without its snapshot: its job links to its result and Voronoi data, not
+  // to a snapshot or packing that would answer 404.
+  const json job = d.get_json("/v1/jobs/" + std::to_string(p["nearest"][0]["job_id"].get<std::int64_t>()));
+  EXPECT_TRUE(job["links"].contains("result")) << job["links"].dump();
+  EXPECT_TRUE(job["links"].contains("voronoi")) << job["links"].dump();
+  EXPECT_FALSE(job["links"].contains("snapshot")) << job["links"].dump();
+  EXPECT_FALSE(job["links"].contains("packing")) << job["links"].dump();
   const auto runs_before = p["map"]["runs"].get<int>();
 
   r = d.post("/v1/jobs?dry_run=true", held_out_spec());
