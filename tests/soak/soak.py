@@ -14,12 +14,18 @@ share of deliberate client mistakes. Then it checks the contract:
     job it did not give out;
   * PRAGMA integrity_check is "ok" after SIGTERM.
 
+Imports run beside the rest: a bundle of three runs of this daemon's own (re-dated, so each import
+stores new rows) posted again and again, with a tampered copy (one checksum wrong) that must be
+refused whole; the material map is read (predict, map) while it has too few runs (409) or some.
+
 It prints a JSON summary (the figures docs/security.md reports) and exits 1 if any check fails.
 Bounded: at most --max-jobs submissions, --duration seconds, --clients threads.
 
     python3 tests/soak/soak.py --adhpackd build/server/adhpackd --duration 180
 """
 import argparse
+import base64
+import hashlib
 import http.client
 import json
 import os
@@ -162,6 +168,56 @@ class Soak:
             self.request("cancel", "DELETE", f"/v1/jobs/{jid}", expect={200, 202})
             self.request("cancel-finished", "DELETE", f"/v1/jobs/{jid}", expect={202, 409})
 
+    # A bundle record of a finished run of this daemon's, as `adhpack export` writes one.
+    def record_of(self, jid):
+        job = json.loads(self.request("import-seed", "GET", f"/v1/jobs/{jid}", record=False)[1])
+        res = json.loads(self.request("import-seed", "GET", f"/v1/results/{jid}", record=False)[1])
+        return {"spec": job["spec"], "spec_hash": job["spec_hash"], "code_version": job["code_version"],
+                "seed": job["seed"], "scene": job["scene"], "label": "soak import", "submitter": None,
+                "host": "soak", "created_at": job["created_at"], "finished_at": job["finished_at"],
+                "origin_job_id": jid, "result": res["result"], "snapshot": None}
+
+    @staticmethod
+    def wire_bundle(records, tamper=False):
+        text = "".join(json.dumps(r, separators=(",", ":")) + "\n" for r in records).encode()
+        digest = hashlib.sha256(text).hexdigest()
+        if tamper:
+            digest = ("0" if digest[0] != "0" else "1") + digest[1:]
+        manifest = {"format": "adhpack-results-bundle", "version": 1, "created_at": "2026-12-01T00:00:00.000Z",
+                    "host": "soak", "exported_by": "soak.py", "source": "soak", "records": len(records),
+                    "files": [{"path": "results.jsonl", "bytes": len(text), "sha256": digest}]}
+        return {"manifest": manifest, "files": {"results.jsonl": base64.b64encode(text).decode()}}
+
+    def importer(self):
+        seed = None
+        while not self.stop.is_set() and seed is None:
+            jid = self.submit("write-import-seed", dict(COLLISION, seed=random.randrange(1, 1 << 31)))
+            if jid is None:
+                return
+            deadline = time.time() + 60
+            while time.time() < deadline and not self.stop.is_set():
+                st, data = self.request("import-seed", "GET", f"/v1/jobs/{jid}", record=False)
+                if st == 200 and json.loads(data)["state"] == "succeeded":
+                    seed = self.record_of(jid)
+                    break
+                time.sleep(0.2)
+        k = 0
+        while not self.stop.is_set() and seed is not None:
+            records = []
+            for _ in range(3):
+                k += 1
+                r = dict(seed, finished_at=f"2026-11-{1 + k // 86400 % 28:02d}T{k // 3600 % 24:02d}:{k // 60 % 60:02d}:{k % 60:02d}.000Z")
+                records.append(r)
+            status, data = self.request("import", "POST", "/v1/import", self.wire_bundle(records))
+            if status == 200:
+                with self.lock:
+                    for j in json.loads(data).get("jobs", []):
+                        self.ids.add(j["id"])
+            self.request("import-tampered", "POST", "/v1/import", self.wire_bundle(records, tamper=True), expect={422})
+            self.request("predict", "POST", "/v1/predict", LONG, expect={200, 409})
+            self.request("material-map", "GET", "/v1/material-map?points=10", expect={200, 409})
+            self.stop.wait(0.5)
+
     def streamer(self):
         while not self.stop.is_set():
             jid = self.submit("write-streamed", dict(PULL_OFF, seed=random.randrange(1, 1 << 31)))
@@ -191,7 +247,7 @@ class Soak:
         self.start()
         pid = self.proc.pid
         kinds = [self.reader] * self.args.readers + [self.writer] * self.args.writers_clients + \
-                [self.canceller, self.streamer, self.streamer]
+                [self.canceller, self.streamer, self.streamer, self.importer]
         threads = [threading.Thread(target=k, daemon=True) for k in kinds]
         t0 = time.time()
         for t in threads:
