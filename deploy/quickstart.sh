@@ -28,8 +28,9 @@ SWEEP="${SWEEP:-examples/demo-sweep.json}"
 BUILD="${BUILD_DIR:-build}"
 
 echo "adhpack quickstart: installs the build packages (skip with SKIP_DEPS=1), builds adhpackd and adhpack" >&2
-echo "(the first build compiles Boost.Beast and takes the longest part: tens of minutes on two cores;" >&2
-echo "later runs reuse it), then runs 4 small depositions (under a minute) and prints a summary." >&2
+echo "(the first build is the longest part: about 4 minutes on two idle cores, 263 s in all from a fresh" >&2
+echo "clone with the packages installed; later runs reuse it), then runs 4 small depositions (under a" >&2
+echo "minute) and prints a summary." >&2
 if [ "${SKIP_DEPS:-0}" != "1" ]; then
   bash deploy/install-deps.sh --demo
 fi
