@@ -10,6 +10,7 @@ import { askMapData } from './plots_data.js';
 import { fmt, h } from './dom.js';
 import { logAxisTicks } from './series.js';
 import { cellSize, groupOptions, lattice, latticeAxis, nodeText, refusalNotes, runPoints, valueRange } from './mapgrid.js';
+import { suggestPanel } from './suggest.js';
 
 const mark = (name) => performance.mark('map:' + name);
 const CONFIG = { responsive: true, displaylogo: false };
@@ -140,6 +141,7 @@ export async function render(view, group, asked) {
           h('td', {}, h('a', { href: '#/run/' + r.job_id }, '#' + r.job_id)),
           h('td', { class: 'num' }, fmt(runs.x[i], 3)), h('td', { class: 'num' }, fmt(runs.y[i], 3)),
           h('td', { class: 'num' }, fmt(r.phi, 3)), h('td', { class: 'num' }, fmt(r.z_mean, 3)))))))))));
+  view.append(suggestPanel());
   mark('drawn');
   view.dataset.drawMs = String(Math.round(performance.now() - started));
   view.dataset.show = 'mean';

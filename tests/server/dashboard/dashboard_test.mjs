@@ -467,8 +467,30 @@ try {
   check(Math.abs(sdShown[0] - mapAnswer.surface.phi_latent_sd[0][0]) < 1e-12, 'the uncertainty toggle colours the map by the latent sd');
   await shot('map');
   noErrors('the map page');
+  // The next runs: the panel asks GET /v1/suggest with its fields, shows the daemon's points, and
+  // queues them as one sweep from the answer's own sweep body (cancelled at once: they are real runs).
+  const suggestWant = (await api('GET', '/v1/suggest?n=2&radius_um=5&work_of_adhesion_mJ_m2=30&replicas=1')).json;
+  await page.$eval('#suggest-n', (el) => { el.value = '2'; });
+  await page.$eval('#suggest-replicas', (el) => { el.value = '1'; });
+  await page.click('#suggest-go');
+  await page.waitForSelector('#suggest-out[data-points="2"] #suggest-table tbody tr', { timeout: STEP_TIMEOUT_MS });
+  const suggestedAd = await page.$$eval('#suggest-table tbody tr', (trs) => trs.map((tr) => Number(tr.children[0].textContent)));
+  check(suggestedAd.length === 2 && suggestedAd.every((ad, i) => Math.abs(ad / suggestWant.points[i].adhesion_number - 1) < 1e-3),
+    'the next-runs panel shows the daemon\'s two suggested points: Ad ' + suggestedAd.join(', '));
+  await page.click('#suggest-queue');
+  await page.waitForFunction(() => document.querySelector('#suggest-out')?.dataset.sweep || document.querySelector('#suggest-confirm'),
+    { timeout: STEP_TIMEOUT_MS });
+  if (await page.$('#suggest-confirm')) await page.click('#suggest-confirm');
+  await page.waitForSelector('#suggest-out[data-sweep]', { timeout: STEP_TIMEOUT_MS });
+  const suggestedSweep = (await api('GET', '/v1/sweeps/' + await page.$eval('#suggest-out', (el) => el.dataset.sweep))).json;
+  for (const j of suggestedSweep.jobs) await api('DELETE', '/v1/jobs/' + j.id);
+  const suggestedE = await Promise.all(suggestedSweep.jobs.map(async (j) => (await api('GET', '/v1/jobs/' + j.id)).json.spec.material.youngs_modulus_Pa));
+  check(suggestedSweep.jobs.length === 2 && suggestedE.every((e, i) => Math.abs(e / suggestWant.points[i].youngs_modulus_Pa - 1) < 1e-9),
+    'queued from the panel, the sweep holds the suggested points (E ' + suggestedE.map((e) => e.toPrecision(3)).join(', ') + ' Pa)');
+  noErrors('the next-runs panel');
   // A click on a run opens its page (replicas sit on one spot: any run under the pointer). The
   // campaign's runs come without their snapshots, so their run pages' packing requests are 404s.
+  await page.$eval('#map-phi', (el) => el.scrollIntoView({ block: 'center' }));  // the next-runs panel scrolled it away
   const target = await page.evaluate(() => {
     const el = document.querySelector('#map-phi');
     const xa = el._fullLayout.xaxis, ya = el._fullLayout.yaxis, r = el.querySelector('.nsewdrag').getBoundingClientRect();
