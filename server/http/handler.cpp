@@ -461,7 +461,7 @@ bool no_query(const Target& t, std::vector<FieldError>& errs);
 Response map_answer(const server::MapAnswer& a) {
   if (const auto* r = std::get_if<server::MapRefusal>(&a)) {
     Response resp = problem(r->status, r->slug, r->title, r->detail);
-    json body = json::parse(resp.body);
+    json body = json::parse(resp.body);  // problem()'s own text, never a client's: the counts go beside its members
     for (const auto& [k, v] : r->extra.items()) body[k] = v;
     resp.body = safe_dump(body);
     return resp;
