@@ -303,7 +303,7 @@ std::vector<Suggestion> suggest(const GroupModel& m, const std::vector<MapPoint>
       const Eigen::VectorXd col = o.cov.col(best);
       o.cov -= col * col.transpose() / (col[best] + o.noise);
     }
-    out.push_back({{pts(best, 0), pts(best, 1)}, best_gain / cells / static_cast<double>(outputs.size())});
+    out.push_back({{pts(best, 0), pts(best, 1)}, static_cast<std::size_t>(best), best_gain / cells / static_cast<double>(outputs.size())});
   }
   return out;
 }

@@ -110,6 +110,7 @@ std::vector<LooPoint> leave_one_out(const GroupModel& m);
 // each chosen point added as a run of the measured scatter before the next is chosen.
 struct Suggestion {
   MapPoint at;
+  std::size_t index = 0;          // of the point in the lattice it was chosen from
   double variance_reduction = 0;  // of the box's mean normalised latent variance, by this point
 };
 // `lattice`: where runs may go and where the variance is summed (lattice_over for a box).

@@ -236,10 +236,7 @@ MapAnswer MaterialMapService::suggest(store::Store& store, const SuggestRequest&
   const auto chosen = predict::suggest(model, lattice, std::min(q.count, lattice.size()));
   json points = json::array(), sweep_points = json::array();
   for (const auto& s : chosen) {
-    const auto i = static_cast<std::size_t>(std::find_if(lattice.begin(), lattice.end(), [&](const predict::MapPoint& p) {
-                                              return p.log10_ad == s.at.log10_ad && p.log10_a0_over_r == s.at.log10_a0_over_r;
-                                            }) - lattice.begin());
-    const json& spec = specs[i];
+    const json& spec = specs[s.index];
     const auto p = predict::predict_at(model, s.at, 0);
     const double ad = spec["deposition"]["adhesion_number"].get<double>(), e = spec["material"]["youngs_modulus_Pa"].get<double>();
     points.push_back({{"adhesion_number", ad},
