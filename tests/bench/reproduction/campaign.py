@@ -239,6 +239,14 @@ def run_sets():
     # (slab, whole bed, Voronoi) is read off the same runs.
     sets["unknowns"] = [variant(deposition(seed, 5.0, ad=ad, youngs=1e8), section, key, value)
                         for ad in (30.0, 10.0, 3.0) for seed in (1, 2) for section, key, value in UNKNOWNS]
+    # The presets' error bounds across the material a user may give (issue 32 §0): e, E and Ad at the
+    # paper's scale, each preset beside `reference` on the same seeds. 5 um, w 30, the soft moduli
+    # first (cheap); E 1e10 is the `reference` set's. The first cell is the material of the LAMMPS inlet
+    # peer where `standard` once gave a bed twice as dense (e 0.3, E 1e8, Ad 96), with the peer's own
+    # seed, nu and gravity beside the two paired seeds.
+    sets["bounds"] = [variant(deposition(seed, 5.0, ad=ad, youngs=youngs, preset=preset), "material", "restitution", e)
+                      for youngs, e, ad in BOUNDS_CELLS for seed in (1, 2) for preset in BOUNDS_PRESETS] + \
+                     [peer_spec(preset) for preset in BOUNDS_PRESETS]
     return sets
 
 
@@ -247,6 +255,18 @@ UNKNOWNS = (("material", "restitution", 0.3), ("material", "restitution", 0.7),
             ("material", "critical_rolling_angle_rad", 0.005), ("material", "critical_rolling_angle_rad", 0.02),
             ("material", "friction_coefficient", 0.1), ("material", "friction_coefficient", 1.0),
             ("material", "rolling_damping", 0.0), ("deposition", "inlet_volume_fraction", 0.0025))
+
+# (E in Pa, restitution, Ad) of the bounds set, cheapest first.
+BOUNDS_CELLS = ((1e8, 0.3, 96.0), (1e8, 0.3, 3.0), (1e8, 0.7, 30.0), (1e8, 0.7, 3.0), (1e9, 0.5, 30.0), (1e9, 0.5, 3.0),
+                (1e8, 0.5, 0.3), (1e10, 0.3, 30.0))
+BOUNDS_PRESETS = ("standard", "draft", "reference")
+
+
+def peer_spec(preset):
+    """The LAMMPS inlet peer's run: 5 um, E 1e8 Pa, nu 0.3, w 30, e 0.3, Ad 96, gravity on, seed 9623."""
+    spec = deposition(9623, 5.0, ad=96.0, youngs=1e8, preset=preset, gravity=True)
+    spec["material"].update({"restitution": 0.3, "poisson_ratio": 0.3})
+    return spec
 
 
 def variant(spec, section, key, value):
