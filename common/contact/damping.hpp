@@ -3,6 +3,7 @@
 // F_nd = -η_N (v_ij·n), η_N = α √(m* k_N), k_N = (4/3) E a, α from Tsuji's fit of e.
 #include <cmath>
 
+#include "contact/material.hpp"
 #include "contact/role_kit.hpp"
 
 namespace adh::contact {
@@ -22,14 +23,20 @@ inline double tsuji_alpha(double e) {
 // material.restitution means what it says; the tests measure e against the request.
 inline constexpr double kTsujiMassStiffnessFactor = 2.0;
 
+// The factor under the root for each damping form (material.hpp): 2 calibrated, 1 Marshall's literal.
+inline double mass_stiffness_factor(DampingForm form) {
+  return form == DampingForm::marshall ? 1.0 : kTsujiMassStiffnessFactor;
+}
+
 // η_N = α √(2 m* k_N) with k_N = (4/3) E a, docs/physics.md (2.4), is α √(2 m* (4/3) E) · √a: the factor in
 // front of √a is derived once, and the engine hands in √a from the normal role (no root per contact).
 struct NormalDamping {
   double alpha = 0;                // α
   double eta_per_sqrt_radius = 0;  // α √(2 m* (4/3) E), E effective (possibly reduced), m* the pair's
 
-  static NormalDamping from(double alpha, double mass_kg, double modulus_Pa) {
-    return {alpha, alpha * std::sqrt(kTsujiMassStiffnessFactor * mass_kg * 4.0 / 3.0 * modulus_Pa)};
+  static NormalDamping from(double alpha, double mass_kg, double modulus_Pa,
+                            DampingForm form = DampingForm::calibrated) {
+    return {alpha, alpha * std::sqrt(mass_stiffness_factor(form) * mass_kg * 4.0 / 3.0 * modulus_Pa)};
   }
 
   // η_N for a contact of radius a, from √a; shared with the tangential roles (η_T = η_N).

@@ -5,6 +5,12 @@
 
 namespace adh::contact {
 
+// How the normal dashpot η_N is built from Tsuji's α(e), docs/physics.md (2.4). `calibrated` (the
+// default) is α √(2 m* k_N), the form whose impacts rebound at the requested e; `marshall` is
+// α √(m* k_N) as Marshall (2009) writes it, which rebounds at e 0.62 for a requested 0.5. The paper
+// does not say which it used, so the second is kept as a knob to bound that unknown.
+enum class DampingForm { calibrated, marshall };
+
 struct Material {
   double density_kg_m3 = 2500.0;
   double youngs_modulus_Pa = 1e10;
@@ -14,6 +20,7 @@ struct Material {
   double critical_rolling_angle_rad = 0.01;  // Θ_crit
   double restitution = 0.5;              // e, sets the normal damping (2.4)
   double rolling_damping = 1.0;          // η_R / (η_N R) [project], docs/physics.md (2.7); see docs/physics-notes.md
+  DampingForm damping_form = DampingForm::calibrated;  // the spec's model.damping_form
 
   double shear_modulus_Pa() const { return youngs_modulus_Pa / (2.0 * (1.0 + poisson_ratio)); }
   // Throws std::invalid_argument naming the field and its allowed range.

@@ -30,7 +30,7 @@ PairCoefficients coefficients(const Material& mat, PairGeometry g, double lambda
   const double reduced_w = mat.work_of_adhesion_J_m2 * std::pow(lambda, 0.4);
   c.jkr.s = jkr_scales(g, reduced_w);
   c.hertz = HertzNormal::from(g);
-  c.damping = NormalDamping::from(tsuji_alpha(mat.restitution), g.mass_kg, g.modulus_Pa);
+  c.damping = NormalDamping::from(tsuji_alpha(mat.restitution), g.mass_kg, g.modulus_Pa, mat.damping_form);
   c.sliding = {g.shear_modulus_Pa, mat.friction_coefficient};
   c.rolling = {original_pull_off, c.jkr.s.zero_load_radius_m, mat.critical_rolling_angle_rad, g.radius_m,
                mat.rolling_damping};

@@ -109,9 +109,12 @@ std::string map_group(const json& spec, const std::string& fidelity) {
   std::string off;
   for (const char* r : {"adhesion", "damping", "sliding", "twisting", "rolling", "gravity"})
     if (!roles.value(r, true)) off += std::string(off.empty() ? "" : ", ") + r;
+  // Older results have no damping_form: they ran the calibrated form, the only one there was.
+  const std::string damping_form = roles.value("damping_form", std::string("calibrated"));
+  const std::string form = damping_form == "calibrated" ? "" : ", damping form " + damping_form;
   return fidelity + "; mu " + g3(number(m, "friction_coefficient", 0.3)) + ", e " + g3(number(m, "restitution", 0.5)) +
          ", theta_c " + g3(number(m, "critical_rolling_angle_rad", 0.01)) + ", rolling damping " +
-         g3(number(m, "rolling_damping", 1.0)) + ", " + (off.empty() ? "every role on" : "off: " + off) + "; " +
+         g3(number(m, "rolling_damping", 1.0)) + ", " + (off.empty() ? "every role on" : "off: " + off) + form + "; " +
          d.value("insertion", std::string("inlet")) + ", N " + std::to_string(spec.at("particles").value("count", 0)) +
          ", L " + g3(number(d, "box_side_radii", 20)) + " r_p, H " + g3(number(d, "inlet_height_radii", 10)) + " r_p";
 }

@@ -32,6 +32,9 @@ SceneParams read_scene_params(const json& spec) {
   p.material.restitution = mat.at("restitution");
   p.material.rolling_damping = mat.at("rolling_damping");
   p.equilibrium_separation_m = mat.at("equilibrium_separation_nm").get<double>() * 1e-9;
+  p.material.damping_form =
+      model.value("damping_form", std::string("calibrated")) == "marshall" ? contact::DampingForm::marshall
+                                                                           : contact::DampingForm::calibrated;
   p.roles = {model.at("adhesion"), model.at("damping"), model.at("sliding"), model.at("twisting"), model.at("rolling")};
   p.gravity = model.at("gravity");
 
@@ -56,6 +59,11 @@ SceneParams read_scene_params(const json& spec) {
                          "adaptive_crossing_fraction applies with adaptive_time_step only (the fixed step's crossing is "
                          "set by time_step_factor)");
   }
+  p.fidelity.sleep_bound = fid.value("sleep_bound", knobs.sleep_bound);
+  if (fid.contains("sleep_bound") && p.fidelity.sleep_bound > 0.0 && p.scene != "deposition") {
+    throw api::SpecError("/fidelity/sleep_bound",
+                         "sleep_bound applies to the deposition scene only (a bed at rest); use 0 or leave it out");
+  }
   if (p.fidelity.adaptive_time_step && p.fidelity.time_step_override_s > 0.0) {
     throw api::SpecError("/fidelity/adaptive_time_step",
                          "adaptive_time_step cannot be true with an explicit fidelity.time_step_s; set one of them");
@@ -68,6 +76,7 @@ SceneParams read_scene_params(const json& spec) {
   p.fidelity.knobs_from_preset = !differs("time_step_factor", knobs.time_step_factor) && !fid.contains("time_step_s") &&
                                  !differs("rest_energy_fraction", knobs.rest_energy_fraction) &&
                                  !fid.contains("stiffness_reduction") && !fid.contains("adaptive_crossing_fraction") &&
+                                 !differs("sleep_bound", knobs.sleep_bound) &&
                                  p.fidelity.adaptive_time_step == preset_adaptive;
   if (fid.contains("stiffness_reduction")) {
     p.fidelity.stiffness_reduction = fid["stiffness_reduction"];
@@ -288,6 +297,7 @@ json model_json(const contact::ContactModel& m, const SceneParams& p) {
           {"zero_load_radius_m", m.flags.adhesion ? s.jkr.s.zero_load_radius_m : 0.0},
           {"critical_overlap_m", m.flags.adhesion ? s.jkr.s.critical_overlap_m : 0.0},
           {"damping_alpha", m.flags.damping ? s.damping.alpha : 0.0},
+          {"damping_form", p.material.damping_form == contact::DampingForm::marshall ? "marshall" : "calibrated"},
           {"fidelity",
            {{"preset", p.fidelity.preset},
             {"stiffness_reduction", p.fidelity.stiffness_reduction},

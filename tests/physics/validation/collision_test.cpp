@@ -50,6 +50,22 @@ TEST(Collision, TsujiDampingGivesTheRequestedRestitution) {
   }
 }
 
+// Marshall's literal dashpot α(e) √(m* k_N) damps by 1/√2 of the calibrated one: integrating the
+// Hertz impact with it gives e 0.617 for a requested 0.5 (docs/physics-notes.md, "Tsuji damping
+// needs √(2 m* k_N)"), and the result says which form ran.
+TEST(Collision, MarshallDampingFormRebounds0617ForARequested05) {
+  json model = kElastic;
+  model["damping"] = true;
+  model["damping_form"] = "marshall";
+  const json res = run_spec(collision_spec(1.0, model, {{"restitution", 0.5}}));
+  EXPECT_NEAR(res["restitution"].get<double>(), 0.617, 0.01);
+  EXPECT_EQ(res["model"]["damping_form"], "marshall");
+  model["damping_form"] = "calibrated";
+  const json calibrated = run_spec(collision_spec(1.0, model, {{"restitution", 0.5}}));
+  EXPECT_NEAR(calibrated["restitution"].get<double>(), 0.5, 0.025);
+  EXPECT_EQ(calibrated["model"]["damping_form"], "calibrated");
+}
+
 TEST(Collision, FloorImpactWithDampingMatchesToo) {
   json model = kElastic;
   model["damping"] = true;
