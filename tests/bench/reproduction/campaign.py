@@ -232,11 +232,17 @@ def run_sets():
     # the softest first.
     sets["map"] = [deposition(seed, 1.0, ad=ad, w_mJ=30.0, youngs=youngs)
                    for youngs in MAP_MODULI for ad in SOFT_ADS for seed in (1, 2)]
+    # The map's gap (issue 32 §3): at Ad 10-96 the runs inside both the gravity envelope and the JKR
+    # regime stopped at a0/R 0.08 (1 um at E <= 3e9), while spheres up to ~4 um at Ad 96 may reach
+    # down to a0/R 0.033 (reanalysis.lowest_reachable_a0r). 4 um, w 30 at E 1e9, 2.5e9 and 6e9 Pa
+    # (a0/R 0.072, 0.053, 0.040; Tabor 4.5, 2.4, 1.3), two seeds.
+    sets["map_gap"] = [deposition(seed, 4.0, ad=ad, w_mJ=30.0, youngs=youngs)
+                       for youngs in (1e9, 2.5e9, 6e9) for ad in (10.0, 30.0, 96.0) for seed in (1, 2)]
     # The paper's unknowns, one at a time (issue 32 §3), at three cells of 5 um, w 30, E 1e8 (inside
     # the envelope up to Ad 30; Ad 96 there has gravity off): Ad 30 on the plateau, Ad 10 at the
     # knee, Ad 3 where impacts rebound; two seeds. The damping form (Marshall's alpha sqrt(m k_N)
-    # against the sqrt(2) form in use) needs an engine knob and is not here yet; the phi definition
-    # (slab, whole bed, Voronoi) is read off the same runs.
+    # against the calibrated sqrt(2) form, `model.damping_form`) came with a later binary than the
+    # other rows; the phi definition (slab, whole bed, Voronoi) is read off the same runs.
     sets["unknowns"] = [variant(deposition(seed, 5.0, ad=ad, youngs=1e8), section, key, value)
                         for ad in (30.0, 10.0, 3.0) for seed in (1, 2) for section, key, value in UNKNOWNS]
     # The presets' error bounds across the material a user may give (issue 32 §0): e, E and Ad at the
@@ -254,7 +260,8 @@ MAP_MODULI = (6e7, 3e8, 1e9, 3e9, 3e10, 1e11, 2e11)
 UNKNOWNS = (("material", "restitution", 0.3), ("material", "restitution", 0.7),
             ("material", "critical_rolling_angle_rad", 0.005), ("material", "critical_rolling_angle_rad", 0.02),
             ("material", "friction_coefficient", 0.1), ("material", "friction_coefficient", 1.0),
-            ("material", "rolling_damping", 0.0), ("deposition", "inlet_volume_fraction", 0.0025))
+            ("material", "rolling_damping", 0.0), ("deposition", "inlet_volume_fraction", 0.0025),
+            ("model", "damping_form", "marshall"))
 
 # (E in Pa, restitution, Ad) of the bounds set, cheapest first.
 BOUNDS_CELLS = ((1e8, 0.3, 96.0), (1e8, 0.3, 3.0), (1e8, 0.7, 30.0), (1e8, 0.7, 3.0), (1e9, 0.5, 30.0), (1e9, 0.5, 3.0),

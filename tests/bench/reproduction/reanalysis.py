@@ -64,6 +64,38 @@ def ad_limit(radius_um, w_mJ, height_radii=campaign.INLET_HEIGHT_RADII, rho=camp
     return w_mJ * 1e-3 * k / (4.0 * rho * campaign.G * height_radii * r * r)
 
 
+Z0_NM = 0.4  # the schema's default equilibrium separation z0 (material.equilibrium_separation_nm)
+JKR_MIN_TABOR = 1.0  # the paper's spheres are in the JKR regime: Tabor parameter above 1
+
+
+def tabor_parameter(spec):
+    """μ_T = (R w² / (E*² z0³))^(1/3), R = r_p / 2, E* = E / (2 (1 − ν²)) (docs/physics.md (2.10), the
+    engine's formula), from a spec with the schema's defaults for what it leaves out."""
+    m = spec.get("material") or {}
+    w = m.get("work_of_adhesion_mJ_m2", 30.0) * 1e-3
+    if w <= 0:
+        return None
+    nu = m.get("poisson_ratio", 0.33)
+    e_star = m.get("youngs_modulus_Pa", 1e10) / (2.0 * (1.0 - nu * nu))
+    z0 = m.get("equilibrium_separation_nm", Z0_NM) * 1e-9
+    r = spec["particles"]["radius_um"] * 1e-6 / 2.0
+    return (r * w * w / (e_star * e_star * z0 ** 3)) ** (1.0 / 3.0)
+
+
+def in_jkr(x):
+    return x.get("tabor") is not None and x["tabor"] >= JKR_MIN_TABOR
+
+
+def lowest_reachable_a0r(ad, r_max_um=50.0, w_max_mJ=30.0, height_radii=campaign.INLET_HEIGHT_RADII, rho=campaign.RHO):
+    """The smallest a0/R any run at this Ad can have inside both the gravity envelope and the JKR
+    regime, over the paper's r_p ≤ 50 µm and w ≤ 30 mJ/m² and any E. At μ_T = 1 (the stiffest E JKR
+    allows) a0/R = (9π/2)^(1/3) (z0/R)^(1/2) whatever w, so the largest sphere the envelope admits at
+    this Ad (with the largest w, ad_limit ∝ w / r_p²) sets the bound."""
+    k = (1.0 + GRAVITY_LIMIT) ** 2 - 1.0
+    r_um = min(r_max_um, 1e6 * math.sqrt(w_max_mJ * 1e-3 * k / (4.0 * rho * campaign.G * height_radii * ad)))
+    return (4.5 * math.pi) ** (1.0 / 3.0) * math.sqrt(Z0_NM * 1e-9 / (r_um * 1e-6 / 2.0))
+
+
 def envelope_table(rows, ads=campaign.CAMPAIGN_ADS):
     """Per (r_p, w) of the rows: the highest Ad inside the envelope and which of `ads` are inside."""
     out = []

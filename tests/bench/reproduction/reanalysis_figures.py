@@ -104,17 +104,18 @@ def fig2_by_a0r_svg(rows, path):
     return True
 
 
-def map_svg(rows, planned, path):
+def map_svg(rows, path):
     """The (Ad, a0/R) map: each stored (r_p, w, E, Ad) cell at its place, coloured by its seed-mean φ, filled
-    inside the gravity envelope; the lines of equal U0/v_c; and the planned cells of the soft set (grey)."""
+    inside the gravity envelope and the JKR regime; the lines of equal U0/v_c; and the lowest a0/R a run
+    can have inside both (reanalysis.lowest_reachable_a0r): the paper's spheres cannot lie below it."""
     cells = {}
     for x in rows:
         if x["phi"] is not None and x["valid"] and x["settled"] and x["ad"] and x.get("a0R"):
             cells.setdefault((x["r"], x["w"], x["E"], x["ad"]), []).append(x)
     if not cells:
         return False
-    allx = [k[3] for k in cells] + [p[0] for p in planned]
-    ally = [v[0]["a0R"] for v in cells.values()] + [p[1] for p in planned]
+    allx = [k[3] for k in cells]
+    ally = [v[0]["a0R"] for v in cells.values()]
     xr, yr = log_range(allx), log_range(ally, pad=1.5)
     ax = svg.Axes(90, 40, 560, 400, xr, yr, xlog=True)
     # a log y axis: svg.Axes has log x only, so y is drawn in log10 units
@@ -122,8 +123,7 @@ def map_svg(rows, planned, path):
     yt = [v for v in (0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5) if yr[0] <= v <= yr[1]]
     ax.frame("Ad (nominal)", "a0/R (JKR contact radius at zero load over R = r_p / 2)", decades(*xr), [math.log10(v) for v in yt])
     ax.out = [relabel(o, yt) for o in ax.out]  # the y ticks were drawn in log10 units: write their values
-    inside_or_raise(ax, [(k[3], math.log10(v[0]["a0R"])) for k, v in cells.items()] +
-                    [(p[0], math.log10(p[1])) for p in planned], "the (Ad, a0/R) map")
+    inside_or_raise(ax, [(k[3], math.log10(v[0]["a0R"])) for k, v in cells.items()], "the (Ad, a0/R) map")
     k_uvc = statistics_median([x["u_vc"] * math.sqrt(x["ad"]) * x["a0R"] for v in cells.values() for x in v if x.get("u_vc")])
     for u in (1, 3, 10, 30, 100):
         line = [(a, math.log10(k_uvc / (math.sqrt(a) * u))) for a in (xr[0] * 1.0001, xr[1] / 1.0001)]
@@ -133,18 +133,21 @@ def map_svg(rows, planned, path):
             (xa, ya), (xb, yb) = line
             ax.out.append(f'<text x="{ax.X(xb) - 4:.1f}" y="{ax.Y(yb) - 4:.1f}" text-anchor="end" font-size="10" '
                           f'fill="#777777">U0/v_c = {u:g}</text>')
-    for a, v in planned:
-        ax.out.append(f'<text x="{ax.X(a):.1f}" y="{ax.Y(math.log10(v)) + 4:.1f}" text-anchor="middle" font-size="12" '
-                      f'fill="#aaaaaa">+</text>')
+    edge = [(a, math.log10(reanalysis.lowest_reachable_a0r(a))) for a in
+            (xr[0] * (xr[1] / xr[0]) ** (i / 40) for i in range(41))]
+    edge = [(a, y) for a, y in edge if ax.yr[0] <= y <= ax.yr[1]]
+    if len(edge) >= 2:
+        ax.polyline(edge, "#b03030", 1.5)
     lo_phi, hi_phi = 0.15, 0.65
     for (r, w, E, a), v in sorted(cells.items()):
         phi = sum(x["phi"] for x in v) / len(v)
         c = colour((phi - lo_phi) / (hi_phi - lo_phi))
-        ax.point(a, math.log10(v[0]["a0R"]), RADIUS_MARKER.get(r, "circle"), c, filled=reanalysis.in_envelope(v[0]), size=5)
+        ax.point(a, math.log10(v[0]["a0R"]), RADIUS_MARKER.get(r, "circle"), c,
+                 filled=reanalysis.in_envelope(v[0]) and reanalysis.in_jkr(v[0]), size=5)
     body = ax.out + colourbar(700, 60, lo_phi, hi_phi, "φ (seed mean)", [0.2, 0.3, 0.4, 0.5, 0.6], log=False)
     body += shape_legend(110, 500)
-    body += ['<text x="270" y="504" font-size="12">filled: inside the gravity envelope; open: outside it (gravity off)</text>',
-             '<text x="270" y="520" font-size="12">grey +: planned cells of the soft set (E 1e8, 5e8 Pa), not in any fit</text>',
+    body += ['<text x="270" y="504" font-size="12">filled: inside the gravity envelope and JKR (Tabor ≥ 1); open: outside either</text>',
+             '<text x="270" y="520" font-size="12">red: the lowest a0/R inside both (r_p ≤ 50 µm, w ≤ 30 mJ/m², any E)</text>',
              '<text x="270" y="536" font-size="12">dashed: equal U0/v_c = 1.31 / (√Ad · a0/R)</text>']
     with open(path, "w") as f:
         f.write(svg.document(800, 580, body))

@@ -317,6 +317,7 @@ def row(rec):
             "snapshot": r.get("snapshot"), "phi_bound": r.get("phi_fidelity_bound"), "z_bound": r.get("z_fidelity_bound"),
             "rest_basis": r.get("rest_energy_basis", "rest_energy_fraction"),
             "a0R": reanalysis.a0_over_r(r, s["particles"]["radius_um"]),
+            "tabor": reanalysis.tabor_parameter(rec.get("canonical_spec") or s),
             "g_pred": reanalysis.predicted_gravity_effect(r, rec.get("canonical_spec") or s)}
 
 
@@ -1063,7 +1064,7 @@ def main():
     reanalysis.self_check()
     sets = {n: [row(r) for r in load(n)] for n in ("convergence", "fig1", "campaign", "standard_beside_reference",
                                                      "reference", "no_adhesion", "stiffness", "box40", "rcp_regime",
-                                                     "rcp_frictionless")}
+                                                     "rcp_frictionless", "soft", "map")}
     # The tables list each file's runs as they are; the figures and verdicts take a capped run's continuation.
     campaign_runs, sets["campaign_continued"] = with_continuations(sets["campaign"], load("campaign_continued"))
     raw_fig1 = load("fig1")
@@ -1093,7 +1094,8 @@ def main():
             "eos_env": reanalysis.eos_analysis(env, logo=False) if len(env) >= 8 else None,
             "eos_points": points_eos, "eos_points_env": env,
             "multivalued": reanalysis.multivalued(points_eos),
-            "fits": {name: reanalysis.map_fits(rows) for name, rows in map_fit_sets(camp, stiff).items() if len(rows) >= 12},
+            "fits": {name: reanalysis.map_fits(rows) for name, rows in
+                     map_fit_sets(camp, stiff, sets["soft"] + sets["map"]).items() if len(rows) >= 12},
             "envelope": reanalysis.envelope_table(camp), "camp": camp,
             "a0r_range": [(min(v), max(v)) if v else (0.0, 0.0) for v in
                           ([x["a0R"] for x in camp if x["a0R"]], [x["a0R"] for x in stiff if x["a0R"]])]}
@@ -1101,7 +1103,7 @@ def main():
             "fig2": fig2_svg(camp + sets["rcp_regime"] + sets["no_adhesion"], os.path.join(DOCS, "reproduction_fig2.svg")),
             "fig2_a0r": reanalysis_figures.fig2_by_a0r_svg(camp + sets["rcp_regime"] + stiff,
                                                            os.path.join(DOCS, "reproduction_fig2_a0r.svg")),
-            "map": reanalysis_figures.map_svg(camp + sets["rcp_regime"] + stiff, planned_soft_cells(a.build),
+            "map": reanalysis_figures.map_svg(camp + sets["rcp_regime"] + sets["soft"] + sets["map"],
                                               os.path.join(DOCS, "reproduction_map.svg")),
             "sticking": sticking_svg(unique(camp + [x for x in sets["standard_beside_reference"] + sets["stiffness"]
                                                     if x["preset"] in CAMPAIGN_FIDELITIES]),
@@ -1126,30 +1128,16 @@ def main():
     write_reanalysis(rean, checks, inside, inside_measured, figs)
 
 
-def map_fit_sets(camp, stiff):
-    """The runs each map fit is made on: the campaign at E 1e10, with the stiffness set's softer spheres,
-    and all of them inside the gravity envelope; settled, Ad ≥ 1."""
-    both = reanalysis.fit_rows(camp + stiff)
-    return {"E 1e10 (campaign)": reanalysis.fit_rows(camp), "with E 1e8, 1e9 (stiffness set)": both,
-            "inside the gravity envelope": [x for x in both if reanalysis.in_envelope(x)]}
-
-
-def planned_soft_cells(build):
-    """(Ad, a0/R) of the soft set's planned cells (campaign.py), a0/R from the dry run (`adhpackd run
-    --estimate`), one call per (r_p, w, E); none if the daemon is not built."""
-    import campaign  # noqa: E402 (the same folder)
-    adhpackd = os.path.join(build, "server", "adhpackd")
-    if not os.path.exists(adhpackd):
-        return []
-    cache, out = {}, []
-    for spec in campaign.run_sets().get("soft", []):
-        key = (spec["particles"]["radius_um"], spec["material"]["work_of_adhesion_mJ_m2"], spec["material"].get("youngs_modulus_Pa"))
-        if key not in cache:
-            proc = subprocess.run([adhpackd, "run", "--estimate", "-"], input=json.dumps(spec), capture_output=True, text=True)
-            cache[key] = (reanalysis.a0_over_r(json.loads(proc.stdout), key[0]) if proc.returncode == 0 else None)
-        if cache[key]:
-            out.append((spec["deposition"]["adhesion_number"], cache[key]))
-    return sorted(set(out))
+def map_fit_sets(camp, stiff, soft_and_map):
+    """The runs each map fit is made on, settled, Ad ≥ 1: the campaign at E 1e10; with the stiffness
+    set's softer spheres (5 and 1 µm at E 1e8, 1e9); the campaign with the soft and map sets, which
+    vary E at fixed r_p and w under the dashpot bound (the stiffness set's runs ran above it and the
+    soft set reruns its E 1e8 cells, so it is left out there); and of those the runs the paper could
+    have had: inside the gravity envelope and the JKR regime (Tabor parameter ≥ 1)."""
+    every = reanalysis.fit_rows(camp + soft_and_map)
+    return {"E 1e10 (campaign)": reanalysis.fit_rows(camp), "with E 1e8, 1e9 (stiffness set)": reanalysis.fit_rows(camp + stiff),
+            "E 6e7–3e10 (campaign, soft and map sets)": every,
+            "inside the gravity envelope and JKR": [x for x in every if reanalysis.in_envelope(x) and reanalysis.in_jkr(x)]}
 
 
 RUNS_CSV_FIELDS = ("set", "job", "seed", "r_p_um", "w_mJ_m2", "E_Pa", "Ad", "Ad_effective", "a0_over_R", "U0_over_vc",
@@ -1331,6 +1319,26 @@ def fits_table(w, fits):
       "with the smallest of the latter (the reanalysis page names it and lists every form tried).\n\n")
 
 
+def wide_fits_text(fits):
+    """What the fits over every modulus (the soft and map sets, which fill a0/R between the campaign's and the
+    stiffness set's) and over the runs inside the envelope and JKR say, in the same terms."""
+    out = []
+    for name in ("E 6e7–3e10 (campaign, soft and map sets)", "inside the gravity envelope and JKR"):
+        fit = fits.get(name)
+        if not fit:
+            continue
+        best, sd = best_two_number(fit["phi"]), fit["phi"]["seed_sd"][0]
+        best_z, sd_z = best_two_number(fit["z"]), fit["z"]["seed_sd"][0]
+        alone = {n: m for n, _, m in fit["phi"]["models"]}["ln Ad alone"]
+        if not (best and sd and sd_z):
+            continue
+        out.append(f"Over {name} ({fit['n']} runs, {fit['groups']} groups): ln Ad alone leaves φ {alone['rms'] / sd:.1f} "
+                   f"times the seed scatter; two numbers ({best[1]}) {best[2]['rms'] / sd:.1f} times in-sample and "
+                   f"{best[2]['logo_rms'] / sd:.1f} times with each group predicted from the others; Z {best_z[2]['rms'] / sd_z:.1f} "
+                   f"({best_z[2]['logo_rms'] / sd_z:.1f}) times.")
+    return (" " + " ".join(out)) if out else ""
+
+
 def reanalysis_summary(rean, checks, inside, inside_measured):
     """The main page's bullets of what the reanalysis found, its numbers from reanalysis.py."""
     out = []
@@ -1464,7 +1472,8 @@ def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks, inside, insid
               "![fig. 2 coloured by a0/R](reproduction_fig2_a0r.svg)\n\n")
         if figs["map"]:
             w("The (Ad, a0/R) map: where the stored runs are, each cell coloured by its φ; dashed, the lines of equal "
-              "U0/v_c; grey, the cells the soft set (docs/soft-campaign.md) will add.\n\n"
+              "U0/v_c; filled, the runs inside the gravity envelope and the JKR regime (Tabor parameter ≥ 1); red, the lowest "
+              "a0/R a run can have inside both (any E, r_p ≤ 50 µm, w ≤ 30 mJ/m²): the paper's spheres lie above it.\n\n"
               "![the (Ad, a0/R) map](reproduction_map.svg)\n\n")
         if figs["sticking"]:
             w("Not in the paper: φ against U0/v_c, the impact speed over the two-sphere sticking threshold of each "
@@ -1586,7 +1595,7 @@ def write_reanalysis(rean, checks, inside, inside_measured, figs):
         w("Written by `python3 tests/bench/reproduction/report.py` (the numbers by `tests/bench/reproduction/reanalysis.py`) "
           "from the stored runs, with no new run; [docs/reproduction.md](reproduction.md) has the verdicts. Every run "
           "with its a0/R, U0/v_c and envelope flag: [data/reproduction/runs.csv](data/reproduction/runs.csv). The soft "
-          "set (docs/soft-campaign.md), whose runs are coming in, is in none of the fits here.\n\n")
+          "and map sets (docs/soft-campaign.md: E 6e7–3e10 Pa at fixed r_p and w) enter the last two fits.\n\n")
         # 1. the envelope
         w("## 1. The paper's gravity envelope\n\n")
         w("The paper keeps gravity a correction below 3 % of the impact speed. Over the inlet height H = 10 r_p that is "
@@ -1659,7 +1668,8 @@ def write_reanalysis(rean, checks, inside, inside_measured, figs):
               "close to it, one number does not. With the stiffness set's softer spheres the fits are worse and their "
               f"groups the worst left out: they sit at a0/R {los:.3f}–{his:.3f}, past the campaign's {lo10:.3f}–{hi10:.3f}, so "
               "leaving one out is an extrapolation, and the E 1e8 runs ran above the dashpot's time-step bound "
-              "(docs/soft-campaign.md), so they are not clean evidence either way. The soft set will fill that range.\n\n")
+              "(docs/soft-campaign.md), so they are not clean evidence either way.")
+            w(wide_fits_text(fits) + "\n\n")
         # 3. the end point
         ea = rean["eos"]
         if ea:

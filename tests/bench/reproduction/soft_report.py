@@ -91,10 +91,13 @@ def unknowns_table(soft_recs):
         b = base.get(ad)
         dphi = f"{phi - statistics.fmean(p for p, _ in b):+.3f}" if b else "—"
         dz = f"{z - statistics.fmean(x for _, x in b):+.2f}" if b else "—"
-        lines.append(f"| {ad:g} | {key} = {value:g} | {phi:.3f} | {dphi} | {z:.2f} | {dz} |")
+        shown = f"{value:g}" if isinstance(value, (int, float)) else value
+        lines.append(f"| {ad:g} | {key} = {shown} | {phi:.3f} | {dphi} | {z:.2f} | {dz} |")
     lines += ["", "Seeds differ by about 0.01 in φ here (the soft set's seed scatter); a change larger than about "
-              "0.02 is the knob's. The damping form (Marshall's α√(m k_N)) needs an engine knob and is not in the "
-              "table; the slab, whole-bed and Voronoi φ of these runs are in their results.", ""]
+              "0.02 is the knob's. `damping_form = marshall` is Marshall's literal dashpot α√(m* k_N) in place of the "
+              "calibrated α√(2 m* k_N) (weaker damping: a real restitution of 0.62 where 0.5 is asked; docs/physics.md "
+              "(2.4)); its rows ran on a later binary than the others, which differs from theirs only by that knob. "
+              "The slab, whole-bed and Voronoi φ of these runs are in their results.", ""]
     return lines
 
 
