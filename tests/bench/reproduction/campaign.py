@@ -253,6 +253,16 @@ def run_sets():
     sets["bounds"] = [variant(deposition(seed, 5.0, ad=ad, youngs=youngs, preset=preset), "material", "restitution", e)
                       for youngs, e, ad in BOUNDS_CELLS for seed in (1, 2) for preset in BOUNDS_PRESETS] + \
                      [peer_spec(preset) for preset in BOUNDS_PRESETS]
+    # The presets' error against bed size (issue 34): the held-out bed where `draft` and `reference` once
+    # differed by 0.038 in phi under a stated 0.02 (3 um, E 3e9 Pa, w 25, Ad 8, L 20 r_p, 400 spheres),
+    # at 250, 400 and 1000 spheres, three seeds, every preset: whether a stated bound holds on a smaller
+    # slab than the one it was measured on.
+    sets["bounds_size"] = [deposition(seed, 3.0, ad=8.0, w_mJ=25.0, youngs=3e9, preset=preset, count=count)
+                           for count in (400, 250, 1000) for seed in (1, 2, 3) for preset in BOUNDS_PRESETS]
+    # The same unknowns on the plateau, Ad 96, where the paper's 0.154 is: only 1 um is inside the gravity
+    # envelope there, so 1 um, w 30, E 1e8 Pa (Tabor 13, a0/R 0.14; the soft set's cell), two seeds.
+    sets["unknowns_plateau"] = [variant(deposition(seed, 1.0, ad=96.0, youngs=1e8), section, key, value)
+                                for seed in (1, 2) for section, key, value in UNKNOWNS]
     return sets
 
 

@@ -1008,6 +1008,33 @@ def verdicts(camp, conv_rows, refs, box40, stiff, bias, extra=(), refs_before=()
     return out
 
 
+def phi96_paper_like(rows):
+    """φ at Ad ≈ 96 on the runs the paper describes: inside the gravity envelope and in the JKR regime
+    (Tabor parameter ≥ 1). The campaign has none there (its 1 µm spheres at E 1e10 have Tabor 0.2–0.6);
+    the soft and map sets vary E at 1 µm, where the envelope reaches Ad 96."""
+    xs = [x for x in good(unique(rows)) if at_ad(x, 96) and x["preset"] in CAMPAIGN_FIDELITIES
+          and reanalysis.in_envelope(x) and reanalysis.in_jkr(x)]
+    target = "φ at Ad ≈ 96, the paper's spheres (JKR, gravity < 3 %)"
+    if len(xs) < 2:
+        return claim("phi96-jkr", "paper", target, "0.154 ± 0.03", "—", "not established", "fewer than two such runs")
+    m, se = mean_se([x["phi"] for x in xs])
+    groups = {}
+    for x in xs:
+        groups.setdefault((x["r"], x["w"], x["E"]), []).append(x["phi"])
+    means = {k: statistics.fmean(v) for k, v in groups.items()}
+    a0r = {(x["r"], x["w"], x["E"]): x["a0R"] for x in xs}
+    inside_band = sum(1 for v in means.values() if abs(v - 0.154) <= 0.03)
+    verdict = "met" if abs(m - 0.154) <= 0.03 else "not met"
+    ours = f"{pm(m, se)} over {len(xs)} runs; {span(list(means.values()))} over {len(means)} (r_p, w, E)"
+    evidence = (f"{len(xs)} settled runs at Ad 96 inside the envelope with Tabor ≥ 1 (the campaign's E 1e10 runs have none): "
+                + "; ".join(f"{r:g} µm, w {w:g}, E {E:.0e} (a0/R {a0r[(r, w, E)]:.3f}): "
+                            f"{means[(r, w, E)]:.3f} ({len(groups[(r, w, E)])})" for r, w, E in sorted(means))
+                + f". {inside_band} of {len(means)} cells lie inside the paper's band 0.124–0.184; over a0/R "
+                  f"{min(a0r.values()):.3f}–{max(a0r.values()):.3f} the cells' means spread by {max(means.values()) - min(means.values()):.3f}, "
+                  f"and the lowest is {min(means.values()) - 0.154:+.3f} from the paper's 0.154")
+    return claim("phi96-jkr", "paper", target, "0.154 ± 0.03", ours, verdict, evidence)
+
+
 def eos_claims(ea, points):
     """The equation of state's two claims (fig. 3): c3 = 1, and the MLP end point (2, 1/8), from the
     reanalysis (reanalysis.eos_analysis) of the runs fig. 3 draws."""
@@ -1119,8 +1146,9 @@ def main():
         return (verdicts(k(camp), k(sets["convergence"]), k(sets["no_adhesion"]), k(sets["box40"]), k(sets["stiffness"]),
                          bias, extra=k(sets["standard_beside_reference"] + sets["stiffness"]), refs_before=k(refs_before),
                          below=k(sets["rcp_regime"]), below_frictionless=k(sets["rcp_frictionless"])))
-    checks = judged(lambda x: True) + eos_claims(rean["eos"], points_eos)
-    inside = judged(reanalysis.in_envelope) + eos_claims(rean["eos_env"], env)
+    paper_like = phi96_paper_like(camp + sets["soft"] + sets["map"])
+    checks = judged(lambda x: True) + [paper_like] + eos_claims(rean["eos"], points_eos)
+    inside = judged(reanalysis.in_envelope) + [paper_like] + eos_claims(rean["eos_env"], env)
     inside_measured = judged(lambda x: reanalysis.in_envelope(x, measured=True))
     write_runs_csv(sets, os.path.join(DOCS, "data", "reproduction", "runs.csv"))
     write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks, inside, inside_measured, rean, a.build)

@@ -65,34 +65,48 @@ def least_squares(rows, columns):
 
 
 def unknowns_table(soft_recs):
-    """The paper's unknowns one at a time (the unknowns set) against the same cell of the soft set:
-    the seed-mean phi and Z, and the change from the soft set's cell."""
-    recs = [r for r in campaign.records("unknowns") if (r.get("result") or {}).get("phi") is not None]
+    """The paper's unknowns one at a time (the unknowns sets) against the same cell of the soft set: the
+    seed-mean phi and Z, and the change from the soft set's cell. `unknowns`: 5 um, w 30, E 1e8 at Ad 3,
+    10, 30; `unknowns_plateau`: 1 um, w 30, E 1e8 at Ad 96, where the paper's phi is 0.154."""
+    recs = [r for n in ("unknowns", "unknowns_plateau") for r in campaign.records(n)
+            if (r.get("result") or {}).get("phi") is not None]
     if not recs:
         return []
+
+    def cell(s):
+        return (s["particles"]["radius_um"], s["deposition"]["adhesion_number"])
+
     base = {}
     for r in soft_recs:
         s = r["spec"]
-        if s["particles"]["radius_um"] == 5.0 and s["material"]["work_of_adhesion_mJ_m2"] == 30.0 and \
-                s["material"]["youngs_modulus_Pa"] == 1e8 and r["result"].get("phi") is not None:
-            base.setdefault(s["deposition"]["adhesion_number"], []).append((r["result"]["phi"], r["result"]["z_mean"]))
+        if s["material"]["work_of_adhesion_mJ_m2"] == 30.0 and s["material"]["youngs_modulus_Pa"] == 1e8 and \
+                r["result"].get("phi") is not None:
+            base.setdefault(cell(s), []).append((r["result"]["phi"], r["result"]["z_mean"]))
     groups = {}
     for r in recs:
         s = r["spec"]
         changed = next(((sec, k, v) for sec, k, v in campaign.UNKNOWNS if s[sec].get(k) == v), None)
         if changed:
-            groups.setdefault((s["deposition"]["adhesion_number"], changed[1], changed[2]), []).append(
-                (r["result"]["phi"], r["result"]["z_mean"]))
-    lines = ["The paper's unknowns one at a time (set `unknowns`: 5 µm, w 30, E 1e8 Pa, two seeds), against the same "
-             f"cell of the soft set ({len(recs)} runs):", "",
-             "| Ad | changed | φ | Δφ | Z | ΔZ |", "|---|---|---|---|---|---|"]
-    for (ad, key, value), v in sorted(groups.items()):
+            groups.setdefault(cell(s) + (changed[1], changed[2]), []).append((r["result"]["phi"], r["result"]["z_mean"]))
+    lines = ["The paper's unknowns one at a time (sets `unknowns`: 5 µm, w 30, E 1e8 Pa at Ad 3–30, and "
+             "`unknowns_plateau`: 1 µm, w 30, E 1e8 Pa at Ad 96; two seeds), against the same cell of the soft set "
+             f"({len(recs)} runs):", "",
+             "| r_p (µm) | Ad | changed | φ | Δφ | Z | ΔZ |", "|---|---|---|---|---|---|---|"]
+    for (r_p, ad, key, value), v in sorted(groups.items(), key=lambda kv: (-kv[0][1], kv[0][2], str(kv[0][3]))):
         phi, z = statistics.fmean(p for p, _ in v), statistics.fmean(z for _, z in v)
-        b = base.get(ad)
+        b = base.get((r_p, ad))
         dphi = f"{phi - statistics.fmean(p for p, _ in b):+.3f}" if b else "—"
         dz = f"{z - statistics.fmean(x for _, x in b):+.2f}" if b else "—"
         shown = f"{value:g}" if isinstance(value, (int, float)) else value
-        lines.append(f"| {ad:g} | {key} = {shown} | {phi:.3f} | {dphi} | {z:.2f} | {dz} |")
+        lines.append(f"| {r_p:g} | {ad:g} | {key} = {shown} | {phi:.3f} | {dphi} | {z:.2f} | {dz} |")
+    plateau = [(phi, key, value) for (r_p, ad, key, value), v in groups.items() if ad == 96.0
+               for phi in [statistics.fmean(p for p, _ in v)]]
+    b96 = base.get((1.0, 96.0))
+    if plateau and b96:
+        lowest = min(plateau)
+        shown = f"{lowest[2]:g}" if isinstance(lowest[2], (int, float)) else lowest[2]
+        lines += ["", f"At Ad 96 the soft set's cell is at φ {statistics.fmean(p for p, _ in b96):.3f}; the lowest of the "
+                  f"unknowns is {lowest[1]} = {shown} at {lowest[0]:.3f}, against the paper's 0.154 ± 0.03."]
     lines += ["", "Seeds differ by about 0.01 in φ here (the soft set's seed scatter); a change larger than about "
               "0.02 is the knob's. `damping_form = marshall` is Marshall's literal dashpot α√(m* k_N) in place of the "
               "calibrated α√(2 m* k_N) (weaker damping: a real restitution of 0.62 where 0.5 is asked; docs/physics.md "
