@@ -3,6 +3,7 @@
 // many particles in a row, and SoA keeps those reads contiguous.
 #include <cstddef>
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 #include "core/vec.hpp"
@@ -24,9 +25,16 @@ struct Particles {
 
   std::size_t size() const noexcept { return position_m.size(); }
 
+  // The engine is monodisperse: the contact model derives its pair coefficients once, at one radius
+  // and one mass (contact/model.hpp `compose`), so a sphere of another size or density would be
+  // simulated with the first one's contact law. Refused, loudly, until a polydisperse model makes it right.
   void add(const Vec3& position, const Vec3& velocity, double radius, double density) {
     const double volume = 4.0 / 3.0 * 3.14159265358979323846 * radius * radius * radius;
     const double mass = density * volume;
+    if (!radius_m.empty() && (radius != radius_m.front() || mass != mass_kg.front())) {
+      throw std::invalid_argument("Particles::add: every sphere must have the first one's radius and density (the "
+                                  "engine is monodisperse; its contact coefficients are derived at one radius)");
+    }
     position_m.push_back(position);
     velocity_m_s.push_back(velocity);
     spin_rad_s.push_back(Vec3::Zero());
