@@ -1091,7 +1091,7 @@ def main():
     reanalysis.self_check()
     sets = {n: [row(r) for r in load(n)] for n in ("convergence", "fig1", "campaign", "standard_beside_reference",
                                                      "reference", "no_adhesion", "stiffness", "box40", "rcp_regime",
-                                                     "rcp_frictionless", "soft", "map")}
+                                                     "rcp_frictionless", "soft", "map", "map_gap")}
     # The tables list each file's runs as they are; the figures and verdicts take a capped run's continuation.
     campaign_runs, sets["campaign_continued"] = with_continuations(sets["campaign"], load("campaign_continued"))
     raw_fig1 = load("fig1")
@@ -1122,7 +1122,7 @@ def main():
             "eos_points": points_eos, "eos_points_env": env,
             "multivalued": reanalysis.multivalued(points_eos),
             "fits": {name: reanalysis.map_fits(rows) for name, rows in
-                     map_fit_sets(camp, stiff, sets["soft"] + sets["map"]).items() if len(rows) >= 12},
+                     map_fit_sets(camp, stiff, sets["soft"] + sets["map"] + sets["map_gap"]).items() if len(rows) >= 12},
             "envelope": reanalysis.envelope_table(camp), "camp": camp,
             "a0r_range": [(min(v), max(v)) if v else (0.0, 0.0) for v in
                           ([x["a0R"] for x in camp if x["a0R"]], [x["a0R"] for x in stiff if x["a0R"]])]}
@@ -1130,7 +1130,7 @@ def main():
             "fig2": fig2_svg(camp + sets["rcp_regime"] + sets["no_adhesion"], os.path.join(DOCS, "reproduction_fig2.svg")),
             "fig2_a0r": reanalysis_figures.fig2_by_a0r_svg(camp + sets["rcp_regime"] + stiff,
                                                            os.path.join(DOCS, "reproduction_fig2_a0r.svg")),
-            "map": reanalysis_figures.map_svg(camp + sets["rcp_regime"] + sets["soft"] + sets["map"],
+            "map": reanalysis_figures.map_svg(camp + sets["rcp_regime"] + sets["soft"] + sets["map"] + sets["map_gap"],
                                               os.path.join(DOCS, "reproduction_map.svg")),
             "sticking": sticking_svg(unique(camp + [x for x in sets["standard_beside_reference"] + sets["stiffness"]
                                                     if x["preset"] in CAMPAIGN_FIDELITIES]),
@@ -1146,7 +1146,7 @@ def main():
         return (verdicts(k(camp), k(sets["convergence"]), k(sets["no_adhesion"]), k(sets["box40"]), k(sets["stiffness"]),
                          bias, extra=k(sets["standard_beside_reference"] + sets["stiffness"]), refs_before=k(refs_before),
                          below=k(sets["rcp_regime"]), below_frictionless=k(sets["rcp_frictionless"])))
-    paper_like = phi96_paper_like(camp + sets["soft"] + sets["map"])
+    paper_like = phi96_paper_like(camp + sets["soft"] + sets["map"] + sets["map_gap"])
     checks = judged(lambda x: True) + [paper_like] + eos_claims(rean["eos"], points_eos)
     inside = judged(reanalysis.in_envelope) + [paper_like] + eos_claims(rean["eos_env"], env)
     inside_measured = judged(lambda x: reanalysis.in_envelope(x, measured=True))

@@ -107,12 +107,39 @@ def unknowns_table(soft_recs):
         shown = f"{lowest[2]:g}" if isinstance(lowest[2], (int, float)) else lowest[2]
         lines += ["", f"At Ad 96 the soft set's cell is at φ {statistics.fmean(p for p, _ in b96):.3f}; the lowest of the "
                   f"unknowns is {lowest[1]} = {shown} at {lowest[0]:.3f}, against the paper's 0.154 ± 0.03."]
+    lines += ["", collapse_bound_text(groups, base, soft_recs)]
     lines += ["", "Seeds differ by about 0.01 in φ here (the soft set's seed scatter); a change larger than about "
               "0.02 is the knob's. `damping_form = marshall` is Marshall's literal dashpot α√(m* k_N) in place of the "
               "calibrated α√(2 m* k_N) (weaker damping: a real restitution of 0.62 where 0.5 is asked; docs/physics.md "
               "(2.4)); its rows ran on a later binary than the others, which differs from theirs only by that knob. "
               "The slab, whole-bed and Voronoi φ of these runs are in their results.", ""]
     return lines
+
+
+def collapse_bound_text(groups, base, soft_recs):
+    """Whether an unknown could remove the spread at equal Ad: per Ad, the largest shift of φ any unknown
+    made on the one cell it was measured on, beside the soft set's spread of cell means at that Ad."""
+    cells = {}
+    for r in soft_recs:
+        res, sp = r["result"], r["spec"]
+        if res.get("phi") is not None:
+            key = (sp["material"]["youngs_modulus_Pa"], sp["particles"]["radius_um"], sp["material"]["work_of_adhesion_mJ_m2"])
+            cells.setdefault(sp["deposition"]["adhesion_number"], {}).setdefault(key, []).append(res["phi"])
+    parts = []
+    for ad in sorted({k[1] for k in groups}):
+        shifts = [(abs(statistics.fmean(p for p, _ in v) - statistics.fmean(p for p, _ in base[(r_p, a)])), key, value)
+                  for (r_p, a, key, value), v in groups.items() if a == ad and (r_p, a) in base]
+        means = [statistics.fmean(v) for v in cells.get(ad, {}).values()]
+        if shifts and len(means) >= 2:
+            big = max(shifts)
+            parts.append(f"Ad {ad:g}: {big[0]:.3f} ({big[1]}) against a spread of {max(means) - min(means):.3f} over "
+                         f"{len(means)} cells")
+    if not parts:
+        return ""
+    return ("The largest shift of φ any unknown made, measured on one cell per Ad, beside the soft set's spread of cell "
+            "means at that Ad: " + "; ".join(parts) + ". A knob that moves each cell by at most δ can narrow a "
+            "spread by at most 2δ, so where the spread is larger than twice the shift no single unknown here makes "
+            "the cells collapse (if it moves the other cells as it moved this one).")
 
 
 def verdict(adhpackd):
