@@ -199,6 +199,15 @@ await test('the generated client against adhpackd --token-file', async (t) => {
       assert.ok(one.data);
       assert.equal(one.data.job_id, id);
       assert.ok(one.data.result && typeof one.data.result === 'object', JSON.stringify(one.data));
+      // The whole document is typed by v1/result.schema.json, one shape per scene: narrowed by
+      // `scene`, a collision's members type-check (tsc fails on a member the schema lacks).
+      const doc = one.data.result;
+      assert.equal(doc.scene, 'collision');
+      if (doc.scene === 'collision') {
+        assert.equal(typeof doc.restitution, 'number');
+        assert.equal(typeof doc.time_step.time_step_s, 'number');
+        assert.match(doc.provenance.spec_hash, /^[0-9a-f]{64}$/);
+      }
     });
 
     await t.test('an unknown result is 404 problem+json', async () => {
