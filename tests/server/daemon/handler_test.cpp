@@ -1,4 +1,5 @@
-// The request handler without sockets: a real ledger in a temp directory, a fake runner.
+// The request handler without sockets: a real ledger in a temp directory, a fake runner that
+// answers with a real engine result (collisions run as given, depositions from one small real run).
 #include "server/http/handler.hpp"
 #include "server/jobs/job_manager.hpp"
 #include "server/config/limits.hpp"
@@ -7,6 +8,7 @@
 #include "server/http/result_json.hpp"
 
 #include "common/api/job_spec.hpp"
+#include "common/api/schema.hpp"
 #include "common/scene/fidelity.hpp"
 #include "common/scene/runner.hpp"
 
@@ -14,6 +16,7 @@
 
 #include <filesystem>
 #include <random>
+#include <stdexcept>
 #include <thread>
 #include "eos/eos.hpp"
 
@@ -26,6 +29,51 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The result of a real deposition (ten 1 µm spheres at draft, a fraction of a second), as the ledger
+// stores it: the fake runners below start from it rather than from an object typed by hand, so
+// the handler is tested on the members and shapes the engine writes (schemas/v1/result.schema.json).
+const json& real_deposition_result() {
+  static const json result = [] {
+    const json spec = adh::api::normalize_job_spec({{"scene", "deposition"},
+                                                    {"seed", 2},
+                                                    {"particles", {{"count", 10}, {"radius_um", 1}}},
+                                                    {"deposition", {{"adhesion_number", 10}}},
+                                                    {"fidelity", {{"preset", "draft"}}}});
+    const adh::scene::RunOutcome out = adh::scene::run_job(spec, {});
+    if (out.status != adh::scene::RunStatus::succeeded) throw std::runtime_error("the real deposition failed: " + out.error);
+    return json::parse(out.result.dump());
+  }();
+  return result;
+}
+
+// The real result as a run of `spec` that measured φ and Z: the spec's Ad, size, material, seed and
+// preset (with the preset's bounds, as the engine writes them), a measured bed.
+json deposition_result_for(const json& spec, double phi, double z) {
+  json r = real_deposition_result();
+  r["ad"] = spec["deposition"]["adhesion_number"];
+  r["radius_um"] = spec["particles"]["radius_um"];
+  r["work_of_adhesion_mJ_m2"] = spec["material"]["work_of_adhesion_mJ_m2"];
+  r["provenance"]["seed"] = spec["seed"];
+  r["phi"] = phi;
+  r["z_mean"] = z;
+  r["analysis_valid"] = true;
+  r["analysis_reason"] = "";
+  const std::string preset = spec["fidelity"]["preset"];
+  const adh::scene::ErrorBound bound = adh::scene::preset_error_bound(preset);
+  r["model"]["fidelity"]["preset"] = preset;
+  r["uncertainty"]["fidelity"]["preset"] = preset;
+  r["uncertainty"]["fidelity"]["phi"] = r["phi_fidelity_bound"] = bound.phi;
+  r["uncertainty"]["fidelity"]["z_mean"] = r["z_fidelity_bound"] = bound.z_mean;
+  return r;
+}
+
+// The violations of a served result document against the daemon's own result schema.
+std::string result_violations(const adh::http::SchemaSet& schemas, const json& result) {
+  std::string out;
+  for (const auto& e : schemas.validate("result", result)) out += e.pointer + ": " + e.message + "\n";
+  return out;
+}
+
 struct Harness {
   fs::path dir;
   std::unique_ptr<adh::store::Store> store;
@@ -34,14 +82,14 @@ struct Harness {
   std::unique_ptr<adh::http::AppContext> ctx;
 
   using Runner = std::function<adh::scene::RunOutcome(const json&, const adh::scene::RunControl&)>;
-  // φ and Z differ by seed, so a sweep's replicas have a spread (0.01 in φ per seed).
-  static adh::scene::RunOutcome by_seed(const json& spec, const adh::scene::RunControl&) {
+  // φ and Z differ by seed, so a sweep's replicas have a spread (0.01 in φ per seed); a collision
+  // or a pull-off is run for real (milliseconds).
+  static adh::scene::RunOutcome by_seed(const json& spec, const adh::scene::RunControl& control) {
+    if (spec["scene"] != "deposition") return adh::scene::run_job(spec, control);
     adh::scene::RunOutcome o;
     o.status = adh::scene::RunStatus::succeeded;
     const double seed = spec.value("seed", 0.0);
-    o.result = {{"scene", spec["scene"]}, {"steps", 10}, {"z_mean", 4.0 + 0.1 * seed}, {"phi", 0.5 + 0.01 * seed},
-                {"ad", spec["deposition"].value("adhesion_number", json())}, {"radius_um", 5.0},
-                {"work_of_adhesion_mJ_m2", 30.0}, {"phi_fidelity_bound", 0.02}, {"z_fidelity_bound", 0.3}};
+    o.result = deposition_result_for(spec, 0.5 + 0.01 * seed, 4.0 + 0.1 * seed);
     return o;
   }
 
@@ -423,9 +471,32 @@ TEST(Handler, SweepPointsCarryMeanStatisticalErrorAndFidelityBound) {
   // Seeds 1, 2, 3: φ 0.51, 0.52, 0.53, so mean 0.52 and standard error 0.01 / √3.
   EXPECT_NEAR(p["phi"]["mean"].get<double>(), 0.52, 1e-12);
   EXPECT_NEAR(p["phi"]["statistical_error"].get<double>(), 0.01 / std::sqrt(3.0), 1e-12);
-  EXPECT_DOUBLE_EQ(p["phi"]["fidelity_bound"].get<double>(), 0.02);
-  EXPECT_NEAR(p["phi"]["combined_error"].get<double>(), std::hypot(0.01 / std::sqrt(3.0), 0.02), 1e-12);
+  const double bound = adh::scene::preset_error_bound("standard").phi;  // the deposition's default preset
+  EXPECT_DOUBLE_EQ(p["phi"]["fidelity_bound"].get<double>(), bound);
+  EXPECT_NEAR(p["phi"]["combined_error"].get<double>(), std::hypot(0.01 / std::sqrt(3.0), bound), 1e-12);
   EXPECT_NEAR(p["z_mean"]["statistical_error"].get<double>(), 0.1 / std::sqrt(3.0), 1e-12);
+  // What GET /v1/results/{id} serves of them is a result document of the contract.
+  for (const auto& item : s["jobs"]) {
+    const auto one = json::parse(h.call("GET", "/v1/results/" + std::to_string(item["id"].get<std::int64_t>())).body);
+    EXPECT_EQ(result_violations(h.schemas, one["result"]), "") << one["job_id"];
+  }
+}
+
+// The result contract is served by name beside the request schemas, and a real collision's result
+// is a document of it.
+TEST(Handler, ServesTheResultSchemaByName) {
+  Harness h;
+  const auto r = h.call("GET", "/schemas/v1/result.schema.json");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(r.content_type, "application/schema+json");
+  const adh::api::CompiledSchema served(json::parse(r.body));
+  EXPECT_EQ(served.document()["title"], "adhpack Result v1");
+  const auto out = adh::scene::run_job(adh::api::normalize_job_spec(collision()), {});
+  ASSERT_EQ(out.status, adh::scene::RunStatus::succeeded) << out.error;
+  EXPECT_TRUE(served.validate(json::parse(out.result.dump())).empty());
+  json unknown = json::parse(out.result.dump());
+  unknown["bounce"] = 1;
+  EXPECT_FALSE(served.validate(unknown).empty());
 }
 
 // The MLP check fits only settled adhesive-regime runs of one preset whose measured gravity effect
@@ -439,10 +510,15 @@ TEST(Handler, MlpCheckUsesOnlySettledAdhesiveRunsOfOnePresetAndSaysWhy) {
     o.status = adh::scene::RunStatus::succeeded;
     const int seed = spec["seed"].get<int>();
     const double z = 2.2 + 0.2 * std::min(seed, 5);
-    o.result = {{"scene", "deposition"}, {"z_mean", z}, {"phi", adh::eos::adhesive_point(z).phi},
-                {"ad", spec["deposition"]["adhesion_number"]}, {"settled", seed != 6},
-                {"gravity_effect", seed == 7 ? 0.10 : 0.002}, {"phi_fidelity_bound", 0.02}};
-    if (seed != 9) o.result["preset_revision"] = adh::scene::kPresetRevision;  // 9: stored before revisions
+    o.result = deposition_result_for(spec, adh::eos::adhesive_point(z).phi, z);
+    o.result["gravity_effect"] = seed == 7 ? 0.10 : 0.002;
+    if (seed == 6) {  // as the engine words a run its cap ended
+      o.result["settled"] = false;
+      o.result["settled_by"] = nullptr;
+      o.result["settled_reason"] = "simulated-time cap reached before the bed came to rest (by its kinetic energy or its "
+                                   "structure); phi and Z are of an unsettled bed";
+    }
+    if (seed == 9) o.result.erase("preset_revision");  // 9: stored before revisions
     return o;
   });
   h.jobs->start();
@@ -480,6 +556,14 @@ TEST(Handler, MlpCheckUsesOnlySettledAdhesiveRunsOfOnePresetAndSaysWhy) {
   ASSERT_TRUE(m["extrapolation"].is_object()) << m.dump();
   EXPECT_NEAR(m["extrapolation"]["b_mlp"].get<double>(), 1.47, 1e-3);
   EXPECT_TRUE(m["established"]["extrapolation_contains_mlp"].get<bool>());
+  // The stored documents are results of the contract, but for seed 9's older shape, which the
+  // schema tells apart by the member it lacks.
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const auto one = json::parse(h.call("GET", "/v1/results/" + std::to_string(ids[k])).body);
+    const std::string violations = result_violations(h.schemas, one["result"]);
+    if (k == 9) EXPECT_NE(violations.find("/preset_revision"), std::string::npos) << violations;
+    else EXPECT_EQ(violations, "") << "job " << ids[k];
+  }
 }
 
 // ---- Hardening (issue 15) ----
