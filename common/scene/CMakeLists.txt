@@ -2,7 +2,7 @@
 # inlet and the column of a deposition). It depends on core and contact only: no JSON, no schema,
 # no HDF5, so a program can step spheres without the service (tests/physics/validation's
 # physics_engine and the engine benchmark link nothing else).
-add_library(adh_engine STATIC simulation.cpp insertion.cpp)
+add_library(adh_engine STATIC simulation.cpp sleep.cpp insertion.cpp)
 target_include_directories(adh_engine PUBLIC ${CMAKE_SOURCE_DIR}/common)
 target_link_libraries(adh_engine PUBLIC adh_contact)
 

@@ -5,6 +5,7 @@
 // as in docs/analysis.md. The result reports the gravity effect on the impact speed as measured.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <limits>
 
 #include "analysis/packing.hpp"
@@ -35,6 +36,12 @@ constexpr double kCoastEntryRadii = 3.0;
 constexpr double kCoastClearRadii = 2.5;
 constexpr std::uint64_t kCoastChunkSteps = 1'000'000;
 constexpr double kCoastTimeFactor = 20.0;
+// Sleeping islands (docs/physics.md (3.5)) [project]: a sphere rests for 2 r_p / U0 (the time an
+// arriving sphere takes to cross its own diameter; arrivals come about every r_p / U0 at the
+// default inlet fraction) before it sleeps, and an island is cut at cells of 4 r_p, so that a
+// landing wakes the part of the bed around it rather than the whole bed.
+constexpr double kSleepHoldRadii = 2.0;
+constexpr double kIslandCellRadii = 4.0;
 
 // The stop rule by structure [project]: a tenuous high-Ad network can sway for milliseconds above
 // the energy threshold while nothing in it changes (1000 spheres at Ad = 96: spheres swinging by up
@@ -361,7 +368,8 @@ std::string knobs_label(const Fidelity& f, bool adaptive, double crossing_fracti
                      : adaptive                   ? "adaptive step, crossing " + three_digits(crossing_fraction) + " delta_C"
                                                   : "fixed step";
   return "lambda " + three_digits(f.stiffness_reduction) + ", s " + three_digits(f.time_step_factor) + ", rest " +
-         three_digits(f.rest_energy_fraction) + ", " + step;
+         three_digits(f.rest_energy_fraction) + ", " + step +
+         (f.sleep_bound > 0.0 ? ", sleep bound " + three_digits(f.sleep_bound) : std::string());
 }
 
 // One run has no statistical error of its own; the fidelity bound is the preset's measured one,
@@ -480,6 +488,22 @@ std::vector<std::string> deposition_warnings(const DepositionPlan& plan) {
 
 namespace {
 
+// Sleeping islands from the bound b: at rest below b U0 for kSleepHoldRadii r_p / U0, with a net
+// force below b times the contacts' force scale: the pull-off force F_C under adhesion (what makes
+// or breaks a neck), at least the force m U0 / hold that stops an arrival over the hold time. A
+// load that small moves a sphere held by stiff contacts by about b δ_C, far below what opens one.
+SimulationSetup::Sleep sleep_setup(double bound, double u0, double r, double mass_kg, const contact::ContactModel& m) {
+  SimulationSetup::Sleep s;
+  if (!(bound > 0.0)) return s;
+  s.rest_speed_m_s = bound * u0;
+  s.hold_s = kSleepHoldRadii * r / u0;
+  const double pull_off = m.flags.adhesion ? m.sphere.jkr.s.pull_off_force_N : 0.0;
+  s.rest_force_N = bound * std::max(pull_off, mass_kg * u0 / s.hold_s);
+  s.wake_force_N = s.rest_force_N;  // one bound: a load that could not have put it to sleep wakes it
+  s.island_cell_m = kIslandCellRadii * r;
+  return s;
+}
+
 // The deposition's simulation: the spheres of a column, or the first of an inlet's (a Simulation
 // needs one sphere to size its list), under the lid.
 Simulation make_simulation(const Geometry& geo, const SceneParams& p, const Preflight& pre, const RunControl& control,
@@ -499,6 +523,8 @@ Simulation make_simulation(const Geometry& geo, const SceneParams& p, const Pref
   setup.threads = control.threads;
   setup.lid_m = (geo.inlet ? geo.inlet_height_m + r : geo.base_m + geo.height_m) + r;
   setup.ceiling_m = 2.0 * setup.lid_m + 10.0 * r;  // beyond the lid only a numerical blow-up goes
+  const double mass_kg = p.material.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  setup.sleep = sleep_setup(p.fidelity.sleep_bound, u0, r, mass_kg, pre.model);
   return Simulation(setup, std::move(particles));
 }
 
@@ -679,6 +705,18 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
                                  {"changes", ts.changes},
                                  {"steps_wanting_finer", ts.steps_at_floor_needing_less},
                                  {"crossing_fraction", sim.setup().resolution_fraction}};
+  }
+  if (sim.sleeping_enabled()) {
+    const SleepTally& st = sim.sleep_tally();
+    res["sleeping"] = {{"bound", p.fidelity.sleep_bound},
+                       {"sphere_steps_skipped", st.sphere_steps_skipped},
+                       {"sphere_steps_skipped_fraction",
+                        particle_steps > 0 ? static_cast<double>(st.sphere_steps_skipped) / particle_steps : 0.0},
+                       {"islands_slept", st.islands_slept},
+                       {"wake_ups", st.wake_ups},
+                       {"wake_ups_by_contact", st.woken_by_contact},
+                       {"spheres_woken", st.spheres_woken},
+                       {"asleep_at_end", sim.sleeper_count()}};
   }
   res["neighbor_builds"] = sim.neighbor_builds();
   res["lid_height_m"] = sim.setup().lid_m;

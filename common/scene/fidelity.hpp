@@ -15,6 +15,8 @@ struct PresetKnobs {
   // coarsest rung is this many times the `reference` preset's step of the same spec, so a scene
   // that is fast enough at full stiffness is not reduced (speed_reduction).
   double rung_over_reference = 0;
+  // Deposition: sleeping islands' bound as a fraction of U0, docs/physics.md (3.5); 0: off.
+  double sleep_bound = 0;
 };
 
 // Measured against the full-stiffness, half-step reference on the same seeds (docs/fidelity.md):

@@ -59,6 +59,11 @@ SceneParams read_scene_params(const json& spec) {
                          "adaptive_crossing_fraction applies with adaptive_time_step only (the fixed step's crossing is "
                          "set by time_step_factor)");
   }
+  p.fidelity.sleep_bound = fid.value("sleep_bound", knobs.sleep_bound);
+  if (fid.contains("sleep_bound") && p.fidelity.sleep_bound > 0.0 && p.scene != "deposition") {
+    throw api::SpecError("/fidelity/sleep_bound",
+                         "sleep_bound applies to the deposition scene only (a bed at rest); use 0 or leave it out");
+  }
   if (p.fidelity.adaptive_time_step && p.fidelity.time_step_override_s > 0.0) {
     throw api::SpecError("/fidelity/adaptive_time_step",
                          "adaptive_time_step cannot be true with an explicit fidelity.time_step_s; set one of them");
@@ -71,6 +76,7 @@ SceneParams read_scene_params(const json& spec) {
   p.fidelity.knobs_from_preset = !differs("time_step_factor", knobs.time_step_factor) && !fid.contains("time_step_s") &&
                                  !differs("rest_energy_fraction", knobs.rest_energy_fraction) &&
                                  !fid.contains("stiffness_reduction") && !fid.contains("adaptive_crossing_fraction") &&
+                                 !differs("sleep_bound", knobs.sleep_bound) &&
                                  p.fidelity.adaptive_time_step == preset_adaptive;
   if (fid.contains("stiffness_reduction")) {
     p.fidelity.stiffness_reduction = fid["stiffness_reduction"];

@@ -26,6 +26,8 @@ struct Fidelity {
   // docs/physics.md (3.3).
   bool adaptive_time_step = false;
   double adaptive_crossing_fraction = 0;  // f of docs/physics.md (3.3) set by hand; 0: min(s, 1) · kAdaptiveCrossingFraction
+  // Deposition: sleeping islands, docs/physics.md (3.5); the bound b as a fraction of U0 (0: off).
+  double sleep_bound = 0;
 };
 
 struct SceneParams {

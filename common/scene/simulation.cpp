@@ -295,6 +295,7 @@ Simulation::Simulation(SimulationSetup setup, Particles particles)
   member_speed2_.assign(team_.size(), 0.0);
   member_crossing_rate_.assign(team_.size(), 0.0);
   force_loop_ = Access::select(setup_.model.flags);
+  if (sleeping_enabled()) resize_sleep_state();
   for (Vec3& r : particles_.position_m) setup_.box.wrap(r);
   rebuild_neighbors();
   compute_forces();
@@ -369,6 +370,11 @@ void Simulation::rebuild_neighbors() {
     }
   }
   find_near_floor(neighbors_.skin_m());
+  if (sleepers_ > 0) {  // the pairs' indices moved, and no sphere has drifted since this build
+    near_floor_built_ = near_floor_;
+    sleeper_moved2_ = 0.0;
+    refresh_sleep_lists(false);
+  }
 }
 
 // The spheres bonded to the floor or less than reach_m above it. Until the next rebuild no sphere
@@ -440,10 +446,12 @@ void Simulation::add_spheres(const std::vector<Vec3>& positions_m, const Vec3& v
   derive_kicks();
   for (auto& f : member_force_) f.assign(n, Vec3::Zero());
   for (auto& t : member_torque_) t.assign(n, Vec3::Zero());
+  if (sleeping_enabled()) resize_sleep_state();
   rebuild_neighbors();
 }
 
 void Simulation::refresh_forces() {
+  wake_all();  // an edited sphere may sit in an island whose contacts are frozen
   derive_kicks();
   for (Vec3& r : particles_.position_m) setup_.box.wrap(r);
   rebuild_neighbors();
@@ -569,6 +577,37 @@ std::size_t kick_and_check(const SphereView v, std::size_t begin, std::size_t en
   }
   return end;
 }
+// The sleeping path's halves of a step (Simulation::step_with_sleepers): the same arithmetic as
+// kick_and_drift and kick_and_check for the awake spheres listed in awake[begin, end).
+template <bool kSpeed>
+KickDriftTally kick_and_drift_listed(const SphereView v, const std::uint32_t* awake, std::size_t begin, std::size_t end) {
+  KickDriftTally tally;
+  bool any_out = false;
+  for (std::size_t a = begin; a < end; ++a) {
+    const std::size_t i = awake[a];
+    if (!v.driven[i]) half_kick(v, i);
+    if constexpr (kSpeed) tally.speed2 = std::max(tally.speed2, v.velocity[i].squaredNorm());
+    move(v, i);
+    any_out |= out_of_bounds(v, i);
+    tally.moved2 = std::max(tally.moved2, v.moved[i].squaredNorm());
+  }
+  if (any_out) {
+    for (std::size_t a = begin; a < end; ++a) tally.reflections += bound(v, awake[a]);
+  }
+  return tally;
+}
+
+// Returns the first listed sphere whose state is not ok, or kNotFound.
+constexpr std::size_t kNotFound = ~std::size_t{0};
+std::size_t kick_and_check_listed(const SphereView v, const std::uint32_t* awake, std::size_t begin, std::size_t end) {
+  std::size_t bad = kNotFound;
+  for (std::size_t a = begin; a < end; ++a) {
+    const std::size_t i = awake[a];
+    if (!v.driven[i]) half_kick(v, i);
+    if (bad == kNotFound && !state_ok(v, i)) bad = i;
+  }
+  return bad;
+}
 }  // namespace
 
 SphereView Simulation::sphere_view() {
@@ -581,6 +620,15 @@ SphereView Simulation::sphere_view() {
 
 void Simulation::step() {
   if (!ok()) return;
+  if (sleepers_ > 0) {
+    step_with_sleepers();
+  } else {
+    step_all();
+  }
+  if (sleeping_enabled() && steps_ % setup_.sleep.check_every_steps == 0 && ok()) put_resting_to_sleep();
+}
+
+void Simulation::step_all() {
   const std::size_t n = particles_.size();
   const int members = team_.size();
   const SphereView view = sphere_view();
@@ -621,6 +669,97 @@ void Simulation::step() {
     if (failure_.empty() && !f.empty()) failure_ = f;  // the lowest sphere index first, as serially
   }
   if (adaptive()) follow_bed(*std::max_element(member_crossing_rate_.begin(), member_crossing_rate_.end()));
+}
+
+// step_all() for a bed with sleepers (docs/physics.md (3.5)): only the awake spheres are kicked
+// and moved, only the pairs with an awake sphere evaluated (a sleeper's side of such a pair is a
+// sphere at rest where it is), and each sleeper's floor contact and contacts with other sleepers
+// stay as they are. After the force loop, an island whose edge gained or lost a contact, or whose
+// boundary load moved beyond the bound, wakes (after the second half kick, which it did not take).
+void Simulation::step_with_sleepers() {
+  const std::size_t awake = awake_.size();
+  const int members = team_.size();
+  const SphereView view = sphere_view();
+  const std::uint32_t* list = awake_.data();
+  team_.run([&](int t) {
+    const std::size_t begin = awake * t / members, end = awake * (t + 1) / members;
+    const KickDriftTally tally =
+        adaptive() ? kick_and_drift_listed<true>(view, list, begin, end) : kick_and_drift_listed<false>(view, list, begin, end);
+    member_moved2_[t] = tally.moved2;
+    member_speed2_[t] = tally.speed2;
+    member_reflections_[t] = tally.reflections;
+  });
+  double moved2 = sleeper_moved2_, speed2 = 0.0;
+  for (int t = 0; t < members; ++t) {
+    moved2 = std::max(moved2, member_moved2_[t]);
+    speed2 = std::max(speed2, member_speed2_[t]);
+    lid_reflections_ += member_reflections_[t];
+  }
+  const double lookahead = adaptive() ? 2.0 * std::sqrt(speed2) * ladder_.back() : 0.0;
+  near_pair_m_ = 2.0 * lookahead;
+  if (moved2 > rebuild_threshold2(lookahead)) rebuild_neighbors();  // refreshes the sleeping lists
+  if (lookahead >= neighbors_.skin_m() && near_floor_built_.size() < particles_.size()) {
+    find_near_floor(std::numeric_limits<double>::infinity());
+    near_floor_built_ = near_floor_;
+    refresh_sleep_lists(false);
+  }
+  compute_forces_of_awake(adaptive());
+  time_s_ += setup_.time_step_s;
+  ++steps_;
+  sleep_tally_.sphere_steps_skipped += sleepers_;
+  const std::vector<std::uint8_t> woken = islands_to_wake();
+  list = awake_.data();  // a rebuild above refreshed the list (same spheres)
+  team_.run([&](int t) {
+    std::string& failure = member_failure_[t];
+    failure.clear();
+    const std::size_t bad = kick_and_check_listed(view, list, awake * t / members, awake * (t + 1) / members);
+    if (bad != kNotFound) check_sphere(bad, failure);
+  });
+  for (const auto& f : member_failure_) {
+    if (failure_.empty() && !f.empty()) failure_ = f;
+  }
+  double rate = adaptive() ? *std::max_element(member_crossing_rate_.begin(), member_crossing_rate_.end()) : 0.0;
+  if (!woken.empty()) rate = std::max(rate, wake_islands(woken));
+  if (adaptive()) follow_bed(rate);
+}
+
+// compute_forces over the active pairs (those with an awake sphere) and the awake spheres' floor
+// contacts (near_floor_ holds only those while some sleep). A sleeper's load is then gravity and
+// its boundary pairs', the part islands_to_wake watches.
+void Simulation::compute_forces_of_awake(bool probe) {
+  const std::size_t n = particles_.size();
+  const int members = team_.size();
+  team_.run([&](int t) {
+    for (std::size_t i = n * t / members; i < n * (t + 1) / members; ++i) {
+      particles_.force_N[i] = particles_.driven[i] ? Vec3::Zero() : Vec3(particles_.mass_kg[i] * setup_.gravity_m_s2);
+      particles_.torque_Nm[i].setZero();
+    }
+  });
+  const std::size_t npairs = active_pairs_.size();
+  for (auto& f : member_failure_) f.clear();
+  team_.run([&](int t) {
+    Vec3* force = t == 0 ? particles_.force_N.data() : member_force_[t - 1].data();
+    Vec3* torque = t == 0 ? particles_.torque_Nm.data() : member_torque_[t - 1].data();
+    ForceShare share{npairs * t / members, npairs * (t + 1) / members, n * t / members, n * (t + 1) / members,
+                     force, torque, &member_failure_[t], active_pairs_.data()};
+    if (probe) share.crossing_rate = &member_crossing_rate_[t];
+    force_loop_(*this, share);
+  });
+  if (members > 1) {
+    team_.run([&](int t) {
+      for (std::size_t i = n * t / members; i < n * (t + 1) / members; ++i) {
+        for (int m = 0; m < members - 1; ++m) {
+          particles_.force_N[i] += member_force_[m][i];
+          particles_.torque_Nm[i] += member_torque_[m][i];
+          member_force_[m][i].setZero();
+          member_torque_[m][i].setZero();
+        }
+      }
+    });
+  }
+  for (const auto& f : member_failure_) {
+    if (failure_.empty() && !f.empty()) failure_ = f;
+  }
 }
 
 // The list holds every pair within the skin at its build, so a pair outside it is still apart by

@@ -37,6 +37,17 @@ struct SimulationSetup {
   // fixed step.
   double max_time_step_s = 0;
   double resolution_fraction = 0.2;  // min(s, 1) / 5 of the rule: δ_C / (U0 Δt) ≥ 5 at s = 1
+  // Sleeping islands (docs/physics.md (3.5)): off while rest_speed_m_s is 0, and then the engine
+  // is the one without them, step for step.
+  struct Sleep {
+    double rest_speed_m_s = 0;  // a sphere at rest: |v| and r |Ω| below this
+    double rest_force_N = 0;    // ... its net force and moment / r below this
+    double wake_force_N = 0;    // a sleeper whose boundary load moves by more wakes its island
+    double hold_s = 0;          // ... for at least this long, in the bed, its bonded partners at rest too
+    double island_cell_m = 0;           // an island is one connected part of the contacts within a cell
+                                        // of this side (0: no cells), so a landing wakes a part of the bed
+    std::uint64_t check_every_steps = 64;  // how often resting spheres are looked for
+  } sleep;
 };
 
 // The adaptive step's record over a run (all zero with a fixed step).
@@ -60,6 +71,15 @@ struct ForceShare {
 };
 
 struct SphereView;  // simulation.cpp
+
+// What sleeping islands saved and cost over a run (all zero with sleeping off).
+struct SleepTally {
+  std::uint64_t sphere_steps_skipped = 0;  // a sleeper's step: no integration, none of its contacts evaluated
+  std::uint64_t islands_slept = 0;         // islands put to sleep (an island that takes in more sleepers counts again)
+  std::uint64_t wake_ups = 0;              // islands woken
+  std::uint64_t woken_by_contact = 0;      // ... of them by a contact made or broken on their boundary
+  std::uint64_t spheres_woken = 0;
+};
 
 struct BondedPair {
   std::uint32_t i, j;
@@ -113,6 +133,14 @@ class Simulation {
   std::size_t bonded_floor_contacts() const;
   const std::vector<contact::ContactRecord>& floor_history() const noexcept { return floor_history_; }
 
+  // Sleeping islands (SimulationSetup::sleep): whether sphere i sleeps, how many do, the record.
+  bool sleeping_enabled() const noexcept { return setup_.sleep.rest_speed_m_s > 0.0; }
+  bool asleep(std::size_t i) const noexcept { return !asleep_.empty() && asleep_[i] != 0; }
+  std::size_t sleeper_count() const noexcept { return sleepers_; }
+  const SleepTally& sleep_tally() const noexcept { return sleep_tally_; }
+  // Wakes every island (before editing particles by hand; refresh_forces does it).
+  void wake_all();
+
   // Recomputes forces for the current state without moving anything (after editing particles).
   void refresh_forces();
 
@@ -153,6 +181,17 @@ class Simulation {
   void derive_kicks();
   void compute_forces(bool probe = false);
   void check_state();
+  // Sleeping islands (sleep.cpp; the step's sleeping path in simulation.cpp).
+  void step_all();
+  void step_with_sleepers();
+  void compute_forces_of_awake(bool probe);
+  void put_resting_to_sleep();
+  void refresh_sleep_lists(bool reread_loads);
+  std::vector<std::uint8_t> islands_to_wake();
+  double wake_islands(const std::vector<std::uint8_t>& island_woken);
+  void resize_sleep_state();
+  bool at_rest(std::size_t i) const;
+  std::vector<std::uint8_t> joined_to_floor() const;
   void check_sphere(std::size_t i, std::string& failure) const;  // a non-finite or escaped sphere
 
   SimulationSetup setup_;
@@ -201,6 +240,26 @@ class Simulation {
   std::uint64_t coasted_steps_ = 0;
   double coasted_time_s_ = 0;
   std::string failure_;
+  // Sleeping islands (empty with sleeping off). awake_ lists the spheres stepped, in index order;
+  // with no sleeper the step takes the path without any of this.
+  struct BoundaryPair {
+    std::uint32_t pair, sleeper;
+    bool bonded;  // at the last look: a change is a contact made or broken on an island's edge
+  };
+  static constexpr std::uint32_t kNoIsland = ~std::uint32_t{0};
+  std::vector<std::uint8_t> asleep_;
+  std::vector<std::uint32_t> island_of_;       // a sleeper's island (its root sphere), else kNoIsland
+  std::vector<double> rest_since_s_;           // when sphere i came to rest (< 0: it moves)
+  std::vector<std::uint32_t> awake_;
+  std::vector<std::uint32_t> active_pairs_;    // list pairs with an awake sphere: the only ones evaluated
+  std::vector<BoundaryPair> boundary_pairs_;   // active pairs with a sleeper
+  std::vector<std::uint32_t> boundary_sleepers_;  // sleepers in a boundary pair, each once
+  std::vector<Vec3> rest_force_, rest_torque_; // a boundary sleeper's load at its first look
+  std::vector<std::uint8_t> rest_load_pending_;
+  std::vector<std::uint32_t> near_floor_built_;  // find_near_floor's list, sleepers in it
+  std::size_t sleepers_ = 0;
+  double sleeper_moved2_ = 0;                  // largest squared drift since the build among sleepers
+  SleepTally sleep_tally_;
 };
 
 }  // namespace adh::scene
