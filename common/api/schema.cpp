@@ -68,10 +68,14 @@ std::string allowed_range(const json& schema, const std::vector<std::string>& pa
   return out.str();
 }
 
-// The properties the schema allows in the object at `path`, for an unknown field's message.
+// The properties the schema allows in the object at `path`, for an unknown field's message; none
+// named where the object's shape is chosen by a subschema (allOf, if/then, oneOf, $ref: the result
+// schema's one shape per scene), whose own properties are not the node's.
 std::string allowed_fields(const json& schema, const std::vector<std::string>& path) {
   const json* node = schema_node(schema, path);
   std::string names;
+  for (const char* composed : {"allOf", "anyOf", "oneOf", "if", "$ref"})
+    if (node != nullptr && node->contains(composed)) return names;
   if (node != nullptr && node->contains("properties")) {
     for (const auto& [key, _] : (*node)["properties"].items()) names += (names.empty() ? "" : ", ") + key;
   }

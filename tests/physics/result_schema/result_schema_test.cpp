@@ -154,10 +154,9 @@ TEST(ResultSchema, EveryScenesRealOutputValidates) {
   EXPECT_TRUE(result_of("deposition, column without gravity")["froude"].is_null());
   EXPECT_EQ(result_of("deposition, Hertz bed under gravity")["rest_energy_basis"], "weight_overlap");
   EXPECT_FALSE(result_of("deposition, too thin to measure")["analysis_valid"].get<bool>());
-  // The sleeping member is checked whenever the engine writes it (fidelity.sleep_bound > 0 with
-  // sleeping islands built in); it says here whether this build did.
-  std::printf("sleeping islands in this build's result: %s\n",
-              result_of("deposition, sleeping islands").contains("sleeping") ? "yes" : "no");
+  const json& sleeping = result_of("deposition, sleeping islands");
+  ASSERT_TRUE(sleeping.contains("sleeping")) << "fidelity.sleep_bound > 0 writes the sleeping member";
+  std::printf("sleeping islands: %s\n", sleeping["sleeping"].dump().c_str());
 }
 
 // On real results of the cheap scenes (a collision, a pull-off, a deposition of ten spheres), each
@@ -177,6 +176,13 @@ TEST(ResultSchema, RefusesAnUnknownMemberOrAWrongTypeNamingIt) {
   unknown["restitution_corrected"] = 0.5;
   auto errors = violations(unknown);
   EXPECT_TRUE(names(errors, "/restitution_corrected")) << listed(errors);
+  // The scene's shape is chosen by a subschema: the message names no list of allowed members
+  // (the top level's own list is `scene` alone, which would mislead).
+  for (const auto& e : errors) {
+    if (e.pointer == "/restitution_corrected") {
+      EXPECT_EQ(e.message, "unknown field") << listed(errors);
+    }
+  }
 
   json nested = deposition;
   nested["model"]["fidelity"]["sleep_window_s"] = 1e-6;
