@@ -53,6 +53,7 @@ add_library(adh_server STATIC
   http/server.cpp
   http/dashboard.cpp
   http/packing.cpp
+  http/points.cpp
   serve_command.cpp
   data_dir_lock.cpp
   import.cpp

@@ -10,6 +10,7 @@
 #include "server/config/limits.hpp"
 #include "json/strict_json.hpp"
 #include "server/http/packing.hpp"
+#include "server/http/points.hpp"
 #include "server/http/problem.hpp"
 #include "server/http/query.hpp"
 #include "server/http/result_json.hpp"
@@ -803,12 +804,9 @@ Response list_sweeps(const Target& t, AppContext& ctx) {
 // Result cursors count in stored order (stored_seq); "results" named the job-id order before.
 constexpr const char* kResultListing = "results-stored";
 
-Response list_results(const Target& t, AppContext& ctx) {
-  std::vector<FieldError> errs;
-  json q = ctx.schemas.query_object("results_query", t.params, errs);
-  if (!errs.empty()) return bad_query(errs);
-  const bool csv = q.value("format", "json") == "csv";
-  store::ResultFilter f;
+// The result filters GET /v1/results and GET /v1/points share (their query schemas declare the
+// same properties and ranges); a range whose ends are the wrong way round is a 400 here.
+std::optional<Response> result_filter(const json& q, store::ResultFilter& f) {
   auto num = [&](const char* k) -> std::optional<double> {
     return q.contains(k) ? std::optional<double>(q[k].get<double>()) : std::nullopt;
   };
@@ -826,6 +824,16 @@ Response list_results(const Target& t, AppContext& ctx) {
     return bad_query({{"/query/ad_min", "ad_min is greater than ad_max"}});
   if (f.w_min && f.w_max && *f.w_min > *f.w_max)
     return bad_query({{"/query/work_of_adhesion_min", "work_of_adhesion_min is greater than work_of_adhesion_max"}});
+  return std::nullopt;
+}
+
+Response list_results(const Target& t, AppContext& ctx) {
+  std::vector<FieldError> errs;
+  json q = ctx.schemas.query_object("results_query", t.params, errs);
+  if (!errs.empty()) return bad_query(errs);
+  const bool csv = q.value("format", "json") == "csv";
+  store::ResultFilter f;
+  if (auto bad = result_filter(q, f)) return *bad;
   const int max_limit = csv ? lim::kMaxCsvRows : lim::kMaxPageSize;
   f.limit = q.value("limit", csv ? lim::kMaxCsvRows : lim::kDefaultPageSize);
   if (f.limit > max_limit) return bad_query({{"/query/limit", "at most " + std::to_string(max_limit)}});
@@ -861,6 +869,22 @@ Response list_results(const Target& t, AppContext& ctx) {
   Response r;
   r.body = result_page(rows, static_cast<std::size_t>(n), next);
   return r;
+}
+
+// GET /v1/points: the stored depositions that match the filters, one point per (r_p, w, Ad), in
+// columns (points.hpp). At most as many runs as a CSV answer holds; "truncated" says there were more.
+Response list_points(const Target& t, AppContext& ctx) {
+  std::vector<FieldError> errs;
+  json q = ctx.schemas.query_object("points_query", t.params, errs);
+  if (!errs.empty()) return bad_query(errs);
+  store::ResultFilter f;
+  if (auto bad = result_filter(q, f)) return *bad;
+  f.scene = "deposition";
+  f.limit = lim::kMaxCsvRows + 1;  // one more than are grouped: whether the ledger holds more
+  auto rows = ctx.store.results(f);
+  const bool truncated = rows.size() > static_cast<std::size_t>(lim::kMaxCsvRows);
+  if (truncated) rows.resize(lim::kMaxCsvRows);
+  return json_response(200, points_json(rows, truncated));
 }
 
 // POST /v1/import: a results bundle in its wire form ({"manifest", "files": {path: base64}}, as
@@ -1387,6 +1411,10 @@ Response route(const Request& req, AppContext& ctx) {
   if (s.size() == 2 && s[1] == "results") {
     if (!get) return method_not_allowed("GET, HEAD");
     return cached(req, ctx, true, [&] { return list_results(t, ctx); });
+  }
+  if (s.size() == 2 && s[1] == "points") {
+    if (!get) return method_not_allowed("GET, HEAD");
+    return cached(req, ctx, true, [&] { return list_points(t, ctx); });
   }
   if (s.size() >= 3 && s[1] == "results") {
     if (!get) return method_not_allowed("GET, HEAD");

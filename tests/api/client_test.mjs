@@ -11,8 +11,8 @@
 //      (a write without the token is 401 with WWW-Authenticate; the probes are open), a dry run, a
 //      spec the engine refuses (422 problem+json pointing at the field), a collision job submitted
 //      (202, Location), polled until it succeeded and read back through /v1/results and
-//      /v1/results/{id}, and an unknown result (404); then a second daemon with
-//      --read-token-required, where reads need the token and the probes still do not.
+//      /v1/results/{id}, GET /v1/points (and its 400), and an unknown result (404); then a second
+//      daemon with --read-token-required, where reads need the token and the probes still do not.
 // Usage: node client_test.mjs --adhpackd BIN [--spec schemas/openapi.json] [--out DIR]
 // Exit 0: passed; 1: failed.
 import assert from 'node:assert/strict';
@@ -208,6 +208,20 @@ await test('the generated client against adhpackd --token-file', async (t) => {
         assert.equal(typeof doc.time_step.time_step_s, 'number');
         assert.match(doc.provenance.spec_hash, /^[0-9a-f]{64}$/);
       }
+    });
+
+    await t.test('GET /v1/points: the depositions in columns (none: the run is a collision); a bad range is 400 naming it', async () => {
+      const points = await api.GET('/v1/points', { params: { query: { fidelity: 'draft' } } });
+      assert.equal(points.response.status, 200);
+      assert.ok(points.data);
+      assert.equal(points.data.count, 0);
+      assert.equal(points.data.truncated, false);
+      assert.deepEqual(points.data.points.job_ids, []);
+      const bad = await api.GET('/v1/points', { params: { query: { radius_um: 0 } } });
+      assert.equal(bad.response.status, 400);
+      assert.equal(problemType(bad.response), 'application/problem+json');
+      assert.ok(bad.error);
+      assert.ok(bad.error.errors.some((e) => e.pointer === '/query/radius_um' && e.message.includes('(0, 1000]')), JSON.stringify(bad.error.errors));
     });
 
     await t.test('an unknown result is 404 problem+json', async () => {

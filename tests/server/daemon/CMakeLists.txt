@@ -63,3 +63,5 @@ adh_daemon_test(server_predict_test predict_test.cpp 200 adh_bundle)
 target_compile_definitions(server_predict_test PRIVATE ADH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # Signed bundles: adhpackd key, run --out --data, trusted / untrusted imports, bad and hostile signatures.
 adh_daemon_test(server_signing_test signing_test.cpp 200 adh_bundle)
+# GET /v1/points: the depositions grouped by (r_p, w, Ad) in columns, its filters and its 400s.
+adh_daemon_test(server_points_test points_test.cpp 120 adh_server)
