@@ -1,9 +1,11 @@
 // The dashboard's shell: the token form, and a hash router (#/queue, #/submit, #/results,
 // #/plots, #/map, #/map/GROUP, #/run/ID). Each page renders into <main> and returns a function
-// that stops its timers and streams when the user leaves it. The plots, the map and the viewer
-// load their libraries on demand.
+// that stops its timers and streams when the user leaves it. The map and the viewer load their
+// libraries (Plotly, three.js) on demand; the plots page needs none (chart.js draws on a canvas),
+// so it is part of this script: no chunk to wait for before its requests are read.
 import { errorNotice, explain, setToken, token } from './api.js';
-import { askMapData, askPlotData } from './plots_data.js';
+import { askMapData } from './plots_data.js';
+import * as plots from './plots.js';
 import * as queue from './queue.js';
 import * as results from './results.js';
 import * as submit from './submit.js';
@@ -12,10 +14,7 @@ const pages = {
   queue: queue.render,
   submit: submit.render,
   results: results.render,
-  plots: async (view, arg) => {
-    const requests = askPlotData(); // while Plotly loads
-    return (await import('./plots.js')).render(view, arg, requests);
-  },
+  plots: plots.render,
   map: async (view, arg) => {
     let group;
     try {

@@ -1,13 +1,13 @@
-// The requests of the plots and map pages, asked for by the router before plots.js or map.js and
-// Plotly (1 MB of script, a second or more to load on a slow machine) are loaded, so the answers
-// come while it loads. Small, so it is part of the first page's script.
-import { getJSON, getText } from './api.js';
+// The requests of the plots and map pages. The map page's are asked for by the router before map.js
+// and Plotly (1 MB of script, a second or more to load on a slow machine) are loaded, so the answers
+// come while it loads; the plots page asks as it starts (its script is part of the first page's).
+import { getJSON } from './api.js';
 
 const quiet = (p) => { p.catch(() => {}); return p; }; // handled where they are read; no unhandled rejection meanwhile
 
 export function askPlotData() {
   return {
-    results: quiet(getText('/v1/results?format=csv&scene=deposition')),
+    points: quiet(getJSON('/v1/points')), // φ(Ad) and Z(Ad): the depositions grouped by (r_p, w, Ad), in columns
     phase: quiet(getJSON('/v1/phase-diagram')),
     mlp: quiet(getJSON('/v1/mlp')),
   };

@@ -6,7 +6,8 @@
 //   are not background, as many spheres as the run had, rattlers hidden on demand); the results
 //   table and the φ(Ad) plot hold the new run; the queue shows a running job's progress and a
 //   queued job's position and expected start and finish, lists past sweeps with their points'
-//   progress, and cancels both; the plots of a large ledger are drawn in bins; a job or sweep
+//   progress, and cancels both; the plots hover and open a run, read the daemon's grouped points,
+//   and draw every one of 2500 stored runs as its own marker (#/plots/bins in bins); a job or sweep
 //   expected to take over an hour is queued only after a yes in the page; the log axes label 20
 //   as 20 (not "2"); each rattler count says which spheres it counts; under --read-token-required
 //   a refused read says a token is needed to read, and entering it reloads the page; the map page
@@ -14,11 +15,13 @@
 //   predicted surfaces and the runs (hover, click to the run, ticks as values, the uncertainty),
 //   lists the map groups and shows a small group's 409; the submit form shows what the stored runs
 //   expect of its spec as it is edited, and "outside the stored runs" with the reasons beyond them.
-// Usage: node dashboard_test.mjs --adhpackd BIN --dashboard DIR [--chromium BIN] [--screenshots DIR]
+// Usage: node dashboard_test.mjs --adhpackd BIN --dashboard DIR [--seeder adh_bench_seed_results] [--chromium BIN]
+//        [--screenshots DIR]
 // Exit 0: passed; 1: failed; 77: skipped because Chromium cannot start here (ctest's SKIP_RETURN_CODE).
-import { existsSync, mkdirSync, readFileSync } from 'node:fs';
+import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { execFileSync } from 'node:child_process';
 import { createRequire } from 'node:module';
+import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { launchChromium, startDaemon } from './daemon.mjs';
@@ -35,6 +38,8 @@ const adhpackd = arg('adhpackd');
 const dashboardDir = arg('dashboard');
 const chromiumPath = arg('chromium', '/usr/bin/chromium');
 const shots = arg('screenshots');
+const seeder = arg('seeder'); // adh_bench_seed_results: a ledger of BIG runs for the plots page
+const BIG = 2500; // runs, each its own (r_p, w, Ad): more than the 2000 markers a plot was binned above
 const TOKEN = 'dashboard-test-token';
 const STEP_TIMEOUT_MS = 90000;
 
@@ -112,7 +117,7 @@ try {
   noErrors('the queue page');
   await go('#/results', '#results-table tbody tr');
   noErrors('the results page (empty ledger)');
-  await go('#/plots', '#plot-phi .main-svg');
+  await go('#/plots', '#view[data-ready] #plot-phi canvas');
   noErrors('the plots page (empty ledger)');
   // The map of an empty ledger: the daemon's 409, in its words, and no empty plot.
   expected = [409];
@@ -358,28 +363,46 @@ try {
   check((await page.$$('#results-table tbody tr[data-job]')).length === 1, 'filtering by preset draft shows it');
   await shot('results');
   noErrors('the results page');
-  await go('#/plots', '#plot-phi .main-svg');
-  await page.waitForSelector('#view[data-ready] #mlp-verdicts', { timeout: STEP_TIMEOUT_MS });
-  const traces = await page.$eval('#plot-phi', (el) => el.data.map((t) => ({ x: t.x, y: t.y, text: t.text })));
+  await page.evaluate(() => performance.clearResourceTimings()); // the page is one document: only the plots page's requests
+  await go('#/plots', '#view[data-ready] #mlp-verdicts');
+  const traces = await page.$eval('#plot-phi', (el) => el.chart.traces.map((t) => ({ x: t.x, y: t.y, ids: t.ids })));
   const phi = (await api('GET', '/v1/results/' + jobId)).json.phi;
   check(typeof phi === 'number', 'the run measured φ = ' + phi);
-  check(traces.some((t) => t.x.includes(10) && t.text.some((s) => s.includes('#' + jobId)) && t.y.some((y) => Math.abs(y - phi) < 1e-9)),
+  const at = traces.map((t) => t.ids.findIndex((ids) => ids.includes(jobId)));
+  const k = at.findIndex((i) => i >= 0);
+  check(k >= 0 && traces[k].x[at[k]] === 10 && Math.abs(traces[k].y[at[k]] - phi) < 1e-9,
     'the φ(Ad) plot holds job ' + jobId + ' at Ad 10, φ ' + phi);
+  check((await page.evaluate(() => performance.getEntriesByType('resource').map((r) => new URL(r.name).pathname)))
+    .filter((u) => u.startsWith('/v1/')).sort().join(' ') === '/v1/mlp /v1/phase-diagram /v1/points',
+  'the plots page reads the daemon\'s grouped points (GET /v1/points), the phase diagram and the MLP check, and no results CSV');
+  // Hovering the run's marker names it; a click opens its run page.
+  const spot = await page.evaluate((k, i) => document.getElementById('plot-phi').chart.at(k, i), k, at[k]);
+  await page.mouse.move(spot.x, spot.y);
+  await page.waitForSelector('#plot-phi .chart-tip:not([hidden])', { timeout: 10000 });
+  const tip = await page.$eval('#plot-phi .chart-tip', (el) => el.innerText);
+  check(tip.includes('run #' + jobId) && tip.includes('Ad 10') && tip.includes('click: its run page'), 'hovering the run\'s marker names it: ' + tip.replace(/\n/g, ' | '));
+  await page.mouse.click(spot.x, spot.y);
+  await page.waitForFunction((id) => location.hash === '#/run/' + id, { timeout: 10000 }, jobId);
+  check(true, 'a click on the marker opens the run page of job ' + jobId);
+  await page.goBack();
+  await page.waitForSelector('#view[data-ready] #mlp-verdicts', { timeout: STEP_TIMEOUT_MS });
   // Every tick label of the log Ad axis reads as its value: 20 as 20, not as the digit 2.
-  const ticks = await page.$$eval('#plot-phi .xtick text', (ts) => ts.map((t) => ({ text: t.textContent, x: t.__data__?.x })));
-  check(ticks.length >= 2 && ticks.every((t) => Math.abs(Number(t.text.replace('\u2212', '-')) - 10 ** t.x) <= 1e-6 * 10 ** t.x),
-    'the log Ad axis labels each tick with its value: ' + ticks.map((t) => t.text + ' (' + (10 ** t.x).toPrecision(3) + ')').join(', '));
-  const stored = await page.$eval('#plot-phase', (el) => el.data.find((t) => t.name === 'stored runs').text);
-  check(stored.some((s) => s.startsWith('#' + jobId)), 'the phase diagram holds the run');
+  const ticks = await page.$eval('#plot-phi', (el) => el.chart.xTicks);
+  check(ticks.length >= 2 && ticks.every((t) => Math.abs(Number(t.text.replace('\u2212', '-')) - t.value) <= 1e-6 * t.value),
+    'the log Ad axis labels each tick with its value: ' + ticks.map((t) => t.text).join(', '));
+  const stored = await page.$eval('#plot-phase', (el) => {
+    const t = el.chart.traces.find((tr) => tr.name === 'stored runs');
+    return t.ids.map((ids, i) => ({ ids, hover: t.hover(i) }));
+  });
+  check(stored.some((p) => p.ids.includes(jobId) && p.hover.startsWith('#' + jobId)), 'the phase diagram holds the run');
   await shot('plots', true);
   noErrors('the plots page');
-  // Large ledgers are drawn in bins (above 2000 points a plot); #/plots/bins bins this small one,
-  // so that path runs here too: the run's bin holds it alone, at its own Ad and φ.
+  // #/plots/bins draws bins whatever the size: the run's bin holds it alone, at its own Ad and φ.
   await go('#/plots/bins', '#view[data-ready] #mlp-verdicts');
-  const binned = await page.$eval('#plot-phi', (el) => el.data.map((t) => ({ x: t.x, y: t.y, text: t.text })));
-  check(binned.some((t) => t.x.some((x, i) => Math.abs(x - 10) < 1e-9 && Math.abs(t.y[i] - phi) < 1e-9 && t.text[i].startsWith('1 point, Ad 10'))),
-    'binned, the φ(Ad) plot has the bin of Ad 10 holding the run alone: ' + JSON.stringify(binned.map((t) => t.text)).slice(0, 120));
-  const cloud = await page.$eval('#plot-phase', (el) => el.data.find((t) => t.name === 'stored runs (binned)').text);
+  const binned = await page.$eval('#plot-phi', (el) => el.chart.traces.map((t) => ({ x: t.x, y: t.y, text: t.text, ids: t.ids })));
+  check(binned.some((t) => t.x.some((x, i) => Math.abs(x - 10) < 1e-9 && Math.abs(t.y[i] - phi) < 1e-9 && t.text[i].startsWith('1 point, Ad 10') &&
+    t.ids[i].includes(jobId))), 'binned, the φ(Ad) plot has the bin of Ad 10 holding the run alone: ' + JSON.stringify(binned.map((t) => t.text)).slice(0, 120));
+  const cloud = await page.$eval('#plot-phase', (el) => el.chart.traces.find((t) => t.name === 'stored runs (binned)').text);
   check(cloud.length === 1 && cloud[0] === '1 run: #' + jobId, 'the binned phase diagram holds the run: ' + cloud.join(' | '));
   check((await page.$eval('#bin-note', (el) => el.textContent)).includes('bins a decade of Ad'), 'the page says the plots are binned');
   noErrors('the plots page, binned');
@@ -546,6 +569,36 @@ try {
     'beyond the stored runs the form says "outside the stored runs" with the daemon\'s reasons: ' + outside.join(' | '));
   check((await api('GET', '/v1/jobs?state=queued')).json.items.length === 0, 'and nothing was queued for either');
   noErrors('the submit page\'s prediction');
+
+  // ---- a large ledger: the plots draw every one of its runs as its own marker, none binned away ----
+  if (seeder) {
+    const bigData = mkdtempSync(join(tmpdir(), 'adhpack-dashboard-big-'));
+    execFileSync(seeder, [bigData, String(BIG)], { stdio: 'ignore' });
+    const big = await startDaemon({ adhpackd, dashboardDir, data: bigData });
+    try {
+      const tab = await browser.newPage();
+      await tab.setViewport({ width: 1280, height: 800 });
+      await tab.goto(big.base + '/#/plots', { waitUntil: 'load' });
+      await tab.waitForSelector('#view[data-ready] #mlp-verdicts', { timeout: STEP_TIMEOUT_MS });
+      // Each plot's points and the runs they name (Plotly's traces, el.data, where an older page drew them).
+      const drawn = await tab.evaluate(() => ['plot-phi', 'plot-z', 'plot-phase'].map((id) => {
+        const el = document.getElementById(id);
+        const traces = (el.chart ? el.chart.traces : el.data || []).filter((t) => /stored runs|r_p|all runs/.test(t.name));
+        const runs = new Set();
+        for (const t of traces)
+          for (const i of t.ids ? t.ids.flat() : (t.text || []).flatMap((x) => [...String(x).matchAll(/#(\d+)/g)].map((m) => m[1]))) runs.add(Number(i));
+        return { id, points: traces.reduce((n, t) => n + t.x.length, 0), runs: runs.size, every: runs.size > 0 && Math.max(...runs) };
+      }));
+      for (const d of drawn)
+        check(d.points === BIG && d.runs === BIG && d.every === BIG, d.id + ' draws every one of the ' + BIG + ' stored runs as its own marker, ' +
+          'each naming its run (' + d.points + ' markers, ' + d.runs + ' runs named)');
+      check(!(await tab.$('#bin-note')), 'and says nothing of bins: none are drawn');
+      await tab.close();
+    } finally {
+      await big.stop();
+      rmSync(bigData, { recursive: true, force: true });
+    }
+  } else console.log('skip: no --seeder (adh_bench_seed_results is built with the benchmarks): the plots of ' + BIG + ' runs are not checked');
 
   // ---- a daemon that needs the token to read: the page says so, and reads again once it is in ----
   const closed = await startDaemon({ adhpackd, dashboardDir, token: TOKEN, extraArgs: ['--read-token-required'] });

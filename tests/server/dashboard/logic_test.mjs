@@ -1,5 +1,5 @@
 // The dashboard's data logic without a browser (node --test): the CSV reader, the plots' series
-// (mean, standard error over replicas, fidelity bound in quadrature, the grouping fallback), the
+// (from the daemon's points: one per (r_p, w), the grouping fallback) and their axes, the
 // packing decoder against the layout of server/http/packing.hpp, the cost of a submission
 // that decides whether the submit form asks first (cost.js, the rule of client/cost.hpp, from the
 // daemon's dry runs), the map page's lattice and runs (mapgrid.js) and the submit form's
@@ -8,7 +8,8 @@ import assert from 'node:assert/strict';
 import test from 'node:test';
 import { parseCsv } from '../../../server/dashboard/src/csv.js';
 import { decodePacking } from '../../../server/dashboard/src/packing.js';
-import { binAd, binCloud, grouping, logAxisTicks, MAX_SERIES, pointCount, seriesOf } from '../../../server/dashboard/src/series.js';
+import { binAd, binCloud, grouping, logAxisTicks, MAX_SERIES, seriesOf } from '../../../server/dashboard/src/series.js';
+import { extent, linearTicks, logTicks, paddedRange, tickText } from '../../../server/dashboard/src/axes.js';
 import { CONFIRM_ABOVE_S, costText, humanDuration, jobCost, sweepCost } from '../../../server/dashboard/src/cost.js';
 import { cellSize, groupOptions, lattice, latticeAxis, nodeText, refusalNotes, runPoints, valueRange } from '../../../server/dashboard/src/mapgrid.js';
 import { predictionLines, refusalLines, withError } from '../../../server/dashboard/src/prediction.js';
@@ -26,37 +27,80 @@ test('the CSV reader keeps quoted commas, doubled quotes and each row\'s line', 
   assert.equal(fast.header + fast.items.map((r) => r._line).join(''), HEADER + '7,deposition,10,5,30,draft,0.5,4,0.035\r\n8,deposition,,5,30,draft,,,\r\n');
 });
 
-test('replicas of one (r_p, w, Ad) are one point: mean, standard error and bound in quadrature', () => {
-  const rows = parseCsv(HEADER +
-    '1,deposition,10,5,30,draft,0.50,4,0.035\r\n' +
-    '2,deposition,10,5,30,draft,0.52,4,0.035\r\n' +
-    '3,deposition,10,5,30,draft,0.54,4,0.035\r\n' +
-    '4,deposition,1,5,30,draft,0.60,5,0.035\r\n' +
-    '5,deposition,10,1,30,draft,0.40,3,\r\n' +
-    '6,pull_off,,,,,,,\r\n').items;
-  const series = seriesOf(rows, 'phi', 'phi_fidelity_bound');
+// GET /v1/points' columns from one object per point (the daemon sorts them by r_p, w, Ad).
+function pointsOf(list) {
+  const keys = ['radius_um', 'work_of_adhesion_mJ_m2', 'ad', 'phi', 'phi_error', 'z_mean', 'z_error', 'job_ids', 'unsettled'];
+  return Object.fromEntries(keys.map((k) => [k, list.map((p) => p[k] ?? (k === 'unsettled' ? 0 : null))]));
+}
+
+test('the daemon\'s points make one series per (r_p, w), each point its mean, error bar and runs', () => {
+  const points = pointsOf([
+    { radius_um: 1, work_of_adhesion_mJ_m2: 30, ad: 10, phi: 0.4, phi_error: 0, z_mean: 3, z_error: 0, job_ids: [5] },
+    { radius_um: 5, work_of_adhesion_mJ_m2: 30, ad: 1, phi: 0.6, phi_error: 0.035, z_mean: 5, z_error: 0.2, job_ids: [4] },
+    { radius_um: 5, work_of_adhesion_mJ_m2: 30, ad: 10, phi: 0.52, phi_error: 0.037, z_mean: 4, z_error: 0.1, job_ids: [1, 2, 3], unsettled: 1 },
+  ]);
+  assert.equal(grouping(points), 'rw');
+  const series = seriesOf(points, 'phi', 'phi');
   assert.deepEqual(series.map((s) => s.name), ['r_p 1 µm, w 30 mJ/m²', 'r_p 5 µm, w 30 mJ/m²']);
   const s5 = series[1];
   assert.deepEqual(s5.x, [1, 10]);
-  assert.ok(Math.abs(s5.y[1] - 0.52) < 1e-12);
-  const sem = Math.sqrt(((0.02 ** 2) * 2) / 2 / 3); // sample sd 0.02, n = 3
-  assert.ok(Math.abs(s5.error_y.array[1] - Math.hypot(sem, 0.035)) < 1e-12, String(s5.error_y.array[1]));
-  assert.equal(s5.error_y.array[0], 0.035); // one run: the bound alone
-  assert.equal(series[0].error_y.array[0], 0); // no bound recorded, one run: no error claimed
-  assert.match(s5.text[1], /#1, #2, #3/);
+  assert.deepEqual(s5.y, [0.6, 0.52]);
+  assert.deepEqual(s5.error_y.array, [0.035, 0.037], 'the daemon\'s error bar, as it sent it');
+  assert.deepEqual(s5.ids, [[4], [1, 2, 3]]);
+  assert.equal(s5.mode, 'markers+lines');
+  assert.equal(s5.hover(0), 'run #4\n± 0.035');
+  assert.equal(s5.hover(1), '3 runs #1, #2, #3\n± 0.037\n1 of 3 not settled (stopped at the time cap)');
+  const z = seriesOf(points, 'z_mean', 'z');
+  assert.deepEqual(z[1].y, [5, 4]);
+  assert.deepEqual(z[1].error_y.array, [0.2, 0.1]);
 });
 
 test('more (r_p, w) pairs than a legend can hold fall back to series per r_p, then to one', () => {
-  const many = (radii) => parseCsv(HEADER + Array.from({ length: 3 * MAX_SERIES }, (_, i) =>
-    `${i + 1},deposition,${i + 1},${radii(i)},${10 + i},draft,0.5,4,0.03\r\n`).join('')).items;
+  const many = (radii) => pointsOf(Array.from({ length: 3 * MAX_SERIES }, (_, i) => ({
+    radius_um: radii(i), work_of_adhesion_mJ_m2: 10 + i, ad: i + 1, phi: 0.5, phi_error: 0.03, z_mean: 4, z_error: 0.1, job_ids: [i + 1] }))
+    .sort((a, b) => a.radius_um - b.radius_um || a.work_of_adhesion_mJ_m2 - b.work_of_adhesion_mJ_m2));
   const perRadius = many((i) => [1, 5, 10][i % 3]);
   assert.equal(grouping(perRadius), 'r');
-  const s = seriesOf(perRadius, 'phi', 'phi_fidelity_bound');
-  assert.equal(s.length, 3);
+  const s = seriesOf(perRadius, 'phi', 'phi');
+  assert.deepEqual(s.map((t) => t.name), ['r_p 1 µm', 'r_p 10 µm', 'r_p 5 µm']);
   assert.equal(s.reduce((n, t) => n + t.x.length, 0), 3 * MAX_SERIES); // every (r_p, w, Ad) still its own point
+  assert.equal(s[0].mode, 'markers');
+  assert.match(s[0].hover(0), /\nr_p 1 µm, w 10 mJ\/m²$/, 'hovering a point names its w');
   const allRadii = many((i) => i + 1);
   assert.equal(grouping(allRadii), 'all');
-  assert.equal(seriesOf(allRadii, 'phi', 'phi_fidelity_bound').length, 1);
+  assert.equal(seriesOf(allRadii, 'phi', 'phi').length, 1);
+});
+
+test('two values of w that read the same are one series, its line in Ad order', () => {
+  const points = pointsOf([
+    { radius_um: 5, work_of_adhesion_mJ_m2: 30.00001, ad: 1, phi: 0.6, phi_error: 0, z_mean: 5, z_error: 0, job_ids: [1] },
+    { radius_um: 5, work_of_adhesion_mJ_m2: 30.00001, ad: 100, phi: 0.2, phi_error: 0, z_mean: 3, z_error: 0, job_ids: [2] },
+    { radius_um: 5, work_of_adhesion_mJ_m2: 30.00002, ad: 10, phi: 0.4, phi_error: 0, z_mean: 4, z_error: 0, job_ids: [3], unsettled: 1 },
+  ]);
+  const [s] = seriesOf(points, 'phi', 'phi');
+  assert.deepEqual(s.x, [1, 10, 100]);
+  assert.deepEqual(s.y, [0.6, 0.4, 0.2]);
+  assert.deepEqual(s.ids, [[1], [3], [2]]);
+  assert.match(s.hover(1), /1 of 1 not settled/, 'the hover text follows its point when sorted');
+});
+
+test('the charts\' axes: padded ranges, 1-2-5 log ticks labelled with their values, round linear ticks', () => {
+  assert.deepEqual(extent([[0.5, 0.6], [0.4]], false, [[0.01, 0.02]]), [0.4, 0.62]);
+  assert.deepEqual(extent([[0, 10, 100]], true), [1, 2], 'a log axis leaves out what it cannot show');
+  assert.deepEqual(extent([[null, 2, Infinity, NaN, 3]], false), [2, 3], 'nor does any axis take a missing or infinite value');
+  assert.deepEqual(paddedRange([1, 2], true), [0.96, 2.04]);
+  assert.deepEqual(paddedRange([3, 3], true), [2.5, 3.5]);
+  assert.deepEqual(paddedRange([Infinity, -Infinity], false), [0, 1]);
+  assert.deepEqual(logTicks([Math.log10(3), Math.log10(3000)]), [5, 10, 20, 50, 100, 200, 500, 1000, 2000]);
+  assert.deepEqual(logTicks([-2.1, 2.1]), [0.01, 0.1, 1, 10, 100], 'one a decade beyond three decades');
+  assert.deepEqual(logTicks([-10, 10]), [1e-9, 1e-6, 1e-3, 1, 1e3, 1e6, 1e9], 'every third decade over twenty');
+  assert.deepEqual(logTicks([Math.log10(0.04), Math.log10(0.14)]), [0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.1], 'zoomed to a decade: every digit');
+  assert.deepEqual(logTicks([Math.log10(11), Math.log10(19)]), [12, 14, 16, 18], 'zoomed inside a step: the values\' own ticks');
+  assert.deepEqual(linearTicks([0.15, 0.61]), [0.2, 0.3, 0.4, 0.5, 0.6]);
+  assert.deepEqual(linearTicks([1.9, 6.1]), [2, 3, 4, 5, 6]);
+  assert.equal(tickText(20), '20');
+  assert.equal(tickText(0.30000000000000004), '0.3');
+  assert.equal(tickText(-0.5), '\u22120.5');
 });
 
 test('the packing decoder reads the daemon\'s layout and refuses a truncated or foreign buffer', () => {
@@ -75,14 +119,6 @@ test('the packing decoder reads the daemon\'s layout and refuses a truncated or 
   const other = buf.slice(0);
   new DataView(other).setUint8(0, 0x58);
   assert.throws(() => decodePacking(other), /not an adhpack packing/);
-});
-
-test('points are counted per (r_p, w, Ad), and series can be made without hover text', () => {
-  const rows = parseCsv(HEADER + '1,deposition,10,5,30,draft,0.5,4,\r\n2,deposition,10,5,30,draft,0.6,4,\r\n3,deposition,1,5,30,draft,0.6,4,\r\n4,pull_off,,,,,,,\r\n').items;
-  assert.equal(pointCount(rows), 2, 'two replicas of Ad 10 are one point');
-  const [s] = seriesOf(rows, 'phi', 'phi_fidelity_bound', 'rw', { text: false });
-  assert.deepEqual(s.x, [1, 10]);
-  assert.deepEqual(s.text, []);
 });
 
 test('the CSV reader builds only the columns asked for', () => {
