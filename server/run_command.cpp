@@ -13,8 +13,10 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <thread>
 
 #include "api/job_spec.hpp"
+#include "core/thread_count.hpp"
 #include "bundle/bundle.hpp"
 #include "json/strict_json.hpp"
 #include "scene/runner.hpp"
@@ -41,7 +43,7 @@ struct RunOptions {
   std::string snapshot_path;
   std::string result_path;    // {status, error, result}, written atomically at the end
   std::string progress_path;  // the latest progress as JSON, rewritten atomically
-  int threads = 1;
+  std::string threads = "auto";  // a count, or "auto": the cores the machine's load leaves free
   bool progress = false;
   bool estimate = false;
   std::string out_dir;  // a results bundle of this run, for `adhpack import` / `adhpackd import`
@@ -140,8 +142,34 @@ void write_progress_file(const std::string& path, const scene::Progress& p) {
   }
 }
 
+// The 1-minute load average: the cores other processes keep busy (a daemon's workers beside this
+// run, a campaign); 0 where /proc/loadavg cannot be read.
+double load_average() {
+  std::ifstream in("/proc/loadavg");
+  double load = 0.0;
+  return in >> load ? load : 0.0;
+}
+
+// --threads as a count: "auto" is auto_threads for one job beside the machine's load.
+int thread_count(const std::string& threads) {
+  if (threads != "auto") return std::stoi(threads);
+  return auto_threads(static_cast<int>(std::thread::hardware_concurrency()), 1, load_average());
+}
+
+std::string check_thread_count(const std::string& value) {
+  if (value == "auto") return {};
+  try {
+    std::size_t used = 0;
+    const int n = std::stoi(value, &used);
+    if (used == value.size() && n >= 1 && n <= 256) return {};
+  } catch (const std::exception&) {
+  }
+  return "--threads must be auto or a whole number from 1 to 256, not '" + value + "'";
+}
+
 int run(const RunOptions& opt) {
   nlohmann::json spec, raw;
+  const int threads = thread_count(opt.threads);
   std::optional<bundle::SigningKey> key;
   try {
     // The key is read before the run: a key that cannot sign must not cost a finished run its bundle.
@@ -156,7 +184,7 @@ int run(const RunOptions& opt) {
     if (!opt.out_dir.empty() && std::filesystem::exists(opt.out_dir) &&
         !(std::filesystem::is_directory(opt.out_dir) && std::filesystem::is_empty(opt.out_dir)))
       throw std::runtime_error("--out " + opt.out_dir + " exists and is not an empty directory");
-    const nlohmann::json before = scene::dry_run(spec, opt.threads);  // refuses what cannot run
+    const nlohmann::json before = scene::dry_run(spec, threads);  // refuses what cannot run
     if (opt.estimate) {
       std::cout << before.dump(2) << std::endl;
       return kExitOk;
@@ -180,7 +208,7 @@ int run(const RunOptions& opt) {
   std::signal(SIGTERM, on_interrupt);
   scene::RunControl control;
   control.cancel = &g_cancel;
-  control.threads = opt.threads;
+  control.threads = threads;
   control.snapshot_path = opt.snapshot_path;
   // A deposition's bundle carries its snapshot: written beside the bundle when --snapshot names none.
   std::string bundle_snapshot;
@@ -241,7 +269,10 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--result", opt->result_path,
                   "also write {status, error, result} as JSON to this file, atomically (what a Slurm job leaves for the daemon)");
   cmd->add_option("--progress-file", opt->progress_path, "rewrite this file atomically with the latest progress as JSON (at most once a second)");
-  cmd->add_option("--threads", opt->threads, "worker threads for this job")->check(CLI::Range(1, 256));
+  cmd->add_option("--threads", opt->threads,
+                  "engine threads for this job: a count (1-256), or auto (the default): the cores the machine's "
+                  "load (its 1-minute average: a daemon's workers, a campaign) leaves free; the result records the count")
+      ->check(CLI::Validator(check_thread_count, "auto|1-256"));
   cmd->add_flag("--progress", opt->progress, "print progress lines on stderr");
   auto* out = cmd->add_option("--out", opt->out_dir, "also write the run as a results bundle (a new directory) for adhpack import");
   cmd->add_option("--data", opt->data_dir,

@@ -1,6 +1,7 @@
 #include "server/serve_command.hpp"
 
 #include "common/api/job_spec.hpp"
+#include "common/core/thread_count.hpp"
 #include "common/scene/runner.hpp"
 #include "common/scene/scenes.hpp"
 #include "server/config/limits.hpp"
@@ -112,7 +113,11 @@ int run_serve(const ServeOptions& o) {
     spdlog::error("{}", e.what());
     return 2;
   }
-  const int workers = o.workers > 0 ? o.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int workers = o.workers > 0 ? o.workers : cores;
+  // Each local job takes the cores the workers leave free, shared evenly (one each by default,
+  // a worker per core); a Slurm job its cpus_per_job.
+  const int job_threads = o.executor == "slurm" ? o.slurm.cpus_per_job : auto_threads(cores, workers, 0.0);
 
   // A damaged ledger is refused before it serves anything (it started ready and answered 500s).
   if (const std::string check = store::Store::quick_check(o.data / "adhpack.sqlite"); check != "ok") {
@@ -136,7 +141,7 @@ int run_serve(const ServeOptions& o) {
     executor = std::make_unique<jobs::JobManager>(
         store, o.data / "snapshots", workers, limits::kMaxQueuedJobs,
         [](const nlohmann::json& spec, const scene::RunControl& ctl) { return scene::run_job(spec, ctl); },
-        o.worker_nice);
+        o.worker_nice, job_threads);
   }
   jobs::Executor& jobs = *executor;
   http::SchemaSet schemas;
@@ -155,11 +160,10 @@ int run_serve(const ServeOptions& o) {
                        .normalize = normalize,
                        .hash = [version](const nlohmann::json& spec) { return api::spec_hash(spec, version); },
                        .code_version = version,
-                       // A local worker runs one thread; a Slurm job slurm.cpus_per_job.
-                       .dry_run = [threads = o.executor == "slurm" ? o.slurm.cpus_per_job : 1](
-                                      const nlohmann::json& spec) { return scene::dry_run(spec, threads); },
+                       // A job runs job_threads: the estimate is of that.
+                       .dry_run = [threads = job_threads](const nlohmann::json& spec) { return scene::dry_run(spec, threads); },
                        .hosts = host_policy(o)};
-  ctx.estimate = [threads = o.executor == "slurm" ? o.slurm.cpus_per_job : 1](const nlohmann::json& spec) {
+  ctx.estimate = [threads = job_threads](const nlohmann::json& spec) {
     return scene::dry_run(spec, threads, false);
   };
   ctx.max_expected_wall_s = o.max_expected_wall_s;

@@ -52,13 +52,14 @@ void Metrics::render(std::string& out) const {
 }
 
 JobManager::JobManager(store::Store& store, std::filesystem::path snapshot_dir, int workers,
-                       std::size_t max_queue, Runner runner, int worker_nice)
+                       std::size_t max_queue, Runner runner, int worker_nice, int threads_per_job)
     : store_(store),
       snapshot_dir_(std::move(snapshot_dir)),
       n_workers_(std::max(1, workers)),
       max_queue_(max_queue),
       runner_(std::move(runner)),
-      worker_nice_(worker_nice) {}
+      worker_nice_(worker_nice),
+      threads_per_job_(std::max(1, threads_per_job)) {}
 
 JobManager::~JobManager() { shutdown(std::chrono::milliseconds(0)); }
 
@@ -292,7 +293,7 @@ bool JobManager::run_one(std::int64_t id, const std::shared_ptr<Running>& r) {
 
   scene::RunControl ctl;
   ctl.cancel = &r->cancel;
-  ctl.threads = 1;
+  ctl.threads = threads_per_job_;
   ctl.on_progress = [r](const scene::Progress& p) {
     std::lock_guard lk(r->mu);
     r->latest = p;

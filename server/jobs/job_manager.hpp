@@ -28,9 +28,10 @@ using Runner = std::function<scene::RunOutcome(const nlohmann::json&, const scen
 class JobManager final : public Executor {
  public:
   // `worker_nice`: added to each worker thread's niceness (0: the daemon's own priority), so
-  // simulations yield a core to the HTTP threads whenever both want one.
+  // simulations yield a core to the HTTP threads whenever both want one. `threads_per_job`: each
+  // job's engine threads (serve passes auto_threads: the cores the workers leave free, shared).
   JobManager(store::Store& store, std::filesystem::path snapshot_dir, int workers, std::size_t max_queue,
-             Runner runner, int worker_nice = 0);
+             Runner runner, int worker_nice = 0, int threads_per_job = 1);
   ~JobManager() override;
   JobManager(const JobManager&) = delete;
   JobManager& operator=(const JobManager&) = delete;
@@ -79,6 +80,7 @@ class JobManager final : public Executor {
   std::size_t max_queue_;
   Runner runner_;
   int worker_nice_;
+  int threads_per_job_;
 
   mutable std::mutex mu_;
   std::condition_variable cv_;       // queue or stopping changed
