@@ -373,15 +373,26 @@ std::string knobs_label(const Fidelity& f, bool adaptive, double crossing_fracti
 }
 
 // One run has no statistical error of its own; the fidelity bound is the preset's measured one,
-// and none is claimed once a knob is set by hand (docs/fidelity.md).
-json uncertainty_json(const Fidelity& f) {
+// and none is claimed once a knob is set by hand (docs/fidelity.md). The preset's bound was measured
+// on slabs of 65-800 spheres; two trajectories of one seed (any change of step or stiffness makes
+// one) end in beds that differ by about the seed scatter the slab's count predicts, which on a small
+// slab exceeds it (0.022 and 0.031 on 400-sphere beds, docs/fidelity.md), so the φ bound stated is
+// never below that scatter (`phi_count_error`).
+json uncertainty_json(const Fidelity& f, const Measurability& bed, bool measured) {
   json fidelity = {{"preset", f.preset}, {"applies", f.knobs_from_preset}};
   if (f.knobs_from_preset) {
     const ErrorBound bound = preset_error_bound(f.preset);
     fidelity["phi"] = bound.phi;
     fidelity["z_mean"] = bound.z_mean;
-    fidelity["basis"] = "largest |dphi| and |dZ| of this preset against the full-stiffness, half-step reference "
-                        "on the same seeds, measured at r_p 1-5 um, Ad 0.3-30, 100 spheres (docs/fidelity.md)";
+    fidelity["basis"] = "largest |dphi| and |dZ| of this preset against the reference on the same seeds: 100-sphere "
+                        "beds at r_p 1-5 um, Ad 0.3-30, and 1000-sphere beds across e 0.3-0.7, E 1e8-1e10 Pa, "
+                        "Ad 0.3-96 (docs/fidelity.md)";
+    if (measured && bed.phi_count_error > bound.phi) {
+      fidelity["phi"] = bed.phi_count_error;
+      fidelity["basis"] = fidelity["basis"].get<std::string>() +
+                          "; phi widened to the seed scatter this slab's sphere count predicts, the least two "
+                          "trajectories of one seed differ by on a slab this small";
+    }
   } else {
     fidelity["phi"] = nullptr;
     fidelity["z_mean"] = nullptr;
@@ -773,7 +784,7 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   res["analysis_reason"] = bed.reason;
   res["phi_count_error"] = packing.valid ? json(bed.phi_count_error) : json(nullptr);
   res["z_count_error"] = packing.valid ? json(bed.z_count_error) : json(nullptr);
-  res["uncertainty"] = uncertainty_json(p.fidelity);
+  res["uncertainty"] = uncertainty_json(p.fidelity, bed, packing.valid);
   res["phi_fidelity_bound"] = res["uncertainty"]["fidelity"]["phi"];  // scalar copies for listings and CSV
   res["z_fidelity_bound"] = res["uncertainty"]["fidelity"]["z_mean"];
   res["preset_revision"] = kPresetRevision;

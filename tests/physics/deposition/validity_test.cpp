@@ -3,6 +3,7 @@
 // U0 over it) and the flag on a bed too thin or tenuous to measure, predicted by the dry run.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "../validation/physics_helpers.hpp"
@@ -101,6 +102,27 @@ TEST(Measurability, ThinTenuousBedIsFlaggedBeforeAndAfterTheRun) {
   json demo = thin;
   demo["deposition"]["box_side_radii"] = 5;
   EXPECT_TRUE(dry(demo)["analysis_predicted"]["valid"].get<bool>());
+}
+
+// The presets' φ bound was measured on slabs of 65-800 spheres; on 400-sphere beds (slabs of 40-82)
+// `standard` and `reference` of one seed differed by 0.022 and 0.031 under a stated 0.02 (docs/
+// fidelity.md, the presets against bed size). A result's φ bound is therefore never below the seed
+// scatter its slab's count predicts (c φ / √n, c = 1 below φ 0.4): a loose bed of the README demo's
+// size (100 spheres, 5 r_p box, Ad 30: φ ≈ 0.25, ~85 in the slab) states that scatter, about 0.03,
+// and says why.
+TEST(Measurability, ThePhiBoundIsNeverBelowTheSlabsCountScatter) {
+  const json demo = {{"scene", "deposition"},
+                     {"particles", {{"count", 100}, {"radius_um", 1}}},
+                     {"deposition", {{"adhesion_number", 30}, {"box_side_radii", 5}}},
+                     {"model", {{"gravity", false}}},
+                     {"fidelity", {{"preset", "draft"}}}};
+  const json r = run_spec(demo);
+  ASSERT_TRUE(r["analysis_valid"].get<bool>()) << r["analysis_reason"];
+  const double count_scatter = r["phi_count_error"], bound = r["phi_fidelity_bound"];
+  EXPECT_DOUBLE_EQ(bound, std::max(0.02, count_scatter));  // draft's measured bound is 0.02
+  EXPECT_GT(count_scatter, 0.02) << "the demo's slab of " << r["n_in_slab"] << " spheres";
+  EXPECT_DOUBLE_EQ(r["uncertainty"]["fidelity"]["phi"].get<double>(), bound);
+  EXPECT_NE(r["uncertainty"]["fidelity"]["basis"].get<std::string>().find("widened"), std::string::npos);
 }
 
 }  // namespace
