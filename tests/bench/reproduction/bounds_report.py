@@ -5,6 +5,9 @@ L = 20 r_p, the inlet), over restitution e 0.3-0.7, E 1e8-1e10 Pa and Ad 0.3-96 
 the LAMMPS inlet peer's own run (e 0.3, E 1e8 Pa, nu 0.3, Ad 96, gravity on, seed 9623), where `standard`
 once gave a bed twice as dense as `reference`.
 
+Also the presets against bed size (set `bounds_size`, issue 34): whether a stated bound holds on a
+slab smaller than the ones it was measured on, and the bound a result states now.
+
 Per cell and preset: phi and Z of each seed, the per-seed difference from `reference`'s same seed, and
 whether it lies within the bound the preset's result states (`phi_fidelity_bound`, `z_fidelity_bound`:
 a per-bed bound, so the per-seed difference is the test). Writes the table between the markers of
@@ -96,7 +99,64 @@ def summary(data, worst):
     return " ".join(out)
 
 
+SIZE_BEGIN, SIZE_END = "<!-- presets-bed-size:begin -->", "<!-- presets-bed-size:end -->"
+
+
+def size_rows():
+    """{(N, seed): {preset: result}} of the bounds_size set (3 um, E 3e9 Pa, w 25, Ad 8, L 20 r_p), every
+    finished run (a bed too thin for a slab has no phi)."""
+    out = {}
+    for rec in campaign.records("bounds_size"):
+        s = rec["spec"]
+        out.setdefault((s["particles"]["count"], s["seed"]), {})[s["fidelity"]["preset"]] = rec.get("result") or {}
+    return out
+
+
+def size_table(rows):
+    """Each preset against `reference` on the same seed at each bed size: the slab counts, the difference,
+    the bound the run stated (the preset's alone, as the binary that ran it did) and the bound stated now
+    (never below the count scatter of the preset's slab, `phi_count_error`)."""
+    lines = ["| N | seed | slab spheres (reference / preset) | preset | Δφ / ΔZ | bound stated then | within | "
+             "count scatter | bound stated now | within |", "|---|---|---|---|---|---|---|---|---|---|"]
+    tally = {"then": [0, 0], "now": [0, 0]}
+    for (n, seed), by in sorted(rows.items()):
+        ref = by.get("reference")
+        if ref is None:
+            continue
+        for p in PRESETS:
+            x = by.get(p)
+            if x is None:
+                continue
+            if ref.get("phi") is None or x.get("phi") is None:
+                lines.append(f"| {n} | {seed} | — | `{p}` | no slab: {x.get('analysis_reason') or ref.get('analysis_reason')} "
+                             "| | | | | |")
+                continue
+            dphi, dz = x["phi"] - ref["phi"], x["z_mean"] - ref["z_mean"]
+            then = x["phi_fidelity_bound"]
+            scatter = x.get("phi_count_error") or 0.0
+            now = max(then, scatter)
+            ok_then, ok_now = abs(dphi) <= then, abs(dphi) <= now
+            for k, ok in (("then", ok_then), ("now", ok_now)):
+                tally[k][0] += 1
+                tally[k][1] += ok
+            lines.append(f"| {n} | {seed} | {ref['n_in_slab']} / {x['n_in_slab']} | `{p}` | {dphi:+.3f} / {dz:+.2f} | "
+                         f"{then:g} | {'yes' if ok_then else '**no**'} | {scatter:.3f} | {now:.3f} | "
+                         f"{'yes' if ok_now else '**no**'} |")
+    summary = (f"Within the bound stated then: {tally['then'][1]} of {tally['then'][0]} pairs; within the bound "
+               f"stated now: {tally['now'][1]} of {tally['now'][0]}.")
+    return summary, lines
+
+
 def main():
+    rows = size_rows()
+    if rows:
+        summary, lines = size_table(rows)
+        body = (summary + "\n\n" + "\n".join(lines) + "\n\nWritten by `python3 tests/bench/reproduction/bounds_report.py` "
+                "from `docs/data/reproduction/bounds_size.jsonl` (set `bounds_size` of campaign.py: 3 µm, E 3e9 Pa, w 25 "
+                "mJ/m², Ad 8, L 20 r_p, seeds 1-3). The count scatter is the seed scatter of φ the preset's slab predicts, "
+                "c φ / √n (docs/physics.md (5.1)); a result states the larger of it and the preset's bound.")
+        write_block(os.path.join(DOCS, "fidelity.md"), SIZE_BEGIN, SIZE_END, body, "The presets against bed size")
+        print(body)
     data = runs()
     lines, worst = table(data)
     body = (summary(data, worst) + "\n\n" + "\n".join(lines) + "\n\nWritten by `python3 tests/bench/reproduction/bounds_report.py` "
