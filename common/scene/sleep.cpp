@@ -140,6 +140,10 @@ void Simulation::put_resting_to_sleep() {
 // awake spheres near the floor. With no sleeper left the step is step_all's again.
 void Simulation::refresh_sleep_lists(bool reread_loads) {
   const std::size_t n = particles_.size();
+  // A sleeper new to the boundary (a pair with an awake sphere entered the list at a rebuild) has
+  // no load read yet: it is read at the next force loop, as after a sleep or a wake-up.
+  std::vector<std::uint8_t> was_boundary(n, 0);
+  for (std::uint32_t i : boundary_sleepers_) was_boundary[i] = 1;
   awake_.clear();
   for (std::size_t i = 0; i < n; ++i) {
     if (!asleep_[i]) awake_.push_back(static_cast<std::uint32_t>(i));
@@ -170,8 +174,8 @@ void Simulation::refresh_sleep_lists(bool reread_loads) {
   boundary_sleepers_.erase(std::unique(boundary_sleepers_.begin(), boundary_sleepers_.end()), boundary_sleepers_.end());
   // After a sleep or a wake-up a sleeper's boundary may have other pairs than before: its load is
   // re-read at the next force loop. A rebuild of the list changes no pair's state, only its index.
-  if (reread_loads) {
-    for (std::uint32_t i : boundary_sleepers_) rest_load_pending_[i] = 1;
+  for (std::uint32_t i : boundary_sleepers_) {
+    if (reread_loads || !was_boundary[i]) rest_load_pending_[i] = 1;
   }
   for (std::uint32_t i : near_floor_built_) {
     if (!asleep_[i]) near_floor_.push_back(i);
