@@ -107,13 +107,47 @@ def unknowns_table(soft_recs):
         shown = f"{lowest[2]:g}" if isinstance(lowest[2], (int, float)) else lowest[2]
         lines += ["", f"At Ad 96 the soft set's cell is at φ {statistics.fmean(p for p, _ in b96):.3f}; the lowest of the "
                   f"unknowns is {lowest[1]} = {shown} at {lowest[0]:.3f}, against the paper's 0.154 ± 0.03."]
-    lines += ["", collapse_bound_text(groups, base, soft_recs)]
+    lines += ["", collapse_bound_text(groups, base, soft_recs), ""] + definitions_table(soft_recs)
     lines += ["", "Seeds differ by about 0.01 in φ here (the soft set's seed scatter); a change larger than about "
               "0.02 is the knob's. `damping_form = marshall` is Marshall's literal dashpot α√(m* k_N) in place of the "
               "calibrated α√(2 m* k_N) (weaker damping: a real restitution of 0.62 where 0.5 is asked; docs/physics.md "
-              "(2.4)); its rows ran on a later binary than the others, which differs from theirs only by that knob. "
-              "The slab, whole-bed and Voronoi φ of these runs are in their results.", ""]
+              "(2.4)); its rows ran on a later binary than the others, which differs from theirs only by that knob.", ""]
     return lines
+
+
+def whole_bed_phi(res):
+    """φ of the whole bed: the 95 % of the spheres below the bed's top over the box up to that top
+    (the floor's first layer included), 0.95 N (4/3) π r_p³ / (L² h_top)."""
+    r, h, side, n = res["radius_um"] * 1e-6, res.get("bed_height_m"), res.get("box_side_m"), res.get("particle_count")
+    if not (h and side and n):
+        return None
+    return 0.95 * n * 4.0 / 3.0 * math.pi * r ** 3 / (side * side * h)
+
+
+def definitions_table(soft_recs):
+    """The φ definition, the last of the paper's unknowns: per Ad over the soft set's runs, the Voronoi φ
+    of the slab's spheres and the whole bed's φ, each minus the slab's φ every verdict here uses."""
+    by_ad = {}
+    for r in soft_recs:
+        res = r["result"]
+        if res.get("phi") is None or res.get("phi_voronoi") is None or not res.get("analysis_valid", True):
+            continue
+        bed = whole_bed_phi(res)
+        if bed is not None:
+            by_ad.setdefault(r["spec"]["deposition"]["adhesion_number"], []).append(
+                (res["phi"], res["phi_voronoi"] - res["phi"], bed - res["phi"]))
+    if not by_ad:
+        return []
+    lines = ["The φ definition (the soft set's runs): the slab's φ (docs/physics.md (5.1), every verdict here), the "
+             "Voronoi φ of the same spheres, and the whole bed's φ (0.95 N (4/3)π r_p³ / (L² h_top), the floor's first "
+             "layer included), as differences from the slab's:", "",
+             "| Ad | runs | slab φ (mean) | Voronoi − slab (mean, range) | whole bed − slab (mean, range) |",
+             "|---|---|---|---|---|"]
+    for ad, v in sorted(by_ad.items()):
+        dv, db = [x[1] for x in v], [x[2] for x in v]
+        lines.append(f"| {ad:g} | {len(v)} | {statistics.fmean(x[0] for x in v):.3f} | {statistics.fmean(dv):+.3f} "
+                     f"({min(dv):+.3f} to {max(dv):+.3f}) | {statistics.fmean(db):+.3f} ({min(db):+.3f} to {max(db):+.3f}) |")
+    return lines + [""]
 
 
 def collapse_bound_text(groups, base, soft_recs):
