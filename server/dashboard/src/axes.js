@@ -46,22 +46,29 @@ export function linearTicks([lo, hi], target = 6) {
   return ticks;
 }
 
-// Ticks of a log axis over [lo, hi] (log10 of the values): every digit a decade over up to one
-// decade (a zoomed view), 1, 2 and 5 over up to three and whole decades beyond (every second or
-// more past eight), so labels never crowd. A range zoomed inside one step of those gets linear
-// ticks of the values instead.
-export function logTicks([lo, hi]) {
+// Ticks of a log axis over [lo, hi] (log10 of the values): every digit a decade, else 1, 2 and 5,
+// else whole decades (every second or more past eight), the densest of these that puts at most
+// `most` ticks on the axis (its width over a label's), so labels never crowd; at most one digit
+// a decade over more than one decade, and 1, 2, 5 over up to three. A range zoomed inside one
+// step of those gets linear ticks of the values instead.
+export function logTicks([lo, hi], most = 12) {
   const decades = hi - lo;
-  const mantissas = decades <= 1 ? [1, 2, 3, 4, 5, 6, 7, 8, 9] : decades <= 3 ? [1, 2, 5] : [1];
-  const every = decades <= 8 ? 1 : Math.ceil(decades / 8);
-  const ticks = [];
-  for (let e = Math.floor(lo); e <= Math.ceil(hi); e++) {
-    if (((e % every) + every) % every) continue;
-    for (const m of mantissas) {
-      const v = clean(m * 10 ** e), c = Math.log10(v);
-      if (c >= lo - 1e-9 && c <= hi + 1e-9) ticks.push(v);
+  const at = (mantissas, every = 1) => {
+    const ticks = [];
+    for (let e = Math.floor(lo); e <= Math.ceil(hi); e++) {
+      if (((e % every) + every) % every) continue;
+      for (const m of mantissas) {
+        const v = clean(m * 10 ** e), c = Math.log10(v);
+        if (c >= lo - 1e-9 && c <= hi + 1e-9) ticks.push(v);
+      }
     }
-  }
+    return ticks;
+  };
+  const choices = [];
+  if (decades <= 1) choices.push(at([1, 2, 3, 4, 5, 6, 7, 8, 9]));
+  if (decades <= 3) choices.push(at([1, 2, 5]));
+  choices.push(at([1], decades <= 8 ? 1 : Math.ceil(decades / 8)));
+  const ticks = choices.find((t) => t.length <= most) || choices[choices.length - 1];
   if (ticks.length >= 2) return ticks;
   return linearTicks([10 ** lo, 10 ** hi], 4).filter((v) => v > 0);
 }

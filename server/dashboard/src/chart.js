@@ -19,7 +19,8 @@ const colourOf = (t, k) => t.colour || COLOURS[k % COLOURS.length];
 const MARGIN = { l: 64, r: 16, t: 14, b: 46 };
 const HEIGHT = 420;
 const HIT_PX = 8; // how near a marker the pointer must be to hover it
-const DRAG_PX = 4; // a press that moves less than this is a click, not a zoom
+const DRAG_PX = 4;
+const TICK_PX = 44; // the room an x tick's label takes // a press that moves less than this is a click, not a zoom
 const MAX_LINKS = 200; // runs listed by a click on one point (a bin can hold thousands)
 const DASH = { dash: [6, 4], dot: [2, 3] };
 // A trace of more markers than this draws its filled circles as rings: in Chrome's software
@@ -86,7 +87,8 @@ function drawChart(c, state) {
   canvas.height = Math.round(c.size.h * dpr);
   ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
   ctx.clearRect(0, 0, c.size.w, c.size.h);
-  state.xTicks = (c.xAxis.log ? logTicks(c.view.x) : linearTicks(c.view.x)).map((value) => ({ value, text: tickText(value) }));
+  const fit = Math.max(2, Math.floor((c.size.w - MARGIN.l - MARGIN.r) / TICK_PX)); // x labels the axis holds
+  state.xTicks = (c.xAxis.log ? logTicks(c.view.x, fit) : linearTicks(c.view.x)).map((value) => ({ value, text: tickText(value) }));
   state.yTicks = linearTicks(c.view.y).map((value) => ({ value, text: tickText(value) }));
   const x = (v) => pxOfX(c, v), y = (v) => pxOfY(c, v);
   drawAxes(ctx, c.size, state, x, y, c.xAxis, c.yAxis);

@@ -96,6 +96,7 @@ test('the charts\' axes: padded ranges, 1-2-5 log ticks labelled with their valu
   assert.deepEqual(logTicks([-10, 10]), [1e-9, 1e-6, 1e-3, 1, 1e3, 1e6, 1e9], 'every third decade over twenty');
   assert.deepEqual(logTicks([Math.log10(0.04), Math.log10(0.14)]), [0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.1], 'zoomed to a decade: every digit');
   assert.deepEqual(logTicks([Math.log10(11), Math.log10(19)]), [12, 14, 16, 18], 'zoomed inside a step: the values\' own ticks');
+  assert.deepEqual(logTicks([Math.log10(3), Math.log10(31)], 5), [5, 10, 20], 'where the digits would crowd the axis, 1, 2 and 5');
   assert.deepEqual(linearTicks([0.15, 0.61]), [0.2, 0.3, 0.4, 0.5, 0.6]);
   assert.deepEqual(linearTicks([1.9, 6.1]), [2, 3, 4, 5, 6]);
   assert.equal(tickText(20), '20');
