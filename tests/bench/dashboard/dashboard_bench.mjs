@@ -1,9 +1,12 @@
 // The dashboard's speed in headless Chromium against a real adhpackd:
 //  1. first paint of every page and the time to a usable page with 10 000 stored results (seeded
 //     by adh_bench_seed_results), cold cache, median of RUNS loads; the plots page's first load
-//     (the daemon's analysis cache cold: /v1/phase-diagram and /v1/mlp fit 10 000 runs) and the
-//     median of the next loads, with where its time went (each request's share from Resource
-//     Timing, the rest is the page's own work: reading the CSV and drawing);
+//     (the daemon's caches cold: /v1/points groups and /v1/phase-diagram and /v1/mlp fit 10 000
+//     runs) and the median of the next loads, with where its time went (each request's share from
+//     Resource Timing, the page's timing marks; the rest is the page's own work). "All plots
+//     drawn" is the time from the navigation's start (a new tab, browser cache off) until the
+//     three plots are laid out, the MLP verdicts shown and the page marked ready (polled every
+//     50 ms), and two animation frames after that: what was drawn is on the screen;
 //  2. the packing viewer at 1e5 spheres: load to first frame, and frame time while orbiting.
 //     No deposition of 1e5 spheres can run here, so the page is handed a synthetic packing in the
 //     daemon's own layout (GET /v1/results/{id}/packing) through request interception: the
@@ -13,11 +16,13 @@
 //     answer, both maps drawn and the drawing's share (the page's timing marks), median of RUNS
 //     cold-cache loads, and the switch of both plots to the uncertainty.
 // With --before DIR (a bundle of an earlier dashboard, built by server/dashboard/build.mjs) part 1
-// runs for that bundle too, in the same run, against the same seeded ledger: before and after.
+// runs for that bundle too, in the same run, against the same seeded ledger: before and after. The
+// plots page's loads alternate between the two (each bundle served by its own daemon on its own
+// copy of the ledger), so a change in the machine's load falls on both alike.
 // Prints one line per figure. Usage:
 //   node tests/bench/dashboard/dashboard_bench.mjs BUILD_DIR [RUNS] [--before DIR]
 //   PARTS=map node tests/bench/dashboard/dashboard_bench.mjs BUILD_DIR [RUNS]   (one part alone)
-import { mkdtempSync, rmSync } from 'node:fs';
+import { cpSync, mkdtempSync, rmSync } from 'node:fs';
 import { execFileSync } from 'node:child_process';
 import { createRequire } from 'node:module';
 import { tmpdir } from 'node:os';
@@ -42,10 +47,11 @@ const data = mkdtempSync(join(tmpdir(), 'adhpack-dashboard-bench-'));
 if (parts.some((p) => p !== 'map')) execFileSync(join(build, 'tests/bench/server/adh_bench_seed_results'), [data, String(STORED)]);
 const browser = await launchChromium(puppeteer, process.env.CHROMIUM || '/usr/bin/chromium');
 
-// Every plot drawn: the MLP verdicts shown and every plot laid out; this dashboard also marks the
-// page ready once each plot's Plotly.newPlot has resolved (an earlier one drew the verdicts last).
-const plotsDrawn = (marked) => ['plot-phi', 'plot-z', 'plot-phase'].every((id) => document.getElementById(id)?._fullLayout) &&
-  document.getElementById('mlp-verdicts') && (!marked || document.getElementById('view').dataset.ready === 'true');
+// Every plot drawn: the MLP verdicts shown and every plot laid out (Plotly's _fullLayout where an
+// earlier page drew them, the canvas chart's state now); this dashboard also marks the page ready
+// once each part is drawn (an earlier one drew the verdicts last).
+const plotsDrawn = (marked) => ['plot-phi', 'plot-z', 'plot-phase'].every((id) => document.getElementById(id)?._fullLayout ||
+  document.getElementById(id)?.chart) && document.getElementById('mlp-verdicts') && (!marked || document.getElementById('view').dataset.ready === 'true');
 
 async function loadPage(base, hash, ready, arg) {
   const page = await browser.newPage();
@@ -58,9 +64,13 @@ async function loadPage(base, hash, ready, arg) {
     fcp: performance.getEntriesByName('first-contentful-paint')[0]?.startTime,
     now: performance.now(),
     rows: document.querySelector('#results-count')?.textContent,
-    series: document.getElementById('plot-phi')?.data?.length,
+    series: (document.getElementById('plot-phi')?.data || document.getElementById('plot-phi')?.chart?.traces)?.length,
+    markers: ['plot-phi', 'plot-z', 'plot-phase'].map((id) => {
+      const el = document.getElementById(id);
+      return el?.chart ? el.chart.markers : (el?.data || []).filter((t) => /markers/.test(t.mode)).reduce((n, t) => n + t.x.length, 0);
+    }).join('/'),
     marks: performance.getEntriesByType('mark').filter((m) => m.name.startsWith('plots:')).map((m) => m.name.slice(6) + ' ' + m.startTime.toFixed(0)).join(', '),
-    types: [...new Set((document.getElementById('plot-phi')?.data || []).map((d) => d.type))].join(','),
+    types: document.getElementById('plot-phi')?.chart ? 'canvas' : 'Plotly ' + [...new Set((document.getElementById('plot-phi')?.data || []).map((d) => d.type))].join(','),
     requests: performance.getEntriesByType('resource').filter((r) => r.name.includes('/v1/'))
       .map((r) => ({ path: new URL(r.name).pathname + new URL(r.name).search, start: r.startTime, end: r.responseEnd })),
   })))));
@@ -68,11 +78,11 @@ async function loadPage(base, hash, ready, arg) {
   return t;
 }
 
-async function pages(label, dashboardDir, marked) {
+async function pages(label, dashboardDir) {
   const daemon = await startDaemon({ adhpackd: join(build, 'server/adhpackd'), dashboardDir, data, workers: 1 });
   try {
-    for (const [hash, ready] of parts.includes('pages') ? [['#/results', '#results-table tbody tr[data-job]'],
-      ['#/queue', '#view[data-page=queue] table'], ['#/submit', '#spec-form']] : []) {
+    for (const [hash, ready] of [['#/results', '#results-table tbody tr[data-job]'], ['#/queue', '#view[data-page=queue] table'],
+      ['#/submit', '#spec-form']]) {
       const fcp = [], usable = [];
       for (let i = 0; i < RUNS; i++) {
         const t = await loadPage(daemon.base, hash, ready);
@@ -83,30 +93,51 @@ async function pages(label, dashboardDir, marked) {
       console.log(label + ': ' + hash + ' with ' + STORED + ' stored results: first contentful paint ' + ms(median(fcp)) +
         ', page usable ' + ms(median(usable)) + ' (median of ' + RUNS + ', cold cache)');
     }
-    // The plots page: the first load meets the daemon's analysis cache cold, the next ones warm.
-    if (!parts.includes('plots')) return;
-    const loads = [];
-    for (let i = 0; i < Math.max(2, Math.min(RUNS, 3) + 1); i++) loads.push(await loadPage(daemon.base, '#/plots', plotsDrawn, marked));
-    const share = (t) => t.requests.map((r) => r.path.split('?')[0].replace('/v1/', '') + ' ' + ms(r.end - r.start)).join(', ');
-    const [cold, ...warm] = loads;
-    console.log(label + ': #/plots with ' + STORED + ' stored results, first load (daemon cache cold): first contentful paint ' + ms(cold.fcp) +
-      ', all plots drawn ' + ms(cold.now) + ' (' + cold.series + ' φ series, ' + cold.types + '; requests: ' + share(cold) + ')' +
-      (cold.marks ? '; marks (ms from navigation): ' + cold.marks : ''));
-    const last = (t) => Math.max(...t.requests.map((r) => r.end));
-    console.log(label + ': #/plots warm, median of ' + warm.length + ': first contentful paint ' + ms(median(warm.map((t) => t.fcp))) +
-      ', all plots drawn ' + ms(median(warm.map((t) => t.now))) + ', of which after the last answer arrived (reading and drawing) ' +
-      ms(median(warm.map((t) => t.now - last(t)))) + ' (requests of one: ' + share(warm[0]) + ')' +
-      (warm[0].marks ? '; its marks (ms from navigation): ' + warm[0].marks : ''));
   } finally {
     await daemon.stop();
   }
 }
 
-try {
-  if (parts.includes('pages') || parts.includes('plots')) {
-    if (before) await pages('before', before, false);
-    await pages(before ? 'after' : 'this build', join(build, 'dashboard'), true);
+// The plots page of each bundle ([label, dir]), its loads alternating between them: the first
+// load of each meets its daemon's caches cold, the next ones warm. The page is drawn once it is
+// marked ready (every part drawn), which a dashboard from 63ea60a on does; MARKED=0 waits for the
+// plots' layout alone, for an older --before bundle (Plotly lays out before it has drawn).
+const marked = process.env.MARKED !== '0';
+async function plots(bundles) {
+  const daemons = [], copies = [];
+  try {
+    for (const [i, [, dir]] of bundles.entries()) {
+      const copy = i === 0 ? data : mkdtempSync(join(tmpdir(), 'adhpack-dashboard-bench-'));
+      if (i > 0) cpSync(data, copy, { recursive: true }), copies.push(copy);
+      daemons.push(await startDaemon({ adhpackd: join(build, 'server/adhpackd'), dashboardDir: dir, data: copy, workers: 1 }));
+    }
+    const loads = bundles.map(() => []);
+    for (let round = 0; round < Math.max(2, RUNS + 1); round++)
+      for (const [i] of bundles.entries()) loads[i].push(await loadPage(daemons[i].base, '#/plots', plotsDrawn, marked));
+    const share = (t) => t.requests.map((r) => r.path.split('?')[0].replace('/v1/', '') + ' ' + ms(r.end - r.start)).join(', ');
+    const last = (t) => Math.max(...t.requests.map((r) => r.end));
+    for (const [i, [label]] of bundles.entries()) {
+      const [cold, ...warm] = loads[i];
+      console.log(label + ': #/plots with ' + STORED + ' stored results, first load (daemon caches cold): first contentful paint ' + ms(cold.fcp) +
+        ', all plots drawn ' + ms(cold.now) + ' (' + cold.series + ' φ series, ' + cold.types + ', markers φ/Z/phase ' + cold.markers +
+        '; requests: ' + share(cold) + ')' + (cold.marks ? '; marks (ms from navigation): ' + cold.marks : ''));
+      console.log(label + ': #/plots warm, median of ' + warm.length + ': first contentful paint ' + ms(median(warm.map((t) => t.fcp))) +
+        ', all plots drawn ' + ms(median(warm.map((t) => t.now))) + ' (each: ' + warm.map((t) => t.now.toFixed(0)).join(', ') +
+        '), of which after the last answer arrived (reading and drawing) ' + ms(median(warm.map((t) => t.now - last(t)))) +
+        ' (requests of one: ' + share(warm[0]) + ')' + (warm[0].marks ? '; its marks (ms from navigation): ' + warm[0].marks : ''));
+    }
+  } finally {
+    for (const d of daemons) await d.stop();
+    for (const c of copies) rmSync(c, { recursive: true, force: true });
   }
+}
+
+try {
+  if (parts.includes('pages')) {
+    if (before) await pages('before', before);
+    await pages(before ? 'after' : 'this build', join(build, 'dashboard'));
+  }
+  if (parts.includes('plots')) await plots(before ? [['before', before], ['after', join(build, 'dashboard')]] : [['this build', join(build, 'dashboard')]]);
   if (before && parts.includes('viewer')) await viewer('before', before);
   if (parts.includes('viewer')) await viewer(before ? 'after' : 'this build', join(build, 'dashboard'));
   if (parts.includes('map')) await mapPage('this build', join(build, 'dashboard'));
