@@ -85,6 +85,10 @@ def summary(data, worst):
     planned = len(campaign.run_sets()["bounds"])
     done = sum(len(by) for by in data.values())
     out = [f"{done} of the {planned} planned runs are in (settled, valid analysis)."]
+    have = {cell for cell, _ in data}
+    missing = sorted({cell_of(sp) for sp in campaign.run_sets()["bounds"]} - have)
+    if missing:
+        out.append("Not run yet (the set resumes them): " + "; ".join(cell_label(c) for c in missing) + ".")
     for p in PRESETS:
         big_phi, big_z, pairs, outside = worst[p]
         if not pairs:
@@ -150,8 +154,8 @@ def size_table(rows):
 def main():
     rows = size_rows()
     if rows:
-        summary, lines = size_table(rows)
-        body = (summary + "\n\n" + "\n".join(lines) + "\n\nWritten by `python3 tests/bench/reproduction/bounds_report.py` "
+        size_summary, lines = size_table(rows)
+        body = (size_summary + "\n\n" + "\n".join(lines) + "\n\nWritten by `python3 tests/bench/reproduction/bounds_report.py` "
                 "from `docs/data/reproduction/bounds_size.jsonl` (set `bounds_size` of campaign.py: 3 µm, E 3e9 Pa, w 25 "
                 "mJ/m², Ad 8, L 20 r_p, seeds 1-3). The count scatter is the seed scatter of φ the preset's slab predicts, "
                 "c φ / √n (docs/physics.md (5.1)); a result states the larger of it and the preset's bound.")
