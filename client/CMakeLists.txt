@@ -41,8 +41,7 @@ add_executable(adhpack
   commands/predict.cpp
   commands/suggest.cpp)
 target_include_directories(adhpack PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(adhpack PRIVATE adh_client_text adh_bundle adh_json nlohmann_json::nlohmann_json Boost::headers CLI11::CLI11 Threads::Threads
-                                      OpenSSL::SSL OpenSSL::Crypto)
-target_compile_definitions(adhpack PRIVATE BOOST_ASIO_NO_DEPRECATED ADH_CODE_VERSION="${ADH_CODE_VERSION}")
+target_link_libraries(adhpack PRIVATE adh_client_text adh_bundle adh_json adh_net nlohmann_json::nlohmann_json CLI11::CLI11)
+target_compile_definitions(adhpack PRIVATE ADH_CODE_VERSION="${ADH_CODE_VERSION}")
 adh_no_gcc12_restrict_false_positives(adhpack)  # top-level CMakeLists.txt says why
 install(TARGETS adhpack RUNTIME DESTINATION bin)

@@ -62,10 +62,8 @@ add_library(adh_server STATIC
   ${_embed_src})
 target_include_directories(adh_server PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/common)
 target_link_libraries(adh_server
-  PUBLIC adh_api adh_bundle adh_scene adh_eos adh_predict nlohmann_json::nlohmann_json Boost::headers spdlog::spdlog Threads::Threads
+  PUBLIC adh_api adh_bundle adh_scene adh_eos adh_predict adh_net nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads
   PRIVATE SQLite::SQLite3 adh_snapshot adh_analysis OpenSSL::SSL OpenSSL::Crypto)
-# Beast/Asio as header-only, no deprecated interfaces.
-target_compile_definitions(adh_server PUBLIC BOOST_ASIO_NO_DEPRECATED)
 adh_no_gcc12_restrict_false_positives(adh_server)  # top-level CMakeLists.txt says why
 
 # The dashboard (server/dashboard): bundled by esbuild when its npm packages are installed; the

@@ -5,5 +5,5 @@ find_package(SQLite3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 add_library(adh_test_support STATIC process.cpp scratch.cpp sqlite_query.cpp)
 target_include_directories(adh_test_support PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(adh_test_support PUBLIC nlohmann_json::nlohmann_json PRIVATE Boost::headers SQLite::SQLite3)
+target_link_libraries(adh_test_support PUBLIC nlohmann_json::nlohmann_json PRIVATE adh_net SQLite::SQLite3)
 adh_no_gcc12_restrict_false_positives(adh_test_support)  # the top-level CMakeLists.txt says why

@@ -9,10 +9,10 @@ find_package(Boost 1.74 REQUIRED)
 function(adh_cli_test name source timeout)
   adh_add_gtest(${name}
     SOURCES ${source}
-    LIBS adh_test_support nlohmann_json::nlohmann_json Boost::headers ${ARGN}
+    LIBS adh_test_support nlohmann_json::nlohmann_json adh_net ${ARGN}
     LABELS client
     TIMEOUT ${timeout})
-  target_compile_definitions(${name} PRIVATE BOOST_ASIO_NO_DEPRECATED
+  target_compile_definitions(${name} PRIVATE
     ADHPACKD_PATH="$<TARGET_FILE:adhpackd>" ADHPACK_PATH="$<TARGET_FILE:adhpack>"
     ADH_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ADH_BINARY_DIR="${CMAKE_BINARY_DIR}")
   add_dependencies(${name} adhpackd adhpack)

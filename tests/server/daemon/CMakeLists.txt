@@ -6,7 +6,7 @@ find_package(Boost 1.74 REQUIRED)
 function(adh_daemon_test name source timeout)
   adh_add_gtest(${name}
     SOURCES ${source}
-    LIBS adh_json adh_test_support nlohmann_json::nlohmann_json Boost::headers ${ARGN}
+    LIBS adh_json adh_test_support nlohmann_json::nlohmann_json adh_net ${ARGN}
     LABELS server
     TIMEOUT ${timeout})
   target_compile_definitions(${name} PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
@@ -25,7 +25,7 @@ adh_add_gtest(server_dashboard_test
 
 adh_add_gtest(server_daemon_test
   SOURCES daemon_test.cpp
-  LIBS adh_eos adh_snapshot adh_test_support nlohmann_json::nlohmann_json Boost::headers
+  LIBS adh_eos adh_snapshot adh_test_support nlohmann_json::nlohmann_json adh_net
   LABELS server
   TIMEOUT 400)
 target_compile_definitions(server_daemon_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>" ADH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
