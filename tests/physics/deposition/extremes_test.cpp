@@ -6,6 +6,8 @@
 // that is valid at full stiffness.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -173,7 +175,10 @@ TEST(DepositionUncertainty, PresetBoundAppliesOnlyToThePresetsOwnKnobs) {
   const json preset = run_spec(spec);
   EXPECT_TRUE(preset["uncertainty"]["fidelity"]["applies"].get<bool>());
   const scene::ErrorBound draft = scene::preset_error_bound("draft");  // tied to the study below
-  EXPECT_DOUBLE_EQ(preset["uncertainty"]["fidelity"]["phi"].get<double>(), draft.phi);
+  // φ's bound is the preset's unless the slab's count scatter is larger (a 20-sphere bed: see
+  // Measurability.ThePhiBoundIsNeverBelowTheSlabsCountScatter).
+  const double count_scatter = preset["phi_count_error"].is_number() ? preset["phi_count_error"].get<double>() : 0.0;
+  EXPECT_DOUBLE_EQ(preset["uncertainty"]["fidelity"]["phi"].get<double>(), std::max(draft.phi, count_scatter));
   EXPECT_DOUBLE_EQ(preset["uncertainty"]["fidelity"]["z_mean"].get<double>(), draft.z_mean);
   EXPECT_TRUE(preset["uncertainty"]["statistical"]["phi"].is_null());  // one run, no replicas
   EXPECT_EQ(preset["model"]["fidelity"]["particle_count"], 20);        // every knob recorded
