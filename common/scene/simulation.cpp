@@ -395,6 +395,27 @@ void Simulation::find_near_floor(double reach_m) {
 // Member 0 accumulates into the particles' own arrays, member t > 0 into its buffers, which
 // are then added in member order: the result is bit-identical for a given thread count, and
 // identical to serial within round-off (the sums are only regrouped).
+// Each team member but the first wrote its forces into a buffer of its own; summing them into the
+// particles in member order (and clearing them for the next step) keeps a run bit-identical for
+// one thread count. The first failure any member met is the step's.
+void Simulation::gather_member_shares(std::size_t n, int members) {
+  if (members > 1) {
+    team_.run([&](int t) {
+      for (std::size_t i = n * t / members; i < n * (t + 1) / members; ++i) {
+        for (int m = 0; m < members - 1; ++m) {
+          particles_.force_N[i] += member_force_[m][i];
+          particles_.torque_Nm[i] += member_torque_[m][i];
+          member_force_[m][i].setZero();
+          member_torque_[m][i].setZero();
+        }
+      }
+    });
+  }
+  for (const auto& f : member_failure_) {
+    if (failure_.empty() && !f.empty()) failure_ = f;
+  }
+}
+
 void Simulation::compute_forces(bool probe) {
   const std::size_t n = particles_.size();
   const int members = team_.size();
@@ -416,21 +437,7 @@ void Simulation::compute_forces(bool probe) {
     if (probe) share.crossing_rate = &member_crossing_rate_[t];
     force_loop_(*this, share);
   });
-  if (members > 1) {
-    team_.run([&](int t) {
-      for (std::size_t i = n * t / members; i < n * (t + 1) / members; ++i) {
-        for (int m = 0; m < members - 1; ++m) {
-          particles_.force_N[i] += member_force_[m][i];
-          particles_.torque_Nm[i] += member_torque_[m][i];
-          member_force_[m][i].setZero();
-          member_torque_[m][i].setZero();
-        }
-      }
-    });
-  }
-  for (const auto& f : member_failure_) {
-    if (failure_.empty() && !f.empty()) failure_ = f;
-  }
+  gather_member_shares(n, members);
 }
 
 void Simulation::add_spheres(const std::vector<Vec3>& positions_m, const Vec3& velocity_m_s, double radius_m,
@@ -745,21 +752,7 @@ void Simulation::compute_forces_of_awake(bool probe) {
     if (probe) share.crossing_rate = &member_crossing_rate_[t];
     force_loop_(*this, share);
   });
-  if (members > 1) {
-    team_.run([&](int t) {
-      for (std::size_t i = n * t / members; i < n * (t + 1) / members; ++i) {
-        for (int m = 0; m < members - 1; ++m) {
-          particles_.force_N[i] += member_force_[m][i];
-          particles_.torque_Nm[i] += member_torque_[m][i];
-          member_force_[m][i].setZero();
-          member_torque_[m][i].setZero();
-        }
-      }
-    });
-  }
-  for (const auto& f : member_failure_) {
-    if (failure_.empty() && !f.empty()) failure_ = f;
-  }
+  gather_member_shares(n, members);
 }
 
 // The list holds every pair within the skin at its build, so a pair outside it is still apart by

@@ -180,6 +180,7 @@ class Simulation {
   void find_near_floor(double reach_m);
   void derive_kicks();
   void compute_forces(bool probe = false);
+  void gather_member_shares(std::size_t n, int members);  // the team members' forces into the particles
   void check_state();
   // Sleeping islands (sleep.cpp; the step's sleeping path in simulation.cpp).
   void step_all();

@@ -57,27 +57,30 @@ def stepped(r):
     return r["steps"] - (r.get("coasting") or {}).get("steps", 0)
 
 
+def pairs_with_reference(data, key=None):
+    """(key, preset, reference's result, preset's result) for each preset run with a reference run of the
+    same key, in key order."""
+    for k, by in sorted(data.items(), key=key):
+        ref = by.get("reference")
+        for p in PRESETS:
+            if ref is not None and p in by:
+                yield k, p, ref, by[p]
+
+
 def table(data):
     lines = ["| cell (5 µm, w 30) | seed | `reference` φ / Z | preset | φ / Z | Δφ / ΔZ | stated bound | within | "
              "speed-up in steps |", "|---|---|---|---|---|---|---|---|---|"]
     worst = {p: [0.0, 0.0, 0, 0] for p in PRESETS}  # largest |dphi|, |dZ|, pairs, pairs outside
-    for (cell, seed), by in sorted(data.items(), key=lambda kv: (kv[0][0][3], kv[0][0], kv[0][1])):
-        ref = by.get("reference")
-        if ref is None:
-            continue
-        for p in PRESETS:
-            x = by.get(p)
-            if x is None:
-                continue
-            dphi, dz = x["phi"] - ref["phi"], x["z_mean"] - ref["z_mean"]
-            bphi, bz = x.get("phi_fidelity_bound"), x.get("z_fidelity_bound")
-            inside = bphi is not None and bz is not None and abs(dphi) <= bphi and abs(dz) <= bz
-            w = worst[p]
-            w[0], w[1], w[2], w[3] = max(w[0], abs(dphi)), max(w[1], abs(dz)), w[2] + 1, w[3] + (not inside)
-            lines.append(f"| {cell_label(cell)} | {seed} | {ref['phi']:.3f} / {ref['z_mean']:.2f} | `{p}` | "
-                         f"{x['phi']:.3f} / {x['z_mean']:.2f} | {dphi:+.3f} / {dz:+.2f} | "
-                         f"{bphi if bphi is not None else '—'} / {bz if bz is not None else '—'} | "
-                         f"{'yes' if inside else '**no**'} | {stepped(ref) / stepped(x):.1f}× |")
+    for (cell, seed), p, ref, x in pairs_with_reference(data, key=lambda kv: (kv[0][0][3], kv[0][0], kv[0][1])):
+        dphi, dz = x["phi"] - ref["phi"], x["z_mean"] - ref["z_mean"]
+        bphi, bz = x.get("phi_fidelity_bound"), x.get("z_fidelity_bound")
+        inside = bphi is not None and bz is not None and abs(dphi) <= bphi and abs(dz) <= bz
+        w = worst[p]
+        w[0], w[1], w[2], w[3] = max(w[0], abs(dphi)), max(w[1], abs(dz)), w[2] + 1, w[3] + (not inside)
+        lines.append(f"| {cell_label(cell)} | {seed} | {ref['phi']:.3f} / {ref['z_mean']:.2f} | `{p}` | "
+                     f"{x['phi']:.3f} / {x['z_mean']:.2f} | {dphi:+.3f} / {dz:+.2f} | "
+                     f"{bphi if bphi is not None else '—'} / {bz if bz is not None else '—'} | "
+                     f"{'yes' if inside else '**no**'} | {stepped(ref) / stepped(x):.1f}× |")
     return lines, worst
 
 
@@ -123,29 +126,22 @@ def size_table(rows):
     lines = ["| N | seed | slab spheres (reference / preset) | preset | Δφ / ΔZ | bound stated then | within | "
              "count scatter | bound stated now | within |", "|---|---|---|---|---|---|---|---|---|---|"]
     tally = {"then": [0, 0], "now": [0, 0]}
-    for (n, seed), by in sorted(rows.items()):
-        ref = by.get("reference")
-        if ref is None:
+    for (n, seed), p, ref, x in pairs_with_reference(rows):
+        if ref.get("phi") is None or x.get("phi") is None:
+            lines.append(f"| {n} | {seed} | — | `{p}` | no slab: {x.get('analysis_reason') or ref.get('analysis_reason')} "
+                         "| | | | | |")
             continue
-        for p in PRESETS:
-            x = by.get(p)
-            if x is None:
-                continue
-            if ref.get("phi") is None or x.get("phi") is None:
-                lines.append(f"| {n} | {seed} | — | `{p}` | no slab: {x.get('analysis_reason') or ref.get('analysis_reason')} "
-                             "| | | | | |")
-                continue
-            dphi, dz = x["phi"] - ref["phi"], x["z_mean"] - ref["z_mean"]
-            then = x["phi_fidelity_bound"]
-            scatter = x.get("phi_count_error") or 0.0
-            now = max(then, scatter)
-            ok_then, ok_now = abs(dphi) <= then, abs(dphi) <= now
-            for k, ok in (("then", ok_then), ("now", ok_now)):
-                tally[k][0] += 1
-                tally[k][1] += ok
-            lines.append(f"| {n} | {seed} | {ref['n_in_slab']} / {x['n_in_slab']} | `{p}` | {dphi:+.3f} / {dz:+.2f} | "
-                         f"{then:g} | {'yes' if ok_then else '**no**'} | {scatter:.3f} | {now:.3f} | "
-                         f"{'yes' if ok_now else '**no**'} |")
+        dphi, dz = x["phi"] - ref["phi"], x["z_mean"] - ref["z_mean"]
+        then = x["phi_fidelity_bound"]
+        scatter = x.get("phi_count_error") or 0.0
+        now = max(then, scatter)
+        ok_then, ok_now = abs(dphi) <= then, abs(dphi) <= now
+        for k, ok in (("then", ok_then), ("now", ok_now)):
+            tally[k][0] += 1
+            tally[k][1] += ok
+        lines.append(f"| {n} | {seed} | {ref['n_in_slab']} / {x['n_in_slab']} | `{p}` | {dphi:+.3f} / {dz:+.2f} | "
+                     f"{then:g} | {'yes' if ok_then else '**no**'} | {scatter:.3f} | {now:.3f} | "
+                     f"{'yes' if ok_now else '**no**'} |")
     summary = (f"Within the bound stated then: {tally['then'][1]} of {tally['then'][0]} pairs; within the bound "
                f"stated now: {tally['now'][1]} of {tally['now'][0]}.")
     return summary, lines
