@@ -12,11 +12,15 @@ docs/reproduction.md and docs/reproduction-reanalysis.md; the functions here onl
   With the project's sticking speed v_c, U0/v_c ≈ 1.32 / (√Ad · a0/R), so (ln Ad, ln a0/R) and
   (ln Ad, ln U0/v_c) are the same two coordinates.
 - Fits: least squares by the normal equations, solved by Gaussian elimination with partial pivoting
-  on centred, scaled columns (a handful of parameters; nothing but the standard library).
+  on centred, scaled columns (a handful of parameters; nothing but the standard library). The smooth
+  fit is the project's own Gaussian process (common/predict/gp.hpp, the one behind POST /v1/predict),
+  run through the build's `adh_map_gp` tool (tests/bench/reproduction/map_gp.cpp).
 """
+import json
 import math
 import os
 import statistics
+import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -27,6 +31,7 @@ GRAVITY_LIMIT = campaign.GRAVITY_LIMIT
 PHI_MLP, PHI_BALLISTIC = 0.125, 0.15  # the paper's MLP end point; hit-and-stick ballistic deposition
 Z_SINGLE_VALUED = 3.8  # below it φ(Z) is one curve in these runs; at and above it, Z ≈ 4 at every φ 0.37–0.58
 LR_CHI2_1_95 = 3.841  # the 95 % point of χ² with one degree of freedom
+LR_BOUNDARY_95 = 2.706  # the 95 % point of ½χ²₀ + ½χ²₁: a variance tested against zero, on its boundary
 
 
 # ---------------------------------------------------------------- the two numbers and the envelope
@@ -245,6 +250,42 @@ def map_fits(rows):
         out[field] = {"seed_sd": pooled_sd(rows, field),
                       "models": [(name, desc, fit_model(rows, field, f)) for name, desc, f in MODELS]}
     return out
+
+
+# The smooth fit: a Gaussian process over two coordinates, each run's noise floored at the seed
+# scatter, with τ the scatter the coordinates leave beyond it (fitted by marginal likelihood). The map
+# is "within the seed scatter" when τ = 0 is not rejected: the likelihood ratio of the fitted τ against
+# τ = 0 stays under the 95 % point of its boundary distribution. Then each run's leave-one-out error is
+# its seed noise plus the surface's own uncertainty there, which more runs shrink; a τ > 0 is a part no
+# number of runs at these two coordinates removes.
+GP_COORDINATES = (
+    ("ln Ad, ln a0/R", lambda x: [math.log(x["ad"]), math.log(x["a0R"])]),
+    ("ln Ad_eff, ln a0/R", lambda x: [math.log(x["ad_eff"] or x["ad"]), math.log(x["a0R"])]),
+)
+
+
+def gp_fit(tool, rows, field, coords):
+    """The GP of `field` over `coords` (a function of a run): in-sample, leave-one-out and leave-one-
+    (r_p, w, E)-group-out RMS, τ and its likelihood ratio, as adh_map_gp prints them."""
+    sd = pooled_sd(rows, field)[0]
+    if not sd or len(rows) < 12:
+        return None
+    inp = {"x": [coords(x) for x in rows], "y": [x[field] for x in rows], "seed_sd": sd,
+           "groups": [repr(group_of(x)) for x in rows]}
+    out = subprocess.run([tool], input=json.dumps(inp), capture_output=True, text=True)
+    if out.returncode:
+        raise RuntimeError(f"{tool}: {out.stderr.strip()}")
+    g = json.loads(out.stdout)
+    g["seed_sd"] = sd
+    g["within_seed_scatter"] = g["likelihood_ratio_tau"] < LR_BOUNDARY_95
+    return g
+
+
+def gp_fits(tool, rows):
+    """Every coordinate pair of GP_COORDINATES for φ and for Z."""
+    if not os.access(tool, os.X_OK):
+        raise RuntimeError(f"{tool} is not built: cmake --build build --target adh_map_gp")
+    return {field: [(name, gp_fit(tool, rows, field, f)) for name, f in GP_COORDINATES] for field in ("phi", "z")}
 
 
 def fit_rows(rows, ad_min=1.0):

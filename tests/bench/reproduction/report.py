@@ -1117,11 +1117,12 @@ def main():
     eos = eos_report(a.build, points_eos, cdf_runs)
     # The reanalysis: the envelope, the two numbers, the end point (reanalysis.py).
     env = [x for x in points_eos if reanalysis.in_envelope(x)]
+    gp_tool = os.path.join(a.build, "tests", "bench", "reproduction", "adh_map_gp")
     rean = {"eos": reanalysis.eos_analysis(points_eos) if len(points_eos) >= 8 else None,
             "eos_env": reanalysis.eos_analysis(env, logo=False) if len(env) >= 8 else None,
             "eos_points": points_eos, "eos_points_env": env,
             "multivalued": reanalysis.multivalued(points_eos),
-            "fits": {name: reanalysis.map_fits(rows) for name, rows in
+            "fits": {name: dict(reanalysis.map_fits(rows), gp=reanalysis.gp_fits(gp_tool, rows)) for name, rows in
                      map_fit_sets(camp, stiff, sets["soft"] + sets["map"] + sets["map_gap"]).items() if len(rows) >= 12},
             "envelope": reanalysis.envelope_table(camp), "camp": camp,
             "a0r_range": [(min(v), max(v)) if v else (0.0, 0.0) for v in
@@ -1332,7 +1333,9 @@ def fits_table(w, fits):
     if not fits:
         w("\nToo few runs at Ad ≥ 1 for a fit (at least 12).\n\n")
         return
-    w("| runs (Ad ≥ 1) | | seed scatter | ln Ad alone | ln U0/v_c alone | best two-number form |\n|---|---|---|---|---|---|\n")
+    w("| runs (Ad ≥ 1) | | seed scatter | ln Ad alone | ln U0/v_c alone | best two-number form | "
+      + " | ".join(f"smooth fit in {name}" for name, _ in reanalysis.GP_COORDINATES) + " |\n|---|---|---|---|---|---|"
+      + "---|" * len(reanalysis.GP_COORDINATES) + "\n")
     for name, fit in fits.items():
         for field, label in (("phi", "φ"), ("z", "Z")):
             f = fit[field]
@@ -1341,10 +1344,25 @@ def fits_table(w, fits):
             cells = [f"{name}, {fit['n']} runs" if field == "phi" else "", label, fmt(f["seed_sd"][0], ".4f")]
             cells += [f"{by[n]['rms']:.4f} ({by[n]['logo_rms']:.4f})" for n in reanalysis.ONE_NUMBER]
             cells.append(f"{best[2]['rms']:.4f} ({best[2]['logo_rms']:.4f})" if best else "—")
+            cells += [gp_cell(g) for _, g in fit["gp"][field]]
             w("| " + " | ".join(cells) + " |\n")
     w("\nEach cell: the residual RMS, and in parentheses the RMS when each (r_p, w, E) group is predicted by the fit to "
       f"the others. The best two-number form is the one of the {sum(1 for n, _, _ in reanalysis.MODELS if n not in reanalysis.ONE_NUMBER and 'alone' not in n)} tried "
-      "with the smallest of the latter (the reanalysis page names it and lists every form tried).\n\n")
+      "with the smallest of the latter (the reanalysis page names it and lists every form tried). *Smooth fit*: the "
+      "project's Gaussian process (the one behind `POST /v1/predict`), each run's noise floored at the seed scatter; "
+      "its cell gives the leave-one-out RMS, in parentheses the group-out RMS, then τ, the scatter the two numbers "
+      "leave beyond the seeds', with ✓ where τ = 0 is not rejected (likelihood ratio under "
+      f"{reanalysis.LR_BOUNDARY_95:.2f}, the 95 % point of a variance tested against zero): there the two numbers set the "
+      "runs within their seed scatter. Ad_eff is Ad at the measured mean impact speed (gravity's speed-up inside "
+      "the envelope reaches 3 %).\n\n")
+
+
+def gp_cell(g):
+    """A smooth fit's table cell: leave-one-out RMS (group-out RMS); τ, ✓ where it is not significant."""
+    if not g:
+        return "—"
+    return (f"{g['loo_rms']:.4f} ({g['logo']['rms']:.4f}); τ {g['extra_noise_sd']:.3f}"
+            + (" ✓" if g["within_seed_scatter"] else f", LR {g['likelihood_ratio_tau']:.1f}"))
 
 
 def wide_fits_text(fits):
@@ -1365,6 +1383,36 @@ def wide_fits_text(fits):
                    f"{best[2]['logo_rms'] / sd:.1f} times with each group predicted from the others; Z {best_z[2]['rms'] / sd_z:.1f} "
                    f"({best_z[2]['logo_rms'] / sd_z:.1f}) times.")
     return (" " + " ".join(out)) if out else ""
+
+
+def smooth_fit_text(fits, name="inside the gravity envelope and JKR"):
+    """What the Gaussian-process fit over `name`'s runs says: per field and coordinates, the leave-one-out RMS
+    over the seed scatter and whether τ = 0 holds (issue 32 §3's test of the map's density)."""
+    fit = fits.get(name)
+    if not fit or not fit.get("gp"):
+        return ""
+
+    def one(g):
+        return (f"{g['loo_rms'] / g['seed_sd']:.2f}× (group out {g['logo']['rms'] / g['seed_sd']:.2f}×), τ "
+                f"{g['extra_noise_sd']:.3f}" + (" not significant" if g["within_seed_scatter"]
+                                                 else f" significant (likelihood ratio {g['likelihood_ratio_tau']:.1f})"))
+    parts = [f"{label}: " + "; ".join(f"in {coords} {one(g)}" for coords, g in fit["gp"][field] if g)
+             for field, label in (("phi", "φ"), ("z", "Z"))]
+    within = {(f, c): g["within_seed_scatter"] for f in ("phi", "z") for c, g in fit["gp"][f] if g}
+    if all(within.values()):
+        verdict = "both are set by the two numbers within their seed scatter, with either Ad"
+    elif not within.get(("phi", "ln Ad, ln a0/R")):
+        verdict = "φ is not set by the two numbers within its seed scatter"
+    elif within.get(("z", "ln Ad_eff, ln a0/R")):
+        verdict = ("φ is set by the two numbers within its seed scatter with either Ad; Z only with the effective Ad "
+                   "(the impact speed measured, gravity's speed-up of up to 3 % in it): the nominal Ad leaves a "
+                   "significant part of Z that the effective one brings under significance")
+    else:
+        verdict = "φ is set by the two numbers within its seed scatter; Z keeps a part beyond its seeds' that neither Ad removes"
+    latent = [g["loo_latent_rms"] / g["seed_sd"] for f in ("phi", "z") for _, g in fit["gp"][f] if g]
+    return (f"Over the {fit['n']} runs {name}, the smooth fit's error on a run left out, over the seed scatter: "
+            + "; ".join(parts) + f". So {verdict}. Of a left-out run's error the surface's own uncertainty is "
+            f"{min(latent):.2f}–{max(latent):.2f}× the seed scatter: more runs would shrink that, not τ.")
 
 
 def reanalysis_summary(rean, checks, inside, inside_measured):
@@ -1484,8 +1532,10 @@ def write_doc(sets, conv_table, conv_dec, bias, eos, figs, checks, inside, insid
         lines = reanalysis_summary(rean, checks, inside, inside_measured)
         w(f"- {lines[0]}\n- **φ and Z against two numbers.** At equal Ad the runs of different r_p and w do not collapse; "
           "dimensional analysis leaves φ a function of Ad and a0/R (the JKR contact radius at zero load over R = r_p / 2; "
-          "U0/v_c = 1.31 / (√Ad · a0/R)). Least-squares fits:\n\n")
+          "U0/v_c = 1.31 / (√Ad · a0/R)). Least-squares and smooth fits:\n\n")
         fits_table(w, rean["fits"])
+        if smooth_fit_text(rean["fits"]):
+            w(f"- **The map's density.** {smooth_fit_text(rean['fits'])}\n")
         for line in lines[1:]:
             w(f"- {line}\n")
         w("\nThe numbers, the models tried and the criterion: [docs/reproduction-reanalysis.md](reproduction-reanalysis.md).\n\n")
@@ -1698,6 +1748,22 @@ def write_reanalysis(rean, checks, inside, inside_measured, figs):
               "leaving one out is an extrapolation, and the E 1e8 runs ran above the dashpot's time-step bound "
               "(docs/soft-campaign.md), so they are not clean evidence either way.")
             w(wide_fits_text(fits) + "\n\n")
+            w("### The smooth fit\n\n" + smooth_fit_text(fits) + "\n\n"
+              "| runs | | coordinates | length scales | RMS | leave-one-out | group out (worst group) | τ | likelihood ratio |\n"
+              "|---|---|---|---|---|---|---|---|---|\n")
+            for name, fit in fits.items():
+                for field, label in (("phi", "φ"), ("z", "Z")):
+                    for coords, g in fit["gp"][field]:
+                        if g:
+                            scales = ", ".join("flat" if v > 20 else f"{v:.2f}" for v in g["length_scale"])
+                            w(f"| {name} | {label} | {coords} | {scales} | {g['rms']:.4f} | {g['loo_rms']:.4f} | "
+                              f"{g['logo']['rms']:.4f} ({g['logo']['worst_group']}: {g['logo']['worst_rms']:.4f}) | "
+                              f"{g['extra_noise_sd']:.4f} | {g['likelihood_ratio_tau']:.1f} |\n")
+            w("\nThe Gaussian process is `common/predict/gp.hpp` (squared-exponential kernel with a length scale per "
+              "coordinate, in natural-log units; *flat*: over 20, the coordinate does not matter), its hyperparameters by "
+              "marginal likelihood polished by a pattern search, with τ free and with τ = 0 (`adh_map_gp`, "
+              "tests/bench/reproduction/map_gp.cpp). Group out: each (r_p, w, E) group predicted by the process "
+              "conditioned on the others at the same hyperparameters.\n\n")
         # 3. the end point
         ea = rean["eos"]
         if ea:
