@@ -34,6 +34,13 @@ class NeighborList {
   double list_radius_m() const noexcept { return cutoff_m_ + skin_m_; }
   double skin_m() const noexcept { return skin_m_; }
   std::uint64_t builds() const noexcept { return builds_; }
+  // Puts back a list saved from build() (a restart file): the same pairs in the same order and the
+  // build count, so a resumed run rebuilds at the same steps as the run it continues. The caller
+  // checks the pairs (sorted, i < j < N).
+  void restore(std::vector<NeighborPair> pairs, std::uint64_t builds) {
+    pairs_ = std::move(pairs);
+    builds_ = builds;
+  }
 
  private:
   double cutoff_m_;

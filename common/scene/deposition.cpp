@@ -4,13 +4,16 @@
 // its structure, or at a simulated-time cap (then reported as not settled), and the bed is measured
 // as in docs/analysis.md. The result reports the gravity effect on the impact speed as measured.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <optional>
 #include <numbers>
 #include <limits>
 
 #include "analysis/packing.hpp"
 #include "analysis/slab.hpp"
 #include "api/job_spec.hpp"
+#include "scene/checkpoint.hpp"
 #include "scene/fidelity.hpp"
 #include "scene/insertion.hpp"
 #include "scene/measurability.hpp"
@@ -154,6 +157,23 @@ class ImpactLog {
     }
     return {count > 0 ? sum / static_cast<double>(count) : std::nan(""), count};
   }
+  ImpactLogState save() const {
+    ImpactLogState s;
+    for (std::size_t i = 0; i < state_.size(); ++i) {
+      const FreeState& f = state_[i];
+      s.seen.push_back(f.seen ? 1 : 0);
+      s.speed_m_s.push_back(f.speed), s.vx_m_s.push_back(f.vx), s.vy_m_s.push_back(f.vy), s.energy_J_kg.push_back(f.energy);
+    }
+    s.impact_speed_m_s = impact_speed_;
+    return s;
+  }
+  void restore(const ImpactLogState& s) {  // lengths checked by read_deposition_checkpoint
+    state_.assign(s.seen.size(), FreeState{});
+    for (std::size_t i = 0; i < state_.size(); ++i) {
+      state_[i] = {s.seen[i] != 0, s.speed_m_s[i], s.vx_m_s[i], s.vy_m_s[i], s.energy_J_kg[i]};
+    }
+    impact_speed_ = s.impact_speed_m_s;
+  }
 
  private:
   void resize(std::size_t n) {
@@ -261,6 +281,17 @@ class StructureWatch {
     return reading_.quiet_windows >= kStructureQuietWindows;
   }
   const StructureReading& reading() const noexcept { return reading_; }
+  StructureWatchState save() const {
+    return {reference_, contacts_, phi_, reading_.contact_change_per_sphere, reading_.phi_change,
+            reading_.energy_fraction, reading_.max_move_radii, static_cast<std::uint64_t>(reading_.quiet_windows)};
+  }
+  void restore(const StructureWatchState& s) {
+    reference_ = s.reference_m;
+    contacts_ = s.contacts;
+    phi_ = s.phi;
+    reading_ = {s.contact_change_per_sphere, s.phi_change, s.energy_fraction, s.max_move_radii,
+                static_cast<int>(s.quiet_windows)};
+  }
 
  private:
   double window_s_;
@@ -517,8 +548,8 @@ SimulationSetup::Sleep sleep_setup(double bound, double u0, double r, double mas
 
 // The deposition's simulation: the spheres of a column, or the first of an inlet's (a Simulation
 // needs one sphere to size its list), under the lid.
-Simulation make_simulation(const Geometry& geo, const SceneParams& p, const Preflight& pre, const RunControl& control,
-                           double u0, std::size_t n, Inlet& inlet) {
+Simulation make_simulation(const Geometry& geo, const SceneParams& p, const Preflight& pre, int threads, double u0,
+                           std::size_t n, Inlet& inlet) {
   const double r = p.radius_m;
   Particles particles;
   std::vector<Vec3> start = geo.inlet ? inlet.take_due(0.0, geo.inlet_height_m + r, {}, Box{geo.box_side_m})
@@ -531,7 +562,7 @@ Simulation make_simulation(const Geometry& geo, const SceneParams& p, const Pref
   setup.resolution_fraction = pre.time_step.resolution_fraction;
   setup.gravity_m_s2 = p.gravity ? Vec3(0, 0, -kGravity_m_s2) : Vec3::Zero();
   setup.box = Box{geo.box_side_m};
-  setup.threads = control.threads;
+  setup.threads = threads;
   setup.lid_m = (geo.inlet ? geo.inlet_height_m + r : geo.base_m + geo.height_m) + r;
   setup.ceiling_m = 2.0 * setup.lid_m + 10.0 * r;  // beyond the lid only a numerical blow-up goes
   const double mass_kg = p.material.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
@@ -566,8 +597,24 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   const double u0 = plan.velocity_m_s;
   const Geometry geo = geometry_of(spec, p, u0);
   const std::size_t n = plan.particle_count;
+  const bool checkpointing = !control.checkpoint.path.empty();
+  if (checkpointing || !control.resume_path.empty()) {
+    if (std::string why = checkpoint_refusal(spec); !why.empty()) return {RunStatus::failed, json::object(), why};
+  }
+  // A resumed run continues on the thread count that wrote its checkpoint: the force sums are
+  // bit-identical per count only.
+  std::optional<DepositionState> saved;
+  ResumeInfo resume;
+  if (!control.resume_path.empty()) {
+    try {
+      saved = read_deposition_checkpoint(control.resume_path, spec, r, p.material.density_kg_m3, resume);
+    } catch (const std::exception& e) {
+      return {RunStatus::failed, json::object(), e.what()};
+    }
+  }
+  const int threads = saved ? saved->engine.threads : control.threads;
   Inlet inlet(geo.inlet ? n : 0, geo.inlet ? geo.rate_per_s : 1.0, r, geo.box_side_m, p.seed);
-  Simulation sim = make_simulation(geo, p, pre, control, u0, n, inlet);
+  Simulation sim = make_simulation(geo, p, pre, threads, u0, n, inlet);
 
   const double cap_s = plan.sim_time_cap_s;
   const double mass = sim.particles().mass_kg.front();
@@ -596,6 +643,50 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   std::string settled_by;
   std::size_t flyers_at_stop = 0;  // spheres in flight above the bed when the structure rule last looked
   bool cancelled = false;
+  if (saved) {
+    try {
+      sim.restore_state(std::move(saved->engine));
+      inlet.restore_state(saved->inlet);
+      const std::size_t expected = geo.inlet ? inlet.inserted() : n;
+      if (sim.particles().size() != expected)
+        throw std::invalid_argument("restart state: " + std::to_string(sim.particles().size()) + " spheres in the box, the " +
+                                    (geo.inlet ? "inlet took " : "column holds ") + std::to_string(expected));
+    } catch (const std::invalid_argument& e) {
+      return {RunStatus::failed, json::object(), "checkpoint '" + control.resume_path + "' refused: " + e.what()};
+    }
+    impacts.restore(saved->impacts);
+    structure.restore(saved->structure);
+    const DepositionLoopState& loop = saved->loop;
+    lid = loop.lid_m, inlet_z = loop.inlet_z_m, next_window_s = loop.next_window_s;
+    particle_steps = loop.particle_steps, flights = loop.flights, flyers_at_stop = loop.flyers_at_stop;
+  }
+  // Restart files (scene/checkpoint.hpp): written between two iterations of the loop, so that the
+  // loop taken up from one is the loop that was interrupted; every interval of wall time, when
+  // the test hook asks, and at the cap. A write that fails leaves the run going, with a warning.
+  using Clock = std::chrono::steady_clock;
+  auto last_checkpoint = Clock::now();
+  std::uint64_t checkpoints_written = 0;
+  std::string checkpoint_failure;
+  auto save_checkpoint = [&] {
+    last_checkpoint = Clock::now();
+    try {
+      const DepositionState state{sim.save_state(), inlet.save_state(),
+                                  {lid, inlet_z, next_window_s, particle_steps, flights, flyers_at_stop},
+                                  impacts.save(), structure.save()};
+      write_deposition_checkpoint(control.checkpoint.path, state, spec);
+    } catch (const std::exception& e) {
+      if (checkpoint_failure.empty()) checkpoint_failure = e.what();
+      return;
+    }
+    ++checkpoints_written;
+    if (control.checkpoint.written) control.checkpoint.written(control.checkpoint.path, sim.steps(), sim.time_s());
+  };
+  const auto checkpoint_interval = std::chrono::duration<double>(control.checkpoint.interval_s);
+  auto checkpoint_due = [&] {
+    if (!checkpointing) return false;
+    if (control.checkpoint.due && control.checkpoint.due(sim.steps())) return true;
+    return control.checkpoint.interval_s > 0.0 && Clock::now() - last_checkpoint >= checkpoint_interval;
+  };
   auto insert_due = [&] {
     if (inlet.remaining() == 0 || sim.time_s() < inlet.next_arrival_s()) return;
     const std::size_t first = sim.particles().size();
@@ -655,7 +746,10 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
     }
     if (sim.steps() % 500 == 0) cancelled = cancelled || !beat();
     if (cancelled) return {RunStatus::cancelled, {{"steps", sim.steps()}, {"sim_time_s", sim.time_s()}}, "cancelled"};
+    if (checkpoint_due()) save_checkpoint();
   }
+  // Stopped by the cap (or the time bound): the last state, from which a larger cap continues.
+  if (checkpointing && settled_by.empty() && sim.ok()) save_checkpoint();
 
   RunOutcome out;
   json& res = out.result;
@@ -730,6 +824,12 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
                        {"asleep_at_end", sim.sleeper_count()}};
   }
   res["neighbor_builds"] = sim.neighbor_builds();
+  res["threads"] = threads;
+  if (saved) {
+    res["resumed"] = {{"sim_time_s", resume.sim_time_s}, {"steps", resume.steps}, {"cap_changed", resume.cap_changed}};
+  }
+  if (checkpointing) res["checkpoints_written"] = checkpoints_written;
+  if (!checkpoint_failure.empty()) res["scene_warnings"].push_back("checkpoint not written: " + checkpoint_failure);
   res["lid_height_m"] = sim.setup().lid_m;
   res["lid_reflections"] = sim.lid_reflections();
   res["kinetic_energy_J"] = sim.kinetic_energy_J();

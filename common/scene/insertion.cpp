@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -88,6 +89,27 @@ std::vector<Vec3> Inlet::take_due(double time_s, double inlet_z_m, std::span<con
     }
   }
   return out;
+}
+
+Inlet::State Inlet::save_state() const {
+  std::ostringstream rng;
+  rng << rng_;
+  return {inserted_, deferred_, rng.str()};
+}
+
+void Inlet::restore_state(const State& state) {
+  if (state.inserted > count_)
+    throw std::invalid_argument("restart state: the inlet took " + std::to_string(state.inserted) + " spheres of " +
+                                std::to_string(count_));
+  std::istringstream text(state.rng);
+  std::mt19937_64 rng;
+  text >> rng;
+  if (text.fail()) throw std::invalid_argument("restart state: the inlet's random stream does not parse");
+  text >> std::ws;
+  if (!text.eof()) throw std::invalid_argument("restart state: the inlet's random stream has trailing text");
+  rng_ = rng;
+  inserted_ = static_cast<std::size_t>(state.inserted);
+  deferred_ = state.deferred;
 }
 
 }  // namespace adh::scene

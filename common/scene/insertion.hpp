@@ -5,6 +5,7 @@
 #include <limits>
 #include <random>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "core/box.hpp"
@@ -41,6 +42,17 @@ class Inlet {
   // The centres of the spheres due by `time_s` that fit at height `inlet_z_m` among `existing`.
   std::vector<Vec3> take_due(double time_s, double inlet_z_m, std::span<const Vec3> existing, const Box& box);
   std::uint64_t deferred_insertions() const noexcept { return deferred_; }
+
+  // What the inlet carries between calls, for a restart file: the spheres taken, the deferrals and
+  // the random stream (its standard text form, which holds the engine's whole state).
+  struct State {
+    std::uint64_t inserted = 0, deferred = 0;
+    std::string rng;
+  };
+  State save_state() const;
+  // Throws std::invalid_argument when the state does not fit this inlet (more spheres than it
+  // has, a random stream that does not parse).
+  void restore_state(const State& state);
 
  private:
   std::size_t count_;

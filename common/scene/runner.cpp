@@ -182,7 +182,8 @@ RunOutcome run_job(const json& spec, const RunControl& control) {
     for (const char* k : {"tabor_parameter", "a0_over_R", "impact_over_sticking"}) res[k] = regime[k];  // for listings and CSV
   }
   res["wall_time_s"] = now_s() - start;
-  res["threads"] = pre.params.scene == "deposition" ? control.threads : 1;  // two-sphere scenes run serially
+  // Two-sphere scenes run serially; a resumed deposition on the thread count of its checkpoint.
+  res["threads"] = pre.params.scene != "deposition" ? 1 : res.value("threads", control.threads);
   res["provenance"] = {{"code_version", std::string(api::code_version())},
                        {"seed", pre.params.seed},
                        {"spec_hash", api::spec_hash(spec, api::code_version())},

@@ -34,6 +34,14 @@ struct RunControl {
   const std::atomic<bool>* cancel = nullptr;          // checked every few hundred steps
   int threads = 1;
   std::string snapshot_path;  // if not empty and the scene is a deposition: write H5MD here
+  // Restart files of a deposition (scene/checkpoint.hpp); refused with sleeping islands.
+  struct Checkpointing {
+    std::string path;        // if not empty: write the run's state here (atomically)
+    double interval_s = 0;   // of wall time between two; > 0, or only `due` and the cap write one
+    std::function<bool(std::uint64_t steps)> due;  // also after the step count this returns true for (tests)
+    std::function<void(const std::string& path, std::uint64_t steps, double sim_time_s)> written;  // after each
+  } checkpoint;
+  std::string resume_path;   // if not empty: continue the run saved here (the same job, its cap aside)
 };
 
 enum class RunStatus { succeeded, failed, cancelled };

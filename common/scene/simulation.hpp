@@ -85,6 +85,31 @@ struct BondedPair {
   std::uint32_t i, j;
 };
 
+// Everything a Simulation carries from one step to the next, for a restart file
+// (scene/checkpoint.hpp): with it restored, the next step() is the step the saved run would have
+// taken, bit for bit. The Verlet list is saved as built (its pairs in order, each sphere's drift
+// since the build), not rebuilt: a rebuild at the restart moves every later rebuild and the list's
+// share of pairs per thread, and so the sums of the forces.
+struct EngineState {
+  Particles particles;
+  std::vector<NeighborPair> pairs;
+  std::vector<std::uint8_t> pair_bonded;               // aligned with pairs
+  std::vector<contact::ContactHistory> pair_history;   // aligned with pairs
+  std::vector<contact::ContactRecord> floor_history;   // one per sphere
+  std::vector<Vec3> moved_since_build_m;               // one per sphere
+  std::vector<std::uint32_t> near_floor;               // sorted sphere indices
+  std::uint64_t neighbor_builds = 0;
+  std::uint64_t rung = 0;          // the adaptive ladder's rung (0 with a fixed step)
+  double time_step_s = 0;          // the step the next step() takes
+  double near_pair_m = 0;
+  TimeStepTally tally;
+  double time_s = 0;
+  std::uint64_t steps = 0, lid_reflections = 0, coasted_steps = 0;
+  double coasted_time_s = 0;
+  double lid_m = 0, ceiling_m = 0;
+  int threads = 1;                 // the sums of the forces are bit-identical per thread count only
+};
+
 class Simulation {
  public:
   Simulation(SimulationSetup setup, Particles particles);
@@ -156,6 +181,14 @@ class Simulation {
     setup_.lid_m = lid_m;
     setup_.ceiling_m = ceiling_m;
   }
+
+  // The state between two steps (simulation_state.cpp). Throws std::logic_error while sleeping
+  // islands are enabled: their state is not saved, so such a run cannot be checkpointed.
+  EngineState save_state() const;
+  // Puts a saved state back into a Simulation made from the same setup (threads included);
+  // throws std::invalid_argument naming what does not fit it (a sorted list of pairs of existing
+  // spheres, arrays of one length, a rung of this ladder and its step, finite numbers).
+  void restore_state(EngineState state);
 
   // Implementation detail of the templated force loop (defined in simulation.cpp).
   struct Access;

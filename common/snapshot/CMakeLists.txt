@@ -4,7 +4,7 @@
 enable_language(C)
 find_package(HDF5 REQUIRED COMPONENTS C)
 
-add_library(adh_snapshot STATIC h5.cpp write.cpp read.cpp)
+add_library(adh_snapshot STATIC h5.cpp write.cpp read.cpp checkpoint.cpp)
 target_include_directories(adh_snapshot PUBLIC ${CMAKE_SOURCE_DIR}/common)
 target_include_directories(adh_snapshot SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(adh_snapshot PRIVATE ${HDF5_DEFINITIONS})
