@@ -19,6 +19,7 @@
 #include "core/thread_count.hpp"
 #include "bundle/bundle.hpp"
 #include "json/strict_json.hpp"
+#include "scene/checkpoint.hpp"
 #include "scene/runner.hpp"
 #include "scene/scenes.hpp"
 #include "server/jobs/spool.hpp"
@@ -37,6 +38,9 @@ constexpr int kExitRunFailed = 3;
 // A progress file is rewritten at most this often: on a shared filesystem each rewrite costs
 // the file server a create and a rename.
 constexpr std::chrono::seconds kProgressFileInterval{1};
+// Wall time between two restart files by default: a crash costs at most this much stepping, and a
+// checkpoint of a 200 000-sphere bed (about 100 MB) every few minutes is a small share of its run.
+constexpr double kDefaultCheckpointInterval_s = 300.0;
 
 struct RunOptions {
   std::string spec_path;
@@ -48,6 +52,10 @@ struct RunOptions {
   bool estimate = false;
   std::string out_dir;  // a results bundle of this run, for `adhpack import` / `adhpackd import`
   std::string data_dir;  // a data directory whose signing key (`adhpackd key generate`) signs the bundle
+  std::string checkpoint_path;  // restart files of a deposition (docs/lab-admin.md, Restart files)
+  double checkpoint_interval_s = kDefaultCheckpointInterval_s;
+  std::string resume_path;      // continue the run saved here
+  bool resume_if_present = false;  // --resume names a file that may not exist yet (a requeued batch job)
 };
 
 std::atomic<bool> g_cancel{false};
@@ -172,6 +180,8 @@ int run(const RunOptions& opt) {
   const int threads = thread_count(opt.threads);
   std::optional<bundle::SigningKey> key;
   try {
+    if (!opt.resume_path.empty() && !opt.resume_if_present && !std::filesystem::exists(opt.resume_path))
+      throw std::runtime_error("--resume " + opt.resume_path + ": no such file");
     // The key is read before the run: a key that cannot sign must not cost a finished run its bundle.
     if (!opt.data_dir.empty()) {
       key = load_signing_key(opt.data_dir);
@@ -185,6 +195,9 @@ int run(const RunOptions& opt) {
         !(std::filesystem::is_directory(opt.out_dir) && std::filesystem::is_empty(opt.out_dir)))
       throw std::runtime_error("--out " + opt.out_dir + " exists and is not an empty directory");
     const nlohmann::json before = scene::dry_run(spec, threads);  // refuses what cannot run
+    if (!opt.checkpoint_path.empty() || !opt.resume_path.empty()) {
+      if (const std::string why = scene::checkpoint_refusal(spec); !why.empty()) throw std::runtime_error(why);
+    }
     if (opt.estimate) {
       std::cout << before.dump(2) << std::endl;
       return kExitOk;
@@ -210,6 +223,16 @@ int run(const RunOptions& opt) {
   control.cancel = &g_cancel;
   control.threads = threads;
   control.snapshot_path = opt.snapshot_path;
+  // --resume alone keeps checkpointing to the file it resumed from, so a run killed again resumes again.
+  control.checkpoint.path = opt.checkpoint_path.empty() ? opt.resume_path : opt.checkpoint_path;
+  control.checkpoint.interval_s = opt.checkpoint_interval_s;
+  control.checkpoint.written = [&opt](const std::string& path, std::uint64_t steps, double sim_time_s) {
+    if (opt.progress)
+      std::fprintf(stderr, "checkpoint %s steps %llu sim_time_s %.6g\n", path.c_str(), static_cast<unsigned long long>(steps),
+                   sim_time_s);
+  };
+  const bool resume = !opt.resume_path.empty() && (!opt.resume_if_present || std::filesystem::exists(opt.resume_path));
+  if (resume) control.resume_path = opt.resume_path;
   // A deposition's bundle carries its snapshot: written beside the bundle when --snapshot names none.
   std::string bundle_snapshot;
   if (!opt.out_dir.empty() && spec.value("scene", std::string()) == "deposition" && opt.snapshot_path.empty()) {
@@ -263,7 +286,10 @@ int run(const RunOptions& opt) {
 void add_run_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<RunOptions>();
   CLI::App* cmd = app.add_subcommand("run", "Run one job spec here and print its Result JSON on stdout");
-  cmd->footer("Example:\n  adhpackd run examples/collision.json --threads 1 > result.json");
+  cmd->footer("Example:\n  adhpackd run examples/collision.json --threads 1 > result.json\n"
+              "  adhpackd run bed.json --checkpoint bed.ckpt --checkpoint-interval 600   # killed? then:\n"
+              "  adhpackd run bed.json --resume bed.ckpt\n"
+              "  adhpackd run bed_larger_cap.json --resume bed.ckpt   # only deposition.max_sim_time_s changed");
   cmd->add_option("spec", opt->spec_path, "job spec JSON file ('-' for stdin)")->required();
   cmd->add_option("--snapshot", opt->snapshot_path, "write the final packing as an H5MD file (deposition)");
   cmd->add_option("--result", opt->result_path,
@@ -278,6 +304,19 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--data", opt->data_dir,
                   "sign the --out bundle with this data directory's key (adhpackd key generate); unsigned if it has none")
       ->needs(out);
+  cmd->add_option("--checkpoint", opt->checkpoint_path,
+                  "write a restart file of the deposition here (HDF5, renamed into place whole) every "
+                  "--checkpoint-interval of wall time and when the simulated-time cap stops the run");
+  cmd->add_option("--checkpoint-interval", opt->checkpoint_interval_s, "wall-clock seconds between two checkpoints (default 300)")
+      ->check(CLI::Range(1.0, 86400.0 * 30));
+  cmd->add_option("--resume", opt->resume_path,
+                  "continue the run saved in this restart file (the same spec; it keeps checkpointing to this file "
+                  "unless --checkpoint names another): the result is bit-identical to the run never interrupted, on "
+                  "the thread count that wrote the file. A run stopped at its cap continues with a larger cap: "
+                  "resume it with a spec that differs only in deposition.max_sim_time_s. A file of another spec, "
+                  "code version or format, or a corrupt one, is refused");
+  cmd->add_flag("--resume-if-present", opt->resume_if_present,
+                "with --resume: start from the beginning when the file does not exist yet (a batch job that may be requeued)");
   cmd->add_flag("--estimate", opt->estimate, "print the time step, the derived model and the expected steps and wall time; run nothing");
   cmd->callback([opt, &exit_code] { exit_code = run(*opt); });
 }
