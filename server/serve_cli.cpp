@@ -32,6 +32,10 @@ void register_serve(CLI::App& app, std::function<void(int)> done) {
   cmd->add_option("--max-expected-wall-s", opts->max_expected_wall_s,
                   "refuse a job whose dry-run estimate is above this many seconds of wall time (0: no limit)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--checkpoint-interval-s", opts->checkpoint_interval_s,
+                  "executor local: seconds of wall time between two restart files of a running deposition "
+                  "(DATA/checkpoints/); a job a crash or restart interrupted resumes from its last one (0: none)")
+      ->capture_default_str();
   cmd->add_option("--io-threads", opts->io_threads, "HTTP I/O threads")->check(CLI::Range(1, 64))->capture_default_str();
   cmd->add_option("--token-file", opts->token_file, "file holding the bearer token write endpoints require")
       ->check(CLI::ExistingFile);
@@ -96,6 +100,7 @@ void register_serve(CLI::App& app, std::function<void(int)> done) {
       validate_connection_limits(o);
       validate_executor(o);
       validate_worker_nice(o);
+      validate_checkpoint_interval(o);
       validate_dashboard_dir(o);
     } catch (const std::exception& e) {
       spdlog::error("{}", e.what());

@@ -141,7 +141,7 @@ int run_serve(const ServeOptions& o) {
     executor = std::make_unique<jobs::JobManager>(
         store, o.data / "snapshots", workers, limits::kMaxQueuedJobs,
         [](const nlohmann::json& spec, const scene::RunControl& ctl) { return scene::run_job(spec, ctl); },
-        o.worker_nice, job_threads);
+        o.worker_nice, job_threads, jobs::CheckpointPolicy{o.data / "checkpoints", o.checkpoint_interval_s});
   }
   jobs::Executor& jobs = *executor;
   http::SchemaSet schemas;

@@ -70,6 +70,12 @@ inline constexpr int kDefaultWorkerNice = 10;
 // A job expected to run longer than this is refused at submission unless the admin raises it
 // (--max-expected-wall-s, 0 for none): 30 days, a month of one worker.
 inline constexpr double kDefaultMaxExpectedWall_s = 30.0 * 86400.0;
+// Restart files of running depositions (checkpoint_interval_s, --checkpoint-interval-s): one every
+// five minutes by default, so a crash costs at most that much of a run; a 200 000-sphere bed's file
+// is about 100 MB, written in well under a second. At least a second, at most a day (0: none).
+inline constexpr double kDefaultCheckpointInterval_s = 300.0;
+inline constexpr double kMinCheckpointInterval_s = 1.0;
+inline constexpr double kMaxCheckpointInterval_s = 86400.0;
 // The queue forecast counts no job longer than this, and says no start or finish later than it
 // from now (a spec expected to take 1e299 s forecast the year -219 246 529): 100 years.
 inline constexpr double kForecastHorizon_s = 100.0 * 365.25 * 86400.0;

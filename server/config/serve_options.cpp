@@ -89,6 +89,7 @@ void apply_config_file(const std::filesystem::path& path, ServeOptions& o, const
     if (wanted("workers")) o.workers = j["workers"].get<int>();
     if (wanted("worker_nice")) o.worker_nice = j["worker_nice"].get<int>();
     if (wanted("max_expected_wall_s")) o.max_expected_wall_s = j["max_expected_wall_s"].get<double>();
+    if (wanted("checkpoint_interval_s")) o.checkpoint_interval_s = j["checkpoint_interval_s"].get<double>();
     if (wanted("io_threads")) o.io_threads = j["io_threads"].get<int>();
     if (wanted("token_file")) o.token_file = j["token_file"].get<std::string>();
     if (wanted("drain_timeout_s")) o.drain_timeout_s = j["drain_timeout_s"].get<int>();
@@ -147,6 +148,14 @@ void validate_connection_limits(const ServeOptions& o) {
     throw std::invalid_argument("max_connections_per_client (--max-connections-per-client) = " +
                                 std::to_string(o.max_connections_per_client) + " is outside [" + std::to_string(lo) +
                                 ", max_connections = " + std::to_string(o.max_connections) + "]");
+}
+
+void validate_checkpoint_interval(const ServeOptions& o) {
+  const double s = o.checkpoint_interval_s;
+  if (!(s == 0.0 || (s >= limits::kMinCheckpointInterval_s && s <= limits::kMaxCheckpointInterval_s)))
+    throw std::invalid_argument("checkpoint_interval_s (--checkpoint-interval-s) = " + std::to_string(s) +
+                                " is outside [" + std::to_string(limits::kMinCheckpointInterval_s) + ", " +
+                                std::to_string(limits::kMaxCheckpointInterval_s) + "] seconds (0: no restart files)");
 }
 
 void validate_worker_nice(const ServeOptions& o) {

@@ -35,6 +35,9 @@ struct ServeOptions {
   int worker_nice = limits::kDefaultWorkerNice;  // added to the worker threads' niceness (0 to 19)
   // A job whose dry-run estimate is above this many seconds of wall time is refused (0: no limit).
   double max_expected_wall_s = limits::kDefaultMaxExpectedWall_s;
+  // Executor local: wall time between two restart files of a running deposition (DATA/checkpoints/),
+  // so a crash or a restart costs at most this much of its stepping; 0: none.
+  double checkpoint_interval_s = limits::kDefaultCheckpointInterval_s;
   int io_threads = 2;                      // HTTP threads; they never run simulations
   std::filesystem::path token_file;        // empty: write endpoints are open
   int drain_timeout_s = 20;                // on SIGTERM, wait this long for running jobs
@@ -82,7 +85,8 @@ inline constexpr const char* kConfigKeys[] = {"listen",          "data",        
                                               "token_file",      "drain_timeout_s", "log_level",     "allowed_hosts",
                                               "allowed_origins", "read_token_required", "tls_cert",  "tls_key",
                                               "executor",        "dashboard_dir", "max_connections",
-                                              "max_connections_per_client", "worker_nice", "max_expected_wall_s"};
+                                              "max_connections_per_client", "worker_nice", "max_expected_wall_s",
+                                              "checkpoint_interval_s"};
 
 // Applies the keys of a JSON config file (kConfigKeys) to `opts`, except those named in `given`
 // (",key,key,": set on the command line). Unknown keys are an error.
@@ -96,6 +100,8 @@ void apply_config_file(const std::filesystem::path& path, ServeOptions& opts, co
 // `given` (",spool,partition," ...: set by a flag) are skipped. Throws std::runtime_error naming
 // an unknown key or a value out of range.
 void apply_slurm_config(const nlohmann::json& j, SlurmOptions& o, const std::string& given);
+// Throws std::invalid_argument naming checkpoint_interval_s (--checkpoint-interval-s) and its range.
+void validate_checkpoint_interval(const ServeOptions& o);
 // Throws std::invalid_argument naming worker_nice (--worker-nice) and its range, 0 to 19.
 void validate_worker_nice(const ServeOptions& o);
 // Throws std::invalid_argument naming the option and its allowed values.

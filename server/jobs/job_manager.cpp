@@ -1,5 +1,6 @@
 #include "server/jobs/job_manager.hpp"
 
+#include "common/scene/checkpoint.hpp"
 #include "server/config/limits.hpp"
 #include "server/thread_name.hpp"
 #include "server/thread_priority.hpp"
@@ -52,9 +53,11 @@ void Metrics::render(std::string& out) const {
 }
 
 JobManager::JobManager(store::Store& store, std::filesystem::path snapshot_dir, int workers,
-                       std::size_t max_queue, Runner runner, int worker_nice, int threads_per_job)
+                       std::size_t max_queue, Runner runner, int worker_nice, int threads_per_job,
+                       CheckpointPolicy checkpoints)
     : store_(store),
       snapshot_dir_(std::move(snapshot_dir)),
+      checkpoints_(std::move(checkpoints)),
       n_workers_(std::max(1, workers)),
       max_queue_(max_queue),
       runner_(std::move(runner)),
@@ -73,6 +76,7 @@ void JobManager::start() {
   {
     std::lock_guard lk(mu_);
     for (auto id : store_.queued_ids()) queue_.push_back(id);
+    remove_orphan_checkpoints({queue_.begin(), queue_.end()});
     spdlog::info("{} job(s) queued at start-up, {} worker(s)", queue_.size(), n_workers_);
   }
   for (int i = 0; i < n_workers_; ++i)
@@ -307,14 +311,29 @@ bool JobManager::run_one(std::int64_t id, const std::shared_ptr<Running>& r) {
     ctl.snapshot_path = snapshot_path.string();
   }
 
+  const std::filesystem::path checkpoint = plan_checkpoint(id, *job, ctl);
   const auto t0 = std::chrono::steady_clock::now();
   scene::RunOutcome out;
-  try {
-    out = runner_(job->spec, ctl);
-  } catch (const std::exception& e) {
-    out.status = scene::RunStatus::failed;
-    out.error = std::string("internal error: ") + e.what();
+  auto run_it = [&] {
+    try {
+      out = runner_(job->spec, ctl);
+    } catch (const std::exception& e) {
+      out.status = scene::RunStatus::failed;
+      out.error = std::string("internal error: ") + e.what();
+    }
+  };
+  run_it();
+  // A restart file the run refuses (written by the code before an upgrade, damaged on disk) costs
+  // the job its progress, not its verdict: it runs again from the start.
+  if (out.status == scene::RunStatus::failed && !ctl.resume_path.empty() &&
+      out.error.rfind("checkpoint '" + ctl.resume_path + "' refused", 0) == 0) {
+    spdlog::warn("job {}: {}; it runs again from the start", id, out.error);
+    ctl.resume_path.clear();
+    run_it();
   }
+  if (const auto from = out.result.find("resumed"); from != out.result.end() && from->is_object())
+    spdlog::info("job {} resumed from its checkpoint at step {} (t = {} s)", id, from->value("steps", 0),
+                 from->value("sim_time_s", 0.0));
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   // A deposition that failed while its snapshot could not be written (a full disk) is not a verdict
@@ -331,13 +350,56 @@ bool JobManager::run_one(std::int64_t id, const std::shared_ptr<Running>& r) {
     }
   }
   if (out.status == scene::RunStatus::cancelled && r->interrupted) {
-    // If even this fails the job stays `running`, and start-up recovery re-queues it.
+    // If even this fails the job stays `running`, and start-up recovery re-queues it. Its restart
+    // file stays: the next attempt takes it up.
     store_.requeue(id, "interrupted by daemon shutdown; re-queued");
     spdlog::info("job {} re-queued after shutdown interrupt", id);
     return false;
   }
   record_verdict(id, out, *job, ctl, wall);
+  if (!checkpoint.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(checkpoint, ec);  // the job has its verdict: nothing to resume
+  }
   return false;
+}
+
+std::filesystem::path JobManager::plan_checkpoint(std::int64_t id, const store::JobRow& job, scene::RunControl& ctl) const {
+  if (job.scene != "deposition" || !(checkpoints_.interval_s > 0.0)) return {};
+  try {
+    if (const std::string why = scene::checkpoint_refusal(job.spec); !why.empty()) {
+      spdlog::info("job {}: no restart files ({})", id, why);
+      return {};
+    }
+  } catch (const std::exception&) {
+    return {};  // a spec the scene refuses fails in the run itself, with its reason
+  }
+  const std::filesystem::path path = checkpoints_.dir / (std::to_string(id) + ".ckpt");
+  ctl.checkpoint.path = path.string();
+  ctl.checkpoint.interval_s = checkpoints_.interval_s;
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) ctl.resume_path = path.string();
+  return path;
+}
+
+// A restart file whose job is no longer queued (it got its verdict while the daemon was stopping,
+// or was cancelled) and a temporary file a kill -9 left mid-write are removed at start.
+void JobManager::remove_orphan_checkpoints(const std::vector<std::int64_t>& queued) const {
+  if (checkpoints_.dir.empty()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(checkpoints_.dir, ec);
+  for (const auto& entry : std::filesystem::directory_iterator(checkpoints_.dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const std::string stem = entry.path().stem().string();
+    const bool ours = entry.path().extension() == ".ckpt" && !stem.empty() && stem.size() <= 18 &&
+                      stem.find_first_not_of("0123456789") == std::string::npos;
+    if (ours && std::find(queued.begin(), queued.end(), std::stoll(stem)) != queued.end()) continue;
+    if (ours || name.ends_with(".ckpt.tmp")) {
+      std::error_code rm;
+      std::filesystem::remove(entry.path(), rm);
+      spdlog::info("checkpoints: removed {}, of no queued job", name);
+    }
+  }
 }
 
 void JobManager::record_verdict(std::int64_t id, const scene::RunOutcome& run, const store::JobRow& job,

@@ -25,13 +25,21 @@ namespace adh::jobs {
 
 using Runner = std::function<scene::RunOutcome(const nlohmann::json&, const scene::RunControl&)>;
 
+// Restart files of the local executor's depositions (docs/lab-admin.md, Restart files): DIR/<id>.ckpt,
+// written every interval of wall time while the job runs, taken up when a crash or a restart
+// left the job to run again, deleted once the job has a verdict. interval_s 0: none.
+struct CheckpointPolicy {
+  std::filesystem::path dir;
+  double interval_s = 0;
+};
+
 class JobManager final : public Executor {
  public:
   // `worker_nice`: added to each worker thread's niceness (0: the daemon's own priority), so
   // simulations yield a core to the HTTP threads whenever both want one. `threads_per_job`: each
   // job's engine threads (serve passes auto_threads: the cores the workers leave free, shared).
   JobManager(store::Store& store, std::filesystem::path snapshot_dir, int workers, std::size_t max_queue,
-             Runner runner, int worker_nice = 0, int threads_per_job = 1);
+             Runner runner, int worker_nice = 0, int threads_per_job = 1, CheckpointPolicy checkpoints = {});
   ~JobManager() override;
   JobManager(const JobManager&) = delete;
   JobManager& operator=(const JobManager&) = delete;
@@ -73,9 +81,13 @@ class JobManager final : public Executor {
   bool persist(std::int64_t id, const char* what, const std::function<void()>& write);
   void wait_for_storage();
   bool sleep_unless_stopping(std::chrono::milliseconds d);
+  // The job's restart file, set into `ctl` (and taken up if one is there); empty if none.
+  std::filesystem::path plan_checkpoint(std::int64_t id, const store::JobRow& job, scene::RunControl& ctl) const;
+  void remove_orphan_checkpoints(const std::vector<std::int64_t>& queued) const;
 
   store::Store& store_;
   std::filesystem::path snapshot_dir_;
+  CheckpointPolicy checkpoints_;
   int n_workers_;
   std::size_t max_queue_;
   Runner runner_;

@@ -65,3 +65,14 @@ target_compile_definitions(server_predict_test PRIVATE ADH_SOURCE_DIR="${CMAKE_S
 adh_daemon_test(server_signing_test signing_test.cpp 200 adh_bundle)
 # GET /v1/points: the depositions grouped by (r_p, w, Ad) in columns, its filters and its 400s.
 adh_daemon_test(server_points_test points_test.cpp 120 adh_server)
+
+# Restart files with real processes: `adhpackd run --checkpoint/--resume` killed and resumed, and a
+# daemon killed mid-job whose successor resumes it. Seconds of simulation each: label `integration`,
+# outside the sanitizer tree's labels (ADH_SANITIZED_LABELS), where it would take minutes.
+adh_add_gtest(server_resume_test
+  SOURCES resume_test.cpp
+  LIBS adh_json adh_test_support nlohmann_json::nlohmann_json adh_net adh_snapshot
+  LABELS integration
+  TIMEOUT 180)
+target_compile_definitions(server_resume_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")
+add_dependencies(server_resume_test adhpackd)
