@@ -28,16 +28,20 @@ double settle_fall_times(double lambda) {
 // Single-thread throughput of a deposition on the project's 2-core VM (AMD EPYC), spheres in free
 // flight and in the bed together, with the default build (ADH_NATIVE), counted as the estimate
 // counts particle-steps (N/2 spheres during the arrivals, N after, coasted steps left out)
-// [project: the median of the first 12 paper-scale campaign runs on the engine of contacts four at
-// a time, two at a time on the two cores, 15-35 M over 1-50 µm and Ad 0.01-96
-// (tests/bench/reproduction/estimate_check.py --wall-version); 12.4e6 before it, 9.5e6 after the
-// first round of issue 8, 6e6 before it, as in docs/fidelity.md]; other machines scale it.
-constexpr double kDepositionParticleStepsPerS = 22e6;
+// [project, 2026-12-25: the median over the 426 stored runs of the engine of contacts four at a
+// time (docs/data/reproduction, code versions after 245a3b6; 5.5-20.6 M between their 10th and 90th
+// percentiles, as a machine shared with a second run and other work gives them), re-fitted by
+// tests/bench/reproduction/estimate_check.py --calibrate; docs/performance.md "The cost estimate
+// re-calibrated". 22e6 before, the median of the first 12 paper-scale campaign runs, which put the
+// estimated wall time at 0.48 of the measured by the median of those 426 (0.85 now); 12.4e6 before
+// the four-wide engine, 9.5e6 after the first round of issue 8, 6e6 before it]; other machines scale it.
+constexpr double kDepositionParticleStepsPerS = 12.5e6;
 
 // Two-sphere scenes: a step of two spheres costs about as much as this many sphere-steps of a bed
 // [project, 2026-12-22: 0.27 µs a step for the default pull-off, 0.36-0.56 µs for collisions at 0.01
-// and 1 m/s, one core, 6-12 at kDepositionParticleStepsPerS].
-constexpr double kTwoSphereStepCostParticleSteps = 8.0;
+// and 1 m/s, one core, 3.4-7 at kDepositionParticleStepsPerS; 0.36 µs kept when the throughput was
+// re-fitted].
+constexpr double kTwoSphereStepCostParticleSteps = 4.5;
 
 // Threads pay off only once the force loop has enough pairs (docs/performance.md: 1.81-2.00× at
 // 1e4, 1.95-2.08× at 1e5 spheres on 2 threads; below 1e4 not measured, so taken to fall off).
@@ -75,14 +79,19 @@ double settle_after_arrivals_s(const DepositionPlan& plan, const Preflight& pre,
 
 // An inlet run: the arrivals with the box filling up (N/2 spheres stepped on average), then the
 // last fall through H and the settling, with all N stepped. Coasting over a bed at rest between
-// arrivals is not counted, so at low arrival rates this is an upper estimate.
+// arrivals is not counted, so at low arrival rates this is an upper estimate. A cap that ends the
+// run while spheres still arrive (a shortened job, max_sim_time_s) ends it with N t/T_a of them in
+// the box, so the filling's mean is N t/(2 T_a), not N/2: counted at N/2, a 200 000-sphere job
+// capped at 0.05 s was estimated 187x its own work, and its live ETA, a share of that work, with it.
 CostEstimate inlet_cost(const DepositionPlan& plan, double settle_s, double dt, double dt_finest, double rate) {
   CostEstimate e;
   const double n = static_cast<double>(plan.particle_count);
   e.sim_time_s = std::min(plan.insertion_time_s + settle_s, plan.sim_time_cap_s);
   e.steps = std::ceil(e.sim_time_s / dt);
-  const double filling_steps = std::min(e.steps, std::ceil(plan.insertion_time_s / dt));
-  e.particle_steps = filling_steps * 0.5 * n + (e.steps - filling_steps) * n;
+  const double insertion_steps = std::ceil(plan.insertion_time_s / dt);
+  const double filling_steps = std::min(e.steps, insertion_steps);
+  const double filled_share = insertion_steps > 0.0 ? filling_steps / insertion_steps : 1.0;  // of N, at its end
+  e.particle_steps = filling_steps * 0.5 * n * filled_share + (e.steps - filling_steps) * n;
   e.wall_time_s = e.particle_steps / rate;
   e.max_wall_time_s = std::ceil(plan.sim_time_cap_s / dt_finest) * n / rate;
   e.settle_s = settle_s;

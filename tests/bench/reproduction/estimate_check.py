@@ -18,6 +18,17 @@ k = k_b (Ad / Ad_b)^-a up to Ad_b and k_b (Ad / Ad_b)^b above, and the settling 
 H(Ad) = 1 + (Ad_H / Ad)^p times the allowance without rebounds.
 
   python3 tests/bench/reproduction/estimate_check.py --adhpackd build/server/adhpackd [--fit] [--wall-version V]
+
+With --calibrate the wall time instead (issue 34): every stored run, settled or not, of every preset,
+estimated as it ran (`--estimate --threads` of the run), the estimated wall time over the measured one
+by preset, data set and Ad (median, 10th and 90th percentile), the throughput constant refitted as the
+median of the runs' particle-steps per second counted as the estimate counts them (N/2 spheres while
+they arrive, N after, coasted steps left out) over the runs of the engine of four-at-a-time contacts
+(the code versions that contain commit 245a3b6), the same ratios with the refitted constant, and the
+campaign's core-hours: measured, and at the refitted constant for the steps each run took.
+--cache FILE keeps the estimates between calls (they take about a second each on the shared VM).
+
+  python3 tests/bench/reproduction/estimate_check.py --calibrate [--cache /tmp/estimates.json]
 """
 import argparse
 import glob
@@ -31,6 +42,115 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 DATA = os.path.join(ROOT, "docs", "data", "reproduction")
+
+
+FOUR_WIDE_COMMIT = "245a3b6"  # Engine: contact loads four at a time
+
+
+def all_runs():
+    """(set, spec, result) of every stored deposition with a result, once per spec key."""
+    seen = set()
+    for path in sorted(glob.glob(os.path.join(DATA, "*.jsonl"))):
+        name = os.path.basename(path)[:-len(".jsonl")]
+        with open(path) as f:
+            for line in f:
+                if not line.strip():
+                    continue
+                rec = json.loads(line)
+                res = rec.get("result") or {}
+                if rec["key"] in seen or not res.get("wall_time_s") or not res.get("steps"):
+                    continue
+                seen.add(rec["key"])
+                yield name, rec["spec"], res
+
+
+def is_four_wide(version, memo={}):
+    """Whether code version 0.1.0+HASH[-dirty] contains the four-at-a-time force loop."""
+    commit = version.split("+")[-1].split("-")[0]
+    if commit not in memo:
+        memo[commit] = subprocess.run(["git", "-C", ROOT, "merge-base", "--is-ancestor", FOUR_WIDE_COMMIT, commit],
+                                      capture_output=True).returncode == 0
+    return memo[commit]
+
+
+def percentiles(xs):
+    xs = sorted(xs)
+    if not xs:
+        return "-"
+    def q(p):
+        k = p * (len(xs) - 1)
+        lo = math.floor(k)
+        return xs[lo] + (xs[min(lo + 1, len(xs) - 1)] - xs[lo]) * (k - lo)
+    return f"{q(0.5):.2f} ({q(0.1):.2f}-{q(0.9):.2f})"
+
+
+def calibrate(a):
+    cache = {}
+    if a.cache and os.path.exists(a.cache):
+        cache = json.load(open(a.cache))
+    rows = []
+    for name, spec, res in all_runs():
+        spec_run = as_run(spec, res)
+        threads = int(res.get("threads") or 1)
+        key = json.dumps([spec_run, threads], sort_keys=True)
+        if key not in cache:
+            proc = subprocess.run([a.adhpackd, "run", "--estimate", "--threads", str(threads), "-"],
+                                  input=json.dumps(spec_run), capture_output=True, text=True)
+            if proc.returncode != 0:
+                print(f"--estimate refused a run of {name}: {proc.stderr.strip()[:200]}", file=sys.stderr)
+                continue
+            cache[key] = json.loads(proc.stdout)["estimate"]
+        est = cache[key]
+        arrivals = res["inlet"]["insertion_time_s"] if res.get("inlet") else 0.0
+        fid = (res.get("model") or {}).get("fidelity") or {}
+        rows.append({"set": name, "preset": fid.get("preset"), "ad": res.get("ad"), "r": res.get("radius_um"),
+                     "n": res.get("particle_count"), "threads": threads, "settled": bool(res.get("settled")),
+                     "four": is_four_wide(res["provenance"]["code_version"]), "wall": res["wall_time_s"],
+                     "counted": counted_particle_steps(res, arrivals), "est_wall": est["wall_time_s"],
+                     "est_ps": est["particle_steps"], "est_rate": est["particle_steps"] / est["wall_time_s"]})
+    if a.cache:
+        with open(a.cache, "w") as f:
+            json.dump(cache, f)
+    four = [x for x in rows if x["four"]]
+    # the constant is the single-thread rate; every stored run is single-threaded (asserted)
+    assert all(x["threads"] == 1 for x in rows), "a multi-threaded run: divide by estimate.cpp's thread_speedup"
+    old_rate = statistics.median(x["est_rate"] for x in rows)
+    new_rate = statistics.median(x["counted"] / x["wall"] for x in four)
+    centring = old_rate * statistics.median(x["est_wall"] / x["wall"] for x in four)
+    print(f"{len(rows)} runs ({len(four)} of the four-wide engine, {sum(x['settled'] for x in rows)} settled); "
+          f"the estimate's rate {old_rate / 1e6:.3g} M particle-steps/s; the four-wide runs' measured rate, counted "
+          f"as the estimate counts: median {new_rate / 1e6:.3g} M ({percentiles([x['counted'] / x['wall'] / 1e6 for x in four])} "
+          f"M by percentile); the rate that centres their estimated / measured wall: {centring / 1e6:.3g} M")
+    rate = a.rate or new_rate
+
+    def table(title, key, subset):
+        print(f"\n| {title} | runs | estimated / measured wall, at {old_rate / 1e6:.3g} M: median (10th-90th %) | "
+              f"at {rate / 1e6:.3g} M |")
+        print("|---|---|---|---|")
+        groups = {}
+        for x in subset:
+            groups.setdefault(key(x), []).append(x)
+        for g in sorted(groups, key=lambda k: (str(type(k)), k)):
+            xs = groups[g]
+            before = [x["est_wall"] / x["wall"] for x in xs]
+            after = [x["est_wall"] * x["est_rate"] / rate / x["wall"] for x in xs]
+            print(f"| {g} | {len(xs)} | {percentiles(before)} | {percentiles(after)} |")
+
+    table("engine", lambda x: "four-wide" if x["four"] else "before 245a3b6", rows)
+    table("preset (four-wide)", lambda x: x["preset"], four)
+    table("data set (four-wide)", lambda x: x["set"], four)
+    table("Ad (four-wide)", lambda x: round(x["ad"], 4) if x["ad"] is not None else "-", four)
+    table("settled (four-wide)", lambda x: x["settled"], four)
+    measured_h = sum(x["wall"] * x["threads"] for x in rows) / 3600
+    today_h = sum(x["counted"] / rate for x in rows) / 3600
+    est_h = sum(x["est_wall"] * x["est_rate"] / rate for x in rows) / 3600
+    print(f"\ncore-hours of the {len(rows)} stored runs: measured {measured_h:.1f} "
+          f"({sum(x['wall'] for x in four) / 3600:.1f} of them on the four-wide engine); the same runs' steps at "
+          f"{rate / 1e6:.3g} M: {today_h:.1f}; the dry-run estimates at {rate / 1e6:.3g} M: {est_h:.1f}")
+    print("| data set | runs | measured core-h | at the refitted rate |\n|---|---|---|---|")
+    for name in sorted({x["set"] for x in rows}):
+        xs = [x for x in rows if x["set"] == name]
+        print(f"| {name} | {len(xs)} | {sum(x['wall'] for x in xs) / 3600:.2f} | {sum(x['counted'] / rate for x in xs) / 3600:.2f} |")
 
 
 def runs():
@@ -135,7 +255,13 @@ def main():
     ap.add_argument("--fit", action="store_true")
     ap.add_argument("--wall-version", help="also the wall time, measured / estimated, of the runs of this code "
                     "version (e.g. 0.1.0+6c16678): the throughput constant's check")
+    ap.add_argument("--calibrate", action="store_true", help="the wall time over every stored run (above)")
+    ap.add_argument("--cache", help="--calibrate: keep the estimates in this JSON file")
+    ap.add_argument("--rate", type=float, help="--calibrate: the rate to show the 'after' column at (default: refitted)")
     a = ap.parse_args()
+    if a.calibrate:
+        calibrate(a)
+        return
     rows = [measured(n, s, r, estimate(a.adhpackd, as_run(s, r))) for n, s, r in runs()]
     rows = [x for x in rows if x["ad"] is not None]
     print("| Ad | runs | simulated time, measured / estimated | after the last arrival | mean step / coarsest | "
