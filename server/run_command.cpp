@@ -178,6 +178,7 @@ std::string check_thread_count(const std::string& value) {
 int run(const RunOptions& opt) {
   nlohmann::json spec, raw;
   const int threads = thread_count(opt.threads);
+  bool restart_files = !opt.checkpoint_path.empty() || !opt.resume_path.empty();
   std::optional<bundle::SigningKey> key;
   try {
     if (!opt.resume_path.empty() && !opt.resume_if_present && !std::filesystem::exists(opt.resume_path))
@@ -195,8 +196,13 @@ int run(const RunOptions& opt) {
         !(std::filesystem::is_directory(opt.out_dir) && std::filesystem::is_empty(opt.out_dir)))
       throw std::runtime_error("--out " + opt.out_dir + " exists and is not an empty directory");
     const nlohmann::json before = scene::dry_run(spec, threads);  // refuses what cannot run
-    if (!opt.checkpoint_path.empty() || !opt.resume_path.empty()) {
-      if (const std::string why = scene::checkpoint_refusal(spec); !why.empty()) throw std::runtime_error(why);
+    if (restart_files) {
+      if (const std::string why = scene::checkpoint_refusal(spec); !why.empty()) {
+        // A batch script passes the flags for every job; a job that cannot be checkpointed runs without.
+        if (!opt.resume_if_present) throw std::runtime_error(why);
+        std::cerr << "adhpackd run: no restart files: " << why << "\n";
+        restart_files = false;
+      }
     }
     if (opt.estimate) {
       std::cout << before.dump(2) << std::endl;
@@ -224,14 +230,15 @@ int run(const RunOptions& opt) {
   control.threads = threads;
   control.snapshot_path = opt.snapshot_path;
   // --resume alone keeps checkpointing to the file it resumed from, so a run killed again resumes again.
-  control.checkpoint.path = opt.checkpoint_path.empty() ? opt.resume_path : opt.checkpoint_path;
+  if (restart_files) control.checkpoint.path = opt.checkpoint_path.empty() ? opt.resume_path : opt.checkpoint_path;
   control.checkpoint.interval_s = opt.checkpoint_interval_s;
   control.checkpoint.written = [&opt](const std::string& path, std::uint64_t steps, double sim_time_s) {
     if (opt.progress)
       std::fprintf(stderr, "checkpoint %s steps %llu sim_time_s %.6g\n", path.c_str(), static_cast<unsigned long long>(steps),
                    sim_time_s);
   };
-  const bool resume = !opt.resume_path.empty() && (!opt.resume_if_present || std::filesystem::exists(opt.resume_path));
+  const bool resume = restart_files && !opt.resume_path.empty() &&
+                      (!opt.resume_if_present || std::filesystem::exists(opt.resume_path));
   if (resume) control.resume_path = opt.resume_path;
   // A deposition's bundle carries its snapshot: written beside the bundle when --snapshot names none.
   std::string bundle_snapshot;
@@ -316,7 +323,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
                   "resume it with a spec that differs only in deposition.max_sim_time_s. A file of another spec, "
                   "code version or format, or a corrupt one, is refused");
   cmd->add_flag("--resume-if-present", opt->resume_if_present,
-                "with --resume: start from the beginning when the file does not exist yet (a batch job that may be requeued)");
+                "with --resume: start from the beginning when the file does not exist yet, and run a spec that "
+                "cannot be checkpointed without restart files (a batch job that may be requeued)");
   cmd->add_flag("--estimate", opt->estimate, "print the time step, the derived model and the expected steps and wall time; run nothing");
   cmd->callback([opt, &exit_code] { exit_code = run(*opt); });
 }

@@ -134,8 +134,10 @@ int run_serve(const ServeOptions& o) {
                  swept.moved_in);
   std::unique_ptr<jobs::Executor> executor;
   if (o.executor == "slurm") {
+    SlurmOptions slurm = o.slurm;
+    slurm.checkpoint_interval_s = o.checkpoint_interval_s;
     executor = std::make_unique<jobs::SlurmExecutor>(
-        store, o.data / "snapshots", o.slurm, limits::kMaxQueuedJobs,
+        store, o.data / "snapshots", slurm, limits::kMaxQueuedJobs,
         [](const nlohmann::json& spec, int threads) { return scene::dry_run(spec, threads, false); });
   } else {
     executor = std::make_unique<jobs::JobManager>(

@@ -26,6 +26,10 @@ struct SlurmOptions {
   int max_submitted = 1000;                 // Slurm jobs outstanding at once; the rest wait in the ledger
   double time_limit_factor = 2.0;           // --time = factor x the estimate's wall time at the cap, + a margin
   int memory_mb = 0;                        // --mem per job; 0: from the sphere count
+  // Not a key of the "slurm" object: serve copies the daemon's checkpoint_interval_s here. > 0: each
+  // job's run checkpoints to SPOOL/jobs/<id>/restart.ckpt, and an attempt Slurm stopped (time
+  // limit, preemption, requeue) resumes from it.
+  double checkpoint_interval_s = 0;
 };
 
 struct ServeOptions {

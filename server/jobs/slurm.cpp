@@ -61,7 +61,8 @@ Resources resources_for(const nlohmann::json& spec, const nlohmann::json& estima
 }
 
 std::string batch_script(const std::filesystem::path& spool, const std::string& batch,
-                         const std::vector<std::int64_t>& ids, const std::filesystem::path& adhpackd, int threads) {
+                         const std::vector<std::int64_t>& ids, const std::filesystem::path& adhpackd, int threads,
+                         double checkpoint_interval_s) {
   std::ostringstream s;
   s << "#!/bin/bash\n"
        "# adhpack batch " << batch << ", written by adhpackd: array task i runs ledger job ids[i].\n"
@@ -77,7 +78,14 @@ std::string batch_script(const std::filesystem::path& spool, const std::string& 
        "echo \"adhpack job $id: Slurm job ${SLURM_ARRAY_JOB_ID:-${SLURM_JOB_ID:-?}}_${SLURM_ARRAY_TASK_ID:-0} on "
        "$(hostname), restart ${SLURM_RESTART_COUNT:-0}, $(date -u +%FT%TZ)\"\n"
     << shell_quote(adhpackd.string()) << " run spec.json --threads " << threads
-    << " --snapshot snapshot.h5 --result result.json --progress-file progress.json &\n"
+    << " --snapshot snapshot.h5 --result result.json --progress-file progress.json";
+  if (checkpoint_interval_s > 0) {
+    // The job's restart file sits beside its attempts' folders: the next attempt takes it up.
+    const std::string restart = std::string("../") + kRestartFile;
+    s << " --checkpoint " << restart << " --resume " << restart << " --resume-if-present --checkpoint-interval "
+      << std::max(1.0, std::round(checkpoint_interval_s));
+  }
+  s << " &\n"
        "child=$!\n"
        "echo \"$child $(hostname) ${SLURM_RESTART_COUNT:-0}\" > pid.tmp && mv -f pid.tmp pid\n"
        "# scancel, the time limit and preemption signal the run, which then ends with a cancelled result.\n"

@@ -40,9 +40,15 @@ struct Resources {
 Resources resources_for(const nlohmann::json& spec, const nlohmann::json& estimate, const server::SlurmOptions& o);
 
 // The batch script of one submission: array task i runs ledger job ids[i] in
-// SPOOL/jobs/<id>/<batch>/ and writes the exit status of `adhpackd run` to `exit` last.
+// SPOOL/jobs/<id>/<batch>/ and writes the exit status of `adhpackd run` to `exit` last. With
+// checkpoint_interval_s > 0 the run checkpoints to SPOOL/jobs/<id>/restart.ckpt (kRestartFile,
+// outside the attempt's folder) every that many seconds and resumes from it when it is there: an
+// attempt Slurm stopped (time limit, preemption) or requeued continues where its last checkpoint
+// left it, in the same batch or a new one.
+inline constexpr const char* kRestartFile = "restart.ckpt";
 std::string batch_script(const std::filesystem::path& spool, const std::string& batch,
-                         const std::vector<std::int64_t>& ids, const std::filesystem::path& adhpackd, int threads);
+                         const std::vector<std::int64_t>& ids, const std::filesystem::path& adhpackd, int threads,
+                         double checkpoint_interval_s = 0);
 
 // sbatch's arguments (without the program) for an array of n tasks.
 std::vector<std::string> sbatch_args(const server::SlurmOptions& o, const std::string& job_name, std::size_t n,

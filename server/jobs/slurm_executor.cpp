@@ -363,7 +363,7 @@ void SlurmExecutor::submit_group(const slurm::Resources& r, const std::vector<st
     // Written before sbatch: a daemon that stops before sbatch answers still finds the batch by
     // its name in squeue, or knows it never reached Slurm.
     spool::write_atomically(record, doc.dump());
-    spool::write_atomically(script, slurm::batch_script(opt_.spool, batch, ids, adhpackd_, r.cpus));
+    spool::write_atomically(script, slurm::batch_script(opt_.spool, batch, ids, adhpackd_, r.cpus, opt_.checkpoint_interval_s));
     fs::permissions(script, fs::perms::owner_exec, fs::perm_options::add);
     auto args = slurm::sbatch_args(opt_, job_name, ids.size(), r, script,
                                    opt_.spool / "batches" / (batch + ".log-%a"));
@@ -634,6 +634,7 @@ void SlurmExecutor::attempt_failed(std::int64_t id, Tracked& t, const std::strin
   const fs::path dir = attempt_dir(id, t.batch);
   fs::rename(dir, dir.string() + ".failed", ec);
   if (attempts >= server::limits::kMaxAttempts) {
+    fs::remove(opt_.spool / "jobs" / std::to_string(id) / slurm::kRestartFile, ec);  // nothing will resume it
     store_.finish_failed(id, "failed", why + "; attempt " + std::to_string(attempts) + " of " +
                                            std::to_string(server::limits::kMaxAttempts) + ", not retried");
     metrics_.observe_job("failed", 0, 0, 0);

@@ -71,7 +71,7 @@ adh_daemon_test(server_points_test points_test.cpp 120 adh_server)
 # outside the sanitizer tree's labels (ADH_SANITIZED_LABELS), where it would take minutes.
 adh_add_gtest(server_resume_test
   SOURCES resume_test.cpp
-  LIBS adh_json adh_test_support nlohmann_json::nlohmann_json adh_net adh_snapshot
+  LIBS adh_server adh_json adh_test_support nlohmann_json::nlohmann_json adh_net adh_snapshot
   LABELS integration
   TIMEOUT 180)
 target_compile_definitions(server_resume_test PRIVATE ADHPACKD_PATH="$<TARGET_FILE:adhpackd>")

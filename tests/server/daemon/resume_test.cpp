@@ -4,8 +4,12 @@
 // running when `adhpackd serve` is killed with SIGKILL is taken up by the next daemon on the same
 // data directory from its last checkpoint (the result says from which step: the checkpoint's),
 // ends as the same job run without interruption, and its restart file is gone once it has a verdict.
+// And the Slurm executor's batch script: a run killed mid-way (a node lost, a time limit) and the
+// job run again by a new batch (the executor's resubmission) resumes from the job's restart file.
 #include "tests/server/daemon/daemon_fixture.hpp"
 
+#include "server/jobs/slurm.hpp"
+#include "server/jobs/spool.hpp"
 #include "snapshot/checkpoint.hpp"
 
 #include <fstream>
@@ -130,6 +134,45 @@ TEST_F(ResumeTest, AJobOfADaemonKilledMidRunResumesFromItsLastCheckpoint) {
   EXPECT_EQ(result["result"]["steps"], plain["result"]["steps"]);
   EXPECT_FALSE(plain["result"].contains("resumed"));
   second.stop(SIGTERM);
+}
+
+// The batch script the Slurm executor submits, run as a compute node runs it (no cluster needed):
+// its run is killed with SIGKILL after a checkpoint, as a lost node or a preemption leaves it; the
+// job then runs again in a new batch, as the executor resubmits an attempt Slurm stopped, and that
+// attempt resumes from SPOOL/jobs/<id>/restart.ckpt at its step and ends as the plain run.
+TEST_F(ResumeTest, ABatchJobRunAgainAfterItsRunWasKilledResumesFromItsRestartFile) {
+  const fs::path spool_dir = dir_ / "spool";
+  const std::int64_t id = 4;
+  const json spec = bed(80);
+  auto prepare = [&](const std::string& batch) {
+    fs::create_directories(spool_dir / "jobs" / std::to_string(id) / batch);
+    std::ofstream(spool_dir / "jobs" / std::to_string(id) / batch / jobs::spool::kSpecFile) << spec.dump();
+    const fs::path script = spool_dir / (batch + ".sh");
+    std::ofstream(script) << jobs::slurm::batch_script(spool_dir, batch, {id}, ADHPACKD_PATH, 1, 1.0);
+    return script;
+  };
+  const fs::path restart = spool_dir / "jobs" / std::to_string(id) / jobs::slurm::kRestartFile;
+  pid_t script = spawn_logged({"/bin/bash", prepare("b1").string()}, dir_ / "b1.log");
+  wait_for_file(restart, script);
+  const fs::path pid_file = spool_dir / "jobs" / std::to_string(id) / "b1" / jobs::spool::kPidFile;
+  while (!fs::exists(pid_file)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const pid_t run_pid = static_cast<pid_t>(std::stol(jobs::spool::read_file(pid_file).value_or("0")));
+  ASSERT_GT(run_pid, 0);
+  ::kill(run_pid, SIGKILL);
+  stop_process(script, 0);
+  const std::uint64_t saved_steps = checkpoint_steps(restart);
+  ASSERT_GT(saved_steps, 0u);
+
+  const RunResult again = run("/bin/bash", {prepare("b2").string()});
+  EXPECT_EQ(again.code, 0) << again.err;
+  const fs::path b2 = spool_dir / "jobs" / std::to_string(id) / "b2";
+  const json envelope = json::parse(jobs::spool::read_file(b2 / jobs::spool::kResultFile).value_or("null"));
+  ASSERT_TRUE(envelope.is_object()) << jobs::spool::read_file(b2 / "run.log").value_or("");
+  ASSERT_EQ(envelope["status"], "succeeded") << envelope.dump();
+  EXPECT_EQ(envelope["result"]["resumed"]["steps"].get<std::uint64_t>(), saved_steps);
+  std::ofstream(dir_ / "bed.json") << spec.dump();
+  const json plain = parse_result(run(ADHPACKD_PATH, {"run", (dir_ / "bed.json").string(), "--threads", "1"}));
+  EXPECT_EQ(physics_of(envelope["result"]), physics_of(plain));
 }
 
 }  // namespace
