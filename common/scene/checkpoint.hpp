@@ -1,5 +1,5 @@
 #pragma once
-// Restart files of a deposition (docs/physics.md, "Restart files"): everything run_deposition
+// Restart files of a deposition (docs/lab-admin.md, "Restart files"): everything run_deposition
 // carries from one step to the next, so that a run killed at any moment and resumed from its last
 // checkpoint ends bit-identical to the run that was never interrupted (same thread count). The
 // container is snapshot/checkpoint.hpp's; here is what each array means and the checks that make

@@ -1,5 +1,5 @@
 #pragma once
-// A restart file (docs/physics.md, "Restart files"): the complete state of a run as named flat
+// A restart file (docs/lab-admin.md, "Restart files"): the complete state of a run as named flat
 // arrays, so that a run killed at any moment continues from it exactly. This module knows only the
 // container (HDF5 stays behind it); what each array means, and its checks, are the scene's
 // (scene/checkpoint.hpp).

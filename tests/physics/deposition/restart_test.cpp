@@ -1,4 +1,4 @@
-// Restart files (scene/checkpoint.hpp, docs/physics.md "Restart files"): a deposition checkpointed
+// Restart files (scene/checkpoint.hpp, docs/lab-admin.md "Restart files"): a deposition checkpointed
 // at three points of its course and resumed from each ends bit-identical to the run that was never
 // interrupted (every position and velocity compared with ==, and φ, Z, the step count and the
 // tallies of the result), writing checkpoints does not perturb a run, and a corrupt, truncated or
