@@ -141,16 +141,34 @@ def calibrate(a):
     table("data set (four-wide)", lambda x: x["set"], four)
     table("Ad (four-wide)", lambda x: round(x["ad"], 4) if x["ad"] is not None else "-", four)
     table("settled (four-wide)", lambda x: x["settled"], four)
-    measured_h = sum(x["wall"] * x["threads"] for x in rows) / 3600
-    today_h = sum(x["counted"] / rate for x in rows) / 3600
-    est_h = sum(x["est_wall"] * x["est_rate"] / rate for x in rows) / 3600
-    print(f"\ncore-hours of the {len(rows)} stored runs: measured {measured_h:.1f} "
-          f"({sum(x['wall'] for x in four) / 3600:.1f} of them on the four-wide engine); the same runs' steps at "
-          f"{rate / 1e6:.3g} M: {today_h:.1f}; the dry-run estimates at {rate / 1e6:.3g} M: {est_h:.1f}")
-    print("| data set | runs | measured core-h | at the refitted rate |\n|---|---|---|---|")
-    for name in sorted({x["set"] for x in rows}):
-        xs = [x for x in rows if x["set"] == name]
-        print(f"| {name} | {len(xs)} | {sum(x['wall'] for x in xs) / 3600:.2f} | {sum(x['counted'] / rate for x in xs) / 3600:.2f} |")
+    # Core-hours: every stored record with a result, re-runs of a spec (another code version, a
+    # later rule) included, since each took its core; one stored twice (same spec, same wall) once.
+    spent, seen = {}, set()
+    for path in sorted(glob.glob(os.path.join(DATA, "*.jsonl"))):
+        name = os.path.basename(path)[:-len(".jsonl")]
+        for line in open(path):
+            if not line.strip():
+                continue
+            rec = json.loads(line)
+            res = rec.get("result") or {}
+            if not res.get("wall_time_s") or (rec["key"], res["wall_time_s"]) in seen:
+                continue
+            seen.add((rec["key"], res["wall_time_s"]))
+            arrivals = res["inlet"]["insertion_time_s"] if res.get("inlet") else 0.0
+            s_ = spent.setdefault(name, [0, 0.0, 0.0, 0.0])
+            s_[0] += 1
+            s_[1] += res["wall_time_s"] * int(res.get("threads") or 1) / 3600
+            s_[2] += counted_particle_steps(res, arrivals) / rate / 3600
+            s_[3] += res["wall_time_s"] / 3600 if is_four_wide(res["provenance"]["code_version"]) else 0.0
+    total = [sum(v[k] for v in spent.values()) for k in range(4)]
+    print(f"\ncore-hours of the campaign's {total[0]} stored runs (re-runs included): measured {total[1]:.1f} "
+          f"({total[3]:.1f} of them on the four-wide engine); their steps at the refitted {rate / 1e6:.3g} M: "
+          f"{total[2]:.1f}; the dry-run estimates of the {len(rows)} distinct specs at {rate / 1e6:.3g} M: "
+          f"{sum(x['est_wall'] * x['est_rate'] / rate for x in rows) / 3600:.1f}")
+    print("| data set | runs | measured core-h | their steps at the refitted rate |\n|---|---|---|---|")
+    for name in sorted(spent):
+        n, h, today, _ = spent[name]
+        print(f"| {name} | {n} | {h:.2f} | {today:.2f} |")
 
 
 def runs():
