@@ -74,17 +74,19 @@ json bed(int seed, int count, json deposition, json model = json::object(), json
 }
 
 struct Case {
-  Case(std::string n, json s, bool snap = false) : name(std::move(n)), spec(std::move(s)), snapshot(snap) {}
+  Case(std::string n, json s, bool snap = false, bool resume = false)
+      : name(std::move(n)), spec(std::move(s)), snapshot(snap), resumed(resume) {}
   std::string name;
   json spec;
   bool snapshot;
+  bool resumed;  // run first to a cap of 2e-4 s with a checkpoint, then resumed from it (the restart's members)
   json result;
 };
 
 // Every branch of what the scenes write: a rebound and a stuck contact, a sphere and the floor, the
 // fixed and the adaptive step, JKR and Hertz; a deposition through an inlet (with its snapshot) and
 // from a column, settled by energy and by structure, with and without gravity and adhesion, with a
-// measured bed and with one too thin to measure, with sleeping islands on.
+// measured bed and with one too thin to measure, with sleeping islands on, resumed from a checkpoint.
 std::vector<Case>& cases() {
   static std::vector<Case> all = [] {
     std::vector<Case> c;
@@ -112,6 +114,7 @@ std::vector<Case>& cases() {
                   {"fidelity", {{"preset", "draft"}}}}});
     c.push_back({"deposition, sleeping islands", bed(6, 60, {{"adhesion_number", 10}}, json::object(),
                                                      {{"preset", "draft"}, {"sleep_bound", 0.05}})});
+    c.push_back({"deposition, resumed from a checkpoint", bed(7, 60, {{"adhesion_number", 10}}), false, true});
     const fs::path dir = fs::temp_directory_path() / ("adh-result-schema-" + std::to_string(std::random_device{}()));
     fs::create_directories(dir);
     std::vector<std::thread> team;
@@ -119,6 +122,15 @@ std::vector<Case>& cases() {
       team.emplace_back([&c, &dir, i] {
         scene::RunControl control;
         if (c[i].snapshot) control.snapshot_path = (dir / ("run" + std::to_string(i) + ".h5")).string();
+        if (c[i].resumed) {
+          const std::string checkpoint = (dir / ("run" + std::to_string(i) + ".ckpt")).string();
+          json capped = c[i].spec;
+          capped["deposition"]["max_sim_time_s"] = 2e-4;
+          scene::RunControl first;
+          first.checkpoint.path = checkpoint;
+          (void)scene::run_job(api::normalize_job_spec(capped), first);
+          control.resume_path = control.checkpoint.path = checkpoint;
+        }
         const scene::RunOutcome out = scene::run_job(api::normalize_job_spec(c[i].spec), control);
         c[i].result = out.result;
         if (out.status != scene::RunStatus::succeeded) c[i].result["test_error"] = "run did not succeed: " + out.error;
@@ -157,6 +169,10 @@ TEST(ResultSchema, EveryScenesRealOutputValidates) {
   const json& sleeping = result_of("deposition, sleeping islands");
   ASSERT_TRUE(sleeping.contains("sleeping")) << "fidelity.sleep_bound > 0 writes the sleeping member";
   std::printf("sleeping islands: %s\n", sleeping["sleeping"].dump().c_str());
+  const json& resumed = result_of("deposition, resumed from a checkpoint");
+  ASSERT_TRUE(resumed.contains("resumed")) << "a resumed run writes the resumed member";
+  EXPECT_TRUE(resumed["resumed"]["cap_changed"].get<bool>());
+  EXPECT_TRUE(resumed.contains("checkpoints_written"));
 }
 
 // On real results of the cheap scenes (a collision, a pull-off, a deposition of ten spheres), each
