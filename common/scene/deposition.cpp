@@ -746,7 +746,7 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
     }
     if (sim.steps() % 500 == 0) cancelled = cancelled || !beat();
     if (cancelled) return {RunStatus::cancelled, {{"steps", sim.steps()}, {"sim_time_s", sim.time_s()}}, "cancelled"};
-    if (checkpoint_due()) save_checkpoint();
+    if (sim.ok() && checkpoint_due()) save_checkpoint();  // a failed step is the run's end, not a state to resume
   }
   // Stopped by the cap (or the time bound): the last state, from which a larger cap continues.
   if (checkpointing && settled_by.empty() && sim.ok()) save_checkpoint();

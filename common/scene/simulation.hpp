@@ -227,6 +227,7 @@ class Simulation {
   bool at_rest(std::size_t i) const;
   std::vector<std::uint8_t> joined_to_floor() const;
   void check_sphere(std::size_t i, std::string& failure) const;  // a non-finite or escaped sphere
+  void check_inside(const Particles& p, double ceiling_m) const;  // restore_state: every sphere in the box
 
   SimulationSetup setup_;
   Particles particles_;

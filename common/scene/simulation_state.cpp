@@ -52,6 +52,17 @@ void check_pairs(const std::vector<NeighborPair>& pairs, std::size_t n) {
 
 }  // namespace
 
+// Every sphere where a step leaves one: inside the periodic cell (wrapped), above the floor and
+// below the escape ceiling (a state outside them ends a run as failed, and is never saved).
+void Simulation::check_inside(const Particles& p, double ceiling_m) const {
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3& r = p.position_m[i];
+    const bool in_cell = !setup_.box.periodic() || (setup_.box.wrap_coordinate(r.x()) == r.x() && setup_.box.wrap_coordinate(r.y()) == r.y());
+    const bool in_height = !(setup_.floor && r.z() < 0.0) && !(ceiling_m > 0.0 && r.z() > ceiling_m);
+    if (!in_cell || !in_height) refuse("sphere " + std::to_string(i) + " lies outside the box, below the floor or above the ceiling");
+  }
+}
+
 EngineState Simulation::save_state() const {
   if (sleeping_enabled())
     throw std::logic_error("a run with sleeping islands (fidelity.sleep_bound > 0) cannot be checkpointed: the islands' "
@@ -87,6 +98,7 @@ void Simulation::restore_state(EngineState s) {
     refuse("saved with " + std::to_string(s.threads) + " thread(s), this simulation has " + std::to_string(team_.size()) +
            " (the force sums are bit-identical per thread count only)");
   check_particles(s.particles);
+  check_inside(s.particles, s.ceiling_m);
   const std::size_t n = s.particles.size();
   check_pairs(s.pairs, n);
   expect_length("pair flags", s.pair_bonded.size(), s.pairs.size());
