@@ -65,6 +65,18 @@ void insertion_rules(json& d, const json& raw, std::vector<FieldError>& errors) 
   }
 }
 
+// model.normal names the law; model.adhesion is the older switch. Both given, they must agree: "hertz" is
+// the law without adhesion, "jkr" and "dmt" are laws of it.
+void normal_law_rules(const json& model, const json& raw_model, std::vector<FieldError>& errors) {
+  if (!raw_model.contains("normal") || !raw_model.contains("adhesion")) return;
+  const bool adhesive_law = model["normal"] != "hertz";
+  if (model["adhesion"].get<bool>() != adhesive_law) {
+    errors.push_back({"/model/normal", "model.normal \"" + model["normal"].get<std::string>() + "\" contradicts model.adhesion " +
+                                           (model["adhesion"].get<bool>() ? "true" : "false") +
+                                           ": hertz is the law without adhesion, jkr and dmt need it; give one of the two"});
+  }
+}
+
 void scene_rules(json& spec, const json& raw, std::vector<FieldError>& errors) {
   const std::string scene = spec["scene"];
   for (const char* section : kSceneSections) {
@@ -75,9 +87,11 @@ void scene_rules(json& spec, const json& raw, std::vector<FieldError>& errors) {
   if (scene == "collision" && !spec.contains("collision")) {
     errors.push_back({"/collision", "required for scene \"collision\": give collision.velocity_m_s in (0, 100]"});
   }
+  normal_law_rules(spec["model"], raw.value("model", json::object()), errors);
   if (scene == "pull_off") {
-    if (!spec["model"]["adhesion"].get<bool>() || spec["material"]["work_of_adhesion_mJ_m2"].get<double>() <= 0.0) {
-      errors.push_back({"/material/work_of_adhesion_mJ_m2", "pull_off needs adhesion: model.adhesion true and work_of_adhesion_mJ_m2 in (0, 1000]"});
+    if (!spec["model"]["adhesion"].get<bool>() || spec["model"].value("normal", "jkr") == "hertz" ||
+        spec["material"]["work_of_adhesion_mJ_m2"].get<double>() <= 0.0) {
+      errors.push_back({"/material/work_of_adhesion_mJ_m2", "pull_off needs adhesion: model.adhesion true, model.normal jkr or dmt, and work_of_adhesion_mJ_m2 in (0, 1000]"});
     }
   }
   if (scene == "deposition") {

@@ -6,6 +6,7 @@
 
 #include "contact/damping.hpp"
 #include "contact/material.hpp"
+#include "contact/normal_dmt.hpp"
 #include "contact/normal_hertz.hpp"
 #include "contact/normal_jkr.hpp"
 #include "contact/role_kit.hpp"
@@ -21,19 +22,31 @@ struct StiffnessReduction {
   double lambda = 1.0;
 };
 
+// The adhesive scales of the normal law in use, whatever it is (zero without adhesion): what the
+// time-step rule, the validity guards, the rest rule and the results read, so none of them needs
+// to know which law the spec chose.
+struct AdhesiveScales {
+  double pull_off_force_N = 0;    // F_C: JKR 1.5 π w R, DMT 2π w R
+  double zero_load_radius_m = 0;  // a0 at zero load
+  double neck_stretch_m = 0;      // how far past touching a bonded contact holds: JKR δ_C, DMT 0
+  double rest_overlap_m = 0;      // the overlap of a contact at zero load: JKR a0²/(3R), DMT a0²/R
+};
+
 // Everything the kernel needs for one pair type, derived once.
 struct PairCoefficients {
   PairGeometry geometry;      // with the (possibly reduced) modulus
   JkrNormal jkr;
   HertzNormal hertz;
+  DmtNormal dmt;
+  AdhesiveScales adhesive;    // of the chosen normal law (compose)
   NormalDamping damping;
   SlidingRole sliding;
   TwistingRole twisting;
   RollingRole rolling;
-  double limit_pull_off_N = 0;  // original F_C = 1.5 π w R, docs/physics.md (7)
+  double limit_pull_off_N = 0;  // original F_C of the law in use, docs/physics.md (7)
 
-  // Largest centre-distance stretch a bonded contact can reach: δ_C under adhesion, else 0.
-  double max_neck_stretch_m(bool adhesion) const { return adhesion ? jkr.s.critical_overlap_m : 0.0; }
+  // Largest centre-distance stretch a bonded contact can reach: δ_C of a JKR neck, else 0.
+  double max_neck_stretch_m(bool adhesion) const { return adhesion ? adhesive.neck_stretch_m : 0.0; }
 };
 
 struct ContactModel {
@@ -45,7 +58,8 @@ struct ContactModel {
 
 // Builds the model for equal spheres of one material. Cross-role rules are applied once here:
 // adhesion with w = 0 is Hertz, and rolling resistance, whose stiffness scales with F_C, is
-// dropped without adhesion (it would be identically zero). Throws std::invalid_argument.
+// dropped without adhesion (it would be identically zero); the stiffness reduction, whose surface-
+// energy scaling keeps JKR's sticking, is refused for DMT. Throws std::invalid_argument.
 ContactModel compose(const Material& mat, const ModelFlags& requested, double radius_m,
                      const StiffnessReduction& reduction = {});
 

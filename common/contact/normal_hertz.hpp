@@ -31,7 +31,7 @@ namespace roles {
 // The normal slot's choice without adhesion.
 struct Hertz {
   static constexpr const char* kName = "hertz";
-  static bool chosen(const ModelFlags& f) { return !f.adhesion; }
+  static bool chosen(const ModelFlags& f) { return !f.adhesion || f.normal == kName; }
   template <class Pair>
   static bool makes_contact(const Pair& c, double overlap_m) {
     return c.hertz.makes_contact(overlap_m);

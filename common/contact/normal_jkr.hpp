@@ -153,7 +153,7 @@ namespace roles {
 // The normal slot's adhesive choice: the force from the contact's warm-started JKR root.
 struct Jkr {
   static constexpr const char* kName = "jkr";
-  static bool chosen(const ModelFlags& f) { return f.adhesion; }
+  static bool chosen(const ModelFlags& f) { return f.adhesion && f.normal == kName; }
   template <class Pair>
   static bool makes_contact(const Pair& c, double overlap_m) {
     return c.jkr.makes_contact(overlap_m);

@@ -3,20 +3,25 @@
 // of static functions (the policy) over the coefficients `compose` derived for it: the kernel
 // (contact_kernel.hpp) is instantiated with one policy per slot of the role list (role_list.hpp),
 // `Off<Role>` where a role is absent, so an absent role's code is not in the loop at all.
+#include <string>
+
 #include "contact/history.hpp"
 #include "core/lanes.hpp"
 #include "core/vec.hpp"
 
 namespace adh::contact {
 
-// The roles a scene asks for (the spec's `model` switches). The normal slot's choice is made from
-// them too: JKR with adhesion, Hertz without.
+// The roles a scene asks for (the spec's `model` switches). The normal slot's choice is by name
+// (`normal`, matched to the roles' kName), with the older switch `adhesion` kept beside it: without
+// adhesion the normal force is Hertz whatever `normal` says; with it, `normal` names the adhesive
+// law ("jkr" or "dmt").
 struct ModelFlags {
   bool adhesion = true;
   bool damping = true;
   bool sliding = true;
   bool twisting = true;
   bool rolling = true;
+  std::string normal = "jkr";
   friend bool operator==(const ModelFlags&, const ModelFlags&) = default;
 };
 

@@ -9,8 +9,9 @@
 // kNeedsSlidingLimit, kVectorSpring, vector_spring, apply, the last [[gnu::always_inline]] as the
 // kernel's hooks are: contact_kernel.hpp says why), its coefficients derived in
 // compose (model.cpp), and one line here. A new choice within a slot (DMT beside JKR and Hertz)
-// is one more type in that slot's Choices.
+// is one more type in that slot's Choices; a spec names it by its kName (NormalSlot::names()).
 #include "contact/damping.hpp"
+#include "contact/normal_dmt.hpp"
 #include "contact/normal_hertz.hpp"
 #include "contact/normal_jkr.hpp"
 #include "contact/role_table.hpp"
@@ -20,10 +21,13 @@
 
 namespace adh::contact {
 
-using ContactRoles = Slots<Choices<roles::Hertz, roles::Jkr>,  // the normal force
-                           OnOff<roles::Damping>,              // η_N (= η_T for the load roles)
+using NormalSlot = Choices<roles::Hertz, roles::Jkr, roles::Dmt>;
+
+using ContactRoles = Slots<NormalSlot,              // the normal force
+                           OnOff<roles::Damping>,   // η_N (= η_T for the load roles)
                            OnOff<roles::Sliding>,
                            OnOff<roles::Twisting>,
                            OnOff<roles::Rolling>>;
+
 
 }  // namespace adh::contact

@@ -29,6 +29,14 @@ struct Choices {
     }
     return index;
   }
+
+  // The roles' names, in the slot's order: what a spec may say for the slot.
+  static std::string names() {
+    std::string out;
+    ((out += (out.empty() ? "" : ", ") + std::string(Roles::kName)), ...);
+    return out;
+  }
+  static bool has_name(const std::string& name) { return ((name == Roles::kName) || ...); }
 };
 
 // A slot whose role is either absent or present.

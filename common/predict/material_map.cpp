@@ -111,7 +111,9 @@ std::string map_group(const json& spec, const std::string& fidelity) {
     if (!roles.value(r, true)) off += std::string(off.empty() ? "" : ", ") + r;
   // Older results have no damping_form: they ran the calibrated form, the only one there was.
   const std::string damping_form = roles.value("damping_form", std::string("calibrated"));
-  const std::string form = damping_form == "calibrated" ? "" : ", damping form " + damping_form;
+  std::string form = damping_form == "calibrated" ? "" : ", damping form " + damping_form;
+  // A law other than JKR is a map of its own (its a0/R is another law's); older results have no model.normal.
+  if (roles.contains("normal") && roles["normal"].is_string() && roles["normal"] == "dmt") form += ", normal law dmt";
   return fidelity + "; mu " + g3(number(m, "friction_coefficient", 0.3)) + ", e " + g3(number(m, "restitution", 0.5)) +
          ", theta_c " + g3(number(m, "critical_rolling_angle_rad", 0.01)) + ", rolling damping " +
          g3(number(m, "rolling_damping", 1.0)) + ", " + (off.empty() ? "every role on" : "off: " + off) + form + "; " +
@@ -127,6 +129,9 @@ std::optional<std::string> map_exclusion(const json& spec, const json& s) {
   if (!s.value("settled", false)) return "not settled (phi and Z of a bed not at rest)";
   if (!s.contains("gravity_effect") || !s["gravity_effect"].is_number()) return "no measured gravity effect (an older run)";
   if (s["gravity_effect"].get<double>() > kMapGravityEffectLimit) return "gravity effect above 3 % (its Ad is not the Ad of impact)";
+  const json& model = spec.value("model", json::object());
+  if (model.is_object() && model.value("normal", std::string("jkr")) == "dmt")
+    return "DMT contacts: no fidelity bound measured for them (docs/physics.md (2.11))";
   if (s.contains("phi_fidelity_bound") && s["phi_fidelity_bound"].is_null()) return "fidelity knobs set by hand";
   if (!spec.at("model").value("adhesion", true) || number(s, "work_of_adhesion_mJ_m2", 1) <= 0) return "no adhesion (no Ad)";
   if (number(s, "ad", 0) <= 0) return "no adhesion number";

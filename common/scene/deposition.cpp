@@ -409,9 +409,15 @@ std::string knobs_label(const Fidelity& f, bool adaptive, double crossing_fracti
 // one) end in beds that differ by about the seed scatter the slab's count predicts, which on a small
 // slab exceeds it (0.022 and 0.031 on 400-sphere beds, docs/fidelity.md), so the φ bound stated is
 // never below that scatter (`phi_count_error`).
-json uncertainty_json(const Fidelity& f, const Measurability& bed, bool measured) {
+json uncertainty_json(const Fidelity& f, const Measurability& bed, bool measured, const contact::ModelFlags& roles) {
   json fidelity = {{"preset", f.preset}, {"applies", f.knobs_from_preset}};
-  if (f.knobs_from_preset) {
+  if (roles.adhesion && roles.normal != contact::roles::Jkr::kName) {
+    // The presets' bounds were measured on JKR beds; a bed of another law has none until one is measured.
+    fidelity["phi"] = nullptr;
+    fidelity["z_mean"] = nullptr;
+    fidelity["basis"] = "normal law " + roles.normal + ": the presets' bounds were measured with JKR contacts, none is "
+                        "stated for this law (docs/physics.md (2.11))";
+  } else if (f.knobs_from_preset) {
     const ErrorBound bound = preset_error_bound(f.preset);
     fidelity["phi"] = bound.phi;
     fidelity["z_mean"] = bound.z_mean;
@@ -539,7 +545,7 @@ SimulationSetup::Sleep sleep_setup(double bound, double u0, double r, double mas
   if (!(bound > 0.0)) return s;
   s.rest_speed_m_s = bound * u0;
   s.hold_s = kSleepHoldRadii * r / u0;
-  const double pull_off = m.flags.adhesion ? m.sphere.jkr.s.pull_off_force_N : 0.0;
+  const double pull_off = m.sphere.adhesive.pull_off_force_N;  // 0 without adhesion
   s.rest_force_N = bound * std::max(pull_off, mass_kg * u0 / s.hold_s);
   s.wake_force_N = s.rest_force_N;  // one bound: a load that could not have put it to sleep wakes it
   s.island_cell_m = kIslandCellRadii * r;
@@ -884,7 +890,7 @@ RunOutcome run_deposition(const json& spec, const Preflight& pre, const RunContr
   res["analysis_reason"] = bed.reason;
   res["phi_count_error"] = packing.valid ? json(bed.phi_count_error) : json(nullptr);
   res["z_count_error"] = packing.valid ? json(bed.z_count_error) : json(nullptr);
-  res["uncertainty"] = uncertainty_json(p.fidelity, bed, packing.valid);
+  res["uncertainty"] = uncertainty_json(p.fidelity, bed, packing.valid, p.roles);
   res["phi_fidelity_bound"] = res["uncertainty"]["fidelity"]["phi"];  // scalar copies for listings and CSV
   res["z_fidelity_bound"] = res["uncertainty"]["fidelity"]["z_mean"];
   res["preset_revision"] = kPresetRevision;

@@ -79,9 +79,12 @@ ContactRegime material_regime(const SceneParams& p) {
   r.tabor_parameter = std::cbrt(R * m.work_of_adhesion_J_m2 * m.work_of_adhesion_J_m2 / (e_star * e_star * z0 * z0 * z0));
   const contact::ContactModel full = contact::compose(m, p.roles, p.radius_m);  // the material, not a reduction
   const auto& c = full.sphere;
-  r.a0_over_R = c.jkr.s.zero_load_radius_m / c.geometry.radius_m;
+  r.a0_over_R = c.adhesive.zero_load_radius_m / c.geometry.radius_m;
+  r.dmt = full.flags.normal == contact::roles::Dmt::kName;
+  // DMT makes and breaks contact at the same overlap: without damping no energy is lost, so nothing sticks
+  // (0: not stated); the damped threshold is measured on the collision scene either way.
   r.sticking_speed_undamped_m_s =
-      std::sqrt(2.0 * kHysteresisLoss * c.jkr.s.pull_off_force_N * c.jkr.s.critical_overlap_m / c.geometry.mass_kg);
+      std::sqrt(2.0 * kHysteresisLoss * c.adhesive.pull_off_force_N * c.adhesive.neck_stretch_m / c.geometry.mass_kg);
   return r;
 }
 
@@ -91,7 +94,13 @@ ContactRegime contact_regime(const json& spec, const Preflight& pre, bool measur
   r.impact_speed_m_s = pre.impact_speed_m_s;
   if (r.tabor_parameter == 0.0) return r;
   if (measure_sticking) r.sticking_speed_m_s = measured_sticking_speed(spec, r.sticking_speed_undamped_m_s);
-  if (r.tabor_parameter < kJkrMinTabor) {
+  if (r.dmt && r.tabor_parameter >= kJkrMinTabor) {
+    r.warnings.push_back("Tabor parameter " + two_digits(r.tabor_parameter) +
+                         " >= 1: these contacts are in the JKR regime, not DMT's (Tabor parameter well below 1), and "
+                         "DMT understates their neck and hysteresis; use model.normal \"jkr\", or raise "
+                         "material.youngs_modulus_Pa or lower particles.radius_um or material.work_of_adhesion_mJ_m2 "
+                         "(docs/physics.md (2.10), (2.11))");
+  } else if (!r.dmt && r.tabor_parameter < kJkrMinTabor) {
     r.warnings.push_back("Tabor parameter " + two_digits(r.tabor_parameter) +
                          " < 1: these contacts are outside the JKR regime the contact law assumes (the paper's "
                          "spheres are above 1; toward DMT, JKR overstates the neck and the pull-off); it grows as "

@@ -21,8 +21,9 @@ inline constexpr double kJkrMinTabor = 1.0;
 
 struct ContactRegime {
   double tabor_parameter = 0;              // μ_T = (R w² / (E*² z0³))^(1/3), R = r_p / 2, E* = E / (2 (1 - ν²))
-  double a0_over_R = 0;                    // JKR zero-load contact radius over R, full stiffness
-  double sticking_speed_undamped_m_s = 0;  // v_c = √(2 · 0.9355 F_C δ_C / m*): the JKR hysteresis alone
+  double a0_over_R = 0;                    // zero-load contact radius of the law in use over R, full stiffness
+  bool dmt = false;                        // the law is DMT's (model.normal "dmt"), not JKR's
+  double sticking_speed_undamped_m_s = 0;  // v_c = √(2 · 0.9355 F_C δ_C / m*): the JKR hysteresis alone (DMT: 0)
   double sticking_speed_m_s = 0;           // measured with the run's damping (0: not measured)
   double impact_speed_m_s = 0;             // U0 (0: the scene has none)
   std::vector<std::string> warnings;

@@ -36,6 +36,8 @@ SceneParams read_scene_params(const json& spec) {
       model.value("damping_form", std::string("calibrated")) == "marshall" ? contact::DampingForm::marshall
                                                                            : contact::DampingForm::calibrated;
   p.roles = {model.at("adhesion"), model.at("damping"), model.at("sliding"), model.at("twisting"), model.at("rolling")};
+  p.roles.normal = model.value("normal", p.roles.adhesion ? "jkr" : "hertz");
+  p.roles.adhesion = p.roles.adhesion && p.roles.normal != "hertz";
   p.gravity = model.at("gravity");
 
   p.fidelity.preset = fid.at("preset");
@@ -85,6 +87,14 @@ SceneParams read_scene_params(const json& spec) {
     p.fidelity.stiffness_reduction = knobs.stiffness_reduction;  // nominal; resolve_preset_reduction guards it
     p.fidelity.stiffness_reduction_source = "preset";
   }
+  // The reduction's w λ^(2/5) keeps JKR's sticking (docs/physics.md (7)), not DMT's (2.11); the guards only raise λ.
+  if (p.roles.adhesion && p.roles.normal == contact::roles::Dmt::kName && p.fidelity.stiffness_reduction != 1.0) {
+    const bool by_hand = p.fidelity.stiffness_reduction_source == "spec";
+    throw api::SpecError(by_hand ? "/fidelity/stiffness_reduction" : "/fidelity/preset",
+                         std::string(by_hand ? "stiffness_reduction " : "the preset \"" + p.fidelity.preset + "\" reduces the stiffness ") +
+                             "and model.normal \"dmt\" do not go together: the reduction keeps JKR's sticking, not DMT's; "
+                             "use stiffness_reduction 1 (the standard or reference preset)");
+  }
   return p;
 }
 
@@ -101,7 +111,7 @@ ContactScale contact_scale(const contact::ContactModel& m, double impact_speed_m
   ContactScale c;
   for (const contact::PairCoefficients* pc : {&m.sphere, &m.floor}) {
     const double R = pc->geometry.radius_m;
-    if (m.flags.adhesion) c.a0_over_R = std::max(c.a0_over_R, pc->jkr.s.zero_load_radius_m / R);
+    if (m.flags.adhesion) c.a0_over_R = std::max(c.a0_over_R, pc->adhesive.zero_load_radius_m / R);
     if (impact_speed_m_s > 0.0) c.impact_overlap_over_R = std::max(c.impact_overlap_over_R, hertz_impact_overlap(pc->geometry, impact_speed_m_s) / R);
   }
   return c;
@@ -162,13 +172,23 @@ double dashpot_time(const contact::ContactModel& m, double impact_speed_m_s) {
   const double slip_mass_fraction = m.flags.sliding ? 2.0 / 7.0 : 1.0;
   for (const contact::PairCoefficients* c : {&m.sphere, &m.floor}) {
     const auto& g = c->geometry;
-    const double a = m.flags.adhesion ? c->jkr.s.zero_load_radius_m
+    const double a = m.flags.adhesion ? c->adhesive.zero_load_radius_m
                      : impact_speed_m_s > 0.0 ? std::sqrt(g.radius_m * hertz_impact_overlap(g, impact_speed_m_s))
                                               : 0.0;
     const double eta = c->damping.coefficient_from_sqrt_radius(std::sqrt(a));
     if (eta > 0.0) shortest = std::min(shortest, slip_mass_fraction * g.mass_kg / eta);
   }
   return shortest;
+}
+// The stiffness of a contact at rest over E a0: JKR's neck 1.2, docs/physics.md (3.1); DMT's Hertz
+// contact at its rest overlap δ0 = a0²/R, dF/dδ = (3/2)(4/3) E √R √δ0 = 2 E a0, (2.11).
+double rest_stiffness_per_Ea(const contact::ContactModel& m) {
+  return m.flags.normal == contact::roles::Dmt::kName ? 2.0 : 1.2;
+}
+
+// The length an impact must be resolved on: JKR's neck stretch δ_C, or DMT's rest overlap δ0 (no neck).
+double resolved_length_m(const contact::PairCoefficients& c) {
+  return c.adhesive.neck_stretch_m > 0.0 ? c.adhesive.neck_stretch_m : c.adhesive.rest_overlap_m;
 }
 }  // namespace
 
@@ -187,8 +207,9 @@ TimeStep choose_time_step(const SceneParams& p, const contact::ContactModel& m, 
       t.hertz_s = std::min(t.hertz_s, 2.87 * std::pow(g.mass_kg * g.mass_kg / (g.radius_m * g.modulus_Pa * g.modulus_Pa * impact_speed), 0.2));
     }
     if (m.flags.adhesion) {
-      t.neck_period_s = std::min(t.neck_period_s, 2.0 * kPi * std::sqrt(g.mass_kg / (1.2 * g.modulus_Pa * c->jkr.s.zero_load_radius_m)));
-      if (impact_speed > 0.0) t.resolution_cap_s = std::min(t.resolution_cap_s, c->jkr.s.critical_overlap_m / (5.0 * impact_speed));
+      t.neck_period_s = std::min(t.neck_period_s, 2.0 * kPi * std::sqrt(g.mass_kg / (rest_stiffness_per_Ea(m) * g.modulus_Pa *
+                                                                                    c->adhesive.zero_load_radius_m)));
+      if (impact_speed > 0.0) t.resolution_cap_s = std::min(t.resolution_cap_s, resolved_length_m(*c) / (5.0 * impact_speed));
     }
   }
   // The factor s scales the rule of docs/physics.md (3); below 1 it refines the neck resolution too, above 1
@@ -239,22 +260,24 @@ void check_time_step(const TimeStep& t) {
   if (std::isfinite(t.resolution_cap_s) && t.dt_s > t.resolution_cap_s) {
     throw api::SpecError("/fidelity/time_step_s",
                          "delta_C / (U0 dt) = " + fmt(5.0 * t.resolution_cap_s / t.dt_s) +
-                             " < 5: the JKR neck is under-resolved at this impact speed; lower fidelity.time_step_s to at most " +
+                             " < 5 (delta_C: the JKR neck's stretch, or DMT's rest overlap): the contact is under-resolved "
+                             "at this impact speed; lower fidelity.time_step_s to at most " +
                              fmt(t.resolution_cap_s) + " s");
   }
 }
 
 Validity check_validity(const contact::ContactModel& m, const SceneParams& p, double impact_speed_m_s) {
   Validity v;
-  v.a0_over_R = m.flags.adhesion ? m.sphere.jkr.s.zero_load_radius_m / m.sphere.geometry.radius_m : 0.0;
+  v.a0_over_R = m.flags.adhesion ? m.sphere.adhesive.zero_load_radius_m / m.sphere.geometry.radius_m : 0.0;
+  const std::string law = m.flags.normal == contact::roles::Dmt::kName ? "DMT" : "JKR";
   const bool reduced = p.fidelity.stiffness_reduction < 1.0;
   const char* knob = reduced ? "/fidelity/stiffness_reduction" : "/material/youngs_modulus_Pa";
   const std::string raise = reduced ? "raise fidelity.stiffness_reduction" : "raise material.youngs_modulus_Pa";
   if (v.a0_over_R > 0.3) {
-    throw api::SpecError(knob, "a0/R = " + std::to_string(v.a0_over_R) + " > 0.3: JKR is invalid this soft; " + raise);
+    throw api::SpecError(knob, "a0/R = " + std::to_string(v.a0_over_R) + " > 0.3: " + law + " is invalid this soft; " + raise);
   }
   if (v.a0_over_R > kPresetMaxA0OverR * (1.0 + 1e-9)) {  // a preset's guard lands on 0.1 itself
-    v.warnings.push_back("a0/R = " + std::to_string(v.a0_over_R) + " > 0.1: JKR's small-contact assumption is stretched");
+    v.warnings.push_back("a0/R = " + std::to_string(v.a0_over_R) + " > 0.1: " + law + "'s small-contact assumption is stretched");
   }
   // The engine fails a run whose overlap passes max_overlap_ratio r_p; one that must get there is refused.
   double worst_m = 0;
@@ -286,6 +309,7 @@ json model_json(const contact::ContactModel& m, const SceneParams& p) {
   const auto& s = m.sphere;
   return {{"roles",
            {{"adhesion", m.flags.adhesion},
+            {"normal", m.flags.normal},
             {"damping", m.flags.damping},
             {"sliding", m.flags.sliding},
             {"twisting", m.flags.twisting},
@@ -293,9 +317,9 @@ json model_json(const contact::ContactModel& m, const SceneParams& p) {
             {"gravity", p.gravity}}},
           {"notes", m.notes},
           {"pull_off_force_N", s.limit_pull_off_N},
-          {"contact_pull_off_force_N", m.flags.adhesion ? s.jkr.s.pull_off_force_N : 0.0},
-          {"zero_load_radius_m", m.flags.adhesion ? s.jkr.s.zero_load_radius_m : 0.0},
-          {"critical_overlap_m", m.flags.adhesion ? s.jkr.s.critical_overlap_m : 0.0},
+          {"contact_pull_off_force_N", s.adhesive.pull_off_force_N},
+          {"zero_load_radius_m", s.adhesive.zero_load_radius_m},
+          {"critical_overlap_m", s.adhesive.neck_stretch_m},
           {"damping_alpha", m.flags.damping ? s.damping.alpha : 0.0},
           {"damping_form", p.material.damping_form == contact::DampingForm::marshall ? "marshall" : "calibrated"},
           {"fidelity",

@@ -24,8 +24,9 @@ SimulationSetup base_setup(const Preflight& pre, bool floor) {
   return s;
 }
 
-double normal_elastic_force(const contact::PairCoefficients& c, bool adhesion, double overlap_m) {
-  return adhesion ? c.jkr.evaluate(overlap_m).force_N : c.hertz.evaluate(overlap_m).force_N;
+double normal_elastic_force(const contact::PairCoefficients& c, const contact::ModelFlags& f, double overlap_m) {
+  if (!f.adhesion) return c.hertz.evaluate(overlap_m).force_N;
+  return f.normal == contact::roles::Dmt::kName ? c.dmt.evaluate(overlap_m).force_N : c.jkr.evaluate(overlap_m).force_N;
 }
 
 bool in_contact(const Simulation& sim, bool floor) {
@@ -49,7 +50,7 @@ RunOutcome run_collision(const json& spec, const Preflight& pre, const RunContro
   }
   Simulation sim(base_setup(pre, floor), std::move(p));
   const auto& coeff = floor ? pre.model.floor : pre.model.sphere;
-  const bool adhesion = pre.model.flags.adhesion;
+  const contact::ModelFlags& flags = pre.model.flags;
 
   // A contact that outlives many collision times is stuck (without damping it rings forever).
   const double t_contact_scale = std::max(pre.time_step.hertz_s, std::isfinite(pre.time_step.neck_period_s) ? pre.time_step.neck_period_s : 0.0);
@@ -64,7 +65,7 @@ RunOutcome run_collision(const json& spec, const Preflight& pre, const RunContro
   };
   // Contact times are interpolated to the threshold crossings (δ = 0 to make, δ = -δ_C or 0 to
   // break): at the ~20 steps per collision of the default rule, whole steps would be 5 % coarse.
-  const double make_at = 0.0, break_at = adhesion ? -coeff.jkr.s.critical_overlap_m : 0.0;
+  const double make_at = 0.0, break_at = flags.adhesion ? -coeff.adhesive.neck_stretch_m : 0.0;
   double taken = dt;  // the last step's Δt (an adaptive step moves it)
   auto crossing = [&](double previous, double now, double threshold) {
     return sim.time_s() - taken + taken * (threshold - previous) / (now - previous);
@@ -79,7 +80,7 @@ RunOutcome run_collision(const json& spec, const Preflight& pre, const RunContro
     if (touching) {
       if (contact_start < 0) contact_start = crossing(last_overlap, overlap, make_at);
       max_overlap = std::max(max_overlap, overlap);
-      max_tension = std::max(max_tension, -normal_elastic_force(coeff, adhesion, overlap));
+      max_tension = std::max(max_tension, -normal_elastic_force(coeff, flags, overlap));
     } else if (contact_start >= 0) {
       contact_end = crossing(last_overlap, overlap, break_at);
       break;
@@ -120,12 +121,12 @@ RunOutcome run_collision(const json& spec, const Preflight& pre, const RunContro
 
 RunOutcome run_pull_off(const json& spec, const Preflight& pre, const RunControl& control) {
   const double r = pre.params.radius_m;
-  const auto& jkr = pre.model.sphere.jkr.s;
+  const contact::AdhesiveScales& law = pre.model.sphere.adhesive;
   const double dt = pre.time_step.dt_s;
-  const double zero_load_overlap = 2.0 / 3.0 * kCbrt6 * jkr.critical_overlap_m;  // A = 1, docs/physics.md (2.2)
+  const double zero_load_overlap = law.rest_overlap_m;  // JKR: A = 1, docs/physics.md (2.2); DMT: a0²/R (2.11)
   const auto pull_steps = spec["pull_off"]["pull_steps"].get<std::uint64_t>();
-  // Displacement control: the break comes at -δ_C, where the stable branch ends (2.3).
-  const double pull_speed = (zero_load_overlap + jkr.critical_overlap_m) / (static_cast<double>(pull_steps) * dt);
+  // Displacement control: the break comes at -δ_C, where JKR's stable branch ends (2.3), or at 0 for DMT.
+  const double pull_speed = (zero_load_overlap + law.neck_stretch_m) / (static_cast<double>(pull_steps) * dt);
   Particles p;
   p.add(Vec3(0, 0, 10 * r), Vec3::Zero(), r, pre.params.material.density_kg_m3);
   p.add(Vec3(2 * r - zero_load_overlap, 0, 10 * r), Vec3(pull_speed, 0, 0), r, pre.params.material.density_kg_m3);
@@ -159,8 +160,8 @@ RunOutcome run_pull_off(const json& spec, const Preflight& pre, const RunControl
   }
   out.result["pull_off_force_N"] = max_tension;
   out.result["separation_overlap_m"] = break_overlap;
-  out.result["critical_overlap_m"] = jkr.critical_overlap_m;
-  out.result["theory_pull_off_force_N"] = jkr.pull_off_force_N;
+  out.result["critical_overlap_m"] = law.neck_stretch_m;
+  out.result["theory_pull_off_force_N"] = law.pull_off_force_N;
   out.status = RunStatus::succeeded;
   return out;
 }

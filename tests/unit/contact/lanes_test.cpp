@@ -176,6 +176,15 @@ TEST(Lanes, FourContactsAtATimeAsOneUnderReducedStiffnessAndWithRolesOff) {
   expect_four_at_a_time_as_one<OneSpring>(m.sphere, false, 500);
 }
 
+TEST(Lanes, FourDmtContactsAtATimeAsOne) {
+  ModelFlags dmt;
+  dmt.normal = "dmt";
+  const ContactModel m = compose(Material{}, dmt, 1e-6);
+  using Dmt = ContactEvaluator<roles::Dmt, roles::Damping, roles::Sliding, roles::Twisting, roles::Rolling>;
+  expect_four_at_a_time_as_one<Dmt>(m.sphere, false, 500);
+  expect_four_at_a_time_as_one<Dmt>(m.sphere, true, 500);
+}
+
 TEST(Lanes, TheJkrRootOfFourAsOfOneInEachOfItsBranches) {
   // Overlap ratios from breaking to deep compression; hints warm, off by a few percent (more
   // turns), cold and below the floor.

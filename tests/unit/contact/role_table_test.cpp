@@ -14,42 +14,56 @@
 namespace adh::contact {
 namespace {
 
-// Each entry of a table remembers which roles it was made of, as a bit mask in slot order: a bit
-// is set for a role that is on, and in the normal slot for JKR (Hertz and "off" leave it clear).
+// Each entry of a table remembers which roles it was made of: in the low bits, in slot order, a bit
+// for each role that is on (the normal slot's bit is set for an adhesive law, JKR or DMT; Hertz and
+// "off" leave it clear), and above them which normal law it is (0 Hertz, 1 JKR, 2 DMT).
 constexpr bool sets_bit(const char* name) { return !(name[0] == 'o' && name[1] == 'f') && name[0] != 'h'; }
-template <class... Roles>
+constexpr unsigned law_of(const char* name) { return name[0] == 'j' ? 1u : name[0] == 'd' ? 2u : 0u; }
+template <class Normal, class... Roles>
 struct MaskOf {
   static constexpr unsigned value = [] {
-    unsigned mask = 0, bit = 1;
+    unsigned mask = sets_bit(Normal::kName) ? 1u : 0u, bit = 2;
     ((mask |= (sets_bit(Roles::kName) ? bit : 0u), bit <<= 1), ...);
-    return mask;
+    return mask | law_of(Normal::kName) << 8;
   }();
 };
 
 using Table = RoleTable<unsigned, MaskOf, ContactRoles>;
 
-ModelFlags flags_of(unsigned bits) {
-  return {bool(bits & 1), bool(bits & 2), bool(bits & 4), bool(bits & 8), bool(bits & 16)};
+ModelFlags flags_of(unsigned bits, const char* normal) {
+  ModelFlags f{bool(bits & 1), bool(bits & 2), bool(bits & 4), bool(bits & 8), bool(bits & 16)};
+  f.normal = normal;
+  return f;
 }
 
 TEST(RoleTable, EveryCombinationOfTheListHasItsOwnEntryMadeOfTheChosenRoles) {
-  static_assert(Table::kSize == 32, "2 normal laws x 4 on/off roles");
+  static_assert(Table::kSize == 48, "3 normal laws x 4 on/off roles");
   std::set<std::size_t> seen;
-  for (unsigned bits = 0; bits < 32; ++bits) {
-    const ModelFlags f = flags_of(bits);
-    seen.insert(Table::index(f));
-    const unsigned mask = Table::lookup(f);
-    EXPECT_EQ(bool(mask & 1), f.adhesion) << bits;
-    EXPECT_EQ(bool(mask & 2), f.damping) << bits;
-    EXPECT_EQ(bool(mask & 4), f.sliding) << bits;
-    EXPECT_EQ(bool(mask & 8), f.twisting) << bits;
-    EXPECT_EQ(bool(mask & 16), f.rolling) << bits;
+  for (const char* normal : {"jkr", "dmt"}) {
+    for (unsigned bits = 0; bits < 32; ++bits) {
+      const ModelFlags f = flags_of(bits, normal);
+      seen.insert(Table::index(f));
+      const unsigned mask = Table::lookup(f);
+      EXPECT_EQ(bool(mask & 1), f.adhesion) << bits;
+      EXPECT_EQ(bool(mask & 2), f.damping) << bits;
+      EXPECT_EQ(bool(mask & 4), f.sliding) << bits;
+      EXPECT_EQ(bool(mask & 8), f.twisting) << bits;
+      EXPECT_EQ(bool(mask & 16), f.rolling) << bits;
+      EXPECT_EQ(mask >> 8, f.adhesion ? law_of(normal) : 0u) << "without adhesion the law is Hertz whatever `normal` says";
+    }
   }
-  EXPECT_EQ(seen.size(), 32u) << "each set of flags picks a different instantiation";
-  EXPECT_EQ((Choices<roles::Hertz, roles::Jkr>::chosen_index(ModelFlags{})), 1u) << "adhesion on: JKR";
+  EXPECT_EQ(seen.size(), 48u) << "every entry is reached and each set of flags picks its own (without adhesion jkr and "
+                                 "dmt name the same 16 Hertz entries)";
+  EXPECT_EQ(NormalSlot::chosen_index(ModelFlags{}), 1u) << "adhesion on, the default law: JKR";
   ModelFlags dry;
   dry.adhesion = false;
-  EXPECT_EQ((Choices<roles::Hertz, roles::Jkr>::chosen_index(dry)), 0u) << "adhesion off: Hertz";
+  EXPECT_EQ(NormalSlot::chosen_index(dry), 0u) << "adhesion off: Hertz";
+  ModelFlags dmt;
+  dmt.normal = "dmt";
+  EXPECT_EQ(NormalSlot::chosen_index(dmt), 2u) << "named: DMT";
+  EXPECT_EQ(NormalSlot::names(), "hertz, jkr, dmt");
+  EXPECT_TRUE(NormalSlot::has_name("dmt"));
+  EXPECT_FALSE(NormalSlot::has_name("JKR")) << "names are matched exactly";
 }
 
 TEST(RoleTable, ASlotWhereTwoRolesAreChosenIsRefused) {
@@ -93,6 +107,7 @@ TEST(ContactKernel, ARoleNamedInTheKernelIsAppliedAfterTheNormalForceAndGetsTheS
   EXPECT_DOUBLE_EQ(pushed.normal_elastic_N, plain.normal_elastic_N);
   EXPECT_NEAR(ConstantPush::last_limit_N, m.sphere.sliding.limit(plain.normal_elastic_N, m.sphere.limit_pull_off_N),
               1e-15) << "the sliding limit computed for a role that asks for it, with sliding itself absent";
+  EXPECT_EQ(OnOff<ConstantPush>::names(), "off, push") << "a slot's names are its roles' kName, what a spec may say";
 }
 
 TEST(ContactKernel, AnAbsentRoleAddsNothingAndLeavesItsHistoryUntouched) {
