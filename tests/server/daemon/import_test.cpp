@@ -374,7 +374,9 @@ TEST_F(ImportTest, TheBodyStreamsToAFileAndAtMostTwoAtOnce) {
   const std::size_t after = peak_rss_bytes(d.pid());
   // Under AddressSanitizer freed memory sits in its quarantine (256 MB by default), so the peak
   // follows what was allocated and freed, not what was held: the figure says nothing there.
-  if (!kAddressSanitizer) EXPECT_LT(after - before, junk / 4) << "peak RSS " << before << " -> " << after << " bytes";
+  if (!kAddressSanitizer) {
+    EXPECT_LT(after - before, junk / 4) << "peak RSS " << before << " -> " << after << " bytes";
+  }
   EXPECT_TRUE(fs::is_empty(d.data() / "uploads"));  // the file is gone once answered
 
   // Two uploads in flight (heads sent, bodies not yet): a third is turned away, with Retry-After.
