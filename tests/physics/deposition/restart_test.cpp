@@ -144,6 +144,36 @@ TEST_F(Restart, ResumedFromEachOfThreeCheckpointsTheRunIsBitIdentical) {
   }
 }
 
+// On two threads (the members' private force buffers summed in member order) a run resumed from
+// a third of the way ends bit-identical to the two-thread run that wrote the checkpoint and went on
+// (writing one does not perturb a run: WritingCheckpointsLeavesTheRunUnchanged), and takes the
+// checkpoint's thread count even when asked for another. A 40-sphere bed to a cap of 0.4 ms (about
+// 230 000 steps): two threads on a shared machine step slowly.
+TEST_F(Restart, OnTwoThreadsTheResumedRunIsBitIdenticalAndKeepsTheCount) {
+  json small = *spec_;
+  small["particles"]["count"] = 40;
+  small["deposition"]["max_sim_time_s"] = 4e-4;
+  scene::RunControl checkpointed;
+  checkpointed.threads = 2;
+  checkpointed.checkpoint.path = scratch("two.ckpt").string();
+  const std::uint64_t at_step = 80000;  // during the insertion
+  bool taken = false;
+  checkpointed.checkpoint.due = [&](std::uint64_t s) { return !taken && s >= at_step; };
+  checkpointed.checkpoint.written = [&](const std::string& path, std::uint64_t s, double) {
+    if (taken || s < at_step) return;
+    fs::copy_file(path, scratch("two_early.ckpt"), fs::copy_options::overwrite_existing);
+    taken = true;
+  };
+  const Record uninterrupted = run_to_end(small, checkpointed, "checkpointed_two");
+  ASSERT_TRUE(taken);
+  EXPECT_EQ(uninterrupted.outcome.result["threads"], 2);
+  scene::RunControl resume;  // asks for one thread: the checkpoint's two are taken
+  resume.resume_path = scratch("two_early.ckpt").string();
+  const Record resumed = run_to_end(small, resume, "resumed_two");
+  expect_identical(uninterrupted, resumed, "resumed on two threads");
+  EXPECT_EQ(resumed.outcome.result["threads"], 2);
+}
+
 // A run stopped at its cap continues with a larger cap from its last state: it ends as the run
 // given the larger cap from the start.
 TEST_F(Restart, ARunStoppedAtItsCapContinuesWithALargerCap) {
