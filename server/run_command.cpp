@@ -39,7 +39,8 @@ constexpr int kExitRunFailed = 3;
 // the file server a create and a rename.
 constexpr std::chrono::seconds kProgressFileInterval{1};
 // Wall time between two restart files by default: a crash costs at most this much stepping, and a
-// checkpoint of a 200 000-sphere bed (about 100 MB) every few minutes is a small share of its run.
+// checkpoint of a 200 000-sphere bed (about 0.75 kB a sphere, some 150 MB) every few minutes is a
+// small share of its run.
 constexpr double kDefaultCheckpointInterval_s = 300.0;
 
 struct RunOptions {

@@ -16,8 +16,12 @@ using nlohmann::json;
 namespace {
 
 constexpr const char* kCapPointer = "/deposition/max_sim_time_s";
+constexpr std::uint64_t kMaxThreads = 1024;  // a hostile file must not start a team of millions
+// A history's fields, each its own array (one array of all nine would pass the snapshot module's
+// per-dataset limit on a 200 000-sphere bed's two million pairs): ξ_s, ξ_R, θ_t, the JKR root, its trend.
 constexpr std::size_t kHistoryDoubles = 9;
-constexpr std::uint64_t kMaxThreads = 1024;  // a hostile file must not start a team of millions  // ξ_s (3), ξ_R (3), θ_t, the JKR root and its trend
+constexpr const char* kHistoryFields[kHistoryDoubles] = {"sliding_x_m", "sliding_y_m", "sliding_z_m", "rolling_x_m", "rolling_y_m",
+                                                         "rolling_z_m", "twist_rad",   "jkr_root",    "jkr_root_trend"};
 
 [[noreturn]] void refuse(const std::string& what) { throw std::runtime_error(what); }
 
@@ -38,11 +42,14 @@ struct Packer {
     c.integers[name].assign(v.begin(), v.end());
   }
   void histories(const std::string& name, const std::vector<contact::ContactHistory>& v) {
-    std::vector<double>& out = c.reals[name];
-    out.reserve(kHistoryDoubles * v.size());
-    for (const auto& h : v) {
-      out.insert(out.end(), {h.sliding_m.x(), h.sliding_m.y(), h.sliding_m.z(), h.rolling_m.x(), h.rolling_m.y(),
-                             h.rolling_m.z(), h.twist_rad, h.jkr_root, h.jkr_root_trend});
+    for (std::size_t f = 0; f < kHistoryDoubles; ++f) {
+      std::vector<double>& out = c.reals[name + "_" + kHistoryFields[f]];
+      out.reserve(v.size());
+      for (const auto& h : v) {
+        const double fields[kHistoryDoubles] = {h.sliding_m.x(), h.sliding_m.y(), h.sliding_m.z(), h.rolling_m.x(), h.rolling_m.y(),
+                                                h.rolling_m.z(), h.twist_rad,     h.jkr_root,      h.jkr_root_trend};
+        out.push_back(fields[f]);
+      }
     }
   }
 };
@@ -55,10 +62,10 @@ void pack_engine(Packer& put, const EngineState& e) {
   put.vectors("force_N", p.force_N);
   put.vectors("torque_Nm", p.torque_Nm);
   put.integers("driven", p.driven);
-  std::vector<std::uint64_t> pairs;
-  pairs.reserve(2 * e.pairs.size());
-  for (const auto& q : e.pairs) pairs.insert(pairs.end(), {q.i, q.j});
-  put.integers("pairs", pairs);
+  std::vector<std::uint64_t> first, second;
+  for (const auto& q : e.pairs) first.push_back(q.i), second.push_back(q.j);
+  put.integers("pair_i", first);
+  put.integers("pair_j", second);
   put.integers("pair_bonded", e.pair_bonded);
   put.histories("pair_history", e.pair_history);
   std::vector<std::uint8_t> floor_bonded;
@@ -158,13 +165,14 @@ struct Unpacker {
     return out;
   }
   std::vector<contact::ContactHistory> histories(const std::string& name, std::size_t count) const {
-    const auto& v = reals(name, kHistoryDoubles * count);
+    const std::vector<double>* field[kHistoryDoubles];
+    for (std::size_t f = 0; f < kHistoryDoubles; ++f) field[f] = &reals(name + "_" + kHistoryFields[f], count);
     std::vector<contact::ContactHistory> out(count);
     for (std::size_t k = 0; k < count; ++k) {
-      const double* h = &v[kHistoryDoubles * k];
-      out[k].sliding_m = Vec3(h[0], h[1], h[2]);
-      out[k].rolling_m = Vec3(h[3], h[4], h[5]);
-      out[k].twist_rad = h[6], out[k].jkr_root = h[7], out[k].jkr_root_trend = h[8];
+      auto at = [&](std::size_t f) { return (*field[f])[k]; };
+      out[k].sliding_m = Vec3(at(0), at(1), at(2));
+      out[k].rolling_m = Vec3(at(3), at(4), at(5));
+      out[k].twist_rad = at(6), out[k].jkr_root = at(7), out[k].jkr_root_trend = at(8);
     }
     return out;
   }
@@ -190,11 +198,11 @@ EngineState unpack_engine(const Unpacker& get, std::size_t max_count, double rad
   EngineState e;
   e.particles = unpack_particles(get, max_count, radius_m, density_kg_m3);
   const std::size_t n = e.particles.size();
-  const auto& pairs = get.integers("pairs", kAny, n - 1);
-  if (pairs.size() % 2 != 0) refuse("/integer/pairs is not a list of index pairs");
-  const std::size_t np = pairs.size() / 2;
+  const auto& first = get.integers("pair_i", kAny, n - 1);
+  const std::size_t np = first.size();
+  const auto& second = get.integers("pair_j", np, n - 1);
   for (std::size_t k = 0; k < np; ++k)
-    e.pairs.push_back({static_cast<std::uint32_t>(pairs[2 * k]), static_cast<std::uint32_t>(pairs[2 * k + 1])});
+    e.pairs.push_back({static_cast<std::uint32_t>(first[k]), static_cast<std::uint32_t>(second[k])});
   e.pair_bonded = get.narrow<std::uint8_t>("pair_bonded", np, 1);
   e.pair_history = get.histories("pair_history", np);
   const auto floor_bonded = get.narrow<std::uint8_t>("floor_bonded", n, 1);

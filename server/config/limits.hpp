@@ -71,8 +71,9 @@ inline constexpr int kDefaultWorkerNice = 10;
 // (--max-expected-wall-s, 0 for none): 30 days, a month of one worker.
 inline constexpr double kDefaultMaxExpectedWall_s = 30.0 * 86400.0;
 // Restart files of running depositions (checkpoint_interval_s, --checkpoint-interval-s): one every
-// five minutes by default, so a crash costs at most that much of a run; a 200 000-sphere bed's file
-// is about 100 MB, written in well under a second. At least a second, at most a day (0: none).
+// five minutes by default, so a crash costs at most that much of a run; a file holds about 0.75 kB
+// a sphere (59 kB for the 80-sphere bed of restart_test), some 150 MB for a 200 000-sphere bed: a
+// write of seconds every five minutes. At least a second, at most a day (0: none).
 inline constexpr double kDefaultCheckpointInterval_s = 300.0;
 inline constexpr double kMinCheckpointInterval_s = 1.0;
 inline constexpr double kMaxCheckpointInterval_s = 86400.0;
