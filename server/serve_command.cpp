@@ -1,9 +1,9 @@
 #include "server/serve_command.hpp"
 
-#include "common/api/job_spec.hpp"
-#include "common/core/thread_count.hpp"
-#include "common/scene/runner.hpp"
-#include "common/scene/scenes.hpp"
+#include "api/job_spec.hpp"
+#include "core/thread_count.hpp"
+#include "scene/runner.hpp"
+#include "scene/scenes.hpp"
 #include "server/config/limits.hpp"
 #include "server/data_dir_lock.hpp"
 #include "server/http/query.hpp"

@@ -3,8 +3,8 @@
 #include "api/sweep_points.hpp"
 #include "bundle/bundle.hpp"
 #include "bundle/signature.hpp"
-#include "common/api/job_spec.hpp"
-#include "common/snapshot/snapshot.hpp"
+#include "api/job_spec.hpp"
+#include "snapshot/snapshot.hpp"
 #include "server/auth/tokens.hpp"
 #include "eos/eos.hpp"
 #include "server/config/limits.hpp"
@@ -23,6 +23,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <chrono>
 #include <cmath>
@@ -34,6 +35,7 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <string_view>
 #include <variant>
 
 namespace adh::http {
@@ -1277,170 +1279,209 @@ bool no_query(const Target& t, std::vector<FieldError>& errs) {
   return errs.empty();
 }
 
+// ---- the route table ----
+// What a matched route is handed: the request, its parsed target, the daemon, the caller, and the id
+// its pattern's {job} or {sweep} segment held.
+struct Call {
+  const Request& req;
+  const Target& t;
+  AppContext& ctx;
+  const auth::Identity& who;
+  std::int64_t id = 0;
+};
+using RouteFn = Response (*)(const Call&);
+
+struct Method {
+  std::string_view verb;  // "GET" answers HEAD too
+  RouteFn fn = nullptr;
+  bool takes_query = true;  // false: any query parameter is a 400
+};
+
+// One path: its pattern (segments after "/", "{job}" and "{sweep}" a positive id of that kind), the
+// Allow header of its 405, and what each verb runs.
+struct Route {
+  std::string_view pattern;
+  std::string_view allow;
+  std::array<Method, 2> methods;
+};
+
+Response readiness(const Call& c) {
+  AppContext& ctx = c.ctx;
+  if (ctx.draining || !ctx.jobs.ready())
+    return problem(503, "not-ready", "Not ready", ctx.draining ? "the daemon is shutting down" : "workers not started");
+  // Not ready while the ledger cannot take a write: submissions would fail. Probing only
+  // then keeps a healthy /readyz read-only, and notices the moment space returns.
+  if (!ctx.store.writable() && !ctx.store.probe_write())
+    return with_retry_after(problem(503, "storage-unavailable", "Storage unavailable",
+                                    "the ledger cannot be written: " + ctx.store.write_error()));
+  // The snapshots may sit on another disk than the ledger: a deposition could not store its bed.
+  if (const std::string why = store::directory_write_problem(ctx.jobs.snapshot_dir()); !why.empty())
+    return with_retry_after(problem(503, "storage-unavailable", "Storage unavailable",
+                                    "the snapshot directory " + ctx.jobs.snapshot_dir().string() + " cannot be written: " + why));
+  ctx.store.count_by_state();  // the ledger answers
+  return json_response(200, {{"status", "ready"}, {"workers", ctx.jobs.workers()}});
+}
+
+Response openapi_document(const Call&) {
+  Response r;
+  r.body = std::string(embedded_openapi());
+  // Its $refs ("v1/job_spec.schema.json") are relative to schemas/, where /schemas serves them.
+  r.headers.emplace_back("Content-Location", "/schemas/openapi.json");
+  return r;
+}
+
+Response job_events(const Call& c) {
+  AppContext& ctx = c.ctx;
+  if (!ctx.store.job(c.id)) return not_found("no job " + std::to_string(c.id));
+  // The place is taken here, in one step, and given back when the stream ends (or its answer
+  // is dropped unsent): checking then counting let 129 and 135 streams past a limit of 128.
+  if (ctx.event_streams.fetch_add(1) >= lim::kMaxEventStreams) {
+    --ctx.event_streams;
+    return problem(503, "too-many-streams", "Too many event streams",
+                   "at most " + std::to_string(lim::kMaxEventStreams) + " event streams at once");
+  }
+  Response r;
+  r.content_type = "text/event-stream";
+  r.sse_job = c.id;
+  r.sse_slot = std::shared_ptr<void>(nullptr, [&ctx](void*) { --ctx.event_streams; });
+  for (const char* h : {"host", "authorization"})
+    if (c.req.headers.count(h)) r.sse_caller[h] = c.req.header(h);
+  return r;
+}
+
+Response one_job(const Call& c) {
+  auto row = c.ctx.store.job(c.id);
+  return row ? json_response(200, job_json(c.ctx, *row, true)) : not_found("no job " + std::to_string(c.id));
+}
+
+Response one_result(const Call& c) {
+  auto r = c.ctx.store.result(c.id);
+  return r ? json_response(200, result_json(*r, true)) : not_found("no result for job " + std::to_string(c.id));
+}
+
+// The routes by resource. A path not here is a 404 naming it; a verb not listed for it a 405 with its Allow.
+const Route kRoutes[] = {
+    // probes and the API's own description
+    {"healthz", "GET, HEAD", {{{"GET", [](const Call& c) { return json_response(200, {{"status", "ok"}, {"code_version", c.ctx.code_version}}); }, false}}}},
+    {"readyz", "GET, HEAD", {{{"GET", readiness, false}}}},
+    {"metrics", "GET, HEAD", {{{"GET", [](const Call& c) { return metrics(c.ctx); }, false}}}},
+    {"openapi.json", "GET, HEAD", {{{"GET", openapi_document, false}}}},
+    {"v1/whoami", "GET, HEAD", {{{"GET", [](const Call& c) {
+       return json_response(200, {{"name", c.who.name}, {"authenticated", c.who.authenticated}}); }, false}}}},
+    // jobs
+    {"v1/jobs", "GET, HEAD, POST", {{{"POST", [](const Call& c) { return submit_job(c.req, c.t, c.ctx, c.who); }},
+                                     {"GET", [](const Call& c) { return list_jobs(c.t, c.ctx); }}}}},
+    {"v1/jobs/{job}", "GET, HEAD, DELETE", {{{"GET", one_job, false},
+                                              {"DELETE", [](const Call& c) { return cancel_job(c.id, c.ctx, c.who); }}}}},
+    {"v1/jobs/{job}/events", "GET", {{{"GET", job_events}}}},
+    // sweeps
+    {"v1/sweeps", "GET, HEAD, POST", {{{"POST", [](const Call& c) { return submit_sweep(c.req, c.t, c.ctx, c.who); }},
+                                       {"GET", [](const Call& c) { return list_sweeps(c.t, c.ctx); }}}}},
+    {"v1/sweeps/{sweep}", "GET, HEAD", {{{"GET", [](const Call& c) { return get_sweep(c.id, c.ctx); }}}}},
+    // results, their snapshots and the points of the plots
+    {"v1/results", "GET, HEAD", {{{"GET", [](const Call& c) {
+       return cached(c.req, c.ctx, true, [&] { return list_results(c.t, c.ctx); }); }}}}},
+    {"v1/results/{job}", "GET, HEAD", {{{"GET", one_result, false}}}},
+    {"v1/results/{job}/snapshot", "GET, HEAD", {{{"GET", [](const Call& c) { return get_snapshot(c.id, c.ctx); }, false}}}},
+    {"v1/results/{job}/voronoi", "GET, HEAD", {{{"GET", [](const Call& c) { return get_voronoi(c.id, c.t, c.ctx); }}}}},
+    {"v1/results/{job}/packing", "GET, HEAD", {{{"GET", [](const Call& c) { return get_packing(c.id, c.ctx); }, false}}}},
+    {"v1/points", "GET, HEAD", {{{"GET", [](const Call& c) {
+       return cached(c.req, c.ctx, true, [&] { return list_points(c.t, c.ctx); }); }}}}},
+    {"v1/import", "POST", {{{"POST", [](const Call& c) { return import_results(c.req, c.t, c.ctx, c.who); }}}}},
+    // the lab's material map
+    {"v1/predict", "POST", {{{"POST", [](const Call& c) { return predict_spec(c.req, c.t, c.ctx); }}}}},
+    {"v1/material-map", "GET, HEAD", {{{"GET", [](const Call& c) {
+       return cached(c.req, c.ctx, true, [&] { return material_map(c.t, c.ctx); }); }}}}},
+    {"v1/suggest", "GET, HEAD", {{{"GET", [](const Call& c) { return suggest_runs(c.t, c.ctx); }}}}},
+    // the theory
+    {"v1/eos", "GET, HEAD", {{{"GET", [](const Call& c) {
+       return cached(c.req, c.ctx, false, [&] { return get_eos(c.t, c.ctx); }); }}}}},
+    {"v1/mlp", "GET, HEAD", {{{"GET", [](const Call& c) {
+       return cached(c.req, c.ctx, true, [&] { return get_mlp(c.t, c.ctx); }); }}}}},
+    {"v1/phase-diagram", "GET, HEAD", {{{"GET", [](const Call& c) {
+       return cached(c.req, c.ctx, true, [&] { return get_phase_diagram(c.t, c.ctx); }); }}}}},
+};
+
+std::vector<std::string_view> pattern_segments(std::string_view pattern) {
+  std::vector<std::string_view> out;
+  while (!pattern.empty()) {
+    const auto slash = pattern.find('/');
+    out.push_back(pattern.substr(0, slash));
+    pattern = slash == std::string_view::npos ? std::string_view() : pattern.substr(slash + 1);
+  }
+  return out;
+}
+
+// The route whose literal segments equal the path's (an id segment matches anything here; it is
+// parsed after the verb is known to be allowed, so a bad id is a 404 naming it).
+const Route* match(const std::vector<std::string>& segments) {
+  for (const Route& r : kRoutes) {
+    const auto pat = pattern_segments(r.pattern);
+    if (pat.size() != segments.size()) continue;
+    bool same = true;
+    for (std::size_t k = 0; k < pat.size() && same; ++k) same = pat[k].front() == '{' || pat[k] == segments[k];
+    if (same) return &r;
+  }
+  return nullptr;
+}
+
+Response dispatch(const Route& r, const Call& base) {
+  const std::string& m = base.req.method;
+  const std::string_view verb = m == "HEAD" ? std::string_view("GET") : std::string_view(m);
+  const Method* chosen = nullptr;
+  for (const Method& x : r.methods)
+    if (x.fn && x.verb == verb) chosen = &x;
+  if (!chosen) return method_not_allowed(std::string(r.allow));
+  Call c = base;
+  const auto pat = pattern_segments(r.pattern);
+  for (std::size_t k = 0; k < pat.size(); ++k) {
+    if (pat[k].front() != '{') continue;
+    const auto id = parse_id(base.t.segments[k]);
+    const std::string_view kind = pat[k].substr(1, pat[k].size() - 2);
+    if (!id) return not_found("'" + base.t.segments[k] + "' is not a " + std::string(kind) + " id");
+    c.id = *id;
+  }
+  std::vector<FieldError> qerr;
+  if (!chosen->takes_query && !no_query(base.t, qerr)) return bad_query(qerr);
+  return chosen->fn(c);
+}
+
+Response schema_file(const Request& req, const Target& t) {
+  const auto& s = t.segments;
+  if (req.method != "GET" && req.method != "HEAD") return method_not_allowed("GET, HEAD");
+  if (s.size() == 2 && s[1] == "openapi.json") {
+    Response r;
+    r.body = std::string(embedded_openapi());
+    return r;
+  }
+  if (s.size() == 3 && s[1] == "v1") {
+    const auto& files = embedded_schemas();
+    if (auto it = files.find(s[2]); it != files.end()) {
+      Response r;
+      r.content_type = "application/schema+json";
+      r.body = std::string(it->second);
+      return r;
+    }
+  }
+  return not_found("no schema " + t.path);
+}
+
 Response route(const Request& req, AppContext& ctx) {
   const Target t = parse_target(req.target);
   if (!t.ok) return bad_query({{"/query", "malformed percent-encoding"}});
   const auto& s = t.segments;
-  const std::string& m = req.method;
-  const bool get = m == "GET" || m == "HEAD";
 
   if (auto refused = browser_guard(req, ctx)) return *refused;
   // The dashboard's own files hold no data: a browser loads them without a token, even under
   // --read-token-required; the page's API calls then carry the user's token.
-  if (auto page = dashboard_response(m, t.path, ctx.dashboard)) return *page;
+  if (auto page = dashboard_response(req.method, t.path, ctx.dashboard)) return *page;
   const bool probe = s.size() == 1 && (s[0] == "healthz" || s[0] == "readyz");
   auto who_or_refusal = caller(req, ctx, probe);
   if (auto* refusal = std::get_if<Response>(&who_or_refusal)) return *refusal;
   const auto& who = std::get<auth::Identity>(who_or_refusal);
 
-  std::vector<FieldError> qerr;
-  if (s.size() == 1 && (s[0] == "healthz" || s[0] == "readyz" || s[0] == "metrics" || s[0] == "openapi.json")) {
-    if (!get) return method_not_allowed("GET, HEAD");
-    if (!no_query(t, qerr)) return bad_query(qerr);
-    if (s[0] == "healthz") return json_response(200, {{"status", "ok"}, {"code_version", ctx.code_version}});
-    if (s[0] == "readyz") {
-      if (ctx.draining || !ctx.jobs.ready())
-        return problem(503, "not-ready", "Not ready", ctx.draining ? "the daemon is shutting down" : "workers not started");
-      // Not ready while the ledger cannot take a write: submissions would fail. Probing only
-      // then keeps a healthy /readyz read-only, and notices the moment space returns.
-      if (!ctx.store.writable() && !ctx.store.probe_write())
-        return with_retry_after(problem(503, "storage-unavailable", "Storage unavailable",
-                                        "the ledger cannot be written: " + ctx.store.write_error()));
-      // The snapshots may sit on another disk than the ledger: a deposition could not store its bed.
-      if (const std::string why = store::directory_write_problem(ctx.jobs.snapshot_dir()); !why.empty())
-        return with_retry_after(problem(503, "storage-unavailable", "Storage unavailable",
-                                        "the snapshot directory " + ctx.jobs.snapshot_dir().string() + " cannot be written: " + why));
-      ctx.store.count_by_state();  // the ledger answers
-      return json_response(200, {{"status", "ready"}, {"workers", ctx.jobs.workers()}});
-    }
-    if (s[0] == "metrics") return metrics(ctx);
-    Response r;
-    r.body = std::string(embedded_openapi());
-    // Its $refs ("v1/job_spec.schema.json") are relative to schemas/, where /schemas serves them.
-    r.headers.emplace_back("Content-Location", "/schemas/openapi.json");
-    return r;
-  }
-  if (!s.empty() && s[0] == "schemas") {
-    if (!get) return method_not_allowed("GET, HEAD");
-    if (s.size() == 2 && s[1] == "openapi.json") {
-      Response r;
-      r.body = std::string(embedded_openapi());
-      return r;
-    }
-    if (s.size() == 3 && s[1] == "v1") {
-      const auto& files = embedded_schemas();
-      if (auto it = files.find(s[2]); it != files.end()) {
-        Response r;
-        r.content_type = "application/schema+json";
-        r.body = std::string(it->second);
-        return r;
-      }
-    }
-    return not_found("no schema " + t.path);
-  }
-  if (s.empty() || s[0] != "v1") return not_found("no route " + t.path);
-  if (s.size() == 2 && s[1] == "jobs") {
-    if (m == "POST") return submit_job(req, t, ctx, who);
-    if (get) return list_jobs(t, ctx);
-    return method_not_allowed("GET, HEAD, POST");
-  }
-  if (s.size() >= 3 && s[1] == "jobs") {
-    auto id = parse_id(s[2]);
-    if (!id) return not_found("'" + s[2] + "' is not a job id");
-    if (s.size() == 3) {
-      if (get) {
-        if (!no_query(t, qerr)) return bad_query(qerr);
-        auto row = ctx.store.job(*id);
-        return row ? json_response(200, job_json(ctx, *row, true)) : not_found("no job " + std::to_string(*id));
-      }
-      if (m == "DELETE") return cancel_job(*id, ctx, who);
-      return method_not_allowed("GET, HEAD, DELETE");
-    }
-    if (s.size() == 4 && s[3] == "events") {
-      if (!get) return method_not_allowed("GET");
-      if (!ctx.store.job(*id)) return not_found("no job " + std::to_string(*id));
-      // The place is taken here, in one step, and given back when the stream ends (or its answer
-      // is dropped unsent): checking then counting let 129 and 135 streams past a limit of 128.
-      if (ctx.event_streams.fetch_add(1) >= lim::kMaxEventStreams) {
-        --ctx.event_streams;
-        return problem(503, "too-many-streams", "Too many event streams",
-                       "at most " + std::to_string(lim::kMaxEventStreams) + " event streams at once");
-      }
-      Response r;
-      r.content_type = "text/event-stream";
-      r.sse_job = *id;
-      r.sse_slot = std::shared_ptr<void>(nullptr, [&ctx](void*) { --ctx.event_streams; });
-      for (const char* h : {"host", "authorization"})
-        if (req.headers.count(h)) r.sse_caller[h] = req.header(h);
-      return r;
-    }
-    return not_found("no route " + t.path);
-  }
-  if (s.size() == 2 && s[1] == "whoami") {
-    if (!get) return method_not_allowed("GET, HEAD");
-    if (!no_query(t, qerr)) return bad_query(qerr);
-    return json_response(200, {{"name", who.name}, {"authenticated", who.authenticated}});
-  }
-  if (s.size() == 2 && s[1] == "sweeps") {
-    if (m == "POST") return submit_sweep(req, t, ctx, who);
-    if (get) return list_sweeps(t, ctx);
-    return method_not_allowed("GET, HEAD, POST");
-  }
-  if (s.size() == 3 && s[1] == "sweeps") {
-    if (!get) return method_not_allowed("GET, HEAD");
-    auto id = parse_id(s[2]);
-    if (!id) return not_found("'" + s[2] + "' is not a sweep id");
-    return get_sweep(*id, ctx);
-  }
-  if (s.size() == 2 && s[1] == "predict") {
-    if (m == "POST") return predict_spec(req, t, ctx);
-    return method_not_allowed("POST");
-  }
-  if (s.size() == 2 && s[1] == "material-map") {
-    if (!get) return method_not_allowed("GET, HEAD");
-    return cached(req, ctx, true, [&] { return material_map(t, ctx); });
-  }
-  if (s.size() == 2 && s[1] == "suggest") {
-    if (!get) return method_not_allowed("GET, HEAD");
-    return suggest_runs(t, ctx);
-  }
-  if (s.size() == 2 && s[1] == "import") {
-    if (m == "POST") return import_results(req, t, ctx, who);
-    return method_not_allowed("POST");
-  }
-  if (s.size() == 2 && s[1] == "results") {
-    if (!get) return method_not_allowed("GET, HEAD");
-    return cached(req, ctx, true, [&] { return list_results(t, ctx); });
-  }
-  if (s.size() == 2 && s[1] == "points") {
-    if (!get) return method_not_allowed("GET, HEAD");
-    return cached(req, ctx, true, [&] { return list_points(t, ctx); });
-  }
-  if (s.size() >= 3 && s[1] == "results") {
-    if (!get) return method_not_allowed("GET, HEAD");
-    auto id = parse_id(s[2]);
-    if (!id) return not_found("'" + s[2] + "' is not a job id");
-    if (s.size() == 3) {
-      if (!no_query(t, qerr)) return bad_query(qerr);
-      auto r = ctx.store.result(*id);
-      return r ? json_response(200, result_json(*r, true)) : not_found("no result for job " + std::to_string(*id));
-    }
-    if (s.size() == 4 && s[3] == "snapshot") {
-      if (!no_query(t, qerr)) return bad_query(qerr);
-      return get_snapshot(*id, ctx);
-    }
-    if (s.size() == 4 && s[3] == "voronoi") return get_voronoi(*id, t, ctx);
-    if (s.size() == 4 && s[3] == "packing") {
-      if (!no_query(t, qerr)) return bad_query(qerr);
-      return get_packing(*id, ctx);
-    }
-    return not_found("no route " + t.path);
-  }
-  if (s.size() == 2 && (s[1] == "eos" || s[1] == "mlp" || s[1] == "phase-diagram")) {
-    if (!get) return method_not_allowed("GET, HEAD");
-    if (s[1] == "eos") return cached(req, ctx, false, [&] { return get_eos(t, ctx); });
-    return cached(req, ctx, true, [&] { return s[1] == "mlp" ? get_mlp(t, ctx) : get_phase_diagram(t, ctx); });
-  }
+  if (!s.empty() && s[0] == "schemas") return schema_file(req, t);
+  if (const Route* r = match(s)) return dispatch(*r, Call{req, t, ctx, who});
   return not_found("no route " + t.path);
 }
 

@@ -1,6 +1,6 @@
 #include "server/http/packing.hpp"
 
-#include "common/analysis/coordination.hpp"
+#include "analysis/coordination.hpp"
 
 #include <algorithm>
 #include <bit>

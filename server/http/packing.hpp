@@ -15,7 +15,7 @@
 //   32 + 16 n   n      uint8 contact number Z of each sphere (bonded sphere-sphere contacts, 255 at most)
 //
 // Total 32 + 17 n bytes (1.7 MB for 1e5 spheres, against about 6 MB as JSON numbers).
-#include "common/snapshot/snapshot.hpp"
+#include "snapshot/snapshot.hpp"
 
 #include <cstdint>
 #include <optional>

@@ -2,7 +2,7 @@
 // A sweep request (schemas/v1/sweep_request.schema.json) expanded into the normalised specs of
 // its jobs: base × adhesion numbers × radii × replicas, replica k with seed base.seed + k.
 // A pure function of the request, so it is tested and fuzzed without a ledger.
-#include "common/api/job_spec.hpp"
+#include "api/job_spec.hpp"
 #include "server/http/message.hpp"
 #include "server/http/problem.hpp"
 #include "server/http/schemas.hpp"

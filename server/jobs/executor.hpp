@@ -6,7 +6,7 @@
 //          compute node, results ingested from a shared spool directory
 // Either way the SQLite ledger is the source of truth for a job's state; an executor moves rows
 // through queued -> running -> succeeded | failed | cancelled and may put a row back to queued.
-#include "common/scene/runner.hpp"
+#include "scene/runner.hpp"
 #include "server/jobs/metrics.hpp"
 
 #include <nlohmann/json.hpp>

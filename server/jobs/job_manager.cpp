@@ -1,6 +1,6 @@
 #include "server/jobs/job_manager.hpp"
 
-#include "common/scene/checkpoint.hpp"
+#include "scene/checkpoint.hpp"
 #include "server/config/limits.hpp"
 #include "server/thread_name.hpp"
 #include "server/thread_priority.hpp"

@@ -3,7 +3,7 @@
 // the HTTP threads (the handler pool, and the I/O threads for event streams) only enqueue, cancel
 // and read progress. The SQLite ledger is the source of truth: the in-memory queue is rebuilt
 // from it at start-up.
-#include "common/scene/runner.hpp"
+#include "scene/runner.hpp"
 #include "server/jobs/executor.hpp"
 #include "server/store/ledger.hpp"
 
