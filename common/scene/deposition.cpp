@@ -64,7 +64,7 @@ constexpr double kStructureMaxPhiChange = 0.002;
 constexpr double kStructureEnergyFraction = 1e-3;
 // Contact times of ringing the default cap allows after the last fall [project]: with the twisting
 // limit at the original contact radius, a 100-sphere draft bed at Ad = 50 (1 µm, λ = 0.043) met
-// the energy rule after 1.6 ms of settling, 13 000 contact times; 5000 had been enough before.
+// the energy rule after 1.6 ms of settling, 13 000 contact times.
 constexpr double kCapContactTimes = 20000.0;
 // Without adhesion only gravity holds a bed together, and it comes to rest on gravity's time
 // √(r_p/g) [project]: a frictionless 1000-sphere bed (5 µm, U0 0.5 m/s, e 0.5) crept for 55 ms,

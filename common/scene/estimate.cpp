@@ -28,19 +28,16 @@ double settle_fall_times(double lambda) {
 // Single-thread throughput of a deposition on the project's 2-core VM (AMD EPYC), spheres in free
 // flight and in the bed together, with the default build (ADH_NATIVE), counted as the estimate
 // counts particle-steps (N/2 spheres during the arrivals, N after, coasted steps left out)
-// [project, 2026-12-25: the median over the 426 stored runs of the engine of contacts four at a
-// time (docs/data/reproduction, code versions after 245a3b6; 5.5-20.6 M between their 10th and 90th
-// percentiles, as a machine shared with a second run and other work gives them), re-fitted by
-// tests/bench/reproduction/estimate_check.py --calibrate; docs/performance.md "The cost estimate
-// re-calibrated". 22e6 before, the median of the first 12 paper-scale campaign runs, which put the
-// estimated wall time at 0.48 of the measured by the median of those 426 (0.85 now); 12.4e6 before
-// the four-wide engine, 9.5e6 after the first round of issue 8, 6e6 before it]; other machines scale it.
+// [project: the median over the stored runs of the engine of contacts four at a time
+// (docs/data/reproduction; 5.5-20.6 M between their 10th and 90th percentiles, as a machine shared
+// with a second run and other work gives them), fitted by tests/bench/reproduction/estimate_check.py
+// --calibrate; docs/performance.md "The cost estimate re-calibrated" has the fit and its history];
+// other machines scale it.
 constexpr double kDepositionParticleStepsPerS = 12.5e6;
 
 // Two-sphere scenes: a step of two spheres costs about as much as this many sphere-steps of a bed
-// [project, 2026-12-22: 0.27 µs a step for the default pull-off, 0.36-0.56 µs for collisions at 0.01
-// and 1 m/s, one core, 3.4-7 at kDepositionParticleStepsPerS; 0.36 µs kept when the throughput was
-// re-fitted].
+// [project: 0.27 µs a step for the default pull-off, 0.36-0.56 µs for collisions at 0.01 and 1 m/s,
+// one core, 3.4-7 sphere-steps at kDepositionParticleStepsPerS].
 constexpr double kTwoSphereStepCostParticleSteps = 4.5;
 
 // Threads pay off only once the force loop has enough pairs (docs/performance.md: 1.81-2.00× at

@@ -7,16 +7,16 @@
 namespace adh::scene {
 
 
-// [project] choices justified by the trade table of docs/fidelity.md: `standard` is full stiffness
-// with the adaptive step, which kept the reference's φ and Z over the fidelity study where every
-// reduction shifted Z by -0.2 to -0.4, at s = 2 since 2026-12-18b: the adaptive step's coarsest
-// step (0.4 Δt_R, t_H/10, T_eq/10, each under the Verlet bound) is where it spends an insertion at
-// high Ad, and at the paper's scale s = 2 kept the reference's φ and Z (Ad 3 and 50, two seeds:
-// |Δφ| ≤ 0.003, |ΔZ| ≤ 0.04 in the means) at 12.7× and 4.7× fewer steps.
-// `draft` since 2026-12-18c reduces only as far as its speed needs: the adaptive step's coarsest rung
-// at s = 2 twelve times the reference's step (at 1 µm full stiffness at Ad 3, λ 0.17 at Ad 50), never
-// below the nominal 1e-2. At the paper's scale it kept the reference's φ and Z within 0.008 and 0.063
-// at 12.9× and 11.2× fewer steps; the fixed reduction of before shifted Z by −0.24 at Ad 3.
+// [project] choices justified by the trade table of docs/fidelity.md (which has their history):
+// `standard` is full stiffness with the adaptive step, because every stiffness reduction shifted Z
+// by -0.2 to -0.4 in the fidelity study, at s = 2: the adaptive step's coarsest step (0.4 Δt_R,
+// t_H/10, T_eq/10, each under the Verlet bound) is where it spends an insertion at high Ad, and at
+// the paper's scale s = 2 kept the reference's φ and Z (Ad 3 and 50, two seeds: |Δφ| ≤ 0.003,
+// |ΔZ| ≤ 0.04 in the means) at 12.7× and 4.7× fewer steps.
+// `draft` reduces only as far as its speed needs: the adaptive step's coarsest rung at s = 2 twelve
+// times the reference's step (at 1 µm full stiffness at Ad 3, λ 0.17 at Ad 50), never below the
+// nominal 1e-2. At the paper's scale it kept the reference's φ and Z within 0.008 and 0.063 at 12.9×
+// and 11.2× fewer steps, where a fixed reduction shifted Z by −0.24 at Ad 3.
 PresetKnobs preset_knobs(const std::string& preset) {
   if (preset == "draft") return {1e-2, 2.0, 1e-6, true, 12.0};
   if (preset == "standard") return {1.0, 2.0, 1e-7, true};

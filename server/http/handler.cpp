@@ -562,6 +562,31 @@ Response submit_job(const Request& req, const Target& t, AppContext& ctx, const 
   return resp;
 }
 
+// A listing's cursor paging, written once: a cursor is good only for its listing and its filters
+// (both in the cursor), and one row more than the page is fetched to tell whether a next page exists.
+struct Paging {
+  std::string_view listing;
+  std::string filter_key;
+  int want;
+
+  int fetch_limit() const { return want + 1; }
+  // The position the query's cursor continues from, or the 400 that refuses it; no cursor, `none`.
+  std::variant<std::int64_t, Response> after(const json& q, std::int64_t none = 0) const {
+    if (!q.contains("cursor")) return none;
+    auto at = decode_cursor(q["cursor"].get<std::string>(), listing, filter_key);
+    if (!at) return bad_query({{"/query/cursor", "not a cursor of this listing (malformed, or other filters)"}});
+    return *at;
+  }
+  std::size_t page_rows(std::size_t fetched) const { return std::min<std::size_t>(want, fetched); }
+  // The next page's cursor after the last row shown, if more were fetched than shown.
+  std::optional<std::string> next(std::size_t fetched, std::int64_t last_shown) const {
+    if (fetched <= static_cast<std::size_t>(want)) return std::nullopt;
+    return encode_cursor(listing, last_shown, filter_key);
+  }
+};
+
+json opt_text(const std::optional<std::string>& s) { return s ? json(*s) : json(nullptr); }
+
 Response list_jobs(const Target& t, AppContext& ctx) {
   std::vector<FieldError> errs;
   json q = ctx.schemas.query_object("jobs_query", t.params, errs);
@@ -572,16 +597,14 @@ Response list_jobs(const Target& t, AppContext& ctx) {
   if (q.contains("sweep_id")) f.sweep_id = q["sweep_id"].get<std::int64_t>();
   if (q.contains("label")) f.label = q["label"].get<std::string>();
   if (q.contains("submitter")) f.submitter = q["submitter"].get<std::string>();
-  f.limit = q.value("limit", lim::kDefaultPageSize);
-  const std::string key = "state=" + f.state.value_or("") + "&sweep=" + std::to_string(f.sweep_id.value_or(0)) +
-                          "&label=" + json(f.label.value_or("")).dump() + "&by=" + f.submitter.value_or("");
-  if (q.contains("cursor")) {
-    auto after = decode_cursor(q["cursor"].get<std::string>(), "jobs", key);
-    if (!after) return bad_query({{"/query/cursor", "not a cursor of this listing (malformed, or other filters)"}});
-    f.after_id = *after;
-  }
-  const int want = f.limit;
-  f.limit = want + 1;
+  const Paging page{"jobs",
+                    "state=" + f.state.value_or("") + "&sweep=" + std::to_string(f.sweep_id.value_or(0)) +
+                        "&label=" + json(f.label.value_or("")).dump() + "&by=" + f.submitter.value_or(""),
+                    q.value("limit", lim::kDefaultPageSize)};
+  const auto after = page.after(q, f.after_id);
+  if (auto* refused = std::get_if<Response>(&after)) return *refused;
+  f.after_id = std::get<std::int64_t>(after);
+  f.limit = page.fetch_limit();
   auto rows = ctx.store.jobs(f);
   std::shared_ptr<const QueueForecast> shared;  // only if the page holds a queued job
   if (std::any_of(rows.begin(), rows.end(), [](const store::JobRow& j) { return j.state == "queued"; }))
@@ -589,11 +612,10 @@ Response list_jobs(const Target& t, AppContext& ctx) {
   const QueueForecast none;
   const QueueForecast& forecast = shared ? *shared : none;
   json items = json::array();
-  for (int i = 0; i < std::min<int>(want, static_cast<int>(rows.size())); ++i)
-    items.push_back(job_json(ctx, rows[i], false, &forecast));
-  json next = nullptr;
-  if (static_cast<int>(rows.size()) > want) next = encode_cursor("jobs", rows[want - 1].id, key);
-  return json_response(200, {{"items", items}, {"next_cursor", next}});
+  const std::size_t shown = page.page_rows(rows.size());
+  for (std::size_t i = 0; i < shown; ++i) items.push_back(job_json(ctx, rows[i], false, &forecast));
+  const auto next = shown ? page.next(rows.size(), rows[shown - 1].id) : std::nullopt;
+  return json_response(200, {{"items", items}, {"next_cursor", opt_text(next)}});
 }
 
 Response cancel_job(std::int64_t id, AppContext& ctx, const auth::Identity& who) {
@@ -785,25 +807,24 @@ Response list_sweeps(const Target& t, AppContext& ctx) {
   if (q.contains("label")) f.label = q["label"].get<std::string>();
   if (q.contains("submitter")) f.submitter = q["submitter"].get<std::string>();
   f.newest_first = q.value("order", "oldest_first") == "newest_first";
-  f.limit = q.value("limit", lim::kDefaultPageSize);
-  const std::string key = "state=" + f.state.value_or("") + "&label=" + json(f.label.value_or("")).dump() +
-                          "&by=" + f.submitter.value_or("") + "&order=" + (f.newest_first ? "desc" : "asc");
-  if (q.contains("cursor")) {
-    auto after = decode_cursor(q["cursor"].get<std::string>(), "sweeps", key);
-    if (!after) return bad_query({{"/query/cursor", "not a cursor of this listing (malformed, or other filters)"}});
-    f.after_id = *after;
-  }
-  const int want = f.limit;
-  f.limit = want + 1;
+  const Paging page{"sweeps",
+                    "state=" + f.state.value_or("") + "&label=" + json(f.label.value_or("")).dump() + "&by=" +
+                        f.submitter.value_or("") + "&order=" + (f.newest_first ? "desc" : "asc"),
+                    q.value("limit", lim::kDefaultPageSize)};
+  const auto after = page.after(q, f.after_id);
+  if (auto* refused = std::get_if<Response>(&after)) return *refused;
+  f.after_id = std::get<std::int64_t>(after);
+  f.limit = page.fetch_limit();
   auto rows = ctx.store.sweeps(f);
   json items = json::array();
-  for (int i = 0; i < std::min<int>(want, static_cast<int>(rows.size())); ++i) items.push_back(sweep_summary_json(rows[i]));
-  json next = nullptr;
-  if (static_cast<int>(rows.size()) > want) next = encode_cursor("sweeps", rows[want - 1].sweep.id, key);
-  return json_response(200, {{"items", items}, {"next_cursor", next}});
+  const std::size_t shown = page.page_rows(rows.size());
+  for (std::size_t i = 0; i < shown; ++i) items.push_back(sweep_summary_json(rows[i]));
+  const auto next = shown ? page.next(rows.size(), rows[shown - 1].sweep.id) : std::nullopt;
+  return json_response(200, {{"items", items}, {"next_cursor", opt_text(next)}});
 }
 
-// Result cursors count in stored order (stored_seq); "results" named the job-id order before.
+// Result cursors count in stored order (stored_seq), a listing name of their own ("results" cursors,
+// in job-id order, are refused rather than misread).
 constexpr const char* kResultListing = "results-stored";
 
 // The result filters GET /v1/results and GET /v1/points share (their query schemas declare the
@@ -843,33 +864,32 @@ Response list_results(const Target& t, AppContext& ctx) {
   key << q.value("ad_min", json()).dump() << q.value("ad_max", json()).dump() << q.value("radius_um", json()).dump()
       << (f.w_min ? *f.w_min : -1) << (f.w_max ? *f.w_max : -1) << f.fidelity.value_or("") << "|"
       << f.scene.value_or("") << "|" << json(f.label.value_or("")).dump() << "|" << f.submitter.value_or("");
+  const Paging page{kResultListing, key.str(), f.limit};
   if (q.contains("cursor")) {
     const auto cursor = q["cursor"].get<std::string>();
-    auto after = decode_cursor(cursor, kResultListing, key.str());
-    if (!after && decode_cursor(cursor, "results", key.str()))
+    if (!decode_cursor(cursor, kResultListing, page.filter_key) && decode_cursor(cursor, "results", page.filter_key))
       return bad_query({{"/query/cursor", "a cursor of the job-id order, from before results were paged in stored "
                                           "order; list again without it"}});
-    if (!after) return bad_query({{"/query/cursor", "not a cursor of this listing (malformed, or other filters)"}});
-    f.after_seq = *after;
   }
-  const int want = f.limit;
-  f.limit = want + 1;
+  const auto after = page.after(q, f.after_seq);
+  if (auto* refused = std::get_if<Response>(&after)) return *refused;
+  f.after_seq = std::get<std::int64_t>(after);
+  f.limit = page.fetch_limit();
   f.parse_summary = csv;  // a JSON page splices the stored text
   auto rows = ctx.store.results(f);
-  const int n = std::min<int>(want, static_cast<int>(rows.size()));
-  std::optional<std::string> next;
-  if (static_cast<int>(rows.size()) > want) next = encode_cursor(kResultListing, rows[want - 1].stored_seq, key.str());
+  const std::size_t n = page.page_rows(rows.size());
+  const std::optional<std::string> next = n ? page.next(rows.size(), rows[n - 1].stored_seq) : std::nullopt;
   if (csv) {
     Response r;
     r.content_type = "text/csv; charset=utf-8";
     for (const char* col : kCsvColumns) r.body += std::string(r.body.empty() ? "" : ",") + col;
     r.body += "\r\n";
-    for (int i = 0; i < n; ++i) r.body += csv_row(rows[i]);
+    for (std::size_t i = 0; i < n; ++i) r.body += csv_row(rows[i]);
     if (next) r.headers.emplace_back("X-Next-Cursor", *next);
     return r;
   }
   Response r;
-  r.body = result_page(rows, static_cast<std::size_t>(n), next);
+  r.body = result_page(rows, n, next);
   return r;
 }
 
@@ -1117,7 +1137,7 @@ MlpSelection mlp_selection(AppContext& ctx, double ad_min, std::optional<std::st
 
 // The theory parameters /v1/mlp and /v1/phase-diagram share, checked the same way for both:
 // the schema's ranges, then phi_mlp against what the EOS can reach at Z = 2 (calibrating b_mlp
-// is what /v1/mlp does with it; the phase diagram used to accept a target it cannot meet).
+// is what /v1/mlp does with it; the phase diagram must not accept a target it cannot meet).
 json theory_query(const char* schema, const Target& t, AppContext& ctx, std::vector<FieldError>& errs) {
   json q = ctx.schemas.query_object(schema, t.params, errs);
   if (errs.empty() && q.contains("phi_mlp")) {

@@ -636,7 +636,7 @@ struct Server::Impl {
   }
 
   // Out of file descriptors (EMFILE/ENFILE) the pending connection stays in the backlog, so an
-  // immediate retry fails again at once: the loop used to spin a core. Pause, log, retry.
+  // immediate retry fails again at once and would spin a core. Pause, log, retry.
   void accept_failed(const beast::error_code& ec) {
     ctx.jobs.metrics().count_accept_error();
     if (accept_log.due())

@@ -338,7 +338,7 @@ bool JobManager::run_one(std::int64_t id, const std::shared_ptr<Running>& r) {
 
   // A deposition that failed while its snapshot could not be written (a full disk) is not a verdict
   // on the job: it goes back to the head of the queue and the workers hold until the directory
-  // takes writes again, as they hold while the ledger cannot be written. It used to end `failed`.
+  // takes writes again, as they hold while the ledger cannot be written.
   if (out.status == scene::RunStatus::failed && !ctl.snapshot_path.empty()) {
     if (const std::string why = store::directory_write_problem(snapshot_dir_); !why.empty()) {
       spdlog::error("job {}: the snapshot directory {} cannot be written ({}); re-queued until it can", id,
