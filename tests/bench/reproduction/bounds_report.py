@@ -88,10 +88,11 @@ def summary(data, worst):
     planned = len(campaign.run_sets()["bounds"])
     done = sum(len(by) for by in data.values())
     out = [f"{done} of the {planned} planned runs are in (settled, valid analysis)."]
-    have = {cell for cell, _ in data}
-    missing = sorted({cell_of(sp) for sp in campaign.run_sets()["bounds"]} - have)
+    have = {(cell, seed, preset) for (cell, seed), by in data.items() for preset in by}
+    missing = sorted({(cell_of(sp), sp["seed"], sp["fidelity"]["preset"]) for sp in campaign.run_sets()["bounds"]} - have)
     if missing:
-        out.append("Not run yet (the set resumes them): " + "; ".join(cell_label(c) for c in missing) + ".")
+        out.append("Not run yet (the set resumes them): " + "; ".join(f"{cell_label(c)}, seed {seed}, `{preset}`"
+                                                                   for c, seed, preset in missing) + ".")
     for p in PRESETS:
         big_phi, big_z, pairs, outside = worst[p]
         if not pairs:
