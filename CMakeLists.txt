@@ -30,6 +30,11 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# CI builds both of its trees with this on (.ci/run): a new warning fails the change that brings it.
+option(ADH_WARNINGS_AS_ERRORS "Fail the build on any compiler warning" OFF)
+if(ADH_WARNINGS_AS_ERRORS)
+  add_compile_options(-Werror)
+endif()
 # The engine is built where it runs (deploy/install-deps.sh + cmake): tuning for this CPU (AVX2/
 # AVX-512, FMA) is 1.3x on the contact loop (docs/performance.md). A binary that must run on other
 # machines (a shared install, a cluster of mixed CPUs) is built with -DADH_NATIVE=OFF, or with

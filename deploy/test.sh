@@ -6,8 +6,10 @@ cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build}
 JOBS=${JOBS:-2}
 
+# ADH_CMAKE_ARGS: extra configure options (.ci/run passes -DADH_WARNINGS_AS_ERRORS=ON).
+# shellcheck disable=SC2086  # the options are words on purpose
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DADH_SKIP_MODULES= \
-  -DADH_BUILD_SERVER=ON -DADH_BUILD_CLIENT=ON -DADH_BUILD_TESTS=ON
+  -DADH_BUILD_SERVER=ON -DADH_BUILD_CLIENT=ON -DADH_BUILD_TESTS=ON ${ADH_CMAKE_ARGS:-}
 cmake --build "$BUILD_DIR" -j"$JOBS"
 # Every test carries a label: the sanitizer run of .ci/run selects its tests by label (tests/CMakeLists.txt).
 unlabelled=$(ctest --test-dir "$BUILD_DIR" -N -LE . | grep -c 'Test *#' || true)

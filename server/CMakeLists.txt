@@ -29,6 +29,9 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_openapi})
 file(READ ${_openapi} _text)
 string(APPEND _embed "std::string_view embedded_openapi() {\n  return R\"ADHEMBED(${_text})ADHEMBED\";\n}\n}  // namespace adh::http\n")
 file(CONFIGURE OUTPUT ${_embed_src} CONTENT "${_embed}" @ONLY)
+# The schemas are one literal each, longer than the 65 536 characters C++ asks compilers to support
+# (GCC and clang take any length; clang's -Wpedantic says so once per file).
+set_source_files_properties(${_embed_src} PROPERTIES COMPILE_OPTIONS -Wno-overlength-strings)
 
 add_library(adh_server STATIC
   config/serve_options.cpp

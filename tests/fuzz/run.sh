@@ -23,7 +23,7 @@ if [[ -z "${SKIP_BUILD:-}" ]]; then
     -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
     -DCMAKE_C_FLAGS="$SAN_FLAGS -fsanitize=fuzzer-no-link" -DCMAKE_CXX_FLAGS="$SAN_FLAGS -fsanitize=fuzzer-no-link" \
     -DCMAKE_EXE_LINKER_FLAGS="$SAN_FLAGS" -DADH_FUZZ=ON -DADH_SKIP_MODULES= \
-    -DADH_BUILD_SERVER=ON -DADH_BUILD_CLIENT=OFF -DADH_BUILD_TESTS=ON >/dev/null
+    -DADH_BUILD_SERVER=ON -DADH_BUILD_CLIENT=OFF -DADH_BUILD_TESTS=ON ${ADH_CMAKE_ARGS:-} >/dev/null
   cmake --build "$BUILD_DIR" -j"$JOBS" --target fuzzers
 fi
 

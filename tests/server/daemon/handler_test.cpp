@@ -29,6 +29,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// How long a test waits for a job of the fake runner to succeed, in 10 ms ticks: the first one runs the real
+// deposition below, a fraction of a second alone, several seconds under AddressSanitizer on a loaded machine.
+constexpr int kSucceedWaitTicks = 6000;
+
 // The result of a real deposition (ten 1 µm spheres at draft, a fraction of a second), as the ledger
 // stores it: the fake runners below start from it rather than from an object typed by hand, so
 // the handler is tested on the members and shapes the engine writes (schemas/v1/result.schema.json).
@@ -458,7 +462,7 @@ TEST(Handler, SweepPointsCarryMeanStatisticalErrorAndFidelityBound) {
   const auto s = json::parse(r.body);
   for (const auto& item : s["jobs"]) {
     const auto id = item["id"].get<std::int64_t>();
-    for (int k = 0; k < 500 && h.store->job(id)->state != "succeeded"; ++k)
+    for (int k = 0; k < kSucceedWaitTicks && h.store->job(id)->state != "succeeded"; ++k)
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     ASSERT_EQ(h.store->job(id)->state, "succeeded");
   }
@@ -536,7 +540,7 @@ TEST(Handler, MlpCheckUsesOnlySettledAdhesiveRunsOfOnePresetAndSaysWhy) {
   sweep(20.0, 9, 1, "standard");  // a `standard` of the presets before today's table
   ASSERT_EQ(ids.size(), 10u);
   for (auto id : ids) {
-    for (int k = 0; k < 500 && h.store->job(id)->state != "succeeded"; ++k)
+    for (int k = 0; k < kSucceedWaitTicks && h.store->job(id)->state != "succeeded"; ++k)
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     ASSERT_EQ(h.store->job(id)->state, "succeeded") << h.store->job(id)->error.value_or("");
   }
