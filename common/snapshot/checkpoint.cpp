@@ -1,15 +1,10 @@
 #include "snapshot/checkpoint.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <bit>
-#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
-#include <system_error>
 
 #include "snapshot/h5.hpp"
 
@@ -34,16 +29,6 @@ struct Fnv1a {
 void check_name(const std::string& name) {
   if (name.empty() || name == "." || name.find('/') != std::string::npos)
     throw std::invalid_argument("checkpoint array name '" + name + "' is not a valid HDF5 link name");
-}
-
-// HDF5 closes without fsync; a rename is only atomic across a crash once data and name are on disk.
-void fsync_path(const std::string& path, int flags) {
-  const int fd = ::open(path.c_str(), flags);
-  if (fd < 0) throw std::runtime_error("cannot open '" + path + "' to sync it: " + std::strerror(errno));
-  const int rc = ::fsync(fd);
-  const int err = errno;
-  ::close(fd);
-  if (rc != 0) throw std::runtime_error("fsync of '" + path + "' failed: " + std::strerror(err));
 }
 
 void write_file(const Checkpoint& c, const std::string& path) {
@@ -151,23 +136,7 @@ void write_checkpoint(const Checkpoint& checkpoint, const std::string& path) {
   for (const auto& [name, v] : checkpoint.reals) check_name(name);
   for (const auto& [name, v] : checkpoint.integers) check_name(name);
   for (const auto& [name, v] : checkpoint.texts) check_name(name);
-  const std::string tmp = path + ".tmp";
-  const h5::QuietErrors quiet;
-  try {
-    write_file(checkpoint, tmp);
-    fsync_path(tmp, O_RDONLY);
-    std::filesystem::rename(tmp, path);
-  } catch (const std::filesystem::filesystem_error& e) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw std::runtime_error("cannot move checkpoint into place at '" + path + "': " + e.code().message());
-  } catch (...) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw;
-  }
-  const auto dir = std::filesystem::path(path).parent_path();
-  fsync_path(dir.empty() ? std::string(".") : dir.string(), O_RDONLY | O_DIRECTORY);
+  h5::write_atomically(path, "checkpoint", [&](const std::string& tmp) { write_file(checkpoint, tmp); });
 }
 
 Checkpoint read_checkpoint(const std::string& path) {

@@ -1,6 +1,13 @@
 #include "snapshot/h5.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <system_error>
 #include <sstream>
 #include <stdexcept>
 
@@ -317,6 +324,38 @@ std::string read_object_ref_attr_path(hid_t object, const char* name) {
   H5Iget_name(target.get(), path.data(), path.size());
   path.resize(static_cast<std::size_t>(len));
   return path;
+}
+
+namespace {
+// HDF5 closes without fsync; a rename is only atomic across a crash once data and name are on disk.
+void fsync_path(const std::string& path, int flags) {
+  const int fd = ::open(path.c_str(), flags);
+  if (fd < 0) throw std::runtime_error("cannot open '" + path + "' to sync it: " + std::strerror(errno));
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  if (rc != 0) throw std::runtime_error("fsync of '" + path + "' failed: " + std::strerror(err));
+}
+}  // namespace
+
+void write_atomically(const std::string& path, const char* what, const std::function<void(const std::string&)>& write) {
+  const std::string tmp = path + ".tmp";
+  const QuietErrors quiet;
+  try {
+    write(tmp);
+    fsync_path(tmp, O_RDONLY);
+    std::filesystem::rename(tmp, path);
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw std::runtime_error(std::string("cannot move ") + what + " into place at '" + path + "': " + e.code().message());
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw;
+  }
+  const auto dir = std::filesystem::path(path).parent_path();
+  fsync_path(dir.empty() ? std::string(".") : dir.string(), O_RDONLY | O_DIRECTORY);
 }
 
 }  // namespace adh::snapshot::h5

@@ -5,6 +5,7 @@
 #include <hdf5.h>
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,12 @@ class QuietErrors {
   H5E_auto2_t old_func_ = nullptr;
   void* old_data_ = nullptr;
 };
+
+// Writes a file whole or not at all: `write` fills path + ".tmp", which is synced, renamed into place and
+// its directory synced (HDF5 closes without fsync; a rename is atomic across a crash only once data and
+// name are on disk), with HDF5's printing off. The temporary file is removed on any failure; `what`
+// names the file in the error ("snapshot", "checkpoint").
+void write_atomically(const std::string& path, const char* what, const std::function<void(const std::string&)>& write);
 
 [[noreturn]] void fail(const std::string& what);  // appends HDF5's error stack text
 void check(herr_t status, const std::string& what);

@@ -1,12 +1,7 @@
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
-#include <system_error>
 
 #include "snapshot/h5.hpp"
 #include "snapshot/snapshot.hpp"
@@ -89,37 +84,11 @@ void write_file(const Snapshot& s, const std::string& path) {
   file.close();
 }
 
-// HDF5 closes without fsync; a rename is only atomic across a crash once data and name are on disk.
-void fsync_path(const std::string& path, int flags) {
-  const int fd = ::open(path.c_str(), flags);
-  if (fd < 0) throw std::runtime_error("cannot open '" + path + "' to sync it: " + std::strerror(errno));
-  const int rc = ::fsync(fd);
-  const int err = errno;
-  ::close(fd);
-  if (rc != 0) throw std::runtime_error("fsync of '" + path + "' failed: " + std::strerror(err));
-}
-
 }  // namespace
 
 void write_h5md(const Snapshot& snapshot, const std::string& path) {
   validate(snapshot);
-  const std::string tmp = path + ".tmp";
-  const h5::QuietErrors quiet;
-  try {
-    write_file(snapshot, tmp);
-    fsync_path(tmp, O_RDONLY);
-    std::filesystem::rename(tmp, path);
-  } catch (const std::filesystem::filesystem_error& e) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw std::runtime_error("cannot move snapshot into place at '" + path + "': " + e.code().message());
-  } catch (...) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw;
-  }
-  const auto dir = std::filesystem::path(path).parent_path();
-  fsync_path(dir.empty() ? std::string(".") : dir.string(), O_RDONLY | O_DIRECTORY);
+  h5::write_atomically(path, "snapshot", [&](const std::string& tmp) { write_file(snapshot, tmp); });
 }
 
 }  // namespace adh::snapshot
