@@ -255,7 +255,7 @@ def run_lammps(args, a, workdir):
     if re.search(r"^ERROR", text, re.M):
         raise sbs.BenchError(f"lmp log has an ERROR:\n{sbs.tail(text)}")
     m = sbs.LOOP_RE.search(text)
-    thermo = {int(row["Step"]): row for row in parse_thermo(text)}
+    thermo = {int(row["Step"]): row for row in sbs.parse_thermo(text)}
     frames = read_frames(os.path.join(sub, "beds.dump"))
     states = [frame_state(atoms, lu, vu, mass, r, L, u0) for _, atoms in frames]
     ref_energy = args.count * 0.5 * mass * u0 * u0
@@ -274,23 +274,6 @@ def run_lammps(args, a, workdir):
                 "wall_s": thermo[step]["CPU"] + setup_s, "phi": st["phi"], "z_overlap": st["z"],
                 "n_in_slab": st["n_in_slab"], "ke_fraction": st["ke"] / ref_energy})
     return out
-
-
-def parse_thermo(text):
-    rows, cols = [], None
-    for ln in text.splitlines():
-        parts = ln.split()
-        if parts[:2] == ["Step", "Time"]:
-            cols = parts
-            continue
-        if cols and len(parts) == len(cols):
-            try:
-                rows.append(dict(zip(cols, (float(p) for p in parts))))
-            except ValueError:
-                cols = None
-        elif cols and ln.startswith("Loop time"):
-            cols = None
-    return rows
 
 
 def mean_sd(xs):

@@ -47,21 +47,28 @@ DATA = os.path.join(ROOT, "docs", "data", "reproduction")
 FOUR_WIDE_COMMIT = "245a3b6"  # Engine: contact loads four at a time
 
 
-def all_runs():
-    """(set, spec, result) of every stored deposition with a result, once per spec key."""
+def stored(keep, skip_failed=False):
+    """(set, spec, result) of every stored run whose result `keep` accepts, once per spec key (the first)."""
     seen = set()
     for path in sorted(glob.glob(os.path.join(DATA, "*.jsonl"))):
         name = os.path.basename(path)[:-len(".jsonl")]
+        if skip_failed and name.endswith(".failed"):
+            continue
         with open(path) as f:
             for line in f:
                 if not line.strip():
                     continue
                 rec = json.loads(line)
                 res = rec.get("result") or {}
-                if rec["key"] in seen or not res.get("wall_time_s") or not res.get("steps"):
+                if rec["key"] in seen or not keep(res):
                     continue
                 seen.add(rec["key"])
                 yield name, rec["spec"], res
+
+
+def all_runs():
+    """(set, spec, result) of every stored deposition with a result, once per spec key."""
+    return stored(lambda res: res.get("wall_time_s") and res.get("steps"))
 
 
 def is_four_wide(version, memo={}):
@@ -173,21 +180,7 @@ def calibrate(a):
 
 def runs():
     """(set, spec, result) of every settled adaptive-step run, once per spec."""
-    seen = set()
-    for path in sorted(glob.glob(os.path.join(DATA, "*.jsonl"))):
-        name = os.path.basename(path)[:-len(".jsonl")]
-        if name.endswith(".failed"):
-            continue
-        with open(path) as f:
-            for line in f:
-                if not line.strip():
-                    continue
-                rec = json.loads(line)
-                res = rec.get("result") or {}
-                if rec["key"] in seen or not res.get("settled") or not res.get("adaptive_time_step"):
-                    continue
-                seen.add(rec["key"])
-                yield name, rec["spec"], res
+    return stored(lambda res: res.get("settled") and res.get("adaptive_time_step"), skip_failed=True)
 
 
 def as_run(spec, result):
