@@ -159,10 +159,15 @@ double load_average() {
   return in >> load ? load : 0.0;
 }
 
-// --threads as a count: "auto" is auto_threads for one job beside the machine's load.
-int thread_count(const std::string& threads) {
+// --threads as a count: "auto" is auto_threads for one job beside the machine's load, as many as
+// the job's size is worth (threads_worth_using: a deposition's particles.count, two spheres otherwise).
+int thread_count(const std::string& threads, const nlohmann::json& spec) {
   if (threads != "auto") return std::stoi(threads);
-  return auto_threads(static_cast<int>(std::thread::hardware_concurrency()), 1, load_average());
+  const nlohmann::json::json_pointer count("/particles/count");
+  const double spheres = spec.value("scene", "") == "deposition" && spec.contains(count) && spec.at(count).is_number()
+                             ? spec.at(count).get<double>()
+                             : 2.0;
+  return threads_worth_using(auto_threads(static_cast<int>(std::thread::hardware_concurrency()), 1, load_average()), spheres);
 }
 
 std::string check_thread_count(const std::string& value) {
@@ -178,7 +183,7 @@ std::string check_thread_count(const std::string& value) {
 
 int run(const RunOptions& opt) {
   nlohmann::json spec, raw;
-  const int threads = thread_count(opt.threads);
+  int threads = 1;
   bool restart_files = !opt.checkpoint_path.empty() || !opt.resume_path.empty();
   std::optional<bundle::SigningKey> key;
   try {
@@ -193,6 +198,7 @@ int run(const RunOptions& opt) {
     }
     raw = json_io::read_json(read_text(opt.spec_path), opt.spec_path);
     spec = api::normalize_job_spec(raw);
+    threads = thread_count(opt.threads, spec);
     if (!opt.out_dir.empty() && std::filesystem::exists(opt.out_dir) &&
         !(std::filesystem::is_directory(opt.out_dir) && std::filesystem::is_empty(opt.out_dir)))
       throw std::runtime_error("--out " + opt.out_dir + " exists and is not an empty directory");
@@ -305,7 +311,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--progress-file", opt->progress_path, "rewrite this file atomically with the latest progress as JSON (at most once a second)");
   cmd->add_option("--threads", opt->threads,
                   "engine threads for this job: a count (1-256), or auto (the default): the cores the machine's "
-                  "load (its 1-minute average: a daemon's workers, a campaign) leaves free; the result records the count")
+                  "load (its 1-minute average: a daemon's workers, a campaign) leaves free, one for every 20 000 "
+                  "spheres at most (below that the team's barriers cost more than they share); the result records the count")
       ->check(CLI::Validator(check_thread_count, "auto|1-256"));
   cmd->add_flag("--progress", opt->progress, "print progress lines on stderr");
   auto* out = cmd->add_option("--out", opt->out_dir, "also write the run as a results bundle (a new directory) for adhpack import");

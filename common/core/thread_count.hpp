@@ -17,4 +17,17 @@ inline int auto_threads(int hardware_cores, int workers, double cores_busy_elsew
   return std::clamp(free_cores / std::max(1, workers), 1, cores);
 }
 
+// Spheres a thread needs before the team pays for its two barriers a step [project, this VM: a
+// 1000-sphere paper-scale deposition took 51 s on one thread and over 7 min on two, the barriers'
+// wake-ups costing more than the step's work; the full-bed step was 1.1-2.0x on two threads at 1e4
+// spheres and 2.0x at 1e5, docs/performance.md "Threads"].
+inline constexpr double kSpheresPerAutoThread = 20000.0;
+
+// `auto`'s count for a job of `spheres` spheres: the free cores, but one thread for every
+// kSpheresPerAutoThread spheres at most (one for the two-sphere scenes and a paper-scale bed).
+inline int threads_worth_using(int free_threads, double spheres) {
+  const double by_size = std::isfinite(spheres) ? std::floor(std::max(0.0, spheres) / kSpheresPerAutoThread) : 1.0;
+  return std::clamp(static_cast<int>(std::min<double>(free_threads, by_size)), 1, std::max(1, free_threads));
+}
+
 }  // namespace adh

@@ -1,5 +1,6 @@
 #include "server/jobs/job_manager.hpp"
 
+#include "core/thread_count.hpp"
 #include "scene/checkpoint.hpp"
 #include "server/config/limits.hpp"
 #include "server/thread_name.hpp"
@@ -297,7 +298,7 @@ bool JobManager::run_one(std::int64_t id, const std::shared_ptr<Running>& r) {
 
   scene::RunControl ctl;
   ctl.cancel = &r->cancel;
-  ctl.threads = threads_per_job_;
+  ctl.threads = threads_worth_using(threads_per_job_, r->particles);  // the team pays only for a large bed
   ctl.on_progress = [r](const scene::Progress& p) {
     std::lock_guard lk(r->mu);
     r->latest = p;

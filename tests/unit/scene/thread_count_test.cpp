@@ -24,6 +24,19 @@ TEST(AutoThreads, TheDaemonsWorkersShareTheCoresEvenly) {
   EXPECT_EQ(auto_threads(2, 8, 0.0), 1);    // more workers than cores: one each
 }
 
+// A team of threads pays for its barriers only on a large bed: auto gives a paper-scale deposition
+// (1000 spheres) and the two-sphere scenes one thread whatever is free, and a thread per 20 000 spheres.
+TEST(AutoThreads, ABedTooSmallForATeamRunsOnOneThread) {
+  EXPECT_EQ(threads_worth_using(2, 1000), 1);
+  EXPECT_EQ(threads_worth_using(16, 2), 1);
+  EXPECT_EQ(threads_worth_using(16, 19999), 1);
+  EXPECT_EQ(threads_worth_using(16, 40000), 2);
+  EXPECT_EQ(threads_worth_using(2, 200000), 2) << "never more than the free cores";
+  EXPECT_EQ(threads_worth_using(16, 200000), 10);
+  EXPECT_EQ(threads_worth_using(0, 200000), 1);
+  EXPECT_EQ(threads_worth_using(4, std::numeric_limits<double>::quiet_NaN()), 1);
+}
+
 TEST(AutoThreads, NonsenseInputsStillGiveOneThreadOrMore) {
   EXPECT_EQ(auto_threads(0, 1, 0.0), 1);  // hardware_concurrency() may answer 0
   EXPECT_EQ(auto_threads(4, 0, 0.0), 4);
