@@ -585,8 +585,6 @@ struct Paging {
   }
 };
 
-json opt_text(const std::optional<std::string>& s) { return s ? json(*s) : json(nullptr); }
-
 Response list_jobs(const Target& t, AppContext& ctx) {
   std::vector<FieldError> errs;
   json q = ctx.schemas.query_object("jobs_query", t.params, errs);
@@ -615,7 +613,7 @@ Response list_jobs(const Target& t, AppContext& ctx) {
   const std::size_t shown = page.page_rows(rows.size());
   for (std::size_t i = 0; i < shown; ++i) items.push_back(job_json(ctx, rows[i], false, &forecast));
   const auto next = shown ? page.next(rows.size(), rows[shown - 1].id) : std::nullopt;
-  return json_response(200, {{"items", items}, {"next_cursor", opt_text(next)}});
+  return json_response(200, {{"items", items}, {"next_cursor", opt(next)}});
 }
 
 Response cancel_job(std::int64_t id, AppContext& ctx, const auth::Identity& who) {
@@ -820,7 +818,7 @@ Response list_sweeps(const Target& t, AppContext& ctx) {
   const std::size_t shown = page.page_rows(rows.size());
   for (std::size_t i = 0; i < shown; ++i) items.push_back(sweep_summary_json(rows[i]));
   const auto next = shown ? page.next(rows.size(), rows[shown - 1].sweep.id) : std::nullopt;
-  return json_response(200, {{"items", items}, {"next_cursor", opt_text(next)}});
+  return json_response(200, {{"items", items}, {"next_cursor", opt(next)}});
 }
 
 // Result cursors count in stored order (stored_seq), a listing name of their own ("results" cursors,
